@@ -1,0 +1,348 @@
+"""The ``aemrs`` command line (click): train, eval, rooms, reproduce (+ replay, figures).
+
+Bad input of any kind (options, room files, genome files, run directories) prints one
+line ``Error: ...`` and exits with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from aemrs import _core
+from aemrs.config import BUNDLED_ROOMS, CROSSOVERS, SCHEMES, SELECTIONS, build_config
+from aemrs.config import load_room as _load_room
+from aemrs.progress import ProgressBar
+
+__all__ = ["cli", "main"]
+
+
+class UserError(click.ClickException):
+    """A user error shown as one ``Error: ...`` line, exit status 2."""
+
+    exit_code = 2
+
+
+def _one_line(text: str) -> str:
+    return "; ".join(line.strip() for line in str(text).splitlines() if line.strip())
+
+
+def user_error(exc: BaseException) -> UserError:
+    """Build the one-line user error for an ``AemrsError`` or ``OSError``."""
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return UserError(f"{exc.filename}: {exc.strerror or exc}")
+    return UserError(_one_line(str(exc)) or type(exc).__name__)
+
+
+class _Group(click.Group):
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except (_core.AemrsError, OSError) as exc:
+            raise user_error(exc) from None
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(version=_core.__version__, prog_name="aemrs")
+def cli() -> None:
+    """Evolve neural Khepera controllers that explore rooms (Navarro et al.)."""
+
+
+def main() -> None:
+    """Entry point of the ``aemrs`` script."""
+    cli(prog_name="aemrs")
+
+
+# --------------------------------------------------------------------------- train
+
+_CONFIG_OPTIONS = (
+    "case", "schedule", "room", "generations", "population", "seed", "trials", "test_trials",
+    "test_rooms", "steps", "noise", "crossover", "scheme", "select", "elites", "partners",
+    "mutation_rate",
+)  # fmt: skip
+
+
+def _default_out(config: Any) -> Path:
+    name = f"case{config.case}" if config.case else "run"
+    base = Path("runs") / f"{name}-s{config.seed}"
+    out, n = base, 1
+    while (out / "config.json").exists():
+        n += 1
+        out = base.with_name(f"{base.name}-{n}")
+    return out
+
+
+def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
+    try:
+        from aemrs.recording import RerunRecorder
+    except ImportError as exc:
+        raise UserError(
+            f"--rerun needs the rerun extra ({exc}); install it with: pip install 'aemrs[rerun]'"
+        ) from None
+    return RerunRecorder(path=path, spawn=spawn, connect=connect)
+
+
+@cli.command("train")
+@click.option("--case", type=click.Choice(["1", "2"]), help="The paper's experiment [1].")
+@click.option("--schedule", help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.")
+@click.option("--room", help="Single training room: 1..6 or a room TOML file.")
+@click.option("--generations", type=int, help="Generations per room [case 1: 60, else 180].")
+@click.option("--population", type=int, default=200, show_default=True)
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True)
+@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
+@click.option("--test-trials", type=int, default=10, show_default=True)
+@click.option("--test-rooms", help="Rooms to test in, e.g. 1,2,my.toml [1..6].")
+@click.option("--steps", type=int, default=1000, show_default=True)
+@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
+@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
+@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True,
+              help="paper: 10 elites kept + 100 children + 90 random; "
+              "literal: 100 children + 100 random.")  # fmt: skip
+@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True,
+              help="Hand on the best of the last generation or the best ever seen.")  # fmt: skip
+@click.option("--elites", type=int, default=10, show_default=True)
+@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
+@click.option("--mutation-rate", type=float, default=0.01, show_default=True)
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
+@click.option("--resume", type=click.Path(exists=True, file_okay=False),
+              help="Continue the run in this dir from its last checkpoint.")  # fmt: skip
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--rerun", "rerun_path", type=click.Path(dir_okay=False),
+              help="Record the run into this .rrd file.")  # fmt: skip
+@click.option("--rerun-spawn", is_flag=True, help="Stream to a newly spawned rerun viewer.")
+@click.option("--rerun-connect", metavar="URL", help="Stream to a running rerun viewer.")
+@click.option("--figures", is_flag=True, help="Write PNG figures into the run dir at the end.")
+@click.pass_context
+def train_command(ctx: click.Context, **o: Any) -> None:
+    """Evolve a controller (the paper's case 1 by default) and test it in six rooms."""
+    from aemrs.train import TrainInterrupted, read_run_config, train
+
+    if o["resume"]:
+        given = [
+            "--" + name.replace("_", "-")
+            for name in (*_CONFIG_OPTIONS, "out")
+            if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+        ]
+        if given:
+            raise click.UsageError(
+                f"--resume continues with the run's saved settings; drop {', '.join(given)}"
+            )
+        out, config = Path(o["resume"]), None
+        label = f"resuming {out}"
+        read_run_config(out)
+    else:
+        config = build_config(
+            case=int(o["case"]) if o["case"] else None,
+            schedule=o["schedule"],
+            room=o["room"],
+            generations=o["generations"],
+            test_rooms=o["test_rooms"],
+            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
+            | {"mutation_rate": o["mutation_rate"]},
+            seed=o["seed"],
+            trials=o["trials"],
+            test_trials=o["test_trials"],
+            steps=o["steps"],
+            noise=o["noise"],
+            select=o["select"],
+        )
+        out = Path(o["out"]) if o["out"] else _default_out(config)
+        what = f"case {config.case}" if config.case else "custom schedule"
+        label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
+    if not o["quiet"]:
+        click.echo(label, err=True)
+    bar = None if o["quiet"] else ProgressBar()
+    callbacks: list[Any] = [bar] if bar else []
+    recorder = None
+    if o["rerun_path"] or o["rerun_spawn"] or o["rerun_connect"]:
+        recorder = _rerun_recorder(o["rerun_path"], o["rerun_spawn"], o["rerun_connect"])
+        callbacks.append(recorder)
+    try:
+        result = train(
+            config, out_dir=out, callbacks=callbacks, resume=bool(o["resume"]),
+            threads=o["threads"],
+        )  # fmt: skip
+    except TrainInterrupted as exc:
+        if bar:
+            bar.close()
+        click.echo(
+            f"Interrupted: {exc.completed} generation(s) saved in {out}. "
+            f"Resume with: aemrs train --resume {out}",
+            err=True,
+        )
+        ctx.exit(130)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    _print_tests(result.tests, case=result.config.case)
+    click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
+    if o["figures"]:
+        try:
+            from aemrs.figures import write_run_figures
+        except ImportError as exc:
+            raise UserError(
+                f"--figures needs matplotlib ({exc}): pip install 'aemrs[figures]'"
+            ) from None
+        write_run_figures(out)
+
+
+def _print_tests(tests: Any, *, case: int | None) -> None:
+    from aemrs.evaluation import format_table
+
+    click.echo(format_table(tests, case=case), nl=False)
+
+
+# --------------------------------------------------------------------------- eval
+
+
+@cli.command("eval")
+@click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
+@click.option("--rooms", multiple=True, help="Rooms to test in: 1..6 or TOML files [1..6].")
+@click.option("--trials", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Test seed [the genome's].")
+@click.option("--steps", type=click.IntRange(min=1), help="Steps per episode [the genome's].")
+@click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
+@click.option("--threads", type=click.IntRange(min=1))
+@click.option("--out", type=click.Path(file_okay=False), help="Write table.csv, table.md here.")
+def eval_command(genome_file: str, **o: Any) -> None:
+    """Test a saved genome (a run's best.json) in rooms: exploration % per room."""
+    from aemrs.config import parse_rooms
+    from aemrs.evaluation import test_genome, write_tables
+    from aemrs.runs import load_genome
+
+    genome, doc = load_genome(genome_file)
+    saved = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+    specs = parse_rooms(",".join(o["rooms"]), where="--rooms") if o["rooms"] else None
+    if specs is None:
+        specs = tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
+    seed = o["seed"] if o["seed"] is not None else doc.get("seed", 0)
+    steps = o["steps"] or saved.get("steps", 1000)
+    noise = o["noise"] if o["noise"] is not None else saved.get("noise", True)
+    if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
+        raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
+    case = saved.get("case")
+    tests = test_genome(
+        genome, specs, trials=o["trials"], seed=seed, steps=steps, noise=noise,
+        case=case if case in (1, 2) else None, threads=o["threads"],
+    )  # fmt: skip
+    _print_tests(tests, case=case)
+    if o["out"]:
+        Path(o["out"]).mkdir(parents=True, exist_ok=True)
+        write_tables(o["out"], tests, case=case)
+
+
+# --------------------------------------------------------------------------- rooms
+
+
+@cli.group("rooms", cls=_Group)
+def rooms_group() -> None:
+    """List, show and validate rooms."""
+
+
+@rooms_group.command("list")
+def rooms_list() -> None:
+    """List the six bundled rooms."""
+    click.echo("room  name                      walls  obstacles  Z_max")
+    for n in range(1, BUNDLED_ROOMS + 1):
+        r = _core.Room.bundled(n)
+        walls = len(r.walls) - 4
+        click.echo(f"{n:<5} {r.name:<25} {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}")
+
+
+@rooms_group.command("show")
+@click.argument("room", metavar="N|FILE")
+@click.option("--toml", "as_toml", is_flag=True, help="Print the room as TOML.")
+def rooms_show(room: str, as_toml: bool) -> None:
+    """Show a room's summary and its zone map (# unreachable, . reachable)."""
+    r = _load_room(room)
+    if as_toml:
+        click.echo(r.to_toml(), nl=False)
+        return
+    x, y, heading = r.start
+    click.echo(f"{r.name}  ({r.source})")
+    click.echo(f"size {r.size:g} mm, {r.zones}x{r.zones} zones, Z_max {r.max_zones}")
+    click.echo(f"{len(r.walls) - 4} inner walls, {len(r.obstacles)} obstacles")
+    click.echo(f"start x={x:g} y={y:g} heading={np.degrees(heading):g} deg")
+    grid = r.zone_map()
+    for row in grid[::-1]:
+        click.echo("".join("#" if v < 0 else "." for v in row))
+
+
+@rooms_group.command("validate")
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.pass_context
+def rooms_validate(ctx: click.Context, files: tuple[str, ...]) -> None:
+    """Check room TOML files; exit status 2 if any is invalid."""
+    bad = 0
+    for f in files:
+        try:
+            r = _core.Room.load(f)
+        except (_core.AemrsError, OSError) as exc:
+            bad += 1
+            click.echo(f"Error: {user_error(exc).message}", err=True)
+        else:
+            click.echo(f"ok: {f}: {r.name}, Z_max {r.max_zones}")
+    if bad:
+        ctx.exit(2)
+
+
+# --------------------------------------------------------------------------- reproduce
+
+
+@cli.command("reproduce")
+@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--first-seed", type=click.IntRange(0, 2**63), default=0, show_default=True)
+@click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
+              show_default=True)  # fmt: skip
+@click.option("--population", type=int, default=200, show_default=True)
+@click.option("--generations", type=int, help="Generations per room [60 and 180].")
+@click.option("--trials", type=int, default=1, show_default=True)
+@click.option("--test-trials", type=int, default=10, show_default=True)
+@click.option("--steps", type=int, default=1000, show_default=True)
+@click.option("--threads", type=click.IntRange(min=1))
+@click.option("--quiet", is_flag=True, help="No progress bars.")
+@click.pass_context
+def reproduce_command(ctx: click.Context, **o: Any) -> None:
+    """Case 1 and case 2 for N seeds, baselines, Table 1 with CIs and a paired test."""
+    from aemrs.reproduce import reproduce
+    from aemrs.train import TrainInterrupted
+
+    seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
+
+    def callbacks(case: int, seed: int) -> list[Any]:
+        return [] if o["quiet"] else [ProgressBar(prefix=f"case {case} seed {seed}")]
+
+    try:
+        result = reproduce(
+            seeds, out_dir=o["out"], ga={"population": o["population"]},
+            generations=o["generations"], callbacks=callbacks, threads=o["threads"],
+            trials=o["trials"], test_trials=o["test_trials"], steps=o["steps"],
+        )  # fmt: skip
+    except TrainInterrupted:
+        click.echo(
+            "\nInterrupted; finished runs are kept. Run the same command to continue.",
+            err=True,
+        )
+        ctx.exit(130)
+    click.echo(result.table, nl=False)
+    click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv", err=True)
+
+
+# --------------------------------------------------------------------------- viz
+
+try:  # Guard to remove once aemrs.commands_viz (issue 4) exists.
+    import aemrs.commands_viz as _viz
+except ModuleNotFoundError as _exc:
+    if _exc.name != "aemrs.commands_viz":
+        raise
+else:
+    cli.add_command(_viz.replay)
+    cli.add_command(_viz.figures)
+
+
+if __name__ == "__main__":
+    main()

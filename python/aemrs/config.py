@@ -1,0 +1,380 @@
+"""Training configuration: frozen keyword-only dataclasses, the paper's presets, schedules.
+
+A run is fixed by a :class:`TrainConfig` (which includes its seed): the schedule of
+training rooms, the GA settings (:class:`GAConfig`), the trials per individual, which
+individual is handed on, and how it is tested. ``preset("case1")`` and ``preset("case2")``
+are the paper's two experiments; :func:`parse_schedule` reads ``"4:60,5:60,6:60"`` where a
+room is a bundled room number (1..6) or a room TOML file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aemrs import _core
+from aemrs.seeding import check_seed
+
+__all__ = [
+    "BUNDLED_ROOMS",
+    "CROSSOVERS",
+    "PAPER_TABLE",
+    "SCHEMES",
+    "SELECTIONS",
+    "ConfigError",
+    "GAConfig",
+    "Stage",
+    "TrainConfig",
+    "build_config",
+    "load_room",
+    "parse_rooms",
+    "parse_schedule",
+    "preset",
+    "room_label",
+]
+
+BUNDLED_ROOMS = 6
+CROSSOVERS = ("uniform", "one-point")
+SCHEMES = ("paper", "literal")
+"""``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
+rest random, elites not kept."""
+SELECTIONS = ("last", "best-ever")
+"""``last``: the best of the last generation (the paper); ``best-ever``: the best seen."""
+
+PAPER_TABLE: dict[int, dict[int, float]] = {
+    1: {1: 77.0, 2: 82.5, 3: 81.4, 4: 75.0, 5: 74.0, 6: 69.0},
+    2: {1: 71.0, 2: 65.0, 3: 66.0, 4: 71.0, 5: 68.0, 6: 29.0},
+}
+"""The paper's Table 1: exploration % of the best individual, case -> room -> value."""
+
+
+class ConfigError(_core.AemrsError, ValueError):
+    """A training configuration, schedule, option or run directory is invalid."""
+
+
+def _check_int(name: str, value: object, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+
+
+def _check_choice(name: str, value: object, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ConfigError(f"{name}: expected one of {', '.join(choices)}, got {value!r}")
+
+
+def room_label(spec: str) -> str:
+    """Return a short label for a room spec: ``"Room 3"`` for bundled rooms, else the file name."""
+    return f"Room {spec}" if spec.isdigit() else Path(spec).name
+
+
+def load_room(spec: str) -> _core.Room:
+    """Load a room from its spec: a bundled room number ``"1".."6"`` or a TOML file path.
+
+    Raises:
+        ConfigError: a number outside 1..6.
+        RoomError / OSError: the file is invalid or unreadable.
+
+    """
+    if spec.isdigit():
+        n = int(spec)
+        if not 1 <= n <= BUNDLED_ROOMS:
+            raise ConfigError(f"room {spec}: bundled rooms are numbered 1..{BUNDLED_ROOMS}")
+        return _core.Room.bundled(n)
+    path = Path(spec)
+    if not path.is_file():
+        raise ConfigError(
+            f"room {spec!r}: expected a bundled room number 1..{BUNDLED_ROOMS} "
+            "or an existing room TOML file"
+        )
+    return _core.Room.load(path)
+
+
+def _room_spec(text: str, *, where: str) -> str:
+    text = text.strip()
+    if not text:
+        raise ConfigError(f"{where}: empty room (expected 1..{BUNDLED_ROOMS} or a TOML file)")
+    if text.isdigit():
+        if not 1 <= int(text) <= BUNDLED_ROOMS:
+            raise ConfigError(f"{where}: room {text}: bundled rooms are 1..{BUNDLED_ROOMS}")
+        return str(int(text))
+    path = Path(text).expanduser()
+    if not path.is_file():
+        raise ConfigError(
+            f"{where}: room {text!r} is neither a bundled room number 1..{BUNDLED_ROOMS} "
+            "nor an existing file"
+        )
+    return str(path.resolve())
+
+
+def parse_rooms(text: str, *, where: str = "rooms") -> tuple[str, ...]:
+    """Parse a comma-separated list of room specs (``"1,2,rooms/x.toml"``)."""
+    specs = tuple(_room_spec(part, where=where) for part in text.split(","))
+    return specs
+
+
+@dataclass(frozen=True, kw_only=True)
+class Stage:
+    """One schedule entry: train in ``room`` (a spec) for ``generations`` generations."""
+
+    room: str
+    generations: int
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.room, str) or not self.room:
+            raise ConfigError(f"schedule room: expected a room spec, got {self.room!r}")
+        _check_int("schedule generations", self.generations, 1)
+
+    @property
+    def label(self) -> str:
+        """``"Room N"`` or the room file's name."""
+        return room_label(self.room)
+
+
+def parse_schedule(text: str) -> tuple[Stage, ...]:
+    """Parse ``"ROOM:GENERATIONS,..."``, e.g. ``"4:60,5:60,6:60"`` or ``"my.toml:100"``."""
+    stages = []
+    for i, part in enumerate(text.split(",")):
+        room, sep, gens = part.strip().rpartition(":")
+        where = f"schedule entry {i + 1} ({part.strip()!r})"
+        if not sep or not gens.strip().isdigit():
+            raise ConfigError(f"{where}: expected ROOM:GENERATIONS, e.g. 1:60")
+        if int(gens) < 1:
+            raise ConfigError(f"{where}: generations must be >= 1")
+        stages.append(Stage(room=_room_spec(room, where=where), generations=int(gens)))
+    return tuple(stages)
+
+
+@dataclass(frozen=True, kw_only=True)
+class GAConfig:
+    """The genetic algorithm's settings (defaults: the paper's, see domain-notes §4)."""
+
+    population: int = 200
+    elites: int = 10
+    partners: int = 10
+    """Mates per elite, drawn without replacement from the non-elite rest."""
+    crossover: str = "uniform"
+    scheme: str = "paper"
+    mutation_rate: float = 0.01
+    init_range: float = 1.0
+    """Genes are drawn uniformly in [-init_range, init_range] (initial and random ones)."""
+
+    def __post_init__(self) -> None:
+        _check_int("population", self.population, 2)
+        _check_int("elites", self.elites, 1)
+        _check_int("partners", self.partners, 0)
+        _check_choice("crossover", self.crossover, CROSSOVERS)
+        _check_choice("scheme", self.scheme, SCHEMES)
+        rate = self.mutation_rate
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 <= rate <= 1:
+            raise ConfigError(f"mutation_rate: expected a number in [0, 1], got {rate!r}")
+        r = self.init_range
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not 0 < r < math.inf:
+            raise ConfigError(f"init_range: expected a positive number, got {r!r}")
+        if self.elites >= self.population:
+            raise ConfigError(
+                f"elites: expected fewer than the population ({self.population}), got {self.elites}"
+            )
+        if self.partners > self.population - self.elites:
+            raise ConfigError(
+                f"partners: expected at most population - elites "
+                f"({self.population - self.elites}), got {self.partners}"
+            )
+        if self.n_random < 0:
+            kept = self.elites if self.scheme == "paper" else 0
+            raise ConfigError(
+                f"population: {self.population} is too small for {self.elites} elites x "
+                f"{self.partners} partners ({self.n_children} children + {kept} elites)"
+            )
+
+    @property
+    def n_children(self) -> int:
+        """Children per generation: elites x partners."""
+        return self.elites * self.partners
+
+    @property
+    def n_kept(self) -> int:
+        """Individuals passed on unchanged (the elites, or none in the literal scheme)."""
+        return self.elites if self.scheme == "paper" else 0
+
+    @property
+    def n_random(self) -> int:
+        """New random individuals per generation."""
+        return self.population - self.n_kept - self.n_children
+
+
+def _default_test_rooms() -> tuple[str, ...]:
+    return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrainConfig:
+    """Everything that fixes a training run, its seed included.
+
+    ``case`` is 1 or 2 when the run is one of the paper's experiments (it selects the
+    paper's column of Table 1 for comparison), else ``None``.
+    """
+
+    schedule: tuple[Stage, ...]
+    ga: GAConfig = field(default_factory=GAConfig)
+    seed: int = 0
+    trials: int = 1
+    """Episodes per individual per generation (noise streams); fitness is their mean."""
+    select: str = "last"
+    steps: int = 1000
+    noise: bool = True
+    test_rooms: tuple[str, ...] = field(default_factory=_default_test_rooms)
+    test_trials: int = 10
+    case: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.schedule, tuple) or not self.schedule:
+            raise ConfigError("schedule: expected at least one ROOM:GENERATIONS entry")
+        if not all(isinstance(s, Stage) for s in self.schedule):
+            raise ConfigError("schedule: expected Stage entries")
+        if not isinstance(self.ga, GAConfig):
+            raise ConfigError("ga: expected a GAConfig")
+        try:
+            check_seed(self.seed)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        _check_int("trials", self.trials, 1)
+        _check_choice("select", self.select, SELECTIONS)
+        _check_int("steps", self.steps, 1)
+        if not isinstance(self.noise, bool):
+            raise ConfigError(f"noise: expected true or false, got {self.noise!r}")
+        if not isinstance(self.test_rooms, tuple) or not self.test_rooms:
+            raise ConfigError("test_rooms: expected at least one room")
+        _check_int("test_trials", self.test_trials, 1)
+        if self.case not in (None, 1, 2):
+            raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
+
+    @property
+    def generations(self) -> int:
+        """Total generations over the schedule."""
+        return sum(s.generations for s in self.schedule)
+
+    def stage_of(self, generation: int) -> int:
+        """Index of the schedule entry that ``generation`` (0-based) belongs to."""
+        end = 0
+        for i, stage in enumerate(self.schedule):
+            end += stage.generations
+            if generation < end:
+                return i
+        raise IndexError(f"generation {generation} is past the schedule ({end})")
+
+    def stage_start(self, stage: int) -> int:
+        """First generation of schedule entry ``stage``."""
+        return sum(s.generations for s in self.schedule[:stage])
+
+    def replace(self, **changes: Any) -> TrainConfig:
+        """Return a copy with ``changes`` applied (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-ready dict (``from_dict`` reads it back)."""
+        d = dataclasses.asdict(self)
+        d["schedule"] = [{"room": s.room, "generations": s.generations} for s in self.schedule]
+        d["test_rooms"] = list(self.test_rooms)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        """Rebuild a config from ``to_dict`` output; unknown or bad fields raise ConfigError."""
+        if not isinstance(data, Mapping):
+            raise ConfigError("config: expected a JSON object")
+        data = dict(data)
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ConfigError(f"config: unknown field {unknown[0]!r}")
+        try:
+            sched = data.get("schedule")
+            if not isinstance(sched, list):
+                raise ConfigError("schedule: expected a list of {room, generations}")
+            data["schedule"] = tuple(
+                Stage(room=e["room"], generations=e["generations"]) for e in sched
+            )
+            ga = data.get("ga", {})
+            if not isinstance(ga, Mapping):
+                raise ConfigError("ga: expected an object")
+            ga_names = {f.name for f in dataclasses.fields(GAConfig)}
+            bad = sorted(set(ga) - ga_names)
+            if bad:
+                raise ConfigError(f"ga: unknown field {bad[0]!r}")
+            data["ga"] = GAConfig(**ga)
+            if "test_rooms" in data:
+                if not isinstance(data["test_rooms"], list):
+                    raise ConfigError("test_rooms: expected a list of room specs")
+                data["test_rooms"] = tuple(data["test_rooms"])
+            return cls(**data)
+        except (KeyError, TypeError) as exc:
+            raise ConfigError(f"config: malformed field ({exc})") from None
+
+
+def preset(name: str, **overrides: Any) -> TrainConfig:
+    """Return one of the paper's experiments: ``"case1"`` (rooms 1, 2, 3 x 60) or ``"case2"``.
+
+    ``overrides`` are TrainConfig fields (e.g. ``seed=3``).
+    """
+    key = name.replace(" ", "").replace("_", "").lower()
+    if key in ("case1", "1"):
+        schedule = (Stage(room="1", generations=60), Stage(room="2", generations=60))
+        schedule += (Stage(room="3", generations=60),)
+        return TrainConfig(schedule=schedule, case=1, **overrides)
+    if key in ("case2", "2"):
+        return TrainConfig(schedule=(Stage(room="1", generations=180),), case=2, **overrides)
+    raise ConfigError(f"preset {name!r}: expected case1 or case2")
+
+
+def build_config(
+    *,
+    case: int | None = None,
+    schedule: str | None = None,
+    room: str | None = None,
+    generations: int | None = None,
+    ga: Mapping[str, Any] | None = None,
+    test_rooms: str | None = None,
+    **fields: Any,
+) -> TrainConfig:
+    """Build a config from command-line style choices (what ``aemrs train`` does).
+
+    Args:
+        case: 1 or 2, the paper's experiment (the default is case 1 when no schedule or
+            room is given).
+        schedule: ``"ROOM:GENERATIONS,..."``; replaces ``case`` and ``room``.
+        room: the single training room (a case-2 style run); case 1 has its own rooms.
+        generations: generations per room of the case / room (not with ``schedule``).
+        ga: GAConfig fields to change (e.g. ``{"population": 50}``).
+        test_rooms: comma-separated room specs to test in (default: the six bundled).
+        **fields: other TrainConfig fields (``seed``, ``trials``, ``select``, ...).
+
+    """
+    if generations is not None:
+        _check_int("--generations", generations, 1)
+    if schedule is not None:
+        if case is not None or room is not None:
+            raise ConfigError("--schedule replaces --case and --room: give only one of them")
+        if generations is not None:
+            raise ConfigError(
+                "--generations cannot be combined with --schedule (give ROOM:GENERATIONS)"
+            )
+        stages = parse_schedule(schedule)
+        paper_case = None
+    elif case == 1 or (case is None and room is None):
+        if room is not None:
+            raise ConfigError("--room: case 1 trains in rooms 1, 2, 3; use --schedule instead")
+        stages = tuple(Stage(room=str(n), generations=generations or 60) for n in (1, 2, 3))
+        paper_case = 1
+    elif case in (2, None):
+        spec = _room_spec(room, where="--room") if room is not None else "1"
+        stages = (Stage(room=spec, generations=generations or 180),)
+        paper_case = 2 if spec == "1" else None
+    else:
+        raise ConfigError(f"--case: expected 1 or 2, got {case!r}")
+    if test_rooms is not None:
+        fields["test_rooms"] = parse_rooms(test_rooms, where="--test-rooms")
+    return TrainConfig(schedule=stages, ga=GAConfig(**(ga or {})), case=paper_case, **fields)

@@ -1,0 +1,235 @@
+"""Testing a controller in rooms: the paper's Table 1.
+
+Trial ``j`` of a genome in test room ``r`` (0-based position in the list of test rooms)
+is ``rollout(genome, room, seed=seeding.derive(run_seed, seeding.TEST, r), index=j)``; all
+``k`` trials are computed at once with ``evaluate(np.tile(genome, (k, 1)), room, seed=...)``
+(bit-identical by the core's contract). Baseline ``b`` (position in ``aemrs.BASELINES``)
+uses ``seeding.derive(run_seed, seeding.BASELINE, b, r)`` the same way.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from aemrs import _core, seeding
+from aemrs.config import PAPER_TABLE, load_room, room_label
+
+__all__ = [
+    "TABLE_FIELDS",
+    "RoomTest",
+    "format_table",
+    "tables_csv",
+    "test_baseline",
+    "test_genome",
+    "write_tables",
+]
+
+TABLE_FIELDS = (
+    "room",
+    "spec",
+    "mean_pct",
+    "std_pct",
+    "min_pct",
+    "max_pct",
+    "trials",
+    "test_seed",
+    "paper_pct",
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RoomTest:
+    """The test trials of one controller in one room.
+
+    ``fitness`` holds the ``k`` trials' Z_v / Z_max; ``mean`` and ``std`` (sample standard
+    deviation, 0 for one trial) are in the same 0..1 units; ``paper`` is the paper's Table 1
+    value in percent for the paper's cases in bundled rooms, else ``None``.
+    """
+
+    label: str
+    room: _core.Room
+    test_seed: int
+    fitness: np.ndarray
+    mean: float
+    std: float
+    paper: float | None = None
+    spec: str = ""
+    """The room spec: a bundled number ``"1".."6"`` or the file path."""
+
+    @property
+    def mean_pct(self) -> float:
+        """Mean exploration in percent."""
+        return 100.0 * self.mean
+
+    @property
+    def std_pct(self) -> float:
+        """Standard deviation of the exploration in percent."""
+        return 100.0 * self.std
+
+
+def _summary(
+    spec: str, room: _core.Room, seed: int, fit: np.ndarray, paper: float | None
+) -> RoomTest:
+    fit = np.asarray(fit, dtype=np.float64)
+    std = float(np.std(fit, ddof=1)) if fit.size > 1 else 0.0
+    return RoomTest(
+        label=room_label(spec),
+        room=room,
+        test_seed=seed,
+        fitness=fit,
+        mean=float(np.mean(fit)),
+        std=std,
+        paper=paper,
+        spec=spec,
+    )
+
+
+def _paper_value(case: int | None, spec: str) -> float | None:
+    if case in PAPER_TABLE and spec.isdigit():
+        return PAPER_TABLE[case].get(int(spec))
+    return None
+
+
+def test_genome(
+    genome: npt.ArrayLike,
+    rooms: Sequence[str],
+    *,
+    trials: int,
+    seed: int,
+    steps: int = 1000,
+    noise: bool = True,
+    case: int | None = None,
+    threads: int | None = None,
+) -> tuple[RoomTest, ...]:
+    """Test ``genome`` with ``trials`` episodes in each room spec of ``rooms``.
+
+    Args:
+        genome: the (57,) controller.
+        rooms: room specs (``"1".."6"`` or TOML paths), in order (the order fixes seeds).
+        trials: episodes per room (k).
+        seed: the run seed the test seeds derive from.
+        steps: steps per episode.
+        noise: sensor noise on or off.
+        case: 1 or 2 to attach the paper's Table 1 values, else None.
+        threads: evaluate's worker threads (results do not depend on it).
+
+    """
+    g = np.asarray(genome, dtype=np.float64).reshape(1, -1)
+    out = []
+    for r, spec in enumerate(rooms):
+        room = load_room(spec)
+        test_seed = seeding.derive(seed, seeding.TEST, r)
+        fit = _core.evaluate(
+            np.tile(g, (trials, 1)),
+            room,
+            steps=steps,
+            seed=test_seed,
+            noise=noise,
+            threads=threads,
+        )
+        out.append(_summary(spec, room, test_seed, fit, _paper_value(case, spec)))
+    return tuple(out)
+
+
+def test_baseline(
+    name: str,
+    rooms: Sequence[str],
+    *,
+    trials: int,
+    seed: int,
+    steps: int = 1000,
+    noise: bool = True,
+) -> tuple[RoomTest, ...]:
+    """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
+    b = list(_core.BASELINES).index(name)
+    out = []
+    for r, spec in enumerate(rooms):
+        room = load_room(spec)
+        test_seed = seeding.derive(seed, seeding.BASELINE, b, r)
+        fit = np.array(
+            [
+                _core.rollout_baseline(
+                    name, room, steps=steps, seed=test_seed, index=j, noise=noise
+                ).fitness
+                for j in range(trials)
+            ]
+        )
+        out.append(_summary(spec, room, test_seed, fit, None))
+    return tuple(out)
+
+
+def format_table(tests: Sequence[RoomTest], *, case: int | None = None, title: str = "") -> str:
+    """Format a Markdown table of exploration % (mean ± sd over the trials), paper beside it."""
+    k = tests[0].fitness.size if tests else 0
+    has_paper = any(t.paper is not None for t in tests)
+    head = ["room", f"exploration % (mean ± sd, {k} trials)", "min", "max"]
+    if has_paper:
+        head.append(f"paper case {case}" if case else "paper")
+    lines = [f"**{title}**", ""] if title else []
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for t in tests:
+        cells = [
+            t.label,
+            f"{t.mean_pct:.1f} ± {t.std_pct:.1f}",
+            f"{100 * t.fitness.min():.1f}",
+            f"{100 * t.fitness.max():.1f}",
+        ]
+        if has_paper:
+            cells.append("" if t.paper is None else f"{t.paper:.1f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    if tests:
+        avg = [
+            "average",
+            f"{np.mean([t.mean_pct for t in tests]):.1f}",
+            "",
+            "",
+        ]
+        if has_paper:
+            papers = [t.paper for t in tests if t.paper is not None]
+            avg.append(f"{np.mean(papers):.1f}" if len(papers) == len(tests) else "")
+        lines.append("| " + " | ".join(avg) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def tables_csv(tests: Sequence[RoomTest]) -> str:
+    """CSV text: one row per room (percentages)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(TABLE_FIELDS)
+    for t in tests:
+        w.writerow(
+            [
+                t.label,
+                t.spec,
+                repr(t.mean_pct),
+                repr(t.std_pct),
+                repr(100 * float(t.fitness.min())),
+                repr(100 * float(t.fitness.max())),
+                t.fitness.size,
+                t.test_seed,
+                "" if t.paper is None else t.paper,
+            ]
+        )
+    return buf.getvalue()
+
+
+def write_tables(
+    out_dir: str | os.PathLike[str], tests: Sequence[RoomTest], *, case: int | None = None
+) -> None:
+    """Write ``table.csv`` and ``table.md`` into ``out_dir``, atomically."""
+    from aemrs.runs import TABLE_CSV, TABLE_MD, atomic_write_text
+
+    atomic_write_text(Path(out_dir) / TABLE_CSV, tables_csv(tests))
+    atomic_write_text(Path(out_dir) / TABLE_MD, format_table(tests, case=case))
+
+
+test_genome.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
+test_baseline.__test__ = False  # type: ignore[attr-defined]

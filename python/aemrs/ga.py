@@ -1,0 +1,126 @@
+"""The genetic algorithm's step as pure numpy functions (domain-notes §4).
+
+Every function takes its randomness from an explicit ``numpy.random.Generator`` (in
+training: ``seeding.generator(seed, seeding.GA, g)`` for generation ``g``), so one
+generation's step depends only on the population, its fitness and that stream.
+
+Layout of the next population (``paper`` scheme, defaults in brackets):
+
+* rows ``0 .. E-1``: the elites [10], best first, copied unchanged;
+* rows ``E .. E+E*K-1``: the children [100], ``K`` per elite in elite order, each elite
+  crossed with ``K`` [10] partners drawn without replacement from the non-elite rest;
+* the remaining rows [90]: new individuals uniform in ``[-r, r]``.
+
+Every non-elite row is then mutated: each gene replaced, with probability
+``mutation_rate``, by a new uniform value. The ``literal`` scheme keeps no elites: the
+children come first and the rest is random. The draws are made in a fixed order (partners,
+crossover, random individuals, mutation mask, mutation values).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from aemrs.config import GAConfig
+
+__all__ = ["crossover", "mutate", "next_generation", "random_population", "rank"]
+
+GENOME_SIZE = 57
+
+
+def random_population(
+    rng: np.random.Generator, n: int, *, init_range: float = 1.0, genes: int = GENOME_SIZE
+) -> npt.NDArray[np.float64]:
+    """``(n, genes)`` genomes uniform in ``[-init_range, init_range]``."""
+    return rng.uniform(-init_range, init_range, size=(n, genes))
+
+
+def rank(fitness: npt.ArrayLike) -> npt.NDArray[np.intp]:
+    """Return the indices from best to worst; ties keep the lower index first (stable)."""
+    f = np.asarray(fitness, dtype=np.float64)
+    return np.argsort(-f, kind="stable")
+
+
+def crossover(
+    rng: np.random.Generator,
+    first: npt.NDArray[np.float64],
+    second: npt.NDArray[np.float64],
+    kind: str = "uniform",
+) -> npt.NDArray[np.float64]:
+    """Cross rows pairwise: one child per pair.
+
+    ``uniform``: each gene from either parent with p = 1/2; ``one-point``:
+    ``first[:c]`` then ``second[c:]``, the cut ``c`` uniform in 1..genes-1.
+    """
+    n, genes = first.shape
+    if kind == "uniform":
+        take_first = rng.random((n, genes)) < 0.5
+    elif kind == "one-point":
+        cuts = rng.integers(1, genes, size=n) if genes > 1 else np.zeros(n, dtype=np.int64)
+        take_first = np.arange(genes)[None, :] < cuts[:, None]
+    else:
+        raise ValueError(f"crossover: unknown kind {kind!r}")
+    return np.where(take_first, first, second)
+
+
+def mutate(
+    rng: np.random.Generator,
+    genomes: npt.NDArray[np.float64],
+    rate: float,
+    *,
+    init_range: float = 1.0,
+) -> npt.NDArray[np.float64]:
+    """Replace each gene with probability ``rate`` by a new uniform value (a new array)."""
+    mask = rng.random(genomes.shape) < rate
+    fresh = rng.uniform(-init_range, init_range, size=int(mask.sum()))
+    out = genomes.copy()
+    out[mask] = fresh
+    return out
+
+
+def next_generation(
+    population: npt.ArrayLike,
+    fitness: npt.ArrayLike,
+    rng: np.random.Generator,
+    config: GAConfig,
+) -> npt.NDArray[np.float64]:
+    """Breed the next population from an evaluated one (see the module docstring).
+
+    Args:
+        population: ``(P, genes)`` float64 genomes, ``P == config.population``.
+        fitness: ``(P,)`` their fitness (higher is better).
+        rng: the generation's random stream.
+        config: the GA settings.
+
+    Returns:
+        A new ``(P, genes)`` float64 array; the inputs are not modified.
+
+    """
+    pop = np.asarray(population, dtype=np.float64)
+    fit = np.asarray(fitness, dtype=np.float64)
+    if pop.ndim != 2 or pop.shape[0] != config.population:
+        raise ValueError(
+            f"population: expected shape ({config.population}, genes), got {pop.shape}"
+        )
+    if fit.shape != (pop.shape[0],):
+        raise ValueError(f"fitness: expected shape ({pop.shape[0]},), got {fit.shape}")
+    genes = pop.shape[1]
+    order = rank(fit)
+    e, k = config.elites, config.partners
+    elites = pop[order[:e]]
+    rest = order[e:]
+    # K distinct partners per elite: the first K of a random permutation of the rest.
+    keys = rng.random((e, rest.size))
+    partner_idx = rest[np.argsort(keys, axis=1, kind="stable")[:, :k]].reshape(-1)
+    children = crossover(rng, np.repeat(elites, k, axis=0), pop[partner_idx], config.crossover)
+    randoms = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
+    fresh = mutate(
+        rng,
+        np.concatenate([children, randoms]),
+        config.mutation_rate,
+        init_range=config.init_range,
+    )
+    if config.n_kept:
+        return np.concatenate([elites, fresh])
+    return fresh

@@ -1,0 +1,213 @@
+"""Run directories on disk: atomic writes, checkpoints, history, the saved genome.
+
+A run directory holds ``config.json``, ``history.csv``, ``best.json``, ``table.csv``,
+``table.md`` and ``checkpoint.npz``. Every file is written to a temporary file in the same
+folder and moved into place with ``os.replace``, so a reader (or a run killed at any moment)
+only ever sees a complete old or a complete new file. Nothing is pickled.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from aemrs import _core
+from aemrs.config import ConfigError
+
+__all__ = [
+    "BEST",
+    "CHECKPOINT",
+    "CONFIG",
+    "GENOME_FORMAT",
+    "GENOME_LAYOUT",
+    "HISTORY",
+    "HISTORY_FIELDS",
+    "TABLE_CSV",
+    "TABLE_MD",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "genome_document",
+    "load_checkpoint",
+    "load_genome",
+    "read_history",
+    "read_json",
+    "save_checkpoint",
+    "write_history",
+    "write_json",
+]
+
+CONFIG = "config.json"
+HISTORY = "history.csv"
+BEST = "best.json"
+TABLE_CSV = "table.csv"
+TABLE_MD = "table.md"
+CHECKPOINT = "checkpoint.npz"
+HISTORY_FIELDS = ("generation", "room", "best", "mean", "worst", "best_so_far", "seconds")
+GENOME_FORMAT = "aemrs-genome"
+GENOME_LAYOUT = (
+    "W1 (5x8, row-major: hidden, input), b1 (5), W2 (2x5, row-major: output, hidden), b2 (2)"
+)
+CHECKPOINT_VERSION = 1
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temp file in the same folder + os.replace)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Write UTF-8 ``text`` to ``path`` atomically."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def write_json(path: str | os.PathLike[str], data: Any) -> None:
+    """Write ``data`` as indented JSON, atomically (floats round-trip exactly)."""
+    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Read a JSON file; a malformed one raises ConfigError naming the file."""
+    text = Path(path).read_text(encoding="utf-8")
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not valid JSON ({exc})") from None
+
+
+def write_history(path: str | os.PathLike[str], rows: Iterable[Mapping[str, Any]]) -> None:
+    """Write the per-generation rows as CSV with the header ``HISTORY_FIELDS``."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(HISTORY_FIELDS)
+    for row in rows:
+        writer.writerow([_csv_value(row[k]) for k in HISTORY_FIELDS])
+    atomic_write_text(path, buf.getvalue())
+
+
+def _csv_value(value: Any) -> Any:
+    return repr(value) if isinstance(value, float) else value
+
+
+def read_history(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """Read ``history.csv`` back (numbers parsed)."""
+    with open(path, encoding="utf-8", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    out = []
+    for row in rows:
+        d: dict[str, Any] = dict(row)
+        d["generation"] = int(d["generation"])
+        for k in ("best", "mean", "worst", "best_so_far", "seconds"):
+            d[k] = float(d[k])
+        out.append(d)
+    return out
+
+
+def save_checkpoint(
+    path: str | os.PathLike[str], state: Mapping[str, Any], arrays: Mapping[str, np.ndarray]
+) -> None:
+    """Save JSON ``state`` and float64 ``arrays`` in one .npz, atomically (no pickle)."""
+    buf = io.BytesIO()
+    payload = {k: np.asarray(v, dtype=np.float64) for k, v in arrays.items()}
+    doc = {"checkpoint_version": CHECKPOINT_VERSION, **state}
+    np.savez(buf, state=np.array(json.dumps(doc, allow_nan=False)), **payload)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def load_checkpoint(
+    path: str | os.PathLike[str],
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Load a checkpoint written by ``save_checkpoint``: (state, arrays)."""
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            state = json.loads(str(npz["state"]))
+            arrays = {k: npz[k] for k in npz.files if k != "state"}
+    except (ValueError, KeyError, json.JSONDecodeError, EOFError) as exc:
+        raise ConfigError(f"{path}: not a valid aemrs checkpoint ({exc})") from None
+    if state.get("checkpoint_version") != CHECKPOINT_VERSION:
+        raise ConfigError(
+            f"{path}: checkpoint_version: expected {CHECKPOINT_VERSION}, "
+            f"got {state.get('checkpoint_version')!r}"
+        )
+    return state, arrays
+
+
+def genome_document(
+    genome: npt.ArrayLike,
+    *,
+    fitness: float,
+    generation: int,
+    seed: int,
+    config: Mapping[str, Any],
+) -> dict[str, Any]:
+    """Build the ``best.json`` document for a genome (plain numbers, layout and config)."""
+    g = np.asarray(genome, dtype=np.float64)
+    return {
+        "format": GENOME_FORMAT,
+        "version": 1,
+        "aemrs_version": _core.__version__,
+        "genome_size": int(g.size),
+        "layout": GENOME_LAYOUT,
+        "genome": [float(x) for x in g],
+        "fitness": float(fitness),
+        "generation": int(generation),
+        "seed": int(seed),
+        "config": dict(config),
+    }
+
+
+def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any]]:
+    """Read a saved genome (``best.json``): the (57,) float64 genome and the whole JSON.
+
+    Raises:
+        GenomeError: the file is not an aemrs genome; the message names the file and field.
+        OSError: the file cannot be read.
+
+    """
+    text = Path(path).read_text(encoding="utf-8")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _core.GenomeError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(doc, dict):
+        raise _core.GenomeError(f"{path}: expected a JSON object (an aemrs genome file)")
+    if doc.get("format") != GENOME_FORMAT:
+        raise _core.GenomeError(
+            f"{path}: field 'format': expected {GENOME_FORMAT!r}, got {doc.get('format')!r}"
+        )
+    if doc.get("version") != 1:
+        raise _core.GenomeError(f"{path}: field 'version': expected 1, got {doc.get('version')!r}")
+    genes = doc.get("genome")
+    size = _core.GENOME_SIZE
+    if not isinstance(genes, list) or len(genes) != size:
+        got = f"{len(genes)} items" if isinstance(genes, list) else type(genes).__name__
+        raise _core.GenomeError(
+            f"{path}: field 'genome': expected a list of {size} numbers, got {got}"
+        )
+    for i, x in enumerate(genes):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise _core.GenomeError(
+                f"{path}: field 'genome', item {i}: expected a finite number, got {x!r}"
+            )
+    return np.array(genes, dtype=np.float64), doc

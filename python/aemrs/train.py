@@ -1,0 +1,322 @@
+"""The training loop: evolve, checkpoint every generation, resume exactly, test the result.
+
+``train(config)`` runs the schedule of ``config`` generation by generation. Generation
+``g`` evaluates its population with one ``aemrs.evaluate`` call per trial ``t`` (seed
+``seeding.derive(seed, EVAL, g, t)``), then draws the next population from
+``seeding.generator(seed, GA, g)``. The initial population comes from
+``seeding.generator(seed, INIT)``. A run therefore needs no saved RNG state: the checkpoint
+(population, history, best individuals) is enough to continue bit for bit.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from aemrs import _core, ga, runs, seeding
+from aemrs.callbacks import GenerationRecord, TrainCallback
+from aemrs.config import ConfigError, TrainConfig, load_room
+from aemrs.evaluation import RoomTest, test_genome, write_tables
+
+__all__ = ["RUN_FORMAT", "TrainInterrupted", "TrainResult", "read_run_config", "train"]
+
+RUN_FORMAT = "aemrs-run"
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrainResult:
+    """A finished, tested run.
+
+    ``best_genome`` is the individual handed on (``config.select``), with its training
+    fitness ``best_fitness`` from generation ``best_generation``; ``history`` holds one
+    dict per generation with the keys of ``runs.HISTORY_FIELDS``; ``tests`` the chosen
+    individual's test trials in ``config.test_rooms``.
+    """
+
+    config: TrainConfig
+    seed: int
+    best_genome: np.ndarray
+    best_fitness: float
+    best_generation: int
+    history: list[dict[str, Any]]
+    out_dir: Path | None
+    tests: tuple[RoomTest, ...]
+    resumed_from: int = 0
+
+
+class TrainInterrupted(KeyboardInterrupt):
+    """Ctrl-C during ``train``: the last checkpoint is on disk (when there is a run dir)."""
+
+    def __init__(self, out_dir: Path | None, completed: int) -> None:
+        super().__init__(f"interrupted after {completed} generations")
+        self.out_dir = out_dir
+        self.completed = completed
+
+
+def _run_doc(config: TrainConfig) -> dict[str, Any]:
+    return {
+        "format": RUN_FORMAT,
+        "version": 1,
+        "aemrs_version": _core.__version__,
+        "seed": config.seed,
+        "config": config.to_dict(),
+    }
+
+
+def read_run_config(out_dir: str | Path) -> TrainConfig:
+    """Read the config saved in a run directory's ``config.json``."""
+    path = Path(out_dir) / runs.CONFIG
+    if not path.is_file():
+        raise ConfigError(f"{out_dir}: not an aemrs run directory (no {runs.CONFIG})")
+    doc = runs.read_json(path)
+    if not isinstance(doc, dict) or doc.get("format") != RUN_FORMAT:
+        raise ConfigError(f"{path}: field 'format': expected {RUN_FORMAT!r}")
+    try:
+        return TrainConfig.from_dict(doc.get("config"))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+class _State:
+    """What a checkpoint holds: everything needed to continue the run."""
+
+    def __init__(self, config: TrainConfig) -> None:
+        self.next_generation = 0
+        self.saved = 0
+        self.population = ga.random_population(
+            seeding.generator(config.seed, seeding.INIT),
+            config.ga.population,
+            init_range=config.ga.init_range,
+            genes=_core.GENOME_SIZE,
+        )
+        self.history: list[dict[str, Any]] = []
+        self.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
+        self.last_best = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
+
+    def save(self, path: Path) -> None:
+        state = {
+            "next_generation": self.next_generation,
+            "history": self.history,
+            "best_ever": [self.best_ever[0], self.best_ever[1]],
+            "last_best": [self.last_best[0], self.last_best[1]],
+        }
+        arrays = {
+            "population": self.population,
+            "best_ever_genome": self.best_ever[2],
+            "last_best_genome": self.last_best[2],
+        }
+        runs.save_checkpoint(path, state, arrays)
+
+    def load(self, path: Path, config: TrainConfig) -> None:
+        state, arrays = runs.load_checkpoint(path)
+        try:
+            pop = arrays["population"]
+            if pop.shape != (config.ga.population, _core.GENOME_SIZE):
+                raise ValueError(f"population shape {pop.shape}")
+            nxt = int(state["next_generation"])
+            if not 1 <= nxt <= config.generations or len(state["history"]) != nxt:
+                raise ValueError(f"next_generation {nxt}")
+            self.next_generation = nxt
+            self.population = pop
+            self.history = list(state["history"])
+            fe, ge = state["best_ever"]
+            fl, gl = state["last_best"]
+            self.best_ever = (float(fe), int(ge), arrays["best_ever_genome"])
+            self.last_best = (float(fl), int(gl), arrays["last_best_genome"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{path}: checkpoint does not match the run ({exc})") from None
+
+
+def _prepare_dir(config: TrainConfig | None, out: Path, resume: bool) -> TrainConfig:
+    if resume:
+        saved = read_run_config(out)
+        if config is not None and config != saved:
+            raise ConfigError(
+                f"{out}: the given config differs from the run's {runs.CONFIG}; "
+                "resume with the saved config (pass None)"
+            )
+        return saved
+    assert config is not None
+    if (out / runs.CONFIG).exists() or (out / runs.CHECKPOINT).exists():
+        raise ConfigError(
+            f"{out}: already holds a run; resume it (aemrs train --resume {out}) "
+            "or choose another --out"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    runs.write_json(out / runs.CONFIG, _run_doc(config))
+    return config
+
+
+def train(
+    config: TrainConfig | None,
+    *,
+    out_dir: str | Path | None = None,
+    callbacks: Iterable[TrainCallback] = (),
+    resume: bool = False,
+    threads: int | None = None,
+) -> TrainResult:
+    """Run (or resume) a training run, test its chosen individual and save everything.
+
+    Args:
+        config: the run's config; with ``resume`` it may be ``None`` (the saved one is used).
+        out_dir: the run directory (config, history, checkpoint, best genome, tables), or
+            ``None`` to keep everything in memory.
+        callbacks: observers (``aemrs.callbacks.TrainCallback``); they never change the run.
+        resume: continue the run in ``out_dir`` from its last checkpoint.
+        threads: worker threads for ``evaluate`` (the results do not depend on it).
+
+    Raises:
+        ConfigError: bad config, an existing run without ``resume``, a broken run dir.
+        TrainInterrupted: Ctrl-C; with ``out_dir`` the last generation is checkpointed.
+
+    """
+    out = Path(out_dir) if out_dir is not None else None
+    if resume and out is None:
+        raise ConfigError("resume: needs the run directory (out_dir)")
+    if out is not None:
+        config = _prepare_dir(config, out, resume)
+    if not isinstance(config, TrainConfig):
+        raise ConfigError(f"config: expected a TrainConfig, got {type(config).__name__}")
+    cbs = tuple(callbacks)
+    state = _State(config)
+    ckpt = out / runs.CHECKPOINT if out is not None else None
+    if resume and ckpt is not None and ckpt.exists():
+        state.load(ckpt, config)
+    resumed_from = state.next_generation
+    if out is not None:
+        runs.write_history(out / runs.HISTORY, state.history)
+    state.saved = resumed_from
+    try:
+        for cb in cbs:
+            cb.on_start(config, resumed_from=resumed_from)
+        _evolve(config, state, ckpt, out, cbs, threads)
+        return _finish(config, state, out, cbs, threads, resumed_from)
+    except KeyboardInterrupt:
+        raise TrainInterrupted(out, state.saved if out is not None else 0) from None
+
+
+def _evolve(
+    config: TrainConfig,
+    state: _State,
+    ckpt: Path | None,
+    out: Path | None,
+    cbs: tuple[TrainCallback, ...],
+    threads: int | None,
+) -> None:
+    room = None
+    current_stage = -1
+    total = config.generations
+    for g in range(state.next_generation, total):
+        t0 = time.perf_counter()
+        stage = config.stage_of(g)
+        if stage != current_stage:
+            spec = config.schedule[stage]
+            room = load_room(spec.room)
+            current_stage = stage
+            for cb in cbs:
+                cb.on_room(stage, room, spec.label, g)
+        seeds = tuple(seeding.derive(config.seed, seeding.EVAL, g, t) for t in range(config.trials))
+        fit = np.zeros(config.ga.population)
+        for s in seeds:
+            fit += _core.evaluate(
+                state.population,
+                room,
+                steps=config.steps,
+                seed=s,
+                noise=config.noise,
+                threads=threads,
+            )
+        fit /= config.trials
+        b = int(np.argmax(fit))
+        best_genome = state.population[b].copy()
+        if fit[b] > state.best_ever[0]:
+            state.best_ever = (float(fit[b]), g, best_genome)
+        state.last_best = (float(fit[b]), g, best_genome)
+        evaluated = state.population
+        if g + 1 < total:
+            rng = seeding.generator(config.seed, seeding.GA, g)
+            state.population = ga.next_generation(evaluated, fit, rng, config.ga)
+        seconds = time.perf_counter() - t0
+        row = {
+            "generation": g,
+            "room": config.schedule[stage].label,
+            "best": float(fit[b]),
+            "mean": float(np.mean(fit)),
+            "worst": float(np.min(fit)),
+            "best_so_far": state.best_ever[0],
+            "seconds": seconds,
+        }
+        state.history.append(row)
+        state.next_generation = g + 1
+        if ckpt is not None and out is not None:
+            state.save(ckpt)
+            state.saved = g + 1
+            runs.write_history(out / runs.HISTORY, state.history)
+        record = GenerationRecord(
+            generation=g,
+            stage=stage,
+            room=room,
+            room_label=row["room"],
+            best=row["best"],
+            mean=row["mean"],
+            worst=row["worst"],
+            best_so_far=row["best_so_far"],
+            seconds=seconds,
+            best_genome=best_genome,
+            best_index=b,
+            eval_seeds=seeds,
+            steps=config.steps,
+            noise=config.noise,
+        )
+        for cb in cbs:
+            cb.on_generation(record)
+
+
+def _finish(
+    config: TrainConfig,
+    state: _State,
+    out: Path | None,
+    cbs: tuple[TrainCallback, ...],
+    threads: int | None,
+    resumed_from: int,
+) -> TrainResult:
+    fitness, generation, genome = state.last_best if config.select == "last" else state.best_ever
+    tests = test_genome(
+        genome,
+        config.test_rooms,
+        trials=config.test_trials,
+        seed=config.seed,
+        steps=config.steps,
+        noise=config.noise,
+        case=config.case,
+        threads=threads,
+    )
+    if out is not None:
+        doc = runs.genome_document(
+            genome,
+            fitness=fitness,
+            generation=generation,
+            seed=config.seed,
+            config=config.to_dict(),
+        )
+        runs.write_json(out / runs.BEST, doc)
+        write_tables(out, tests, case=config.case)
+    result = TrainResult(
+        config=config,
+        seed=config.seed,
+        best_genome=np.array(genome, dtype=np.float64),
+        best_fitness=float(fitness),
+        best_generation=int(generation),
+        history=[dict(r) for r in state.history],
+        out_dir=out,
+        tests=tests,
+        resumed_from=resumed_from,
+    )
+    for cb in cbs:
+        cb.on_finish(result)
+    return result
