@@ -1,0 +1,205 @@
+"""The ``aemrs replay`` and ``aemrs figures`` commands, and the ``--rerun*`` train options.
+
+``cli.py`` registers ``replay`` and ``figures`` on the ``aemrs`` group. ``rerun_options``
+adds ``--rerun FILE``, ``--rerun-spawn`` and ``--rerun-connect URL`` to a command and
+``make_recorder`` turns their values into a :class:`aemrs.recording.RerunRecorder` (or
+``None``), so ``train`` can offer the same options without importing rerun when unused.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+__all__ = ["figures", "make_recorder", "replay", "rerun_options"]
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def rerun_options(f: F) -> F:
+    """Add ``--rerun FILE``, ``--rerun-spawn`` and ``--rerun-connect URL`` to a command."""
+    f = click.option(
+        "--rerun-connect",
+        "rerun_connect",
+        metavar="URL",
+        default=None,
+        help="Stream to a running rerun viewer, e.g. rerun+http://127.0.0.1:9876/proxy.",
+    )(f)
+    f = click.option(
+        "--rerun-spawn",
+        "rerun_spawn",
+        is_flag=True,
+        default=False,
+        help="Start a rerun viewer and stream to it (never done unless asked).",
+    )(f)
+    f = click.option(
+        "--rerun",
+        "rerun_path",
+        type=click.Path(dir_okay=False, writable=True, path_type=Path),
+        default=None,
+        help="Write a rerun recording (.rrd) while running; see docs/recordings.md.",
+    )(f)
+    return f
+
+
+def make_recorder(
+    rerun_path: Path | None, rerun_spawn: bool, rerun_connect: str | None
+) -> Any | None:
+    """Build a ``RerunRecorder`` from the ``rerun_options`` values (``None`` if none given).
+
+    Raises:
+        click.UsageError: rerun is missing or the recording's folder does not exist.
+
+    """
+    if rerun_path is None and not rerun_spawn and rerun_connect is None:
+        return None
+    with _user_errors("--rerun"):
+        from aemrs.recording import RerunRecorder
+
+        return RerunRecorder(path=rerun_path, spawn=rerun_spawn, connect=rerun_connect)
+
+
+@contextlib.contextmanager
+def _user_errors(what: str) -> Iterator[None]:
+    """Turn aemrs' input errors and unreadable files into one-line usage errors (exit 2)."""
+    import aemrs
+
+    try:
+        yield
+    except aemrs.AemrsError as exc:
+        raise click.UsageError(str(exc)) from None
+    except OSError as exc:
+        name = exc.filename if exc.filename is not None else what
+        raise click.UsageError(f"{name}: {exc.strerror or exc}") from None
+
+
+def _default_seed(doc: dict[str, Any], spec: str) -> tuple[int, str]:
+    """Return the run's test seed for ``spec`` when it is one of its test rooms, else 0."""
+    from aemrs import seeding
+
+    config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+    rooms = [str(r) for r in config.get("test_rooms", [])]
+    seed = doc.get("seed", config.get("seed"))
+    if isinstance(seed, int) and spec in rooms:
+        r = rooms.index(spec)
+        return seeding.derive(seed, seeding.TEST, r), f"test room {r} of the run (seed {seed})"
+    return 0, "seed 0 (the room is not one of the run's test rooms)"
+
+
+@click.command("replay")
+@click.argument("best", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option(
+    "--room",
+    "room_spec",
+    default="1",
+    show_default=True,
+    help="Bundled room number 1..6 or a room TOML file.",
+)
+@click.option(
+    "--trial",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Test trial j: the noise stream index.",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(0, 2**64 - 1),
+    default=None,
+    help="Simulator seed [default: the run's test seed for this room].",
+)
+@click.option(
+    "--steps", type=click.IntRange(min=1), default=None, help="Steps [default: the run's]."
+)
+@click.option("--noise/--no-noise", default=None, help="Sensor noise [default: the run's].")
+@rerun_options
+def replay(
+    best: Path,
+    room_spec: str,
+    trial: int,
+    seed: int | None,
+    steps: int | None,
+    noise: bool | None,
+    rerun_path: Path | None,
+    rerun_spawn: bool,
+    rerun_connect: str | None,
+) -> None:
+    """Replay one episode of the genome in BEST.json step by step into a rerun recording.
+
+    By default it is test trial 0 in the room, exactly as scored in the run's table.csv.
+    Shows the robot, its heading, its eight sensors' rays and readings, the chosen action
+    and the zones filling in.
+    """
+    if rerun_path is None and not rerun_spawn and rerun_connect is None:
+        raise click.UsageError(
+            "replay needs --rerun FILE.rrd, --rerun-spawn or --rerun-connect URL"
+        )
+    with _user_errors(str(best)):
+        import aemrs
+        from aemrs.config import load_room, parse_rooms, room_label
+        from aemrs.recording import record_replay
+        from aemrs.runs import load_genome
+
+        genome, doc = load_genome(best)
+        spec = parse_rooms(room_spec, where="--room")[0]
+        room = load_room(spec)
+        config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+        steps = steps if steps is not None else int(config.get("steps", 1000))
+        noise = noise if noise is not None else bool(config.get("noise", True))
+        where = "--seed"
+        if seed is None:
+            seed, where = _default_seed(doc, spec)
+        episode = aemrs.rollout(genome, room, seed=seed, index=trial, steps=steps, noise=noise)
+        label = room_label(spec)
+        record_replay(
+            episode,
+            room,
+            path=rerun_path,
+            spawn=rerun_spawn,
+            connect=rerun_connect,
+            recording_id=f"replay-{label}-{seed}-{trial}".replace(" ", "-"),
+            title=f"aemrs replay: {best.name} in {label}, trial {trial}",
+        )
+    click.echo(
+        f"{label}, trial {trial}, {where}: {100 * episode.fitness:.1f} % explored "
+        f"({episode.visited} of {episode.max_zones} zones in {steps} steps)"
+    )
+    if rerun_path is not None:
+        click.echo(f"wrote {rerun_path} (open it with: rerun {rerun_path})")
+
+
+@click.command("figures")
+@click.argument(
+    "run_dir",
+    required=False,
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+)
+@click.option(
+    "--gallery",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also draw the six bundled rooms into this PNG.",
+)
+def figures(run_dir: Path | None, gallery: Path | None) -> None:
+    """Write PNG figures of a finished run into RUN_DIR/figures.
+
+    paths.png: the chosen individual's test trial 0 in each test room (zones shaded, walls
+    and circles, start marked); fitness.png: best / mean / worst per generation with the
+    room changes marked. Needs matplotlib (pip install 'aemrs[figures]').
+    """
+    if run_dir is None and gallery is None:
+        raise click.UsageError("give a RUN_DIR, --gallery FILE.png, or both")
+    with _user_errors(str(run_dir or gallery)):
+        from aemrs import figures as fig
+
+        written = []
+        if run_dir is not None:
+            written += fig.write_run_figures(run_dir)
+        if gallery is not None:
+            written.append(fig.rooms_gallery(gallery))
+    for path in written:
+        click.echo(f"wrote {path}")

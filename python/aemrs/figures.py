@@ -1,0 +1,282 @@
+"""PNG figures with matplotlib's Agg backend: paths in the test rooms, fitness, room gallery.
+
+matplotlib is an optional extra (``pip install 'aemrs[figures]'``) imported only when a
+figure is drawn; no pyplot, so no global backend state is touched. Every PNG is written
+atomically (temporary file in the same folder, then ``os.replace``).
+
+* :func:`paths_figure` - the chosen individual's test trial 0 in each room (the paper's
+  Figures 5-10): visited zones shaded, walls and circles drawn, start marked.
+* :func:`fitness_figure` - best / mean / worst per generation with room changes marked
+  (Figures 11-14).
+* :func:`rooms_gallery` - the six bundled rooms.
+* :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+import aemrs
+from aemrs import seeding
+
+if TYPE_CHECKING:
+    from aemrs._core import Episode, Room
+
+__all__ = ["fitness_figure", "paths_figure", "rooms_gallery", "write_run_figures"]
+
+DPI = 100
+_UNREACHABLE = (0.55, 0.55, 0.55, 0.75)
+_VISITED = (0.35, 0.62, 1.0, 0.45)
+_FITNESS_STYLE = (
+    ("best", "tab:green", "-"),
+    ("mean", "tab:blue", "-"),
+    ("worst", "tab:red", "-"),
+    ("best_so_far", "0.5", ":"),
+)
+
+
+def _new_figure(width: float, height: float) -> Any:
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise aemrs.AemrsError("figures need matplotlib: pip install 'aemrs[figures]'") from exc
+    return Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+
+
+def _save(fig: Any, path: Path) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from aemrs.runs import atomic_write_bytes
+
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(path, buf.getvalue())
+    return path
+
+
+def draw_room(ax: Any, room: Room, episode: Episode | None = None, *, title: str = "") -> None:
+    """Draw ``room`` on ``ax`` (mm, y up): zones, walls, circles, start, and a path if given.
+
+    Args:
+        ax: A matplotlib Axes.
+        room: The room.
+        episode: An episode in ``room`` whose visited zones and path are drawn.
+        title: The axes title.
+
+    """
+    from matplotlib.patches import Circle
+
+    size = float(room.size)
+    zones = np.asarray(episode.zone_map if episode is not None else room.zone_map())
+    rgba = np.zeros((*zones.shape, 4))
+    rgba[zones < 0] = _UNREACHABLE
+    rgba[zones > 0] = _VISITED
+    ax.imshow(rgba, origin="lower", extent=(0, size, 0, size), interpolation="nearest", zorder=0)
+    for x0, y0, x1, y1 in np.asarray(room.walls).reshape(-1, 4):
+        ax.plot([x0, x1], [y0, y1], color="black", linewidth=2.0, solid_capstyle="round")
+    for x, y, r in np.asarray(room.obstacles).reshape(-1, 3):
+        ax.add_patch(Circle((x, y), r, fill=False, edgecolor="black", linewidth=1.5))
+    if episode is not None:
+        poses = np.asarray(episode.poses)
+        ax.plot(poses[:, 0], poses[:, 1], color="navy", linewidth=0.8, zorder=3)
+        end = poses[-1]
+        ax.add_patch(Circle((end[0], end[1]), aemrs.ROBOT_RADIUS, color="darkorange", zorder=4))
+    x, y, heading = room.start
+    ax.plot([x], [y], marker="o", color="red", markersize=6, zorder=5)
+    ax.annotate("start", (x, y), xytext=(6, 6), textcoords="offset points", color="red")
+    ax.arrow(x, y, 80 * np.cos(heading), 80 * np.sin(heading), color="red", width=8, zorder=5)
+    pad = 0.02 * size
+    ax.set_xlim(-pad, size + pad)
+    ax.set_ylim(-pad, size + pad)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title, fontsize=11)
+
+
+def _grid(n: int) -> tuple[int, int]:
+    cols = 3 if n > 4 else max(1, min(n, 2))
+    return -(-n // cols), cols
+
+
+def paths_figure(
+    genome: npt.ArrayLike,
+    rooms: Sequence[tuple[str, Room, int]],
+    path: str | Path,
+    *,
+    steps: int = 1000,
+    noise: bool = True,
+    title: str = "",
+    notes: Sequence[str] | None = None,
+) -> Path:
+    """Draw the path of ``genome`` in each room: trial 0, ``rollout(..., seed, index=0)``.
+
+    Args:
+        genome: The (57,) controller.
+        rooms: ``(label, room, test_seed)`` per panel.
+        path: Output PNG.
+        steps: Steps per episode.
+        noise: Sensor noise on or off (as in the run).
+        title: Figure title.
+        notes: One more title line per panel (e.g. the mean over all test trials).
+
+    Returns:
+        The PNG's path.
+
+    """
+    rows, cols = _grid(len(rooms))
+    fig = _new_figure(4.0 * cols, 4.3 * rows + (0.3 if title else 0.0))
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    for i, (ax, (label, room, seed)) in enumerate(zip(axes, rooms, strict=False)):
+        ep = aemrs.rollout(genome, room, seed=seed, index=0, steps=steps, noise=noise)
+        text = f"{label}: trial 0 explored {100 * ep.fitness:.1f} %"
+        if notes is not None and notes[i]:
+            text += f"\n{notes[i]}"
+        draw_room(ax, room, ep, title=text)
+    for ax in axes[len(rooms) :]:
+        ax.set_axis_off()
+    if title:
+        fig.suptitle(title, fontsize=13)
+    return _save(fig, Path(path))
+
+
+def fitness_figure(
+    history: Sequence[Mapping[str, Any]], path: str | Path, *, title: str = ""
+) -> Path:
+    """Plot best / mean / worst fitness (and best so far) per generation, room changes marked.
+
+    Args:
+        history: Rows with ``generation``, ``room``, ``best``, ``mean``, ``worst``,
+            ``best_so_far`` (as in ``history.csv``).
+        path: Output PNG.
+        title: Axes title.
+
+    Returns:
+        The PNG's path.
+
+    """
+    if not history:
+        raise aemrs.AemrsError(f"{path}: no generations to plot (empty history)")
+    fig = _new_figure(9.0, 4.8)
+    ax = fig.subplots()
+    gens = np.array([int(r["generation"]) for r in history])
+    for key, color, style in _FITNESS_STYLE:
+        values = 100.0 * np.array([float(r[key]) for r in history])
+        ax.plot(gens, values, style, color=color, label=key.replace("_", " "), linewidth=1.6)
+    rooms = [str(r["room"]) for r in history]
+    top = 100.0 * max(float(r["best_so_far"]) for r in history)
+    for i, room in enumerate(rooms):
+        if i == 0 or room != rooms[i - 1]:
+            if i:
+                ax.axvline(gens[i] - 0.5, color="black", linestyle="--", linewidth=1.0)
+            ax.annotate(
+                room, (gens[i], top), xytext=(4, 8), textcoords="offset points", fontsize=10
+            )
+    ax.set_xlabel("generation")
+    ax.set_ylabel("fitness: explored zones, %")
+    ax.set_ylim(0, min(100.0, top * 1.15 + 2))
+    ax.set_xlim(gens[0] - 0.5, gens[-1] + 0.5)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    ax.set_title(title)
+    return _save(fig, Path(path))
+
+
+def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = None) -> Path:
+    """Draw rooms side by side (default: the six bundled rooms), unreachable zones shaded.
+
+    Args:
+        path: Output PNG.
+        rooms: ``(label, room)`` pairs; ``None`` for the bundled rooms 1..6.
+
+    Returns:
+        The PNG's path.
+
+    """
+    if rooms is None:
+        rooms = [(f"Room {n}", aemrs.Room.bundled(n)) for n in range(1, 7)]
+    rows, cols = _grid(len(rooms))
+    fig = _new_figure(4.0 * cols, 4.1 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    for ax, (label, room) in zip(axes, rooms, strict=False):
+        draw_room(ax, room, title=f"{label}: {room.name} (Z_max {room.max_zones})")
+    for ax in axes[len(rooms) :]:
+        ax.set_axis_off()
+    return _save(fig, Path(path))
+
+
+def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
+    if not path.is_file():
+        return {}
+    with path.open(encoding="utf-8", newline="") as fh:
+        return {
+            row["room"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
+            for row in csv.DictReader(fh)
+        }
+
+
+def write_run_figures(run_dir: str | Path) -> list[Path]:
+    """Write ``figures/paths.png`` and ``figures/fitness.png`` for a finished run directory.
+
+    The test paths are rebuilt from ``best.json`` and ``config.json``: test room ``r`` uses
+    ``seeding.derive(seed, seeding.TEST, r)``, trial 0, as in ``aemrs.evaluation``.
+
+    Args:
+        run_dir: A run directory written by ``aemrs train``.
+
+    Returns:
+        The written PNG paths.
+
+    Raises:
+        aemrs.AemrsError: Not a run directory, or a file in it is missing or invalid.
+
+    """
+    from aemrs import runs
+    from aemrs.config import ConfigError, load_room, room_label
+    from aemrs.train import read_run_config
+
+    run = Path(run_dir)
+    config = read_run_config(run)
+    for name in (runs.HISTORY, runs.BEST):
+        if not (run / name).is_file():
+            raise ConfigError(f"{run}: no {name} (has the run finished?)")
+    genome, _ = runs.load_genome(run / runs.BEST)
+    history = runs.read_history(run / runs.HISTORY)
+    table = _read_table(run / runs.TABLE_CSV)
+    rooms = []
+    for r, spec in enumerate(config.test_rooms):
+        label = room_label(spec)
+        seed = seeding.derive(config.seed, seeding.TEST, r)
+        rooms.append((label, load_room(spec), seed))
+    case = f"case {config.case}, " if config.case else ""
+    name = f"{case}seed {config.seed}"
+    figures = run / "figures"
+    out = [
+        paths_figure(
+            genome,
+            rooms,
+            figures / "paths.png",
+            steps=config.steps,
+            noise=config.noise,
+            title=f"Chosen individual in the test rooms ({name})",
+            notes=[_note(table, label) for label, _, _ in rooms],
+        ),
+        fitness_figure(history, figures / "fitness.png", title=f"Fitness evolution ({name})"),
+    ]
+    return out
+
+
+def _note(table: Mapping[str, tuple[float, float, int]], label: str) -> str:
+    if label not in table:
+        return ""
+    mean, std, k = table[label]
+    return f"all {k} trials: {mean:.1f} ± {std:.1f} %"
