@@ -1,0 +1,110 @@
+//! Scripted baseline controllers, scored with the same sensors and actions as the network.
+
+use crate::controller::Controller;
+use crate::error::{Error, Result};
+use crate::rng::StreamRng;
+use crate::robot::Action;
+use crate::sensor::SENSORS;
+
+/// Names of the baselines, as accepted by [`Baseline::by_name`].
+pub const BASELINES: [&str; 3] = ["random", "bouncer", "wall-follower"];
+
+/// Reading above which the wall follower treats the wall ahead as blocking.
+const FRONT_BLOCKED: f64 = 0.2;
+/// Lost-wall turns after which the wall follower gives up and goes straight.
+const GIVE_UP: u32 = 12;
+
+/// A scripted controller.
+#[derive(Debug, Clone)]
+pub enum Baseline {
+    /// Each step one of the four actions, uniformly at random.
+    Random,
+    /// Roomba-style: straight on until a front sensor (1–4) sees something, then a random
+    /// number (1–6) of 30° turns in a random direction, then straight on again.
+    Bouncer {
+        /// Turns still to make.
+        pending: u32,
+        /// Their direction.
+        turn: Action,
+    },
+    /// Right-hand wall follower: turn left when the front (2, 3) is blocked, go on while
+    /// the right side (4, 5) sees the wall, turn right and go on to find it again when lost;
+    /// straight on when no wall has been seen.
+    WallFollower {
+        /// Turn-and-go cycles since the wall was last seen (`None`: no wall yet).
+        lost: Option<u32>,
+        /// Whether the last action was a search turn (then go forward).
+        turned: bool,
+    },
+}
+
+impl Baseline {
+    /// The baseline called `name` (see [`BASELINES`]).
+    pub fn by_name(name: &str) -> Result<Baseline> {
+        match name {
+            "random" => Ok(Baseline::Random),
+            "bouncer" => Ok(Baseline::Bouncer {
+                pending: 0,
+                turn: Action::Left,
+            }),
+            "wall-follower" => Ok(Baseline::WallFollower {
+                lost: None,
+                turned: false,
+            }),
+            other => Err(Error::genome(format!(
+                "unknown baseline {other:?}; expected one of {}",
+                BASELINES.join(", ")
+            ))),
+        }
+    }
+}
+
+impl Controller for Baseline {
+    fn act(&mut self, s: &[f64; SENSORS], rng: &mut StreamRng) -> Action {
+        match self {
+            Baseline::Random => Action::ALL[rng.below(4) as usize],
+            Baseline::Bouncer { pending, turn } => {
+                if *pending == 0 && s[1..=4].iter().any(|&v| v > 0.0) {
+                    *pending = 1 + rng.below(6);
+                    *turn = if rng.below(2) == 0 {
+                        Action::Left
+                    } else {
+                        Action::Right
+                    };
+                }
+                if *pending > 0 {
+                    *pending -= 1;
+                    *turn
+                } else {
+                    Action::Forward
+                }
+            }
+            Baseline::WallFollower { lost, turned } => {
+                let front = s[2].max(s[3]);
+                let right = s[4].max(s[5]);
+                let action = if front > FRONT_BLOCKED {
+                    *lost = Some(0);
+                    Action::Left
+                } else if right > 0.0 {
+                    *lost = Some(0);
+                    Action::Forward
+                } else if *turned {
+                    Action::Forward
+                } else {
+                    match lost {
+                        Some(n) if *n < GIVE_UP => {
+                            *n += 1;
+                            Action::Right
+                        }
+                        _ => {
+                            *lost = None;
+                            Action::Forward
+                        }
+                    }
+                };
+                *turned = action == Action::Right;
+                action
+            }
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! Room geometry for queries: parry2d shapes, the one nalgebra → parry conversion, and a
+//! culling grid that lists, per cell, the shapes a robot in that cell can sense or touch.
+
+use nalgebra::{Point2, Vector2};
+use parry2d_f64::math::Vector;
+use parry2d_f64::query::{PointQuery, Ray, RayCast};
+use parry2d_f64::shape::{Ball, Capsule, Segment};
+
+/// Converts a nalgebra point (the robot's kinematics) to parry's vector type.
+#[inline]
+pub fn to_parry(p: &Point2<f64>) -> Vector {
+    Vector::new(p.x, p.y)
+}
+
+/// Converts a nalgebra direction to parry's vector type.
+#[inline]
+pub fn dir_to_parry(v: &Vector2<f64>) -> Vector {
+    Vector::new(v.x, v.y)
+}
+
+/// Gap below which a robot disc counts as touching a shape, mm (floating-point slack).
+pub const CONTACT_TOLERANCE: f64 = 1e-9;
+
+/// One solid thing in a room: a wall segment or a circular obstacle.
+#[derive(Debug, Clone)]
+pub enum Shape {
+    /// A wall: a zero-thickness segment.
+    Wall(Segment),
+    /// A circular obstacle.
+    Circle {
+        /// Centre, mm.
+        center: Vector,
+        /// The disc, centred at the origin.
+        ball: Ball,
+    },
+}
+
+impl Shape {
+    /// Distance from `p` to the shape (0 inside a circle), mm.
+    #[inline]
+    pub fn distance(&self, p: Vector) -> f64 {
+        match self {
+            Shape::Wall(s) => s.distance_to_local_point(p, true),
+            Shape::Circle { center, ball } => ball.distance_to_local_point(p - *center, true),
+        }
+    }
+
+    /// The point of the shape nearest to `p`.
+    #[inline]
+    pub fn closest_point(&self, p: Vector) -> Vector {
+        match self {
+            Shape::Wall(s) => s.project_local_point(p, true).point,
+            Shape::Circle { center, ball } => {
+                ball.project_local_point(p - *center, true).point + *center
+            }
+        }
+    }
+
+    /// Distance along the unit direction `dir` from `origin` to the shape, if within `max`.
+    #[inline]
+    pub fn ray_distance(&self, origin: Vector, dir: Vector, max: f64) -> Option<f64> {
+        match self {
+            Shape::Wall(s) => s.cast_local_ray(&Ray::new(origin, dir), max, true),
+            Shape::Circle { center, ball } => {
+                ball.cast_local_ray(&Ray::new(origin - *center, dir), max, true)
+            }
+        }
+    }
+
+    /// The shape grown by `radius`: the set of disc centres that touch it.
+    fn inflated(&self, radius: f64) -> Inflated {
+        match self {
+            Shape::Wall(s) => Inflated::Capsule(Capsule::new(s.a, s.b, radius)),
+            Shape::Circle { center, ball } => Inflated::Ball {
+                center: *center,
+                ball: Ball::new(ball.radius + radius),
+            },
+        }
+    }
+
+    /// Axis-aligned bounds (min, max).
+    fn bounds(&self) -> (Vector, Vector) {
+        match self {
+            Shape::Wall(s) => (s.a.min(s.b), s.a.max(s.b)),
+            Shape::Circle { center, ball } => (
+                *center - Vector::splat(ball.radius),
+                *center + Vector::splat(ball.radius),
+            ),
+        }
+    }
+}
+
+/// A shape grown by the robot radius (Minkowski sum with the robot disc).
+#[derive(Debug, Clone)]
+enum Inflated {
+    Capsule(Capsule),
+    Ball { center: Vector, ball: Ball },
+}
+
+impl Inflated {
+    #[inline]
+    fn ray_distance(&self, origin: Vector, dir: Vector, max: f64) -> Option<f64> {
+        match self {
+            Inflated::Capsule(c) => c.cast_local_ray(&Ray::new(origin, dir), max, true),
+            Inflated::Ball { center, ball } => {
+                ball.cast_local_ray(&Ray::new(origin - *center, dir), max, true)
+            }
+        }
+    }
+}
+
+/// The room's shapes with their robot-inflated twins and a culling grid.
+///
+/// Cell `c` lists every shape within `reach` of some point of `c`, so a robot whose centre
+/// is in `c` can see (sensor rays) or hit (one forward move) only listed shapes.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    shapes: Vec<Shape>,
+    inflated: Vec<Inflated>,
+    robot_radius: f64,
+    cell: f64,
+    cells: usize,
+    cell_start: Vec<u32>,
+    cell_items: Vec<u32>,
+}
+
+impl Geometry {
+    /// Builds the geometry of a square room of side `size` for a robot of `robot_radius`
+    /// whose sensors and moves reach at most `reach` mm from its centre.
+    pub fn new(shapes: Vec<Shape>, size: f64, robot_radius: f64, reach: f64) -> Self {
+        let cell = robot_radius.max(1.0);
+        let cells = ((size / cell).ceil() as usize).max(1);
+        let half_diag = cell * std::f64::consts::FRAC_1_SQRT_2;
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells * cells];
+        for (k, shape) in shapes.iter().enumerate() {
+            let (lo, hi) = shape.bounds();
+            let grow = reach + 2.0 * half_diag;
+            let range = |a: f64, b: f64| {
+                let i0 = ((a - grow) / cell).floor().max(0.0) as usize;
+                let i1 = (((b + grow) / cell).floor() as usize).min(cells - 1);
+                i0..=i1
+            };
+            for iy in range(lo.y, hi.y) {
+                for ix in range(lo.x, hi.x) {
+                    let centre = Vector::new((ix as f64 + 0.5) * cell, (iy as f64 + 0.5) * cell);
+                    if shape.distance(centre) <= reach + half_diag {
+                        lists[iy * cells + ix].push(k as u32);
+                    }
+                }
+            }
+        }
+        let mut cell_start = Vec::with_capacity(lists.len() + 1);
+        let mut cell_items = Vec::new();
+        cell_start.push(0);
+        for list in &lists {
+            cell_items.extend_from_slice(list);
+            cell_start.push(cell_items.len() as u32);
+        }
+        let inflated = shapes.iter().map(|s| s.inflated(robot_radius)).collect();
+        Geometry {
+            shapes,
+            inflated,
+            robot_radius,
+            cell,
+            cells,
+            cell_start,
+            cell_items,
+        }
+    }
+
+    /// All shapes, outer walls first.
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+
+    /// Indices of the shapes near the cell containing `p` (see the struct doc).
+    #[inline]
+    pub fn near(&self, p: Vector) -> &[u32] {
+        let clamp = |v: f64| ((v / self.cell).floor().max(0.0) as usize).min(self.cells - 1);
+        let c = clamp(p.y) * self.cells + clamp(p.x);
+        let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+        &self.cell_items[a..b]
+    }
+
+    /// Shape `k`.
+    #[inline]
+    pub fn shape(&self, k: u32) -> &Shape {
+        &self.shapes[k as usize]
+    }
+
+    /// Whether a robot disc centred at `p` is clear of every shape (gap > tolerance).
+    pub fn disc_is_free(&self, p: Vector) -> bool {
+        let r = self.robot_radius + CONTACT_TOLERANCE;
+        self.near(p)
+            .iter()
+            .all(|&k| self.shapes[k as usize].distance(p) > r)
+    }
+
+    /// How far the robot disc at `centre` can move along the unit `dir`, at most `max` mm,
+    /// before it touches a shape: an exact swept-disc test (a ray cast of the centre against
+    /// each shape grown by the robot radius). A disc already touching a shape may move away
+    /// from it but not into it.
+    pub fn sweep(&self, centre: Vector, dir: Vector, max: f64) -> f64 {
+        let mut free = max;
+        let touch = self.robot_radius + CONTACT_TOLERANCE;
+        for &k in self.near(centre) {
+            let shape = &self.shapes[k as usize];
+            if shape.distance(centre) <= touch {
+                let outward = centre - shape.closest_point(centre);
+                if outward.dot(dir) < 0.0 {
+                    return 0.0;
+                }
+                continue;
+            }
+            if let Some(t) = self.inflated[k as usize].ray_distance(centre, dir, free) {
+                free = free.min(t.max(0.0));
+            }
+        }
+        free
+    }
+}

@@ -1,0 +1,29 @@
+//! aem-core: the simulator of aemrs — a Khepera robot with eight IR sensors and four AEM
+//! actions exploring square rooms of walls and circular obstacles, its zone-coverage
+//! fitness, and parallel evaluation of populations of 8-5-2 network controllers.
+//!
+//! Units: millimetres and radians (CCW from +x), origin at the room's lower-left corner.
+#![warn(missing_docs)]
+
+pub mod baseline;
+pub mod controller;
+pub mod error;
+pub mod evaluate;
+pub mod geometry;
+pub mod reach;
+pub mod rng;
+pub mod robot;
+pub mod rollout;
+pub mod room;
+pub mod room_file;
+pub mod sensor;
+pub mod zones;
+
+pub use baseline::{BASELINES, Baseline};
+pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
+pub use error::{Error, Result};
+pub use evaluate::evaluate;
+pub use robot::{Action, Model, Robot, RobotSpec};
+pub use rollout::{Episode, MAX_STEPS, Outcome, RolloutOptions, Trace, rollout, sense, simulate};
+pub use room::{Room, RoomSpec};
+pub use sensor::{SensorArray, SensorModel, SensorSpec};

@@ -1,0 +1,101 @@
+//! Counter-keyed random streams: one stream per (seed, index, purpose), no global RNG.
+
+/// Purpose of a stream, so that sensor noise and a controller's own choices never share draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u64)]
+pub enum Stream {
+    /// Multiplicative sensor noise.
+    SensorNoise = 1,
+    /// A scripted controller's random choices (baselines).
+    Controller = 2,
+}
+
+/// SplitMix64 finaliser: a bijective 64-bit mix.
+#[inline]
+fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A SplitMix64 generator keyed by `(seed, index, stream)`.
+///
+/// The state is `mix64(seed ^ mix64(index ^ mix64(stream)))`; each draw adds the golden
+/// gamma and mixes. The sequence depends on nothing but the key, so an individual's draws
+/// are the same whichever thread runs it and in whatever order.
+#[derive(Debug, Clone)]
+pub struct StreamRng {
+    state: u64,
+}
+
+impl StreamRng {
+    /// The stream for `(seed, index, stream)`.
+    pub fn new(seed: u64, index: u64, stream: Stream) -> Self {
+        let key = mix64(seed ^ mix64(index ^ mix64(stream as u64)));
+        StreamRng { state: key }
+    }
+
+    /// Next 64 random bits.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        mix64(self.state)
+    }
+
+    /// Uniform in [0, 1), 53 bits.
+    #[inline]
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in [-a, a).
+    #[inline]
+    pub fn symmetric(&mut self, a: f64) -> f64 {
+        (2.0 * self.next_f64() - 1.0) * a
+    }
+
+    /// Uniform integer in `0..n` (`n > 0`), by Lemire's multiply-shift (bias < 2^-60 here).
+    #[inline]
+    pub fn below(&mut self, n: u32) -> u32 {
+        ((u128::from(self.next_u64()) * u128::from(n)) >> 64) as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_key_same_stream_other_key_other_stream() {
+        let mut a = StreamRng::new(7, 3, Stream::SensorNoise);
+        let mut b = StreamRng::new(7, 3, Stream::SensorNoise);
+        let mut c = StreamRng::new(7, 4, Stream::SensorNoise);
+        let mut d = StreamRng::new(7, 3, Stream::Controller);
+        let xs: Vec<u64> = (0..8).map(|_| a.next_u64()).collect();
+        let ys: Vec<u64> = (0..8).map(|_| b.next_u64()).collect();
+        assert_eq!(xs, ys);
+        assert_ne!(xs[0], c.next_u64());
+        assert_ne!(xs[0], d.next_u64());
+    }
+
+    #[test]
+    fn uniform_draws_stay_in_range_and_average_out() {
+        let mut r = StreamRng::new(1, 2, Stream::SensorNoise);
+        let n = 100_000;
+        let mut sum = 0.0;
+        for _ in 0..n {
+            let u = r.symmetric(0.05);
+            assert!((-0.05..0.05).contains(&u));
+            sum += u;
+        }
+        assert!((sum / n as f64).abs() < 1e-3);
+        let mut counts = [0u32; 4];
+        for _ in 0..40_000 {
+            counts[r.below(4) as usize] += 1;
+        }
+        assert!(
+            counts.iter().all(|&c| (9_000..11_000).contains(&c)),
+            "{counts:?}"
+        );
+    }
+}

@@ -1,0 +1,175 @@
+//! The Khepera body, its four AEM actions and its kinematics on a 30° heading lattice.
+
+use crate::geometry::{Geometry, dir_to_parry, to_parry};
+use crate::sensor::SensorModel;
+use nalgebra::{Isometry2, Point2, Translation2, UnitComplex, Vector2};
+use parry2d_f64::math::Vector;
+use std::f64::consts::{PI, TAU};
+
+/// Headings the robot can face: its start heading plus multiples of 30°.
+pub const HEADINGS: usize = 12;
+
+/// The robot body and its forward step.
+///
+/// A disc of `radius` mm. Action A1 moves the centre `step` mm along the heading unless the
+/// disc would touch a wall or obstacle first: then it stops exactly at the contact point
+/// (a swept-disc test); the step still counts. Turns are in place and never collide.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotSpec {
+    /// Body radius, mm (Khepera I: 27.5).
+    pub radius: f64,
+    /// Length of the forward action A1, mm.
+    pub step: f64,
+}
+
+impl Default for RobotSpec {
+    fn default() -> Self {
+        RobotSpec {
+            radius: 27.5,
+            step: 55.0,
+        }
+    }
+}
+
+/// Everything about the robot that the simulation needs: body, sensors and the lattice on
+/// which Z_max is computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// The body.
+    pub robot: RobotSpec,
+    /// The IR sensors.
+    pub sensors: SensorModel,
+    /// Spacing of the centre-position lattice of the Z_max flood fill, mm.
+    pub lattice: f64,
+}
+
+impl Default for Model {
+    fn default() -> Self {
+        Model {
+            robot: RobotSpec::default(),
+            sensors: SensorModel::default(),
+            lattice: 2.5,
+        }
+    }
+}
+
+impl Model {
+    /// How far from the centre a robot can sense or move in one step, mm.
+    pub fn reach(&self) -> f64 {
+        self.sensors
+            .reach()
+            .max(self.robot.radius + self.robot.step)
+            + 1.0
+    }
+}
+
+/// One of the four AEM actions (Yamada).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Action {
+    /// A1: forward 55 mm.
+    Forward = 0,
+    /// A2: turn 30° left.
+    Left = 1,
+    /// A3: turn 30° right.
+    Right = 2,
+    /// A4: turn 180° left.
+    TurnBack = 3,
+}
+
+impl Action {
+    /// All actions, by index.
+    pub const ALL: [Action; 4] = [
+        Action::Forward,
+        Action::Left,
+        Action::Right,
+        Action::TurnBack,
+    ];
+
+    /// The action with index `i` (0..=3).
+    pub fn from_index(i: u8) -> Option<Action> {
+        Action::ALL.get(usize::from(i)).copied()
+    }
+
+    /// Heading lattice steps (30° each, CCW) this action turns by.
+    fn turn(self) -> usize {
+        match self {
+            Action::Forward => 0,
+            Action::Left => 1,
+            Action::Right => HEADINGS - 1,
+            Action::TurnBack => HEADINGS / 2,
+        }
+    }
+}
+
+/// Wraps an angle to (-π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = a.rem_euclid(TAU);
+    if w > PI { w - TAU } else { w }
+}
+
+/// The robot's pose: an `Isometry2` (mm, radians) whose rotation is one of the twelve
+/// lattice headings, precomputed once so that no step evaluates a trigonometric function.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    pose: Isometry2<f64>,
+    heading: usize,
+    rotations: [UnitComplex<f64>; HEADINGS],
+    angles: [f64; HEADINGS],
+}
+
+impl Robot {
+    /// A robot at `(x, y)` facing `heading` (radians CCW from +x).
+    pub fn new(x: f64, y: f64, heading: f64) -> Self {
+        let mut angles = [0.0; HEADINGS];
+        let mut rotations = [UnitComplex::identity(); HEADINGS];
+        for k in 0..HEADINGS {
+            angles[k] = wrap_angle(heading + k as f64 * TAU / HEADINGS as f64);
+            rotations[k] = UnitComplex::new(angles[k]);
+        }
+        Robot {
+            pose: Isometry2::from_parts(Translation2::new(x, y), rotations[0]),
+            heading: 0,
+            rotations,
+            angles,
+        }
+    }
+
+    /// The pose.
+    pub fn pose(&self) -> &Isometry2<f64> {
+        &self.pose
+    }
+
+    /// The centre, as parry's vector type.
+    pub fn centre(&self) -> Vector {
+        to_parry(&Point2::from(self.pose.translation.vector))
+    }
+
+    /// `[x, y, heading]` (mm, mm, radians in (-π, π]).
+    pub fn state(&self) -> [f64; 3] {
+        let t = self.pose.translation.vector;
+        [t.x, t.y, self.angles[self.heading]]
+    }
+
+    /// Performs `action`; returns the centre before and after (equal for turns).
+    pub fn act(
+        &mut self,
+        action: Action,
+        geometry: &Geometry,
+        spec: &RobotSpec,
+    ) -> (Vector, Vector) {
+        let before = self.centre();
+        match action {
+            Action::Forward => {
+                let dir = self.pose.rotation * Vector2::x();
+                let travel = geometry.sweep(before, dir_to_parry(&dir), spec.step);
+                self.pose.translation.vector += dir * travel;
+            }
+            turn => {
+                self.heading = (self.heading + turn.turn()) % HEADINGS;
+                self.pose.rotation = self.rotations[self.heading];
+            }
+        }
+        (before, self.centre())
+    }
+}

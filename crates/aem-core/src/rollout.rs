@@ -1,0 +1,184 @@
+//! Episodes: each step reads the sensors, asks the controller, acts and marks zones.
+
+use crate::controller::Controller;
+use crate::error::{Error, Result};
+use crate::geometry::CONTACT_TOLERANCE;
+use crate::rng::{Stream, StreamRng};
+use crate::robot::Robot;
+use crate::room::Room;
+use crate::sensor::SENSORS;
+use crate::zones::ZoneState;
+use parry2d_f64::math::Vector;
+
+/// Longest episode accepted, steps.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// How to run an episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RolloutOptions {
+    /// Steps (actions) in the episode.
+    pub steps: usize,
+    /// Run seed; with `index` it keys the episode's random streams.
+    pub seed: u64,
+    /// Individual index within the population.
+    pub index: u64,
+    /// Whether the sensors are noisy.
+    pub noise: bool,
+}
+
+impl Default for RolloutOptions {
+    fn default() -> Self {
+        RolloutOptions {
+            steps: 1000,
+            seed: 0,
+            index: 0,
+            noise: true,
+        }
+    }
+}
+
+/// How well an episode explored: fitness `f = Z_v / Z_max`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Z_v, visited zones.
+    pub visited: usize,
+    /// Z_max, reachable zones.
+    pub max_zones: usize,
+    /// `visited / max_zones`.
+    pub fitness: f64,
+}
+
+/// What happened in each step of a recorded episode.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// `[x, y, heading]` before each step and after the last (steps + 1 rows).
+    pub poses: Vec<[f64; 3]>,
+    /// The action of each step (0..=3).
+    pub actions: Vec<u8>,
+    /// The readings each action was chosen from.
+    pub sensors: Vec<[f64; SENSORS]>,
+}
+
+/// A recorded episode.
+#[derive(Debug, Clone)]
+pub struct Episode {
+    /// Per-step record.
+    pub trace: Trace,
+    /// Final zone map and first-visit steps.
+    pub zones: ZoneState,
+    /// The score.
+    pub outcome: Outcome,
+}
+
+fn check(room: &Room, opts: &RolloutOptions, start: Option<[f64; 3]>) -> Result<[f64; 3]> {
+    if opts.steps == 0 || opts.steps > MAX_STEPS {
+        return Err(Error::genome(format!(
+            "steps must be from 1 to {MAX_STEPS}, got {}",
+            opts.steps
+        )));
+    }
+    let Some(s) = start else {
+        return Ok(room.spec().start);
+    };
+    let [x, y, h] = s;
+    let r = room.model().robot.radius;
+    let size = room.spec().size;
+    if !(x.is_finite() && y.is_finite() && h.is_finite()) {
+        return Err(Error::genome(format!("start must be finite, got {s:?}")));
+    }
+    let p = Vector::new(x, y);
+    let inside = x > r && y > r && x < size - r && y < size - r;
+    let g = room.geometry();
+    if !inside
+        || g.shapes()
+            .iter()
+            .any(|sh| sh.distance(p) <= r + CONTACT_TOLERANCE)
+    {
+        return Err(Error::genome(format!(
+            "start ({x}, {y}): the robot disc (radius {r} mm) must lie in the room and touch nothing"
+        )));
+    }
+    Ok(s)
+}
+
+/// Runs an episode of `controller` in `room`; records it when `trace` is given.
+pub fn simulate<C: Controller>(
+    room: &Room,
+    controller: &mut C,
+    opts: &RolloutOptions,
+    start: Option<[f64; 3]>,
+    mut trace: Option<&mut Trace>,
+) -> Result<(Outcome, ZoneState)> {
+    let [x, y, h] = check(room, opts, start)?;
+    let geometry = room.geometry();
+    let sensors = room.sensors();
+    let grid = room.grid();
+    let spec = &room.model().robot;
+    let mut noise = StreamRng::new(opts.seed, opts.index, Stream::SensorNoise);
+    let mut own = StreamRng::new(opts.seed, opts.index, Stream::Controller);
+    let mut robot = Robot::new(x, y, h);
+    let mut zones = ZoneState::new(&room.reachability().base_map);
+    let c = robot.centre();
+    zones.sweep(grid, c, c, spec.radius, 0);
+    if let Some(t) = trace.as_deref_mut() {
+        t.poses.reserve(opts.steps + 1);
+        t.actions.reserve(opts.steps);
+        t.sensors.reserve(opts.steps);
+    }
+    let mut readings = [0.0; SENSORS];
+    for step in 1..=opts.steps {
+        let rng = if opts.noise { Some(&mut noise) } else { None };
+        sensors.read(geometry, robot.pose(), rng, &mut readings);
+        let action = controller.act(&readings, &mut own);
+        if let Some(t) = trace.as_deref_mut() {
+            t.poses.push(robot.state());
+            t.actions.push(action as u8);
+            t.sensors.push(readings);
+        }
+        let (p0, p1) = robot.act(action, geometry, spec);
+        if p0 != p1 {
+            zones.sweep(grid, p0, p1, spec.radius, step as i32);
+        }
+    }
+    if let Some(t) = trace {
+        t.poses.push(robot.state());
+    }
+    let max_zones = room.max_zones();
+    let outcome = Outcome {
+        visited: zones.visited,
+        max_zones,
+        fitness: zones.visited as f64 / max_zones.max(1) as f64,
+    };
+    Ok((outcome, zones))
+}
+
+/// Runs and records an episode.
+pub fn rollout<C: Controller>(
+    room: &Room,
+    controller: &mut C,
+    opts: &RolloutOptions,
+    start: Option<[f64; 3]>,
+) -> Result<Episode> {
+    let mut trace = Trace::default();
+    let (outcome, zones) = simulate(room, controller, opts, start, Some(&mut trace))?;
+    Ok(Episode {
+        trace,
+        zones,
+        outcome,
+    })
+}
+
+/// The readings of the sensors of a robot at `pose` (`[x, y, heading]`); noisy with the
+/// `(seed, index 0)` sensor stream when `noise_seed` is given (the stream of the first
+/// step of individual 0's episode).
+pub fn sense(room: &Room, pose: [f64; 3], noise_seed: Option<u64>) -> Result<[f64; SENSORS]> {
+    if pose.iter().any(|v| !v.is_finite()) {
+        return Err(Error::genome(format!("pose must be finite, got {pose:?}")));
+    }
+    let iso = nalgebra::Isometry2::new(nalgebra::Vector2::new(pose[0], pose[1]), pose[2]);
+    let mut rng = noise_seed.map(|s| StreamRng::new(s, 0, Stream::SensorNoise));
+    let mut out = [0.0; SENSORS];
+    room.sensors()
+        .read(room.geometry(), &iso, rng.as_mut(), &mut out);
+    Ok(out)
+}

@@ -1,0 +1,303 @@
+//! Rooms: a validated description ([`RoomSpec`]) and the prepared room ([`Room`]) with its
+//! query geometry, zone grid and Z_max.
+
+use crate::error::{Error, Result};
+use crate::geometry::{CONTACT_TOLERANCE, Geometry, Shape};
+use crate::reach::{Reachability, reachability};
+use crate::robot::Model;
+use crate::room_file;
+use crate::sensor::SensorArray;
+use crate::zones::ZoneGrid;
+use parry2d_f64::math::Vector;
+use parry2d_f64::shape::{Ball, Segment};
+use std::path::Path;
+
+/// The six bundled rooms, compiled in so that [`Room::bundled`] works in any install.
+const BUNDLED: [&str; 6] = [
+    include_str!("../../../rooms/room1.toml"),
+    include_str!("../../../rooms/room2.toml"),
+    include_str!("../../../rooms/room3.toml"),
+    include_str!("../../../rooms/room4.toml"),
+    include_str!("../../../rooms/room5.toml"),
+    include_str!("../../../rooms/room6.toml"),
+];
+
+/// A room as described: a square of side `size` mm (origin at the lower-left corner, y up),
+/// inner walls (segments), circular obstacles and the robot's start pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoomSpec {
+    /// Display name.
+    pub name: String,
+    /// Side of the square, mm.
+    pub size: f64,
+    /// Zones per side.
+    pub zones: usize,
+    /// Start `[x, y, heading]`: mm, mm, radians CCW from +x.
+    pub start: [f64; 3],
+    /// Inner walls `[x0, y0, x1, y1]`, mm (the four outer walls are implied).
+    pub walls: Vec<[f64; 4]>,
+    /// Obstacles `[x, y, radius]`, mm.
+    pub obstacles: Vec<[f64; 3]>,
+}
+
+impl Default for RoomSpec {
+    /// The empty 2750 mm room with 50 × 50 zones, start at (55, 55) facing +x.
+    fn default() -> Self {
+        RoomSpec {
+            name: "empty room".to_owned(),
+            size: 2750.0,
+            zones: 50,
+            start: [55.0, 55.0, 0.0],
+            walls: Vec::new(),
+            obstacles: Vec::new(),
+        }
+    }
+}
+
+impl RoomSpec {
+    /// Every wall, the four outer walls first (bottom, right, top, left), then the inner ones.
+    pub fn all_walls(&self) -> Vec<[f64; 4]> {
+        let s = self.size;
+        let mut walls = vec![
+            [0.0, 0.0, s, 0.0],
+            [s, 0.0, s, s],
+            [s, s, 0.0, s],
+            [0.0, s, 0.0, 0.0],
+        ];
+        walls.extend_from_slice(&self.walls);
+        walls
+    }
+}
+
+/// A validated room, ready to simulate in.
+#[derive(Debug, Clone)]
+pub struct Room {
+    spec: RoomSpec,
+    source: String,
+    model: Model,
+    sensors: SensorArray,
+    geometry: Geometry,
+    grid: ZoneGrid,
+    reach: Reachability,
+}
+
+impl Room {
+    /// Validates `spec` (named `source` in errors) for the default robot model.
+    pub fn new(spec: RoomSpec, source: &str) -> Result<Room> {
+        Room::with_model(spec, source, Model::default())
+    }
+
+    /// Validates `spec` for a given robot model.
+    pub fn with_model(spec: RoomSpec, source: &str, model: Model) -> Result<Room> {
+        let radius = model.robot.radius;
+        validate(&spec, source, radius)?;
+        let mut shapes: Vec<Shape> = spec
+            .all_walls()
+            .iter()
+            .map(|w| {
+                Shape::Wall(Segment::new(
+                    Vector::new(w[0], w[1]),
+                    Vector::new(w[2], w[3]),
+                ))
+            })
+            .collect();
+        shapes.extend(spec.obstacles.iter().map(|o| Shape::Circle {
+            center: Vector::new(o[0], o[1]),
+            ball: Ball::new(o[2]),
+        }));
+        let geometry = Geometry::new(shapes, spec.size, radius, model.reach());
+        let [x, y, _] = spec.start;
+        let start = Vector::new(x, y);
+        if let Some(k) = (0..geometry.shapes().len())
+            .find(|&k| geometry.shape(k as u32).distance(start) <= radius + CONTACT_TOLERANCE)
+        {
+            return Err(Error::room(
+                source,
+                "start",
+                format!(
+                    "the robot disc (radius {radius} mm) at ({x}, {y}) touches {}; \
+                     move the start into free space",
+                    shape_name(&spec, k)
+                ),
+            ));
+        }
+        let grid = ZoneGrid::new(spec.size, spec.zones);
+        let reach = reachability(&geometry, &grid, spec.size, start, radius, model.lattice);
+        Ok(Room {
+            sensors: model.sensors.prepare(),
+            spec,
+            source: source.to_owned(),
+            model,
+            geometry,
+            grid,
+            reach,
+        })
+    }
+
+    /// Parses and validates room TOML `text`; `source` names it in errors.
+    pub fn from_toml(text: &str, source: &str) -> Result<Room> {
+        Room::new(room_file::parse(text, source)?, source)
+    }
+
+    /// Loads and validates a room file.
+    pub fn load(path: &Path) -> Result<Room> {
+        let source = path.display().to_string();
+        let meta = std::fs::metadata(path)
+            .map_err(|e| Error::room(&source, "", format!("cannot read the file: {e}")))?;
+        if meta.len() > room_file::MAX_FILE_BYTES as u64 {
+            return Err(Error::room(
+                &source,
+                "",
+                format!(
+                    "file is {} bytes, more than the {} bytes a room file may have",
+                    meta.len(),
+                    room_file::MAX_FILE_BYTES
+                ),
+            ));
+        }
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::room(&source, "", format!("cannot read the file: {e}")))?;
+        Room::from_toml(&text, &source)
+    }
+
+    /// Bundled room `n` (1..=6).
+    pub fn bundled(n: usize) -> Result<Room> {
+        let text = n
+            .checked_sub(1)
+            .and_then(|i| BUNDLED.get(i))
+            .ok_or_else(|| Error::room(&format!("bundled:{n}"), "", "bundled rooms are 1 to 6"))?;
+        Room::from_toml(text, &format!("bundled:{n}"))
+    }
+
+    /// The description.
+    pub fn spec(&self) -> &RoomSpec {
+        &self.spec
+    }
+
+    /// Where the room came from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The robot model the room was prepared for.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The prepared sensors.
+    pub fn sensors(&self) -> &SensorArray {
+        &self.sensors
+    }
+
+    /// Query geometry.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// The zone grid.
+    pub fn grid(&self) -> &ZoneGrid {
+        &self.grid
+    }
+
+    /// Z_max and the reachability map.
+    pub fn reachability(&self) -> &Reachability {
+        &self.reach
+    }
+
+    /// Z_max.
+    pub fn max_zones(&self) -> usize {
+        self.reach.max_zones
+    }
+
+    /// The room as TOML text (schema 1).
+    pub fn to_toml(&self) -> String {
+        room_file::write(&self.spec)
+    }
+}
+
+fn shape_name(spec: &RoomSpec, k: usize) -> String {
+    const OUTER: [&str; 4] = ["bottom", "right", "top", "left"];
+    let inner = spec.walls.len();
+    match k {
+        0..4 => format!("the {} outer wall", OUTER[k]),
+        k if k < 4 + inner => format!("walls[{}]", k - 4),
+        k => format!("obstacles[{}]", k - 4 - inner),
+    }
+}
+
+fn validate(spec: &RoomSpec, source: &str, r: f64) -> Result<()> {
+    let err = |field: &str, m: String| Err(Error::room(source, field, m));
+    let size = spec.size;
+    if !size.is_finite() || !(110.0..=1.0e6).contains(&size) {
+        return err(
+            "size",
+            format!("expected a side from 110 to 1e6 mm, got {size}"),
+        );
+    }
+    if !(1..=1000).contains(&spec.zones) {
+        return err(
+            "zones",
+            format!("expected 1..=1000 zones per side, got {}", spec.zones),
+        );
+    }
+    if spec.walls.len() > room_file::MAX_ITEMS || spec.obstacles.len() > room_file::MAX_ITEMS {
+        return err(
+            "",
+            format!(
+                "at most {} walls and {} obstacles",
+                room_file::MAX_ITEMS,
+                room_file::MAX_ITEMS
+            ),
+        );
+    }
+    let inside = |x: f64, y: f64| {
+        x.is_finite() && y.is_finite() && (0.0..=size).contains(&x) && (0.0..=size).contains(&y)
+    };
+    for (i, w) in spec.walls.iter().enumerate() {
+        for (end, x, y) in [("from", w[0], w[1]), ("to", w[2], w[3])] {
+            if !inside(x, y) {
+                return err(
+                    &format!("walls[{i}].{end}"),
+                    format!("expected a point inside the room [0, {size}] mm, got [{x}, {y}]"),
+                );
+            }
+        }
+        if (w[2] - w[0]).hypot(w[3] - w[1]) < 1e-9 {
+            return err(
+                &format!("walls[{i}]"),
+                "zero-length wall: from and to are the same point".to_owned(),
+            );
+        }
+    }
+    for (i, o) in spec.obstacles.iter().enumerate() {
+        if !inside(o[0], o[1]) {
+            return err(
+                &format!("obstacles[{i}].center"),
+                format!(
+                    "expected a point inside the room [0, {size}] mm, got [{}, {}]",
+                    o[0], o[1]
+                ),
+            );
+        }
+        if !(o[2].is_finite() && o[2] > 0.0) {
+            return err(
+                &format!("obstacles[{i}].radius"),
+                format!("expected a radius > 0 mm, got {}", o[2]),
+            );
+        }
+    }
+    let [x, y, h] = spec.start;
+    if !(x.is_finite() && y.is_finite() && h.is_finite()) {
+        return err(
+            "start",
+            format!("expected finite x, y, heading, got [{x}, {y}, {h}]"),
+        );
+    }
+    if !(x > r && y > r && x < size - r && y < size - r) {
+        return err(
+            "start",
+            format!("the robot disc (radius {r} mm) at ({x}, {y}) leaves the room [0, {size}] mm"),
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,196 @@
+//! The eight IR proximity sensors: three rays each, an exponential response, noise and
+//! 10-bit quantisation.
+
+use crate::geometry::{Geometry, dir_to_parry, to_parry};
+use crate::rng::StreamRng;
+use nalgebra::{Isometry2, Point2, Vector2};
+
+/// Number of IR sensors.
+pub const SENSORS: usize = 8;
+
+/// Where one sensor sits on the robot, in the robot frame (x forward, y left).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorSpec {
+    /// Forward offset from the robot centre, mm.
+    pub x: f64,
+    /// Leftward offset from the robot centre, mm.
+    pub y: f64,
+    /// Direction of the centre ray, radians CCW from the robot's heading.
+    pub direction: f64,
+}
+
+/// The IR sensor model (domain notes §2).
+///
+/// Each sensor casts three rays from its point, at `direction` and `direction ± spread`,
+/// each at most `range` mm long, against every wall and obstacle. A ray hitting at distance
+/// `d` mm responds `r(d) = min(1, exp(-decay · (d − offset)))`, a ray hitting nothing
+/// `r = 0`. The reading is `v = (r_left + 2 r_centre + r_right) / 4`; with noise,
+/// `v ← clip(v · (1 + u), 0, 1)` with `u ~ U[-noise, noise)`, one draw per non-zero
+/// reading in sensor order (nothing seen stays 0); finally `v ← round(levels · v) / levels`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorModel {
+    /// Sensor poses, in K-Team order (0 left 90° … 5 right 90°, 6 back-right, 7 back-left).
+    pub layout: [SensorSpec; SENSORS],
+    /// Ray length, mm.
+    pub range: f64,
+    /// Angle of the side rays from the centre ray, radians.
+    pub spread: f64,
+    /// Decay of the response, 1/mm.
+    pub decay: f64,
+    /// Distance up to which the response saturates at 1, mm.
+    pub offset: f64,
+    /// Half-width of the multiplicative uniform noise (0.05 = ±5 %).
+    pub noise: f64,
+    /// Quantisation levels (1023 for a 10-bit sensor).
+    pub levels: f64,
+}
+
+impl Default for SensorModel {
+    fn default() -> Self {
+        let s = |x: f64, y: f64, deg: f64| SensorSpec {
+            x,
+            y,
+            direction: deg.to_radians(),
+        };
+        SensorModel {
+            layout: [
+                s(9.5, 23.0, 90.0),
+                s(18.0, 17.5, 45.0),
+                s(24.5, 5.5, 10.0),
+                s(24.5, -5.5, -10.0),
+                s(18.0, -17.5, -45.0),
+                s(9.5, -23.0, -90.0),
+                s(-23.0, -9.5, 180.0),
+                s(-23.0, 9.5, 180.0),
+            ],
+            range: 50.0,
+            spread: 15f64.to_radians(),
+            decay: 0.178,
+            offset: 21.2,
+            noise: 0.05,
+            levels: 1023.0,
+        }
+    }
+}
+
+impl SensorModel {
+    /// The response `r(d)` of one ray hitting at `d` mm.
+    #[inline]
+    pub fn response(&self, d: f64) -> f64 {
+        (-self.decay * (d - self.offset)).exp().min(1.0)
+    }
+
+    /// How far from the robot centre any ray can reach, mm.
+    pub fn reach(&self) -> f64 {
+        self.layout
+            .iter()
+            .map(|s| s.x.hypot(s.y) + self.range)
+            .fold(0.0, f64::max)
+    }
+
+    /// Precomputes the sensor points and ray directions in the robot frame.
+    pub fn prepare(&self) -> SensorArray {
+        let mut points = [Point2::origin(); SENSORS];
+        let mut rays = [[Vector2::zeros(); 3]; SENSORS];
+        for (k, s) in self.layout.iter().enumerate() {
+            points[k] = Point2::new(s.x, s.y);
+            for (j, a) in [
+                s.direction + self.spread,
+                s.direction,
+                s.direction - self.spread,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                rays[k][j] = Vector2::new(a.cos(), a.sin());
+            }
+        }
+        SensorArray {
+            model: self.clone(),
+            points,
+            rays,
+            reach: self.reach(),
+        }
+    }
+}
+
+/// A [`SensorModel`] with its geometry precomputed, ready to read.
+#[derive(Debug, Clone)]
+pub struct SensorArray {
+    model: SensorModel,
+    points: [Point2<f64>; SENSORS],
+    rays: [[Vector2<f64>; 3]; SENSORS],
+    reach: f64,
+}
+
+/// Most shapes considered at once before falling back to the whole culling list.
+const MAX_CANDIDATES: usize = 64;
+
+impl SensorArray {
+    /// The model.
+    pub fn model(&self) -> &SensorModel {
+        &self.model
+    }
+
+    /// Reads all sensors of a robot at `pose` into `out` (values in [0, 1]).
+    pub fn read(
+        &self,
+        geometry: &Geometry,
+        pose: &Isometry2<f64>,
+        mut noise: Option<&mut StreamRng>,
+        out: &mut [f64; SENSORS],
+    ) {
+        *out = [0.0; SENSORS];
+        let centre = to_parry(&Point2::from(pose.translation.vector));
+        let near = geometry.near(centre);
+        let mut cand = [0u32; MAX_CANDIDATES];
+        let mut n = 0;
+        for &k in near {
+            if geometry.shape(k).distance(centre) <= self.reach {
+                if n == MAX_CANDIDATES {
+                    n = usize::MAX;
+                    break;
+                }
+                cand[n] = k;
+                n += 1;
+            }
+        }
+        let cand: &[u32] = match n {
+            0 => return,
+            usize::MAX => near,
+            _ => &cand[..n],
+        };
+        let m = &self.model;
+        for s in 0..SENSORS {
+            let p = to_parry(&(pose * self.points[s]));
+            let mut hit = [f64::INFINITY; 3];
+            let mut dirs = None;
+            for &k in cand {
+                let shape = geometry.shape(k);
+                if shape.distance(p) > m.range {
+                    continue;
+                }
+                let dirs = dirs.get_or_insert_with(|| {
+                    self.rays[s].map(|r| dir_to_parry(&(pose.rotation * r)))
+                });
+                for j in 0..3 {
+                    let max = hit[j].min(m.range);
+                    if let Some(t) = shape.ray_distance(p, dirs[j], max) {
+                        hit[j] = t;
+                    }
+                }
+            }
+            if dirs.is_none() {
+                continue;
+            }
+            let r = hit.map(|d| if d.is_finite() { m.response(d) } else { 0.0 });
+            let mut v = (r[0] + 2.0 * r[1] + r[2]) / 4.0;
+            if v > 0.0
+                && let Some(rng) = noise.as_deref_mut()
+            {
+                v = (v * (1.0 + rng.symmetric(m.noise))).clamp(0.0, 1.0);
+            }
+            out[s] = (v * m.levels).round() / m.levels;
+        }
+    }
+}

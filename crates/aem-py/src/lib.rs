@@ -1,0 +1,453 @@
+//! `aemrs._core`: thin PyO3 bindings of aem-core. Each function converts its arguments,
+//! makes one call into the core with the GIL released, and converts the result.
+
+use aem_core as core;
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+mod errors;
+use errors::{arg_error, to_py};
+
+/// A validated room.
+#[pyclass(frozen, name = "Room", module = "aemrs")]
+struct PyRoom {
+    inner: Arc<core::Room>,
+}
+
+fn new_room(
+    py: Python<'_>,
+    f: impl FnOnce() -> core::Result<core::Room> + Send,
+) -> PyResult<PyRoom> {
+    let room = py.detach(f).map_err(to_py)?;
+    Ok(PyRoom {
+        inner: Arc::new(room),
+    })
+}
+
+fn f64_array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, v).reshape(shape)?.into_any())
+}
+
+#[pymethods]
+impl PyRoom {
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        new_room(py, move || core::Room::load(&path))
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (text, *, source = "<string>".to_owned()))]
+    fn from_toml(py: Python<'_>, text: String, source: String) -> PyResult<Self> {
+        new_room(py, move || core::Room::from_toml(&text, &source))
+    }
+
+    #[staticmethod]
+    fn bundled(py: Python<'_>, n: i64) -> PyResult<Self> {
+        let n = usize::try_from(n).unwrap_or(0);
+        new_room(py, move || core::Room::bundled(n))
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.spec().name
+    }
+
+    #[getter]
+    fn source(&self) -> &str {
+        self.inner.source()
+    }
+
+    #[getter]
+    fn size(&self) -> f64 {
+        self.inner.spec().size
+    }
+
+    #[getter]
+    fn zones(&self) -> usize {
+        self.inner.spec().zones
+    }
+
+    #[getter]
+    fn walls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let w = self.inner.spec().all_walls();
+        let n = w.len();
+        f64_array(py, w.into_iter().flatten().collect(), &[n, 4])
+    }
+
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let o = &self.inner.spec().obstacles;
+        f64_array(py, o.iter().flatten().copied().collect(), &[o.len(), 3])
+    }
+
+    #[getter]
+    fn start(&self) -> (f64, f64, f64) {
+        let [x, y, h] = self.inner.spec().start;
+        (x, y, h)
+    }
+
+    #[getter]
+    fn max_zones(&self) -> usize {
+        self.inner.max_zones()
+    }
+
+    fn zone_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.inner.spec().zones;
+        let map = self.inner.reachability().base_map.clone();
+        Ok(PyArray1::from_vec(py, map).reshape([n, n])?.into_any())
+    }
+
+    fn to_toml(&self) -> String {
+        self.inner.to_toml()
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.inner.spec();
+        format!(
+            "Room({:?}, source={:?}, walls={}, obstacles={}, max_zones={})",
+            s.name,
+            self.inner.source(),
+            s.walls.len() + 4,
+            s.obstacles.len(),
+            self.inner.max_zones()
+        )
+    }
+}
+
+/// One recorded episode.
+#[pyclass(frozen, name = "Episode", module = "aemrs")]
+struct PyEpisode {
+    inner: core::Episode,
+    zones: usize,
+}
+
+#[pymethods]
+impl PyEpisode {
+    #[getter]
+    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let p = &self.inner.trace.poses;
+        f64_array(py, p.iter().flatten().copied().collect(), &[p.len(), 3])
+    }
+
+    #[getter]
+    fn actions<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let a: Vec<i8> = self.inner.trace.actions.iter().map(|&a| a as i8).collect();
+        PyArray1::from_vec(py, a).into_any()
+    }
+
+    #[getter]
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = &self.inner.trace.sensors;
+        f64_array(
+            py,
+            s.iter().flatten().copied().collect(),
+            &[s.len(), core::sensor::SENSORS],
+        )
+    }
+
+    #[getter]
+    fn zone_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.inner.zones.map.clone();
+        Ok(PyArray1::from_vec(py, m)
+            .reshape([self.zones, self.zones])?
+            .into_any())
+    }
+
+    #[getter]
+    fn first_visit<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.inner.zones.first_visit.clone();
+        Ok(PyArray1::from_vec(py, m)
+            .reshape([self.zones, self.zones])?
+            .into_any())
+    }
+
+    #[getter]
+    fn visited(&self) -> usize {
+        self.inner.outcome.visited
+    }
+
+    #[getter]
+    fn max_zones(&self) -> usize {
+        self.inner.outcome.max_zones
+    }
+
+    #[getter]
+    fn fitness(&self) -> f64 {
+        self.inner.outcome.fitness
+    }
+
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.trace.actions.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Episode(steps={}, visited={}, max_zones={}, fitness={:.4})",
+            self.steps(),
+            self.visited(),
+            self.max_zones(),
+            self.fitness()
+        )
+    }
+}
+
+/// `obj` as a C-contiguous float64 array with `ndim` dimensions; returns data and shape.
+fn float_array(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    ndim: usize,
+) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| arg_error(format!("{name} must be an array of numbers: {e}")))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") {
+        let dtype = arr.getattr("dtype")?.str()?.to_string();
+        return Err(arg_error(format!(
+            "{name} must hold real numbers, got dtype {dtype}"
+        )));
+    }
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", np.getattr("float64")?)?;
+    let arr = np.call_method("ascontiguousarray", (arr,), Some(&kwargs))?;
+    let arr: PyReadonlyArrayDyn<'_, f64> = arr.extract()?;
+    if arr.ndim() != ndim {
+        return Err(arg_error(format!(
+            "{name} must be {ndim}-dimensional, got shape {:?}",
+            arr.shape()
+        )));
+    }
+    let data = arr
+        .as_slice()
+        .map_err(|e| arg_error(format!("{name}: {e}")))?
+        .to_vec();
+    Ok((data, arr.shape().to_vec()))
+}
+
+fn genome_rows(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    ndim: usize,
+) -> PyResult<Vec<f64>> {
+    let (data, shape) = float_array(py, obj, name, ndim)?;
+    let g = core::GENOME_SIZE;
+    if shape.last() != Some(&g) || shape.iter().product::<usize>() == 0 {
+        let want = if ndim == 1 {
+            format!("({g},)")
+        } else {
+            format!("(P, {g}) with P >= 1")
+        };
+        return Err(arg_error(format!(
+            "{name} must have shape {want}, got {shape:?}"
+        )));
+    }
+    if let Some(k) = data.iter().position(|w| !w.is_finite()) {
+        let at = if ndim == 1 {
+            format!("{k}")
+        } else {
+            format!("{}, {}", k / g, k % g)
+        };
+        return Err(arg_error(format!(
+            "{name}[{at}] is {}, expected a finite number",
+            data[k]
+        )));
+    }
+    Ok(data)
+}
+
+fn options(
+    steps: i64,
+    seed: &Bound<'_, PyAny>,
+    index: i64,
+    noise: bool,
+) -> PyResult<core::RolloutOptions> {
+    let max = core::MAX_STEPS as i64;
+    if !(1..=max).contains(&steps) {
+        return Err(arg_error(format!(
+            "steps must be from 1 to {max}, got {steps}"
+        )));
+    }
+    let seed: i128 = seed
+        .extract()
+        .map_err(|_| arg_error(format!("seed must be an integer, got {seed}")))?;
+    let seed = u64::try_from(seed)
+        .map_err(|_| arg_error(format!("seed must be in [0, 2**64), got {seed}")))?;
+    let index =
+        u64::try_from(index).map_err(|_| arg_error(format!("index must be >= 0, got {index}")))?;
+    Ok(core::RolloutOptions {
+        steps: steps as usize,
+        seed,
+        index,
+        noise,
+    })
+}
+
+fn episode(
+    py: Python<'_>,
+    room: &PyRoom,
+    f: impl FnOnce(&core::Room) -> core::Result<core::Episode> + Send,
+) -> PyResult<PyEpisode> {
+    let r = Arc::clone(&room.inner);
+    let inner = py.detach(move || f(&r)).map_err(to_py)?;
+    Ok(PyEpisode {
+        inner,
+        zones: room.inner.spec().zones,
+    })
+}
+
+fn pose3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+    let (v, shape) = float_array(py, obj, name, 1)?;
+    <[f64; 3]>::try_from(v).map_err(|_| {
+        arg_error(format!(
+            "{name} must be (x, y, heading), got shape {shape:?}"
+        ))
+    })
+}
+
+#[pyfunction]
+#[pyo3(signature = (room, pose, *, noise = false, seed = None))]
+fn sense<'py>(
+    py: Python<'py>,
+    room: &PyRoom,
+    pose: &Bound<'py, PyAny>,
+    noise: bool,
+    seed: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let pose = pose3(py, pose, "pose")?;
+    let zero = 0i64.into_pyobject(py)?.into_any();
+    let opts = options(1, seed.unwrap_or(&zero), 0, noise)?;
+    let r = Arc::clone(&room.inner);
+    let out = py
+        .detach(move || core::sense(&r, pose, opts.noise.then_some(opts.seed)))
+        .map_err(to_py)?;
+    Ok(PyArray1::from_slice(py, &out).into_any())
+}
+
+#[pyfunction]
+#[pyo3(signature = (genome, room, *, steps = 1000, seed = None, index = 0, noise = true))]
+fn rollout(
+    py: Python<'_>,
+    genome: &Bound<'_, PyAny>,
+    room: &PyRoom,
+    steps: i64,
+    seed: Option<&Bound<'_, PyAny>>,
+    index: i64,
+    noise: bool,
+) -> PyResult<PyEpisode> {
+    let g = genome_rows(py, genome, "genome", 1)?;
+    let zero = 0i64.into_pyobject(py)?.into_any();
+    let opts = options(steps, seed.unwrap_or(&zero), index, noise)?;
+    episode(py, room, move |r| {
+        core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
+    })
+}
+
+#[pyfunction]
+#[pyo3(signature = (actions, room, *, start = None))]
+fn rollout_actions(
+    py: Python<'_>,
+    actions: &Bound<'_, PyAny>,
+    room: &PyRoom,
+    start: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyEpisode> {
+    let (a, _) = float_array(py, actions, "actions", 1)?;
+    let idx = a
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if v == v.trunc() && (0.0..=3.0).contains(&v) {
+                Ok(v as u8)
+            } else {
+                Err(arg_error(format!(
+                    "actions[{i}] is {v}, expected 0, 1, 2 or 3"
+                )))
+            }
+        })
+        .collect::<PyResult<Vec<u8>>>()?;
+    let start = start.map(|s| pose3(py, s, "start")).transpose()?;
+    let zero = 0i64.into_pyobject(py)?.into_any();
+    let opts = options(idx.len() as i64, &zero, 0, false)?;
+    episode(py, room, move |r| {
+        core::rollout(r, &mut core::ActionList::new(&idx)?, &opts, start)
+    })
+}
+
+#[pyfunction]
+#[pyo3(signature = (name, room, *, steps = 1000, seed = None, index = 0, noise = true))]
+fn rollout_baseline(
+    py: Python<'_>,
+    name: &str,
+    room: &PyRoom,
+    steps: i64,
+    seed: Option<&Bound<'_, PyAny>>,
+    index: i64,
+    noise: bool,
+) -> PyResult<PyEpisode> {
+    let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
+    let zero = 0i64.into_pyobject(py)?.into_any();
+    let opts = options(steps, seed.unwrap_or(&zero), index, noise)?;
+    episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
+}
+
+#[pyfunction]
+#[pyo3(signature = (genomes, room, *, steps = 1000, seed = None, noise = true, threads = None))]
+fn evaluate<'py>(
+    py: Python<'py>,
+    genomes: &Bound<'py, PyAny>,
+    room: &PyRoom,
+    steps: i64,
+    seed: Option<&Bound<'py, PyAny>>,
+    noise: bool,
+    threads: Option<i64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let g = genome_rows(py, genomes, "genomes", 2)?;
+    let zero = 0i64.into_pyobject(py)?.into_any();
+    let opts = options(steps, seed.unwrap_or(&zero), 0, noise)?;
+    let threads = match threads {
+        None => None,
+        Some(n) if n >= 1 => Some(n as usize),
+        Some(n) => return Err(arg_error(format!("threads must be at least 1, got {n}"))),
+    };
+    let r = Arc::clone(&room.inner);
+    let fit = py
+        .detach(move || core::evaluate(&r, &g, &opts, threads))
+        .map_err(to_py)?;
+    Ok(PyArray1::from_vec(py, fit).into_any())
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    errors::register(m)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("GENOME_SIZE", core::GENOME_SIZE)?;
+    let model = core::Model::default();
+    m.add("ROBOT_RADIUS", model.robot.radius)?;
+    m.add("SENSOR_RANGE", model.sensors.range)?;
+    m.add("SENSOR_SPREAD", model.sensors.spread)?;
+    let layout: Vec<f64> = model
+        .sensors
+        .layout
+        .iter()
+        .flat_map(|s| [s.x, s.y, s.direction])
+        .collect();
+    let layout = f64_array(py, layout, &[core::sensor::SENSORS, 3])?;
+    layout.getattr("flags")?.setattr("writeable", false)?;
+    m.add("SENSOR_LAYOUT", layout)?;
+    m.add("BASELINES", PyTuple::new(py, core::BASELINES)?)?;
+    m.add_class::<PyRoom>()?;
+    m.add_class::<PyEpisode>()?;
+    m.add_function(wrap_pyfunction!(sense, m)?)?;
+    m.add_function(wrap_pyfunction!(rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(rollout_actions, m)?)?;
+    m.add_function(wrap_pyfunction!(rollout_baseline, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,63 @@
+"""aemrs: evolve neural Khepera controllers that explore rooms (Navarro et al.).
+
+The simulator is compiled Rust (``aemrs._core``, private); this package re-exports its
+small typed API and adds the genetic algorithm, experiments, recordings and the CLI.
+"""
+
+from aemrs._core import (
+    BASELINES,
+    GENOME_SIZE,
+    ROBOT_RADIUS,
+    SENSOR_LAYOUT,
+    SENSOR_RANGE,
+    SENSOR_SPREAD,
+    AemrsError,
+    Episode,
+    GenomeError,
+    Room,
+    RoomError,
+    __version__,
+    evaluate,
+    rollout,
+    rollout_actions,
+    rollout_baseline,
+    sense,
+)
+
+# -- training API (python/aemrs/config.py, train.py, evaluation.py) is re-exported below --
+from aemrs.config import ConfigError, GAConfig, Stage, TrainConfig, parse_schedule, preset
+from aemrs.evaluation import RoomTest, test_genome
+from aemrs.runs import load_genome
+from aemrs.train import TrainInterrupted, TrainResult, train
+
+__all__ = [
+    "BASELINES",
+    "GENOME_SIZE",
+    "ROBOT_RADIUS",
+    "SENSOR_LAYOUT",
+    "SENSOR_RANGE",
+    "SENSOR_SPREAD",
+    "AemrsError",
+    "ConfigError",
+    "Episode",
+    "GAConfig",
+    "GenomeError",
+    "Room",
+    "RoomError",
+    "RoomTest",
+    "Stage",
+    "TrainConfig",
+    "TrainInterrupted",
+    "TrainResult",
+    "__version__",
+    "evaluate",
+    "load_genome",
+    "parse_schedule",
+    "preset",
+    "rollout",
+    "rollout_actions",
+    "rollout_baseline",
+    "sense",
+    "test_genome",
+    "train",
+]

@@ -1,0 +1,149 @@
+"""Type stubs of the compiled simulator core ``aemrs._core`` (Rust: crates/aem-core)."""
+
+from os import PathLike
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+GENOME_SIZE: int
+"""57: W1 (5 x 8, row-major), b1 (5), W2 (2 x 5, row-major), b2 (2)."""
+ROBOT_RADIUS: float
+"""Robot disc radius, mm (27.5)."""
+SENSOR_RANGE: float
+"""Length of each sensor ray, mm (50)."""
+SENSOR_SPREAD: float
+"""Angle of the side rays from the sensor's axis, radians (15 degrees)."""
+SENSOR_LAYOUT: npt.NDArray[np.float64]
+"""(8, 3): sensor x, y (mm, robot frame: x forward, y left) and direction (rad, CCW)."""
+BASELINES: tuple[str, ...]
+"""Names of the scripted baseline controllers: "random", "bouncer", "wall-follower"."""
+
+class AemrsError(Exception):
+    """Base of every error aemrs raises for bad input."""
+
+class RoomError(AemrsError, ValueError):
+    """A room file or room description is invalid."""
+
+class GenomeError(AemrsError, ValueError):
+    """A genome, population, action list or rollout argument is invalid."""
+
+class Room:
+    """A square room: four outer walls, inner wall segments and circular obstacles (mm)."""
+
+    @staticmethod
+    def load(path: str | PathLike[str]) -> Room:
+        """Load and validate a room TOML file; raises ``RoomError`` naming file and field."""
+    @staticmethod
+    def from_toml(text: str, *, source: str = "<string>") -> Room:
+        """Parse and validate room TOML text; ``source`` names it in errors."""
+    @staticmethod
+    def bundled(n: int) -> Room:
+        """One of the six bundled rooms, n = 1..6."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def source(self) -> str:
+        """Where the room came from: a file path, ``bundled:N`` or the given source."""
+    @property
+    def size(self) -> float:
+        """Side of the square room, mm."""
+    @property
+    def zones(self) -> int:
+        """Zones per side (the map is zones x zones)."""
+    @property
+    def walls(self) -> npt.NDArray[np.float64]:
+        """(W, 4): x0, y0, x1, y1 of every wall segment, the four outer walls first."""
+    @property
+    def obstacles(self) -> npt.NDArray[np.float64]:
+        """(M, 3): x, y, radius of every circular obstacle."""
+    @property
+    def start(self) -> tuple[float, float, float]:
+        """Start pose: x, y (mm), heading (rad, CCW from +x)."""
+    @property
+    def max_zones(self) -> int:
+        """Z_max: zones the robot's body can reach from the start."""
+    def zone_map(self) -> npt.NDArray[np.int8]:
+        """(zones, zones) map, row = y index from the bottom: -1 unreachable, 0 reachable."""
+    def to_toml(self) -> str:
+        """The room as TOML text (schema 1), loadable by ``from_toml``."""
+
+class Episode:
+    """One rollout: what the robot sensed, did and covered."""
+
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """(steps + 1, 3): x, y (mm), heading (rad) before each step and after the last."""
+    @property
+    def actions(self) -> npt.NDArray[np.int8]:
+        """(steps,): 0 forward 55 mm, 1 left 30 deg, 2 right 30 deg, 3 turn 180 deg left."""
+    @property
+    def sensors(self) -> npt.NDArray[np.float64]:
+        """(steps, 8): the readings in [0, 1] each action was chosen from."""
+    @property
+    def zone_map(self) -> npt.NDArray[np.int8]:
+        """(zones, zones): -1 unreachable, 0 unvisited, 1 visited."""
+    @property
+    def first_visit(self) -> npt.NDArray[np.int32]:
+        """(zones, zones): step after which a zone was first covered (0 = start), -1 never."""
+    @property
+    def visited(self) -> int:
+        """Z_v, the number of visited zones."""
+    @property
+    def max_zones(self) -> int:
+        """Z_max of the room."""
+    @property
+    def fitness(self) -> float:
+        """Z_v / Z_max."""
+    @property
+    def steps(self) -> int: ...
+
+def sense(
+    room: Room, pose: npt.ArrayLike, *, noise: bool = False, seed: int = 0
+) -> npt.NDArray[np.float64]:
+    """(8,) readings in [0, 1] at ``pose`` = (x, y, heading)."""
+
+def rollout(
+    genome: npt.ArrayLike,
+    room: Room,
+    *,
+    steps: int = 1000,
+    seed: int = 0,
+    index: int = 0,
+    noise: bool = True,
+) -> Episode:
+    """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
+
+def rollout_actions(
+    actions: npt.ArrayLike,
+    room: Room,
+    *,
+    start: tuple[float, float, float] | None = None,
+) -> Episode:
+    """Replay a given action list (values 0..3), noise-free sensors."""
+
+def rollout_baseline(
+    name: str,
+    room: Room,
+    *,
+    steps: int = 1000,
+    seed: int = 0,
+    index: int = 0,
+    noise: bool = True,
+) -> Episode:
+    """One episode of a scripted baseline controller (see ``BASELINES``)."""
+
+def evaluate(
+    genomes: npt.ArrayLike,
+    room: Room,
+    *,
+    steps: int = 1000,
+    seed: int = 0,
+    noise: bool = True,
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
+
+    ``evaluate(G, room, seed=s)[i] == rollout(G[i], room, seed=s, index=i).fitness``
+    bit for bit, whatever ``threads`` is.
+    """

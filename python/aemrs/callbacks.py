@@ -1,0 +1,62 @@
+"""What a training run tells its observers (progress bar, rerun recorder, tests).
+
+``aemrs.train(config, callbacks=[...])`` calls, in order: ``on_start`` once, ``on_room``
+whenever the training room changes (and for the first room), ``on_generation`` after each
+generation has been evaluated, and ``on_finish`` once with the tested result. Observers
+only read; they never change the run, so a run with or without them is the same.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from aemrs._core import Room
+
+
+@dataclass(frozen=True, kw_only=True)
+class GenerationRecord:
+    """One evaluated generation.
+
+    ``generation`` counts from 0 across the whole schedule; ``stage`` is the index of the
+    schedule entry (room) it belongs to. ``best_genome`` is the generation's best individual,
+    at position ``best_index`` of the evaluated population; its fitness is the mean over the
+    trials whose simulator seeds are ``eval_seeds`` (trial ``t`` used
+    ``evaluate(population, room, seed=eval_seeds[t])``), so
+    ``rollout(best_genome, room, seed=eval_seeds[0], index=best_index)`` replays the path
+    that earned trial 0's share of that fitness.
+    """
+
+    generation: int
+    stage: int
+    room: Room
+    room_label: str
+    best: float
+    mean: float
+    worst: float
+    best_so_far: float
+    seconds: float
+    best_genome: np.ndarray
+    best_index: int
+    eval_seeds: tuple[int, ...]
+    steps: int
+    noise: bool
+
+
+class TrainCallback(Protocol):
+    """Observer of a training run; every method is optional to act on but must exist."""
+
+    def on_start(self, config: Any, *, resumed_from: int) -> None:
+        """The run starts (``resumed_from`` = first generation to run, 0 when fresh)."""
+
+    def on_room(self, stage: int, room: Room, room_label: str, first_generation: int) -> None:
+        """Training moves to ``room`` (schedule entry ``stage``) at ``first_generation``."""
+
+    def on_generation(self, record: GenerationRecord) -> None:
+        """A generation has been evaluated."""
+
+    def on_finish(self, result: Any) -> None:
+        """The run has finished and its chosen individual has been tested."""
