@@ -299,6 +299,8 @@ def rooms_validate(ctx: click.Context, files: tuple[str, ...]) -> None:
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
               show_default=True)  # fmt: skip
 @click.option("--population", type=int, default=200, show_default=True)
+@click.option("--elites", type=int, default=10, show_default=True)
+@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
 @click.option("--generations", type=int, help="Generations per room [60 and 180].")
 @click.option("--trials", type=int, default=1, show_default=True)
 @click.option("--test-trials", type=int, default=10, show_default=True)
@@ -318,7 +320,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
 
     try:
         result = reproduce(
-            seeds, out_dir=o["out"], ga={"population": o["population"]},
+            seeds, out_dir=o["out"], ga={k: o[k] for k in ("population", "elites", "partners")},
             generations=o["generations"], callbacks=callbacks, threads=o["threads"],
             trials=o["trials"], test_trials=o["test_trials"], steps=o["steps"],
         )  # fmt: skip

@@ -135,6 +135,10 @@ class _State:
 def _prepare_dir(config: TrainConfig | None, out: Path, resume: bool) -> TrainConfig:
     if resume:
         saved = read_run_config(out)
+        for name in (runs.CONFIG, runs.HISTORY, runs.CHECKPOINT, runs.BEST, runs.TABLE_CSV,
+                     runs.TABLE_MD):  # fmt: skip
+            for stray in out.glob(f".{name}.*.tmp"):  # left by a hard kill mid-write
+                stray.unlink(missing_ok=True)
         if config is not None and config != saved:
             raise ConfigError(
                 f"{out}: the given config differs from the run's {runs.CONFIG}; "
@@ -197,6 +201,8 @@ def train(
         _evolve(config, state, ckpt, out, cbs, threads)
         return _finish(config, state, out, cbs, threads, resumed_from)
     except KeyboardInterrupt:
+        if out is not None:  # history.csv may lag the checkpoint by one row: align it
+            runs.write_history(out / runs.HISTORY, state.history[: state.saved])
         raise TrainInterrupted(out, state.saved if out is not None else 0) from None
 
 

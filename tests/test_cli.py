@@ -1,0 +1,165 @@
+"""Every ``aemrs`` command through click's runner, error paths included."""
+
+import json
+
+import aemrs
+import numpy as np
+import pytest
+from aemrs import runs
+from aemrs.cli import cli
+from click.testing import CliRunner
+
+SMALL = [
+    "--population", "24", "--elites", "2", "--partners", "5", "--steps", "120",
+    "--test-rooms", "1,2", "--test-trials", "2", "--quiet",
+]  # fmt: skip
+
+
+def run(*args, ok=True):
+    result = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+    if ok:
+        assert result.exit_code == 0, result.output
+    return result
+
+
+def fails(*args, message):
+    """A user error: exit 2, one ``Error:`` line naming the problem, no traceback."""
+    result = run(*args, ok=False)
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    errors = [ln for ln in result.stderr.splitlines() if ln.startswith("Error:")]
+    assert len(errors) == 1, result.stderr
+    assert message in errors[0], errors[0]
+    return result
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "run"
+    result = run("train", "--case", "2", "--generations", "3", "--seed", "4", "--out", out, *SMALL)
+    return out, result
+
+
+def test_version_and_help():
+    assert aemrs.__version__ in run("--version").output
+    for cmd in ("train", "eval", "rooms", "reproduce", "rooms list", "rooms show",
+                "rooms validate"):  # fmt: skip
+        assert "Usage:" in run(*cmd.split(), "--help").output
+    out = run("train", "--help").output
+    for opt in ("--rerun", "--rerun-spawn", "--rerun-connect", "--figures", "--resume",
+                "--schedule", "--crossover", "--scheme", "--select", "--threads"):  # fmt: skip
+        assert opt in out
+
+
+def test_train_writes_the_run(trained):
+    out, result = trained
+    assert "| Room 1 |" in result.stdout and "paper case 2" in result.stdout
+    assert {p.name for p in out.iterdir()} >= {runs.CONFIG, runs.HISTORY, runs.BEST}
+    assert len(runs.read_history(out / runs.HISTORY)) == 3
+    cfg = json.loads((out / runs.CONFIG).read_text())["config"]
+    assert cfg["ga"]["population"] == 24 and cfg["case"] == 2 and cfg["seed"] == 4
+
+
+def test_resume_cli_matches_and_rejects_options(trained, tmp_path):
+    out, first = trained
+    again = run("train", "--resume", out, "--quiet")
+    assert again.stdout == first.stdout
+    fails("train", "--resume", out, "--population", "30", message="drop --population")
+    fails("train", "--case", "2", "--out", out, *SMALL, message="already holds a run")
+
+
+def test_default_out_dir(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    args = ["train", "--room", "3", "--generations", "1", *SMALL]
+    run(*args)
+    run(*args)
+    assert (tmp_path / "runs" / "run-s0" / runs.BEST).exists()
+    assert (tmp_path / "runs" / "run-s0-2" / runs.BEST).exists()
+
+
+def test_eval_reproduces_the_table(trained, tmp_path):
+    out, _ = trained
+    table = (out / runs.TABLE_MD).read_text()
+    res = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
+    assert res.stdout == table == (tmp_path / runs.TABLE_MD).read_text()
+    res = run("eval", out / runs.BEST, "--rooms", "6", "--trials", "3", "--seed", "1")
+    assert "| Room 6 |" in res.stdout and "3 trials" in res.stdout
+
+
+def test_eval_errors(trained, tmp_path):
+    out, _ = trained
+    fails("eval", tmp_path / "nope.json", message="nope.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    fails("eval", bad, message="bad.json: not valid JSON")
+    doc = json.loads((out / runs.BEST).read_text())
+    bad.write_text(json.dumps(doc | {"genome": doc["genome"][:5]}))
+    fails("eval", bad, message="field 'genome': expected a list of 57 numbers, got 5 items")
+    bad.write_text(json.dumps(doc | {"format": "pickle"}))
+    fails("eval", bad, message="field 'format'")
+    fails("eval", out / runs.BEST, "--rooms", "8", message="bundled rooms are 1..6")
+    fails("eval", out / runs.BEST, "--trials", "0", message="--trials")
+
+
+def test_train_errors(tmp_path):
+    o = ["--out", tmp_path / "x", *SMALL]
+    fails("train", "--schedule", "1:5,2", *o, message="schedule entry 2")
+    fails("train", "--schedule", "9:5", *o, message="bundled rooms are 1..6")
+    fails("train", "--room", "missing.toml", *o, message="missing.toml")
+    fails("train", "--case", "3", *o, message="--case")
+    fails("train", "--case", "1", "--room", "2", *o, message="--schedule instead")
+    fails("train", *o, "--population", "1", message="population")
+    fails("train", *o, "--mutation-rate", "2", message="mutation_rate")
+    fails("train", *o, "--seed", "-1", message="--seed")
+    fails("train", *o, "--threads", "0", message="--threads")
+    fails("train", "--resume", tmp_path / "none", message="--resume")
+    fails("train", "--resume", tmp_path, message="not an aemrs run directory")
+    fails("train", "--bogus", message="No such option")
+    assert not (tmp_path / "x").exists()
+
+
+def test_rooms_commands(tmp_path):
+    listed = run("rooms", "list").stdout
+    assert len(listed.splitlines()) == 7
+    assert str(aemrs.Room.bundled(4).max_zones) in listed
+    shown = run("rooms", "show", "2").stdout.splitlines()
+    assert aemrs.Room.bundled(2).name in shown[0]
+    grid = shown[-50:]
+    assert all(len(line) == 50 for line in grid)
+    assert sum(line.count(".") for line in grid) >= aemrs.Room.bundled(2).max_zones
+    toml = run("rooms", "show", "3", "--toml").stdout
+    good = tmp_path / "good.toml"
+    good.write_text(toml)
+    assert aemrs.Room.load(good).max_zones == aemrs.Room.bundled(3).max_zones
+    assert aemrs.Room.bundled(3).name in run("rooms", "show", good).stdout
+    assert f"ok: {good}" in run("rooms", "validate", good).stdout
+    bad = tmp_path / "bad.toml"
+    bad.write_text("this is = = not toml")
+    res = run("rooms", "validate", good, bad, ok=False)
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert f"ok: {good}" in res.stdout and "bad.toml" in res.stderr
+    fails("rooms", "show", "7", message="bundled rooms are numbered 1..6")
+    fails("rooms", "show", bad, message="bad.toml")
+    fails("rooms", "validate", tmp_path / "missing.toml", message="missing.toml")
+
+
+def test_reproduce_command(tmp_path):
+    out = tmp_path / "rep"
+    args = ["reproduce", "--seeds", "2", "--generations", "1", "--population", "24",
+            "--elites", "2", "--partners", "5", "--steps", "80", "--test-trials", "2",
+            "--out", out, "--quiet"]  # fmt: skip
+    res = run(*args)
+    assert "| Room 6 |" in res.stdout and "wall-follower" in res.stdout
+    assert "paired t" in res.stdout
+    assert sorted(p.name for p in out.iterdir()) == [
+        "case1-s0", "case1-s1", "case2-s0", "case2-s1", "reproduce.csv", "reproduce.md",
+    ]  # fmt: skip
+    assert run(*args).stdout == res.stdout  # finished runs are reused, same table
+    args[args.index("--population") + 1] = "30"
+    fails(*args, message="other settings")
+
+
+def test_genome_round_trip_through_best_json(trained):
+    out, _ = trained
+    genome, doc = runs.load_genome(out / runs.BEST)
+    assert genome.shape == (57,) and np.isfinite(genome).all() and doc["seed"] == 4

@@ -1,0 +1,151 @@
+"""Training configuration: presets, schedules, validation, JSON round trip."""
+
+import dataclasses
+import json
+
+import pytest
+from aemrs.config import (
+    PAPER_TABLE,
+    ConfigError,
+    GAConfig,
+    Stage,
+    TrainConfig,
+    build_config,
+    parse_rooms,
+    parse_schedule,
+    preset,
+    room_label,
+)
+
+
+def test_presets_are_the_papers_cases():
+    c1 = preset("case1", seed=3)
+    assert [(s.room, s.generations) for s in c1.schedule] == [("1", 60), ("2", 60), ("3", 60)]
+    assert c1.case == 1 and c1.seed == 3 and c1.generations == 180
+    c2 = preset("case 2")
+    assert [(s.room, s.generations) for s in c2.schedule] == [("1", 180)]
+    assert c2.case == 2
+    ga = c1.ga
+    assert (ga.population, ga.elites, ga.partners, ga.mutation_rate) == (200, 10, 10, 0.01)
+    assert (ga.crossover, ga.scheme, c1.select, c1.trials) == ("uniform", "paper", "last", 1)
+    assert c1.test_rooms == ("1", "2", "3", "4", "5", "6") and c1.test_trials == 10
+    assert PAPER_TABLE[1][2] == 82.5 and PAPER_TABLE[2][6] == 29.0
+    with pytest.raises(ConfigError, match="case1 or case2"):
+        preset("case3")
+
+
+def test_config_is_frozen_and_keyword_only():
+    cfg = preset("case2")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.seed = 1
+    with pytest.raises(TypeError):
+        TrainConfig((Stage(room="1", generations=1),))
+
+
+def test_stage_lookup():
+    cfg = preset("case1")
+    assert [cfg.stage_of(g) for g in (0, 59, 60, 119, 120, 179)] == [0, 0, 1, 1, 2, 2]
+    assert cfg.stage_start(2) == 120
+    with pytest.raises(IndexError):
+        cfg.stage_of(180)
+
+
+def test_parse_schedule_numbers_and_files(tmp_path):
+    room = tmp_path / "my:room.toml"  # a colon in the name: the last one splits
+    room.write_text("x")
+    stages = parse_schedule(f"4:60, 5:30,{room}:7")
+    assert [(s.room, s.generations) for s in stages] == [("4", 60), ("5", 30), (str(room), 7)]
+    assert stages[0].label == "Room 4" and stages[2].label == "my:room.toml"
+    assert room_label("6") == "Room 6"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("4", "expected ROOM:GENERATIONS"),
+        ("4:x", "expected ROOM:GENERATIONS"),
+        ("4:0", "generations must be >= 1"),
+        ("7:10", "bundled rooms are 1..6"),
+        ("nofile.toml:10", "neither a bundled room number"),
+        (":10", "empty room"),
+        ("1:10,,2:5", "schedule entry 2"),
+    ],
+)
+def test_parse_schedule_errors(text, message):
+    with pytest.raises(ConfigError, match=message):
+        parse_schedule(text)
+
+
+def test_parse_rooms():
+    assert parse_rooms("1, 3,6") == ("1", "3", "6")
+    with pytest.raises(ConfigError, match="--rooms"):
+        parse_rooms("0", where="--rooms")
+
+
+def test_build_config_choices():
+    assert build_config().case == 1  # default: the paper's case 1
+    c = build_config(case=1, generations=5, ga={"population": 40, "elites": 3}, seed=4)
+    assert [s.generations for s in c.schedule] == [5, 5, 5] and c.ga.population == 40
+    assert build_config(case=2).schedule == (Stage(room="1", generations=180),)
+    c = build_config(room="4", generations=9)
+    assert c.schedule == (Stage(room="4", generations=9),) and c.case is None
+    assert build_config(case=2, room="1").case == 2
+    c = build_config(schedule="4:60,5:60", test_rooms="1,2")
+    assert c.case is None and c.generations == 120 and c.test_rooms == ("1", "2")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"schedule": "1:5", "case": 1}, "--schedule replaces"),
+        ({"schedule": "1:5", "generations": 3}, "--generations cannot"),
+        ({"case": 1, "room": "2"}, "case 1 trains in rooms 1, 2, 3"),
+        ({"case": 3}, "--case"),
+        ({"generations": 0}, "--generations"),
+        ({"room": "9"}, "--room"),
+        ({"trials": 0}, "trials"),
+        ({"select": "first"}, "select"),
+        ({"seed": -1}, "seed"),
+        ({"steps": 0}, "steps"),
+        ({"test_trials": 0}, "test_trials"),
+        ({"ga": {"population": 50}}, "population"),
+    ],
+)
+def test_build_config_errors(kwargs, message):
+    with pytest.raises(ConfigError, match=message):
+        build_config(**kwargs)
+
+
+def test_dict_round_trip_through_json():
+    cfg = build_config(
+        schedule="2:3,5:4",
+        ga={"population": 30, "elites": 3, "partners": 4, "crossover": "one-point"},
+        seed=2**63 + 5,
+        trials=2,
+        select="best-ever",
+        noise=False,
+    )
+    back = TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert back == cfg
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"colour": 1}, "unknown field 'colour'"),
+        ({"schedule": "1:5"}, "schedule"),
+        ({"schedule": [{"room": "1"}]}, "malformed"),
+        ({"ga": {"population": 1}}, "population"),
+        ({"ga": {"size": 1}}, "ga: unknown field 'size'"),
+        ({"test_rooms": "1"}, "test_rooms"),
+        ({"noise": 1}, "noise"),
+    ],
+)
+def test_from_dict_errors(change, message):
+    d = preset("case2").to_dict() | change
+    with pytest.raises(ConfigError, match=message):
+        TrainConfig.from_dict(d)
+
+
+def test_gaconfig_defaults_match_paper():
+    assert GAConfig() == GAConfig(population=200, elites=10, partners=10, mutation_rate=0.01)

@@ -1,0 +1,111 @@
+"""Resume after ``kill -9`` and after Ctrl-C equals an uninterrupted run, bit for bit."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+from aemrs import runs
+from aemrs.config import build_config
+from aemrs.train import train
+
+ARGS = {
+    "schedule": "1:6,2:6",
+    "ga": {"population": 24, "elites": 2, "partners": 5},
+    "steps": 100,
+    "test_rooms": "1",
+    "test_trials": 2,
+    "seed": 21,
+}
+
+# A child that trains slowly (an observer sleeps; observers never change the run).
+CHILD = textwrap.dedent(
+    """
+    import sys, time
+    from aemrs.config import build_config
+    from aemrs.train import train
+
+    class Slow:
+        def on_start(self, config, *, resumed_from): pass
+        def on_room(self, *a): pass
+        def on_generation(self, record): time.sleep(0.04)
+        def on_finish(self, result): pass
+
+    args = {args!r}
+    resume = sys.argv[2] == "resume"
+    config = None if resume else build_config(**args)
+    train(config, out_dir=sys.argv[1], resume=resume, callbacks=[Slow()])
+    """
+)
+
+
+def strip(history):
+    return [{k: v for k, v in row.items() if k != "seconds"} for row in history]
+
+
+def _generations_done(out):
+    try:
+        return len(runs.read_history(out / runs.HISTORY))
+    except (OSError, KeyError, ValueError):
+        return 0
+
+
+def _start(out, mode):
+    code = CHILD.format(args=ARGS)
+    return subprocess.Popen([sys.executable, "-c", code, str(out), mode])
+
+
+def _kill_after(proc, out, done, delay):
+    deadline = time.monotonic() + 60
+    while _generations_done(out) < done and proc.poll() is None:
+        assert time.monotonic() < deadline, "child made no progress"
+        time.sleep(0.005)
+    time.sleep(delay)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+
+
+def test_resume_after_sigkill_equals_uninterrupted(tmp_path):
+    full = train(build_config(**ARGS))
+    out = tmp_path / "run"
+    rng = np.random.default_rng(0)  # kill moments: at/after generations 2, 5, 8, mid-write
+    proc = _start(out, "fresh")
+    _kill_after(proc, out, 2, float(rng.uniform(0, 0.04)))
+    for done in (5, 8):
+        proc = _start(out, "resume")
+        _kill_after(proc, out, done, float(rng.uniform(0, 0.04)))
+    assert _generations_done(out) < 12
+    resumed = train(None, out_dir=out, resume=True)
+    assert strip(resumed.history) == strip(full.history)
+    np.testing.assert_array_equal(resumed.best_genome, full.best_genome)
+    assert [t.fitness.tolist() for t in resumed.tests] == [t.fitness.tolist() for t in full.tests]
+    genome, _ = runs.load_genome(out / runs.BEST)
+    np.testing.assert_array_equal(genome, full.best_genome)
+
+
+@pytest.mark.skipif(os.name != "posix", reason="signals")
+def test_ctrl_c_saves_and_exits_130(tmp_path):
+    out = tmp_path / "run"
+    cmd = [
+        sys.executable, "-m", "aemrs.cli", "train", "--room", "1", "--generations", "400",
+        "--steps", "1000", "--population", "200", "--test-rooms", "1", "--test-trials", "2",
+        "--seed", "3", "--out", str(out), "--quiet",
+    ]  # fmt: skip
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while _generations_done(out) < 2:
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    assert f"Resume with: aemrs train --resume {out}" in err
+    done = _generations_done(out)
+    assert 2 <= done < 400
+    state, arrays = runs.load_checkpoint(out / runs.CHECKPOINT)
+    assert state["next_generation"] == done and arrays["population"].shape == (200, 57)

@@ -1,0 +1,222 @@
+"""The training loop: determinism, callbacks, run-dir files, resume, the result's tests."""
+
+import csv
+import json
+
+import aemrs
+import numpy as np
+import pytest
+from aemrs import evaluation, runs, seeding
+from aemrs.config import ConfigError, build_config
+from aemrs.train import TrainInterrupted, train
+
+GA = {"population": 24, "elites": 2, "partners": 5}
+
+
+def small(**kw):
+    kw.setdefault("schedule", "1:3,2:2")
+    kw.setdefault("ga", GA)
+    kw.setdefault("steps", 150)
+    kw.setdefault("test_rooms", "1,3")
+    kw.setdefault("test_trials", 3)
+    return build_config(**kw)
+
+
+def strip(history):
+    return [{k: v for k, v in row.items() if k != "seconds"} for row in history]
+
+
+class Log:
+    def __init__(self):
+        self.events = []
+        self.records = []
+
+    def on_start(self, config, *, resumed_from):
+        self.events.append(("start", resumed_from))
+
+    def on_room(self, stage, room, room_label, first_generation):
+        self.events.append(("room", stage, room_label, first_generation))
+
+    def on_generation(self, record):
+        self.events.append(("gen", record.generation))
+        self.records.append(record)
+
+    def on_finish(self, result):
+        self.events.append(("finish",))
+
+
+class StopAt(Log):
+    def __init__(self, generation):
+        super().__init__()
+        self.generation = generation
+
+    def on_generation(self, record):
+        super().on_generation(record)
+        if record.generation == self.generation:
+            raise KeyboardInterrupt
+
+
+class StartStop(Log):
+    def on_start(self, config, *, resumed_from):
+        raise KeyboardInterrupt
+
+
+def test_same_seed_same_run_and_thread_independent():
+    cfg = small(seed=7)
+    a = train(cfg, threads=1)
+    b = train(cfg, threads=2)
+    assert strip(a.history) == strip(b.history)
+    np.testing.assert_array_equal(a.best_genome, b.best_genome)
+    assert [t.fitness.tolist() for t in a.tests] == [t.fitness.tolist() for t in b.tests]
+    c = train(small(seed=8), threads=2)
+    assert strip(c.history) != strip(a.history)
+
+
+def test_callbacks_order_and_records():
+    cfg = small(seed=1)
+    log = Log()
+    result = train(cfg, callbacks=[log])
+    assert log.events == [
+        ("start", 0),
+        ("room", 0, "Room 1", 0),
+        ("gen", 0),
+        ("gen", 1),
+        ("gen", 2),
+        ("room", 1, "Room 2", 3),
+        ("gen", 3),
+        ("gen", 4),
+        ("finish",),
+    ]
+    for rec, row in zip(log.records, result.history, strict=True):
+        assert (rec.best, rec.mean, rec.worst, rec.best_so_far) == (
+            row["best"], row["mean"], row["worst"], row["best_so_far"],
+        )  # fmt: skip
+        assert rec.eval_seeds == (seeding.derive(1, seeding.EVAL, rec.generation, 0),)
+        # the record replays the path that earned its fitness
+        ep = aemrs.rollout(
+            rec.best_genome, rec.room, seed=rec.eval_seeds[0], index=rec.best_index, steps=150
+        )
+        assert ep.fitness == rec.best
+        assert rec.worst <= rec.mean <= rec.best <= rec.best_so_far
+    assert result.history[-1]["best"] == result.best_fitness  # select="last"
+    assert result.best_generation == 4
+
+
+def test_trials_average_and_best_ever_selection():
+    cfg = small(seed=2, trials=2, select="best-ever")
+    log = Log()
+    result = train(cfg, callbacks=[log])
+    rec = log.records[0]
+    assert len(rec.eval_seeds) == 2
+    fits = [
+        aemrs.rollout(rec.best_genome, rec.room, seed=s, index=rec.best_index, steps=150).fitness
+        for s in rec.eval_seeds
+    ]
+    assert rec.best == pytest.approx(np.mean(fits), abs=1e-12)
+    best = max(result.history, key=lambda r: r["best"])
+    assert result.best_fitness == best["best"] == result.history[-1]["best_so_far"]
+    assert result.best_generation == best["generation"]
+
+
+def test_tests_follow_the_seeding_contract():
+    cfg = small(seed=5)
+    result = train(cfg)
+    assert [t.label for t in result.tests] == ["Room 1", "Room 3"]
+    for r, t in enumerate(result.tests):
+        assert t.test_seed == seeding.derive(5, seeding.TEST, r)
+        assert t.fitness.shape == (3,)
+        for j in range(3):
+            ep = aemrs.rollout(result.best_genome, t.room, seed=t.test_seed, index=j, steps=150)
+            assert ep.fitness == t.fitness[j]
+        assert t.mean == pytest.approx(t.fitness.mean()) and t.paper is None
+    paper = train(small(seed=5, schedule=None, case=2, generations=2))
+    assert [t.paper for t in paper.tests] == [71.0, 66.0]
+
+
+def test_run_dir_files(tmp_path):
+    out = tmp_path / "run"
+    result = train(small(seed=3), out_dir=out)
+    assert result.out_dir == out
+    names = {p.name for p in out.iterdir()}  # no temp files left behind
+    assert names == {runs.CONFIG, runs.HISTORY, runs.BEST, runs.TABLE_CSV, runs.TABLE_MD,
+                     runs.CHECKPOINT}  # fmt: skip
+    header = (out / "history.csv").read_text().splitlines()[0]
+    assert header == "generation,room,best,mean,worst,best_so_far,seconds"
+    assert runs.read_history(out / "history.csv") == result.history
+    doc = json.loads((out / "config.json").read_text())
+    assert doc["seed"] == 3 and doc["aemrs_version"] == aemrs.__version__
+    assert aemrs.TrainConfig.from_dict(doc["config"]) == result.config
+    genome, best = runs.load_genome(out / "best.json")
+    np.testing.assert_array_equal(genome, result.best_genome)
+    assert best["format"] == "aemrs-genome" and best["genome_size"] == 57
+    assert best["layout"].startswith("W1 (5x8, row-major: hidden, input)")
+    assert (best["fitness"], best["generation"], best["seed"]) == (result.best_fitness, 4, 3)
+    rows = list(csv.DictReader((out / "table.csv").open()))
+    assert [float(r["mean_pct"]) for r in rows] == [t.mean_pct for t in result.tests]
+    assert "| Room 3 |" in (out / "table.md").read_text()
+    # the saved genome re-tested with the run's seed gives the same table
+    again = evaluation.test_genome(genome, result.config.test_rooms, trials=3, seed=3, steps=150)
+    assert [t.fitness.tolist() for t in again] == [t.fitness.tolist() for t in result.tests]
+    with pytest.raises(ConfigError, match="already holds a run"):
+        train(small(seed=3), out_dir=out)
+    with pytest.raises(ConfigError, match="differs"):
+        train(small(seed=4), out_dir=out, resume=True)
+
+
+def test_interrupt_then_resume_is_bit_identical(tmp_path):
+    cfg = small(seed=11)
+    full = train(cfg, out_dir=tmp_path / "full")
+    out = tmp_path / "cut"
+    with pytest.raises(TrainInterrupted) as info:
+        train(cfg, out_dir=out, callbacks=[StopAt(2)])
+    assert info.value.completed == 3 and info.value.out_dir == out
+    assert len(runs.read_history(out / "history.csv")) == 3
+    log = Log()
+    resumed = train(None, out_dir=out, resume=True, callbacks=[log])
+    assert log.events[:2] == [("start", 3), ("room", 1, "Room 2", 3)]
+    assert resumed.resumed_from == 3
+    assert strip(resumed.history) == strip(full.history)
+    np.testing.assert_array_equal(resumed.best_genome, full.best_genome)
+    assert (out / "best.json").read_text().replace("cut", "") == (
+        (tmp_path / "full" / "best.json").read_text().replace("full", "")
+    )
+    # resuming a finished run only re-tests it
+    again = train(None, out_dir=out, resume=True)
+    assert strip(again.history) == strip(full.history)
+
+
+def test_resume_without_checkpoint_starts_fresh(tmp_path):
+    cfg = small(seed=12)
+    out = tmp_path / "r"
+    with pytest.raises(TrainInterrupted) as info:
+        train(cfg, out_dir=out, callbacks=[StartStop()])
+    assert info.value.completed == 0
+    resumed = train(None, out_dir=out, resume=True)
+    assert strip(resumed.history) == strip(train(cfg).history)
+
+
+def test_resume_errors(tmp_path):
+    with pytest.raises(ConfigError, match="not an aemrs run directory"):
+        train(None, out_dir=tmp_path, resume=True)
+    with pytest.raises(ConfigError, match="out_dir"):
+        train(small(), resume=True)
+    out = tmp_path / "bad"
+    with pytest.raises(TrainInterrupted):
+        train(small(), out_dir=out, callbacks=[StopAt(0)])
+    (out / "checkpoint.npz").write_bytes(b"garbage")
+    with pytest.raises(ConfigError, match="checkpoint"):
+        train(None, out_dir=out, resume=True)
+
+
+def test_training_beats_random_genomes():
+    """A short real run: the chosen controller explores more than random genomes."""
+    cfg = build_config(
+        room="1", generations=8, ga={"population": 40, "elites": 4, "partners": 5},
+        steps=300, test_rooms="1", test_trials=5, seed=0,
+    )  # fmt: skip
+    result = train(cfg)
+    rng = np.random.default_rng(123)
+    randoms = aemrs.evaluate(rng.uniform(-1, 1, (200, 57)), aemrs.Room.bundled(1), steps=300)
+    assert result.tests[0].mean > np.mean(randoms) + 0.05
+    assert result.tests[0].mean > np.quantile(randoms, 0.9)
+    assert result.history[-1]["mean"] > result.history[0]["mean"]
