@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 import aemrs
+from aemrs.config import room_label
 
 if TYPE_CHECKING:
     from types import TracebackType
@@ -200,14 +201,16 @@ def log_episode(rec: Any, base: str, episode: Episode, *, static: bool = False) 
     )
 
 
-def _room_view(rrb: ModuleType, base: str, room: Room, name: str) -> Any:
-    size = float(room.size)
+def _room_view(rrb: ModuleType, base: str, name: str, size: float | None = None) -> Any:
+    if size is None:  # fit the view to its contents
+        return rrb.Spatial2DView(origin=base, name=name)
     pad = 0.03 * size
-    return rrb.Spatial2DView(
-        origin=base,
-        name=name,
-        visual_bounds=rrb.VisualBounds2D(x_range=[-pad, size + pad], y_range=[-pad, size + pad]),
-    )
+    bounds = rrb.VisualBounds2D(x_range=[-pad, size + pad], y_range=[-pad, size + pad])
+    return rrb.Spatial2DView(origin=base, name=name, visual_bounds=bounds)
+
+
+def _stage_name(stage: int, label: str, first_generation: int) -> str:
+    return f"stage {stage + 1}: {label} (from generation {first_generation})"
 
 
 def _config_text(config: Any) -> str:
@@ -242,8 +245,9 @@ class RerunRecorder:
         self.spawn = spawn
         self.connect = connect
         self._rec: Any = None
-        self._stages: list[tuple[int, Room, str, int]] = []
-        self._tests: list[tuple[str, Room, str]] = []
+        self._stage_views: dict[int, str] = {}
+        self._test_views: dict[int, str] = {}
+        self._sent: object = None
         self._closed = False
 
     # -- TrainCallback ------------------------------------------------------------------------
@@ -269,6 +273,12 @@ class RerunRecorder:
             ),
             static=True,
         )
+        schedule = getattr(config, "schedule", None)
+        if schedule is not None and hasattr(config, "stage_start"):
+            for i, stage in enumerate(schedule):
+                self._stage_views[i] = _stage_name(i, stage.label, config.stage_start(i))
+        for r, spec in enumerate(getattr(config, "test_rooms", ())):
+            self._test_views[r] = f"{room_label(spec)} (test trial 0)"
         self._rec.set_time(GENERATION, sequence=resumed_from)
         if resumed_from:
             self._rec.log("log", rr.TextLog(f"resumed at generation {resumed_from}", level="WARN"))
@@ -281,7 +291,7 @@ class RerunRecorder:
         rec = self._require()
         base = f"train/stage{stage}"
         log_room(rec, base, room)
-        self._stages.append((stage, room, room_label, first_generation))
+        self._stage_views.setdefault(stage, _stage_name(stage, room_label, first_generation))
         rec.set_time(GENERATION, sequence=first_generation)
         rec.log(
             "log",
@@ -339,7 +349,8 @@ class RerunRecorder:
             rows.append(
                 f"| {test.label} | {100 * episode.fitness:.1f} | {mean:.1f} | {std:.1f} | {paper} |"
             )
-            self._tests.append((base, test.room, f"{test.label}: {mean:.1f} ± {std:.1f} %"))
+            if r not in self._test_views:
+                self._test_views[r] = f"{test.label} (test trial 0)"
         table = "# Table 1: exploration of the chosen individual\n\n" + "\n".join(rows)
         rec.log("test/table", rr.TextDocument(table, media_type="text/markdown"), static=True)
         rec.log("log", rr.TextLog("finished: test runs logged under test/", level="INFO"))
@@ -377,10 +388,15 @@ class RerunRecorder:
         return self._rec
 
     def _send_blueprint(self) -> None:
+        """Send the layout (once per run when the config names its stages and test rooms)."""
+        layout = (tuple(self._stage_views.items()), tuple(self._test_views.items()))
+        if layout == self._sent:
+            return
+        self._sent = layout
         _, rrb = _rerun()
         stage_views = [
-            _room_view(rrb, f"train/stage{s}", room, f"stage {s + 1}: {label} (from gen {g})")
-            for s, room, label, g in self._stages
+            _room_view(rrb, f"train/stage{s}", name)
+            for s, name in sorted(self._stage_views.items())
         ] or [rrb.Spatial2DView(origin="train", name="training room")]
         training = rrb.Horizontal(
             rrb.Grid(*stage_views, name="rooms"),
@@ -393,13 +409,16 @@ class RerunRecorder:
             name="training",
         )
         tabs = [training]
-        if self._tests:
-            views = [_room_view(rrb, base, room, name) for base, room, name in self._tests]
+        if self._test_views:
+            views = [
+                _room_view(rrb, f"test/room{r}", name)
+                for r, name in sorted(self._test_views.items())
+            ]
             views.append(rrb.TextDocumentView(origin="test/table", name="Table 1"))
             tabs.append(rrb.Grid(*views, grid_columns=3, name="test rooms"))
         self._require().send_blueprint(
             rrb.Blueprint(
-                rrb.Tabs(*tabs, active_tab=len(tabs) - 1),
+                rrb.Tabs(*tabs, active_tab=0),
                 rrb.TimePanel(timeline=GENERATION, state="expanded"),
                 collapse_panels=False,
             )
@@ -533,7 +552,9 @@ def record_replay(
         rec.send_blueprint(
             rrb.Blueprint(
                 rrb.Horizontal(
-                    _room_view(rrb, base, room, f"{room.name}: {100 * episode.fitness:.1f} %"),
+                    _room_view(
+                        rrb, base, f"{room.name}: {100 * episode.fitness:.1f} %", float(room.size)
+                    ),
                     rrb.Vertical(
                         rrb.TimeSeriesView(origin="replay/sensors", name="sensor readings"),
                         rrb.TimeSeriesView(origin="replay/coverage", name="explored"),

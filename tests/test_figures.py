@@ -1,0 +1,139 @@
+"""PNG figures: they exist, have the expected size and are not blank."""
+
+from __future__ import annotations
+
+import struct
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+
+import aemrs
+from aemrs import figures
+from aemrs.commands_viz import figures as figures_cmd
+from aemrs.commands_viz import replay as replay_cmd
+from aemrs.config import GAConfig, Stage, TrainConfig
+from aemrs.train import train
+from click.testing import CliRunner
+from matplotlib.image import imread
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return struct.unpack(">II", data[16:24])
+
+
+def assert_not_blank(path: Path) -> np.ndarray:
+    img = imread(path)[..., :3]
+    assert img.std() > 0.05  # not a flat image
+    dark = (img.max(axis=-1) < 0.25).mean()  # walls, text, lines
+    assert 0.002 < dark < 0.5
+    return img
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("fig") / "run"
+    config = TrainConfig(
+        schedule=(Stage(room="1", generations=3), Stage(room="2", generations=3)),
+        ga=GAConfig(population=12, elites=2, partners=3),
+        seed=2,
+        steps=400,
+        test_rooms=("1", "2", "3", "4"),
+        test_trials=2,
+    )
+    train(config, out_dir=out)
+    return out
+
+
+def test_run_figures(run_dir):
+    written = figures.write_run_figures(run_dir)
+    assert written == [run_dir / "figures" / "paths.png", run_dir / "figures" / "fitness.png"]
+    paths, fitness = written
+    assert png_size(paths) == (800, 2 * 430 + 30)  # 2 x 2 panels for 4 test rooms, title
+    assert png_size(fitness) == (900, 480)
+    img = assert_not_blank(paths)
+    blue = (img[..., 2] > 0.5) & (img[..., 0] < 0.3) & (img[..., 1] < 0.3)  # the navy path
+    assert blue.mean() > 0.001
+    r, g, b, a = figures._VISITED
+    visited = 1 - a * (1 - np.array([r, g, b]))  # the zone colour over white
+    shaded = np.all(np.abs(img - visited) < 0.03, axis=-1)
+    assert shaded.mean() > 0.002
+    assert_not_blank(fitness)
+    assert not list((run_dir / "figures").glob("*.tmp"))  # written atomically
+
+
+def test_paths_figure_is_the_test_trial(run_dir, tmp_path):
+    # the same genome drawn with another seed gives another picture: the seed is used
+    genome, _ = aemrs.runs.load_genome(run_dir / "best.json")
+    room = aemrs.Room.bundled(1)
+    a = figures.paths_figure(genome, [("Room 1", room, 1)], tmp_path / "a.png", steps=400)
+    b = figures.paths_figure(genome, [("Room 1", room, 2)], tmp_path / "b.png", steps=400)
+    c = figures.paths_figure(genome, [("Room 1", room, 1)], tmp_path / "c.png", steps=400)
+    assert a.read_bytes() == c.read_bytes()
+    assert a.read_bytes() != b.read_bytes()
+
+
+def test_rooms_gallery(tmp_path):
+    path = figures.rooms_gallery(tmp_path / "rooms.png")
+    assert png_size(path) == (1200, 820)
+    assert_not_blank(path)
+
+
+def test_fitness_figure_needs_history(tmp_path):
+    with pytest.raises(aemrs.AemrsError, match="empty history"):
+        figures.fitness_figure([], tmp_path / "f.png")
+
+
+def test_not_a_run_dir(tmp_path):
+    with pytest.raises(aemrs.AemrsError, match=r"config\.json"):
+        figures.write_run_figures(tmp_path)
+
+
+def test_missing_matplotlib_names_the_extra(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    with pytest.raises(aemrs.AemrsError, match=r"pip install 'aemrs\[figures\]'"):
+        figures.rooms_gallery(tmp_path / "x.png")
+
+
+def test_figures_command(run_dir, tmp_path):
+    runner = CliRunner()
+    res = runner.invoke(figures_cmd, [str(run_dir), "--gallery", str(tmp_path / "g.png")])
+    assert res.exit_code == 0, res.output
+    assert "paths.png" in res.output and "g.png" in res.output
+    assert (tmp_path / "g.png").is_file()
+    res = runner.invoke(figures_cmd, [])
+    assert res.exit_code == 2 and "RUN_DIR" in res.output
+    res = runner.invoke(figures_cmd, [str(tmp_path)])
+    assert res.exit_code == 2
+    assert "not an aemrs run directory" in res.output and "Traceback" not in res.output
+
+
+def test_replay_command(run_dir, tmp_path):
+    pytest.importorskip("rerun")
+    from rerun.chunk import RrdReader
+
+    runner = CliRunner()
+    out = tmp_path / "replay.rrd"
+    best = str(run_dir / "best.json")
+    res = runner.invoke(replay_cmd, [best, "--room", "3", "--rerun", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "Room 3, trial 0" in res.output and "test room 2" in res.output
+    # the default replay is the run's test trial 0 in that room: same fitness as table.csv's
+    genome, doc = aemrs.runs.load_genome(best)
+    seed = aemrs.seeding.derive(doc["seed"], aemrs.seeding.TEST, 2)
+    ep = aemrs.rollout(genome, aemrs.Room.bundled(3), seed=seed, index=0, steps=400)
+    assert f"{100 * ep.fitness:.1f} % explored" in res.output
+    assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{seed}-0"
+    res = runner.invoke(replay_cmd, [best, "--room", "3"])
+    assert res.exit_code == 2 and "--rerun" in res.output
+    res = runner.invoke(replay_cmd, [best, "--room", "9", "--rerun", str(out)])
+    assert res.exit_code == 2 and "1..6" in res.output
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    res = runner.invoke(replay_cmd, [str(bad), "--rerun", str(out)])
+    assert res.exit_code == 2 and "bad.json" in res.output and "format" in res.output

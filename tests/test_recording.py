@@ -1,0 +1,356 @@
+"""Rerun recordings read back with rerun.chunk.RrdReader (no viewer needed)."""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rr = pytest.importorskip("rerun")
+
+import aemrs  # noqa: E402
+from aemrs.callbacks import GenerationRecord  # noqa: E402
+from aemrs.config import GAConfig, Stage, TrainConfig  # noqa: E402
+from aemrs.recording import RerunRecorder, record_replay  # noqa: E402
+from aemrs.runs import read_history  # noqa: E402
+from aemrs.train import train  # noqa: E402
+from rerun.chunk import RrdReader  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def tiny_config(seed: int = 7, generations: int = 3) -> TrainConfig:
+    return TrainConfig(
+        schedule=(Stage(room="1", generations=generations), Stage(room="2", generations=2)),
+        ga=GAConfig(population=12, elites=2, partners=3),
+        seed=seed,
+        steps=300,
+        test_rooms=("1", "3"),
+        test_trials=2,
+    )
+
+
+class Capture:
+    """A callback that keeps the generation records it sees."""
+
+    def __init__(self) -> None:
+        self.records: list[GenerationRecord] = []
+
+    def on_start(self, config, *, resumed_from):
+        pass
+
+    def on_room(self, stage, room, room_label, first_generation):
+        pass
+
+    def on_generation(self, record):
+        self.records.append(record)
+
+    def on_finish(self, result):
+        self.result = result
+
+
+@pytest.fixture
+def strict():
+    """Make rerun raise on misuse instead of logging a warning."""
+    rr.set_strict_mode(True)
+    yield
+    rr.set_strict_mode(False)
+
+
+def chunks(path: Path, store=None) -> list:
+    return list(RrdReader(path).stream(store=store))
+
+
+def values(chs: list, entity: str, component: str, timeline: str | None = None) -> list:
+    """[(time or None, value)] of one component, sorted by time."""
+    out = []
+    for c in chs:
+        if c.entity_path != entity:
+            continue
+        rb = c.to_record_batch()
+        if component not in rb.schema.names:
+            continue
+        vals = rb.column(component).to_pylist()
+        if timeline is None:
+            times = [None] * len(vals)
+        else:
+            times = rb.column(timeline).to_pylist()
+        out += list(zip(times, vals, strict=True))
+    return sorted(out, key=lambda tv: -1 if tv[0] is None else tv[0])
+
+
+def data_only(chs: list) -> list:
+    """A comparable summary of a recording's data: entity, static, timelines, values."""
+    out = []
+    for c in chs:
+        rb = c.to_record_batch()
+        cols = {n: rb.column(n).to_pylist() for n in rb.schema.names if n != "rerun.controls.RowId"}
+        out.append(
+            (c.entity_path, c.is_static, sorted(c.timeline_names), repr(sorted(cols.items())))
+        )
+    return sorted(out)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    rr.set_strict_mode(True)
+    tmp = tmp_path_factory.mktemp("rec")
+    cap = Capture()
+    with RerunRecorder(path=tmp / "train.rrd") as rec:
+        train(tiny_config(), out_dir=tmp / "run", callbacks=[rec, cap])
+    rr.set_strict_mode(False)
+    return tmp, cap
+
+
+def test_training_recording_entities_and_timelines(trained):
+    tmp, _ = trained
+    reader = RrdReader(tmp / "train.rrd")
+    (store,) = reader.recordings()
+    assert store.application_id == "aemrs"
+    assert store.recording_id == "train-seed-7"
+    chs = chunks(tmp / "train.rrd")
+    entities = {c.entity_path for c in chs}
+    for e in (
+        "/train/stage0/world",
+        "/train/stage0/world/walls",
+        "/train/stage0/world/zones",
+        "/train/stage0/world/best",
+        "/train/stage1/world/walls",
+        "/train/stage1/world/best",
+        "/fitness",
+        "/log",
+        "/test/room0/world/best",
+        "/test/room1/world/walls",
+        "/test/table",
+    ):
+        assert e in entities, e
+    timelines = {t for c in chs for t in c.timeline_names}
+    assert timelines == {"generation"}  # no log_time / log_tick: no wall clock
+
+
+def test_walls_static_and_equal_to_room(trained):
+    tmp, _ = trained
+    chs = chunks(tmp / "train.rrd")
+    for stage, n in ((0, 1), (1, 2)):
+        entity = f"/train/stage{stage}/world/walls"
+        assert all(c.is_static for c in chs if c.entity_path == entity)
+        ((_, strips),) = values(chs, entity, "LineStrips2D:strips")
+        walls = aemrs.Room.bundled(n).walls
+        np.testing.assert_allclose(np.asarray(strips).reshape(-1, 4), walls, rtol=1e-6)
+    # the y-up flip: (x, y) -> (x, size - y) once per view
+    ((_, scale),) = values(chs, "/train/stage0/world", "Transform3D:scale")
+    assert scale == [[1.0, -1.0, 1.0]]
+    ((_, shift),) = values(chs, "/train/stage0/world", "Transform3D:translation")
+    assert shift == [[0.0, aemrs.Room.bundled(1).size, 0.0]]
+
+
+def test_fitness_equals_history_csv(trained):
+    tmp, _ = trained
+    chs = chunks(tmp / "train.rrd")
+    logged = values(chs, "/fitness", "Scalars:scalars", "generation")
+    history = read_history(tmp / "run" / "history.csv")
+    assert [g for g, _ in logged] == [row["generation"] for row in history] == list(range(5))
+    for (_, got), row in zip(logged, history, strict=True):
+        assert got == [row["best"], row["mean"], row["worst"], row["best_so_far"]]
+    texts = values(chs, "/log", "TextLog:text", "generation")
+    assert sum("best" in t for _, (t,) in texts) == 5
+
+
+def test_logged_path_is_the_replayed_best(trained):
+    tmp, cap = trained
+    chs = chunks(tmp / "train.rrd")
+    for rec in cap.records:
+        ep = aemrs.rollout(
+            rec.best_genome,
+            rec.room,
+            seed=rec.eval_seeds[0],
+            index=rec.best_index,
+            steps=rec.steps,
+            noise=rec.noise,
+        )
+        assert ep.fitness == rec.best  # one trial: the replay is the path that scored it
+        got = dict(
+            values(chs, f"/train/stage{rec.stage}/world/best", "LineStrips2D:strips", "generation")
+        )
+        (strip,) = got[rec.generation]
+        np.testing.assert_array_equal(np.asarray(strip), ep.poses[:, :2].astype(np.float32))
+        zones = dict(
+            values(
+                chs,
+                f"/train/stage{rec.stage}/world/zones",
+                "SegmentationImage:buffer",
+                "generation",
+            )
+        )
+        image = np.asarray(zones[rec.generation], dtype=np.uint8).reshape(ep.zone_map.shape)
+        np.testing.assert_array_equal(image, ep.zone_map + 1)
+
+
+def test_test_rooms_and_table(trained):
+    tmp, cap = trained
+    chs = chunks(tmp / "train.rrd")
+    result = cap.result
+    for r, test in enumerate(result.tests):
+        ep = aemrs.rollout(result.best_genome, test.room, seed=test.test_seed, index=0, steps=300)
+        assert ep.fitness == test.fitness[0]
+        ((t, (strip,)),) = values(chs, f"/test/room{r}/world/best", "LineStrips2D:strips")
+        assert t is None  # static
+        np.testing.assert_array_equal(np.asarray(strip), ep.poses[:, :2].astype(np.float32))
+    ((_, (table,)),) = values(chs, "/test/table", "TextDocument:text")
+    assert "Room 1" in table and "Room 3" in table
+    assert f"{100 * result.tests[1].mean:.1f}" in table
+
+
+def test_blueprint_stored(trained):
+    tmp, _ = trained
+    reader = RrdReader(tmp / "train.rrd")
+    blueprints = reader.blueprints()
+    assert len(blueprints) == 1  # the config names every stage and test room: one layout
+    bp = chunks(tmp / "train.rrd", store=blueprints[0])
+    ((_, timeline),) = values(bp, "/time_panel", "TimePanelBlueprint:timeline")
+    assert timeline == ["generation"]
+    origins = {
+        v[0].strip("/")
+        for c in bp
+        for _, v in values([c], c.entity_path, "ViewBlueprint:space_origin")
+    }
+    assert {"train/stage0", "train/stage1", "fitness", "log", "test/room0", "test/room1"} <= origins
+
+
+def test_rrd_verify_passes(trained):
+    tmp, _ = trained
+    exe = shutil.which("rerun")
+    if exe is None:
+        pytest.skip("the rerun CLI is not on PATH")
+    proc = subprocess.run(
+        [exe, "rrd", "verify", str(tmp / "train.rrd")], capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_same_seed_same_data(tmp_path, strict):
+    for name in ("a", "b"):
+        with RerunRecorder(path=tmp_path / f"{name}.rrd") as rec:
+            train(tiny_config(seed=3, generations=2), callbacks=[rec])
+    a, b = data_only(chunks(tmp_path / "a.rrd")), data_only(chunks(tmp_path / "b.rrd"))
+    assert a == b
+    with RerunRecorder(path=tmp_path / "c.rrd") as rec:
+        train(tiny_config(seed=4, generations=2), callbacks=[rec])
+    assert data_only(chunks(tmp_path / "c.rrd")) != a
+
+
+def test_size_per_generation_is_small(tmp_path, strict):
+    sizes = {}
+    for g in (2, 12):
+        with RerunRecorder(path=tmp_path / f"{g}.rrd") as rec:
+            train(tiny_config(generations=g).replace(steps=1000), callbacks=[rec])
+        sizes[g] = (tmp_path / f"{g}.rrd").stat().st_size
+    per_generation = (sizes[12] - sizes[2]) / 10
+    # a paper run has 180 generations; budget: well under 10 MB
+    assert sizes[2] + 180 * per_generation < 5e6, sizes
+
+
+KILLED = textwrap.dedent(
+    """
+    import sys
+    from aemrs.config import GAConfig, Stage, TrainConfig
+    from aemrs.recording import RerunRecorder
+    from aemrs.train import train
+
+    class Tell:
+        def on_start(self, config, *, resumed_from): pass
+        def on_room(self, *a): pass
+        def on_generation(self, record):
+            print(record.generation, flush=True)
+        def on_finish(self, result): pass
+
+    config = TrainConfig(schedule=(Stage(room="1", generations=10000),),
+                         ga=GAConfig(population=12, elites=2, partners=3), seed=5, steps=200)
+    rec = RerunRecorder(path=sys.argv[1])
+    train(config, callbacks=[rec, Tell()])
+    """
+)
+
+
+def test_hard_kill_keeps_flushed_generations(tmp_path):
+    path = tmp_path / "killed.rrd"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", KILLED, str(path)], stdout=subprocess.PIPE, text=True, cwd=ROOT
+    )
+    try:
+        seen = [int(proc.stdout.readline()) for _ in range(4)]
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert seen == [0, 1, 2, 3]
+    with pytest.warns(match="no footer"):
+        chs = chunks(path)
+    logged = [g for g, _ in values(chs, "/fitness", "Scalars:scalars", "generation")]
+    assert logged[:4] == [0, 1, 2, 3]  # every generation flushed before the kill is there
+    paths = [
+        g for g, _ in values(chs, "/train/stage0/world/best", "LineStrips2D:strips", "generation")
+    ]
+    assert paths[:4] == [0, 1, 2, 3]
+
+
+def test_replay_recording(tmp_path, strict):
+    room = aemrs.Room.bundled(3)
+    genome = np.random.default_rng(1).uniform(-1, 1, aemrs.GENOME_SIZE)
+    ep = aemrs.rollout(genome, room, seed=11, index=2, steps=250)
+    path = tmp_path / "replay.rrd"
+    record_replay(ep, room, path=path, recording_id="replay-test")
+    chs = chunks(path)
+    assert {t for c in chs for t in c.timeline_names} == {"step"}
+    robot = values(chs, "/replay/room/world/robot", "Points2D:positions", "step")
+    assert [t for t, _ in robot] == list(range(251))
+    np.testing.assert_array_equal(
+        np.array([p for _, (p,) in robot]), ep.poses[:, :2].astype(np.float32)
+    )
+    sensors = values(chs, "/replay/sensors", "Scalars:scalars", "step")
+    np.testing.assert_array_equal(np.array([v for _, v in sensors]), ep.sensors)
+    rays = values(chs, "/replay/room/world/rays", "LineStrips2D:strips", "step")
+    assert len(rays) == 250 and all(len(v) == 8 for _, v in rays)
+    actions = values(chs, "/replay/actions", "TextLog:text", "step")
+    assert [t for t, _ in actions] == list(range(250))
+    names = ("forward", "left 30", "right 30", "turn 180")
+    assert [text.split(": ")[1] for _, (text,) in actions] == [names[a] for a in ep.actions]
+    zones = values(chs, "/replay/room/world/zones", "SegmentationImage:buffer", "step")
+    last = np.asarray(zones[-1][1], dtype=np.uint8).reshape(ep.zone_map.shape)
+    np.testing.assert_array_equal(last, ep.zone_map + 1)
+    coverage = values(chs, "/replay/coverage", "Scalars:scalars", "step")
+    assert coverage[-1][1] == [ep.visited / ep.max_zones]
+    bp = chunks(path, store=RrdReader(path).blueprints()[-1])
+    ((_, timeline),) = values(bp, "/time_panel", "TimePanelBlueprint:timeline")
+    assert timeline == ["step"]
+
+
+def test_recorder_needs_a_sink(tmp_path):
+    with pytest.raises(aemrs.AemrsError, match="path="):
+        RerunRecorder()
+    with pytest.raises(aemrs.AemrsError, match="does not exist"):
+        RerunRecorder(path=tmp_path / "missing" / "x.rrd")
+
+
+def test_close_is_idempotent_and_finishes_file(tmp_path, strict):
+    rec = RerunRecorder(path=tmp_path / "x.rrd")
+    rec.close()  # never started: nothing written, no error
+    rec = RerunRecorder(path=tmp_path / "y.rrd")
+    try:
+        train(tiny_config(generations=1), callbacks=[rec])
+    finally:
+        rec.close()
+        rec.close()
+    assert RrdReader(tmp_path / "y.rrd").store()  # has a footer: the file is complete
+
+
+def test_missing_rerun_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "rerun", None)
+    with pytest.raises(aemrs.AemrsError, match=r"pip install 'aemrs\[rerun\]'"):
+        RerunRecorder(path="x.rrd")
