@@ -248,7 +248,7 @@ def rooms_list() -> None:
     """List the six bundled rooms."""
     click.echo("room  name                      walls  obstacles  Z_max")
     for n in range(1, BUNDLED_ROOMS + 1):
-        r = _core.Room.bundled(n)
+        r = _load_room(str(n))
         walls = len(r.walls) - 4
         click.echo(f"{n:<5} {r.name:<25} {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}")
 

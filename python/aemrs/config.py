@@ -10,6 +10,7 @@ room is a bundled room number (1..6) or a room TOML file.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -71,6 +72,12 @@ def room_label(spec: str) -> str:
     return f"Room {spec}" if spec.isdigit() else Path(spec).name
 
 
+@functools.cache
+def _bundled(n: int) -> _core.Room:
+    # Rooms are immutable and computing Z_max takes ~0.1 s: load each bundled one once.
+    return _core.Room.bundled(n)
+
+
 def load_room(spec: str) -> _core.Room:
     """Load a room from its spec: a bundled room number ``"1".."6"`` or a TOML file path.
 
@@ -83,7 +90,7 @@ def load_room(spec: str) -> _core.Room:
         n = int(spec)
         if not 1 <= n <= BUNDLED_ROOMS:
             raise ConfigError(f"room {spec}: bundled rooms are numbered 1..{BUNDLED_ROOMS}")
-        return _core.Room.bundled(n)
+        return _bundled(n)
     path = Path(spec)
     if not path.is_file():
         raise ConfigError(

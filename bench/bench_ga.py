@@ -1,0 +1,68 @@
+"""Time the GA's own work per generation against one ``aemrs.evaluate`` call.
+
+Usage: python bench/bench_ga.py [--repeats N] [--threads T]
+The issue's budget: the GA step must stay under 5% of evaluate's time (paper settings:
+population 200, 1000 steps, room 1).
+"""
+
+import argparse
+import os
+import platform
+import time
+
+import aemrs
+import numpy as np
+from aemrs import ga, seeding
+from aemrs.config import GAConfig
+
+
+def cpu_name() -> str:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--threads", type=int, default=None)
+    args = parser.parse_args()
+    cfg = GAConfig()
+    room = aemrs.Room.bundled(1)
+    pop = ga.random_population(seeding.generator(0, seeding.INIT), cfg.population)
+    eval_times, ga_times = [], []
+    for g in range(args.repeats):
+        t0 = time.perf_counter()
+        fit = aemrs.evaluate(
+            pop, room, seed=seeding.derive(0, seeding.EVAL, g, 0), threads=args.threads
+        )
+        t1 = time.perf_counter()
+        # the whole per-generation overhead of train() besides evaluate: seeds, stats, step
+        seeding.derive(0, seeding.EVAL, g, 0)
+        b = int(np.argmax(fit))
+        _ = (pop[b].copy(), float(np.mean(fit)), float(np.min(fit)))
+        pop = ga.next_generation(pop, fit, seeding.generator(0, seeding.GA, g), cfg)
+        t2 = time.perf_counter()
+        eval_times.append(t1 - t0)
+        ga_times.append(t2 - t1)
+    ev, st = float(np.median(eval_times)), float(np.median(ga_times))
+    print(
+        f"machine: {platform.machine()} {cpu_name()}, {os.cpu_count()} logical CPUs, "
+        f"{platform.python_implementation()} {platform.python_version()}, "
+        f"numpy {np.__version__}, aemrs {aemrs.__version__}"
+    )
+    print(
+        f"evaluate (200 x 1000 steps, threads={args.threads or 'all'}): "
+        f"median {ev * 1e3:.1f} ms over {args.repeats} generations"
+    )
+    print(f"GA step + bookkeeping: median {st * 1e3:.3f} ms")
+    print(f"ratio GA / evaluate: {100 * st / ev:.2f}% (budget 5%)")
+
+
+if __name__ == "__main__":
+    main()
