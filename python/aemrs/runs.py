@@ -15,6 +15,7 @@ import json
 import math
 import os
 import tempfile
+import zipfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -61,11 +62,21 @@ GENOME_LAYOUT = (
 CHECKPOINT_VERSION = 1
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_FILE_MODE = 0o666 & ~_umask()  # what open() would give: mkstemp's files are 0600
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (temp file in the same folder + os.replace)."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, _FILE_MODE)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -143,7 +154,7 @@ def load_checkpoint(
         with np.load(path, allow_pickle=False) as npz:
             state = json.loads(str(npz["state"]))
             arrays = {k: npz[k] for k in npz.files if k != "state"}
-    except (ValueError, KeyError, json.JSONDecodeError, EOFError) as exc:
+    except (ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise ConfigError(f"{path}: not a valid aemrs checkpoint ({exc})") from None
     if state.get("checkpoint_version") != CHECKPOINT_VERSION:
         raise ConfigError(
