@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import struct
 import sys
 from pathlib import Path
@@ -67,20 +68,26 @@ def test_run_figures(run_dir):
     assert not list((run_dir / "figures").glob("*.tmp"))  # written atomically
 
 
-def test_paths_figure_is_the_test_trial(run_dir, tmp_path):
-    # the same genome drawn with another seed gives another picture: the seed is used
+def test_paths_are_the_tables_test_trials(run_dir, tmp_path):
+    from aemrs.train import read_run_config
+
+    panels = figures.test_panels(read_run_config(run_dir))
+    with (run_dir / "table.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert [(label, seed) for label, _, seed in panels] == [
+        (row["room"], int(row["test_seed"])) for row in table
+    ]
     genome, _ = aemrs.runs.load_genome(run_dir / "best.json")
-    room = aemrs.Room.bundled(1)
-    a = figures.paths_figure(genome, [("Room 1", room, 1)], tmp_path / "a.png", steps=400)
-    b = figures.paths_figure(genome, [("Room 1", room, 2)], tmp_path / "b.png", steps=400)
-    c = figures.paths_figure(genome, [("Room 1", room, 1)], tmp_path / "c.png", steps=400)
-    assert a.read_bytes() == c.read_bytes()
+    a = figures.paths_figure(genome, panels[:1], tmp_path / "a.png", steps=400)
+    b = figures.paths_figure(genome, panels[1:2], tmp_path / "b.png", steps=400)
+    c = figures.paths_figure(genome, panels[:1], tmp_path / "c.png", steps=400)
+    assert a.read_bytes() == c.read_bytes()  # deterministic
     assert a.read_bytes() != b.read_bytes()
 
 
 def test_rooms_gallery(tmp_path):
     path = figures.rooms_gallery(tmp_path / "rooms.png")
-    assert png_size(path) == (1200, 820)
+    assert png_size(path) == (1200, 860)
     assert_not_blank(path)
 
 

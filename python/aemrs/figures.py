@@ -28,8 +28,16 @@ from aemrs import seeding
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
+    from aemrs.config import TrainConfig
 
-__all__ = ["fitness_figure", "paths_figure", "rooms_gallery", "write_run_figures"]
+__all__ = [
+    "draw_room",
+    "fitness_figure",
+    "paths_figure",
+    "rooms_gallery",
+    "test_panels",
+    "write_run_figures",
+]
 
 DPI = 100
 _UNREACHABLE = (0.55, 0.55, 0.55, 0.75)
@@ -186,7 +194,7 @@ def fitness_figure(
     ax.set_ylim(0, min(100.0, top * 1.15 + 2))
     ax.set_xlim(gens[0] - 0.5, gens[-1] + 0.5)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right")
+    fig.legend(loc="outside upper right", ncols=4, frameon=False)
     ax.set_title(title)
     return _save(fig, Path(path))
 
@@ -205,10 +213,11 @@ def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = N
     if rooms is None:
         rooms = [(f"Room {n}", aemrs.Room.bundled(n)) for n in range(1, 7)]
     rows, cols = _grid(len(rooms))
-    fig = _new_figure(4.0 * cols, 4.1 * rows)
+    fig = _new_figure(4.0 * cols, 4.3 * rows)
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
     for ax, (label, room) in zip(axes, rooms, strict=False):
-        draw_room(ax, room, title=f"{label}: {room.name} (Z_max {room.max_zones})")
+        name = room.name if room.name.startswith(label) else f"{label}: {room.name}"
+        draw_room(ax, room, title=f"{name}\nZ_max = {room.max_zones} reachable zones")
     for ax in axes[len(rooms) :]:
         ax.set_axis_off()
     return _save(fig, Path(path))
@@ -222,6 +231,19 @@ def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
             row["room"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
             for row in csv.DictReader(fh)
         }
+
+
+def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
+    """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv."""
+    from aemrs.config import load_room, room_label
+
+    return [
+        (room_label(spec), load_room(spec), seeding.derive(config.seed, seeding.TEST, r))
+        for r, spec in enumerate(config.test_rooms)
+    ]
+
+
+test_panels.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
 
 
 def write_run_figures(run_dir: str | Path) -> list[Path]:
@@ -241,7 +263,7 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
 
     """
     from aemrs import runs
-    from aemrs.config import ConfigError, load_room, room_label
+    from aemrs.config import ConfigError
     from aemrs.train import read_run_config
 
     run = Path(run_dir)
@@ -252,11 +274,7 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
     genome, _ = runs.load_genome(run / runs.BEST)
     history = runs.read_history(run / runs.HISTORY)
     table = _read_table(run / runs.TABLE_CSV)
-    rooms = []
-    for r, spec in enumerate(config.test_rooms):
-        label = room_label(spec)
-        seed = seeding.derive(config.seed, seeding.TEST, r)
-        rooms.append((label, load_room(spec), seed))
+    rooms = test_panels(config)
     case = f"case {config.case}, " if config.case else ""
     name = f"{case}seed {config.seed}"
     figures = run / "figures"
