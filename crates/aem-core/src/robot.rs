@@ -140,6 +140,11 @@ impl Robot {
         &self.pose
     }
 
+    /// Index of the heading on the lattice (0 = the start heading, counting 30° CCW).
+    pub fn heading_index(&self) -> usize {
+        self.heading
+    }
+
     /// The centre, as parry's vector type.
     pub fn centre(&self) -> Vector {
         to_parry(&Point2::from(self.pose.translation.vector))

@@ -4,7 +4,7 @@ use crate::controller::Controller;
 use crate::error::{Error, Result};
 use crate::geometry::CONTACT_TOLERANCE;
 use crate::rng::{Stream, StreamRng};
-use crate::robot::Robot;
+use crate::robot::{HEADINGS, Robot};
 use crate::room::Room;
 use crate::sensor::SENSORS;
 use crate::zones::ZoneState;
@@ -101,6 +101,39 @@ fn check(room: &Room, opts: &RolloutOptions, start: Option<[f64; 3]>) -> Result<
     Ok(s)
 }
 
+/// Noise-free readings at the robot's current position, per lattice heading: a robot that
+/// is stuck or turning in place (most steps of many controllers) re-reads them for free.
+struct RawCache {
+    at: Vector,
+    valid: u16,
+    raw: [[f64; SENSORS]; HEADINGS],
+}
+
+impl RawCache {
+    fn new(at: Vector) -> Self {
+        RawCache {
+            at,
+            valid: 0,
+            raw: [[0.0; SENSORS]; HEADINGS],
+        }
+    }
+
+    #[inline]
+    fn get(&mut self, robot: &Robot, compute: impl FnOnce(&mut [f64; SENSORS])) -> &[f64; SENSORS] {
+        let c = robot.centre();
+        if c != self.at {
+            self.at = c;
+            self.valid = 0;
+        }
+        let k = robot.heading_index();
+        if self.valid & (1 << k) == 0 {
+            compute(&mut self.raw[k]);
+            self.valid |= 1 << k;
+        }
+        &self.raw[k]
+    }
+}
+
 /// Runs an episode of `controller` in `room`; records it when `trace` is given.
 pub fn simulate<C: Controller>(
     room: &Room,
@@ -126,9 +159,11 @@ pub fn simulate<C: Controller>(
         t.sensors.reserve(opts.steps);
     }
     let mut readings = [0.0; SENSORS];
+    let mut cache = RawCache::new(robot.centre());
     for step in 1..=opts.steps {
+        let raw = cache.get(&robot, |out| sensors.raw(geometry, robot.pose(), out));
         let rng = if opts.noise { Some(&mut noise) } else { None };
-        sensors.read(geometry, robot.pose(), rng, &mut readings);
+        sensors.finish(raw, rng, &mut readings);
         let action = controller.act(&readings, &mut own);
         if let Some(t) = trace.as_deref_mut() {
             t.poses.push(robot.state());

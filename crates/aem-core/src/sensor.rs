@@ -26,7 +26,7 @@ pub struct SensorSpec {
 /// `d` mm responds `r(d) = min(1, exp(-decay · (d − offset)))`, a ray hitting nothing
 /// `r = 0`. The reading is `v = (r_left + 2 r_centre + r_right) / 4`; with noise,
 /// `v ← clip(v · (1 + u), 0, 1)` with `u ~ U[-noise, noise)`, one draw per non-zero
-/// reading in sensor order (nothing seen stays 0); finally `v ← round(levels · v) / levels`.
+/// reading in sensor order (nothing seen stays 0); finally `v ← ⌊levels · v + ½⌋ / levels`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensorModel {
     /// Sensor poses, in K-Team order (0 left 90° … 5 right 90°, 6 back-right, 7 back-left).
@@ -137,9 +137,17 @@ impl SensorArray {
         &self,
         geometry: &Geometry,
         pose: &Isometry2<f64>,
-        mut noise: Option<&mut StreamRng>,
+        noise: Option<&mut StreamRng>,
         out: &mut [f64; SENSORS],
     ) {
+        let mut raw = [0.0; SENSORS];
+        self.raw(geometry, pose, &mut raw);
+        self.finish(&raw, noise, out);
+    }
+
+    /// The noise-free, unquantised readings `v` at `pose`: they depend on the pose alone,
+    /// so a rollout may reuse them while the robot stays put.
+    pub fn raw(&self, geometry: &Geometry, pose: &Isometry2<f64>, out: &mut [f64; SENSORS]) {
         *out = [0.0; SENSORS];
         let centre = to_parry(&Point2::from(pose.translation.vector));
         let near = geometry.near(centre);
@@ -161,8 +169,8 @@ impl SensorArray {
             _ => &cand[..n],
         };
         let m = &self.model;
-        for s in 0..SENSORS {
-            let p = to_parry(&(pose * self.points[s]));
+        for ((o, point), rays) in out.iter_mut().zip(&self.points).zip(&self.rays) {
+            let p = to_parry(&(pose * point));
             let mut hit = [f64::INFINITY; 3];
             let mut dirs = None;
             for &k in cand {
@@ -170,9 +178,8 @@ impl SensorArray {
                 if shape.distance(p) > m.range {
                     continue;
                 }
-                let dirs = dirs.get_or_insert_with(|| {
-                    self.rays[s].map(|r| dir_to_parry(&(pose.rotation * r)))
-                });
+                let dirs =
+                    dirs.get_or_insert_with(|| rays.map(|r| dir_to_parry(&(pose.rotation * r))));
                 for j in 0..3 {
                     let max = hit[j].min(m.range);
                     if let Some(t) = shape.ray_distance(p, dirs[j], max) {
@@ -184,13 +191,28 @@ impl SensorArray {
                 continue;
             }
             let r = hit.map(|d| if d.is_finite() { m.response(d) } else { 0.0 });
-            let mut v = (r[0] + 2.0 * r[1] + r[2]) / 4.0;
+            *o = (r[0] + 2.0 * r[1] + r[2]) / 4.0;
+        }
+    }
+
+    /// Applies noise (when `noise` is given) and quantisation to raw readings.
+    #[inline]
+    pub fn finish(
+        &self,
+        raw: &[f64; SENSORS],
+        mut noise: Option<&mut StreamRng>,
+        out: &mut [f64; SENSORS],
+    ) {
+        let m = &self.model;
+        for (o, &v) in out.iter_mut().zip(raw) {
+            let mut v = v;
             if v > 0.0
                 && let Some(rng) = noise.as_deref_mut()
             {
                 v = (v * (1.0 + rng.symmetric(m.noise))).clamp(0.0, 1.0);
             }
-            out[s] = (v * m.levels).round() / m.levels;
+            // v · levels + ½ ≥ 0, so truncation is ⌊·⌋ (one instruction, not a libm call)
+            *o = ((v * m.levels + 0.5) as u64) as f64 / m.levels;
         }
     }
 }

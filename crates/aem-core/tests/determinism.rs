@@ -1,0 +1,95 @@
+//! One seed fixes everything: evaluate equals per-individual rollouts, whatever the threads.
+#![allow(clippy::unwrap_used)]
+
+use aem_core::{
+    Baseline, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, rng::Stream, rng::StreamRng,
+    rollout,
+};
+
+fn population(p: usize, seed: u64) -> Vec<f64> {
+    let mut rng = StreamRng::new(seed, 0, Stream::Controller);
+    (0..p * GENOME_SIZE).map(|_| rng.symmetric(1.0)).collect()
+}
+
+#[test]
+fn evaluate_equals_rollouts_with_one_or_two_threads() {
+    let room = Room::bundled(6).unwrap();
+    let g = population(24, 5);
+    let opts = RolloutOptions {
+        steps: 400,
+        seed: 99,
+        ..RolloutOptions::default()
+    };
+    let one = evaluate(&room, &g, &opts, Some(1)).unwrap();
+    let two = evaluate(&room, &g, &opts, Some(2)).unwrap();
+    let pool = evaluate(&room, &g, &opts, None).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(one, pool);
+    for (i, chunk) in g.chunks(GENOME_SIZE).enumerate() {
+        let o = RolloutOptions {
+            index: i as u64,
+            ..opts
+        };
+        let ep = rollout(&room, &mut Network::new(chunk).unwrap(), &o, None).unwrap();
+        assert_eq!(
+            ep.outcome.fitness.to_bits(),
+            one[i].to_bits(),
+            "individual {i}"
+        );
+    }
+}
+
+#[test]
+fn the_seed_changes_noisy_runs_only() {
+    let room = Room::bundled(1).unwrap();
+    let g = population(16, 6);
+    let run = |seed, noise| {
+        let opts = RolloutOptions {
+            steps: 500,
+            seed,
+            noise,
+            ..RolloutOptions::default()
+        };
+        evaluate(&room, &g, &opts, Some(2)).unwrap()
+    };
+    assert_eq!(run(1, true), run(1, true));
+    assert_ne!(run(1, true), run(2, true));
+    assert_eq!(run(1, false), run(2, false));
+}
+
+#[test]
+fn baselines_are_deterministic_per_seed() {
+    let room = Room::bundled(3).unwrap();
+    for name in aem_core::BASELINES {
+        let go = |seed| {
+            let opts = RolloutOptions {
+                seed,
+                ..RolloutOptions::default()
+            };
+            let mut c = Baseline::by_name(name).unwrap();
+            rollout(&room, &mut c, &opts, None).unwrap().trace.poses
+        };
+        assert_eq!(go(3), go(3), "{name}");
+    }
+    assert!(Baseline::by_name("roomba").is_err());
+}
+
+#[test]
+fn bad_genomes_and_options_are_errors_not_panics() {
+    let room = Room::bundled(1).unwrap();
+    let opts = RolloutOptions::default();
+    assert!(evaluate(&room, &[0.0; 56], &opts, None).is_err());
+    assert!(evaluate(&room, &[], &opts, None).is_err());
+    let mut g = vec![0.0; GENOME_SIZE];
+    g[7] = f64::NAN;
+    let e = evaluate(&room, &g, &opts, None).unwrap_err().to_string();
+    assert!(e.contains("genomes[0, 7] is NaN"), "{e}");
+    assert!(evaluate(&room, &[0.0; GENOME_SIZE], &opts, Some(0)).is_err());
+    let zero = RolloutOptions { steps: 0, ..opts };
+    assert!(evaluate(&room, &[0.0; GENOME_SIZE], &zero, None).is_err());
+    let huge = RolloutOptions {
+        steps: usize::MAX,
+        ..opts
+    };
+    assert!(evaluate(&room, &[0.0; GENOME_SIZE], &huge, None).is_err());
+}

@@ -1,0 +1,155 @@
+//! Forward moves stop exactly at contact and never pass through anything.
+#![allow(clippy::unwrap_used)]
+
+use aem_core::{ActionList, Model, RolloutOptions, Room, RoomSpec, rollout};
+use proptest::prelude::*;
+
+const R: f64 = 27.5;
+
+fn run(room: &Room, actions: &[u8], start: [f64; 3]) -> Vec<[f64; 3]> {
+    let opts = RolloutOptions {
+        steps: actions.len(),
+        noise: false,
+        ..RolloutOptions::default()
+    };
+    let mut c = ActionList::new(actions).unwrap();
+    rollout(room, &mut c, &opts, Some(start))
+        .unwrap()
+        .trace
+        .poses
+}
+
+#[test]
+fn forward_stops_exactly_at_a_wall() {
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let x0 = 2750.0 - R - 30.0;
+    let poses = run(&room, &[0, 0], [x0, 1000.0, 0.0]);
+    assert!((poses[1][0] - (2750.0 - R)).abs() < 1e-9, "{:?}", poses[1]);
+    assert_eq!(poses[2], poses[1], "a blocked move stays put");
+    // and it can turn back and leave
+    let poses = run(&room, &[0, 3, 0], [x0, 1000.0, 0.0]);
+    assert!((poses[3][0] - (2750.0 - R - 55.0)).abs() < 1e-9);
+}
+
+#[test]
+fn forward_stops_exactly_at_a_circle() {
+    let spec = RoomSpec {
+        obstacles: vec![[1100.0, 1000.0, 20.0]],
+        ..RoomSpec::default()
+    };
+    let room = Room::new(spec, "circle").unwrap();
+    let poses = run(&room, &[0], [1000.0, 1000.0, 0.0]);
+    assert!((poses[1][0] - 1052.5).abs() < 1e-9, "{:?}", poses[1]);
+    // a glancing approach: offset 40 mm sideways, contact when centres are 47.5 mm apart
+    let poses = run(&room, &[0], [1030.0, 1040.0, 0.0]);
+    let want = 1100.0 - (47.5f64.powi(2) - 40.0f64.powi(2)).sqrt();
+    assert!(
+        (poses[1][0] - want).abs() < 1e-9,
+        "{:?} vs {want}",
+        poses[1]
+    );
+}
+
+#[test]
+fn turns_are_in_place_on_the_30_degree_lattice() {
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let poses = run(&room, &[1, 1, 2, 3, 3], [500.0, 500.0, 0.0]);
+    let deg: Vec<f64> = poses.iter().map(|p| p[2].to_degrees()).collect();
+    for (got, want) in deg.iter().zip([0.0, 30.0, 60.0, 30.0, -150.0, 30.0]) {
+        assert!((got - want).abs() < 1e-9, "{deg:?}");
+    }
+    assert!(poses.iter().all(|p| p[0] == 500.0 && p[1] == 500.0));
+}
+
+fn dist_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = abx * abx + aby * aby;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * abx).hypot(p[1] - a[1] - t * aby)
+}
+
+fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    };
+    let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// Distance between segments [a, b] and [c, d].
+fn dist_segments(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    if segments_cross(a, b, c, d) {
+        return 0.0;
+    }
+    dist_point_segment(a, c, d)
+        .min(dist_point_segment(b, c, d))
+        .min(dist_point_segment(c, a, b))
+        .min(dist_point_segment(d, a, b))
+}
+
+fn arb_room() -> impl Strategy<Value = RoomSpec> {
+    let wall = (
+        100.0..1900.0f64,
+        100.0..1900.0f64,
+        20.0..600.0f64,
+        0.0..std::f64::consts::TAU,
+    )
+        .prop_map(|(x, y, l, a)| {
+            [
+                x,
+                y,
+                (x + l * a.cos()).clamp(0.0, 2000.0),
+                (y + l * a.sin()).clamp(0.0, 2000.0),
+            ]
+        });
+    let circle =
+        (100.0..1900.0f64, 100.0..1900.0f64, 5.0..150.0f64).prop_map(|(x, y, r)| [x, y, r]);
+    (
+        prop::collection::vec(wall, 0..12),
+        prop::collection::vec(circle, 0..12),
+        (40.0..1960.0f64, 40.0..1960.0f64, 0.0..6.3f64),
+    )
+        .prop_map(|(walls, obstacles, (x, y, h))| RoomSpec {
+            name: "random".into(),
+            size: 2000.0,
+            zones: 40,
+            start: [x, y, h],
+            walls,
+            obstacles,
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn moves_never_pass_through_walls_or_circles(
+        spec in arb_room(),
+        actions in prop::collection::vec(prop::sample::select(vec![0u8, 0, 0, 1, 2, 3]), 1..300),
+    ) {
+        let model = Model { lattice: 20.0, ..Model::default() };
+        let Ok(room) = Room::with_model(spec.clone(), "random", model) else {
+            return Ok(()); // start touches something: not a valid room
+        };
+        let poses = run(&room, &actions, spec.start);
+        let walls = spec.all_walls();
+        for w in poses.windows(2) {
+            let (a, b) = ([w[0][0], w[0][1]], [w[1][0], w[1][1]]);
+            // the moved distance never exceeds one step
+            prop_assert!((b[0] - a[0]).hypot(b[1] - a[1]) <= 55.0 + 1e-9);
+            // the disc swept along the move keeps clear of every shape
+            for s in &walls {
+                let d = dist_segments(a, b, [s[0], s[1]], [s[2], s[3]]);
+                prop_assert!(d >= R - 1e-7, "wall {s:?} at {d} from move {a:?} -> {b:?}");
+            }
+            for o in &spec.obstacles {
+                let d = dist_point_segment([o[0], o[1]], a, b) - o[2];
+                prop_assert!(d >= R - 1e-7, "circle {o:?} at {d} from move {a:?} -> {b:?}");
+            }
+        }
+    }
+}
