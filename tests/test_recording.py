@@ -354,3 +354,11 @@ def test_missing_rerun_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "rerun", None)
     with pytest.raises(aemrs.AemrsError, match=r"pip install 'aemrs\[rerun\]'"):
         RerunRecorder(path="x.rrd")
+
+
+@pytest.mark.slow  # waits for rerun's gRPC connect timeout (about 7 s)
+def test_unreachable_viewer_is_a_user_error(tmp_path):
+    url = "rerun+http://127.0.0.1:9/proxy"
+    with pytest.raises(aemrs.AemrsError, match="unable to connect"):
+        with RerunRecorder(path=tmp_path / "x.rrd", connect=url) as rec:
+            train(tiny_config(generations=1), callbacks=[rec])

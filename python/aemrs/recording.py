@@ -41,6 +41,7 @@ __all__ = ["APP_ID", "GENERATION", "STEP", "RerunRecorder", "record_replay"]
 
 APP_ID = "aemrs"
 GENERATION = "generation"
+DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
 STEP = "step"
 ACTION_NAMES = ("forward", "left 30", "right 30", "turn 180")
 # Zone classes of the SegmentationImage: zone_map value + 1.
@@ -104,9 +105,9 @@ def open_stream(
     if path is not None:
         sinks.append(rr.FileSink(str(path)))
     if spawn:
-        rec.spawn(connect=False)
-        sinks.append(rr.GrpcSink())
-    if connect is not None and (not spawn or connect != rr.GrpcSink().url):
+        rec.spawn(connect=False)  # the spawned viewer listens on the default URL
+        sinks.append(rr.GrpcSink(DEFAULT_URL))
+    if connect is not None and not (spawn and connect == DEFAULT_URL):
         sinks.append(rr.GrpcSink(connect))
     rec.set_sinks(*sinks)
     rec.send_recording_name(name)
@@ -283,7 +284,7 @@ class RerunRecorder:
         if resumed_from:
             self._rec.log("log", rr.TextLog(f"resumed at generation {resumed_from}", level="WARN"))
         self._send_blueprint()
-        self._rec.flush()
+        self._flush()
 
     def on_room(self, stage: int, room: Room, room_label: str, first_generation: int) -> None:
         """Log the new room's geometry statically and add its view."""
@@ -298,7 +299,7 @@ class RerunRecorder:
             rr.TextLog(f"generation {first_generation}: training in {room_label}", level="WARN"),
         )
         self._send_blueprint()
-        rec.flush()
+        self._flush()
 
     def on_generation(self, record: GenerationRecord) -> None:
         """Replay the generation's best and log path, zones, fitness and a text line."""
@@ -324,7 +325,7 @@ class RerunRecorder:
                 level="INFO",
             ),
         )
-        rec.flush()
+        self._flush()
 
     def on_finish(self, result: Any) -> None:
         """Log the chosen individual's test run (trial 0) in every test room and Table 1."""
@@ -355,7 +356,7 @@ class RerunRecorder:
         rec.log("test/table", rr.TextDocument(table, media_type="text/markdown"), static=True)
         rec.log("log", rr.TextLog("finished: test runs logged under test/", level="INFO"))
         self._send_blueprint()
-        rec.flush()
+        self._flush()
 
     # -- lifetime -----------------------------------------------------------------------------
 
@@ -365,11 +366,13 @@ class RerunRecorder:
             return
         self._closed = True
         if self._rec is not None:
+            rec, self._rec = self._rec, None
             try:
-                self._rec.flush()
+                rec.flush()
+            except RuntimeError:  # a viewer that went away; the file sink is flushed anyway
+                pass
             finally:
-                self._rec.disconnect()
-                self._rec = None
+                rec.disconnect()
 
     def __enter__(self) -> RerunRecorder:
         return self
@@ -381,6 +384,12 @@ class RerunRecorder:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+    def _flush(self) -> None:
+        try:
+            self._require().flush()
+        except RuntimeError as exc:  # e.g. --rerun-connect to a viewer that is not there
+            raise aemrs.AemrsError(f"rerun recording: {exc}") from None
 
     def _require(self) -> Any:
         if self._rec is None:
@@ -567,5 +576,7 @@ def record_replay(
             )
         )
         rec.flush()
+    except RuntimeError as exc:  # e.g. connect= a viewer that is not there
+        raise aemrs.AemrsError(f"rerun recording: {exc}") from None
     finally:
         rec.disconnect()

@@ -235,9 +235,9 @@ mod tests {
             segment_box_distance_sq(v(-1.0, 3.0), v(2.0, 3.0), lo, hi),
             4.0
         );
-        // diagonal passing the corner (1, 1) at distance sqrt(2)/2 * ... : x + y = 3
+        // the diagonal x + y = 3 passes the corner (1, 1) at distance 1/sqrt(2)
         let d2 = segment_box_distance_sq(v(3.0, 0.0), v(0.0, 3.0), lo, hi);
-        assert!((d2 - 2.0).abs() < 1e-12, "{d2}");
+        assert!((d2 - 0.5).abs() < 1e-12, "{d2}");
         // a point
         assert_eq!(
             segment_box_distance_sq(v(4.0, 5.0), v(4.0, 5.0), lo, hi),
