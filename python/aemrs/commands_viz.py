@@ -1,9 +1,7 @@
-"""The ``aemrs replay`` and ``aemrs figures`` commands, and the ``--rerun*`` train options.
+"""The ``aemrs replay`` and ``aemrs figures`` commands (registered on ``aemrs`` by cli.py).
 
-``cli.py`` registers ``replay`` and ``figures`` on the ``aemrs`` group. ``rerun_options``
-adds ``--rerun FILE``, ``--rerun-spawn`` and ``--rerun-connect URL`` to a command and
-``make_recorder`` turns their values into a :class:`aemrs.recording.RerunRecorder` (or
-``None``), so ``train`` can offer the same options without importing rerun when unused.
+Both import rerun / matplotlib only when they run, and turn aemrs' input errors and
+unreadable files into one-line usage errors (exit status 2).
 """
 
 from __future__ import annotations
@@ -15,7 +13,7 @@ from typing import Any, TypeVar
 
 import click
 
-__all__ = ["figures", "make_recorder", "replay", "rerun_options"]
+__all__ = ["figures", "replay", "rerun_options"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -44,23 +42,6 @@ def rerun_options(f: F) -> F:
         help="Write a rerun recording (.rrd) while running; see docs/recordings.md.",
     )(f)
     return f
-
-
-def make_recorder(
-    rerun_path: Path | None, rerun_spawn: bool, rerun_connect: str | None
-) -> Any | None:
-    """Build a ``RerunRecorder`` from the ``rerun_options`` values (``None`` if none given).
-
-    Raises:
-        click.UsageError: rerun is missing or the recording's folder does not exist.
-
-    """
-    if rerun_path is None and not rerun_spawn and rerun_connect is None:
-        return None
-    with _user_errors("--rerun"):
-        from aemrs.recording import RerunRecorder
-
-        return RerunRecorder(path=rerun_path, spawn=rerun_spawn, connect=rerun_connect)
 
 
 @contextlib.contextmanager
