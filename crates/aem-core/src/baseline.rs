@@ -11,6 +11,9 @@ pub const BASELINES: [&str; 3] = ["random", "bouncer", "wall-follower"];
 
 /// Reading above which the wall follower treats the wall ahead as blocking.
 const FRONT_BLOCKED: f64 = 0.2;
+/// Right-diagonal reading (sensor 4) above which, when it exceeds the right side's (5),
+/// the wall follower is heading into the wall and steers left.
+const CONVERGING: f64 = 0.5;
 /// Lost-wall turns after which the wall follower gives up and goes straight.
 const GIVE_UP: u32 = 12;
 
@@ -27,9 +30,10 @@ pub enum Baseline {
         /// Their direction.
         turn: Action,
     },
-    /// Right-hand wall follower: turn left when the front (2, 3) is blocked, go on while
-    /// the right side (4, 5) sees the wall, turn right and go on to find it again when lost;
-    /// straight on when no wall has been seen.
+    /// Right-hand wall follower: turn left when the front (1–3) is blocked or the wall on
+    /// the right converges (sensor 4 close and above sensor 5), go on while the right side
+    /// (4, 5) sees the wall, turn right and go on to find it again when lost (up to 12
+    /// times); straight on when no wall has been seen.
     WallFollower {
         /// Turn-and-go cycles since the wall was last seen (`None`: no wall yet).
         lost: Option<u32>,
@@ -80,12 +84,12 @@ impl Controller for Baseline {
                 }
             }
             Baseline::WallFollower { lost, turned } => {
-                let front = s[2].max(s[3]);
-                let right = s[4].max(s[5]);
-                let action = if front > FRONT_BLOCKED {
+                let front = s[1].max(s[2]).max(s[3]);
+                let converging = s[4] > CONVERGING && s[4] >= s[5];
+                let action = if front > FRONT_BLOCKED || converging {
                     *lost = Some(0);
                     Action::Left
-                } else if right > 0.0 {
+                } else if s[4] > 0.0 || s[5] > 0.0 {
                     *lost = Some(0);
                     Action::Forward
                 } else if *turned {

@@ -1,0 +1,190 @@
+"""The simulator API of aemrs (the compiled core), as a Python user calls it."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import aemrs
+
+ROOMS = Path(__file__).resolve().parents[1] / "rooms"
+
+
+@pytest.fixture(scope="module")
+def population() -> np.ndarray:
+    return np.random.default_rng(7).uniform(-1, 1, (24, aemrs.GENOME_SIZE))
+
+
+def test_constants_describe_the_model():
+    assert aemrs.GENOME_SIZE == 57 == 5 * 8 + 5 + 2 * 5 + 2
+    assert aemrs.ROBOT_RADIUS == 27.5
+    assert aemrs.SENSOR_RANGE == 50.0
+    assert aemrs.SENSOR_SPREAD == pytest.approx(math.radians(15))
+    assert aemrs.SENSOR_LAYOUT.shape == (8, 3)
+    assert aemrs.SENSOR_LAYOUT[2].tolist() == pytest.approx([24.5, 5.5, math.radians(10)])
+    with pytest.raises(ValueError):
+        aemrs.SENSOR_LAYOUT[0, 0] = 1.0
+    assert aemrs.BASELINES == ("random", "bouncer", "wall-follower")
+
+
+@pytest.mark.parametrize("n", range(1, 7))
+def test_bundled_rooms_match_their_files(n: int):
+    room = aemrs.Room.bundled(n)
+    same = aemrs.Room.load(ROOMS / f"room{n}.toml")
+    assert room.name == same.name and room.name.startswith(f"Room {n}")
+    assert room.source == f"bundled:{n}"
+    assert same.source.endswith(f"room{n}.toml")
+    assert room.size == 2750.0 and room.zones == 50
+    assert room.start == (55.0, 55.0, 0.0)
+    np.testing.assert_array_equal(room.walls, same.walls)
+    assert room.walls.shape[1] == 4 and room.obstacles.shape[1] == 3
+    assert room.walls[:4].tolist() == [
+        [0, 0, 2750, 0],
+        [2750, 0, 2750, 2750],
+        [2750, 2750, 0, 2750],
+        [0, 2750, 0, 0],
+    ]
+    zmap = room.zone_map()
+    assert zmap.shape == (50, 50) and zmap.dtype == np.int8
+    assert set(np.unique(zmap)) <= {-1, 0}
+    assert room.max_zones == int((zmap == 0).sum())
+    assert aemrs.Room.from_toml(room.to_toml()).max_zones == room.max_zones
+
+
+def test_empty_room_has_2500_zones():
+    room = aemrs.Room.from_toml("schema = 1\n")
+    assert room.max_zones == 2500
+    assert room.walls.shape == (4, 4) and room.obstacles.shape == (0, 3)
+
+
+def test_room_errors_name_file_and_field(tmp_path: Path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('schema = 1\n[[walls]]\nfrom = [0.0, 0.0]\nto = [0.0, "x"]\n')
+    with pytest.raises(aemrs.RoomError, match=r"bad\.toml: walls\[0\]\.to: y: expected a number"):
+        aemrs.Room.load(bad)
+    with pytest.raises(aemrs.RoomError, match="cannot read the file"):
+        aemrs.Room.load(tmp_path / "nope.toml")
+    with pytest.raises(aemrs.RoomError, match="bundled rooms are 1 to 6"):
+        aemrs.Room.bundled(7)
+    with pytest.raises(aemrs.RoomError) as err:
+        aemrs.Room.from_toml("schema = 3\n", source="mine")
+    assert str(err.value) == "mine: schema: expected 1, got 3"
+    assert isinstance(err.value, aemrs.AemrsError) and isinstance(err.value, ValueError)
+
+
+def test_sense_reads_a_wall_ahead_and_nothing_in_the_open():
+    room = aemrs.Room.from_toml("schema = 1\n")
+    assert aemrs.sense(room, (1375, 1375, 0)).tolist() == [0.0] * 8
+    s = aemrs.sense(room, (2750 - 27.5 - 20, 1375, 0))
+    assert s.shape == (8,) and s.dtype == np.float64
+    assert s[2] == s[3] > 0.5 and s[0] == s[5] == s[6] == s[7] == 0
+    noisy = aemrs.sense(room, (2750 - 27.5 - 20, 1375, 0), noise=True, seed=3)
+    assert np.all(np.abs(noisy - s) <= 0.05 * s + 1 / 1023)
+    assert noisy.tolist() == aemrs.sense(room, (2722.5 - 20, 1375, 0), noise=True, seed=3).tolist()
+
+
+def test_rollout_episode_shapes_and_consistency(population: np.ndarray):
+    room = aemrs.Room.bundled(2)
+    ep = aemrs.rollout(population[0], room, steps=300, seed=4)
+    assert ep.steps == 300
+    assert ep.poses.shape == (301, 3) and ep.actions.shape == (300,)
+    assert ep.actions.dtype == np.int8 and set(np.unique(ep.actions)) <= {0, 1, 2, 3}
+    assert ep.sensors.shape == (300, 8) and ((ep.sensors >= 0) & (ep.sensors <= 1)).all()
+    assert ep.poses[0].tolist() == list(room.start)
+    zmap = ep.zone_map
+    assert zmap.shape == (50, 50)
+    assert ep.visited == int((zmap == 1).sum())
+    assert ep.max_zones == room.max_zones
+    assert ep.fitness == ep.visited / room.max_zones
+    assert ((zmap == -1) == (room.zone_map() == -1)).all()
+    first = ep.first_visit
+    assert ((first >= 0) == (zmap == 1)).all() and first.max() <= 300
+    # the network acts on what it sensed: replaying its actions noise-free may differ,
+    # but replaying them is exact for a noise-free rollout
+    clean = aemrs.rollout(population[0], room, steps=300, noise=False)
+    again = aemrs.rollout_actions(clean.actions, room)
+    np.testing.assert_array_equal(again.poses, clean.poses)
+    np.testing.assert_array_equal(again.sensors, clean.sensors)
+    assert again.fitness == clean.fitness
+
+
+def test_rollout_actions_straight_run_and_custom_start():
+    room = aemrs.Room.from_toml("schema = 1\n")
+    ep = aemrs.rollout_actions([0] * 10, room)
+    assert ep.visited == 24 and ep.poses[-1].tolist() == [605.0, 55.0, 0.0]
+    ep = aemrs.rollout_actions(np.array([1, 1, 1, 0]), room, start=(1000, 1000, 0))
+    assert ep.poses[-1] == pytest.approx([1000, 1055, math.pi / 2])
+    with pytest.raises(aemrs.GenomeError, match=r"actions\[1\] is 4, expected 0, 1, 2 or 3"):
+        aemrs.rollout_actions([0, 4], room)
+    with pytest.raises(aemrs.GenomeError, match="touch nothing"):
+        aemrs.rollout_actions([0], room, start=(10, 10, 0))
+
+
+def test_evaluate_equals_rollouts_bit_for_bit_whatever_the_threads(population: np.ndarray):
+    room = aemrs.Room.bundled(6)
+    one = aemrs.evaluate(population, room, steps=500, seed=11, threads=1)
+    two = aemrs.evaluate(population, room, steps=500, seed=11, threads=2)
+    default = aemrs.evaluate(population, room, steps=500, seed=11)
+    assert one.dtype == np.float64 and one.shape == (24,)
+    assert one.tobytes() == two.tobytes() == default.tobytes()
+    for i in (0, 5, 23):
+        ep = aemrs.rollout(population[i], room, steps=500, seed=11, index=i)
+        assert ep.fitness == one[i]
+    # noise matters: another seed changes some results
+    many = np.random.default_rng(8).uniform(-1, 1, (200, aemrs.GENOME_SIZE))
+    a, b = (aemrs.evaluate(many, aemrs.Room.bundled(1), seed=s) for s in (11, 12))
+    assert a.tobytes() != b.tobytes()
+    # lists and float32 are converted
+    f32 = aemrs.evaluate(population.astype(np.float32).tolist(), room, steps=50)
+    assert f32.shape == (24,)
+
+
+@pytest.mark.parametrize(
+    ("genomes", "message"),
+    [
+        (np.zeros((3, 56)), r"shape \(P, 57\)"),
+        (np.zeros(57), "2-dimensional"),
+        (np.zeros((0, 57)), r"shape \(P, 57\)"),
+        (np.full((2, 57), np.nan), r"genomes\[0, 0\] is NaN"),
+        (np.array([["a"] * 57]), "real numbers"),
+        ([[1, 2], [3]], "array of numbers"),
+    ],
+)
+def test_evaluate_rejects_bad_populations(genomes, message):
+    room = aemrs.Room.bundled(1)
+    with pytest.raises(aemrs.GenomeError, match=message):
+        aemrs.evaluate(genomes, room)
+
+
+def test_bad_arguments_are_clear_errors():
+    room = aemrs.Room.bundled(1)
+    g = np.zeros(57)
+    g_inf = g.copy()
+    g_inf[3] = np.inf
+    with pytest.raises(aemrs.GenomeError, match=r"genome\[3\] is inf"):
+        aemrs.rollout(g_inf, room)
+    with pytest.raises(aemrs.GenomeError, match="steps must be from 1"):
+        aemrs.rollout(g, room, steps=0)
+    with pytest.raises(aemrs.GenomeError, match="steps must be from 1"):
+        aemrs.evaluate(g[None], room, steps=10**9)
+    with pytest.raises(aemrs.GenomeError, match="threads must be at least 1"):
+        aemrs.evaluate(g[None], room, threads=0)
+    with pytest.raises(aemrs.GenomeError, match=r"seed must be in \[0, 2\*\*64\)"):
+        aemrs.rollout(g, room, seed=-1)
+    with pytest.raises(aemrs.GenomeError, match="unknown baseline"):
+        aemrs.rollout_baseline("roomba", room)
+    with pytest.raises(aemrs.GenomeError, match="pose"):
+        aemrs.sense(room, (1.0, 2.0))
+    assert aemrs.rollout(g, room, seed=2**64 - 1).steps == 1000
+
+
+@pytest.mark.parametrize("name", ["random", "bouncer", "wall-follower"])
+def test_baselines_are_seeded_and_explore(name: str):
+    room = aemrs.Room.bundled(1)
+    a = aemrs.rollout_baseline(name, room, seed=5)
+    b = aemrs.rollout_baseline(name, room, seed=5)
+    np.testing.assert_array_equal(a.poses, b.poses)
+    assert a.fitness > 0.03
