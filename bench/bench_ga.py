@@ -10,8 +10,9 @@ import os
 import platform
 import time
 
-import aemrs
 import numpy as np
+
+import aemrs
 from aemrs import ga, seeding
 from aemrs.config import GAConfig
 

@@ -2,12 +2,13 @@
 
 import json
 
-import aemrs
 import numpy as np
 import pytest
+from click.testing import CliRunner
+
+import aemrs
 from aemrs import runs
 from aemrs.cli import cli
-from click.testing import CliRunner
 
 SMALL = [
     "--population", "24", "--elites", "2", "--partners", "5", "--steps", "120",

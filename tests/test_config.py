@@ -4,6 +4,7 @@ import dataclasses
 import json
 
 import pytest
+
 from aemrs.config import (
     PAPER_TABLE,
     ConfigError,

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from aemrs import ga
 from aemrs.config import ConfigError, GAConfig
 

@@ -3,9 +3,10 @@
 import csv
 import math
 
-import aemrs
 import numpy as np
 import pytest
+
+import aemrs
 from aemrs import reproduce as rp
 from aemrs import seeding
 

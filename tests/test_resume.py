@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 import pytest
+
 from aemrs import runs
 from aemrs.config import build_config
 from aemrs.train import train

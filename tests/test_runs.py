@@ -3,9 +3,10 @@
 import json
 import os
 
-import aemrs
 import numpy as np
 import pytest
+
+import aemrs
 from aemrs import runs
 
 

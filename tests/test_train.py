@@ -3,9 +3,10 @@
 import csv
 import json
 
-import aemrs
 import numpy as np
 import pytest
+
+import aemrs
 from aemrs import evaluation, runs, seeding
 from aemrs.config import ConfigError, build_config
 from aemrs.train import TrainInterrupted, train
