@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 import aemrs
-from aemrs import ga, seeding
+from aemrs import ga, runs, seeding
 from aemrs.config import GAConfig
 
 
@@ -32,10 +32,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=10)
     parser.add_argument("--threads", type=int, default=None)
+    parser.add_argument(
+        "--checkpoint", help="start from the population in a run's checkpoint.npz (evolved)"
+    )
     args = parser.parse_args()
     cfg = GAConfig()
     room = aemrs.Room.bundled(1)
-    pop = ga.random_population(seeding.generator(0, seeding.INIT), cfg.population)
+    if args.checkpoint:
+        pop = runs.load_checkpoint(args.checkpoint)[1]["population"]
+    else:
+        pop = ga.random_population(seeding.generator(0, seeding.INIT), cfg.population)
+    what = "evolved" if args.checkpoint else "random"
     eval_times, ga_times = [], []
     for g in range(args.repeats):
         t0 = time.perf_counter()
@@ -58,7 +65,7 @@ def main() -> None:
         f"numpy {np.__version__}, aemrs {aemrs.__version__}"
     )
     print(
-        f"evaluate (200 x 1000 steps, threads={args.threads or 'all'}): "
+        f"evaluate ({what} population 200 x 1000 steps, threads={args.threads or 'all'}): "
         f"median {ev * 1e3:.1f} ms over {args.repeats} generations"
     )
     print(f"GA step + bookkeeping: median {st * 1e3:.3f} ms")

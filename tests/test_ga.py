@@ -166,3 +166,29 @@ def test_small_population_config():
     assert (cfg.n_kept, cfg.n_children, cfg.n_random) == (2, 10, 8)
     pop, fit = _evaluated(1, n=20)
     assert ga.next_generation(pop, fit, np.random.default_rng(0), cfg).shape == (20, 57)
+
+
+def test_partners_are_uniform_over_the_rest():
+    pop, fit = _evaluated(6)
+    order = np.argsort(-fit)
+    counts = np.zeros(200)
+    cfg = GAConfig(mutation_rate=0.0, crossover="one-point")
+    for seed in range(150):
+        new = ga.next_generation(pop, fit, np.random.default_rng(seed), cfg)
+        # the last gene of a one-point child always comes from the partner
+        tails = new[10:110, -1]
+        for t in tails:
+            counts[np.flatnonzero(pop[:, -1] == t)[0]] += 1
+    assert counts[order[:10]].sum() == 0
+    rest = counts[order[10:]]
+    assert rest.sum() == 150 * 100
+    expected = rest.sum() / 190  # ~79 each
+    assert rest.min() > 0.5 * expected and rest.max() < 1.5 * expected
+
+
+def test_no_partners_means_no_children():
+    pop, fit = _evaluated(7, n=20)
+    cfg = GAConfig(population=20, elites=2, partners=0, mutation_rate=0.0)
+    new = ga.next_generation(pop, fit, np.random.default_rng(0), cfg)
+    np.testing.assert_array_equal(new[:2], pop[np.argsort(-fit)[:2]])
+    assert not any(any(_origin(row, pop)) for row in new[2:])

@@ -110,9 +110,11 @@ def next_generation(
     e, k = config.elites, config.partners
     elites = pop[order[:e]]
     rest = order[e:]
-    # K distinct partners per elite: the first K of a random permutation of the rest.
+    # K distinct partners per elite: the rest's K smallest of fresh uniform keys (a uniform
+    # random K-subset; argpartition's order within it is fixed, so the step is deterministic).
     keys = rng.random((e, rest.size))
-    partner_idx = rest[np.argsort(keys, axis=1, kind="stable")[:, :k]].reshape(-1)
+    chosen = np.argpartition(keys, k - 1, axis=1)[:, :k] if k else np.zeros((e, 0), np.intp)
+    partner_idx = rest[chosen].reshape(-1)
     children = crossover(rng, np.repeat(elites, k, axis=0), pop[partner_idx], config.crossover)
     randoms = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
     fresh = mutate(
