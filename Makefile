@@ -1,0 +1,32 @@
+# aemrs: `make help` lists the targets. The README's two commands are `make train` and `make test`.
+PY ?= python3
+
+.PHONY: help install train test rust-test py-test lint bench
+
+help: ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
+
+install: ## build the Rust core and install aemrs (editable) with rerun, matplotlib, pytest, ruff
+	$(PY) -m pip install -q -e '.[dev]'
+
+train: install ## the main job: the paper's case 1, recorded into out.rrd, with figures
+	aemrs train --case 1 --rerun out.rrd --figures
+
+test: install rust-test py-test ## build and run every test (cargo test, then pytest)
+
+rust-test: ## the Rust tests of aem-core
+	cargo test
+
+py-test: ## the Python tests (slow ones deselected; add -m slow to run them)
+	$(PY) -m pytest -q
+
+lint: ## formatters and linters, as CI would
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	ruff check python tests bench
+	ruff format --check python tests bench
+
+bench: install ## criterion bench of evaluate and the Python bench scripts
+	cargo bench -p aem-core --bench evaluate
+	$(PY) bench/bench_evaluate.py
+	$(PY) bench/bench_ga.py
