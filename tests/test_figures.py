@@ -12,14 +12,15 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
+from click.testing import CliRunner
+from matplotlib.image import imread
+
 import aemrs
 from aemrs import figures
 from aemrs.commands_viz import figures as figures_cmd
 from aemrs.commands_viz import replay as replay_cmd
 from aemrs.config import GAConfig, Stage, TrainConfig
 from aemrs.train import train
-from click.testing import CliRunner
-from matplotlib.image import imread
 
 
 def png_size(path: Path) -> tuple[int, int]:

@@ -14,13 +14,14 @@ import pytest
 
 rr = pytest.importorskip("rerun")
 
+from rerun.chunk import RrdReader  # noqa: E402
+
 import aemrs  # noqa: E402
 from aemrs.callbacks import GenerationRecord  # noqa: E402
 from aemrs.config import GAConfig, Stage, TrainConfig  # noqa: E402
 from aemrs.recording import RerunRecorder, record_replay  # noqa: E402
 from aemrs.runs import read_history  # noqa: E402
 from aemrs.train import train  # noqa: E402
-from rerun.chunk import RrdReader  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

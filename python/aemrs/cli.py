@@ -12,7 +12,7 @@ from typing import Any
 import click
 import numpy as np
 
-from aemrs import _core
+from aemrs import _core, commands_viz
 from aemrs.config import BUNDLED_ROOMS, CROSSOVERS, SCHEMES, SELECTIONS, build_config
 from aemrs.config import load_room as _load_room
 from aemrs.progress import ProgressBar
@@ -336,14 +336,8 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
 
 # --------------------------------------------------------------------------- viz
 
-try:  # Guard to remove once aemrs.commands_viz (issue 4) exists.
-    import aemrs.commands_viz as _viz
-except ModuleNotFoundError as _exc:
-    if _exc.name != "aemrs.commands_viz":
-        raise
-else:
-    cli.add_command(_viz.replay)
-    cli.add_command(_viz.figures)
+cli.add_command(commands_viz.replay)
+cli.add_command(commands_viz.figures)
 
 
 if __name__ == "__main__":
