@@ -188,3 +188,16 @@ def test_baselines_are_seeded_and_explore(name: str):
     b = aemrs.rollout_baseline(name, room, seed=5)
     np.testing.assert_array_equal(a.poses, b.poses)
     assert a.fitness > 0.03
+
+
+def test_rollout_sensors_are_the_readings_at_each_pose():
+    # regression guard for the per-pose reading cache: every step's readings equal a fresh
+    # read at that pose (up to one quantisation step where the lattice rotation and the
+    # wrapped heading differ in the last bit)
+    room = aemrs.Room.bundled(4)
+    actions = np.random.default_rng(3).choice(4, size=800, p=[0.6, 0.15, 0.15, 0.1])
+    ep = aemrs.rollout_actions(actions, room)
+    fresh = np.array([aemrs.sense(room, p) for p in ep.poses[:-1]])
+    assert (ep.sensors > 0).any(axis=1).mean() > 0.2  # the walk meets walls
+    assert np.abs(fresh - ep.sensors).max() <= 1 / 1023 + 1e-12
+    assert (fresh == ep.sensors).mean() > 0.99

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 if TYPE_CHECKING:
     import numpy as np
 
-    from aemrs._core import Room
+    from aemrs._core import Episode, Room
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -44,6 +44,19 @@ class GenerationRecord:
     eval_seeds: tuple[int, ...]
     steps: int
     noise: bool
+
+    def replay(self) -> Episode:
+        """Re-run trial 0 of the generation's best: the path that earned its fitness."""
+        from aemrs._core import rollout
+
+        return rollout(
+            self.best_genome,
+            self.room,
+            seed=self.eval_seeds[0],
+            index=self.best_index,
+            steps=self.steps,
+            noise=self.noise,
+        )
 
 
 class TrainCallback(Protocol):

@@ -305,14 +305,7 @@ class RerunRecorder:
         """Replay the generation's best and log path, zones, fitness and a text line."""
         rr, _ = _rerun()
         rec = self._require()
-        episode = aemrs.rollout(
-            record.best_genome,
-            record.room,
-            seed=record.eval_seeds[0],
-            index=record.best_index,
-            steps=record.steps,
-            noise=record.noise,
-        )
+        episode = record.replay()
         rec.set_time(GENERATION, sequence=record.generation)
         log_episode(rec, f"train/stage{record.stage}", episode)
         rec.log("fitness", rr.Scalars([float(getattr(record, name)) for name, _ in _FITNESS]))

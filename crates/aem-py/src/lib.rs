@@ -31,6 +31,15 @@ fn f64_array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bou
     Ok(PyArray1::from_vec(py, v).reshape(shape)?.into_any())
 }
 
+/// A per-zone vector as an `(n, n)` array (row = y index from the bottom).
+fn zone_array<T: numpy::Element>(
+    py: Python<'_>,
+    v: Vec<T>,
+    n: usize,
+) -> PyResult<Bound<'_, PyAny>> {
+    Ok(PyArray1::from_vec(py, v).reshape([n, n])?.into_any())
+}
+
 #[pymethods]
 impl PyRoom {
     #[staticmethod]
@@ -95,9 +104,8 @@ impl PyRoom {
     }
 
     fn zone_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.inner.spec().zones;
         let map = self.inner.reachability().base_map.clone();
-        Ok(PyArray1::from_vec(py, map).reshape([n, n])?.into_any())
+        zone_array(py, map, self.inner.spec().zones)
     }
 
     fn to_toml(&self) -> String {
@@ -150,18 +158,12 @@ impl PyEpisode {
 
     #[getter]
     fn zone_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let m = self.inner.zones.map.clone();
-        Ok(PyArray1::from_vec(py, m)
-            .reshape([self.zones, self.zones])?
-            .into_any())
+        zone_array(py, self.inner.zones.map.clone(), self.zones)
     }
 
     #[getter]
     fn first_visit<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let m = self.inner.zones.first_visit.clone();
-        Ok(PyArray1::from_vec(py, m)
-            .reshape([self.zones, self.zones])?
-            .into_any())
+        zone_array(py, self.inner.zones.first_visit.clone(), self.zones)
     }
 
     #[getter]

@@ -1,0 +1,15 @@
+"""The README's Python example runs as written (pydantic-core style: docs are executed)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_readme_python_blocks_run():
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    assert blocks, "the README has a Python example"
+    for code in blocks:
+        exec(compile(code, str(README), "exec"), {"__name__": "readme"})
