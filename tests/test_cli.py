@@ -122,6 +122,8 @@ def test_train_errors(tmp_path):
 def test_rooms_commands(tmp_path):
     listed = run("rooms", "list").stdout
     assert len(listed.splitlines()) == 7
+    # regression: long room names pushed the number columns out of line
+    assert len({len(line) for line in listed.splitlines()}) == 1, listed
     assert str(aemrs.Room.bundled(4).max_zones) in listed
     shown = run("rooms", "show", "2").stdout.splitlines()
     assert aemrs.Room.bundled(2).name in shown[0]

@@ -41,6 +41,8 @@ class _Group(click.Group):
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
+        except BrokenPipeError:  # `aemrs ... | head`: click exits quietly (status 1)
+            raise
         except (_core.AemrsError, OSError) as exc:
             raise user_error(exc) from None
 
@@ -246,11 +248,12 @@ def rooms_group() -> None:
 @rooms_group.command("list")
 def rooms_list() -> None:
     """List the six bundled rooms."""
-    click.echo("room  name                      walls  obstacles  Z_max")
-    for n in range(1, BUNDLED_ROOMS + 1):
-        r = _load_room(str(n))
+    rooms = [_load_room(str(n)) for n in range(1, BUNDLED_ROOMS + 1)]
+    width = max(len(r.name) for r in rooms)
+    click.echo(f"{'room':<5} {'name':<{width}}  walls  obstacles  Z_max")
+    for n, r in enumerate(rooms, 1):
         walls = len(r.walls) - 4
-        click.echo(f"{n:<5} {r.name:<25} {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}")
+        click.echo(f"{n:<5} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}")
 
 
 @rooms_group.command("show")
