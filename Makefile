@@ -20,11 +20,12 @@ rust-test: ## the Rust tests of aem-core
 py-test: ## the Python tests (slow ones deselected; add -m slow to run them)
 	$(PY) -m pytest -q
 
-lint: ## formatters and linters, as CI would
+lint: ## formatters, linters and the stub check (mypy.stubtest), as CI runs them
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	ruff check python tests bench
 	ruff format --check python tests bench
+	$(PY) -m mypy.stubtest aemrs._core
 
 bench: install ## criterion bench of evaluate and the Python bench scripts
 	cargo bench -p aem-core --bench evaluate

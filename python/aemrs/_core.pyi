@@ -1,9 +1,30 @@
 """Type stubs of the compiled simulator core ``aemrs._core`` (Rust: crates/aem-core)."""
 
 from os import PathLike
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "BASELINES",
+    "GENOME_SIZE",
+    "ROBOT_RADIUS",
+    "SENSOR_LAYOUT",
+    "SENSOR_RANGE",
+    "SENSOR_SPREAD",
+    "AemrsError",
+    "Episode",
+    "GenomeError",
+    "Room",
+    "RoomError",
+    "__version__",
+    "evaluate",
+    "rollout",
+    "rollout_actions",
+    "rollout_baseline",
+    "sense",
+]
 
 __version__: str
 GENOME_SIZE: int
@@ -28,6 +49,7 @@ class RoomError(AemrsError, ValueError):
 class GenomeError(AemrsError, ValueError):
     """A genome, population, action list or rollout argument is invalid."""
 
+@final
 class Room:
     """A square room: four outer walls, inner wall segments and circular obstacles (mm)."""
 
@@ -68,6 +90,7 @@ class Room:
     def to_toml(self) -> str:
         """The room as TOML text (schema 1), loadable by ``from_toml``."""
 
+@final
 class Episode:
     """One rollout: what the robot sensed, did and covered."""
 

@@ -48,7 +48,7 @@ impl PyRoom {
     }
 
     #[staticmethod]
-    #[pyo3(signature = (text, *, source = "<string>".to_owned()))]
+    #[pyo3(signature = (text, *, source = "<string>".to_owned()), text_signature = "(text, *, source='<string>')")]
     fn from_toml(py: Python<'_>, text: String, source: String) -> PyResult<Self> {
         new_room(py, move || core::Room::from_toml(&text, &source))
     }
@@ -264,9 +264,26 @@ fn genome_rows(
     Ok(data)
 }
 
+/// A run seed: any Python int in [0, 2**64), else a `GenomeError` saying so.
+#[derive(Clone, Copy)]
+struct Seed(u64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Seed {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        let wide: i128 = obj
+            .extract()
+            .map_err(|_| arg_error(format!("seed must be an integer, got {}", obj.as_any())))?;
+        u64::try_from(wide)
+            .map(Seed)
+            .map_err(|_| arg_error(format!("seed must be in [0, 2**64), got {wide}")))
+    }
+}
+
 fn options(
     steps: i64,
-    seed: &Bound<'_, PyAny>,
+    Seed(seed): Seed,
     index: i64,
     noise: bool,
 ) -> PyResult<core::RolloutOptions> {
@@ -276,11 +293,6 @@ fn options(
             "steps must be from 1 to {max}, got {steps}"
         )));
     }
-    let seed: i128 = seed
-        .extract()
-        .map_err(|_| arg_error(format!("seed must be an integer, got {seed}")))?;
-    let seed = u64::try_from(seed)
-        .map_err(|_| arg_error(format!("seed must be in [0, 2**64), got {seed}")))?;
     let index =
         u64::try_from(index).map_err(|_| arg_error(format!("index must be >= 0, got {index}")))?;
     Ok(core::RolloutOptions {
@@ -314,17 +326,16 @@ fn pose3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3
 }
 
 #[pyfunction]
-#[pyo3(signature = (room, pose, *, noise = false, seed = None))]
+#[pyo3(signature = (room, pose, *, noise = false, seed = Seed(0)), text_signature = "(room, pose, *, noise=False, seed=0)")]
 fn sense<'py>(
     py: Python<'py>,
     room: &PyRoom,
     pose: &Bound<'py, PyAny>,
     noise: bool,
-    seed: Option<&Bound<'py, PyAny>>,
+    seed: Seed,
 ) -> PyResult<Bound<'py, PyAny>> {
     let pose = pose3(py, pose, "pose")?;
-    let zero = 0i64.into_pyobject(py)?.into_any();
-    let opts = options(1, seed.unwrap_or(&zero), 0, noise)?;
+    let opts = options(1, seed, 0, noise)?;
     let r = Arc::clone(&room.inner);
     let out = py
         .detach(move || core::sense(&r, pose, opts.noise.then_some(opts.seed)))
@@ -333,19 +344,18 @@ fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = 1000, seed = None, index = 0, noise = true))]
+#[pyo3(signature = (genome, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True)")]
 fn rollout(
     py: Python<'_>,
     genome: &Bound<'_, PyAny>,
     room: &PyRoom,
     steps: i64,
-    seed: Option<&Bound<'_, PyAny>>,
+    seed: Seed,
     index: i64,
     noise: bool,
 ) -> PyResult<PyEpisode> {
     let g = genome_rows(py, genome, "genome", 1)?;
-    let zero = 0i64.into_pyobject(py)?.into_any();
-    let opts = options(steps, seed.unwrap_or(&zero), index, noise)?;
+    let opts = options(steps, seed, index, noise)?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
     })
@@ -374,44 +384,41 @@ fn rollout_actions(
         })
         .collect::<PyResult<Vec<u8>>>()?;
     let start = start.map(|s| pose3(py, s, "start")).transpose()?;
-    let zero = 0i64.into_pyobject(py)?.into_any();
-    let opts = options(idx.len() as i64, &zero, 0, false)?;
+    let opts = options(idx.len() as i64, Seed(0), 0, false)?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::ActionList::new(&idx)?, &opts, start)
     })
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = 1000, seed = None, index = 0, noise = true))]
+#[pyo3(signature = (name, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True)")]
 fn rollout_baseline(
     py: Python<'_>,
     name: &str,
     room: &PyRoom,
     steps: i64,
-    seed: Option<&Bound<'_, PyAny>>,
+    seed: Seed,
     index: i64,
     noise: bool,
 ) -> PyResult<PyEpisode> {
     let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
-    let zero = 0i64.into_pyobject(py)?.into_any();
-    let opts = options(steps, seed.unwrap_or(&zero), index, noise)?;
+    let opts = options(steps, seed, index, noise)?;
     episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
 }
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = 1000, seed = None, noise = true, threads = None))]
+#[pyo3(signature = (genomes, room, *, steps = 1000, seed = Seed(0), noise = true, threads = None), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None)")]
 fn evaluate<'py>(
     py: Python<'py>,
     genomes: &Bound<'py, PyAny>,
     room: &PyRoom,
     steps: i64,
-    seed: Option<&Bound<'py, PyAny>>,
+    seed: Seed,
     noise: bool,
     threads: Option<i64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = genome_rows(py, genomes, "genomes", 2)?;
-    let zero = 0i64.into_pyobject(py)?.into_any();
-    let opts = options(steps, seed.unwrap_or(&zero), 0, noise)?;
+    let opts = options(steps, seed, 0, noise)?;
     let threads = match threads {
         None => None,
         Some(n) if n >= 1 => Some(n as usize),
