@@ -189,7 +189,12 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             raise UserError(
                 f"--figures needs matplotlib ({exc}): pip install 'aemrs[figures]'"
             ) from None
-        write_run_figures(out)
+        for path in write_run_figures(out):
+            click.echo(f"Figure: {path}", err=True)
+    if o["rerun_path"]:
+        click.echo(
+            f"Recording: {o['rerun_path']} (look at it with: rerun {o['rerun_path']})", err=True
+        )
 
 
 def _print_tests(tests: Any, *, case: int | None) -> None:
