@@ -201,3 +201,30 @@ def test_rollout_sensors_are_the_readings_at_each_pose():
     assert (ep.sensors > 0).any(axis=1).mean() > 0.2  # the walk meets walls
     assert np.abs(fresh - ep.sensors).max() <= 1 / 1023 + 1e-12
     assert (fresh == ep.sensors).mean() > 0.99
+
+
+def test_ctrl_c_stops_a_long_evaluate(tmp_path: Path):
+    # a minute's work; Ctrl-C must end it within a few seconds with KeyboardInterrupt
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = (
+        "import numpy as np, aemrs\n"
+        "g = np.random.default_rng(0).uniform(-1, 1, (2000, aemrs.GENOME_SIZE))\n"
+        "print('ready', flush=True)\n"
+        "aemrs.evaluate(g, aemrs.Room.bundled(1), steps=300_000)\n"
+        "print('finished', flush=True)\n"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert time.monotonic() - sent < 5
+    assert "finished" not in out
+    assert "KeyboardInterrupt" in err

@@ -21,6 +21,9 @@ pub enum Error {
     /// A genome, population, action list or rollout argument is invalid.
     #[error("{0}")]
     Genome(String),
+    /// The caller asked a running evaluation to stop (e.g. Ctrl-C).
+    #[error("evaluation cancelled")]
+    Cancelled,
 }
 
 impl Error {

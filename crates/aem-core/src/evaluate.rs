@@ -5,6 +5,7 @@ use crate::error::{Error, Result};
 use crate::rollout::{RolloutOptions, simulate};
 use crate::room::Room;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Fitness of each genome of a population, `genomes` being `P × GENOME_SIZE` row-major.
 ///
@@ -16,6 +17,18 @@ pub fn evaluate(
     genomes: &[f64],
     opts: &RolloutOptions,
     threads: Option<usize>,
+) -> Result<Vec<f64>> {
+    evaluate_cancellable(room, genomes, opts, threads, &AtomicBool::new(false))
+}
+
+/// [`evaluate`] that stops early with [`Error::Cancelled`] once `cancel` is set (checked
+/// before each individual); the results of a finished call are unaffected.
+pub fn evaluate_cancellable(
+    room: &Room,
+    genomes: &[f64],
+    opts: &RolloutOptions,
+    threads: Option<usize>,
+    cancel: &AtomicBool,
 ) -> Result<Vec<f64>> {
     if genomes.is_empty() || genomes.len() % GENOME_SIZE != 0 {
         return Err(Error::genome(format!(
@@ -32,6 +45,9 @@ pub fn evaluate(
         )));
     }
     let one = |(i, g): (usize, &[f64])| -> Result<f64> {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(Error::Cancelled);
+        }
         let mut net = Network::new(g)?;
         let o = RolloutOptions {
             index: i as u64,

@@ -22,7 +22,7 @@ pub mod zones;
 pub use baseline::{BASELINES, Baseline};
 pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
 pub use error::{Error, Result};
-pub use evaluate::evaluate;
+pub use evaluate::{evaluate, evaluate_cancellable};
 pub use robot::{Action, Model, Robot, RobotSpec};
 pub use rollout::{Episode, MAX_STEPS, Outcome, RolloutOptions, Trace, rollout, sense, simulate};
 pub use room::{Room, RoomSpec};

@@ -62,5 +62,8 @@ pub fn to_py(e: core::Error) -> PyErr {
     match e {
         core::Error::Room { .. } => raise(&ROOM_ERROR, e.to_string()),
         core::Error::Genome(m) => raise(&GENOME_ERROR, m),
+        core::Error::Cancelled => {
+            pyo3::exceptions::PyKeyboardInterrupt::new_err("evaluation cancelled")
+        }
     }
 }

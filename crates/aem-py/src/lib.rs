@@ -3,10 +3,13 @@
 
 use aem_core as core;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
+use std::time::Duration;
 
 mod errors;
 use errors::{arg_error, to_py};
@@ -264,6 +267,39 @@ fn genome_rows(
     Ok(data)
 }
 
+/// Runs `f` with the GIL released on a helper thread while this thread checks for Ctrl-C
+/// every 50 ms; on a signal, `f`'s cancel flag is set and the signal's exception returned.
+fn detach_interruptible<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce(&AtomicBool) -> core::Result<T> + Send,
+) -> PyResult<T> {
+    let outcome = py.detach(move || {
+        let cancel = AtomicBool::new(false);
+        let (done, result) = mpsc::channel();
+        std::thread::scope(|s| {
+            let cancel = &cancel;
+            s.spawn(move || {
+                let _ = done.send(f(cancel));
+            });
+            loop {
+                match result.recv_timeout(Duration::from_millis(50)) {
+                    Ok(r) => return Ok(r),
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(PyRuntimeError::new_err("evaluation thread failed"));
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            cancel.store(true, Ordering::Relaxed);
+                            return Err(e);
+                        }
+                    }
+                }
+            }
+        })
+    })?;
+    outcome.map_err(to_py)
+}
+
 /// A run seed: any Python int in [0, 2**64), else a `GenomeError` saying so.
 #[derive(Clone, Copy)]
 struct Seed(u64);
@@ -425,9 +461,9 @@ fn evaluate<'py>(
         Some(n) => return Err(arg_error(format!("threads must be at least 1, got {n}"))),
     };
     let r = Arc::clone(&room.inner);
-    let fit = py
-        .detach(move || core::evaluate(&r, &g, &opts, threads))
-        .map_err(to_py)?;
+    let fit = detach_interruptible(py, move |cancel| {
+        core::evaluate_cancellable(&r, &g, &opts, threads, cancel)
+    })?;
     Ok(PyArray1::from_vec(py, fit).into_any())
 }
 
