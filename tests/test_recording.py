@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 rr = pytest.importorskip("rerun")
-
+import rerun.blueprint as rrb  # noqa: E402
 from rerun.chunk import RrdReader  # noqa: E402
 
 import aemrs  # noqa: E402
@@ -96,6 +96,35 @@ def data_only(chs: list) -> list:
             (c.entity_path, c.is_static, sorted(c.timeline_names), repr(sorted(cols.items())))
         )
     return sorted(out)
+
+
+def blueprint_rows(path: Path) -> list[tuple[str, dict]]:
+    """[(entity, {component: value})] of the (last) blueprint stored in a recording."""
+    store = RrdReader(path).blueprints()[-1]
+    rows = []
+    for c in chunks(path, store=store):
+        rb = c.to_record_batch()
+        names = [n for n in rb.schema.names if ":" in n]
+        rows.append((c.entity_path, {n: rb.column(n).to_pylist()[-1] for n in names}))
+    return rows
+
+
+def views_by_origin(path: Path) -> dict[str, tuple[str, dict]]:
+    """{space origin: (view entity, components)} of the stored blueprint's views."""
+    rows = blueprint_rows(path)
+    out = {}
+    for entity, comps in rows:
+        if "ViewBlueprint:space_origin" in comps:
+            out[comps["ViewBlueprint:space_origin"][0].strip("/")] = (entity, comps)
+    return out
+
+
+def visual_bounds(path: Path, origin: str) -> dict | None:
+    entity, _ = views_by_origin(path)[origin]
+    for e, comps in blueprint_rows(path):
+        if e == f"{entity}/VisualBounds2D":
+            return comps["VisualBounds2D:range"][0]
+    return None
 
 
 @pytest.fixture(scope="module")
@@ -224,6 +253,72 @@ def test_blueprint_stored(trained):
     assert {"train/stage0", "train/stage1", "fitness", "log", "test/room0", "test/room1"} <= origins
 
 
+def test_room_views_show_the_whole_room_with_a_margin(trained):
+    # Regression: the stage views were fitted to their contents, so the "start" label at the
+    # corner was cut off; every room view now frames the room with a margin.
+    tmp, _ = trained
+    size = aemrs.Room.bundled(1).size
+    for origin in ("train/stage0", "train/stage1", "test/room0", "test/room1"):
+        bounds = visual_bounds(tmp / "train.rrd", origin)
+        assert bounds is not None, origin
+        lo, hi = bounds["x_range"]
+        assert lo < 0 < size < hi and bounds["y_range"] == [lo, hi], (origin, bounds)
+
+
+def test_layout_keeps_rooms_large_and_folds_side_panels(trained):
+    # Regression: rerun's automatic grid put case 1's three rooms in one row (tiny views),
+    # Table 1 shared the test grid and was cut off, and the side panels took a third.
+    tmp, _ = trained
+    rows = dict(blueprint_rows(tmp / "train.rrd"))
+    grids = [c for c in rows.values() if c.get("ContainerBlueprint:display_name") == ["rooms"]]
+    assert [c["ContainerBlueprint:grid_columns"] for c in grids] == [[2], [2]]
+    for grid in grids:
+        assert all(v.startswith("view/") for v in grid["ContainerBlueprint:contents"])
+        assert len(grid["ContainerBlueprint:contents"]) == 2  # the table is not in the grid
+    collapsed = rrb.components.PanelState.Collapsed.value
+    assert rows["/blueprint_panel"]["PanelBlueprint:state"] == [collapsed]
+    assert rows["/selection_panel"]["PanelBlueprint:state"] == [collapsed]
+    assert rows["/time_panel"]["TimePanelBlueprint:state"] == [
+        rrb.components.PanelState.Expanded.value
+    ]
+
+
+@pytest.mark.parametrize(("n", "columns"), [(1, 1), (2, 2), (3, 2), (4, 2), (6, 3)])
+def test_room_grid_columns(n, columns):
+    from aemrs.recording import _grid
+
+    views = [rrb.Spatial2DView(origin=f"v{i}") for i in range(n)]
+    assert _grid(rrb, views, "rooms").grid_columns == columns
+
+
+def test_lines_keep_a_visible_width(trained):
+    # Regression: walls (6 mm), paths (2.5 mm) and heading arrows (2 mm) were drawn in scene
+    # units, thinner than a pixel in a room-sized view; they are now in UI points (< 0).
+    tmp, _ = trained
+    chs = chunks(tmp / "train.rrd")
+    for entity, component in (
+        ("/train/stage0/world/walls", "LineStrips2D:radii"),
+        ("/train/stage0/world/obstacles", "LineStrips2D:radii"),
+        ("/train/stage0/world/best", "LineStrips2D:radii"),
+        ("/train/stage0/world/best", "Arrows2D:radii"),
+        ("/test/room0/world/best", "LineStrips2D:radii"),
+    ):
+        got = values(
+            chs, entity, component, "generation" if "stage0/world/best" in entity else None
+        )
+        assert got and all(r < 0 for _, radii in got for r in radii), entity
+    discs = values(chs, "/train/stage0/world/best", "Points2D:radii", "generation")
+    assert discs and all(r == [aemrs.ROBOT_RADIUS] for _, r in discs)  # true size
+
+
+def test_table_has_the_average_row(trained):
+    tmp, cap = trained
+    ((_, (table,)),) = values(chunks(tmp / "train.rrd"), "/test/table", "TextDocument:text")
+    last = table.strip().splitlines()[-1]
+    mean = np.mean([100 * t.mean for t in cap.result.tests])
+    assert last.startswith("| **average** |") and f"| {mean:.1f} |" in last
+
+
 def test_rrd_verify_passes(trained):
     tmp, _ = trained
     exe = shutil.which("rerun")
@@ -317,7 +412,10 @@ def test_replay_recording(tmp_path, strict):
     sensors = values(chs, "/replay/sensors", "Scalars:scalars", "step")
     np.testing.assert_array_equal(np.array([v for _, v in sensors]), ep.sensors)
     rays = values(chs, "/replay/room/world/rays", "LineStrips2D:strips", "step")
-    assert len(rays) == 250 and all(len(v) == 8 for _, v in rays)
+    assert [t for t, _ in rays] == list(range(251))
+    assert all(len(v) == 8 for _, v in rays[:250])
+    # no readings at the final pose: the last rays are not left drawn where the robot was
+    assert rays[250][1] == []
     actions = values(chs, "/replay/actions", "TextLog:text", "step")
     assert [t for t, _ in actions] == list(range(250))
     names = ("forward", "left 30", "right 30", "turn 180")
@@ -330,6 +428,31 @@ def test_replay_recording(tmp_path, strict):
     bp = chunks(path, store=RrdReader(path).blueprints()[-1])
     ((_, timeline),) = values(bp, "/time_panel", "TimePanelBlueprint:timeline")
     assert timeline == ["step"]
+
+
+def test_replay_robot_is_visible(tmp_path, strict):
+    # Regression: eight reading labels piled up on the robot and hid it, the disc had no
+    # colour of its own and at room scale the sensors were a few pixels; now the rays carry
+    # no labels, the disc is coloured and a close-up view follows the robot.
+    room = aemrs.Room.bundled(2)
+    genome = np.random.default_rng(2).uniform(-1, 1, aemrs.GENOME_SIZE)
+    ep = aemrs.rollout(genome, room, seed=5, index=0, steps=120)
+    path = tmp_path / "replay.rrd"
+    record_replay(ep, room, path=path)
+    chs = chunks(path)
+    assert not values(chs, "/replay/room/world/rays", "LineStrips2D:labels", "step")
+    colors = values(chs, "/replay/room/world/robot", "Points2D:colors", "step")
+    assert len(colors) == 121 and len({tuple(c) for _, c in colors}) == 1
+    follow = values(chs, "/replay/room/world/follow", "Transform3D:translation", "step")
+    np.testing.assert_allclose(
+        np.array([t for _, (t,) in follow])[:, :2], ep.poses[:, :2], rtol=1e-6
+    )
+    ((_, flip),) = values(chs, "/replay/room/world/follow/eye", "Transform3D:scale")
+    assert flip == [[1.0, -1.0, 1.0]]  # y up in the close-up too
+    views = views_by_origin(path)
+    assert "replay/room/world/follow/eye" in views
+    half = visual_bounds(path, "replay/room/world/follow/eye")["x_range"][1]
+    assert aemrs.ROBOT_RADIUS + aemrs.SENSOR_RANGE < half < room.size / 4
 
 
 def test_recorder_needs_a_sink(tmp_path):

@@ -12,7 +12,8 @@ Entity layout (room coordinates in mm, y up through one static flip transform pe
 * ``train/stage{k}/world/{walls,obstacles,start}`` static, ``.../zones`` and ``.../best``
   on the ``generation`` timeline; ``fitness`` (series best, mean, worst, best_so_far); ``log``.
 * ``test/room{r}/world/...`` static, ``test/table`` (markdown).
-* ``replay/room/world/...`` and ``replay/{sensors,coverage,actions}`` on the ``step`` timeline.
+* ``replay/room/world/...`` (``.../follow`` moves with the robot, for a close-up view) and
+  ``replay/{sensors,coverage,actions}`` on the ``step`` timeline.
 
 No wall-clock timeline is logged and recording ids derive from the seed, so two runs with one
 seed record the same data.
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
@@ -29,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 import aemrs
-from aemrs.config import room_label
+from aemrs.config import load_room, room_label
 
 if TYPE_CHECKING:
     from types import TracebackType
@@ -50,6 +52,14 @@ _ZONE_CLASSES = (
     (1, "unvisited", (0, 0, 0, 0)),
     (2, "visited", (70, 150, 255, 120)),
 )
+# Line widths in UI points (rerun reads a negative radius as points): walls, paths and rays
+# stay visible at any zoom; discs keep their true size in mm.
+_WALL = -1.25
+_PATH = -0.75
+_MARK = -1.0
+_TRAIL = -0.5
+_ROBOT_COLOR = (240, 150, 30, 220)
+_FOLLOW = "follow"  # replay/room/world/follow: the robot's position, for the close-up view
 _FITNESS = (
     ("best", (40, 170, 60)),
     ("mean", (70, 120, 230)),
@@ -139,13 +149,13 @@ def log_room(rec: Any, base: str, room: Room) -> None:
     walls = np.asarray(room.walls, dtype=np.float64).reshape(-1, 2, 2)
     rec.log(
         f"{base}/world/walls",
-        rr.LineStrips2D(walls, radii=6.0, colors=(20, 20, 20), draw_order=20.0),
+        rr.LineStrips2D(walls, radii=_WALL, colors=(20, 20, 20), draw_order=20.0),
         static=True,
     )
     obstacles = [_circle(x, y, r) for x, y, r in np.asarray(room.obstacles).reshape(-1, 3)]
     rec.log(
         f"{base}/world/obstacles",
-        rr.LineStrips2D(obstacles, radii=5.0, colors=(20, 20, 20), draw_order=20.0),
+        rr.LineStrips2D(obstacles, radii=_WALL, colors=(20, 20, 20), draw_order=20.0),
         static=True,
     )
     x, y, _ = room.start
@@ -184,19 +194,19 @@ def log_episode(rec: Any, base: str, episode: Episode, *, static: bool = False) 
     marks = poses[:: max(1, len(poses) // 20)]
     if not np.array_equal(marks[-1], end):
         marks = np.vstack([marks, end])
-    length = 2.0 * float(aemrs.ROBOT_RADIUS)
+    length = 4.0 * float(aemrs.ROBOT_RADIUS)
     rec.log(
         f"{world}/best",
-        rr.LineStrips2D([poses[:, :2]], radii=2.5, colors=(30, 60, 200), draw_order=10.0),
+        rr.LineStrips2D([poses[:, :2]], radii=_PATH, colors=(30, 60, 200), draw_order=10.0),
         rr.Arrows2D(
             origins=marks[:, :2],
             vectors=length * np.stack([np.cos(marks[:, 2]), np.sin(marks[:, 2])], axis=1),
-            radii=2.0,
+            radii=_MARK,
             colors=(200, 90, 20),
             draw_order=30.0,
         ),
         rr.Points2D(
-            [end[:2]], radii=float(aemrs.ROBOT_RADIUS), colors=(240, 150, 30, 200), draw_order=25.0
+            [end[:2]], radii=float(aemrs.ROBOT_RADIUS), colors=_ROBOT_COLOR, draw_order=25.0
         ),
         static=static,
     )
@@ -208,6 +218,28 @@ def _room_view(rrb: ModuleType, base: str, name: str, size: float | None = None)
     pad = 0.03 * size
     bounds = rrb.VisualBounds2D(x_range=[-pad, size + pad], y_range=[-pad, size + pad])
     return rrb.Spatial2DView(origin=base, name=name, visual_bounds=bounds)
+
+
+def _room_size(spec: str) -> float | None:
+    """The side of the room ``spec`` names, or None when it cannot be loaded (yet)."""
+    try:
+        return float(load_room(spec).size)
+    except (aemrs.AemrsError, OSError):
+        return None
+
+
+def _grid(rrb: ModuleType, views: list[Any], name: str) -> Any:
+    """A grid of square room views: ceil(sqrt(n)) columns keeps each view large."""
+    return rrb.Grid(*views, grid_columns=math.ceil(math.sqrt(len(views))), name=name)
+
+
+def _panels(rrb: ModuleType, timeline: str) -> tuple[Any, ...]:
+    """Side panels folded away (the views get the room), the time panel open on ``timeline``."""
+    return (
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline=timeline, state="expanded"),
+    )
 
 
 def _stage_name(stage: int, label: str, first_generation: int) -> str:
@@ -246,8 +278,8 @@ class RerunRecorder:
         self.spawn = spawn
         self.connect = connect
         self._rec: Any = None
-        self._stage_views: dict[int, str] = {}
-        self._test_views: dict[int, str] = {}
+        self._stage_views: dict[int, tuple[str, float | None]] = {}
+        self._test_views: dict[int, tuple[str, float | None]] = {}
         self._sent: object = None
         self._closed = False
 
@@ -277,9 +309,10 @@ class RerunRecorder:
         schedule = getattr(config, "schedule", None)
         if schedule is not None and hasattr(config, "stage_start"):
             for i, stage in enumerate(schedule):
-                self._stage_views[i] = _stage_name(i, stage.label, config.stage_start(i))
+                name = _stage_name(i, stage.label, config.stage_start(i))
+                self._stage_views[i] = (name, _room_size(stage.room))
         for r, spec in enumerate(getattr(config, "test_rooms", ())):
-            self._test_views[r] = f"{room_label(spec)} (test trial 0)"
+            self._test_views[r] = (f"{room_label(spec)} (test trial 0)", _room_size(spec))
         self._rec.set_time(GENERATION, sequence=resumed_from)
         if resumed_from:
             self._rec.log("log", rr.TextLog(f"resumed at generation {resumed_from}", level="WARN"))
@@ -292,7 +325,8 @@ class RerunRecorder:
         rec = self._require()
         base = f"train/stage{stage}"
         log_room(rec, base, room)
-        self._stage_views.setdefault(stage, _stage_name(stage, room_label, first_generation))
+        name = _stage_name(stage, room_label, first_generation)
+        self._stage_views.setdefault(stage, (name, float(room.size)))
         rec.set_time(GENERATION, sequence=first_generation)
         rec.log(
             "log",
@@ -326,6 +360,9 @@ class RerunRecorder:
         rec = self._require()
         cfg = result.config
         rows = ["| room | trial 0 % | mean % | std % | paper % |", "|---|---|---|---|---|"]
+        trial0: list[float] = []
+        means: list[float] = []
+        papers: list[float] = []
         for r, test in enumerate(result.tests):
             episode = aemrs.rollout(
                 result.best_genome,
@@ -343,8 +380,16 @@ class RerunRecorder:
             rows.append(
                 f"| {test.label} | {100 * episode.fitness:.1f} | {mean:.1f} | {std:.1f} | {paper} |"
             )
-            if r not in self._test_views:
-                self._test_views[r] = f"{test.label} (test trial 0)"
+            trial0.append(100 * episode.fitness)
+            means.append(mean)
+            if test.paper is not None:
+                papers.append(float(test.paper))
+            self._test_views.setdefault(r, (f"{test.label} (test trial 0)", float(test.room.size)))
+        if trial0:
+            paper = f"{np.mean(papers):.1f}" if len(papers) == len(trial0) else ""
+            rows.append(
+                f"| **average** | {np.mean(trial0):.1f} | {np.mean(means):.1f} |  | {paper} |"
+            )
         table = "# Table 1: exploration of the chosen individual\n\n" + "\n".join(rows)
         rec.log("test/table", rr.TextDocument(table, media_type="text/markdown"), static=True)
         rec.log("log", rr.TextLog("finished: test runs logged under test/", level="INFO"))
@@ -397,11 +442,11 @@ class RerunRecorder:
         self._sent = layout
         _, rrb = _rerun()
         stage_views = [
-            _room_view(rrb, f"train/stage{s}", name)
-            for s, name in sorted(self._stage_views.items())
+            _room_view(rrb, f"train/stage{s}", name, size)
+            for s, (name, size) in sorted(self._stage_views.items())
         ] or [rrb.Spatial2DView(origin="train", name="training room")]
         training = rrb.Horizontal(
-            rrb.Grid(*stage_views, name="rooms"),
+            _grid(rrb, stage_views, "rooms"),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="fitness", name="fitness"),
                 rrb.TextLogView(origin="log", name="log"),
@@ -413,16 +458,21 @@ class RerunRecorder:
         tabs = [training]
         if self._test_views:
             views = [
-                _room_view(rrb, f"test/room{r}", name)
-                for r, name in sorted(self._test_views.items())
+                _room_view(rrb, f"test/room{r}", name, size)
+                for r, (name, size) in sorted(self._test_views.items())
             ]
-            views.append(rrb.TextDocumentView(origin="test/table", name="Table 1"))
-            tabs.append(rrb.Grid(*views, grid_columns=3, name="test rooms"))
+            tabs.append(
+                rrb.Horizontal(
+                    _grid(rrb, views, "rooms"),
+                    rrb.TextDocumentView(origin="test/table", name="Table 1"),
+                    column_shares=[3, 1],
+                    name="test rooms",
+                )
+            )
         self._require().send_blueprint(
             rrb.Blueprint(
                 rrb.Tabs(*tabs, active_tab=0),
-                rrb.TimePanel(timeline=GENERATION, state="expanded"),
-                collapse_panels=False,
+                *_panels(rrb, GENERATION),
             )
         )
 
@@ -455,6 +505,33 @@ def _zone_frames(episode: Episode) -> tuple[np.ndarray, np.ndarray]:
     return steps, frames
 
 
+def _replay_blueprint(rrb: ModuleType, base: str, title: str, size: float) -> Any:
+    """The replay layout: the room, a close-up that follows the robot, the plots, the actions."""
+    half = 2.5 * (float(aemrs.ROBOT_RADIUS) + float(aemrs.SENSOR_RANGE))
+    close_up = rrb.Spatial2DView(
+        origin=f"{base}/world/{_FOLLOW}/eye",
+        contents=f"{base}/world/**",
+        name="close-up",
+        visual_bounds=rrb.VisualBounds2D(x_range=[-half, half], y_range=[-half, half]),
+    )
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            _room_view(rrb, base, title, size),
+            rrb.Vertical(
+                rrb.Horizontal(
+                    close_up,
+                    rrb.TimeSeriesView(origin="replay/coverage", name="explored"),
+                ),
+                rrb.TimeSeriesView(origin="replay/sensors", name="sensor readings"),
+                rrb.TextLogView(origin="replay/actions", name="actions"),
+                row_shares=[3, 2, 2],
+            ),
+            column_shares=[3, 2],
+        ),
+        *_panels(rrb, STEP),
+    )
+
+
 def record_replay(
     episode: Episode,
     room: Room,
@@ -468,9 +545,10 @@ def record_replay(
     """Write a step-by-step recording of one episode (on the ``step`` timeline).
 
     Logged: the room (static), the whole path (static, faint), the robot disc and heading and
-    its eight sensors' axis rays coloured and labelled by their reading at every step, the
-    zones filling in, the chosen action, the readings and the coverage as plots. Per-step
-    data goes through ``send_columns``.
+    its eight sensors' axis rays coloured by their reading at every step (none at the final
+    pose, which has no reading), the zones filling in, a frame that follows the robot for the
+    close-up view, the chosen action, the readings and the coverage as plots. Per-step data
+    goes through ``send_columns``.
 
     Args:
         episode: The episode to show (``aemrs.rollout(...)``).
@@ -493,35 +571,53 @@ def record_replay(
         n = len(actions)
         rec.log(
             f"{world}/trail",
-            rr.LineStrips2D([poses[:, :2]], radii=1.5, colors=(30, 60, 200, 90)),
+            rr.LineStrips2D([poses[:, :2]], radii=_TRAIL, colors=(120, 140, 215), draw_order=10.0),
             static=True,
         )
+        rec.log(f"{world}/robot", rr.Points2D.from_fields(draw_order=25.0), static=True)
+        rec.log(f"{world}/heading", rr.Arrows2D.from_fields(draw_order=30.0), static=True)
+        rec.log(f"{world}/rays", rr.LineStrips2D.from_fields(draw_order=35.0), static=True)
         steps_all = rr.TimeColumn(STEP, sequence=np.arange(n + 1))
         steps_act = rr.TimeColumn(STEP, sequence=np.arange(n))
         rec.send_columns(
             f"{world}/robot",
             indexes=[steps_all],
             columns=rr.Points2D.columns(
-                positions=poses[:, :2], radii=np.full(n + 1, float(aemrs.ROBOT_RADIUS))
+                positions=poses[:, :2],
+                radii=np.full(n + 1, float(aemrs.ROBOT_RADIUS)),
+                colors=np.tile(np.array(_ROBOT_COLOR, dtype=np.uint8), (n + 1, 1)),
             ),
         )
-        heading = 1.6 * float(aemrs.ROBOT_RADIUS)
+        heading = 2.2 * float(aemrs.ROBOT_RADIUS)
         rec.send_columns(
             f"{world}/heading",
             indexes=[steps_all],
             columns=rr.Arrows2D.columns(
                 origins=poses[:, :2],
                 vectors=heading * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1),
+                radii=np.full(n + 1, _MARK),
+                colors=np.tile(np.array((20, 20, 20, 255), dtype=np.uint8), (n + 1, 1)),
             ),
         )
+        # The close-up view's frame: follows the robot (translation only), y up.
+        rec.send_columns(
+            f"{world}/{_FOLLOW}",
+            indexes=[steps_all],
+            columns=rr.Transform3D.columns(
+                translation=np.column_stack([poses[:, :2], np.zeros(n + 1)])
+            ),
+        )
+        rec.log(f"{world}/{_FOLLOW}/eye", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+        # Readings exist for steps 0..n-1; step n (the final pose) gets no rays, so the last
+        # readings are not drawn away from the robot.
         rays, colors = _rays(poses[:n], sensors)
-        labels = np.char.mod("%.2f", sensors.reshape(-1))
+        k = 8 * n
         rec.send_columns(
             f"{world}/rays",
-            indexes=[steps_act],
+            indexes=[steps_all],
             columns=rr.LineStrips2D.columns(
-                strips=rays.reshape(-1, 2, 2), colors=colors.reshape(-1, 4), labels=labels
-            ).partition(np.full(n, 8)),
+                strips=rays.reshape(-1, 2, 2), colors=colors.reshape(-1, 4), radii=np.full(k, _PATH)
+            ).partition(np.append(np.full(n, 8), 0)),
         )
         zone_steps, frames = _zone_frames(episode)
         side = frames.shape[1]
@@ -551,23 +647,8 @@ def record_replay(
         rec.send_columns(
             "replay/actions", indexes=[steps_act], columns=rr.TextLog.columns(text=text)
         )
-        rec.send_blueprint(
-            rrb.Blueprint(
-                rrb.Horizontal(
-                    _room_view(
-                        rrb, base, f"{room.name}: {100 * episode.fitness:.1f} %", float(room.size)
-                    ),
-                    rrb.Vertical(
-                        rrb.TimeSeriesView(origin="replay/sensors", name="sensor readings"),
-                        rrb.TimeSeriesView(origin="replay/coverage", name="explored"),
-                        rrb.TextLogView(origin="replay/actions", name="actions"),
-                    ),
-                    column_shares=[3, 2],
-                ),
-                rrb.TimePanel(timeline=STEP, state="expanded"),
-                collapse_panels=False,
-            )
-        )
+        title = f"{room.name}: {100 * episode.fitness:.1f} %"
+        rec.send_blueprint(_replay_blueprint(rrb, base, title, float(room.size)))
         rec.flush()
     except RuntimeError as exc:  # e.g. connect= a viewer that is not there
         raise aemrs.AemrsError(f"rerun recording: {exc}") from None
