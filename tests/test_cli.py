@@ -155,7 +155,8 @@ def test_reproduce_command(tmp_path):
     assert "| Room 6 |" in res.stdout and "wall-follower" in res.stdout
     assert "paired t" in res.stdout
     assert sorted(p.name for p in out.iterdir()) == [
-        "case1-s0", "case1-s1", "case2-s0", "case2-s1", "reproduce.csv", "reproduce.md",
+        "case1-s0", "case1-s1", "case2-s0", "case2-s1", "reproduce.csv", "reproduce.json",
+        "reproduce.md",
     ]  # fmt: skip
     assert run(*args).stdout == res.stdout  # finished runs are reused, same table
     args[args.index("--population") + 1] = "30"

@@ -1,6 +1,7 @@
 """``reproduce``: the statistics and a tiny end-to-end comparison."""
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -82,3 +83,7 @@ def test_reproduce_small(tmp_path):
     rows = list(csv.DictReader((tmp_path / "reproduce.csv").open()))
     assert len(rows) == (2 + len(aemrs.BASELINES)) * 6 * 2
     assert (tmp_path / "reproduce.md").read_text() == result.table
+    settings = json.loads((tmp_path / "reproduce.json").read_text())
+    assert settings["seeds"] == [3, 5] and settings["aemrs_version"] == aemrs.__version__
+    assert settings["case1"]["case"] == 1 and settings["case2"]["case"] == 2
+    assert settings["case1"]["ga"]["population"] == settings["case2"]["ga"]["population"]

@@ -339,7 +339,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
         )
         ctx.exit(130)
     click.echo(result.table, nl=False)
-    click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv", err=True)
+    click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv, reproduce.json", err=True)
 
 
 # --------------------------------------------------------------------------- viz

@@ -159,7 +159,9 @@ def reproduce(
 
     Args:
         seeds: the run seeds.
-        out_dir: folder for the runs and ``reproduce.md`` / ``reproduce.csv``.
+        out_dir: folder for the runs, ``reproduce.json`` (the settings: seeds, both cases'
+            resolved configs with seed 0 as a template, aemrs version), ``reproduce.md`` and
+            ``reproduce.csv``.
         ga: GAConfig fields to change for both cases (e.g. a smaller population).
         generations: generations per room (default: the paper's 60 and 180).
         callbacks: ``(case, seed) -> observers`` for each training run.
@@ -174,6 +176,18 @@ def reproduce(
         return build_config(case=case, generations=generations, ga=ga, seed=seed, **fields)
 
     template = make(1, 0)
+    runs.write_json(
+        out / "reproduce.json",
+        {
+            "format": "aemrs-reproduce",
+            "version": 1,
+            "aemrs_version": _core.__version__,
+            "seeds": [int(s) for s in seeds],
+            "case1": make(1, 0).to_dict(),
+            "case2": make(2, 0).to_dict(),
+            "baselines": list(_core.BASELINES),
+        },
+    )
     specs = template.test_rooms
     labels = tuple(room_label(s) for s in specs)
     names = ("case1", "case2", *_core.BASELINES)
