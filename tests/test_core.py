@@ -228,3 +228,19 @@ def test_ctrl_c_stops_a_long_evaluate(tmp_path: Path):
     assert time.monotonic() - sent < 5
     assert "finished" not in out
     assert "KeyboardInterrupt" in err
+
+
+def test_boustrophedon_covers_two_rows_per_lane():
+    # lanes 110 mm apart along zone boundaries: each lane is 48 forward steps (x from 55 to
+    # 2695) + 3 turns + 2 steps up + 3 turns = 56 steps and covers 2 rows x 50 zones; in 1000
+    # steps, 17 full lanes (952 steps) and the 48 forward steps of the 18th: 1800 zones
+    room = aemrs.Room.from_toml("schema = 1\n")
+    actions: list[int] = []
+    lane = 0
+    while len(actions) < 1000:
+        turn = 1 if lane % 2 == 0 else 2
+        actions += [0] * 48 + [turn] * 3 + [0, 0] + [turn] * 3
+        lane += 1
+    ep = aemrs.rollout_actions(actions[:1000], room)
+    assert ep.visited == 1800 and ep.fitness == 0.72
+    assert (ep.zone_map[:36] == 1).all() and (ep.zone_map[36:] == 0).all()
