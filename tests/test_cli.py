@@ -83,6 +83,10 @@ def test_eval_reproduces_the_table(trained, tmp_path):
     table = (out / runs.TABLE_MD).read_text()
     res = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
     assert res.stdout == table == (tmp_path / runs.TABLE_MD).read_text()
+    settings = json.loads((tmp_path / "eval.json").read_text())
+    genome, doc = runs.load_genome(out / runs.BEST)
+    assert settings["genome"] == genome.tolist() and settings["seed"] == doc["seed"] == 4
+    assert settings["rooms"] == ["1", "2"] and settings["trials"] == 2
     res = run("eval", out / runs.BEST, "--rooms", "6", "--trials", "3", "--seed", "1")
     assert "| Room 6 |" in res.stdout and "3 trials" in res.stdout
 

@@ -214,7 +214,11 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 @click.option("--steps", type=click.IntRange(min=1), help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
 @click.option("--threads", type=click.IntRange(min=1))
-@click.option("--out", type=click.Path(file_okay=False), help="Write table.csv, table.md here.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False),
+    help="Write table.csv, table.md, eval.json (settings) here.",
+)
 def eval_command(genome_file: str, **o: Any) -> None:
     """Test a saved genome (a run's best.json) in rooms: exploration % per room."""
     from aemrs.config import parse_rooms
@@ -238,8 +242,25 @@ def eval_command(genome_file: str, **o: Any) -> None:
     )  # fmt: skip
     _print_tests(tests, case=case)
     if o["out"]:
+        from aemrs.runs import write_json
+
         Path(o["out"]).mkdir(parents=True, exist_ok=True)
         write_tables(o["out"], tests, case=case)
+        write_json(
+            Path(o["out"]) / "eval.json",
+            {
+                "format": "aemrs-eval",
+                "version": 1,
+                "aemrs_version": _core.__version__,
+                "genome_file": str(Path(genome_file).resolve()),
+                "genome": genome.tolist(),
+                "rooms": list(specs),
+                "trials": o["trials"],
+                "seed": seed,
+                "steps": steps,
+                "noise": noise,
+            },
+        )
 
 
 # --------------------------------------------------------------------------- rooms
