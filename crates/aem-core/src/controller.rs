@@ -36,6 +36,12 @@ pub struct Network {
     w2: [[f64; HIDDEN]; OUTPUTS],
     b2: [f64; OUTPUTS],
     blind: Action,
+    /// Hidden units by decreasing influence `|w2[0][j]| + |w2[1][j]|`.
+    order: [usize; HIDDEN],
+    /// `rest[i][k]`: `Σ |w2[k][j]|` over the units after position `i` of `order`.
+    rest: [[f64; OUTPUTS]; HIDDEN + 1],
+    /// `margin[k]`: `1e-9 · (|b2[k]| + Σ_j |w2[k][j]|)`, far above any rounding error.
+    margin: [f64; OUTPUTS],
 }
 
 impl Network {
@@ -61,11 +67,26 @@ impl Network {
             w2: [[0.0; HIDDEN]; OUTPUTS],
             b2: [0.0; OUTPUTS],
             blind: Action::Forward,
+            order: [0, 1, 2, 3, 4],
+            rest: [[0.0; OUTPUTS]; HIDDEN + 1],
+            margin: [0.0; OUTPUTS],
         };
         net.w1.iter_mut().flatten().for_each(|w| *w = next());
         net.b1.iter_mut().for_each(|w| *w = next());
         net.w2.iter_mut().flatten().for_each(|w| *w = next());
         net.b2.iter_mut().for_each(|w| *w = next());
+        let influence = |j: usize| net.w2[0][j].abs() + net.w2[1][j].abs();
+        net.order
+            .sort_by(|&a, &b| influence(b).total_cmp(&influence(a)));
+        for i in (0..HIDDEN).rev() {
+            let j = net.order[i];
+            for k in 0..OUTPUTS {
+                net.rest[i][k] = net.rest[i + 1][k] + net.w2[k][j].abs();
+            }
+        }
+        for k in 0..OUTPUTS {
+            net.margin[k] = 1e-9 * (net.b2[k].abs() + net.rest[0][k]);
+        }
         net.blind = net.decide(&[0.0; INPUTS]);
         Ok(net)
     }
@@ -84,8 +105,37 @@ impl Network {
         o
     }
 
+    /// The action for `inputs`: the signs of [`Network::outputs`], found lazily.
+    ///
+    /// Hidden units are evaluated in decreasing influence; as soon as each output's partial
+    /// sum exceeds what the units left could add (`|tanh| ≤ 1`) by a margin far above
+    /// rounding error, its sign is settled. Otherwise the outputs are summed exactly as
+    /// [`Network::outputs`] does, so the action is always that of the full evaluation.
     fn decide(&self, inputs: &[f64; INPUTS]) -> Action {
-        let [left, right] = self.outputs(inputs);
+        let mut z = [0.0; HIDDEN];
+        for (zj, (row, b)) in z.iter_mut().zip(self.w1.iter().zip(self.b1)) {
+            *zj = row.iter().zip(inputs).fold(b, |acc, (w, x)| acc + w * x);
+        }
+        let mut h = [0.0; HIDDEN];
+        let mut part = self.b2;
+        for (i, &j) in self.order.iter().enumerate() {
+            let settled = (0..OUTPUTS).all(|k| part[k].abs() > self.rest[i][k] + self.margin[k]);
+            if settled {
+                return Self::action(part);
+            }
+            h[j] = tanh(z[j]);
+            for (p, row) in part.iter_mut().zip(&self.w2) {
+                *p += row[j] * h[j];
+            }
+        }
+        let mut o = [0.0; OUTPUTS];
+        for (ok, (row, b)) in o.iter_mut().zip(self.w2.iter().zip(self.b2)) {
+            *ok = row.iter().zip(&h).fold(b, |acc, (w, x)| acc + w * x);
+        }
+        Self::action(o)
+    }
+
+    fn action([left, right]: [f64; OUTPUTS]) -> Action {
         match (left >= 0.0, right >= 0.0) {
             (true, true) => Action::Forward,
             (false, true) => Action::Left,
@@ -161,6 +211,69 @@ impl Controller for ActionList {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Stream;
+
+    /// The action from the full evaluation, as the model defines it.
+    fn full(net: &Network, x: &[f64; INPUTS]) -> Action {
+        Network::action(net.outputs(x))
+    }
+
+    #[test]
+    fn lazy_decisions_equal_the_full_evaluation() {
+        let mut rng = StreamRng::new(42, 0, Stream::Controller);
+        let (mut early, mut total) = (0usize, 0usize);
+        for g in 0..2000 {
+            let scale = [0.01, 1.0, 5.0][g % 3];
+            let genome: Vec<f64> = (0..GENOME_SIZE).map(|_| rng.symmetric(scale)).collect();
+            let net = Network::new(&genome).unwrap();
+            for _ in 0..200 {
+                let mut x = [0.0; INPUTS];
+                for v in x.iter_mut() {
+                    // mostly zeros, some quantised readings, some saturated
+                    *v = match rng.below(4) {
+                        0 | 1 => 0.0,
+                        2 => f64::from(rng.below(1024)) / 1023.0,
+                        _ => 1.0,
+                    };
+                }
+                let want = full(&net, &x);
+                assert_eq!(net.decide(&x), want, "genome {g}, inputs {x:?}");
+                total += 1;
+                // count how often fewer than all hidden units were needed
+                let mut part = net.b2;
+                for (i, &j) in net.order.iter().enumerate() {
+                    if (0..OUTPUTS).all(|k| part[k].abs() > net.rest[i][k] + net.margin[k]) {
+                        early += 1;
+                        break;
+                    }
+                    let hj = tanh(
+                        net.w1[j]
+                            .iter()
+                            .zip(&x)
+                            .fold(net.b1[j], |a, (w, v)| a + w * v),
+                    );
+                    for (p, row) in part.iter_mut().zip(&net.w2) {
+                        *p += row[j] * hj;
+                    }
+                }
+            }
+        }
+        assert!(early > total / 10, "{early} of {total} settled early");
+    }
+
+    #[test]
+    fn a_knife_edge_output_is_summed_exactly() {
+        // b2[0] cancels the hidden contribution exactly: the lazy path must fall back to the
+        // full sum and agree with it on the sign of an output that is (nearly) zero
+        let mut genome = vec![0.0; GENOME_SIZE];
+        genome[40] = 1.0; // b1[0]
+        genome[45] = 1.0; // W2[0][0]
+        genome[55] = -(1.0f64).tanh(); // b2[0]
+        genome[56] = 0.5; // b2[1]
+        let net = Network::new(&genome).unwrap();
+        let x = [0.0; INPUTS];
+        assert_eq!(net.decide(&x), full(&net, &x));
+    }
 
     #[test]
     fn tanh_matches_std_within_two_ulps_of_one() {
