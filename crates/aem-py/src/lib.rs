@@ -253,17 +253,7 @@ fn genome_rows(
             "{name} must have shape {want}, got {shape:?}"
         )));
     }
-    if let Some(k) = data.iter().position(|w| !w.is_finite()) {
-        let at = if ndim == 1 {
-            format!("{k}")
-        } else {
-            format!("{}, {}", k / g, k % g)
-        };
-        return Err(arg_error(format!(
-            "{name}[{at}] is {}, expected a finite number",
-            data[k]
-        )));
-    }
+    // finiteness is the core's to check (`Network::new`, `evaluate`), with the same message
     Ok(data)
 }
 
