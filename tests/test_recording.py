@@ -187,7 +187,15 @@ def test_fitness_equals_history_csv(trained):
     history = read_history(tmp / "run" / "history.csv")
     assert [g for g, _ in logged] == [row["generation"] for row in history] == list(range(5))
     for (_, got), row in zip(logged, history, strict=True):
-        assert got == [row["best"], row["mean"], row["worst"], row["best_so_far"]]
+        assert got == [row["best"], row["mean"], row["worst"]]
+    # the best so far restarts at each stage: one series per stage, only over its generations
+    for stage, gens in ((0, [0, 1, 2]), (1, [3, 4])):
+        entity = f"/fitness/best_so_far/stage{stage}"
+        so_far = values(chs, entity, "Scalars:scalars", "generation")
+        assert [g for g, _ in so_far] == gens
+        assert [v for _, v in so_far] == [[history[g]["best_so_far"]] for g in gens]
+        ((_, names),) = values(chs, entity, "SeriesLines:names")
+        assert names == [f"best so far in stage {stage + 1} (Room {stage + 1})"]
     texts = values(chs, "/log", "TextLog:text", "generation")
     assert sum("best" in t for _, (t,) in texts) == 5
 

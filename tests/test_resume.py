@@ -12,7 +12,7 @@ import pytest
 
 from aemrs import runs
 from aemrs.config import build_config
-from aemrs.train import train
+from aemrs.train import TrainInterrupted, train
 
 ARGS = {
     "schedule": "1:6,2:6",
@@ -55,8 +55,8 @@ def _generations_done(out):
         return 0
 
 
-def _start(out, mode):
-    code = CHILD.format(args=ARGS)
+def _start(out, mode, args=ARGS):
+    code = CHILD.format(args=args)
     return subprocess.Popen([sys.executable, "-c", code, str(out), mode])
 
 
@@ -70,14 +70,16 @@ def _kill_after(proc, out, done, delay):
     proc.wait()
 
 
-def test_resume_after_sigkill_equals_uninterrupted(tmp_path):
-    full = train(build_config(**ARGS))
+@pytest.mark.parametrize("select", ["last", "best-ever"])
+def test_resume_after_sigkill_equals_uninterrupted(tmp_path, select):
+    args = {**ARGS, "select": select}
+    full = train(build_config(**args))
     out = tmp_path / "run"
     rng = np.random.default_rng(0)  # kill moments: at/after generations 2, 5, 8, mid-write
-    proc = _start(out, "fresh")
+    proc = _start(out, "fresh", args)
     _kill_after(proc, out, 2, float(rng.uniform(0, 0.04)))
     for done in (5, 8):
-        proc = _start(out, "resume")
+        proc = _start(out, "resume", args)
         _kill_after(proc, out, done, float(rng.uniform(0, 0.04)))
     assert _generations_done(out) < 12
     resumed = train(None, out_dir=out, resume=True)
@@ -86,6 +88,62 @@ def test_resume_after_sigkill_equals_uninterrupted(tmp_path):
     assert [t.fitness.tolist() for t in resumed.tests] == [t.fitness.tolist() for t in full.tests]
     genome, _ = runs.load_genome(out / runs.BEST)
     np.testing.assert_array_equal(genome, full.best_genome)
+
+
+class StopAfter:
+    """Ctrl-C once generation ``generation`` is checkpointed (observers see it after that)."""
+
+    def __init__(self, generation):
+        self.generation = generation
+
+    def on_start(self, config, *, resumed_from):
+        pass
+
+    def on_room(self, *a):
+        pass
+
+    def on_generation(self, record):
+        if record.generation == self.generation:
+            raise KeyboardInterrupt
+
+    def on_finish(self, result):
+        pass
+
+
+def test_best_ever_resume_across_a_stage_boundary_equals_uninterrupted(tmp_path):
+    """Checkpoints exactly at the stage boundary (6) and inside stage 2 continue exactly.
+
+    best-ever is per stage: the checkpoint at the boundary still holds stage 1's best, which
+    the resumed run must drop when stage 2 starts.
+    """
+    config = build_config(**{**ARGS, "select": "best-ever"})
+    boundary = config.stage_start(1)
+    full = train(config, out_dir=tmp_path / "full")
+    assert boundary <= full.best_generation < config.generations
+    out = tmp_path / "cut"
+    with pytest.raises(TrainInterrupted) as info:
+        train(config, out_dir=out, callbacks=[StopAfter(boundary - 1)])
+    assert info.value.completed == boundary
+    state, _ = runs.load_checkpoint(out / runs.CHECKPOINT)
+    assert state["next_generation"] == boundary
+    assert state["best_ever"][1] < boundary  # stage 1's best, dropped when stage 2 starts
+    with pytest.raises(TrainInterrupted) as info:  # the boundary generation, then one more
+        train(None, out_dir=out, resume=True, callbacks=[StopAfter(boundary + 1)])
+    assert info.value.completed == boundary + 2
+    state, _ = runs.load_checkpoint(out / runs.CHECKPOINT)
+    assert boundary <= state["best_ever"][1] <= boundary + 1
+    resumed = train(None, out_dir=out, resume=True)
+    assert resumed.resumed_from == boundary + 2
+    assert strip(resumed.history) == strip(full.history)
+    np.testing.assert_array_equal(resumed.best_genome, full.best_genome)
+    assert (resumed.best_fitness, resumed.best_generation) == (
+        full.best_fitness,
+        full.best_generation,
+    )
+    assert [t.fitness.tolist() for t in resumed.tests] == [t.fitness.tolist() for t in full.tests]
+    assert (out / runs.BEST).read_text().replace("cut", "") == (
+        (tmp_path / "full" / runs.BEST).read_text().replace("full", "")
+    )
 
 
 @pytest.mark.skipif(os.name != "posix", reason="signals")

@@ -114,9 +114,91 @@ def test_trials_average_and_best_ever_selection():
         for s in rec.eval_seeds
     ]
     assert rec.best == pytest.approx(np.mean(fits), abs=1e-12)
-    best = max(result.history, key=lambda r: r["best"])
+    last_stage = [r for r in result.history if r["generation"] >= cfg.stage_start(1)]
+    best = max(last_stage, key=lambda r: r["best"])
     assert result.best_fitness == best["best"] == result.history[-1]["best_so_far"]
     assert result.best_generation == best["generation"]
+
+
+def tiny(**kw):
+    """Two stages of three generations, small and quick."""
+    kw.setdefault("schedule", "1:3,2:3")
+    kw.setdefault("ga", {"population": 20, "elites": 2, "partners": 3})
+    kw.setdefault("steps", 100)
+    kw.setdefault("test_rooms", "1")
+    kw.setdefault("test_trials", 2)
+    return build_config(**kw)
+
+
+def stage_running_max(config, history):
+    """The best so far within each stage, recomputed from the history's ``best``."""
+    out, top = [], -np.inf
+    for row in history:
+        g = row["generation"]
+        if g == config.stage_start(config.stage_of(g)):
+            top = -np.inf
+        top = max(top, row["best"])
+        out.append(top)
+    return out
+
+
+def test_best_so_far_restarts_at_each_stage():
+    cfg = tiny(seed=4, schedule="1:3,2:3,3:2")
+    log = Log()
+    result = train(cfg, callbacks=[log])
+    history = result.history
+    assert [r["best_so_far"] for r in history] == stage_running_max(cfg, history)
+    for stage in range(3):
+        first = history[cfg.stage_start(stage)]
+        assert first["best_so_far"] == first["best"]  # restarts: earlier rooms do not count
+    assert [rec.best_so_far for rec in log.records] == [r["best_so_far"] for r in history]
+    assert [rec.stage for rec in log.records] == [0, 0, 0, 1, 1, 1, 2, 2]
+
+
+def test_best_ever_is_the_best_of_the_last_stage():
+    cfg = tiny(seed=6, select="best-ever")
+    log = Log()
+    result = train(cfg, callbacks=[log])
+    start = cfg.stage_start(len(cfg.schedule) - 1)
+    last_stage = result.history[start:]
+    best = max(last_stage, key=lambda r: r["best"])  # max() keeps the first of equals
+    assert start <= result.best_generation < cfg.generations
+    assert result.best_fitness == best["best"] == result.history[-1]["best_so_far"]
+    assert result.best_generation == best["generation"]
+    # the genome handed on is that generation's best, which scored that fitness in room 2
+    rec = log.records[result.best_generation]
+    np.testing.assert_array_equal(result.best_genome, rec.best_genome)
+    assert rec.replay().fitness == result.best_fitness
+
+
+def easy_room_1(monkeypatch):
+    """Replace the simulator by a fitness of the genome alone, higher in room 1 than else."""
+    from aemrs import _core
+
+    room1 = aemrs.Room.bundled(1).name
+
+    def fake_evaluate(population, room, **_):  # fitness in 0.5..1 in room 1, 0..0.5 else
+        score = 0.5 * (1 + np.tanh(np.asarray(population)[:, :5].sum(axis=1))) / 2
+        return score + (0.5 if room.name == room1 else 0.0)
+
+    monkeypatch.setattr(_core, "evaluate", fake_evaluate)
+
+
+def test_best_ever_ignores_a_fitter_earlier_stage(monkeypatch):
+    """Stage 1 is made easier than stage 2: best-ever still hands on stage 2's best."""
+    easy_room_1(monkeypatch)
+    cfg = tiny(seed=3, select="best-ever")
+    result = train(cfg)
+    history = result.history
+    assert min(r["best"] for r in history[:3]) > max(r["best"] for r in history[3:])
+    assert [r["best_so_far"] for r in history] == stage_running_max(cfg, history)
+    best = max(history[3:], key=lambda r: r["best"])
+    assert result.best_generation == best["generation"] >= 3
+    assert result.best_fitness == best["best"] < 0.5
+    score = 0.5 * (1 + np.tanh(result.best_genome[:5].sum())) / 2
+    assert score == result.best_fitness
+    last = train(cfg.replace(select="last"))
+    assert last.best_generation == 5 and last.best_fitness == history[-1]["best"]
 
 
 def test_tests_follow_the_seeding_contract():
@@ -221,3 +303,24 @@ def test_training_beats_random_genomes():
     assert result.tests[0].mean > np.mean(randoms) + 0.05
     assert result.tests[0].mean > np.quantile(randoms, 0.9)
     assert result.history[-1]["mean"] > result.history[0]["mean"]
+
+
+def test_checkpoint_with_best_so_far_across_stages_is_refused(monkeypatch, tmp_path):
+    """A checkpoint of an aemrs before per-stage best-ever cannot continue this run exactly."""
+    easy_room_1(monkeypatch)
+    cfg = tiny(seed=3, select="best-ever")
+    out = tmp_path / "old"
+    with pytest.raises(TrainInterrupted):
+        train(cfg, out_dir=out, callbacks=[StopAt(4)])
+    state, arrays = runs.load_checkpoint(out / runs.CHECKPOINT)
+    top, where = -np.inf, -1
+    for row in state["history"]:  # what an older aemrs wrote: the best across stages
+        if row["best"] > top:
+            top, where = row["best"], row["generation"]
+        row["best_so_far"] = top
+    assert where < 3  # room 1's best beats room 2's
+    state["best_ever"] = [top, where]
+    del state["checkpoint_version"]
+    runs.save_checkpoint(out / runs.CHECKPOINT, state, arrays)
+    with pytest.raises(ConfigError, match="older aemrs"):
+        train(None, out_dir=out, resume=True)

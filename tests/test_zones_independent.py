@@ -8,8 +8,10 @@ import aemrs
 
 
 def sampled_cover(ep: aemrs.Episode, room: aemrs.Room, step_mm: float = 0.25) -> np.ndarray:
-    """Zones overlapped by the disc at points sampled every ``step_mm`` along each move."""
-    n, side, r = room.zones, room.size / room.zones, aemrs.ROBOT_RADIUS
+    """Zones overlapped (by more than the contact tolerance) by the disc at points sampled
+    every ``step_mm`` along each move."""
+    n, side = room.zones, room.size / room.zones
+    r = aemrs.ROBOT_RADIUS - aemrs.CONTACT_TOLERANCE
     points = [ep.poses[0, :2]]
     for a, b in zip(ep.poses[:-1, :2], ep.poses[1:, :2], strict=True):
         length = float(np.hypot(*(b - a)))

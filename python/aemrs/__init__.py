@@ -6,7 +6,10 @@ small typed API and adds the genetic algorithm, experiments, recordings and the 
 
 from aemrs._core import (
     BASELINES,
+    CONTACT_TOLERANCE,
+    FITNESS_RULES,
     GENOME_SIZE,
+    NOISE_MODELS,
     ROBOT_RADIUS,
     SENSOR_LAYOUT,
     SENSOR_RANGE,
@@ -32,7 +35,10 @@ from aemrs.train import TrainInterrupted, TrainResult, train
 
 __all__ = [
     "BASELINES",
+    "CONTACT_TOLERANCE",
+    "FITNESS_RULES",
     "GENOME_SIZE",
+    "NOISE_MODELS",
     "ROBOT_RADIUS",
     "SENSOR_LAYOUT",
     "SENSOR_RANGE",

@@ -8,7 +8,10 @@ import numpy.typing as npt
 
 __all__ = [
     "BASELINES",
+    "CONTACT_TOLERANCE",
+    "FITNESS_RULES",
     "GENOME_SIZE",
+    "NOISE_MODELS",
     "ROBOT_RADIUS",
     "SENSOR_LAYOUT",
     "SENSOR_RANGE",
@@ -31,6 +34,9 @@ GENOME_SIZE: int
 """57: W1 (5 x 8, row-major), b1 (5), W2 (2 x 5, row-major), b2 (2)."""
 ROBOT_RADIUS: float
 """Robot disc radius, mm (27.5)."""
+CONTACT_TOLERANCE: float
+"""The one contact tolerance, mm (1e-6): a move is blocked only if it would overlap a shape
+by more, a zone is visited only if the swept disc overlaps it by more."""
 SENSOR_RANGE: float
 """Length of each sensor ray, mm (50)."""
 SENSOR_SPREAD: float
@@ -39,6 +45,13 @@ SENSOR_LAYOUT: npt.NDArray[np.float64]
 """(8, 3): sensor x, y (mm, robot frame: x forward, y left) and direction (rad, CCW)."""
 BASELINES: tuple[str, ...]
 """Names of the scripted baseline controllers: "random", "bouncer", "wall-follower"."""
+FITNESS_RULES: tuple[str, ...]
+"""The fitness readings, default first: "footprint" (zones the swept body overlaps; Z_max =
+zones the body can reach) and "centre" (the centre's zone after each step; Z_max =
+min(steps + 1, zones holding a reachable centre position))."""
+NOISE_MODELS: tuple[str, ...]
+"""How sensor noise u ~ U[-0.05, 0.05) enters a non-zero reading v, default first:
+"multiplicative" (v * (1 + u)) and "additive" (v + u); clipped to [0, 1]."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -84,9 +97,14 @@ class Room:
         """Start pose: x, y (mm), heading (rad, CCW from +x)."""
     @property
     def max_zones(self) -> int:
-        """Z_max: zones the robot's body can reach from the start."""
-    def zone_map(self) -> npt.NDArray[np.int8]:
-        """(zones, zones) map, row = y index from the bottom: -1 unreachable, 0 reachable."""
+        """Z_max of the footprint rule: zones the robot's body can reach from the start."""
+    @property
+    def centre_zones(self) -> int:
+        """Zones that hold a collision-free centre position reachable from the start."""
+    def max_zones_for(self, fitness: str = "footprint", steps: int = 1000) -> int:
+        """Z_max of an episode of ``steps`` steps under ``fitness`` (see FITNESS_RULES)."""
+    def zone_map(self, fitness: str = "footprint") -> npt.NDArray[np.int8]:
+        """(zones, zones), row = y index from the bottom: -1 where ``fitness`` counts no visit."""
     def to_toml(self) -> str:
         """The room as TOML text (schema 1), loadable by ``from_toml``."""
 
@@ -105,7 +123,7 @@ class Episode:
         """(steps, 8): the readings in [0, 1] each action was chosen from."""
     @property
     def zone_map(self) -> npt.NDArray[np.int8]:
-        """(zones, zones): -1 unreachable, 0 unvisited, 1 visited."""
+        """(zones, zones): -1 unreachable, 0 unvisited, 1 visited (under ``fitness_rule``)."""
     @property
     def first_visit(self) -> npt.NDArray[np.int32]:
         """(zones, zones): step after which a zone was first covered (0 = start), -1 never."""
@@ -114,15 +132,23 @@ class Episode:
         """Z_v, the number of visited zones."""
     @property
     def max_zones(self) -> int:
-        """Z_max of the room."""
+        """Z_max of the room under ``fitness_rule`` for this episode's length."""
     @property
     def fitness(self) -> float:
         """Z_v / Z_max."""
     @property
+    def fitness_rule(self) -> str:
+        """The rule the zones were counted by: "footprint" or "centre"."""
+    @property
     def steps(self) -> int: ...
 
 def sense(
-    room: Room, pose: npt.ArrayLike, *, noise: bool = False, seed: int = 0
+    room: Room,
+    pose: npt.ArrayLike,
+    *,
+    noise: bool = False,
+    seed: int = 0,
+    noise_model: str = "multiplicative",
 ) -> npt.NDArray[np.float64]:
     """(8,) readings in [0, 1] at ``pose`` = (x, y, heading)."""
 
@@ -134,6 +160,8 @@ def rollout(
     seed: int = 0,
     index: int = 0,
     noise: bool = True,
+    noise_model: str = "multiplicative",
+    fitness: str = "footprint",
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -142,6 +170,7 @@ def rollout_actions(
     room: Room,
     *,
     start: tuple[float, float, float] | None = None,
+    fitness: str = "footprint",
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors."""
 
@@ -153,6 +182,8 @@ def rollout_baseline(
     seed: int = 0,
     index: int = 0,
     noise: bool = True,
+    noise_model: str = "multiplicative",
+    fitness: str = "footprint",
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -164,6 +195,8 @@ def evaluate(
     seed: int = 0,
     noise: bool = True,
     threads: int | None = None,
+    noise_model: str = "multiplicative",
+    fitness: str = "footprint",
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 

@@ -28,6 +28,11 @@ class GenerationRecord:
     ``evaluate(population, room, seed=eval_seeds[t])``), so
     ``rollout(best_genome, room, seed=eval_seeds[0], index=best_index)`` replays the path
     that earned trial 0's share of that fitness.
+
+    ``best``, ``mean`` and ``worst`` are the generation's fitness; ``best_so_far`` is the
+    highest ``best`` within the generation's stage so far (it restarts at each stage's
+    first generation: rooms of different difficulty are not compared), as in
+    ``history.csv``.
     """
 
     generation: int
@@ -44,6 +49,8 @@ class GenerationRecord:
     eval_seeds: tuple[int, ...]
     steps: int
     noise: bool
+    noise_model: str = "multiplicative"
+    fitness: str = "footprint"
 
     def replay(self) -> Episode:
         """Re-run trial 0 of the generation's best: the path that earned its fitness."""
@@ -56,6 +63,8 @@ class GenerationRecord:
             index=self.best_index,
             steps=self.steps,
             noise=self.noise,
+            noise_model=self.noise_model,
+            fitness=self.fitness,
         )
 
 

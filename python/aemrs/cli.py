@@ -13,7 +13,15 @@ import click
 import numpy as np
 
 from aemrs import _core, commands_viz
-from aemrs.config import BUNDLED_ROOMS, CROSSOVERS, SCHEMES, SELECTIONS, build_config
+from aemrs.config import (
+    BUNDLED_ROOMS,
+    CROSSOVERS,
+    FITNESS_RULES,
+    NOISE_MODELS,
+    SCHEMES,
+    SELECTIONS,
+    build_config,
+)
 from aemrs.config import load_room as _load_room
 from aemrs.progress import ProgressBar
 
@@ -62,9 +70,15 @@ def main() -> None:
 
 _CONFIG_OPTIONS = (
     "case", "schedule", "room", "generations", "population", "seed", "trials", "test_trials",
-    "test_rooms", "steps", "noise", "crossover", "scheme", "select", "elites", "partners",
-    "mutation_rate",
+    "test_rooms", "steps", "noise", "noise_model", "fitness", "crossover", "scheme", "select",
+    "elites", "partners", "mutation_rate",
 )  # fmt: skip
+
+_FITNESS_HELP = (
+    "Fitness reading: footprint = zones the swept body covers / zones it can reach; "
+    "centre = the centre's zone after each step / min(steps + 1, zones it can reach)."
+)
+_NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of full scale."
 
 
 def _default_out(config: Any) -> Path:
@@ -99,6 +113,10 @@ def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
 @click.option("--test-rooms", help="Rooms to test in, e.g. 1,2,my.toml [1..6].")
 @click.option("--steps", type=int, default=1000, show_default=True)
 @click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default="multiplicative",
+              show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), default="footprint",
+              show_default=True, help=_FITNESS_HELP)  # fmt: skip
 @click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
 @click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True,
               help="paper: 10 elites kept + 100 children + 90 random; "
@@ -150,6 +168,8 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             test_trials=o["test_trials"],
             steps=o["steps"],
             noise=o["noise"],
+            noise_model=o["noise_model"],
+            fitness=o["fitness"],
             select=o["select"],
         )
         out = Path(o["out"]) if o["out"] else _default_out(config)
@@ -213,6 +233,9 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 @click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Test seed [the genome's].")
 @click.option("--steps", type=click.IntRange(min=1), help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS),
+              help="Sensor noise model [the genome's].")  # fmt: skip
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), help="Fitness reading [the genome's].")
 @click.option("--threads", type=click.IntRange(min=1))
 @click.option(
     "--out",
@@ -233,12 +256,15 @@ def eval_command(genome_file: str, **o: Any) -> None:
     seed = o["seed"] if o["seed"] is not None else doc.get("seed", 0)
     steps = o["steps"] or saved.get("steps", 1000)
     noise = o["noise"] if o["noise"] is not None else saved.get("noise", True)
+    noise_model = o["noise_model"] or saved.get("noise_model", "multiplicative")
+    fitness = o["fitness"] or saved.get("fitness", "footprint")
     if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
         raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
     case = saved.get("case")
     tests = test_genome(
         genome, specs, trials=o["trials"], seed=seed, steps=steps, noise=noise,
-        case=case if case in (1, 2) else None, threads=o["threads"],
+        noise_model=noise_model, fitness=fitness, case=case if case in (1, 2) else None,
+        threads=o["threads"],
     )  # fmt: skip
     _print_tests(tests, case=case)
     if o["out"]:
@@ -259,6 +285,8 @@ def eval_command(genome_file: str, **o: Any) -> None:
                 "seed": seed,
                 "steps": steps,
                 "noise": noise,
+                "noise_model": noise_model,
+                "fitness": fitness,
             },
         )
 
@@ -276,10 +304,13 @@ def rooms_list() -> None:
     """List the six bundled rooms."""
     rooms = [_load_room(str(n)) for n in range(1, BUNDLED_ROOMS + 1)]
     width = max(len(r.name) for r in rooms)
-    click.echo(f"{'room':<5} {'name':<{width}}  walls  obstacles  Z_max")
+    click.echo(f"{'room':<5} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
     for n, r in enumerate(rooms, 1):
         walls = len(r.walls) - 4
-        click.echo(f"{n:<5} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}")
+        click.echo(
+            f"{n:<5} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}"
+            f"  {r.centre_zones:>12}"
+        )
 
 
 @rooms_group.command("show")
@@ -293,7 +324,10 @@ def rooms_show(room: str, as_toml: bool) -> None:
         return
     x, y, heading = r.start
     click.echo(f"{r.name}  ({r.source})")
-    click.echo(f"size {r.size:g} mm, {r.zones}x{r.zones} zones, Z_max {r.max_zones}")
+    click.echo(
+        f"size {r.size:g} mm, {r.zones}x{r.zones} zones, Z_max {r.max_zones} (footprint), "
+        f"{r.centre_zones} zones a centre can reach (centre: Z_max = min(steps + 1, that))"
+    )
     click.echo(f"{len(r.walls) - 4} inner walls, {len(r.obstacles)} obstacles")
     click.echo(f"start x={x:g} y={y:g} heading={np.degrees(heading):g} deg")
     grid = r.zone_map()

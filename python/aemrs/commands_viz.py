@@ -13,6 +13,8 @@ from typing import Any, TypeVar
 
 import click
 
+from aemrs import _core
+
 __all__ = ["figures", "replay", "rerun_options"]
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -97,6 +99,18 @@ def _default_seed(doc: dict[str, Any], spec: str) -> tuple[int, str]:
     "--steps", type=click.IntRange(min=1), default=None, help="Steps [default: the run's]."
 )
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [default: the run's].")
+@click.option(
+    "--noise-model",
+    type=click.Choice(_core.NOISE_MODELS),
+    default=None,
+    help="Sensor noise model [default: the run's].",
+)
+@click.option(
+    "--fitness",
+    type=click.Choice(_core.FITNESS_RULES),
+    default=None,
+    help="Fitness reading; the zones drawn are the ones it counts [default: the run's].",
+)
 @rerun_options
 def replay(
     best: Path,
@@ -105,6 +119,8 @@ def replay(
     seed: int | None,
     steps: int | None,
     noise: bool | None,
+    noise_model: str | None,
+    fitness: str | None,
     rerun_path: Path | None,
     rerun_spawn: bool,
     rerun_connect: str | None,
@@ -131,10 +147,15 @@ def replay(
         config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
         steps = steps if steps is not None else int(config.get("steps", 1000))
         noise = noise if noise is not None else bool(config.get("noise", True))
+        noise_model = noise_model or str(config.get("noise_model", "multiplicative"))
+        fitness = fitness or str(config.get("fitness", "footprint"))
         where = "--seed"
         if seed is None:
             seed, where = _default_seed(doc, spec)
-        episode = aemrs.rollout(genome, room, seed=seed, index=trial, steps=steps, noise=noise)
+        episode = aemrs.rollout(
+            genome, room, seed=seed, index=trial, steps=steps, noise=noise,
+            noise_model=noise_model, fitness=fitness,
+        )  # fmt: skip
         label = room_label(spec)
         record_replay(
             episode,

@@ -23,6 +23,8 @@ from aemrs.seeding import check_seed
 __all__ = [
     "BUNDLED_ROOMS",
     "CROSSOVERS",
+    "FITNESS_RULES",
+    "NOISE_MODELS",
     "PAPER_TABLE",
     "SCHEMES",
     "SELECTIONS",
@@ -44,7 +46,13 @@ SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
 rest random, elites not kept."""
 SELECTIONS = ("last", "best-ever")
-"""``last``: the best of the last generation (the paper); ``best-ever``: the best seen."""
+"""``last``: the best of the last generation (the paper); ``best-ever``: the best seen in the
+last schedule stage (fitness is compared within one stage's room only)."""
+FITNESS_RULES: tuple[str, ...] = _core.FITNESS_RULES
+"""``footprint`` (default): zones the swept body overlaps, Z_max = zones the body can reach;
+``centre``: the centre's zone after each step, Z_max = min(steps + 1, reachable centre zones)."""
+NOISE_MODELS: tuple[str, ...] = _core.NOISE_MODELS
+"""``multiplicative`` (default): v * (1 + u); ``additive``: v + u; u ~ U[-0.05, 0.05)."""
 
 PAPER_TABLE: dict[int, dict[int, float]] = {
     1: {1: 77.0, 2: 82.5, 3: 81.4, 4: 75.0, 5: 74.0, 6: 69.0},
@@ -233,6 +241,10 @@ class TrainConfig:
     select: str = "last"
     steps: int = 1000
     noise: bool = True
+    noise_model: str = "multiplicative"
+    """How sensor noise enters a reading (``NOISE_MODELS``), when ``noise`` is on."""
+    fitness: str = "footprint"
+    """The fitness reading (``FITNESS_RULES``), in training and in the test."""
     test_rooms: tuple[str, ...] = field(default_factory=_default_test_rooms)
     test_trials: int = 10
     case: int | None = None
@@ -253,11 +265,23 @@ class TrainConfig:
         _check_int("steps", self.steps, 1)
         if not isinstance(self.noise, bool):
             raise ConfigError(f"noise: expected true or false, got {self.noise!r}")
+        _check_choice("noise_model", self.noise_model, NOISE_MODELS)
+        _check_choice("fitness", self.fitness, FITNESS_RULES)
         if not isinstance(self.test_rooms, tuple) or not self.test_rooms:
             raise ConfigError("test_rooms: expected at least one room")
         _check_int("test_trials", self.test_trials, 1)
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
+
+    @property
+    def episode_kwargs(self) -> dict[str, Any]:
+        """The episode settings as ``aemrs.rollout`` / ``evaluate`` keyword arguments."""
+        return {
+            "steps": self.steps,
+            "noise": self.noise,
+            "noise_model": self.noise_model,
+            "fitness": self.fitness,
+        }
 
     @property
     def generations(self) -> int:

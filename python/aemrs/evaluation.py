@@ -106,6 +106,8 @@ def test_genome(
     seed: int,
     steps: int = 1000,
     noise: bool = True,
+    noise_model: str = "multiplicative",
+    fitness: str = "footprint",
     case: int | None = None,
     threads: int | None = None,
 ) -> tuple[RoomTest, ...]:
@@ -118,6 +120,8 @@ def test_genome(
         seed: the run seed the test seeds derive from.
         steps: steps per episode.
         noise: sensor noise on or off.
+        noise_model: how the noise enters a reading (``aemrs.NOISE_MODELS``).
+        fitness: the fitness reading (``aemrs.FITNESS_RULES``).
         case: 1 or 2 to attach the paper's Table 1 values, else None.
         threads: evaluate's worker threads (results do not depend on it).
 
@@ -133,6 +137,8 @@ def test_genome(
             steps=steps,
             seed=test_seed,
             noise=noise,
+            noise_model=noise_model,
+            fitness=fitness,
             threads=threads,
         )
         out.append(_summary(spec, room, test_seed, fit, _paper_value(case, spec)))
@@ -147,6 +153,8 @@ def test_baseline(
     seed: int,
     steps: int = 1000,
     noise: bool = True,
+    noise_model: str = "multiplicative",
+    fitness: str = "footprint",
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     b = list(_core.BASELINES).index(name)
@@ -157,7 +165,14 @@ def test_baseline(
         fit = np.array(
             [
                 _core.rollout_baseline(
-                    name, room, steps=steps, seed=test_seed, index=j, noise=noise
+                    name,
+                    room,
+                    steps=steps,
+                    seed=test_seed,
+                    index=j,
+                    noise=noise,
+                    noise_model=noise_model,
+                    fitness=fitness,
                 ).fitness
                 for j in range(trials)
             ]

@@ -6,8 +6,8 @@ atomically (temporary file in the same folder, then ``os.replace``).
 
 * :func:`paths_figure` - the chosen individual's test trial 0 in each room (the paper's
   Figures 5-10): visited zones shaded, walls and circles drawn, start marked.
-* :func:`fitness_figure` - best / mean / worst per generation with room changes marked
-  (Figures 11-14).
+* :func:`fitness_figure` - best / mean / worst per generation, the best so far within each
+  schedule stage, stage (room) changes marked (Figures 11-14).
 * :func:`rooms_gallery` - the six bundled rooms.
 * :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
 """
@@ -46,8 +46,8 @@ _FITNESS_STYLE = (
     ("best", "tab:green", "-"),
     ("mean", "tab:blue", "-"),
     ("worst", "tab:red", "-"),
-    ("best_so_far", "0.5", ":"),
 )
+_BEST_SO_FAR_STYLE = {"color": "0.35", "linestyle": ":", "linewidth": 1.8}
 
 
 def _new_figure(width: float, height: float) -> Any:
@@ -123,6 +123,8 @@ def paths_figure(
     *,
     steps: int = 1000,
     noise: bool = True,
+    noise_model: str = "multiplicative",
+    fitness: str = "footprint",
     title: str = "",
     notes: Sequence[str] | None = None,
 ) -> Path:
@@ -134,6 +136,8 @@ def paths_figure(
         path: Output PNG.
         steps: Steps per episode.
         noise: Sensor noise on or off (as in the run).
+        noise_model: How the noise enters a reading (as in the run).
+        fitness: The fitness reading; the zone layer shows the zones it counted.
         title: Figure title.
         notes: One more title line per panel (e.g. the mean over all test trials).
 
@@ -145,7 +149,10 @@ def paths_figure(
     fig = _new_figure(4.0 * cols, 4.3 * rows + (0.3 if title else 0.0))
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
     for i, (ax, (label, room, seed)) in enumerate(zip(axes, rooms, strict=False)):
-        ep = aemrs.rollout(genome, room, seed=seed, index=0, steps=steps, noise=noise)
+        ep = aemrs.rollout(
+            genome, room, seed=seed, index=0, steps=steps, noise=noise,
+            noise_model=noise_model, fitness=fitness,
+        )  # fmt: skip
         text = f"{label}: trial 0 explored {100 * ep.fitness:.1f} %"
         if notes is not None and notes[i]:
             text += f"\n{notes[i]}"
@@ -157,16 +164,48 @@ def paths_figure(
     return _save(fig, Path(path))
 
 
+def _stage_rows(
+    history: Sequence[Mapping[str, Any]], stage_starts: Sequence[int] | None
+) -> list[int]:
+    """Row indices of ``history`` where a schedule stage starts (always including 0).
+
+    From ``stage_starts`` (first generations) when given; else inferred: a row starts a
+    stage when its room differs from the previous row's or its ``best_so_far`` does not
+    continue the previous row's running maximum (a stage that repeats the previous room and
+    beats its best at once cannot be told apart; pass ``stage_starts`` then).
+    """
+    if stage_starts is not None:
+        starts = {int(g) for g in stage_starts}
+        return [0] + [i for i, r in enumerate(history) if i and int(r["generation"]) in starts]
+    rows = [0]
+    for i in range(1, len(history)):
+        prev, row = history[i - 1], history[i]
+        running = max(float(prev["best_so_far"]), float(row["best"]))
+        if str(row["room"]) != str(prev["room"]) or float(row["best_so_far"]) != running:
+            rows.append(i)
+    return rows
+
+
 def fitness_figure(
-    history: Sequence[Mapping[str, Any]], path: str | Path, *, title: str = ""
+    history: Sequence[Mapping[str, Any]],
+    path: str | Path,
+    *,
+    title: str = "",
+    stage_starts: Sequence[int] | None = None,
 ) -> Path:
-    """Plot best / mean / worst fitness (and best so far) per generation, room changes marked.
+    """Plot best / mean / worst fitness per generation and the best so far per stage.
+
+    The best so far restarts at each schedule stage (rooms differ in difficulty, so it is
+    not compared across them): each stage's is drawn as its own step line between the
+    dashed stage boundaries, labelled with the stage's room.
 
     Args:
         history: Rows with ``generation``, ``room``, ``best``, ``mean``, ``worst``,
             ``best_so_far`` (as in ``history.csv``).
         path: Output PNG.
         title: Axes title.
+        stage_starts: First generation of each schedule stage
+            (``config.stage_start(i)``); ``None`` infers them from the history.
 
     Returns:
         The PNG's path.
@@ -179,16 +218,23 @@ def fitness_figure(
     gens = np.array([int(r["generation"]) for r in history])
     for key, color, style in _FITNESS_STYLE:
         values = 100.0 * np.array([float(r[key]) for r in history])
-        ax.plot(gens, values, style, color=color, label=key.replace("_", " "), linewidth=1.6)
-    rooms = [str(r["room"]) for r in history]
-    top = 100.0 * max(float(r["best_so_far"]) for r in history)
-    for i, room in enumerate(rooms):
-        if i == 0 or room != rooms[i - 1]:
-            if i:
-                ax.axvline(gens[i] - 0.5, color="black", linestyle="--", linewidth=1.0)
-            ax.annotate(
-                room, (gens[i], top), xytext=(4, 8), textcoords="offset points", fontsize=10
-            )
+        ax.plot(gens, values, style, color=color, label=key, linewidth=1.6)
+    so_far = 100.0 * np.array([float(r["best_so_far"]) for r in history])
+    top = float(so_far.max())
+    starts = _stage_rows(history, stage_starts)
+    for k, (a, b) in enumerate(zip(starts, [*starts[1:], len(history)], strict=True)):
+        edges = np.append(gens[a:b] - 0.5, gens[b - 1] + 0.5)
+        label = "best so far (per stage)" if k == 0 else None
+        ax.stairs(so_far[a:b], edges, baseline=None, label=label, **_BEST_SO_FAR_STYLE)
+        if k:
+            ax.axvline(gens[a] - 0.5, color="black", linestyle="--", linewidth=1.0)
+        ax.annotate(
+            str(history[a]["room"]),
+            (gens[a] - 0.5, top),
+            xytext=(4, 8),
+            textcoords="offset points",
+            fontsize=10,
+        )
     ax.set_xlabel("generation")
     ax.set_ylabel("fitness: explored zones, %")
     ax.set_ylim(0, min(100.0, top * 1.15 + 2))
@@ -285,10 +331,17 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
             figures / "paths.png",
             steps=config.steps,
             noise=config.noise,
+            noise_model=config.noise_model,
+            fitness=config.fitness,
             title=f"Chosen individual in the test rooms ({name})",
             notes=[_note(table, label) for label, _, _ in rooms],
         ),
-        fitness_figure(history, figures / "fitness.png", title=f"Fitness evolution ({name})"),
+        fitness_figure(
+            history,
+            figures / "fitness.png",
+            title=f"Fitness evolution ({name})",
+            stage_starts=[config.stage_start(i) for i in range(len(config.schedule))],
+        ),
     ]
     return out
 

@@ -6,6 +6,11 @@
 ``seeding.generator(seed, GA, g)``. The initial population comes from
 ``seeding.generator(seed, INIT)``. A run therefore needs no saved RNG state: the checkpoint
 (population, history, best individuals) is enough to continue bit for bit.
+
+"Best so far" is per schedule stage: the rooms of a schedule differ in difficulty, so
+fitness is only compared within one stage. The history's ``best_so_far`` restarts at each
+stage's first generation, and ``select="best-ever"`` hands on the best individual seen in
+the last stage.
 """
 
 from __future__ import annotations
@@ -33,8 +38,12 @@ class TrainResult:
     """A finished, tested run.
 
     ``best_genome`` is the individual handed on (``config.select``), with its training
-    fitness ``best_fitness`` from generation ``best_generation``; ``history`` holds one
-    dict per generation with the keys of ``runs.HISTORY_FIELDS``; ``tests`` the chosen
+    fitness ``best_fitness`` from generation ``best_generation``: with ``"last"`` the best
+    of the last generation, with ``"best-ever"`` the best seen in the last schedule stage
+    (the highest training fitness over that stage's generations, the earliest on a tie;
+    earlier stages trained in other rooms and are not compared). ``history`` holds one
+    dict per generation with the keys of ``runs.HISTORY_FIELDS`` (its ``best_so_far`` is
+    the best within the generation's stage, restarting at each stage); ``tests`` the chosen
     individual's test trials in ``config.test_rooms``.
     """
 
@@ -83,7 +92,12 @@ def read_run_config(out_dir: str | Path) -> TrainConfig:
 
 
 class _State:
-    """What a checkpoint holds: everything needed to continue the run."""
+    """What a checkpoint holds: everything needed to continue the run.
+
+    ``best_ever`` is ``(fitness, generation, genome)`` of the best individual seen in the
+    current schedule stage (reset when a stage starts); ``last_best`` that of the last
+    evaluated generation.
+    """
 
     def __init__(self, config: TrainConfig) -> None:
         self.next_generation = 0
@@ -128,8 +142,35 @@ class _State:
             fl, gl = state["last_best"]
             self.best_ever = (float(fe), int(ge), arrays["best_ever_genome"])
             self.last_best = (float(fl), int(gl), arrays["last_best_genome"])
+            _check_stage_best(config, self.history, self.best_ever)
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"{path}: checkpoint does not match the run ({exc})") from None
+
+
+def _check_stage_best(
+    config: TrainConfig, history: list[dict[str, Any]], best: tuple[float, int, Any]
+) -> None:
+    """Check that a loaded checkpoint keeps its best so far per stage, as ``_evolve`` does.
+
+    A checkpoint of an aemrs from before per-stage best-ever compared across stages; resuming
+    it would not continue the run this version makes, so it is refused (ValueError).
+    """
+    top = -np.inf
+    for g, row in enumerate(history):
+        if int(row["generation"]) != g:
+            raise ValueError(f"history row {g} is generation {row['generation']}")
+        stage = config.stage_of(g)
+        if g == config.stage_start(stage):
+            top = -np.inf
+        top = max(top, float(row["best"]))
+        if float(row["best_so_far"]) != top:
+            raise ValueError(
+                f"best_so_far of generation {g} is not the best of its stage so far "
+                "(written by an older aemrs, which compared across stages? start the run afresh)"
+            )
+    start = config.stage_start(config.stage_of(len(history) - 1))
+    if best[0] != top or not start <= best[1] < len(history):
+        raise ValueError(f"best_ever (generation {best[1]}) is not the best of the current stage")
 
 
 def _prepare_dir(config: TrainConfig | None, out: Path, resume: bool) -> TrainConfig:
@@ -220,6 +261,8 @@ def _evolve(
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
         stage = config.stage_of(g)
+        if g == config.stage_start(stage):  # best so far and best-ever are per stage
+            state.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
         if stage != current_stage:
             spec = config.schedule[stage]
             room = load_room(spec.room)
@@ -230,12 +273,7 @@ def _evolve(
         fit = np.zeros(config.ga.population)
         for s in seeds:
             fit += _core.evaluate(
-                state.population,
-                room,
-                steps=config.steps,
-                seed=s,
-                noise=config.noise,
-                threads=threads,
+                state.population, room, seed=s, threads=threads, **config.episode_kwargs
             )
         fit /= config.trials
         b = int(np.argmax(fit))
@@ -278,6 +316,8 @@ def _evolve(
             eval_seeds=seeds,
             steps=config.steps,
             noise=config.noise,
+            noise_model=config.noise_model,
+            fitness=config.fitness,
         )
         for cb in cbs:
             cb.on_generation(record)
@@ -297,10 +337,9 @@ def _finish(
         config.test_rooms,
         trials=config.test_trials,
         seed=config.seed,
-        steps=config.steps,
-        noise=config.noise,
         case=config.case,
         threads=threads,
+        **config.episode_kwargs,
     )
     if out is not None:
         doc = runs.genome_document(

@@ -21,6 +21,7 @@ fn bench(c: &mut Criterion) {
         seed: 1,
         index: 0,
         noise: true,
+        ..RolloutOptions::default()
     };
     let mut group = c.benchmark_group("evaluate_room6_p200");
     group.throughput(Throughput::Elements((P * STEPS) as u64));

@@ -18,8 +18,16 @@ pub fn dir_to_parry(v: &Vector2<f64>) -> Vector {
     Vector::new(v.x, v.y)
 }
 
-/// Gap below which a robot disc counts as touching a shape, mm (floating-point slack).
-pub const CONTACT_TOLERANCE: f64 = 1e-9;
+/// The one contact tolerance, mm: every decision at a contact is taken with this margin,
+/// so that no outcome hinges on floating-point noise (~1e-12 mm at room scale).
+///
+/// - A disc counts as *touching* a shape when its gap (distance minus radius) is ≤ it
+///   (a start pose or a Z_max lattice point must be clear by more).
+/// - A forward move is *blocked* by a shape only when it would bring the gap below −it:
+///   sliding along a touched wall and moving away are free; a blocked move stops at exact
+///   contact.
+/// - A zone is *visited* only when the swept disc overlaps its interior by more than it.
+pub const CONTACT_TOLERANCE: f64 = 1e-6;
 
 /// One solid thing in a room: a wall segment or a circular obstacle.
 #[derive(Debug, Clone)]
@@ -67,7 +75,14 @@ impl Shape {
         }
     }
 
-    /// The shape grown by `radius`: the set of disc centres that touch it.
+    /// Whether moving from `p` along `dir` does not bring the centre closer to the shape
+    /// (the distance to a convex shape along a line is convex: it never decreases later).
+    #[inline]
+    fn is_left_by(&self, p: Vector, dir: Vector) -> bool {
+        (p - self.closest_point(p)).dot(dir) >= 0.0
+    }
+
+    /// The shape grown by `radius`: the set of disc centres that touch or overlap it.
     fn inflated(&self, radius: f64) -> Inflated {
         match self {
             Shape::Wall(s) => Inflated::Capsule(Capsule::new(s.a, s.b, radius)),
@@ -112,11 +127,14 @@ impl Inflated {
 /// The room's shapes with their robot-inflated twins and a culling grid.
 ///
 /// Cell `c` lists every shape within `reach` of some point of `c`, so a robot whose centre
-/// is in `c` can see (sensor rays) or hit (one forward move) only listed shapes.
+/// is in `c` can see (sensor rays) or hit (one forward move) only listed shapes. Each shape
+/// is grown twice: by the robot radius R (the centres at contact) and by R − tolerance (the
+/// centres that overlap it by more than [`CONTACT_TOLERANCE`], which block a move).
 #[derive(Debug, Clone)]
 pub struct Geometry {
     shapes: Vec<Shape>,
-    inflated: Vec<Inflated>,
+    contact: Vec<Inflated>,
+    blocking: Vec<Inflated>,
     robot_radius: f64,
     cell: f64,
     cells: usize,
@@ -156,10 +174,15 @@ impl Geometry {
             cell_items.extend_from_slice(list);
             cell_start.push(cell_items.len() as u32);
         }
-        let inflated = shapes.iter().map(|s| s.inflated(robot_radius)).collect();
+        let contact = shapes.iter().map(|s| s.inflated(robot_radius)).collect();
+        let blocking = shapes
+            .iter()
+            .map(|s| s.inflated(robot_radius - CONTACT_TOLERANCE))
+            .collect();
         Geometry {
             shapes,
-            inflated,
+            contact,
+            blocking,
             robot_radius,
             cell,
             cells,
@@ -196,24 +219,24 @@ impl Geometry {
             .all(|&k| self.shapes[k as usize].distance(p) > r)
     }
 
-    /// How far the robot disc at `centre` can move along the unit `dir`, at most `max` mm,
-    /// before it touches a shape: an exact swept-disc test (a ray cast of the centre against
-    /// each shape grown by the robot radius). A disc already touching a shape may move away
-    /// from it but not into it.
+    /// How far the robot disc at `centre` can move along the unit `dir`, at most `max` mm:
+    /// an exact swept-disc test with one tolerance (see [`CONTACT_TOLERANCE`]).
+    ///
+    /// A shape blocks the move when the disc swept along it would overlap the shape by more
+    /// than the tolerance (the centre's ray hits the shape grown by R − tolerance); the
+    /// move then stops at the first contact (the ray's hit on the shape grown by R, 0 if
+    /// the disc already touches it). A move that only grazes a shape, or slides along or
+    /// away from a touched one, is not blocked: the disc's gap never falls below −tolerance.
     pub fn sweep(&self, centre: Vector, dir: Vector, max: f64) -> f64 {
         let mut free = max;
-        let touch = self.robot_radius + CONTACT_TOLERANCE;
         for &k in self.near(centre) {
-            let shape = &self.shapes[k as usize];
-            if shape.distance(centre) <= touch {
-                let outward = centre - shape.closest_point(centre);
-                if outward.dot(dir) < 0.0 {
-                    return 0.0;
+            let k = k as usize;
+            if let Some(block) = self.blocking[k].ray_distance(centre, dir, free) {
+                if block == 0.0 && self.shapes[k].is_left_by(centre, dir) {
+                    continue; // overlapping it by more than the tolerance already: may leave
                 }
-                continue;
-            }
-            if let Some(t) = self.inflated[k as usize].ray_distance(centre, dir, free) {
-                free = free.min(t.max(0.0));
+                let contact = self.contact[k].ray_distance(centre, dir, free);
+                free = free.min(contact.unwrap_or(block).max(0.0));
             }
         }
         free

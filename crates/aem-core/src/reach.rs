@@ -1,17 +1,21 @@
-//! Z_max: the zones the robot's body can reach from the start, by flood fill over
-//! collision-free centre positions on a square lattice.
+//! Z_max: the zones the robot's body can reach from the start, and the zones its centre
+//! can reach, by one flood fill over collision-free centre positions on a square lattice.
 
 use crate::geometry::Geometry;
-use crate::zones::{UNREACHABLE, UNVISITED, ZoneGrid, point_box_distance_sq};
+use crate::zones::{UNREACHABLE, UNVISITED, ZoneGrid, overlap_sq, point_box_distance_sq};
 use parry2d_f64::math::Vector;
 
 /// The result of the flood fill.
 #[derive(Debug, Clone)]
 pub struct Reachability {
-    /// Per zone: `-1` unreachable, `0` reachable.
+    /// Per zone: `-1` unreachable, `0` reachable by the body (the footprint rule).
     pub base_map: Vec<i8>,
-    /// Z_max, the number of reachable zones.
+    /// Z_max of the footprint rule, the number of zones the body can reach.
     pub max_zones: usize,
+    /// Per zone: `-1` unless the zone holds a reachable centre position (the centre rule).
+    pub centre_map: Vec<i8>,
+    /// The number of zones that hold a reachable centre position.
+    pub centre_zones: usize,
     /// Lattice points where the disc is collision-free.
     pub free_points: usize,
     /// Free lattice points connected to the start.
@@ -21,7 +25,8 @@ pub struct Reachability {
 /// Flood-fills disc-centre positions on a lattice of spacing `h` mm (4-neighbour steps),
 /// starting from the lattice point nearest to `start` that the disc can slide to in a
 /// straight line. A zone is reachable when the disc at some reached point — or at the start
-/// itself — overlaps its interior. Two neighbouring free points are at most `h` apart and
+/// itself — overlaps its interior; a zone holds a reachable centre when a reached point or
+/// the start lies in it ([`ZoneGrid::zone_of`]). Two neighbouring free points are at most `h` apart and
 /// both clear by more than `radius`, so the disc slides between them without a collision.
 pub fn reachability(
     geometry: &Geometry,
@@ -39,7 +44,11 @@ pub fn reachability(
     let free_points = free.iter().filter(|&&f| f).count();
 
     let mut base_map = vec![UNREACHABLE; grid.len()];
-    let mut mark = |p: Vector| mark_disc(grid, &mut base_map, p, radius);
+    let mut centre_map = vec![UNREACHABLE; grid.len()];
+    let mut mark = |p: Vector| {
+        mark_disc(grid, &mut base_map, p, radius);
+        centre_map[grid.zone_of(p)] = UNVISITED;
+    };
     mark(start);
 
     let mut reached = vec![false; m * m];
@@ -72,10 +81,12 @@ pub fn reachability(
             visit(k + m);
         }
     }
-    let max_zones = base_map.iter().filter(|&&z| z == UNVISITED).count();
+    let count = |map: &[i8]| map.iter().filter(|&&z| z == UNVISITED).count();
     Reachability {
+        max_zones: count(&base_map),
+        centre_zones: count(&centre_map),
         base_map,
-        max_zones,
+        centre_map,
         free_points,
         reachable_points,
     }
@@ -112,7 +123,8 @@ fn entry_point(
     best.map(|(_, k)| k)
 }
 
-/// Marks reachable every zone whose interior the disc at `p` overlaps.
+/// Marks reachable every zone whose interior the disc at `p` overlaps (by more than the
+/// contact tolerance, as in zone marking).
 fn mark_disc(grid: &ZoneGrid, map: &mut [i8], p: Vector, r: f64) {
     let last = grid.n as f64 - 1.0;
     let idx = |v: f64| (v / grid.side).floor().clamp(0.0, last) as usize;
@@ -123,7 +135,7 @@ fn mark_disc(grid: &ZoneGrid, map: &mut [i8], p: Vector, r: f64) {
                 continue;
             }
             let lo = Vector::new(ix as f64 * grid.side, iy as f64 * grid.side);
-            if point_box_distance_sq(p, lo, lo + Vector::splat(grid.side)) < r * r {
+            if point_box_distance_sq(p, lo, lo + Vector::splat(grid.side)) < overlap_sq(r) {
                 map[z] = UNVISITED;
             }
         }

@@ -2,11 +2,12 @@
 
 use crate::controller::Controller;
 use crate::error::{Error, Result};
+use crate::fitness::FitnessRule;
 use crate::geometry::CONTACT_TOLERANCE;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{HEADINGS, Robot};
 use crate::room::Room;
-use crate::sensor::SENSORS;
+use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
 use parry2d_f64::math::Vector;
 
@@ -24,6 +25,10 @@ pub struct RolloutOptions {
     pub index: u64,
     /// Whether the sensors are noisy.
     pub noise: bool,
+    /// How the noise enters a reading (when `noise` is on).
+    pub noise_model: NoiseModel,
+    /// Which zones count as visited and what Z_max is.
+    pub fitness: FitnessRule,
 }
 
 impl Default for RolloutOptions {
@@ -33,16 +38,20 @@ impl Default for RolloutOptions {
             seed: 0,
             index: 0,
             noise: true,
+            noise_model: NoiseModel::default(),
+            fitness: FitnessRule::default(),
         }
     }
 }
 
-/// How well an episode explored: fitness `f = Z_v / Z_max`.
+/// How well an episode explored: fitness `f = Z_v / Z_max` under `rule`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome {
+    /// The fitness rule the zones were counted by.
+    pub rule: FitnessRule,
     /// Z_v, visited zones.
     pub visited: usize,
-    /// Z_max, reachable zones.
+    /// Z_max under the rule for the episode's length.
     pub max_zones: usize,
     /// `visited / max_zones`.
     pub fitness: f64,
@@ -150,9 +159,10 @@ pub fn simulate<C: Controller>(
     let mut noise = StreamRng::new(opts.seed, opts.index, Stream::SensorNoise);
     let mut own = StreamRng::new(opts.seed, opts.index, Stream::Controller);
     let mut robot = Robot::new(x, y, h);
-    let mut zones = ZoneState::new(&room.reachability().base_map);
+    let rule = opts.fitness;
+    let mut zones = ZoneState::new(room.base_map(rule));
     let c = robot.centre();
-    zones.sweep(grid, c, c, spec.radius, 0);
+    rule.mark(&mut zones, grid, c, c, spec.radius, 0);
     if let Some(t) = trace.as_deref_mut() {
         t.poses.reserve(opts.steps + 1);
         t.actions.reserve(opts.steps);
@@ -162,7 +172,7 @@ pub fn simulate<C: Controller>(
     let mut cache = RawCache::new(robot.centre());
     for step in 1..=opts.steps {
         let raw = cache.get(&robot, |out| sensors.raw(geometry, robot.pose(), out));
-        let rng = if opts.noise { Some(&mut noise) } else { None };
+        let rng = opts.noise.then_some((&mut noise, opts.noise_model));
         sensors.finish(raw, rng, &mut readings);
         let action = controller.act(&readings, &mut own);
         if let Some(t) = trace.as_deref_mut() {
@@ -172,14 +182,15 @@ pub fn simulate<C: Controller>(
         }
         let (p0, p1) = robot.act(action, geometry, spec);
         if p0 != p1 {
-            zones.sweep(grid, p0, p1, spec.radius, step as i32);
+            rule.mark(&mut zones, grid, p0, p1, spec.radius, step as i32);
         }
     }
     if let Some(t) = trace {
         t.poses.push(robot.state());
     }
-    let max_zones = room.max_zones();
+    let max_zones = room.max_zones_for(rule, opts.steps);
     let outcome = Outcome {
+        rule,
         visited: zones.visited,
         max_zones,
         fitness: zones.visited as f64 / max_zones.max(1) as f64,
@@ -203,17 +214,21 @@ pub fn rollout<C: Controller>(
     })
 }
 
-/// The readings of the sensors of a robot at `pose` (`[x, y, heading]`); noisy with the
-/// `(seed, index 0)` sensor stream when `noise_seed` is given (the stream of the first
-/// step of individual 0's episode).
-pub fn sense(room: &Room, pose: [f64; 3], noise_seed: Option<u64>) -> Result<[f64; SENSORS]> {
+/// The readings of the sensors of a robot at `pose` (`[x, y, heading]`); with
+/// `noise = Some((seed, model))`, noisy with the `(seed, index 0)` sensor stream (the stream
+/// of the first step of individual 0's episode) under `model`.
+pub fn sense(
+    room: &Room,
+    pose: [f64; 3],
+    noise: Option<(u64, NoiseModel)>,
+) -> Result<[f64; SENSORS]> {
     if pose.iter().any(|v| !v.is_finite()) {
         return Err(Error::genome(format!("pose must be finite, got {pose:?}")));
     }
     let iso = nalgebra::Isometry2::new(nalgebra::Vector2::new(pose[0], pose[1]), pose[2]);
-    let mut rng = noise_seed.map(|s| StreamRng::new(s, 0, Stream::SensorNoise));
+    let mut rng = noise.map(|(seed, model)| (StreamRng::new(seed, 0, Stream::SensorNoise), model));
+    let noise = rng.as_mut().map(|(r, model)| (r, *model));
     let mut out = [0.0; SENSORS];
-    room.sensors()
-        .read(room.geometry(), &iso, rng.as_mut(), &mut out);
+    room.sensors().read(room.geometry(), &iso, noise, &mut out);
     Ok(out)
 }

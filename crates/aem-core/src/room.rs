@@ -2,6 +2,7 @@
 //! query geometry, zone grid and Z_max.
 
 use crate::error::{Error, Result};
+use crate::fitness::FitnessRule;
 use crate::geometry::{CONTACT_TOLERANCE, Geometry, Shape};
 use crate::reach::{Reachability, reachability};
 use crate::robot::Model;
@@ -204,9 +205,25 @@ impl Room {
         &self.reach
     }
 
-    /// Z_max.
+    /// Z_max of the footprint rule (the default).
     pub fn max_zones(&self) -> usize {
         self.reach.max_zones
+    }
+
+    /// Z_max of an episode of `steps` steps under `rule` ([`crate::fitness`]).
+    pub fn max_zones_for(&self, rule: FitnessRule, steps: usize) -> usize {
+        match rule {
+            FitnessRule::Footprint => self.reach.max_zones,
+            FitnessRule::Centre => self.reach.centre_zones.min(steps.saturating_add(1)),
+        }
+    }
+
+    /// Per zone, `-1` where `rule` can never count a visit, else `0`.
+    pub fn base_map(&self, rule: FitnessRule) -> &[i8] {
+        match rule {
+            FitnessRule::Footprint => &self.reach.base_map,
+            FitnessRule::Centre => &self.reach.centre_map,
+        }
     }
 
     /// The room as TOML text (schema 1).

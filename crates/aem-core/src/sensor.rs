@@ -8,6 +8,51 @@ use nalgebra::{Isometry2, Point2, Vector2};
 /// Number of IR sensors.
 pub const SENSORS: usize = 8;
 
+/// How the sensor noise `u ~ U[-noise, noise)` enters a non-zero reading `v` (the paper's
+/// "5% random noise" does not say which; nothing seen reads 0 under both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub enum NoiseModel {
+    /// `v ← clip(v · (1 + u), 0, 1)`: ±5 % of the reading (the default).
+    #[default]
+    Multiplicative,
+    /// `v ← clip(v + u, 0, 1)`: ±5 % of full scale.
+    Additive,
+}
+
+impl NoiseModel {
+    /// Both models, the default first.
+    pub const ALL: [NoiseModel; 2] = [NoiseModel::Multiplicative, NoiseModel::Additive];
+
+    /// The model's name: `"multiplicative"` or `"additive"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            NoiseModel::Multiplicative => "multiplicative",
+            NoiseModel::Additive => "additive",
+        }
+    }
+
+    /// The model called `name`.
+    pub fn by_name(name: &str) -> crate::Result<NoiseModel> {
+        NoiseModel::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                crate::Error::genome(format!(
+                    "noise_model must be 'multiplicative' or 'additive', got {name:?}"
+                ))
+            })
+    }
+
+    /// `v` with the draw `u` applied, clipped to [0, 1].
+    #[inline]
+    fn apply(self, v: f64, u: f64) -> f64 {
+        match self {
+            NoiseModel::Multiplicative => (v * (1.0 + u)).clamp(0.0, 1.0),
+            NoiseModel::Additive => (v + u).clamp(0.0, 1.0),
+        }
+    }
+}
+
 /// Where one sensor sits on the robot, in the robot frame (x forward, y left).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorSpec {
@@ -24,9 +69,10 @@ pub struct SensorSpec {
 /// Each sensor casts three rays from its point, at `direction` and `direction ± spread`,
 /// each at most `range` mm long, against every wall and obstacle. A ray hitting at distance
 /// `d` mm responds `r(d) = min(1, exp(-decay · (d − offset)))`, a ray hitting nothing
-/// `r = 0`. The reading is `v = (r_left + 2 r_centre + r_right) / 4`; with noise,
-/// `v ← clip(v · (1 + u), 0, 1)` with `u ~ U[-noise, noise)`, one draw per non-zero
-/// reading in sensor order (nothing seen stays 0); finally `v ← ⌊levels · v + ½⌋ / levels`.
+/// `r = 0`. The reading is `v = (r_left + 2 r_centre + r_right) / 4`; with noise, one draw
+/// `u ~ U[-noise, noise)` per non-zero reading in sensor order (nothing seen stays 0) and
+/// `v ← clip(v · (1 + u), 0, 1)` or `v ← clip(v + u, 0, 1)` by the [`NoiseModel`] of the
+/// episode; finally `v ← ⌊levels · v + ½⌋ / levels`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensorModel {
     /// Sensor poses, in K-Team order (0 left 90° … 5 right 90°, 6 back-right, 7 back-left).
@@ -137,7 +183,7 @@ impl SensorArray {
         &self,
         geometry: &Geometry,
         pose: &Isometry2<f64>,
-        noise: Option<&mut StreamRng>,
+        noise: Option<(&mut StreamRng, NoiseModel)>,
         out: &mut [f64; SENSORS],
     ) {
         let mut raw = [0.0; SENSORS];
@@ -195,21 +241,21 @@ impl SensorArray {
         }
     }
 
-    /// Applies noise (when `noise` is given) and quantisation to raw readings.
+    /// Applies noise (when a stream and model are given) and quantisation to raw readings.
     #[inline]
     pub fn finish(
         &self,
         raw: &[f64; SENSORS],
-        mut noise: Option<&mut StreamRng>,
+        mut noise: Option<(&mut StreamRng, NoiseModel)>,
         out: &mut [f64; SENSORS],
     ) {
         let m = &self.model;
         for (o, &v) in out.iter_mut().zip(raw) {
             let mut v = v;
             if v > 0.0
-                && let Some(rng) = noise.as_deref_mut()
+                && let Some((rng, model)) = noise.as_mut()
             {
-                v = (v * (1.0 + rng.symmetric(m.noise))).clamp(0.0, 1.0);
+                v = model.apply(v, rng.symmetric(m.noise));
             }
             // v · levels + ½ ≥ 0, so truncation is ⌊·⌋ (one instruction, not a libm call)
             *o = ((v * m.levels + 0.5) as u64) as f64 / m.levels;

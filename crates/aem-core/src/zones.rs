@@ -3,10 +3,12 @@
 //! Zone `(ix, iy)` is the square `[ix·s, (ix+1)·s] × [iy·s, (iy+1)·s]` (s = side, mm),
 //! stored at `iy · n + ix` (row = y index from the bottom). A move of the robot disc
 //! (radius R) from `p0` to `p1` sweeps the stadium `{q : dist(q, [p0, p1]) ≤ R}`; it visits
-//! every zone whose open interior that stadium overlaps, i.e. every zone with
-//! `dist([p0, p1], square) < R` (touching an edge does not count). A disc at rest is the
-//! stadium with `p0 = p1`.
+//! every zone whose open interior that stadium overlaps by more than the contact tolerance
+//! ε, i.e. every zone with `dist([p0, p1], square) < R − ε` (touching an edge does not
+//! count, nor does a sliver of rounding noise). A disc at rest is the stadium with
+//! `p0 = p1`.
 
+use crate::geometry::CONTACT_TOLERANCE;
 use parry2d_f64::math::Vector;
 
 /// Map value of a zone the robot's body cannot reach.
@@ -53,6 +55,20 @@ impl ZoneGrid {
         (lo, hi)
     }
 
+    /// The zone holding the point `p` under the centre rule: a point on a zone edge, or
+    /// within the contact tolerance below it, belongs to the zone above / right; points
+    /// outside the grid are clamped to it.
+    #[inline]
+    pub fn zone_of(&self, p: Vector) -> usize {
+        let last = self.n as f64 - 1.0;
+        let idx = |v: f64| {
+            ((v + CONTACT_TOLERANCE) / self.side)
+                .floor()
+                .clamp(0.0, last) as usize
+        };
+        idx(p.y) * self.n + idx(p.x)
+    }
+
     /// Calls `f(zone index)` for every zone overlapped by the stadium of radius `r` around
     /// the segment `[p0, p1]` (see the module doc).
     #[inline]
@@ -61,7 +77,7 @@ impl ZoneGrid {
         let hi = p0.max(p1) + Vector::splat(r);
         let (x0, x1) = self.span(lo.x, hi.x);
         let (y0, y1) = self.span(lo.y, hi.y);
-        let r2 = r * r;
+        let r2 = overlap_sq(r);
         for iy in y0..=y1 {
             for ix in x0..=x1 {
                 let zlo = Vector::new(ix as f64 * self.side, iy as f64 * self.side);
@@ -72,6 +88,14 @@ impl ZoneGrid {
             }
         }
     }
+}
+
+/// The squared distance below which a disc of radius `r` overlaps a zone's interior by
+/// more than the contact tolerance: `(r − ε)²`.
+#[inline]
+pub fn overlap_sq(r: f64) -> f64 {
+    let reach = r - CONTACT_TOLERANCE;
+    reach * reach
 }
 
 /// Squared distance from point `p` to the closed box `[lo, hi]`.
@@ -164,18 +188,17 @@ impl ZoneState {
     /// Unreachable zones stay `-1` (they are never part of Z_max).
     #[inline]
     pub fn sweep(&mut self, grid: &ZoneGrid, p0: Vector, p1: Vector, r: f64, step: i32) {
-        let ZoneState {
-            map,
-            first_visit,
-            visited,
-        } = self;
-        grid.for_each_swept(p0, p1, r, |z| {
-            if map[z] == UNVISITED {
-                map[z] = VISITED;
-                first_visit[z] = step;
-                *visited += 1;
-            }
-        });
+        grid.for_each_swept(p0, p1, r, |z| self.visit(z, step));
+    }
+
+    /// Marks zone `z` visited at `step` (unless it is unreachable or visited already).
+    #[inline]
+    pub fn visit(&mut self, z: usize, step: i32) {
+        if self.map[z] == UNVISITED {
+            self.map[z] = VISITED;
+            self.first_visit[z] = step;
+            self.visited += 1;
+        }
     }
 }
 

@@ -1,7 +1,7 @@
 //! Sensor readings against hand-computed geometry (domain notes §2), noise off.
 #![allow(clippy::unwrap_used)]
 
-use aem_core::{Room, RoomSpec, sense};
+use aem_core::{NoiseModel, Room, RoomSpec, sense};
 
 /// r(d) = min(1, exp(-0.178 (d - 21.2))) within 50 mm, else 0.
 fn r(d: f64) -> f64 {
@@ -105,7 +105,7 @@ fn noise_is_multiplicative_bounded_and_keeps_zero() {
     let clean = sense(&room, pose, None).unwrap();
     let mut differs = false;
     for seed in 0..200 {
-        let s = sense(&room, pose, Some(seed)).unwrap();
+        let s = sense(&room, pose, Some((seed, NoiseModel::Multiplicative))).unwrap();
         for k in 0..8 {
             if clean[k] == 0.0 {
                 assert_eq!(s[k], 0.0);
@@ -120,4 +120,30 @@ fn noise_is_multiplicative_bounded_and_keeps_zero() {
         }
     }
     assert!(differs);
+}
+
+#[test]
+fn additive_noise_is_five_percent_of_full_scale_and_keeps_zero() {
+    let room = empty();
+    // far from the wall: small readings, where ±5 % of full scale dwarfs ±5 % of the value
+    let pose = [2750.0 - 27.5 - 30.0, 1375.0, 0.0];
+    let clean = sense(&room, pose, None).unwrap();
+    assert!(clean.iter().any(|&v| v > 0.0 && v < 0.5), "{clean:?}");
+    let mut beyond_multiplicative = false;
+    for seed in 0..200 {
+        let s = sense(&room, pose, Some((seed, NoiseModel::Additive))).unwrap();
+        for k in 0..8 {
+            if clean[k] == 0.0 {
+                assert_eq!(s[k], 0.0, "nothing seen reads 0");
+            } else {
+                let d = (s[k] - clean[k]).abs();
+                assert!(d <= 0.05 + 1.0 / 1023.0, "{k}: {d}");
+                beyond_multiplicative |= d > 0.05 * clean[k] + 1.0 / 1023.0;
+            }
+        }
+    }
+    assert!(
+        beyond_multiplicative,
+        "additive noise must exceed ±5 % of small readings"
+    );
 }

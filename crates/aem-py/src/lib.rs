@@ -106,8 +106,23 @@ impl PyRoom {
         self.inner.max_zones()
     }
 
-    fn zone_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let map = self.inner.reachability().base_map.clone();
+    #[getter]
+    fn centre_zones(&self) -> usize {
+        self.inner.reachability().centre_zones
+    }
+
+    #[pyo3(signature = (fitness = "footprint", steps = 1000), text_signature = "(self, fitness='footprint', steps=1000)")]
+    fn max_zones_for(&self, fitness: &str, steps: i64) -> PyResult<usize> {
+        let rule = core::FitnessRule::by_name(fitness).map_err(to_py)?;
+        let steps = usize::try_from(steps)
+            .map_err(|_| arg_error(format!("steps must be >= 0, got {steps}")))?;
+        Ok(self.inner.max_zones_for(rule, steps))
+    }
+
+    #[pyo3(signature = (fitness = "footprint"), text_signature = "(self, fitness='footprint')")]
+    fn zone_map<'py>(&self, py: Python<'py>, fitness: &str) -> PyResult<Bound<'py, PyAny>> {
+        let rule = core::FitnessRule::by_name(fitness).map_err(to_py)?;
+        let map = self.inner.base_map(rule).to_vec();
         zone_array(py, map, self.inner.spec().zones)
     }
 
@@ -185,17 +200,23 @@ impl PyEpisode {
     }
 
     #[getter]
+    fn fitness_rule(&self) -> &'static str {
+        self.inner.outcome.rule.name()
+    }
+
+    #[getter]
     fn steps(&self) -> usize {
         self.inner.trace.actions.len()
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "Episode(steps={}, visited={}, max_zones={}, fitness={:.4})",
+            "Episode(steps={}, visited={}, max_zones={}, fitness={:.4}, fitness_rule={:?})",
             self.steps(),
             self.visited(),
             self.max_zones(),
-            self.fitness()
+            self.fitness(),
+            self.fitness_rule()
         )
     }
 }
@@ -307,12 +328,25 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Seed {
     }
 }
 
-fn options(
+/// The episode settings every rollout entry point takes, as Python passes them.
+struct Settings<'a> {
     steps: i64,
-    Seed(seed): Seed,
+    seed: Seed,
     index: i64,
     noise: bool,
-) -> PyResult<core::RolloutOptions> {
+    noise_model: &'a str,
+    fitness: &'a str,
+}
+
+fn options(set: Settings<'_>) -> PyResult<core::RolloutOptions> {
+    let Settings {
+        steps,
+        seed: Seed(seed),
+        index,
+        noise,
+        noise_model,
+        fitness,
+    } = set;
     let max = core::MAX_STEPS as i64;
     if !(1..=max).contains(&steps) {
         return Err(arg_error(format!(
@@ -326,6 +360,8 @@ fn options(
         seed,
         index,
         noise,
+        noise_model: core::NoiseModel::by_name(noise_model).map_err(to_py)?,
+        fitness: core::FitnessRule::by_name(fitness).map_err(to_py)?,
     })
 }
 
@@ -352,25 +388,35 @@ fn pose3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3
 }
 
 #[pyfunction]
-#[pyo3(signature = (room, pose, *, noise = false, seed = Seed(0)), text_signature = "(room, pose, *, noise=False, seed=0)")]
+#[pyo3(signature = (room, pose, *, noise = false, seed = Seed(0), noise_model = "multiplicative"), text_signature = "(room, pose, *, noise=False, seed=0, noise_model='multiplicative')")]
 fn sense<'py>(
     py: Python<'py>,
     room: &PyRoom,
     pose: &Bound<'py, PyAny>,
     noise: bool,
     seed: Seed,
+    noise_model: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let pose = pose3(py, pose, "pose")?;
-    let opts = options(1, seed, 0, noise)?;
+    let opts = options(Settings {
+        steps: 1,
+        seed,
+        index: 0,
+        noise,
+        noise_model,
+        fitness: "footprint",
+    })?;
     let r = Arc::clone(&room.inner);
+    let noisy = opts.noise.then_some((opts.seed, opts.noise_model));
     let out = py
-        .detach(move || core::sense(&r, pose, opts.noise.then_some(opts.seed)))
+        .detach(move || core::sense(&r, pose, noisy))
         .map_err(to_py)?;
     Ok(PyArray1::from_slice(py, &out).into_any())
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True)")]
+#[pyo3(signature = (genome, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
+#[allow(clippy::too_many_arguments)]
 fn rollout(
     py: Python<'_>,
     genome: &Bound<'_, PyAny>,
@@ -379,21 +425,31 @@ fn rollout(
     seed: Seed,
     index: i64,
     noise: bool,
+    noise_model: &str,
+    fitness: &str,
 ) -> PyResult<PyEpisode> {
     let g = genome_rows(py, genome, "genome", 1)?;
-    let opts = options(steps, seed, index, noise)?;
+    let opts = options(Settings {
+        steps,
+        seed,
+        index,
+        noise,
+        noise_model,
+        fitness,
+    })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
     })
 }
 
 #[pyfunction]
-#[pyo3(signature = (actions, room, *, start = None))]
+#[pyo3(signature = (actions, room, *, start = None, fitness = "footprint"), text_signature = "(actions, room, *, start=None, fitness='footprint')")]
 fn rollout_actions(
     py: Python<'_>,
     actions: &Bound<'_, PyAny>,
     room: &PyRoom,
     start: Option<&Bound<'_, PyAny>>,
+    fitness: &str,
 ) -> PyResult<PyEpisode> {
     let (a, _) = float_array(py, actions, "actions", 1)?;
     let idx = a
@@ -410,14 +466,22 @@ fn rollout_actions(
         })
         .collect::<PyResult<Vec<u8>>>()?;
     let start = start.map(|s| pose3(py, s, "start")).transpose()?;
-    let opts = options(idx.len() as i64, Seed(0), 0, false)?;
+    let opts = options(Settings {
+        steps: idx.len() as i64,
+        seed: Seed(0),
+        index: 0,
+        noise: false,
+        noise_model: "multiplicative",
+        fitness,
+    })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::ActionList::new(&idx)?, &opts, start)
     })
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True)")]
+#[pyo3(signature = (name, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
+#[allow(clippy::too_many_arguments)]
 fn rollout_baseline(
     py: Python<'_>,
     name: &str,
@@ -426,14 +490,24 @@ fn rollout_baseline(
     seed: Seed,
     index: i64,
     noise: bool,
+    noise_model: &str,
+    fitness: &str,
 ) -> PyResult<PyEpisode> {
     let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
-    let opts = options(steps, seed, index, noise)?;
+    let opts = options(Settings {
+        steps,
+        seed,
+        index,
+        noise,
+        noise_model,
+        fitness,
+    })?;
     episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
 }
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = 1000, seed = Seed(0), noise = true, threads = None), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None)")]
+#[pyo3(signature = (genomes, room, *, steps = 1000, seed = Seed(0), noise = true, threads = None, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='multiplicative', fitness='footprint')")]
+#[allow(clippy::too_many_arguments)]
 fn evaluate<'py>(
     py: Python<'py>,
     genomes: &Bound<'py, PyAny>,
@@ -442,9 +516,18 @@ fn evaluate<'py>(
     seed: Seed,
     noise: bool,
     threads: Option<i64>,
+    noise_model: &str,
+    fitness: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = genome_rows(py, genomes, "genomes", 2)?;
-    let opts = options(steps, seed, 0, noise)?;
+    let opts = options(Settings {
+        steps,
+        seed,
+        index: 0,
+        noise,
+        noise_model,
+        fitness,
+    })?;
     let threads = match threads {
         None => None,
         Some(n) if n >= 1 => Some(n as usize),
@@ -465,6 +548,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GENOME_SIZE", core::GENOME_SIZE)?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
+    m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;
     m.add("SENSOR_RANGE", model.sensors.range)?;
     m.add("SENSOR_SPREAD", model.sensors.spread)?;
     let layout: Vec<f64> = model
@@ -477,6 +561,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     layout.getattr("flags")?.setattr("writeable", false)?;
     m.add("SENSOR_LAYOUT", layout)?;
     m.add("BASELINES", PyTuple::new(py, core::BASELINES)?)?;
+    let rules = core::FitnessRule::ALL.map(core::FitnessRule::name);
+    m.add("FITNESS_RULES", PyTuple::new(py, rules)?)?;
+    let noise = core::NoiseModel::ALL.map(core::NoiseModel::name);
+    m.add("NOISE_MODELS", PyTuple::new(py, noise)?)?;
     m.add_class::<PyRoom>()?;
     m.add_class::<PyEpisode>()?;
     m.add_function(wrap_pyfunction!(sense, m)?)?;

@@ -19,7 +19,8 @@ Submodules:
 Entity layout (room coordinates in mm, y up through one static flip transform per view):
 
 * ``train/stage{k}/world/{walls,obstacles,start}`` static, ``.../zones`` and ``.../best``
-  on the ``generation`` timeline; ``fitness`` (series best, mean, worst, best_so_far); ``log``.
+  on the ``generation`` timeline; ``fitness`` (series best, mean, worst) and
+  ``fitness/best_so_far/stage{k}`` (one series per stage); ``log``.
 * ``test/room{r}/world/...`` static, ``test/table`` (markdown).
 * ``replay/room/world/...`` (``.../follow`` moves with the robot, for a close-up view) and
   ``replay/{sensors,coverage,actions}`` on the ``step`` timeline.

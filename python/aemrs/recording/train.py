@@ -2,10 +2,14 @@
 
 Every generation it replays the generation's best individual (same seed and index, so it is
 the path that earned the fitness) and logs the path, heading and visited zones in the training
-room, the best / mean / worst fitness and one text line, then flushes. At the end it logs the
-chosen individual's test run in every test room and the Table 1 numbers. Entities:
-``train/stage{k}/world/...``, ``fitness``, ``log``, ``config``, ``test/room{r}/world/...`` and
-``test/table`` (see :mod:`aemrs.recording`).
+room, the best / mean / worst fitness, the best so far within the stage and one text line, then
+flushes. At the end it logs the chosen individual's test run in every test room and the Table 1
+numbers. Entities: ``train/stage{k}/world/...``, ``fitness``, ``fitness/best_so_far/stage{k}``,
+``log``, ``config``, ``test/room{r}/world/...`` and ``test/table`` (see :mod:`aemrs.recording`).
+
+The best so far restarts at each schedule stage (rooms of different difficulty are not
+compared), so each stage has its own series (entity ``fitness/best_so_far/stage{k}``): the
+plot shows one line per stage and never joins the end of one stage to the start of the next.
 """
 
 from __future__ import annotations
@@ -42,8 +46,13 @@ _FITNESS = (
     ("best", (40, 170, 60)),
     ("mean", (70, 120, 230)),
     ("worst", (220, 70, 60)),
-    ("best_so_far", (150, 150, 150)),
 )
+_BEST_SO_FAR_COLOR = (150, 150, 150)
+
+
+def _best_so_far_entity(stage: int) -> str:
+    """The series of the best so far within schedule stage ``stage``."""
+    return f"fitness/best_so_far/stage{stage}"
 
 
 def _room_size(spec: str) -> float | None:
@@ -114,7 +123,7 @@ class RerunRecorder:
             rr.SeriesLines(
                 colors=[c for _, c in _FITNESS],
                 names=[n for n, _ in _FITNESS],
-                widths=[2.0, 2.0, 2.0, 1.0],
+                widths=[2.0, 2.0, 2.0],
             ),
             static=True,
         )
@@ -137,6 +146,15 @@ class RerunRecorder:
         rec = self._require()
         base = f"train/stage{stage}"
         log_room(rec, base, room)
+        rec.log(
+            _best_so_far_entity(stage),
+            rr.SeriesLines(
+                colors=[_BEST_SO_FAR_COLOR],
+                names=[f"best so far in stage {stage + 1} ({room_label})"],
+                widths=[1.5],
+            ),
+            static=True,
+        )
         name = _stage_name(stage, room_label, first_generation)
         self._stage_views.setdefault(stage, (name, float(room.size)))
         rec.set_time(GENERATION, sequence=first_generation)
@@ -155,12 +173,13 @@ class RerunRecorder:
         rec.set_time(GENERATION, sequence=record.generation)
         log_episode(rec, f"train/stage{record.stage}", episode)
         rec.log("fitness", rr.Scalars([float(getattr(record, name)) for name, _ in _FITNESS]))
+        rec.log(_best_so_far_entity(record.stage), rr.Scalars([float(record.best_so_far)]))
         rec.log(
             "log",
             rr.TextLog(
                 f"generation {record.generation} ({record.room_label}): best {record.best:.4f} "
                 f"mean {record.mean:.4f} worst {record.worst:.4f} "
-                f"best so far {record.best_so_far:.4f}",
+                f"best so far in this stage {record.best_so_far:.4f}",
                 level="INFO",
             ),
         )
@@ -181,8 +200,7 @@ class RerunRecorder:
                 test.room,
                 seed=test.test_seed,
                 index=0,
-                steps=cfg.steps,
-                noise=cfg.noise,
+                **cfg.episode_kwargs,
             )
             base = f"test/room{r}"
             log_room(rec, base, test.room)
