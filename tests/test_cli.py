@@ -171,3 +171,23 @@ def test_genome_round_trip_through_best_json(trained):
     out, _ = trained
     genome, doc = runs.load_genome(out / runs.BEST)
     assert genome.shape == (57,) and np.isfinite(genome).all() and doc["seed"] == 4
+
+
+def test_train_eval_replay_under_the_centre_reading(tmp_path):
+    out = tmp_path / "centre"
+    res = run("train", "--case", "2", "--generations", "2", "--fitness", "centre",
+              "--noise-model", "additive", "--out", out, *SMALL)  # fmt: skip
+    cfg = json.loads((out / runs.CONFIG).read_text())["config"]
+    assert cfg["fitness"] == "centre" and cfg["noise_model"] == "additive"
+    table = (out / runs.TABLE_MD).read_text()
+    assert res.stdout == table
+    # eval takes the reading and noise model from the genome's run: the same table
+    again = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
+    assert again.stdout == table
+    settings = json.loads((tmp_path / "eval.json").read_text())
+    assert settings["fitness"] == "centre" and settings["noise_model"] == "additive"
+    # ...and scoring it under the other reading gives other numbers
+    other = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--fitness",
+                "footprint")  # fmt: skip
+    assert other.stdout != table
+    fails("train", "--fitness", "area", "--out", tmp_path / "x", message="'area'")

@@ -244,3 +244,56 @@ def test_boustrophedon_covers_two_rows_per_lane():
     ep = aemrs.rollout_actions(actions[:1000], room)
     assert ep.visited == 1800 and ep.fitness == 0.72
     assert (ep.zone_map[:36] == 1).all() and (ep.zone_map[36:] == 0).all()
+
+
+def test_centre_reading_counts_the_centres_zone_per_step():
+    room = aemrs.Room.bundled(1)
+    # from the start (55, 55) facing +x, ten steps along the row: one new zone each
+    ep = aemrs.rollout_actions(np.zeros(10), room, fitness="centre")
+    assert ep.fitness_rule == "centre"
+    assert ep.visited == 11 and ep.max_zones == 11 and ep.fitness == 1.0
+    xs = ep.poses[:, 0]
+    np.testing.assert_allclose(xs, 55.0 + 55.0 * np.arange(11))
+    assert ep.zone_map[1, 1:12].tolist() == [1] * 11  # (55, 55) belongs to zone (1, 1)
+    assert ep.first_visit[1, 1:12].tolist() == list(range(11))
+    # the same moves under the footprint rule sweep two rows
+    fp = aemrs.rollout_actions(np.zeros(10), room)
+    assert fp.fitness_rule == "footprint" and fp.visited == 2 * 12
+    assert fp.max_zones == room.max_zones
+    # turning in place adds nothing
+    assert aemrs.rollout_actions([1, 2, 3, 1], room, fitness="centre").visited == 1
+
+
+def test_room_exposes_both_z_max():
+    room = aemrs.Room.bundled(6)
+    assert room.max_zones_for() == room.max_zones == int((room.zone_map() == 0).sum())
+    centre = room.zone_map(fitness="centre")
+    assert room.centre_zones == int((centre == 0).sum())
+    assert room.max_zones_for("centre", 1000) == min(1001, room.centre_zones)
+    assert room.max_zones_for("centre", 5000) == room.centre_zones
+    with pytest.raises(aemrs.GenomeError, match="'footprint' or 'centre'"):
+        room.max_zones_for("area")
+
+
+def test_fitness_and_noise_model_options_through_evaluate(population: np.ndarray):
+    room = aemrs.Room.bundled(2)
+    for fitness in aemrs.FITNESS_RULES:
+        for noise_model in aemrs.NOISE_MODELS:
+            fit = aemrs.evaluate(
+                population[:6], room, seed=3, steps=300, fitness=fitness, noise_model=noise_model
+            )
+            for i in range(6):
+                ep = aemrs.rollout(
+                    population[i], room, seed=3, index=i, steps=300, fitness=fitness,
+                    noise_model=noise_model,
+                )  # fmt: skip
+                assert ep.fitness == fit[i] and ep.fitness_rule == fitness
+    # additive noise changes readings near walls: the sensors of the same episode differ
+    g = population[0]
+    a = aemrs.rollout(g, room, seed=3, steps=300, noise_model="additive").sensors
+    m = aemrs.rollout(g, room, seed=3, steps=300).sensors
+    assert not np.array_equal(a, m)
+    with pytest.raises(aemrs.GenomeError, match="noise_model must be"):
+        aemrs.evaluate(population[:2], room, noise_model="gaussian")
+    with pytest.raises(aemrs.GenomeError, match="fitness must be"):
+        aemrs.rollout_actions([0], room, fitness="")

@@ -494,3 +494,27 @@ def test_unreachable_viewer_is_a_user_error(tmp_path):
     with pytest.raises(aemrs.AemrsError, match="unable to connect"):
         with RerunRecorder(path=tmp_path / "x.rrd", connect=url) as rec:
             train(tiny_config(generations=1), callbacks=[rec])
+
+
+def test_centre_reading_is_what_the_recording_shows(tmp_path, strict):
+    """Under fitness="centre" the logged zones are the centre rule's, and replays score it."""
+    cap = Capture()
+    config = tiny_config(seed=3).replace(fitness="centre")
+    with RerunRecorder(path=tmp_path / "train.rrd") as rec:
+        train(config, out_dir=tmp_path / "run", callbacks=[rec, cap])
+    chs = chunks(tmp_path / "train.rrd")
+    for record in cap.records:
+        ep = record.replay()
+        assert ep.fitness_rule == "centre" and ep.fitness == record.best
+        assert ep.max_zones == min(config.steps + 1, record.room.centre_zones)
+        zones = dict(
+            values(
+                chs,
+                f"/train/stage{record.stage}/world/zones",
+                "SegmentationImage:buffer",
+                "generation",
+            )
+        )
+        image = np.asarray(zones[record.generation], dtype=np.uint8).reshape(ep.zone_map.shape)
+        np.testing.assert_array_equal(image, ep.zone_map + 1)
+        assert (ep.zone_map == 1).sum() == ep.visited <= config.steps + 1
