@@ -1,7 +1,7 @@
 # aemrs: `make help` lists the targets. The README's two commands are `make train` and `make test`.
 PY ?= python3
 
-.PHONY: help install train test rust-test py-test lint bench
+.PHONY: help install train test rust-test py-test lint bench fidelity
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
@@ -31,3 +31,6 @@ bench: install ## criterion bench of evaluate and the Python bench scripts
 	cargo bench -p aem-core --bench evaluate
 	$(PY) bench/bench_evaluate.py
 	$(PY) bench/bench_ga.py
+
+fidelity: install ## the fidelity study of Table 1: writes docs/fidelity.md and docs/img/fidelity.png
+	aemrs study

@@ -43,7 +43,7 @@ def trained(tmp_path_factory):
 
 def test_version_and_help():
     assert aemrs.__version__ in run("--version").output
-    for cmd in ("train", "eval", "rooms", "reproduce", "rooms list", "rooms show",
+    for cmd in ("train", "eval", "rooms", "reproduce", "study", "rooms list", "rooms show",
                 "rooms validate"):  # fmt: skip
         assert "Usage:" in run(*cmd.split(), "--help").output
     out = run("train", "--help").output
@@ -159,8 +159,10 @@ def test_reproduce_command(tmp_path):
     assert "| Room 6 |" in res.stdout and "wall-follower" in res.stdout
     assert "paired t" in res.stdout
     assert sorted(p.name for p in out.iterdir()) == [
-        "case1-s0", "case1-s1", "case2-s0", "case2-s1", "reproduce.csv", "reproduce.json",
-        "reproduce.md",
+        "centre", "footprint", "reproduce.csv", "reproduce.json", "reproduce.md",
+    ]  # fmt: skip
+    assert sorted(p.name for p in (out / "centre").iterdir()) == [
+        "case1-s0", "case1-s1", "case2-s0", "case2-s1",
     ]  # fmt: skip
     assert run(*args).stdout == res.stdout  # finished runs are reused, same table
     args[args.index("--population") + 1] = "30"

@@ -6,18 +6,29 @@ import math
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
+from scipy import stats
 
 import aemrs
 from aemrs import reproduce as rp
-from aemrs import seeding
+from aemrs import runs, seeding
+from aemrs.cli import cli
+
+TINY = [
+    "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
+    "--steps", "60", "--test-trials", "2", "--quiet",
+]  # fmt: skip
 
 
-@pytest.mark.parametrize(
-    ("df", "value"),
-    [(1, 12.706204736), (4, 2.776445105), (9, 2.262157163), (30, 2.042272456), (1000, 1.962339)],
-)
-def test_t_quantile_matches_tables(df, value):
-    assert rp.t_quantile(0.975, df) == pytest.approx(value, rel=1e-6)
+def test_mean_ci_matches_t_tables():
+    # half-width = t_{0.975, n-1} * sd / sqrt(n); t_{0.975, 4} = 2.776445105 (tables)
+    values = [1.0, 2.0, 3.0, 4.0, 5.5]
+    mean, half = rp.mean_ci(values)
+    sd = np.std(values, ddof=1)
+    assert mean == pytest.approx(3.1)
+    assert half == pytest.approx(2.776445105 * sd / math.sqrt(5), rel=1e-9)
+    assert half == pytest.approx(stats.t.ppf(0.975, 4) * stats.sem(values), rel=1e-12)
+    assert math.isnan(rp.mean_ci([2.0])[1]) and rp.mean_ci([2.0])[0] == 2.0
 
 
 def test_paired_t_test_known_values():
@@ -33,57 +44,181 @@ def test_paired_t_test_known_values():
 def test_paired_t_test_edge_cases():
     assert all(math.isnan(x) for x in rp.paired_t_test([1.0], [0.0]))
     assert rp.paired_t_test([2, 3], [1, 2]) == (math.inf, 0.0, 0.0)
+    assert rp.paired_t_test([1, 2], [2, 3]) == (-math.inf, 1.0, 0.0)
     assert rp.paired_t_test([1, 2], [1, 2]) == (0.0, 0.5, 1.0)
 
 
-def test_betainc_against_closed_forms():
-    # I_x(1, 1) = x; I_x(a, 1) = x**a; I_x(1, b) = 1 - (1 - x)**b
-    for x in (0.01, 0.3, 0.5, 0.9):
-        assert rp._betainc(1, 1, x) == pytest.approx(x)
-        assert rp._betainc(3.5, 1, x) == pytest.approx(x**3.5)
-        assert rp._betainc(1, 2.5, x) == pytest.approx(1 - (1 - x) ** 2.5)
+def test_parse_fitness():
+    assert rp.parse_fitness("both") == aemrs.FITNESS_RULES
+    assert rp.parse_fitness("centre") == ("centre",)
+    with pytest.raises(aemrs.ConfigError, match="fitness"):
+        rp.parse_fitness("area")
+    with pytest.raises(aemrs.ConfigError, match="twice"):
+        rp.parse_fitness(["centre", "centre"])
 
 
 def test_reproduce_small(tmp_path):
     seen = []
 
-    def callbacks(case, seed):
-        seen.append((case, seed))
+    def callbacks(fitness, case, seed):
+        seen.append((fitness, case, seed))
         return ()
 
     result = rp.reproduce(
         [3, 5],
         out_dir=tmp_path,
-        ga={"population": 24, "elites": 2, "partners": 5},
-        generations=1,
-        steps=80,
+        fitness="centre",
+        ga={"population": 12, "elites": 2, "partners": 3},
+        generations=2,
+        steps=60,
         test_trials=2,
         callbacks=callbacks,
     )
-    assert seen == [(1, 3), (2, 3), (1, 5), (2, 5)]
-    assert result.seeds == (3, 5) and len(result.rooms) == 6
-    assert set(result.scores) == {"case1", "case2", *aemrs.BASELINES}
-    for name, per_room in result.scores.items():
+    assert seen == [("centre", 1, 3), ("centre", 2, 3), ("centre", 1, 5), ("centre", 2, 5)]
+    assert result.seeds == (3, 5) and result.fitness == ("centre",)
+    r = result.readings["centre"]
+    assert len(r.rooms) == 6 and r.trained == 4
+    assert set(r.scores) == {"case1", "case2", *aemrs.BASELINES}
+    for name, per_room in r.scores.items():
         for label, values in per_room.items():
             assert len(values) == 2 and all(0 <= v <= 100 for v in values), (name, label)
-    # the case scores are the runs' own tables
-    run = aemrs.train(None, out_dir=tmp_path / "case1-s5", resume=True)
-    assert result.scores["case1"]["Room 4"][1] == run.tests[3].mean_pct
-    # baselines follow the seeding contract
+    # the case scores are the runs' own tables, and the runs use the reading
+    run_dir = tmp_path / "centre" / "case1-s5"
+    run = aemrs.train(None, out_dir=run_dir, resume=True)
+    assert run.config.fitness == "centre"
+    assert r.scores["case1"]["Room 4"][1] == run.tests[3].mean_pct
+    # baselines follow the seeding contract, under the same reading
     room = aemrs.Room.bundled(2)
     b = aemrs.BASELINES.index("bouncer")
     s = seeding.derive(3, seeding.BASELINE, b, 1)
     fits = [
-        aemrs.rollout_baseline("bouncer", room, steps=80, seed=s, index=j).fitness for j in range(2)
+        aemrs.rollout_baseline("bouncer", room, steps=60, seed=s, index=j, fitness="centre").fitness
+        for j in range(2)
     ]
-    assert result.scores["bouncer"]["Room 2"][0] == pytest.approx(100 * np.mean(fits))
-    _, one, two = result.tests["average"]
-    assert 0 <= one <= 1 and 0 <= two <= 1
-    assert "± " in result.table and "paper case 1" in result.table
+    assert r.scores["bouncer"]["Room 2"][0] == pytest.approx(100 * np.mean(fits))
+    for key in (rp.AVERAGE, rp.UNSEEN):
+        _, one, two = r.tests[key]
+        assert 0 <= one <= 1 and 0 <= two <= 1
+    # the distance to the paper: mean over the rooms of |mean across seeds - paper|
+    paper = aemrs.config.PAPER_TABLE
+    want = np.mean(
+        [abs(np.mean(r.scores["case2"][f"Room {n}"]) - paper[2][n]) for n in range(1, 7)]
+    )
+    assert r.distance[2] == pytest.approx(want)
+    assert "± " in result.table and "paper case 1" in result.table and "rooms 4-6" in result.table
     rows = list(csv.DictReader((tmp_path / "reproduce.csv").open()))
     assert len(rows) == (2 + len(aemrs.BASELINES)) * 6 * 2
+    assert {row["fitness"] for row in rows} == {"centre"}
     assert (tmp_path / "reproduce.md").read_text() == result.table
     settings = json.loads((tmp_path / "reproduce.json").read_text())
     assert settings["seeds"] == [3, 5] and settings["aemrs_version"] == aemrs.__version__
-    assert settings["case1"]["case"] == 1 and settings["case2"]["case"] == 2
-    assert settings["case1"]["ga"]["population"] == settings["case2"]["ga"]["population"]
+    assert settings["fitness"] == ["centre"]
+    cases = settings["readings"]["centre"]
+    assert cases["case1"]["case"] == 1 and cases["case2"]["case"] == 2
+    assert cases["case1"]["fitness"] == "centre"
+    assert cases["case1"]["ga"]["population"] == cases["case2"]["ga"]["population"] == 12
+    # a finished run is reused as it is: no training, no test, no file rewritten
+    history = run_dir / runs.HISTORY
+    before = {p.name: p.stat().st_mtime_ns for p in run_dir.iterdir()}
+    again = rp.reproduce(
+        [3, 5], out_dir=tmp_path, fitness="centre", ga=settings_ga(), **TINY_FIELDS
+    )
+    assert again.readings["centre"].trained == 0
+    assert again.readings["centre"].scores == r.scores
+    assert {p.name: p.stat().st_mtime_ns for p in run_dir.iterdir()} == before
+    assert history.exists()
+
+
+def settings_ga():
+    return {"population": 12, "elites": 2, "partners": 3}
+
+
+TINY_FIELDS = {"generations": 2, "steps": 60, "test_trials": 2}
+
+
+def _csv_scores(path):
+    """fitness -> controller -> room -> [per-seed values, in seed order]."""
+    out = {}
+    for row in csv.DictReader(path.open()):
+        per = out.setdefault(row["fitness"], {}).setdefault(row["controller"], {})
+        per.setdefault(row["room"], []).append((int(row["seed"]), float(row["exploration_pct"])))
+    return {
+        f: {c: {room: [v for _, v in sorted(vs)] for room, vs in rooms.items()}
+            for c, rooms in ctrl.items()}
+        for f, ctrl in out.items()
+    }  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def both(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "rep"
+    args = ["reproduce", "--seeds", "2", "--fitness", "both", "--out", str(out), *TINY]
+    result = CliRunner().invoke(cli, args, catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return out, result
+
+
+def test_reproduce_both_readings_through_the_cli(both):
+    out, result = both
+    assert sorted(p.name for p in out.iterdir()) == [
+        "centre", "footprint", "reproduce.csv", "reproduce.json", "reproduce.md",
+    ]  # fmt: skip
+    for reading in aemrs.FITNESS_RULES:
+        assert sorted(p.name for p in (out / reading).iterdir()) == [
+            "case1-s0", "case1-s1", "case2-s0", "case2-s1",
+        ]  # fmt: skip
+        config = json.loads((out / reading / "case2-s1" / runs.CONFIG).read_text())["config"]
+        assert config["fitness"] == reading and config["seed"] == 1
+    md = (out / "reproduce.md").read_text()
+    assert md == result.stdout
+    assert "## Fitness reading: footprint" in md and "## Fitness reading: centre" in md
+    assert md.count("| rooms 4-6 |") == 2 and md.count("rooms 4-6 (trained on by neither") == 2
+    assert md.count("Mean |ours - paper|") == 2
+    scores = _csv_scores(out / "reproduce.csv")
+    assert set(scores) == {"footprint", "centre"}
+    settings = json.loads((out / "reproduce.json").read_text())
+    assert set(settings["readings"]) == {"footprint", "centre"}
+
+
+def test_reproduce_p_values_match_scipy_on_the_csv(both):
+    out, _ = both
+    scores = _csv_scores(out / "reproduce.csv")
+    md = (out / "reproduce.md").read_text()
+    for reading, per in scores.items():
+        section = md.split(f"## Fitness reading: {reading}")[1].split("## Fitness reading")[0]
+        avg = {c: np.mean([per[c][f"Room {n}"] for n in range(1, 7)], axis=0) for c in per}
+        unseen = {c: np.mean([per[c][f"Room {n}"] for n in (4, 5, 6)], axis=0) for c in per}
+        for label, values in (("the six test rooms", avg), ("rooms 4-6", unseen)):
+            one = stats.ttest_rel(values["case1"], values["case2"], alternative="greater")
+            two = stats.ttest_rel(values["case1"], values["case2"])
+            line = next(ln for ln in section.splitlines() if f"average over {label}" in ln)
+            assert f"paired t = {one.statistic:.3g}," in line, line
+            assert f"one-sided p = {rp.fmt_p(one.pvalue)}," in line, line
+            assert f"two-sided p = {rp.fmt_p(two.pvalue)} " in line, line
+        # the per-room p column and the CIs
+        for n in range(1, 7):
+            row = next(ln for ln in section.splitlines() if ln.startswith(f"| Room {n} |"))
+            cells = [c.strip() for c in row.strip("|").split("|")]
+            a, b = per["case1"][f"Room {n}"], per["case2"][f"Room {n}"]
+            p = stats.ttest_rel(a, b, alternative="greater").pvalue
+            if not np.all(np.subtract(a, b) == a[0] - b[0]):
+                assert cells[-1] == rp.fmt_p(p)
+            mean, half = np.mean(a), stats.t.ppf(0.975, 1) * stats.sem(a)
+            assert cells[1] == f"{mean:.1f} ± {half:.1f}"
+
+
+def test_reproduce_bad_options_exit_2(tmp_path):
+    for args, message in (
+        (["--fitness", "area"], "area"),
+        (["--population", "1"], "population"),
+        (["--elites", "20", "--population", "12"], "elites"),
+        (["--seeds", "0"], "--seeds"),
+    ):
+        res = CliRunner().invoke(
+            cli, ["reproduce", "--out", str(tmp_path / "r"), "--quiet", *args],
+            catch_exceptions=False,
+        )  # fmt: skip
+        assert res.exit_code == 2, res.output
+        assert "Traceback" not in res.output
+        errors = [ln for ln in res.stderr.splitlines() if ln.startswith("Error:")]
+        assert len(errors) == 1 and message in errors[0], res.stderr

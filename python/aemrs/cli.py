@@ -1,4 +1,4 @@
-"""The ``aemrs`` command line (click): train, eval, rooms, reproduce (+ replay, figures).
+"""The ``aemrs`` command line (click): train, eval, rooms, reproduce, study (+ replay, figures).
 
 Bad input of any kind (options, room files, genome files, run directories) prints one
 line ``Error: ...`` and exits with status 2, without a traceback.
@@ -78,6 +78,7 @@ _FITNESS_HELP = (
     "Fitness reading: footprint = zones the swept body covers / zones it can reach; "
     "centre = the centre's zone after each step / min(steps + 1, zones it can reach)."
 )
+_READINGS_HELP = "The reading(s) to run; " + _FITNESS_HELP.removeprefix("Fitness reading: ")
 _NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of full scale."
 
 
@@ -356,38 +357,74 @@ def rooms_validate(ctx: click.Context, files: tuple[str, ...]) -> None:
 # --------------------------------------------------------------------------- reproduce
 
 
+def _ga_options(f: Any) -> Any:
+    """The GA and episode options ``reproduce`` and ``study`` share with ``train``."""
+    for opt in reversed(
+        [
+            click.option("--population", type=int, default=200, show_default=True),
+            click.option("--elites", type=int, default=10, show_default=True),
+            click.option(
+                "--partners", type=int, default=10, show_default=True, help="Mates per elite."
+            ),
+            click.option("--generations", type=int, help="Generations per room [60 and 180]."),
+            click.option("--mutation-rate", type=float, default=0.01, show_default=True),
+            click.option("--test-trials", type=int, default=10, show_default=True),
+            click.option("--steps", type=int, default=1000, show_default=True),
+        ]
+    ):
+        f = opt(f)
+    return f
+
+
+def _reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(GAConfig changes, other TrainConfig fields) from the shared options."""
+    ga = {k: o[k] for k in ("population", "elites", "partners", "mutation_rate")}
+    for k in ("crossover", "scheme"):
+        if k in o:
+            ga[k] = o[k]
+    fields = {"test_trials": o["test_trials"], "steps": o["steps"]}
+    for k in ("trials", "noise", "noise_model", "select"):
+        if k in o:
+            fields[k] = o[k]
+    return ga, fields
+
+
 @cli.command("reproduce")
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
 @click.option("--first-seed", type=click.IntRange(0, 2**63), default=0, show_default=True)
+@click.option("--fitness", type=click.Choice([*FITNESS_RULES, "both"]), default="both",
+              show_default=True, help=_READINGS_HELP)  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
-              show_default=True)  # fmt: skip
-@click.option("--population", type=int, default=200, show_default=True)
-@click.option("--elites", type=int, default=10, show_default=True)
-@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
-@click.option("--generations", type=int, help="Generations per room [60 and 180].")
-@click.option("--trials", type=int, default=1, show_default=True)
-@click.option("--test-trials", type=int, default=10, show_default=True)
-@click.option("--steps", type=int, default=1000, show_default=True)
-@click.option("--threads", type=click.IntRange(min=1))
+              show_default=True, help="Runs in OUT/<reading>/case{1,2}-s{seed}.")  # fmt: skip
+@_ga_options
+@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
+@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True)
+@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True)
+@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
+@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default="multiplicative",
+              show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @click.pass_context
 def reproduce_command(ctx: click.Context, **o: Any) -> None:
-    """Case 1 and case 2 for N seeds, baselines, Table 1 with CIs and a paired test."""
+    """Case 1 and case 2 for N seeds per fitness reading: Table 1 with CIs, paired tests."""
     from aemrs.reproduce import reproduce
-    from aemrs.train import TrainInterrupted
 
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
+    ga, fields = _reproduce_fields(o)
 
-    def callbacks(case: int, seed: int) -> list[Any]:
-        return [] if o["quiet"] else [ProgressBar(prefix=f"case {case} seed {seed}")]
+    def callbacks(fitness: str, case: int, seed: int) -> list[Any]:
+        if o["quiet"]:
+            return []
+        return [ProgressBar(prefix=f"{fitness} case {case} seed {seed}")]
 
     try:
         result = reproduce(
-            seeds, out_dir=o["out"], ga={k: o[k] for k in ("population", "elites", "partners")},
-            generations=o["generations"], callbacks=callbacks, threads=o["threads"],
-            trials=o["trials"], test_trials=o["test_trials"], steps=o["steps"],
+            seeds, out_dir=o["out"], fitness=o["fitness"], ga=ga, generations=o["generations"],
+            callbacks=callbacks, threads=o["threads"], **fields,
         )  # fmt: skip
-    except TrainInterrupted:
+    except KeyboardInterrupt:
         click.echo(
             "\nInterrupted; finished runs are kept. Run the same command to continue.",
             err=True,
@@ -395,6 +432,77 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
         ctx.exit(130)
     click.echo(result.table, nl=False)
     click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv, reproduce.json", err=True)
+
+
+# --------------------------------------------------------------------------- study
+
+
+@cli.command("study")
+@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
+              help="Seeds 0..N-1 per row.")  # fmt: skip
+@click.option("--confirm-seeds", type=click.IntRange(min=1), default=30, show_default=True,
+              help="Seeds 0..M-1 of the confirmation, closer reading (M >= N).")  # fmt: skip
+@click.option("--out", type=click.Path(file_okay=False), default="runs/study",
+              show_default=True, help="Run directories (reused when re-run).")  # fmt: skip
+@click.option("--doc", type=click.Path(dir_okay=False), default="docs/fidelity.md",
+              show_default=True, help="The Markdown report to write.")  # fmt: skip
+@click.option("--figure", type=click.Path(dir_okay=False), default="docs/img/fidelity.png",
+              show_default=True, help="The PNG figure to write.")  # fmt: skip
+@_ga_options
+@click.option("--cma-episodes", type=click.IntRange(min=1),
+              help="CMA-ES episodes per seed [population x case 1 generations].")  # fmt: skip
+@click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
+              help="CMA-ES candidates per generation.")  # fmt: skip
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--quiet", is_flag=True, help="No progress bars.")
+@click.pass_context
+def study_command(ctx: click.Context, **o: Any) -> None:
+    """The fidelity study of Table 1: write docs/fidelity.md and its figure."""
+    try:
+        import cma  # noqa: F401  (an optional dependency: checked before any run starts)
+    except ImportError as exc:
+        raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:
+        raise UserError(f"study needs matplotlib ({exc}): pip install 'aemrs[figures]'") from None
+    from aemrs.study import study
+
+    ga, fields = _reproduce_fields(o)
+    given = [
+        name
+        for name in ctx.params
+        if name not in ("threads", "quiet")
+        and ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+    ]
+    command = " ".join(
+        ["aemrs study"] + [f"--{name.replace('_', '-')} {ctx.params[name]}" for name in given]
+    )
+
+    def callbacks(row: str, fitness: str, case: int, seed: int) -> list[Any]:
+        if o["quiet"]:
+            return []
+        return [ProgressBar(prefix=f"{row}: {fitness} case {case} seed {seed}")]
+
+    def log(line: str) -> None:
+        if not o["quiet"]:
+            click.echo(line, err=True)
+
+    try:
+        result = study(
+            seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],
+            doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
+            cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
+            callbacks=callbacks, log=log, threads=o["threads"], command=command, **fields,
+        )  # fmt: skip
+    except KeyboardInterrupt:
+        click.echo(
+            "\nInterrupted; finished runs are kept. Run the same command to continue.",
+            err=True,
+        )
+        ctx.exit(130)
+    click.echo(result.conclusion, nl=False)
+    click.echo(f"Wrote {o['doc']} and {o['figure']} (runs in {o['out']})", err=True)
 
 
 # --------------------------------------------------------------------------- viz

@@ -9,6 +9,7 @@ atomically (temporary file in the same folder, then ``os.replace``).
 * :func:`fitness_figure` - best / mean / worst per generation, the best so far within each
   schedule stage, stage (room) changes marked (Figures 11-14).
 * :func:`rooms_gallery` - the six bundled rooms.
+* :func:`fidelity_figure` - the fidelity study: six-room averages per row, CIs, the paper.
 * :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
 """
 
@@ -32,6 +33,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "draw_room",
+    "fidelity_figure",
     "fitness_figure",
     "paths_figure",
     "rooms_gallery",
@@ -242,6 +244,118 @@ def fitness_figure(
     ax.grid(alpha=0.3)
     fig.legend(loc="outside upper right", ncols=4, frameon=False)
     ax.set_title(title)
+    return _save(fig, Path(path))
+
+
+def fidelity_figure(
+    rows: Sequence[tuple[str, tuple[float, float], tuple[float, float]]],
+    path: str | Path,
+    *,
+    paper: tuple[float, float],
+    reference: tuple[str, tuple[float, float]] | None = None,
+    base: int | None = None,
+    title: str = "",
+) -> Path:
+    """Plot per row the six-room averages of case 1 and case 2 with their 95 % CIs.
+
+    Args:
+        rows: ``(label, (case 1 mean, CI half-width), (case 2 mean, half-width))`` per row;
+            a NaN half-width (one seed) draws no error bar.
+        path: Output PNG.
+        paper: The paper's case 1 and case 2 averages, drawn as dashed lines.
+        reference: ``(label, (mean, half-width))`` of a reference controller, drawn last
+            as a diamond.
+        base: Index of the row the others are compared with: its CIs are shaded across.
+        title: Axes title.
+
+    Returns:
+        The PNG's path.
+
+    """
+    if not rows:
+        raise aemrs.AemrsError(f"{path}: no rows to plot")
+    n = len(rows) + (reference is not None)
+    fig = _new_figure(max(8.0, 1.25 * n + 2.5), 5.6)
+    ax = fig.subplots()
+    x = np.arange(len(rows), dtype=float)
+    colors = ("tab:blue", "tab:orange")
+    for case, (color, offset) in enumerate(zip(colors, (-0.13, 0.13), strict=True), 1):
+        means = np.array([r[case][0] for r in rows])
+        halves = np.nan_to_num(np.array([r[case][1] for r in rows]), nan=0.0)
+        ax.errorbar(
+            x + offset,
+            means,
+            yerr=halves,
+            fmt="o",
+            color=color,
+            capsize=4,
+            markersize=7,
+            linewidth=1.6,
+            label=f"case {case}, mean ± 95 % CI",
+        )
+        for xi, m in zip(x + offset, means, strict=True):
+            ax.annotate(
+                f"{m:.1f}",
+                (xi, m),
+                xytext=(5 if case == 2 else -5, 0),
+                textcoords="offset points",
+                ha="left" if case == 2 else "right",
+                va="center",
+                fontsize=8,
+                color=color,
+            )
+        ax.axhline(
+            paper[case - 1],
+            color=color,
+            linestyle="--",
+            linewidth=1.3,
+            label=f"paper case {case}: {paper[case - 1]:.1f} %",
+        )
+        if base is not None and not np.isnan(rows[base][case][1]):
+            m, h = rows[base][case]
+            ax.axhspan(
+                m - h,
+                m + h,
+                color=color,
+                alpha=0.12,
+                linewidth=0,
+                label=f"base row's case {case} CI",
+            )
+    labels = [r[0] for r in rows]
+    if reference is not None:
+        label, (m, h) = reference
+        xr = float(len(rows))
+        ax.axvline(xr - 0.5, color="0.5", linestyle=":", linewidth=1.0)
+        ax.errorbar(
+            [xr],
+            [m],
+            yerr=[0.0 if np.isnan(h) else h],
+            fmt="D",
+            color="tab:green",
+            capsize=4,
+            markersize=8,
+            linewidth=1.6,
+            label=f"{label}, mean ± 95 % CI",
+        )
+        ax.annotate(
+            f"{m:.1f}",
+            (xr, m),
+            xytext=(7, 0),
+            textcoords="offset points",
+            va="center",
+            fontsize=8,
+            color="tab:green",
+        )
+        labels.append(label)
+    if base is not None:
+        labels[base] += "\n(base)"
+    ax.set_xticks(np.arange(len(labels)), labels, rotation=25, ha="right", fontsize=9)
+    ax.set_xlim(-0.6, len(labels) - 0.4)
+    ax.set_ylim(0, 100)
+    ax.set_ylabel("six-room average exploration, %")
+    ax.grid(axis="y", alpha=0.3)
+    fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
+    ax.set_title(title, fontsize=11)
     return _save(fig, Path(path))
 
 

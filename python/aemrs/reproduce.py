@@ -1,202 +1,287 @@
-"""``aemrs reproduce``: the paper's Table 1 across seeds, with baselines and a paired test.
+"""``aemrs reproduce``: the paper's Table 1 across seeds, per fitness reading, with tests.
 
-For each seed ``s`` it runs case 1 and case 2 (run dirs ``case1-s{s}``, ``case2-s{s}``
-under the output folder, resumed when they exist), and scores the scripted baselines
-(``aemrs.BASELINES``) in the same test rooms with the same trials. A controller's score in a
-room for one seed is the mean of its test trials; the table gives, per room, the mean
-across seeds ± the half-width of the 95% Student-t confidence interval. Case 1 versus case 2
-is a paired t-test across seeds (per room and on the six-room average), one-sided
-(H1: case 1 explores more) and two-sided p-values.
+For each fitness reading (``aemrs.FITNESS_RULES``: ``footprint``, ``centre``) and each seed
+``s`` it runs case 1 and case 2 (run dirs ``OUT/<reading>/case{c}-s{s}``; an unfinished one
+is resumed, a finished one is reused as it is, without training or testing again), and
+scores the scripted baselines (``aemrs.BASELINES``) in the same test rooms with the same
+trials. A controller's score in a room for one seed is the mean of its test trials; the
+table gives, per room, the mean across seeds ± the half-width of the 95 % Student-t
+confidence interval, and the paper's two columns.
+
+Case 1 versus case 2 is a paired t-test across seeds (``scipy.stats.ttest_rel``), one-sided
+(H1: case 1 explores more) with the two-sided p beside it: per room, on the per-seed
+average over the six rooms and on the per-seed average over rooms 4-6, the rooms neither
+case trained on. The distance to the paper of a case is the mean over the six rooms of
+``|mean across seeds - paper|``, in percentage points.
 """
 
 from __future__ import annotations
 
+import csv
+import dataclasses
 import io
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy import stats
 
 from aemrs import _core, runs
-from aemrs.config import PAPER_TABLE, ConfigError, TrainConfig, build_config, room_label
+from aemrs.config import (
+    BUNDLED_ROOMS,
+    FITNESS_RULES,
+    PAPER_TABLE,
+    ConfigError,
+    TrainConfig,
+    build_config,
+    room_label,
+)
 from aemrs.evaluation import test_baseline
-from aemrs.train import TrainResult, read_run_config, train
+from aemrs.train import read_run_config, train
 
-__all__ = ["ReproduceResult", "paired_t_test", "reproduce", "t_quantile"]
+__all__ = [
+    "AVERAGE",
+    "CASES",
+    "UNSEEN",
+    "UNSEEN_ROOMS",
+    "ReadingResult",
+    "ReproduceResult",
+    "finished_scores",
+    "fmt_ci",
+    "fmt_p",
+    "mean_ci",
+    "paired_t_test",
+    "parse_fitness",
+    "reproduce",
+    "run_reading",
+    "verdict",
+]
 
+CASES = ("case1", "case2")
+AVERAGE = "average"
+"""Key of the six-room average in ``ReadingResult.tests`` / ``averages``."""
+UNSEEN = "rooms 4-6"
+"""Key of the rooms 4-6 average (the rooms neither case trains in)."""
+UNSEEN_ROOMS = ("4", "5", "6")
+SIX_ROOMS = tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
 
-def _betacf(a: float, b: float, x: float) -> float:
-    tiny, eps = 1e-300, 3e-16
-    qab, qap, qam = a + b, a + 1.0, a - 1.0
-    c, d = 1.0, 1.0 - qab * x / qap
-    d = 1.0 / (d if abs(d) > tiny else tiny)
-    h = d
-    for m in range(1, 500):
-        m2 = 2 * m
-        for aa in (
-            m * (b - m) * x / ((qam + m2) * (a + m2)),
-            -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2)),
-        ):
-            d = 1.0 + aa * d
-            d = 1.0 / (d if abs(d) > tiny else tiny)
-            c = 1.0 + aa / c
-            c = c if abs(c) > tiny else tiny
-            h *= d * c
-        if abs(d * c - 1.0) < eps:
-            break
-    return h
-
-
-def _betainc(a: float, b: float, x: float) -> float:
-    """Compute the regularized incomplete beta function I_x(a, b)."""
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    ln = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
-    front = math.exp(ln + a * math.log(x) + b * math.log1p(-x))
-    if x < (a + 1.0) / (a + b + 2.0):
-        return front * _betacf(a, b, x) / a
-    return 1.0 - front * _betacf(b, a, 1.0 - x) / b
-
-
-def _t_two_sided(t: float, df: int) -> float:
-    """P(|T| >= |t|) for Student's t with ``df`` degrees of freedom."""
-    return _betainc(df / 2.0, 0.5, df / (df + t * t))
-
-
-def t_quantile(q: float, df: int) -> float:
-    """Return the ``q`` quantile (0.5 < q < 1) of Student's t with ``df`` degrees of freedom."""
-    lo, hi = 0.0, 1e7
-    target = 2.0 * (1.0 - q)
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if _t_two_sided(mid, df) > target:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+CallbackFactory = Callable[[str, int, int], Sequence[Any]]
+"""``(fitness reading, case, seed) -> observers`` of one training run."""
 
 
 def paired_t_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
     """Paired t-test of ``a`` against ``b``: (t, one-sided p for a > b, two-sided p).
 
-    With fewer than two pairs the p-values are NaN.
+    ``scipy.stats.ttest_rel``; with fewer than two pairs everything is NaN. When all the
+    differences are equal the t statistic is degenerate: (0, 0.5, 1) if they are all 0,
+    else (±inf, 0 or 1, 0).
     """
-    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
-    n = d.size
-    if n < 2:
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    if x.shape != y.shape:
+        raise ValueError(f"paired_t_test: {x.size} against {y.size} values")
+    d = x - y
+    if d.size < 2:
         return math.nan, math.nan, math.nan
-    mean, sd = float(d.mean()), float(d.std(ddof=1))
-    if sd == 0.0:
+    if np.all(d == d[0]):
+        mean = float(d[0])
         if mean == 0.0:
             return 0.0, 0.5, 1.0
         return math.copysign(math.inf, mean), (0.0 if mean > 0 else 1.0), 0.0
-    t = mean / (sd / math.sqrt(n))
-    two = _t_two_sided(t, n - 1)
-    one = two / 2.0 if t > 0 else 1.0 - two / 2.0
-    return t, one, two
+    with warnings.catch_warnings():  # nearly equal differences: scipy warns, the value holds
+        warnings.simplefilter("ignore", RuntimeWarning)
+        one = stats.ttest_rel(x, y, alternative="greater")
+        two = stats.ttest_rel(x, y, alternative="two-sided")
+    return float(one.statistic), float(one.pvalue), float(two.pvalue)
 
 
-def _ci(values: Sequence[float]) -> tuple[float, float]:
+def mean_ci(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and half-width of the 95 % Student-t confidence interval (NaN for one value)."""
     v = np.asarray(values, dtype=np.float64)
     if v.size < 2:
         return float(v.mean()), math.nan
-    half = t_quantile(0.975, v.size - 1) * float(v.std(ddof=1)) / math.sqrt(v.size)
+    half = float(stats.t.ppf(0.975, v.size - 1)) * float(v.std(ddof=1)) / math.sqrt(v.size)
     return float(v.mean()), half
+
+
+def parse_fitness(value: str | Sequence[str]) -> tuple[str, ...]:
+    """Read ``"both"``, one reading or a sequence of readings into a tuple of readings."""
+    if isinstance(value, str):
+        items: tuple[str, ...] = FITNESS_RULES if value == "both" else (value,)
+    else:
+        items = tuple(value)
+    if not items:
+        raise ConfigError("fitness: expected at least one reading")
+    for f in items:
+        if f not in FITNESS_RULES:
+            raise ConfigError(f"fitness: expected {', '.join(FITNESS_RULES)} or both, got {f!r}")
+    if len(set(items)) != len(items):
+        raise ConfigError(f"fitness: a reading is given twice ({', '.join(items)})")
+    return items
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReadingResult:
+    """Table 1 under one fitness reading: per-seed scores and the tests.
+
+    ``scores[controller][room][i]`` is the exploration % for ``seeds[i]``; controllers are
+    ``"case1"``, ``"case2"`` and the baselines' names, rooms are labels (``"Room 3"``).
+    ``averages[key][controller]`` is the per-seed average over the six rooms
+    (``key = AVERAGE``) or rooms 4-6 (``key = UNSEEN``). ``tests`` maps a room label,
+    ``AVERAGE`` or ``UNSEEN`` to (t, one-sided p case 1 > case 2, two-sided p);
+    ``distance[case]`` is the mean over the rooms of ``|mean across seeds - paper|``.
+    """
+
+    fitness: str
+    seeds: tuple[int, ...]
+    specs: tuple[str, ...]
+    rooms: tuple[str, ...]
+    scores: dict[str, dict[str, list[float]]]
+    averages: dict[str, dict[str, list[float]]]
+    tests: dict[str, tuple[float, float, float]]
+    distance: dict[int, float]
+    configs: dict[int, TrainConfig]
+    """Each case's config with the first seed (the template of every seed's run)."""
+    table: str
+    run_dirs: dict[str, list[Path]]
+    """``case -> run directory per seed``."""
+    trained: int
+    """How many of the runs trained (new or resumed) rather than being reused finished."""
+
+    def summary(self, controller: str, key: str = AVERAGE) -> tuple[float, float]:
+        """Mean across seeds and 95 % CI half-width of ``averages[key][controller]``."""
+        return mean_ci(self.averages[key][controller])
 
 
 @dataclass(frozen=True, kw_only=True)
 class ReproduceResult:
-    """Per-seed scores (exploration %, ``scores[controller][room][seed]``) and the tests.
-
-    Controllers are ``"case1"``, ``"case2"`` and the baselines' names; rooms are labels.
-    """
+    """``reproduce`` across readings: ``readings[fitness]`` in the order run."""
 
     seeds: tuple[int, ...]
-    rooms: tuple[str, ...]
-    scores: dict[str, dict[str, list[float]]]
-    tests: dict[str, tuple[float, float, float]]
-    """Room label or ``"average"`` -> (t, one-sided p case 1 > case 2, two-sided p)."""
+    fitness: tuple[str, ...]
+    readings: dict[str, ReadingResult]
     table: str
+    """``reproduce.md``: every reading's table and verdict lines."""
     out_dir: Path | None
 
 
+def finished_scores(
+    run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
+) -> dict[str, float] | None:
+    """Room label -> mean exploration % of a finished run's ``table.csv``, else ``None``.
+
+    A run is finished when its ``best.json`` and ``table.csv`` exist (both are written after
+    the last generation) and the table has the rooms ``test_rooms`` (specs, in order) with
+    ``test_trials`` trials each.
+    """
+    run = Path(run_dir)
+    if not (run / runs.BEST).is_file() or not (run / runs.TABLE_CSV).is_file():
+        return None
+    with (run / runs.TABLE_CSV).open(encoding="utf-8", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    try:
+        specs = tuple(r["spec"] for r in rows)
+        trials = {int(r["trials"]) for r in rows}
+        scores = {r["room"]: float(r["mean_pct"]) for r in rows}
+    except (KeyError, TypeError, ValueError):
+        return None
+    if specs != tuple(test_rooms) or trials != {test_trials}:
+        return None
+    return scores
+
+
 def _run_case(
-    case: int,
-    seed: int,
-    out: Path,
-    make: Callable[[int, int], TrainConfig],
-    callbacks: Callable[[int, int], Sequence[Any]],
+    run_dir: Path,
+    config: TrainConfig,
+    callbacks: Sequence[Any],
     threads: int | None,
-) -> TrainResult:
-    run_dir = out / f"case{case}-s{seed}"
-    config = make(case, seed)
-    cbs = callbacks(case, seed)
+) -> tuple[dict[str, float], bool]:
+    """Train, resume or reuse one run: (room label -> exploration %, trained?)."""
     if (run_dir / runs.CONFIG).exists():
         if read_run_config(run_dir) != config:
             raise ConfigError(
                 f"{run_dir}: holds a run with other settings; use another --out or remove it"
             )
-        return train(None, out_dir=run_dir, resume=True, callbacks=cbs, threads=threads)
-    return train(config, out_dir=run_dir, callbacks=cbs, threads=threads)
+        done = finished_scores(
+            run_dir, test_rooms=config.test_rooms, test_trials=config.test_trials
+        )
+        if done is not None:
+            return done, False
+        result = train(None, out_dir=run_dir, resume=True, callbacks=callbacks, threads=threads)
+    else:
+        result = train(config, out_dir=run_dir, callbacks=callbacks, threads=threads)
+    return {t.label: t.mean_pct for t in result.tests}, True
 
 
-def reproduce(
+def _configs(
+    fitness: str,
+    seeds: Sequence[int],
+    ga: Mapping[str, Any] | None,
+    generations: int | None,
+    fields: Mapping[str, Any],
+) -> dict[tuple[int, int], TrainConfig]:
+    for bad in ("fitness", "case", "seed", "schedule", "room", "test_rooms"):
+        if bad in fields:
+            raise ConfigError(f"reproduce: {bad!r} is fixed by reproduce (got {bad}=...)")
+    return {
+        (case, seed): build_config(
+            case=case, generations=generations, ga=ga, seed=seed, fitness=fitness, **fields
+        )
+        for seed in seeds
+        for case in (1, 2)
+    }
+
+
+def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
+    out = tuple(int(s) for s in seeds)
+    if not out:
+        raise ConfigError("seeds: expected at least one seed")
+    if len(set(out)) != len(out):
+        raise ConfigError("seeds: a seed is given twice")
+    return out
+
+
+def run_reading(
     seeds: Sequence[int],
     *,
     out_dir: str | Path,
+    fitness: str = "footprint",
     ga: Mapping[str, Any] | None = None,
     generations: int | None = None,
-    callbacks: Callable[[int, int], Sequence[Any]] = lambda case, seed: (),
+    callbacks: CallbackFactory = lambda fitness, case, seed: (),
     threads: int | None = None,
     **fields: Any,
-) -> ReproduceResult:
-    """Run case 1 and case 2 for every seed, score baselines, write the comparison.
+) -> ReadingResult:
+    """Run (or reuse) case 1 and case 2 for every seed under one reading; score and test.
 
-    Args:
-        seeds: the run seeds.
-        out_dir: folder for the runs, ``reproduce.json`` (the settings: seeds, both cases'
-            resolved configs with seed 0 as a template, aemrs version), ``reproduce.md`` and
-            ``reproduce.csv``.
-        ga: GAConfig fields to change for both cases (e.g. a smaller population).
-        generations: generations per room (default: the paper's 60 and 180).
-        callbacks: ``(case, seed) -> observers`` for each training run.
-        threads: evaluate's worker threads.
-        **fields: other TrainConfig fields (``trials``, ``test_trials``, ``steps``, ...).
-
+    The runs are ``out_dir/<fitness>/case{c}-s{seed}``; nothing else is written. The
+    arguments are those of :func:`reproduce`, with one reading.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-
-    def make(case: int, seed: int) -> TrainConfig:
-        return build_config(case=case, generations=generations, ga=ga, seed=seed, **fields)
-
-    template = make(1, 0)
-    runs.write_json(
-        out / "reproduce.json",
-        {
-            "format": "aemrs-reproduce",
-            "version": 1,
-            "aemrs_version": _core.__version__,
-            "seeds": [int(s) for s in seeds],
-            "case1": make(1, 0).to_dict(),
-            "case2": make(2, 0).to_dict(),
-            "baselines": list(_core.BASELINES),
-        },
-    )
+    seeds = _check_seeds(seeds)
+    fitness = parse_fitness(fitness)[0]
+    configs = _configs(fitness, seeds, ga, generations, fields)
+    template = configs[(1, seeds[0])]
+    root = Path(out_dir) / fitness
     specs = template.test_rooms
     labels = tuple(room_label(s) for s in specs)
-    names = ("case1", "case2", *_core.BASELINES)
+    names = (*CASES, *_core.BASELINES)
     scores: dict[str, dict[str, list[float]]] = {n: {lb: [] for lb in labels} for n in names}
+    dirs: dict[str, list[Path]] = {c: [] for c in CASES}
+    trained = 0
     for seed in seeds:
         for case in (1, 2):
-            result = _run_case(case, seed, out, make, callbacks, threads)
-            for t in result.tests:
-                scores[f"case{case}"][t.label].append(t.mean_pct)
+            run_dir = root / f"case{case}-s{seed}"
+            got, did_train = _run_case(
+                run_dir, configs[(case, seed)], callbacks(fitness, case, seed), threads
+            )
+            trained += did_train
+            dirs[f"case{case}"].append(run_dir)
+            for lb in labels:
+                scores[f"case{case}"][lb].append(got[lb])
         for name in _core.BASELINES:
             tests = test_baseline(
                 name,
@@ -205,67 +290,216 @@ def reproduce(
                 seed=seed,
                 steps=template.steps,
                 noise=template.noise,
+                noise_model=template.noise_model,
+                fitness=fitness,
             )
             for t in tests:
                 scores[name][t.label].append(t.mean_pct)
+    unseen = tuple(room_label(s) for s in UNSEEN_ROOMS)
+    averages = {
+        AVERAGE: {n: _mean_over(scores[n], labels) for n in names},
+        UNSEEN: {n: _mean_over(scores[n], unseen) for n in names},
+    }
     tests = {lb: paired_t_test(scores["case1"][lb], scores["case2"][lb]) for lb in labels}
-    avg = {n: np.mean([scores[n][lb] for lb in labels], axis=0) for n in names}
-    tests["average"] = paired_t_test(avg["case1"], avg["case2"])
-    table = _table(tuple(seeds), specs, labels, names, scores, avg, tests)
+    for key in (AVERAGE, UNSEEN):
+        tests[key] = paired_t_test(averages[key]["case1"], averages[key]["case2"])
+    distance = {
+        case: float(
+            np.mean(
+                [
+                    abs(
+                        mean_ci(scores[f"case{case}"][room_label(s)])[0] - PAPER_TABLE[case][int(s)]
+                    )
+                    for s in specs
+                ]
+            )
+        )
+        for case in (1, 2)
+    }
+    partial = ReadingResult(
+        fitness=fitness,
+        seeds=seeds,
+        specs=specs,
+        rooms=labels,
+        scores=scores,
+        averages=averages,
+        tests=tests,
+        distance=distance,
+        configs={1: template, 2: configs[(2, seeds[0])]},
+        table="",
+        run_dirs=dirs,
+        trained=trained,
+    )
+    return _with_table(partial)
+
+
+def _mean_over(per_room: Mapping[str, list[float]], labels: Sequence[str]) -> list[float]:
+    return [float(x) for x in np.mean([per_room[lb] for lb in labels], axis=0)]
+
+
+def reproduce(
+    seeds: Sequence[int],
+    *,
+    out_dir: str | Path,
+    fitness: str | Sequence[str] = FITNESS_RULES,
+    ga: Mapping[str, Any] | None = None,
+    generations: int | None = None,
+    callbacks: CallbackFactory = lambda fitness, case, seed: (),
+    threads: int | None = None,
+    **fields: Any,
+) -> ReproduceResult:
+    """Run case 1 and case 2 for every seed and reading, score baselines, write the tables.
+
+    Args:
+        seeds: the run seeds.
+        out_dir: folder for the runs (``<reading>/case{c}-s{seed}``), ``reproduce.json``
+            (the settings: seeds, readings, each reading's two resolved configs with the
+            first seed as a template, aemrs version), ``reproduce.md`` and ``reproduce.csv``.
+        fitness: the readings to run (``"both"``, one of ``aemrs.FITNESS_RULES`` or a
+            sequence of them); default both.
+        ga: GAConfig fields to change for both cases (e.g. a smaller population).
+        generations: generations per room (default: the paper's 60 and 180).
+        callbacks: ``(reading, case, seed) -> observers`` for each training run.
+        threads: evaluate's worker threads (the results do not depend on it).
+        **fields: other TrainConfig fields for both cases (``trials``, ``test_trials``,
+            ``steps``, ``noise``, ``noise_model``, ``select``); the test rooms are the six.
+
+    Raises:
+        ConfigError: bad settings (before any run starts), or a run directory holding a run
+            with other settings.
+        TrainInterrupted: Ctrl-C during a run (finished runs and the checkpoint are kept).
+
+    """
+    seeds = _check_seeds(seeds)
+    readings = parse_fitness(fitness)
+    configs = {f: _configs(f, seeds, ga, generations, fields) for f in readings}
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    runs.write_json(
+        out / "reproduce.json",
+        {
+            "format": "aemrs-reproduce",
+            "version": 2,
+            "aemrs_version": _core.__version__,
+            "seeds": list(seeds),
+            "fitness": list(readings),
+            "readings": {
+                f: {f"case{c}": configs[f][(c, seeds[0])].to_dict() for c in (1, 2)}
+                for f in readings
+            },
+            "baselines": list(_core.BASELINES),
+        },
+    )
+    results = {
+        f: run_reading(
+            seeds,
+            out_dir=out,
+            fitness=f,
+            ga=ga,
+            generations=generations,
+            callbacks=callbacks,
+            threads=threads,
+            **fields,
+        )
+        for f in readings
+    }
+    table = "\n".join(
+        [f"# Table 1 across {len(seeds)} seed(s), {_plural(readings)}", ""]
+        + [results[f].table for f in readings]
+    )
     runs.atomic_write_text(out / "reproduce.md", table)
-    runs.atomic_write_text(out / "reproduce.csv", _csv(tuple(seeds), labels, names, scores))
+    runs.atomic_write_text(out / "reproduce.csv", _csv(results))
     return ReproduceResult(
-        seeds=tuple(seeds), rooms=labels, scores=scores, tests=tests, table=table, out_dir=out
+        seeds=seeds, fitness=readings, readings=results, table=table, out_dir=out
     )
 
 
-def _fmt(values: Sequence[float]) -> str:
-    mean, half = _ci(values)
+def _plural(readings: Sequence[str]) -> str:
+    if len(readings) == 1:
+        return f"fitness reading {readings[0]}"
+    return "fitness readings " + " and ".join(readings)
+
+
+def fmt_ci(values: Sequence[float]) -> str:
+    """``"mean ± half"`` (one decimal) of the 95 % CI across ``values``."""
+    mean, half = mean_ci(values)
     return f"{mean:.1f}" if math.isnan(half) else f"{mean:.1f} ± {half:.1f}"
 
 
-def _p(x: float) -> str:
+def fmt_p(x: float) -> str:
+    """A p-value with two significant digits (``n/a`` for NaN)."""
     return "n/a" if math.isnan(x) else (f"{x:.2g}" if x >= 1e-4 else f"{x:.1e}")
 
 
-def _table(seeds, specs, labels, names, scores, avg, tests) -> str:
-    head = ["room", *names, "paper case 1", "paper case 2", "p (case 1 > case 2)"]
+def _display(name: str) -> str:
+    return f"case {name[-1]}" if name in CASES else name
+
+
+def verdict(result: ReadingResult, key: str) -> str:
+    """One line: does case 1 beat case 2 on ``key`` (``AVERAGE`` or ``UNSEEN``) at 5 %?"""
+    t, one, two = result.tests[key]
+    c1 = float(np.mean(result.averages[key]["case1"]))
+    c2 = float(np.mean(result.averages[key]["case2"]))
+    sig = not math.isnan(one) and one < 0.05
+    what = "beats" if sig else "does not significantly beat"
+    where = (
+        "the average over the six test rooms"
+        if key == AVERAGE
+        else "the average over rooms 4-6 (trained on by neither case)"
+    )
+    return (
+        f"Case 1 ({c1:.1f}%) {what} case 2 ({c2:.1f}%) on {where}: paired t = {t:.3g}, "
+        f"one-sided p = {fmt_p(one)}, two-sided p = {fmt_p(two)} (n = {len(result.seeds)} seeds)."
+    )
+
+
+def _with_table(r: ReadingResult) -> ReadingResult:
+    names = (*CASES, *_core.BASELINES)
+    head = ["room", *map(_display, names), "paper case 1", "paper case 2", "p (case 1 > case 2)"]
     lines = [
-        f"Exploration % of the chosen individual, mean ± 95% CI across {len(seeds)} "
-        f"seed(s) ({', '.join(map(str, seeds))}); p: one-sided paired t-test across seeds.",
+        f"## Fitness reading: {r.fitness}",
+        "",
+        f"Exploration % of the chosen individual, mean ± 95% CI across {len(r.seeds)} "
+        f"seed(s) ({', '.join(map(str, r.seeds))}), {r.configs[1].test_trials} test trials "
+        "per room and seed; p: one-sided paired t-test across seeds (H1: case 1 explores "
+        "more than case 2).",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
     ]
-    for spec, lb in zip(specs, labels, strict=True):
-        paper = [f"{PAPER_TABLE[c][int(spec)]:.1f}" if spec.isdigit() else "" for c in (1, 2)]
-        cells = [lb, *(_fmt(scores[n][lb]) for n in names), *paper, _p(tests[lb][1])]
+    for spec, lb in zip(r.specs, r.rooms, strict=True):
+        paper = [f"{PAPER_TABLE[c][int(spec)]:.1f}" for c in (1, 2)]
+        cells = [lb, *(fmt_ci(r.scores[n][lb]) for n in names), *paper, fmt_p(r.tests[lb][1])]
         lines.append("| " + " | ".join(cells) + " |")
-    paper_avg = [
-        f"{np.mean([PAPER_TABLE[c][int(s)] for s in specs]):.1f}"
-        if all(s.isdigit() for s in specs)
-        else ""
-        for c in (1, 2)
-    ]
-    cells = ["average", *(_fmt(avg[n]) for n in names), *paper_avg, _p(tests["average"][1])]
-    lines.append("| " + " | ".join(cells) + " |")
-    t, one, two = tests["average"]
-    c1, c2 = float(np.mean(avg["case1"])), float(np.mean(avg["case2"]))
-    verdict = "beats" if (not math.isnan(one) and one < 0.05) else "does not significantly beat"
+    for key, label, rooms in ((AVERAGE, "average", r.specs), (UNSEEN, "rooms 4-6", UNSEEN_ROOMS)):
+        paper = [f"{np.mean([PAPER_TABLE[c][int(s)] for s in rooms]):.1f}" for c in (1, 2)]
+        cells = [
+            label,
+            *(fmt_ci(r.averages[key][n]) for n in names),
+            *paper,
+            fmt_p(r.tests[key][1]),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",
-        f"Case 1 ({c1:.1f}%) {verdict} case 2 ({c2:.1f}%) on the average over the test "
-        f"rooms: paired t = {t:.3g}, one-sided p = {_p(one)}, two-sided p = {_p(two)} "
-        f"(n = {len(seeds)} seeds).",
+        f"Mean |ours - paper| over the six rooms: case 1 {r.distance[1]:.1f}, "
+        f"case 2 {r.distance[2]:.1f} percentage points.",
+        "",
+        verdict(r, AVERAGE),
+        "",
+        verdict(r, UNSEEN),
     ]
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return dataclasses.replace(r, table=text)
 
 
-def _csv(seeds, labels, names, scores) -> str:
+def _csv(results: Mapping[str, ReadingResult]) -> str:
     buf = io.StringIO()
-    buf.write("controller,room,seed,exploration_pct\n")
-    for n in names:
-        for lb in labels:
-            for s, v in zip(seeds, scores[n][lb], strict=True):
-                buf.write(f'{n},"{lb}",{s},{v!r}\n')
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["fitness", "controller", "room", "seed", "exploration_pct"])
+    for f, r in results.items():
+        for n, per_room in r.scores.items():
+            for lb in r.rooms:
+                for s, v in zip(r.seeds, per_room[lb], strict=True):
+                    w.writerow([f, n, lb, s, repr(v)])
     return buf.getvalue()

@@ -7,7 +7,10 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
   (individual ``i`` then draws from the simulator's own ``(seed, i)`` stream);
 * ``derive(seed, TEST, r)``: the test trials of the chosen individual in room ``r``;
 * ``derive(seed, BASELINE, b, r)``: baseline controller ``b`` in room ``r``;
-* ``generator(seed, INIT)``: the initial population.
+* ``generator(seed, INIT)``: the initial population;
+* ``CMAES`` (the CMA-ES reference, ``aemrs.cmaes``): ``generator(seed, CMAES, 0)`` its start
+  point, ``generator(seed, CMAES, 1)`` its normal draws, ``derive(seed, CMAES, 2, g, r)``
+  the simulator seed of CMA generation ``g`` in training room ``r``.
 
 Because each generation has its own stream, a resumed run needs no saved RNG state.
 """
@@ -16,13 +19,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BASELINE", "EVAL", "GA", "INIT", "TEST", "check_seed", "derive", "generator"]
+__all__ = ["BASELINE", "CMAES", "EVAL", "GA", "INIT", "TEST", "check_seed", "derive", "generator"]
 
 INIT = 0
 GA = 1
 EVAL = 2
 TEST = 3
 BASELINE = 4
+CMAES = 5
 
 _MAX_SEED = 2**64 - 1
 

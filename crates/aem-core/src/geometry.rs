@@ -235,8 +235,11 @@ impl Geometry {
                 if block == 0.0 && self.shapes[k].is_left_by(centre, dir) {
                     continue; // overlapping it by more than the tolerance already: may leave
                 }
+                // The contact comes no later than the block. A disc at exact contact has its
+                // centre on the grown shape's boundary, where the cast may miss or report the
+                // far side: it is then touching, and cannot move into the shape at all.
                 let contact = self.contact[k].ray_distance(centre, dir, free);
-                free = free.min(contact.unwrap_or(block).max(0.0));
+                free = free.min(contact.filter(|&c| c <= block).unwrap_or(0.0).max(0.0));
             }
         }
         free

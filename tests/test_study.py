@@ -1,0 +1,206 @@
+"""``aemrs study`` (tiny settings) and the CMA-ES reference, as a user runs them."""
+
+import csv
+import dataclasses
+import json
+import re
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy import stats
+
+import aemrs
+from aemrs import cmaes, runs
+from aemrs.cli import cli
+
+pytest.importorskip("cma")
+pytest.importorskip("matplotlib")
+
+TINY = [
+    "--seeds", "2", "--confirm-seeds", "3", "--population", "12", "--elites", "2",
+    "--partners", "3", "--generations", "2", "--steps", "60", "--test-trials", "2",
+    "--cma-episodes", "144", "--cma-popsize", "8", "--quiet",
+]  # fmt: skip
+
+
+def invoke(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+
+
+def fails(*args, message):
+    res = invoke(*args)
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    errors = [ln for ln in res.stderr.splitlines() if ln.startswith("Error:")]
+    assert len(errors) == 1 and message in errors[0], res.stderr
+    return res
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory):
+    root = tmp_path_factory.mktemp("study")
+    paths = {"out": root / "runs", "doc": root / "docs" / "fidelity.md",
+             "figure": root / "docs" / "img" / "fidelity.png"}  # fmt: skip
+    args = ["study", *TINY, *(x for k, p in paths.items() for x in (f"--{k}", p))]
+    res = invoke(*args)
+    assert res.exit_code == 0, res.output
+    return paths, args, res
+
+
+def _row(doc, title):
+    line = next(ln for ln in doc.splitlines() if ln.startswith(f"| {title} "))
+    return [c.strip() for c in line.strip("|").split("|")]
+
+
+def _table_means(run_dir, rooms=range(1, 7)):
+    with (run_dir / runs.TABLE_CSV).open() as fh:
+        by_room = {r["room"]: float(r["mean_pct"]) for r in csv.DictReader(fh)}
+    return float(np.mean([by_room[f"Room {n}"] for n in rooms]))
+
+
+def _ci(values):
+    mean, half = np.mean(values), stats.t.ppf(0.975, len(values) - 1) * stats.sem(values)
+    return f"{mean:.1f} ± {half:.1f}"
+
+
+def test_study_writes_the_doc_and_the_figure(made):
+    paths, _, res = made
+    doc = paths["doc"].read_text()
+    base = re.search(r"here \*\*(\w+)\*\*", doc).group(1)
+    assert base in aemrs.FITNESS_RULES
+    for title in ("fitness footprint", "fitness centre", "noise additive", "crossover one-point",
+                  "scheme literal", "trials 3", "select best-ever",
+                  "CMA-ES generalist (reference)", "paper (one run per case)"):  # fmt: skip
+        assert doc.count(f"| {title}") == 1, title
+    assert f"| fitness {base} (base) |" in doc
+    assert "76.5" in doc and "61.7" in doc
+    assert "![" in doc and "(img/fidelity.png)" in doc
+    assert f"## Confirmation: case 1 against case 2, {base} reading, 3 seeds" in doc
+    assert "## Conclusion" in doc and res.stdout and res.stdout.strip() in doc
+    assert f"aemrs {aemrs.__version__}" in doc and "aemrs study --seeds 2" in doc
+    assert "of wall time" in doc
+    png = paths["figure"].read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+    import matplotlib.image
+
+    image = matplotlib.image.imread(paths["figure"])
+    assert image.shape[0] > 400 and image.shape[1] > 700 and image.std() > 0.05
+
+
+def test_doc_numbers_are_the_run_dirs_tables(made):
+    paths, _, _ = made
+    doc = paths["doc"].read_text()
+    out = paths["out"]
+    base = re.search(r"here \*\*(\w+)\*\*", doc).group(1)
+    for title, root in (
+        ("fitness footprint", out / "footprint"),
+        ("scheme literal", out / "scheme-literal" / base),
+    ):
+        cells = _row(doc, title)
+        per_case = {}
+        for case in (1, 2):
+            per_case[case] = [_table_means(root / f"case{case}-s{s}") for s in (0, 1)]
+            assert cells[1 + case] == _ci(per_case[case]), (title, case)
+        p = stats.ttest_rel(per_case[1], per_case[2], alternative="greater").pvalue
+        assert cells[6] == aemrs.reproduce.fmt_p(p)
+        unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
+                  for c in (1, 2)}  # fmt: skip
+        p = stats.ttest_rel(unseen[1], unseen[2], alternative="greater").pvalue
+        assert cells[7] == aemrs.reproduce.fmt_p(p)
+        assert cells[8] == "2"
+    # the CMA-ES row: its six-room average over the seeds' table.csv files
+    cma = [_table_means(out / "cmaes" / base / f"s{s}") for s in (0, 1)]
+    assert _row(doc, "CMA-ES generalist (reference)")[2] == _ci(cma)
+
+
+def test_rerunning_the_study_trains_nothing(made):
+    paths, args, _ = made
+    files = sorted(paths["out"].rglob(runs.HISTORY)) + sorted(paths["out"].rglob(runs.BEST))
+    assert len(files) == 2 * (7 * 4 + 2 + 2)  # 7 rows x 4 runs, 2 more confirmation runs, 2 CMA
+    before = {p: p.stat().st_mtime_ns for p in files}
+    old = paths["doc"].read_text()
+    res = invoke(*args)
+    assert res.exit_code == 0, res.output
+    assert {p: p.stat().st_mtime_ns for p in files} == before
+    new = paths["doc"].read_text()
+    assert "it trained 0 of the 30 GA runs and 0 of the 2 CMA-ES runs" in new
+    strip = re.compile(r"This invocation took .*")  # the wall time and the work done differ
+    assert strip.sub("", new) == strip.sub("", old)
+
+
+def test_study_bad_options_exit_2(tmp_path):
+    out = ["--out", tmp_path / "r", "--doc", tmp_path / "f.md", "--figure", tmp_path / "f.png"]
+    fails("study", *out, "--seeds", "3", "--confirm-seeds", "2", message="--confirm-seeds")
+    fails("study", *TINY, "--out", tmp_path / "r", "--doc", tmp_path / "f.md",
+          "--figure", tmp_path / "f.jpg", message=".png")  # fmt: skip
+    fails("study", *out, "--population", "1", message="population")
+    fails("study", *out, "--cma-episodes", "10", message="cma episodes")
+    fails("study", *out, "--doc", tmp_path, message="directory")
+    fails("study", *out, "--seeds", "0", message="--seeds")
+    assert not (tmp_path / "r").exists()  # nothing ran
+
+
+# --------------------------------------------------------------------------- CMA-ES
+
+
+def test_cmaes_budget_seeding_and_replay(tmp_path):
+    config = cmaes.CmaConfig(seed=3, episodes=6 * 8 * 3 + 5, popsize=8, steps=60, test_trials=2)
+    assert config.generations == 3 and config.episodes_used == 144
+    np.random.seed(1)
+    first = cmaes.run(config, out_dir=tmp_path / "a")
+    np.random.seed(2)  # numpy's global RNG plays no part
+    np.random.rand(50)
+    second = cmaes.run(config)
+    assert np.array_equal(first.genome, second.genome) and first.scores == second.scores
+    assert first.trained and first.generation == 2
+    history = runs.read_history(tmp_path / "a" / runs.HISTORY)
+    assert [r["generation"] for r in history] == [0, 1, 2]
+    assert history[-1]["best"] == first.fitness
+    # the saved genome is tested like a trained individual, and eval reproduces the table
+    genome, doc = runs.load_genome(tmp_path / "a" / runs.BEST)
+    tests = aemrs.test_genome(genome, [str(n) for n in range(1, 7)], trials=2, seed=3,
+                              steps=60, fitness="footprint")  # fmt: skip
+    assert [t.mean_pct for t in tests] == list(first.scores.values())
+    assert doc["config"]["optimizer"] == "cma-es"
+    res = invoke("eval", tmp_path / "a" / runs.BEST, "--trials", "2", "--out", tmp_path / "e")
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "e" / runs.TABLE_CSV).read_text() == (
+        tmp_path / "a" / runs.TABLE_CSV
+    ).read_text()
+    # reused when finished; refused when the settings differ
+    mtime = (tmp_path / "a" / runs.HISTORY).stat().st_mtime_ns
+    again = cmaes.run(config, out_dir=tmp_path / "a")
+    assert not again.trained and again.scores == first.scores
+    assert (tmp_path / "a" / runs.HISTORY).stat().st_mtime_ns == mtime
+    settings = json.loads((tmp_path / "a" / cmaes.SETTINGS).read_text())
+    assert cmaes.CmaConfig.from_dict(settings["config"]) == config
+    with pytest.raises(aemrs.ConfigError, match="other settings"):
+        cmaes.run(dataclasses.replace(config, rooms=("1",)), out_dir=tmp_path / "a")
+
+
+def test_cmaes_candidates_are_scored_with_one_evaluate_per_room(monkeypatch):
+    calls = []
+    real = aemrs._core.evaluate
+
+    def spy(genomes, room, **kw):
+        calls.append(np.asarray(genomes).shape)
+        return real(genomes, room, **kw)
+
+    monkeypatch.setattr(aemrs._core, "evaluate", spy)
+    cmaes.optimise(cmaes.CmaConfig(episodes=6 * 8 * 2, popsize=8, steps=30))
+    assert calls == [(8, aemrs.GENOME_SIZE)] * 12  # 2 generations x 6 rooms
+
+
+@pytest.mark.parametrize(
+    ("command", "target"),
+    [("study", "aemrs.study.study"), ("reproduce", "aemrs.reproduce.reproduce")],
+)
+def test_ctrl_c_exits_130(command, target, monkeypatch, tmp_path):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(target, interrupted)
+    res = invoke(command, "--out", tmp_path / "r", "--quiet")
+    assert res.exit_code == 130, res.output
+    assert "Run the same command to continue" in res.stderr
