@@ -193,3 +193,21 @@ def test_train_eval_replay_under_the_centre_reading(tmp_path):
                 "footprint")  # fmt: skip
     assert other.stdout != table
     fails("train", "--fitness", "area", "--out", tmp_path / "x", message="'area'")
+
+
+def test_eval_with_no_options_reproduces_the_runs_table(trained, tmp_path):
+    out, _ = trained
+    table_md = (out / runs.TABLE_MD).read_text()
+    table_csv = (out / runs.TABLE_CSV).read_text()
+    res = run("eval", out / runs.BEST, "--out", tmp_path / "e")
+    assert res.stdout == table_md  # the run's test rooms (1, 2), 2 trials, its seed and steps
+    assert (tmp_path / "e" / runs.TABLE_CSV).read_text() == table_csv
+    # one room of the run: the same row as in the run's table, not room 1's stream
+    rows = {r.split(",")[0]: r for r in table_csv.splitlines()[1:]}
+    run("eval", out / runs.BEST, "--rooms", "2", "--out", tmp_path / "two")
+    (row,) = (tmp_path / "two" / runs.TABLE_CSV).read_text().splitlines()[1:]
+    assert row == rows["Room 2"]
+    # eval never overwrites a run's own files
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    fails("eval", out / runs.BEST, "--out", out, message="never overwrites")
+    assert before == {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}

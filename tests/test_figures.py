@@ -130,10 +130,13 @@ def test_replay_command(run_dir, tmp_path):
     best = str(run_dir / "best.json")
     res = runner.invoke(replay_cmd, [best, "--room", "3", "--rerun", str(out)])
     assert res.exit_code == 0, res.output
-    assert "Room 3, trial 0" in res.output and "test room 2" in res.output
-    # the default replay is the run's test trial 0 in that room: same fitness as table.csv's
+    assert "Room 3, trial 0" in res.output and "the run's test seed" in res.output
+    # the default replay is the run's test trial 0 in that room, with table.csv's test seed
     genome, doc = aemrs.runs.load_genome(best)
-    seed = aemrs.seeding.derive(doc["seed"], aemrs.seeding.TEST, 2)
+    with (run_dir / "table.csv").open() as fh:
+        table = {row["room"]: row for row in csv.DictReader(fh)}
+    seed = int(table["Room 3"]["test_seed"])
+    assert seed == aemrs.seeding.test_seed(doc["seed"], aemrs.Room.bundled(3))
     ep = aemrs.rollout(genome, aemrs.Room.bundled(3), seed=seed, index=0, steps=400)
     assert f"{100 * ep.fitness:.1f} % explored" in res.output
     assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{seed}-0"

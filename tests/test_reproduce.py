@@ -90,7 +90,7 @@ def test_reproduce_small(tmp_path):
     # baselines follow the seeding contract, under the same reading
     room = aemrs.Room.bundled(2)
     b = aemrs.BASELINES.index("bouncer")
-    s = seeding.derive(3, seeding.BASELINE, b, 1)
+    s = seeding.baseline_seed(3, b, room)
     fits = [
         aemrs.rollout_baseline("bouncer", room, steps=60, seed=s, index=j, fitness="centre").fitness
         for j in range(2)

@@ -205,8 +205,8 @@ def test_tests_follow_the_seeding_contract():
     cfg = small(seed=5)
     result = train(cfg)
     assert [t.label for t in result.tests] == ["Room 1", "Room 3"]
-    for r, t in enumerate(result.tests):
-        assert t.test_seed == seeding.derive(5, seeding.TEST, r)
+    for t in result.tests:
+        assert t.test_seed == seeding.derive(5, seeding.TEST, *seeding.room_key(t.room))
         assert t.fitness.shape == (3,)
         for j in range(3):
             ep = aemrs.rollout(result.best_genome, t.room, seed=t.test_seed, index=j, steps=150)
@@ -324,3 +324,18 @@ def test_checkpoint_with_best_so_far_across_stages_is_refused(monkeypatch, tmp_p
     runs.save_checkpoint(out / runs.CHECKPOINT, state, arrays)
     with pytest.raises(ConfigError, match="older aemrs"):
         train(None, out_dir=out, resume=True)
+
+
+def test_a_rooms_test_stream_depends_on_the_room_not_its_position():
+    """Scoring a subset of the test rooms, in any order, gives the same rows (exact eval)."""
+    cfg = small(seed=5)
+    result = train(cfg)
+    full = {t.label: t for t in result.tests}
+    (only,) = evaluation.test_genome(result.best_genome, ["3"], trials=3, seed=5, steps=150)
+    assert only.test_seed == full["Room 3"].test_seed
+    np.testing.assert_array_equal(only.fitness, full["Room 3"].fitness)
+    # the key is the room's content: a copy of bundled room 3 in a file is the same room
+    assert seeding.room_key(aemrs.Room.bundled(3)) == seeding.room_key(
+        aemrs.Room.from_toml(aemrs.Room.bundled(3).to_toml(), source="copy")
+    )
+    assert seeding.room_key(aemrs.Room.bundled(3)) != seeding.room_key(aemrs.Room.bundled(4))

@@ -229,9 +229,10 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 
 @cli.command("eval")
 @click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
-@click.option("--rooms", multiple=True, help="Rooms to test in: 1..6 or TOML files [1..6].")
-@click.option("--trials", type=click.IntRange(min=1), default=10, show_default=True)
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Test seed [the genome's].")
+@click.option("--rooms", multiple=True,
+              help="Rooms to test in: 1..6 or TOML files [the run's test rooms].")  # fmt: skip
+@click.option("--trials", type=click.IntRange(min=1), help="Trials per room [the run's].")
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Run seed [the genome's].")
 @click.option("--steps", type=click.IntRange(min=1), help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS),
@@ -244,16 +245,34 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
     help="Write table.csv, table.md, eval.json (settings) here.",
 )
 def eval_command(genome_file: str, **o: Any) -> None:
-    """Test a saved genome (a run's best.json) in rooms: exploration % per room."""
+    """Test a saved genome (a run's best.json) in rooms: exploration % per room.
+
+    With no options it scores the run's own test (its rooms, trials, steps, noise, fitness
+    reading and seed) and prints exactly the run's table.md; a subset of rooms gives the
+    same rows (each room's test stream depends on the room alone).
+    """
+    from aemrs import runs
     from aemrs.config import parse_rooms
     from aemrs.evaluation import test_genome, write_tables
     from aemrs.runs import load_genome
 
     genome, doc = load_genome(genome_file)
     saved = doc.get("config") if isinstance(doc.get("config"), dict) else {}
-    specs = parse_rooms(",".join(o["rooms"]), where="--rooms") if o["rooms"] else None
-    if specs is None:
-        specs = tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
+    if o["out"] and any((Path(o["out"]) / f).exists() for f in (runs.CONFIG, runs.BEST)):
+        raise UserError(
+            f"--out {o['out']}: holds a run; eval never overwrites a run's files, "
+            "choose another folder"
+        )
+    if o["rooms"]:
+        specs = parse_rooms(",".join(o["rooms"]), where="--rooms")
+    else:
+        rooms = saved.get("test_rooms") or [str(n) for n in range(1, BUNDLED_ROOMS + 1)]
+        if not isinstance(rooms, list) or not all(isinstance(r, str) for r in rooms):
+            raise UserError(f"{genome_file}: field 'config.test_rooms': expected room specs")
+        specs = parse_rooms(",".join(rooms), where=f"{genome_file}: config.test_rooms")
+    trials = o["trials"] or saved.get("test_trials", 10)
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise UserError(f"{genome_file}: field 'config.test_trials': expected an integer >= 1")
     seed = o["seed"] if o["seed"] is not None else doc.get("seed", 0)
     steps = o["steps"] or saved.get("steps", 1000)
     noise = o["noise"] if o["noise"] is not None else saved.get("noise", True)
@@ -263,7 +282,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
         raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
     case = saved.get("case")
     tests = test_genome(
-        genome, specs, trials=o["trials"], seed=seed, steps=steps, noise=noise,
+        genome, specs, trials=trials, seed=seed, steps=steps, noise=noise,
         noise_model=noise_model, fitness=fitness, case=case if case in (1, 2) else None,
         threads=o["threads"],
     )  # fmt: skip
@@ -282,7 +301,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
                 "genome_file": str(Path(genome_file).resolve()),
                 "genome": genome.tolist(),
                 "rooms": list(specs),
-                "trials": o["trials"],
+                "trials": trials,
                 "seed": seed,
                 "steps": steps,
                 "noise": noise,

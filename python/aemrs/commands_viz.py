@@ -60,17 +60,15 @@ def _user_errors(what: str) -> Iterator[None]:
         raise click.UsageError(f"{name}: {exc.strerror or exc}") from None
 
 
-def _default_seed(doc: dict[str, Any], spec: str) -> tuple[int, str]:
-    """Return the run's test seed for ``spec`` when it is one of its test rooms, else 0."""
+def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
+    """Return the run's test seed for ``room`` (as ``aemrs eval`` scores it), else 0."""
     from aemrs import seeding
 
     config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
-    rooms = [str(r) for r in config.get("test_rooms", [])]
     seed = doc.get("seed", config.get("seed"))
-    if isinstance(seed, int) and spec in rooms:
-        r = rooms.index(spec)
-        return seeding.derive(seed, seeding.TEST, r), f"test room {r} of the run (seed {seed})"
-    return 0, "seed 0 (the room is not one of the run's test rooms)"
+    if isinstance(seed, int) and not isinstance(seed, bool):
+        return seeding.test_seed(seed, room), f"the run's test seed for the room (run seed {seed})"
+    return 0, "seed 0 (the genome file names no run seed)"
 
 
 @click.command("replay")
@@ -151,7 +149,7 @@ def replay(
         fitness = fitness or str(config.get("fitness", "footprint"))
         where = "--seed"
         if seed is None:
-            seed, where = _default_seed(doc, spec)
+            seed, where = _default_seed(doc, room)
         episode = aemrs.rollout(
             genome, room, seed=seed, index=trial, steps=steps, noise=noise,
             noise_model=noise_model, fitness=fitness,

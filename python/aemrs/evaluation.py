@@ -1,10 +1,11 @@
 """Testing a controller in rooms: the paper's Table 1.
 
-Trial ``j`` of a genome in test room ``r`` (0-based position in the list of test rooms)
-is ``rollout(genome, room, seed=seeding.derive(run_seed, seeding.TEST, r), index=j)``; all
+Trial ``j`` of a genome in a test room is
+``rollout(genome, room, seed=seeding.test_seed(run_seed, room), index=j)`` (the stream is
+keyed by the room's content, not by its position in the list of test rooms); all
 ``k`` trials are computed at once with ``evaluate(np.tile(genome, (k, 1)), room, seed=...)``
 (bit-identical by the core's contract). Baseline ``b`` (position in ``aemrs.BASELINES``)
-uses ``seeding.derive(run_seed, seeding.BASELINE, b, r)`` the same way.
+uses ``seeding.baseline_seed(run_seed, b, room)`` the same way.
 """
 
 from __future__ import annotations
@@ -115,7 +116,8 @@ def test_genome(
 
     Args:
         genome: the (57,) controller.
-        rooms: room specs (``"1".."6"`` or TOML paths), in order (the order fixes seeds).
+        rooms: room specs (``"1".."6"`` or TOML paths); each room's test stream depends on
+            the room alone, so any subset or order gives the same rows.
         trials: episodes per room (k).
         seed: the run seed the test seeds derive from.
         steps: steps per episode.
@@ -128,9 +130,9 @@ def test_genome(
     """
     g = np.asarray(genome, dtype=np.float64).reshape(1, -1)
     out = []
-    for r, spec in enumerate(rooms):
+    for spec in rooms:
         room = load_room(spec)
-        test_seed = seeding.derive(seed, seeding.TEST, r)
+        test_seed = seeding.test_seed(seed, room)
         fit = _core.evaluate(
             np.tile(g, (trials, 1)),
             room,
@@ -159,9 +161,9 @@ def test_baseline(
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     b = list(_core.BASELINES).index(name)
     out = []
-    for r, spec in enumerate(rooms):
+    for spec in rooms:
         room = load_room(spec)
-        test_seed = seeding.derive(seed, seeding.BASELINE, b, r)
+        test_seed = seeding.baseline_seed(seed, b, room)
         fit = np.array(
             [
                 _core.rollout_baseline(

@@ -397,10 +397,8 @@ def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
     """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv."""
     from aemrs.config import load_room, room_label
 
-    return [
-        (room_label(spec), load_room(spec), seeding.derive(config.seed, seeding.TEST, r))
-        for r, spec in enumerate(config.test_rooms)
-    ]
+    rooms = [(room_label(spec), load_room(spec)) for spec in config.test_rooms]
+    return [(label, room, seeding.test_seed(config.seed, room)) for label, room in rooms]
 
 
 test_panels.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
@@ -410,7 +408,7 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
     """Write ``figures/paths.png`` and ``figures/fitness.png`` for a finished run directory.
 
     The test paths are rebuilt from ``best.json`` and ``config.json``: test room ``r`` uses
-    ``seeding.derive(seed, seeding.TEST, r)``, trial 0, as in ``aemrs.evaluation``.
+    ``seeding.test_seed(seed, room)``, trial 0, as in ``aemrs.evaluation``.
 
     Args:
         run_dir: A run directory written by ``aemrs train``.

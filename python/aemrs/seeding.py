@@ -5,8 +5,11 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
 * ``generator(seed, GA, g)``: the GA's choices in generation ``g``;
 * ``derive(seed, EVAL, g, t)``: the simulator seed of generation ``g``, trial ``t``
   (individual ``i`` then draws from the simulator's own ``(seed, i)`` stream);
-* ``derive(seed, TEST, r)``: the test trials of the chosen individual in room ``r``;
-* ``derive(seed, BASELINE, b, r)``: baseline controller ``b`` in room ``r``;
+* ``test_seed(seed, room)`` = ``derive(seed, TEST, *room_key(room))``: the test trials of
+  the chosen individual in ``room``, keyed by the room's content (not its position in a
+  list), so train's test, ``eval``, ``replay`` and ``figures`` agree on every room;
+* ``baseline_seed(seed, b, room)`` = ``derive(seed, BASELINE, b, *room_key(room))``:
+  baseline controller ``b`` (its position in ``aemrs.BASELINES``) in ``room``;
 * ``generator(seed, INIT)``: the initial population;
 * ``CMAES`` (the CMA-ES reference, ``aemrs.cmaes``): ``generator(seed, CMAES, 0)`` its start
   point, ``generator(seed, CMAES, 1)`` its normal draws, ``derive(seed, CMAES, 2, g, r)``
@@ -17,9 +20,28 @@ Because each generation has its own stream, a resumed run needs no saved RNG sta
 
 from __future__ import annotations
 
+import hashlib
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-__all__ = ["BASELINE", "CMAES", "EVAL", "GA", "INIT", "TEST", "check_seed", "derive", "generator"]
+if TYPE_CHECKING:
+    from aemrs._core import Room
+
+__all__ = [
+    "BASELINE",
+    "CMAES",
+    "EVAL",
+    "GA",
+    "INIT",
+    "TEST",
+    "baseline_seed",
+    "check_seed",
+    "derive",
+    "generator",
+    "room_key",
+    "test_seed",
+]
 
 INIT = 0
 GA = 1
@@ -56,3 +78,26 @@ def derive(seed: int, *key: int) -> int:
 def generator(seed: int, *key: int) -> np.random.Generator:
     """A fresh numpy ``Generator`` (PCG64) for the stream ``key`` below ``seed``."""
     return np.random.Generator(np.random.PCG64(_sequence(seed, key)))
+
+
+def room_key(room: Room) -> tuple[int, int]:
+    """Return the room's identity as a stream key: 128 bits of the SHA-256 of its TOML.
+
+    The text is the canonical ``room.to_toml()``, so the key depends on the room's content
+    alone, not on the file, its formatting or the room's position in a list.
+    """
+    digest = hashlib.sha256(room.to_toml().encode("utf-8")).digest()
+    return int.from_bytes(digest[:8], "little"), int.from_bytes(digest[8:16], "little")
+
+
+def test_seed(seed: int, room: Room) -> int:
+    """The simulator seed of the test trials in ``room`` of the run with ``seed``."""
+    return derive(seed, TEST, *room_key(room))
+
+
+def baseline_seed(seed: int, baseline: int, room: Room) -> int:
+    """The simulator seed of baseline number ``baseline`` in ``room`` (run ``seed``)."""
+    return derive(seed, BASELINE, baseline, *room_key(room))
+
+
+test_seed.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
