@@ -8,9 +8,12 @@ import numpy.typing as npt
 
 __all__ = [
     "BASELINES",
+    "BUNDLED_ROOMS",
     "CONTACT_TOLERANCE",
     "FITNESS_RULES",
     "GENOME_SIZE",
+    "MAX_STEPS",
+    "MODEL_VERSION",
     "NOISE_MODELS",
     "ROBOT_RADIUS",
     "SENSOR_LAYOUT",
@@ -32,6 +35,12 @@ __all__ = [
 __version__: str
 GENOME_SIZE: int
 """57: W1 (5 x 8, row-major), b1 (5), W2 (2 x 5, row-major), b2 (2)."""
+MODEL_VERSION: int
+"""Version of the simulated model, raised whenever the same seed would give other results."""
+MAX_STEPS: int
+"""The longest episode accepted, steps (1 000 000)."""
+BUNDLED_ROOMS: int
+"""The number of bundled rooms, numbered 1 to BUNDLED_ROOMS (6)."""
 ROBOT_RADIUS: float
 """Robot disc radius, mm (27.5)."""
 CONTACT_TOLERANCE: float

@@ -40,7 +40,7 @@ __all__ = [
     "room_label",
 ]
 
-BUNDLED_ROOMS = 6
+BUNDLED_ROOMS: int = _core.BUNDLED_ROOMS
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the

@@ -26,6 +26,8 @@ pub use error::{Error, Result};
 pub use evaluate::{evaluate, evaluate_cancellable};
 pub use fitness::FitnessRule;
 pub use robot::{Action, Model, Robot, RobotSpec};
-pub use rollout::{Episode, MAX_STEPS, Outcome, RolloutOptions, Trace, rollout, sense, simulate};
-pub use room::{Room, RoomSpec};
+pub use rollout::{
+    Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,
+};
+pub use room::{BUNDLED_ROOMS, Room, RoomSpec};
 pub use sensor::{NoiseModel, SensorArray, SensorModel, SensorSpec};

@@ -14,6 +14,11 @@ use parry2d_f64::math::Vector;
 /// Longest episode accepted, steps.
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// Version of the simulated model: raised whenever a change makes the same seed give other
+/// results (1: the first release; 2: contacts decided by one tolerance). A run records it;
+/// resuming a run made under another model version is refused.
+pub const MODEL_VERSION: u32 = 2;
+
 /// How to run an episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RolloutOptions {

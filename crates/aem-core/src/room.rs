@@ -13,6 +13,9 @@ use parry2d_f64::math::Vector;
 use parry2d_f64::shape::{Ball, Segment};
 use std::path::Path;
 
+/// The number of bundled rooms, numbered 1 to `BUNDLED_ROOMS`.
+pub const BUNDLED_ROOMS: usize = BUNDLED.len();
+
 /// The six bundled rooms, compiled in so that [`Room::bundled`] works in any install.
 const BUNDLED: [&str; 6] = [
     include_str!("../../../rooms/room1.toml"),
@@ -166,7 +169,13 @@ impl Room {
         let text = n
             .checked_sub(1)
             .and_then(|i| BUNDLED.get(i))
-            .ok_or_else(|| Error::room(&format!("bundled:{n}"), "", "bundled rooms are 1 to 6"))?;
+            .ok_or_else(|| {
+                Error::room(
+                    &format!("bundled:{n}"),
+                    "",
+                    format!("bundled rooms are 1 to {BUNDLED_ROOMS}"),
+                )
+            })?;
         Room::from_toml(text, &format!("bundled:{n}"))
     }
 

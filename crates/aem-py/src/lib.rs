@@ -546,6 +546,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("GENOME_SIZE", core::GENOME_SIZE)?;
+    m.add("MODEL_VERSION", core::MODEL_VERSION)?;
+    m.add("MAX_STEPS", core::MAX_STEPS)?;
+    m.add("BUNDLED_ROOMS", core::BUNDLED_ROOMS)?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;
