@@ -1,7 +1,7 @@
 # aemrs: `make help` lists the targets. The README's two commands are `make train` and `make test`.
 PY ?= python3
 
-.PHONY: help install train test rust-test py-test lint bench fidelity
+.PHONY: help install train test rust-test py-test lint package-smoke bench fidelity
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
@@ -27,6 +27,9 @@ lint: ## formatters, linters and the stub check (mypy.stubtest), as CI runs them
 	ruff format --check python tests bench
 	$(PY) -m mypy.stubtest aemrs._core
 
+package-smoke: ## cargo package aem-core; build the sdist and the abi3 wheel, pip install each in a fresh venv and run aemrs
+	PY=$(PY) scripts/package-smoke.sh
+
 bench: install ## criterion bench of evaluate and the Python bench scripts
 	cargo bench -p aem-core --bench evaluate
 	$(PY) bench/bench_evaluate.py
@@ -34,3 +37,10 @@ bench: install ## criterion bench of evaluate and the Python bench scripts
 
 fidelity: install ## the fidelity study of Table 1: writes docs/fidelity.md and docs/img/fidelity.png
 	aemrs study
+
+.PHONY: results
+results: install ## the README's Results and Speed: docs/results.md (aemrs reproduce --seeds 10), docs/speed.md (bench scripts)
+	aemrs reproduce --seeds 10 --out runs/reproduce --quiet
+	aemrs results runs/reproduce --doc docs/results.md
+	$(PY) bench/bench_evaluate.py --markdown docs/speed.md
+	$(PY) bench/bench_ga.py --markdown docs/speed.md

@@ -1,6 +1,7 @@
 """Time the GA's own work per generation against one ``aemrs.evaluate`` call.
 
-Usage: python bench/bench_ga.py [--repeats N] [--threads T]
+Usage: python bench/bench_ga.py [--repeats N] [--threads T] [--markdown docs/speed.md]
+(``--markdown`` also writes the figures into that file's ``bench_ga.py`` section.)
 The issue's budget: the GA step must stay under 5% of evaluate's time (paper settings:
 population 200, 1000 steps, room 1).
 """
@@ -35,6 +36,7 @@ def main() -> None:
     parser.add_argument(
         "--checkpoint", help="start from the population in a run's checkpoint.npz (evolved)"
     )
+    parser.add_argument("--markdown", metavar="FILE", help="also write a Markdown table here")
     args = parser.parse_args()
     cfg = GAConfig()
     room = aemrs.Room.bundled(1)
@@ -59,17 +61,34 @@ def main() -> None:
         eval_times.append(t1 - t0)
         ga_times.append(t2 - t1)
     ev, st = float(np.median(eval_times)), float(np.median(ga_times))
-    print(
-        f"machine: {platform.machine()} {cpu_name()}, {os.cpu_count()} logical CPUs, "
+    machine = (
+        f"{platform.machine()} {cpu_name()}, {os.cpu_count()} logical CPUs, "
         f"{platform.python_implementation()} {platform.python_version()}, "
         f"numpy {np.__version__}, aemrs {aemrs.__version__}"
     )
+    print(f"machine: {machine}")
     print(
         f"evaluate ({what} population 200 x 1000 steps, threads={args.threads or 'all'}): "
         f"median {ev * 1e3:.1f} ms over {args.repeats} generations"
     )
     print(f"GA step + bookkeeping: median {st * 1e3:.3f} ms")
     print(f"ratio GA / evaluate: {100 * st / ev:.2f}% (budget 5%)")
+    if args.markdown:
+        import speedmd
+
+        threads = args.threads or "all"
+        rows = [
+            (f"`evaluate`, {what} population 200 x 1000 steps, room 1, threads = {threads} "
+             f"(median of {args.repeats} generations)", f"{ev * 1e3:.1f} ms"),
+            ("GA step + bookkeeping per generation (median)", f"{st * 1e3:.3f} ms"),
+            ("GA / evaluate (budget 5 %)", f"{100 * st / ev:.2f} %"),
+        ]  # fmt: skip
+        body = (
+            f"### The GA's own work per generation\n\n`{speedmd.command()}`: {machine}.\n\n"
+            + speedmd.table(rows)
+        )
+        speedmd.write_section(args.markdown, "bench_ga.py", body)
+        print(f"wrote {args.markdown}")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,11 @@
-"""The ``aemrs`` command line (click): train, eval, rooms, reproduce, study (+ replay, figures).
+"""The ``aemrs`` command line (click): train, eval, rooms, reproduce, study, results, etc.
 
-Bad input of any kind (options, room files, genome files, run directories) prints one
-line ``Error: ...`` and exits with status 2, without a traceback.
+The commands: train, eval, rooms, reproduce, study, results (cli.py) and replay, figures
+(commands_viz.py). Bad input of any kind (options, room files, genome files, run
+directories) prints one line ``Error: ...`` and exits with status 2, without a traceback,
+before any file is written. Ctrl-C exits with status 130 in every command and phase; files
+are only ever replaced whole (``aemrs.runs.atomic_write_text``), so nothing is left
+half-written.
 """
 
 from __future__ import annotations
@@ -14,13 +18,14 @@ import numpy as np
 
 from aemrs import _core, commands_viz
 from aemrs.config import (
-    BUNDLED_ROOMS,
     CROSSOVERS,
     FITNESS_RULES,
     NOISE_MODELS,
     SCHEMES,
     SELECTIONS,
     build_config,
+    bundled_rooms_text,
+    default_test_rooms,
 )
 from aemrs.config import load_room as _load_room
 from aemrs.progress import ProgressBar
@@ -45,6 +50,10 @@ def user_error(exc: BaseException) -> UserError:
     return UserError(_one_line(str(exc)) or type(exc).__name__)
 
 
+INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT), in every command and phase."""
+
+
 class _Group(click.Group):
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -53,6 +62,9 @@ class _Group(click.Group):
             raise
         except (_core.AemrsError, OSError) as exc:
             raise user_error(exc) from None
+        except KeyboardInterrupt:  # a phase without its own message (click would exit 1)
+            click.echo("\nInterrupted.", err=True)
+            raise click.exceptions.Exit(INTERRUPTED) from None
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -80,6 +92,9 @@ _FITNESS_HELP = (
 )
 _READINGS_HELP = "The reading(s) to run; " + _FITNESS_HELP.removeprefix("Fitness reading: ")
 _NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of full scale."
+_ROOMS = bundled_rooms_text()
+_STEPS = click.IntRange(1, _core.MAX_STEPS)
+"""Steps per episode: the core's limit, checked before anything runs."""
 
 
 def _default_out(config: Any) -> Path:
@@ -90,6 +105,13 @@ def _default_out(config: Any) -> Path:
         n += 1
         out = base.with_name(f"{base.name}-{n}")
     return out
+
+
+def _need_matplotlib(what: str) -> None:
+    try:
+        import matplotlib  # noqa: F401  (an optional dependency: checked before any run)
+    except ImportError as exc:
+        raise UserError(f"{what} needs matplotlib ({exc}): pip install 'aemrs[figures]'") from None
 
 
 def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
@@ -105,14 +127,14 @@ def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
 @cli.command("train")
 @click.option("--case", type=click.Choice(["1", "2"]), help="The paper's experiment [1].")
 @click.option("--schedule", help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.")
-@click.option("--room", help="Single training room: 1..6 or a room TOML file.")
+@click.option("--room", help=f"Single training room: {_ROOMS} or a room TOML file.")
 @click.option("--generations", type=int, help="Generations per room [case 1: 60, else 180].")
 @click.option("--population", type=int, default=200, show_default=True)
 @click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True)
 @click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
 @click.option("--test-trials", type=int, default=10, show_default=True)
-@click.option("--test-rooms", help="Rooms to test in, e.g. 1,2,my.toml [1..6].")
-@click.option("--steps", type=int, default=1000, show_default=True)
+@click.option("--test-rooms", help=f"Rooms to test in, e.g. 1,2,my.toml [{_ROOMS}].")
+@click.option("--steps", type=_STEPS, default=1000, show_default=True)
 @click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS), default="multiplicative",
               show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
@@ -139,8 +161,11 @@ def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
 @click.option("--figures", is_flag=True, help="Write PNG figures into the run dir at the end.")
 @click.pass_context
 def train_command(ctx: click.Context, **o: Any) -> None:
-    """Evolve a controller (the paper's case 1 by default) and test it in six rooms."""
-    from aemrs.train import TrainInterrupted, read_run_config, train
+    """Evolve a controller (the paper's case 1 by default) and test it in the bundled rooms.
+
+    Everything is checked (options, rooms, the run directory) before anything is written.
+    """
+    from aemrs.train import TrainInterrupted, check_resume, check_start, train
 
     if o["resume"]:
         given = [
@@ -154,7 +179,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             )
         out, config = Path(o["resume"]), None
         label = f"resuming {out}"
-        read_run_config(out)
+        check_resume(out)
     else:
         config = build_config(
             case=int(o["case"]) if o["case"] else None,
@@ -174,8 +199,11 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             select=o["select"],
         )
         out = Path(o["out"]) if o["out"] else _default_out(config)
+        check_start(config, out)
         what = f"case {config.case}" if config.case else "custom schedule"
         label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
+    if o["figures"]:
+        _need_matplotlib("--figures")
     if not o["quiet"]:
         click.echo(label, err=True)
     bar = None if o["quiet"] else ProgressBar()
@@ -197,19 +225,15 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             f"Resume with: aemrs train --resume {out}",
             err=True,
         )
-        ctx.exit(130)
+        ctx.exit(INTERRUPTED)
     finally:
         if recorder is not None:
             recorder.close()
     _print_tests(result.tests, case=result.config.case)
     click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
     if o["figures"]:
-        try:
-            from aemrs.figures import write_run_figures
-        except ImportError as exc:
-            raise UserError(
-                f"--figures needs matplotlib ({exc}): pip install 'aemrs[figures]'"
-            ) from None
+        from aemrs.figures import write_run_figures
+
         for path in write_run_figures(out):
             click.echo(f"Figure: {path}", err=True)
     if o["rerun_path"]:
@@ -230,10 +254,10 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 @cli.command("eval")
 @click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
 @click.option("--rooms", multiple=True,
-              help="Rooms to test in: 1..6 or TOML files [the run's test rooms].")  # fmt: skip
+              help=f"Rooms to test in: {_ROOMS} or TOML files [the run's test rooms].")  # fmt: skip
 @click.option("--trials", type=click.IntRange(min=1), help="Trials per room [the run's].")
 @click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Run seed [the genome's].")
-@click.option("--steps", type=click.IntRange(min=1), help="Steps per episode [the genome's].")
+@click.option("--steps", type=_STEPS, help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS),
               help="Sensor noise model [the genome's].")  # fmt: skip
@@ -266,7 +290,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
     if o["rooms"]:
         specs = parse_rooms(",".join(o["rooms"]), where="--rooms")
     else:
-        rooms = saved.get("test_rooms") or [str(n) for n in range(1, BUNDLED_ROOMS + 1)]
+        rooms = saved.get("test_rooms") or list(default_test_rooms())
         if not isinstance(rooms, list) or not all(isinstance(r, str) for r in rooms):
             raise UserError(f"{genome_file}: field 'config.test_rooms': expected room specs")
         specs = parse_rooms(",".join(rooms), where=f"{genome_file}: config.test_rooms")
@@ -321,11 +345,12 @@ def rooms_group() -> None:
 
 @rooms_group.command("list")
 def rooms_list() -> None:
-    """List the six bundled rooms."""
-    rooms = [_load_room(str(n)) for n in range(1, BUNDLED_ROOMS + 1)]
+    """List the bundled rooms."""
+    specs = default_test_rooms()
+    rooms = [_load_room(spec) for spec in specs]
     width = max(len(r.name) for r in rooms)
     click.echo(f"{'room':<5} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
-    for n, r in enumerate(rooms, 1):
+    for n, r in zip(specs, rooms, strict=True):
         walls = len(r.walls) - 4
         click.echo(
             f"{n:<5} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}"
@@ -388,7 +413,7 @@ def _ga_options(f: Any) -> Any:
             click.option("--generations", type=int, help="Generations per room [60 and 180]."),
             click.option("--mutation-rate", type=float, default=0.01, show_default=True),
             click.option("--test-trials", type=int, default=10, show_default=True),
-            click.option("--steps", type=int, default=1000, show_default=True),
+            click.option("--steps", type=_STEPS, default=1000, show_default=True),
         ]
     ):
         f = opt(f)
@@ -448,7 +473,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
             "\nInterrupted; finished runs are kept. Run the same command to continue.",
             err=True,
         )
-        ctx.exit(130)
+        ctx.exit(INTERRUPTED)
     click.echo(result.table, nl=False)
     click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv, reproduce.json", err=True)
 
@@ -481,10 +506,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError as exc:
-        raise UserError(f"study needs matplotlib ({exc}): pip install 'aemrs[figures]'") from None
+    _need_matplotlib("study")
     from aemrs.study import study
 
     ga, fields = _reproduce_fields(o)
@@ -519,9 +541,34 @@ def study_command(ctx: click.Context, **o: Any) -> None:
             "\nInterrupted; finished runs are kept. Run the same command to continue.",
             err=True,
         )
-        ctx.exit(130)
+        ctx.exit(INTERRUPTED)
     click.echo(result.conclusion, nl=False)
     click.echo(f"Wrote {o['doc']} and {o['figure']} (runs in {o['out']})", err=True)
+
+
+# --------------------------------------------------------------------------- results
+
+
+@cli.command("results")
+@click.argument("reproduce_dir", metavar="[REPRODUCE_DIR]", default="runs/reproduce",
+                type=click.Path(file_okay=False))  # fmt: skip
+@click.option("--doc", type=click.Path(dir_okay=False), default="docs/results.md",
+              show_default=True, help="The Markdown file to write.")  # fmt: skip
+def results_command(reproduce_dir: str, doc: str) -> None:
+    """Write the README's Results (docs/results.md) from a finished `aemrs reproduce` folder.
+
+    The tables are computed again from REPRODUCE_DIR's reproduce.csv and reproduce.json
+    (default runs/reproduce), as `aemrs reproduce` prints them; nothing is pasted.
+    """
+    from aemrs.reproduce import results_document
+    from aemrs.runs import atomic_write_text
+
+    if Path(doc).is_dir():
+        raise UserError(f"--doc {doc}: is a directory, expected a file name")
+    text = results_document(reproduce_dir, command=f"aemrs results {reproduce_dir} --doc {doc}")
+    Path(doc).parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(doc, text)
+    click.echo(f"Wrote {doc} from {reproduce_dir}", err=True)
 
 
 # --------------------------------------------------------------------------- viz

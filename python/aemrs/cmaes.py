@@ -1,13 +1,14 @@
 """A CMA-ES reference: one generalist controller optimised on all the training rooms at once.
 
 The fidelity study's reference row. CMA-ES (the ``cma`` package, ``pip install
-'aemrs[cma]'``) searches the 57 weights directly; a candidate's fitness is the mean over the
-training rooms (the six bundled ones) of one episode each, and the run stops when the
-episode budget (a paper run's: 200 individuals x 180 generations = 36 000 episodes, so
-6 000 candidates, 250 generations of 24) is spent. All candidates of one CMA generation are
-scored with one ``aemrs.evaluate`` call per room. The individual handed on is the best
-candidate of the last generation (as the paper's GA hands on the best of its last), and it is
-tested exactly like a trained individual (``aemrs.test_genome``, the run seed's test seeds).
+'aemrs[cma]'``) searches the network's GENOME_SIZE weights directly; a candidate's fitness
+is the mean over the training rooms (the bundled ones) of one episode each, and the run
+stops when the episode budget (a paper run's: 200 individuals x 180 generations = 36 000
+episodes, so 6 000 candidates, 250 generations of 24) is spent. All candidates of one CMA
+generation are scored with one ``aemrs.evaluate`` call per room. The individual handed on
+is the best candidate of the last generation (as the paper's GA hands on the best of its
+last), and it is tested exactly like a trained individual (``aemrs.test_genome``, the run
+seed's test seeds).
 
 Seeding (``aemrs.seeding``, no global RNG): the start point is uniform in
 ``[-init_range, init_range]`` from ``generator(seed, CMAES, 0)``; CMA's normal draws come
@@ -34,10 +35,10 @@ import numpy as np
 
 from aemrs import _core, runs, seeding
 from aemrs.config import (
-    BUNDLED_ROOMS,
     FITNESS_RULES,
     NOISE_MODELS,
     ConfigError,
+    default_test_rooms,
     load_room,
     room_label,
 )
@@ -47,10 +48,6 @@ __all__ = ["CMAES_FORMAT", "SETTINGS", "CmaConfig", "CmaRun", "optimise", "run"]
 
 CMAES_FORMAT = "aemrs-cmaes"
 SETTINGS = "cmaes.json"
-
-
-def _six() -> tuple[str, ...]:
-    return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
 
 
 def _positive_int(name: str, value: object, minimum: int = 1) -> None:
@@ -63,7 +60,7 @@ class CmaConfig:
     """Everything that fixes a CMA-ES reference run, its seed included."""
 
     seed: int = 0
-    rooms: tuple[str, ...] = field(default_factory=_six)
+    rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
     """Training rooms; a candidate's fitness is the mean of one episode in each."""
     episodes: int = 36_000
     """Episode budget: ``generations = episodes // (popsize * len(rooms))``."""
@@ -74,7 +71,7 @@ class CmaConfig:
     noise: bool = True
     noise_model: str = "multiplicative"
     fitness: str = "footprint"
-    test_rooms: tuple[str, ...] = field(default_factory=_six)
+    test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
     test_trials: int = 10
 
     def __post_init__(self) -> None:
@@ -203,8 +200,8 @@ def _one_blas_thread() -> Any:
     """Run CMA's linear algebra on one BLAS thread (``threadpoolctl``, when installed).
 
     numpy and scipy each bundle an OpenBLAS; with both loaded, their thread pools fight over
-    the cores the simulator has just used, and CMA's 57 x 57 eigendecompositions slow down
-    by 30x or more. Results do not depend on it.
+    the cores the simulator has just used, and CMA's GENOME_SIZE x GENOME_SIZE
+    eigendecompositions slow down by 30x or more. Results do not depend on it.
     """
     try:
         from threadpoolctl import threadpool_limits

@@ -14,6 +14,7 @@ from typing import Any, TypeVar
 import click
 
 from aemrs import _core
+from aemrs.config import bundled_rooms_text
 
 __all__ = ["figures", "replay", "rerun_options"]
 
@@ -78,7 +79,7 @@ def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
     "room_spec",
     default="1",
     show_default=True,
-    help="Bundled room number 1..6 or a room TOML file.",
+    help=f"Bundled room number {bundled_rooms_text()} or a room TOML file.",
 )
 @click.option(
     "--trial",
@@ -94,7 +95,10 @@ def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
     help="Simulator seed [default: the run's test seed for this room].",
 )
 @click.option(
-    "--steps", type=click.IntRange(min=1), default=None, help="Steps [default: the run's]."
+    "--steps",
+    type=click.IntRange(1, _core.MAX_STEPS),
+    default=None,
+    help="Steps [default: the run's].",
 )
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [default: the run's].")
 @click.option(
@@ -182,7 +186,7 @@ def replay(
     "--gallery",
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
-    help="Also draw the six bundled rooms into this PNG.",
+    help="Also draw the bundled rooms into this PNG.",
 )
 def figures(run_dir: Path | None, gallery: Path | None) -> None:
     """Write PNG figures of a finished run into RUN_DIR/figures.

@@ -4,7 +4,12 @@ A run is fixed by a :class:`TrainConfig` (which includes its seed): the schedule
 training rooms, the GA settings (:class:`GAConfig`), the trials per individual, which
 individual is handed on, and how it is tested. ``preset("case1")`` and ``preset("case2")``
 are the paper's two experiments; :func:`parse_schedule` reads ``"4:60,5:60,6:60"`` where a
-room is a bundled room number (1..6) or a room TOML file.
+room is a bundled room number (``1..BUNDLED_ROOMS``) or a room TOML file.
+
+Every fact about the bundled rooms and the paper's Table 1 lives here once: the number of
+bundled rooms (``BUNDLED_ROOMS``, the core's), the default test rooms
+(:func:`default_test_rooms`), the paper's values (``PAPER_TABLE``, :func:`paper_pct`,
+:func:`paper_average`).
 """
 
 from __future__ import annotations
@@ -12,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -33,7 +38,12 @@ __all__ = [
     "Stage",
     "TrainConfig",
     "build_config",
+    "bundled_rooms_text",
+    "default_test_rooms",
     "load_room",
+    "load_rooms",
+    "paper_average",
+    "paper_pct",
     "parse_rooms",
     "parse_schedule",
     "preset",
@@ -41,6 +51,7 @@ __all__ = [
 ]
 
 BUNDLED_ROOMS: int = _core.BUNDLED_ROOMS
+"""The bundled rooms are numbered 1 to BUNDLED_ROOMS (the core's constant)."""
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
@@ -59,6 +70,31 @@ PAPER_TABLE: dict[int, dict[int, float]] = {
     2: {1: 71.0, 2: 65.0, 3: 66.0, 4: 71.0, 5: 68.0, 6: 29.0},
 }
 """The paper's Table 1: exploration % of the best individual, case -> room -> value."""
+
+
+def bundled_rooms_text() -> str:
+    """``"1..N"``: the bundled room numbers, for messages and help texts."""
+    return f"1..{BUNDLED_ROOMS}"
+
+
+def default_test_rooms() -> tuple[str, ...]:
+    """The default test rooms: every bundled room, ``("1", ..., str(BUNDLED_ROOMS))``."""
+    return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
+
+
+def paper_pct(case: int | None, spec: str) -> float | None:
+    """The paper's Table 1 value (%) of ``case`` in room ``spec``; ``None`` if it has none."""
+    if case in PAPER_TABLE and spec.isdigit():
+        return PAPER_TABLE[case].get(int(spec))
+    return None
+
+
+def paper_average(case: int | None, specs: Sequence[str]) -> float | None:
+    """The mean of the paper's values over ``specs``; ``None`` unless every room has one."""
+    values = [paper_pct(case, s) for s in specs]
+    if not values or any(v is None for v in values):
+        return None
+    return sum(v for v in values if v is not None) / len(values)
 
 
 class ConfigError(_core.AemrsError, ValueError):
@@ -87,39 +123,48 @@ def _bundled(n: int) -> _core.Room:
 
 
 def load_room(spec: str) -> _core.Room:
-    """Load a room from its spec: a bundled room number ``"1".."6"`` or a TOML file path.
+    """Load a room from its spec: a bundled room number or a TOML file path.
 
     Raises:
-        ConfigError: a number outside 1..6.
+        ConfigError: a number outside ``1..BUNDLED_ROOMS``.
         RoomError / OSError: the file is invalid or unreadable.
 
     """
     if spec.isdigit():
         n = int(spec)
         if not 1 <= n <= BUNDLED_ROOMS:
-            raise ConfigError(f"room {spec}: bundled rooms are numbered 1..{BUNDLED_ROOMS}")
+            raise ConfigError(f"room {spec}: bundled rooms are numbered {bundled_rooms_text()}")
         return _bundled(n)
     path = Path(spec)
     if not path.is_file():
         raise ConfigError(
-            f"room {spec!r}: expected a bundled room number 1..{BUNDLED_ROOMS} "
+            f"room {spec!r}: expected a bundled room number {bundled_rooms_text()} "
             "or an existing room TOML file"
         )
     return _core.Room.load(path)
 
 
+def load_rooms(specs: Sequence[str]) -> dict[str, _core.Room]:
+    """Load every room of ``specs`` once: spec -> Room, in order (errors name the room)."""
+    rooms: dict[str, _core.Room] = {}
+    for spec in specs:
+        if spec not in rooms:
+            rooms[spec] = load_room(spec)
+    return rooms
+
+
 def _room_spec(text: str, *, where: str) -> str:
     text = text.strip()
     if not text:
-        raise ConfigError(f"{where}: empty room (expected 1..{BUNDLED_ROOMS} or a TOML file)")
+        raise ConfigError(f"{where}: empty room (expected {bundled_rooms_text()} or a TOML file)")
     if text.isdigit():
         if not 1 <= int(text) <= BUNDLED_ROOMS:
-            raise ConfigError(f"{where}: room {text}: bundled rooms are 1..{BUNDLED_ROOMS}")
+            raise ConfigError(f"{where}: room {text}: bundled rooms are {bundled_rooms_text()}")
         return str(int(text))
     path = Path(text).expanduser()
     if not path.is_file():
         raise ConfigError(
-            f"{where}: room {text!r} is neither a bundled room number 1..{BUNDLED_ROOMS} "
+            f"{where}: room {text!r} is neither a bundled room number {bundled_rooms_text()} "
             "nor an existing file"
         )
     return str(path.resolve())
@@ -221,10 +266,6 @@ class GAConfig:
         return self.population - self.n_kept - self.n_children
 
 
-def _default_test_rooms() -> tuple[str, ...]:
-    return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
-
-
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """Everything that fixes a training run, its seed included.
@@ -245,7 +286,7 @@ class TrainConfig:
     """How sensor noise enters a reading (``NOISE_MODELS``), when ``noise`` is on."""
     fitness: str = "footprint"
     """The fitness reading (``FITNESS_RULES``), in training and in the test."""
-    test_rooms: tuple[str, ...] = field(default_factory=_default_test_rooms)
+    test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
     test_trials: int = 10
     case: int | None = None
 
@@ -263,6 +304,11 @@ class TrainConfig:
         _check_int("trials", self.trials, 1)
         _check_choice("select", self.select, SELECTIONS)
         _check_int("steps", self.steps, 1)
+        if self.steps > _core.MAX_STEPS:
+            raise ConfigError(
+                f"steps: expected an integer in 1..{_core.MAX_STEPS} (the simulator's longest "
+                f"episode), got {self.steps}"
+            )
         if not isinstance(self.noise, bool):
             raise ConfigError(f"noise: expected true or false, got {self.noise!r}")
         _check_choice("noise_model", self.noise_model, NOISE_MODELS)
@@ -282,6 +328,15 @@ class TrainConfig:
             "noise_model": self.noise_model,
             "fitness": self.fitness,
         }
+
+    @property
+    def training_rooms(self) -> tuple[str, ...]:
+        """The schedule's room specs, each once, in order."""
+        return tuple(dict.fromkeys(s.room for s in self.schedule))
+
+    def load_rooms(self) -> dict[str, _core.Room]:
+        """Load every training and test room (spec -> Room); raises naming a bad room."""
+        return load_rooms((*self.training_rooms, *self.test_rooms))
 
     @property
     def generations(self) -> int:
@@ -380,7 +435,7 @@ def build_config(
         room: the single training room (a case-2 style run); case 1 has its own rooms.
         generations: generations per room of the case / room (not with ``schedule``).
         ga: GAConfig fields to change (e.g. ``{"population": 50}``).
-        test_rooms: comma-separated room specs to test in (default: the six bundled).
+        test_rooms: comma-separated room specs to test in (default: every bundled room).
         **fields: other TrainConfig fields (``seed``, ``trials``, ``select``, ...).
 
     """

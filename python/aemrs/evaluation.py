@@ -6,6 +6,10 @@ keyed by the room's content, not by its position in the list of test rooms); all
 ``k`` trials are computed at once with ``evaluate(np.tile(genome, (k, 1)), room, seed=...)``
 (bit-identical by the core's contract). Baseline ``b`` (position in ``aemrs.BASELINES``)
 uses ``seeding.baseline_seed(run_seed, b, room)`` the same way.
+
+Every Table 1 is rendered by :func:`render_table1`: a run's table (:func:`format_table`,
+``table.md``, ``aemrs eval``) and the across-seeds table of ``aemrs reproduce`` share its
+room column, average rows and the paper's columns (:func:`paper_column`).
 """
 
 from __future__ import annotations
@@ -13,20 +17,26 @@ from __future__ import annotations
 import csv
 import io
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core, seeding
-from aemrs.config import PAPER_TABLE, load_room, room_label
+from aemrs.config import load_room, paper_average, paper_pct, room_label
 
 __all__ = [
     "TABLE_FIELDS",
+    "Column",
     "RoomTest",
+    "TableRow",
     "format_table",
+    "paper_column",
+    "render_table1",
+    "room_rows",
     "tables_csv",
     "test_baseline",
     "test_genome",
@@ -63,7 +73,7 @@ class RoomTest:
     std: float
     paper: float | None = None
     spec: str = ""
-    """The room spec: a bundled number ``"1".."6"`` or the file path."""
+    """The room spec: a bundled room number or the file path."""
 
     @property
     def mean_pct(self) -> float:
@@ -93,12 +103,6 @@ def _summary(
     )
 
 
-def _paper_value(case: int | None, spec: str) -> float | None:
-    if case in PAPER_TABLE and spec.isdigit():
-        return PAPER_TABLE[case].get(int(spec))
-    return None
-
-
 def test_genome(
     genome: npt.ArrayLike,
     rooms: Sequence[str],
@@ -111,13 +115,14 @@ def test_genome(
     fitness: str = "footprint",
     case: int | None = None,
     threads: int | None = None,
+    loaded: Mapping[str, _core.Room] | None = None,
 ) -> tuple[RoomTest, ...]:
     """Test ``genome`` with ``trials`` episodes in each room spec of ``rooms``.
 
     Args:
-        genome: the (57,) controller.
-        rooms: room specs (``"1".."6"`` or TOML paths); each room's test stream depends on
-            the room alone, so any subset or order gives the same rows.
+        genome: the (GENOME_SIZE,) controller.
+        rooms: room specs (bundled room numbers or TOML paths); each room's test stream
+            depends on the room alone, so any subset or order gives the same rows.
         trials: episodes per room (k).
         seed: the run seed the test seeds derive from.
         steps: steps per episode.
@@ -126,12 +131,14 @@ def test_genome(
         fitness: the fitness reading (``aemrs.FITNESS_RULES``).
         case: 1 or 2 to attach the paper's Table 1 values, else None.
         threads: evaluate's worker threads (results do not depend on it).
+        loaded: rooms already loaded (spec -> Room, e.g. a run's checked world); the
+            others are loaded from their specs.
 
     """
     g = np.asarray(genome, dtype=np.float64).reshape(1, -1)
     out = []
     for spec in rooms:
-        room = load_room(spec)
+        room = loaded[spec] if loaded is not None and spec in loaded else load_room(spec)
         test_seed = seeding.test_seed(seed, room)
         fit = _core.evaluate(
             np.tile(g, (trials, 1)),
@@ -143,7 +150,7 @@ def test_genome(
             fitness=fitness,
             threads=threads,
         )
-        out.append(_summary(spec, room, test_seed, fit, _paper_value(case, spec)))
+        out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec)))
     return tuple(out)
 
 
@@ -183,37 +190,90 @@ def test_baseline(
     return tuple(out)
 
 
-def format_table(tests: Sequence[RoomTest], *, case: int | None = None, title: str = "") -> str:
-    """Format a Markdown table of exploration % (mean ± sd over the trials), paper beside it."""
-    k = tests[0].fitness.size if tests else 0
-    has_paper = any(t.paper is not None for t in tests)
-    head = ["room", f"exploration % (mean ± sd, {k} trials)", "min", "max"]
-    if has_paper:
-        head.append(f"paper case {case}" if case else "paper")
+@dataclass(frozen=True, kw_only=True)
+class TableRow:
+    """A row of a Table 1: one room (``index`` = its position among the rooms) or an average.
+
+    ``specs`` are the rooms the row covers: the room itself, or the rooms averaged.
+    """
+
+    label: str
+    specs: tuple[str, ...]
+    index: int | None = None
+
+    @property
+    def is_average(self) -> bool:
+        """True for an average row."""
+        return self.index is None
+
+
+@dataclass(frozen=True, kw_only=True)
+class Column:
+    """A column of a Table 1: its header and the cell text of each row."""
+
+    header: str
+    cell: Callable[[TableRow], str]
+
+
+def room_rows(
+    specs: Sequence[str], averages: Sequence[tuple[str, Sequence[str]]] = ()
+) -> list[TableRow]:
+    """One row per room spec, then one per ``(label, specs averaged)`` in ``averages``."""
+    rows = [TableRow(label=room_label(s), specs=(s,), index=i) for i, s in enumerate(specs)]
+    rows += [TableRow(label=label, specs=tuple(group)) for label, group in averages]
+    return rows
+
+
+def paper_column(case: int) -> Column:
+    """The paper's Table 1 values of ``case``: per room, and the mean of an average row's."""
+
+    def cell(row: TableRow) -> str:
+        value = paper_average(case, row.specs)
+        return "" if value is None else f"{value:.1f}"
+
+    return Column(header=f"paper case {case}", cell=cell)
+
+
+def render_table1(rows: Sequence[TableRow], columns: Sequence[Column], *, title: str = "") -> str:
+    """The one Markdown renderer of Table 1: a ``room`` column, then ``columns``."""
+    head = ["room", *(c.header for c in columns)]
     lines = [f"**{title}**", ""] if title else []
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for t in tests:
-        cells = [
-            t.label,
-            f"{t.mean_pct:.1f} ± {t.std_pct:.1f}",
-            f"{100 * t.fitness.min():.1f}",
-            f"{100 * t.fitness.max():.1f}",
-        ]
-        if has_paper:
-            cells.append("" if t.paper is None else f"{t.paper:.1f}")
-        lines.append("| " + " | ".join(cells) + " |")
-    if tests:
-        avg = [
-            "average",
-            f"{np.mean([t.mean_pct for t in tests]):.1f}",
-            "",
-            "",
-        ]
-        if has_paper:
-            papers = [t.paper for t in tests if t.paper is not None]
-            avg.append(f"{np.mean(papers):.1f}" if len(papers) == len(tests) else "")
-        lines.append("| " + " | ".join(avg) + " |")
+    for row in rows:
+        lines.append("| " + " | ".join([row.label, *(c.cell(row) for c in columns)]) + " |")
     return "\n".join(lines) + "\n"
+
+
+def format_table(tests: Sequence[RoomTest], *, case: int | None = None, title: str = "") -> str:
+    """Format a Markdown table of exploration % (mean ± sd over the trials), paper beside it.
+
+    One row per test and an ``average`` row (the mean of the rooms' means); the paper's
+    column of ``case`` when the rooms have paper values.
+    """
+    k = tests[0].fitness.size if tests else 0
+    specs = [t.spec for t in tests]
+    rows = room_rows(specs, [("average", specs)] if tests else [])
+
+    def mean(row: TableRow) -> str:
+        if row.is_average:
+            return f"{np.mean([t.mean_pct for t in tests]):.1f}"
+        t = tests[row.index or 0]
+        return f"{t.mean_pct:.1f} ± {t.std_pct:.1f}"
+
+    def extreme(pick: Callable[[np.ndarray], Any]) -> Callable[[TableRow], str]:
+        def cell(row: TableRow) -> str:
+            return "" if row.is_average else f"{100 * pick(tests[row.index or 0].fitness):.1f}"
+
+        return cell
+
+    columns = [
+        Column(header=f"exploration % (mean ± sd, {k} trials)", cell=mean),
+        Column(header="min", cell=extreme(np.min)),
+        Column(header="max", cell=extreme(np.max)),
+    ]
+    if case is not None and any(paper_pct(case, t.spec) is not None for t in tests):
+        columns.append(paper_column(case))
+    return render_table1(rows, columns, title=title)
 
 
 def tables_csv(tests: Sequence[RoomTest]) -> str:

@@ -8,7 +8,7 @@ atomically (temporary file in the same folder, then ``os.replace``).
   Figures 5-10): visited zones shaded, walls and circles drawn, start marked.
 * :func:`fitness_figure` - best / mean / worst per generation, the best so far within each
   schedule stage, stage (room) changes marked (Figures 11-14).
-* :func:`rooms_gallery` - the six bundled rooms.
+* :func:`rooms_gallery` - the bundled rooms.
 * :func:`fidelity_figure` - the fidelity study: six-room averages per row, CIs, the paper.
 * :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
 """
@@ -133,7 +133,7 @@ def paths_figure(
     """Draw the path of ``genome`` in each room: trial 0, ``rollout(..., seed, index=0)``.
 
     Args:
-        genome: The (57,) controller.
+        genome: The (GENOME_SIZE,) controller.
         rooms: ``(label, room, test_seed)`` per panel.
         path: Output PNG.
         steps: Steps per episode.
@@ -364,14 +364,16 @@ def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = N
 
     Args:
         path: Output PNG.
-        rooms: ``(label, room)`` pairs; ``None`` for the bundled rooms 1..6.
+        rooms: ``(label, room)`` pairs; ``None`` for every bundled room.
 
     Returns:
         The PNG's path.
 
     """
     if rooms is None:
-        rooms = [(f"Room {n}", aemrs.Room.bundled(n)) for n in range(1, 7)]
+        from aemrs.config import default_test_rooms, load_room, room_label
+
+        rooms = [(room_label(spec), load_room(spec)) for spec in default_test_rooms()]
     rows, cols = _grid(len(rooms))
     fig = _new_figure(4.0 * cols, 4.3 * rows)
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())

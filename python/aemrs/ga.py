@@ -22,11 +22,12 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from aemrs import _core
 from aemrs.config import GAConfig
 
 __all__ = ["crossover", "mutate", "next_generation", "random_population", "rank"]
 
-GENOME_SIZE = 57
+GENOME_SIZE: int = _core.GENOME_SIZE
 
 
 def random_population(

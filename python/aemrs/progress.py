@@ -1,7 +1,10 @@
-"""A progress bar on stderr for training runs (an ``aemrs.callbacks.TrainCallback``).
+"""Progress of a training run on stderr (an ``aemrs.callbacks.TrainCallback``).
 
-On a terminal the bar redraws one line; otherwise (logs, pipes) it prints a plain line
-about every 5% of the run and at each room change, so logs stay short.
+On a terminal a tqdm bar redraws one line (generation, rate and time left from tqdm; room,
+best and mean fitness beside it). Anywhere else (a log file, a pipe, a test runner) tqdm is
+off and a few plain lines are written instead: one when a schedule stage (room) starts,
+one at most every ``interval`` seconds (60) while it runs, and one when the run ends, so a
+log holds a handful of lines per run however many generations it has.
 """
 
 from __future__ import annotations
@@ -9,6 +12,8 @@ from __future__ import annotations
 import sys
 import time
 from typing import Any, TextIO
+
+from tqdm import tqdm
 
 from aemrs.callbacks import GenerationRecord
 
@@ -28,72 +33,103 @@ class ProgressBar:
     Args:
         stream: where to write (default ``sys.stderr``).
         prefix: text before the bar (e.g. ``"case1 seed 3"``).
-        width: bar width in characters.
+        width: unused (kept for compatibility; tqdm fits the bar to the terminal).
+        interval: off a terminal, the least time between two progress lines, seconds.
+        tty: draw the tqdm bar (default: whether ``stream`` is a terminal).
 
     """
 
-    def __init__(self, stream: TextIO | None = None, *, prefix: str = "", width: int = 24):
+    def __init__(
+        self,
+        stream: TextIO | None = None,
+        *,
+        prefix: str = "",
+        width: int | None = None,
+        interval: float = 60.0,
+        tty: bool | None = None,
+    ):
         self.stream = stream if stream is not None else sys.stderr
-        self.prefix = f"{prefix} " if prefix else ""
-        self.width = width
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.prefix = prefix
+        self.interval = interval
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)()) if tty is None else tty
         self.total = 0
         self.first = 0
         self.t0 = 0.0
-        self._drawn = False
-        self._room = ""
-        self._last_label = ""
+        self._bar: tqdm | None = None
+        self._last_line = 0.0
+        self._last: GenerationRecord | None = None
+
+    # -- the callback interface
 
     def on_start(self, config: Any, *, resumed_from: int) -> None:
-        """Remember the run's length and start the clock."""
+        """Remember the run's length, start the clock (and the bar on a terminal)."""
         self.total = int(config.generations)
         self.first = resumed_from
-        self.t0 = time.perf_counter()
-        if resumed_from:
-            self._line(f"{self.prefix}resuming at generation {resumed_from}/{self.total}")
+        self.t0 = self._last_line = time.perf_counter()
+        if self.tty:
+            self._bar = tqdm(
+                total=self.total,
+                initial=resumed_from,
+                desc=self.prefix or None,
+                unit="gen",
+                file=self.stream,
+                dynamic_ncols=True,
+                leave=True,
+            )
+        elif resumed_from:
+            self._line(f"resuming at generation {resumed_from}/{self.total}")
 
     def on_room(self, stage: int, room: Any, room_label: str, first_generation: int) -> None:
-        """Note the room change (shown on the bar)."""
-        self._room = room_label
+        """A schedule stage starts: shown on the bar, or one line off a terminal."""
+        if self._bar is not None:
+            self._bar.set_postfix_str(room_label, refresh=False)
+        else:
+            self._line(f"gen {first_generation + 1}/{self.total}: training in {room_label}")
 
     def on_generation(self, record: GenerationRecord) -> None:
-        """Redraw the bar (terminal) or print a line now and then (pipes)."""
+        """Advance the bar, or write a line if ``interval`` has passed (off a terminal)."""
+        self._last = record
+        if self._bar is not None:
+            self._bar.set_postfix_str(
+                f"{record.room_label} best {record.best:.3f} mean {record.mean:.3f}",
+                refresh=False,
+            )
+            self._bar.update(1)
+            return
+        now = time.perf_counter()
+        done = record.generation + 1
+        if done < self.total and now - self._last_line >= self.interval:
+            self._line(self._status(record))
+
+    def on_finish(self, result: Any) -> None:
+        """Close the bar, or write the last generation's line (off a terminal)."""
+        if self._bar is not None:
+            self.close()
+        elif self._last is not None:
+            self._line(self._status(self._last, final=True))
+            self._last = None
+
+    def close(self) -> None:
+        """End the bar's line (e.g. after Ctrl-C); safe to call more than once."""
+        if self._bar is not None:
+            bar, self._bar = self._bar, None
+            bar.close()
+
+    # -- plain lines
+
+    def _status(self, record: GenerationRecord, *, final: bool = False) -> str:
         done = record.generation + 1
         elapsed = time.perf_counter() - self.t0
         rate = (done - self.first) / elapsed if elapsed > 0 else 0.0
         left = (self.total - done) / rate if rate > 0 else 0.0
-        filled = int(self.width * done / max(1, self.total))
-        bar = "#" * filled + "-" * (self.width - filled)
-        text = (
-            f"{self.prefix}[{bar}] gen {done}/{self.total} {record.room_label} "
-            f"best {record.best:.3f} mean {record.mean:.3f} "
-            f"{rate:.2f} gen/s ETA {_duration(left)}"
+        when = f"done in {_duration(elapsed)}" if final else f"{_duration(left)} left"
+        return (
+            f"gen {done}/{self.total} {record.room_label} best {record.best:.3f} "
+            f"mean {record.mean:.3f}, {rate:.2f} gen/s, {when}"
         )
-        if self.tty:
-            self.stream.write("\r\x1b[2K" + text)
-            self.stream.flush()
-            self._drawn = True
-            return
-        step = max(1, self.total // 20)
-        is_stage_start = record.room_label != self._last_label
-        self._last_label = record.room_label
-        if done % step == 0 or done == self.total or is_stage_start:
-            self._line(text)
-
-    def on_finish(self, result: Any) -> None:
-        """End the bar's line."""
-        if self._drawn:
-            self.stream.write("\n")
-            self.stream.flush()
-            self._drawn = False
-
-    def close(self) -> None:
-        """End a half-drawn line (e.g. after Ctrl-C)."""
-        self.on_finish(None)
 
     def _line(self, text: str) -> None:
-        if self._drawn:
-            self.stream.write("\n")
-            self._drawn = False
-        self.stream.write(text + "\n")
+        self._last_line = time.perf_counter()
+        prefix = f"{self.prefix}: " if self.prefix else ""
+        self.stream.write(prefix + text + "\n")
         self.stream.flush()

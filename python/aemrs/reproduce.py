@@ -13,6 +13,12 @@ Case 1 versus case 2 is a paired t-test across seeds (``scipy.stats.ttest_rel``)
 average over the six rooms and on the per-seed average over rooms 4-6, the rooms neither
 case trained on. The distance to the paper of a case is the mean over the six rooms of
 ``|mean across seeds - paper|``, in percentage points.
+
+Every existing run directory is checked (same settings, same world: model version and
+rooms) before anything is written. :func:`load_results` rebuilds the result from a
+finished output folder's ``reproduce.json`` and ``reproduce.csv`` and
+:func:`results_document` renders it as ``docs/results.md`` (``aemrs results``): the
+README's Results are generated, never pasted.
 """
 
 from __future__ import annotations
@@ -32,16 +38,23 @@ from scipy import stats
 
 from aemrs import _core, runs
 from aemrs.config import (
-    BUNDLED_ROOMS,
     FITNESS_RULES,
-    PAPER_TABLE,
     ConfigError,
+    GAConfig,
     TrainConfig,
     build_config,
+    paper_pct,
     room_label,
 )
-from aemrs.evaluation import test_baseline
-from aemrs.train import read_run_config, train
+from aemrs.evaluation import (
+    Column,
+    TableRow,
+    paper_column,
+    render_table1,
+    room_rows,
+    test_baseline,
+)
+from aemrs.train import check_resume, read_run_config, train
 
 __all__ = [
     "AVERAGE",
@@ -50,16 +63,25 @@ __all__ = [
     "UNSEEN_ROOMS",
     "ReadingResult",
     "ReproduceResult",
+    "check_runs",
     "finished_scores",
     "fmt_ci",
     "fmt_p",
+    "load_results",
     "mean_ci",
     "paired_t_test",
     "parse_fitness",
     "reproduce",
+    "reproduce_command",
+    "results_document",
     "run_reading",
     "verdict",
 ]
+
+FORMAT = "aemrs-reproduce"
+SETTINGS = "reproduce.json"
+SCORES = "reproduce.csv"
+TABLES = "reproduce.md"
 
 CASES = ("case1", "case2")
 AVERAGE = "average"
@@ -67,7 +89,6 @@ AVERAGE = "average"
 UNSEEN = "rooms 4-6"
 """Key of the rooms 4-6 average (the rooms neither case trains in)."""
 UNSEEN_ROOMS = ("4", "5", "6")
-SIX_ROOMS = tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
 
 CallbackFactory = Callable[[str, int, int], Sequence[Any]]
 """``(fitness reading, case, seed) -> observers`` of one training run."""
@@ -202,10 +223,7 @@ def _run_case(
 ) -> tuple[dict[str, float], bool]:
     """Train, resume or reuse one run: (room label -> exploration %, trained?)."""
     if (run_dir / runs.CONFIG).exists():
-        if read_run_config(run_dir) != config:
-            raise ConfigError(
-                f"{run_dir}: holds a run with other settings; use another --out or remove it"
-            )
+        _check_run(run_dir, config)
         done = finished_scores(
             run_dir, test_rooms=config.test_rooms, test_trials=config.test_trials
         )
@@ -215,6 +233,31 @@ def _run_case(
     else:
         result = train(config, out_dir=run_dir, callbacks=callbacks, threads=threads)
     return {t.label: t.mean_pct for t in result.tests}, True
+
+
+def _check_run(run_dir: Path, config: TrainConfig) -> None:
+    """An existing run must have ``config`` and its world (model version, rooms)."""
+    if read_run_config(run_dir) != config:
+        raise ConfigError(
+            f"{run_dir}: holds a run with other settings; use another --out or remove it"
+        )
+    check_resume(run_dir)  # a finished run of another world is not reused either
+
+
+def check_runs(
+    out_dir: str | Path, fitness: str, configs: Mapping[tuple[int, int], TrainConfig]
+) -> None:
+    """Check every existing run directory of one reading before anything is written.
+
+    Raises:
+        ConfigError: a run directory ``out_dir/<fitness>/case{c}-s{seed}`` holds a run with
+            other settings, of another model version, or whose rooms changed.
+
+    """
+    for (case, seed), config in configs.items():
+        run_dir = Path(out_dir) / fitness / f"case{case}-s{seed}"
+        if (run_dir / runs.CONFIG).exists():
+            _check_run(run_dir, config)
 
 
 def _configs(
@@ -264,6 +307,7 @@ def run_reading(
     seeds = _check_seeds(seeds)
     fitness = parse_fitness(fitness)[0]
     configs = _configs(fitness, seeds, ga, generations, fields)
+    check_runs(out_dir, fitness, configs)
     template = configs[(1, seeds[0])]
     root = Path(out_dir) / fitness
     specs = template.test_rooms
@@ -295,6 +339,30 @@ def run_reading(
             )
             for t in tests:
                 scores[name][t.label].append(t.mean_pct)
+    return _summarise(
+        fitness=fitness,
+        seeds=seeds,
+        specs=specs,
+        scores=scores,
+        configs={1: template, 2: configs[(2, seeds[0])]},
+        run_dirs=dirs,
+        trained=trained,
+    )
+
+
+def _summarise(
+    *,
+    fitness: str,
+    seeds: tuple[int, ...],
+    specs: tuple[str, ...],
+    scores: dict[str, dict[str, list[float]]],
+    configs: dict[int, TrainConfig],
+    run_dirs: dict[str, list[Path]],
+    trained: int,
+) -> ReadingResult:
+    """Averages, tests, distances and the table from the per-seed scores of one reading."""
+    names = (*CASES, *_core.BASELINES)
+    labels = tuple(room_label(s) for s in specs)
     unseen = tuple(room_label(s) for s in UNSEEN_ROOMS)
     averages = {
         AVERAGE: {n: _mean_over(scores[n], labels) for n in names},
@@ -307,9 +375,7 @@ def run_reading(
         case: float(
             np.mean(
                 [
-                    abs(
-                        mean_ci(scores[f"case{case}"][room_label(s)])[0] - PAPER_TABLE[case][int(s)]
-                    )
+                    abs(mean_ci(scores[f"case{case}"][room_label(s)])[0] - _paper(case, s))
                     for s in specs
                 ]
             )
@@ -325,12 +391,19 @@ def run_reading(
         averages=averages,
         tests=tests,
         distance=distance,
-        configs={1: template, 2: configs[(2, seeds[0])]},
+        configs=configs,
         table="",
-        run_dirs=dirs,
+        run_dirs=run_dirs,
         trained=trained,
     )
     return _with_table(partial)
+
+
+def _paper(case: int, spec: str) -> float:
+    value = paper_pct(case, spec)
+    if value is None:
+        raise ConfigError(f"room {spec}: the paper's Table 1 has no value for it")
+    return value
 
 
 def _mean_over(per_room: Mapping[str, list[float]], labels: Sequence[str]) -> list[float]:
@@ -373,14 +446,17 @@ def reproduce(
     seeds = _check_seeds(seeds)
     readings = parse_fitness(fitness)
     configs = {f: _configs(f, seeds, ga, generations, fields) for f in readings}
+    for f in readings:  # validate, then act: every existing run before any file is written
+        check_runs(out_dir, f, configs[f])
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     runs.write_json(
-        out / "reproduce.json",
+        out / SETTINGS,
         {
-            "format": "aemrs-reproduce",
+            "format": FORMAT,
             "version": 2,
             "aemrs_version": _core.__version__,
+            "model_version": _core.MODEL_VERSION,
             "seeds": list(seeds),
             "fitness": list(readings),
             "readings": {
@@ -403,14 +479,20 @@ def reproduce(
         )
         for f in readings
     }
-    table = "\n".join(
-        [f"# Table 1 across {len(seeds)} seed(s), {_plural(readings)}", ""]
-        + [results[f].table for f in readings]
-    )
-    runs.atomic_write_text(out / "reproduce.md", table)
-    runs.atomic_write_text(out / "reproduce.csv", _csv(results))
+    table = _tables(seeds, readings, results)
+    runs.atomic_write_text(out / TABLES, table)
+    runs.atomic_write_text(out / SCORES, _csv(results))
     return ReproduceResult(
         seeds=seeds, fitness=readings, readings=results, table=table, out_dir=out
+    )
+
+
+def _tables(
+    seeds: Sequence[int], readings: Sequence[str], results: Mapping[str, ReadingResult]
+) -> str:
+    return "\n".join(
+        [f"# Table 1 across {len(seeds)} seed(s), {_plural(readings)}", ""]
+        + [results[f].table for f in readings]
     )
 
 
@@ -455,7 +537,22 @@ def verdict(result: ReadingResult, key: str) -> str:
 
 def _with_table(r: ReadingResult) -> ReadingResult:
     names = (*CASES, *_core.BASELINES)
-    head = ["room", *map(_display, names), "paper case 1", "paper case 2", "p (case 1 > case 2)"]
+    rows = room_rows(r.specs, [(AVERAGE, r.specs), (UNSEEN, UNSEEN_ROOMS)])
+
+    def controller(name: str) -> Column:
+        def cell(row: TableRow) -> str:  # per-seed values: a room's scores or an average
+            if row.is_average:
+                return fmt_ci(r.averages[row.label][name])
+            return fmt_ci(r.scores[name][row.label])
+
+        return Column(header=_display(name), cell=cell)
+
+    columns = [
+        *(controller(n) for n in names),
+        paper_column(1),
+        paper_column(2),
+        Column(header="p (case 1 > case 2)", cell=lambda row: fmt_p(r.tests[row.label][1])),
+    ]
     lines = [
         f"## Fitness reading: {r.fitness}",
         "",
@@ -464,23 +561,7 @@ def _with_table(r: ReadingResult) -> ReadingResult:
         "per room and seed; p: one-sided paired t-test across seeds (H1: case 1 explores "
         "more than case 2).",
         "",
-        "| " + " | ".join(head) + " |",
-        "|" + "---|" * len(head),
-    ]
-    for spec, lb in zip(r.specs, r.rooms, strict=True):
-        paper = [f"{PAPER_TABLE[c][int(spec)]:.1f}" for c in (1, 2)]
-        cells = [lb, *(fmt_ci(r.scores[n][lb]) for n in names), *paper, fmt_p(r.tests[lb][1])]
-        lines.append("| " + " | ".join(cells) + " |")
-    for key, label, rooms in ((AVERAGE, "average", r.specs), (UNSEEN, "rooms 4-6", UNSEEN_ROOMS)):
-        paper = [f"{np.mean([PAPER_TABLE[c][int(s)] for s in rooms]):.1f}" for c in (1, 2)]
-        cells = [
-            label,
-            *(fmt_ci(r.averages[key][n]) for n in names),
-            *paper,
-            fmt_p(r.tests[key][1]),
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    lines += [
+        render_table1(rows, columns).rstrip("\n"),
         "",
         f"Mean |ours - paper| over the six rooms: case 1 {r.distance[1]:.1f}, "
         f"case 2 {r.distance[2]:.1f} percentage points.",
@@ -503,3 +584,150 @@ def _csv(results: Mapping[str, ReadingResult]) -> str:
                 for s, v in zip(r.seeds, per_room[lb], strict=True):
                     w.writerow([f, n, lb, s, repr(v)])
     return buf.getvalue()
+
+
+def load_results(out_dir: str | Path) -> ReproduceResult:
+    """Rebuild a finished ``reproduce`` from its folder: ``reproduce.json`` + ``reproduce.csv``.
+
+    The statistics are computed again from the per-seed scores (nothing is read from
+    ``reproduce.md``), with the same functions as ``reproduce``.
+
+    Raises:
+        ConfigError: not a reproduce folder, or its files are missing, malformed or
+            incomplete (an unfinished ``reproduce``: run it again).
+
+    """
+    out = Path(out_dir)
+    path = out / SETTINGS
+    if not path.is_file():
+        raise ConfigError(f"{out}: no {SETTINGS} (not an `aemrs reproduce` output folder)")
+    doc = runs.read_json(path)
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT or doc.get("version") != 2:
+        raise ConfigError(f"{path}: expected an {FORMAT!r} version 2 file")
+    try:
+        seeds = _check_seeds(doc["seeds"])
+        readings = parse_fitness(list(doc["fitness"]))
+        configs = {
+            f: {c: TrainConfig.from_dict(doc["readings"][f][f"case{c}"]) for c in (1, 2)}
+            for f in readings
+        }
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: malformed ({exc})") from None
+    if not (out / SCORES).is_file():
+        raise ConfigError(f"{out}: no {SCORES} (has `aemrs reproduce` finished?)")
+    names = (*CASES, *_core.BASELINES)
+    found: dict[tuple[str, str, str], dict[int, float]] = {}
+    with (out / SCORES).open(encoding="utf-8", newline="") as fh:
+        try:
+            for row in csv.DictReader(fh):
+                key = (row["fitness"], row["controller"], row["room"])
+                found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{out / SCORES}: malformed ({exc})") from None
+    results = {}
+    for f in readings:
+        specs = configs[f][1].test_rooms
+        scores: dict[str, dict[str, list[float]]] = {}
+        for n in names:
+            scores[n] = {}
+            for spec in specs:
+                per_seed = found.get((f, n, room_label(spec)), {})
+                if set(per_seed) != set(seeds):
+                    raise ConfigError(
+                        f"{out / SCORES}: no score of {n} in {room_label(spec)} under the {f} "
+                        "reading for every seed (an unfinished reproduce? run it again)"
+                    )
+                scores[n][room_label(spec)] = [per_seed[s] for s in seeds]
+        results[f] = _summarise(
+            fitness=f,
+            seeds=seeds,
+            specs=specs,
+            scores=scores,
+            configs=configs[f],
+            run_dirs={f"case{c}": [out / f / f"case{c}-s{s}" for s in seeds] for c in (1, 2)},
+            trained=0,
+        )
+    return ReproduceResult(
+        seeds=seeds,
+        fitness=readings,
+        readings=results,
+        table=_tables(seeds, readings, results),
+        out_dir=out,
+    )
+
+
+def reproduce_command(result: ReproduceResult) -> str:
+    """The ``aemrs reproduce`` command line that makes ``result`` (``--out`` aside)."""
+    first = result.readings[result.fitness[0]].configs
+    seeds = result.seeds
+    flags = [f"--seeds {len(seeds)}"]
+    if seeds != tuple(range(seeds[0], seeds[0] + len(seeds))):
+        raise ConfigError(f"seeds {seeds}: not consecutive, no single command makes them")
+    if seeds[0]:
+        flags.append(f"--first-seed {seeds[0]}")
+    if len(result.fitness) == 1:
+        flags.append(f"--fitness {result.fitness[0]}")
+    config = first[1]
+    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
+    for key in ("population", "elites", "partners", "mutation_rate", "crossover", "scheme"):
+        if getattr(config.ga, key) != getattr(GAConfig(), key):
+            flags.append(f"--{key.replace('_', '-')} {getattr(config.ga, key)}")
+    if config.schedule[0].generations != paper.schedule[0].generations:
+        flags.append(f"--generations {config.schedule[0].generations}")
+    for key in ("trials", "select", "steps", "noise_model", "test_trials"):
+        if getattr(config, key) != getattr(paper, key):
+            flags.append(f"--{key.replace('_', '-')} {getattr(config, key)}")
+    if not config.noise:
+        flags.append("--no-noise")
+    return " ".join(["aemrs reproduce", *flags])
+
+
+def _training_seconds(result: ReproduceResult) -> float:
+    total = 0.0
+    for reading in result.readings.values():
+        for dirs in reading.run_dirs.values():
+            for d in dirs:
+                if (d / runs.HISTORY).is_file():
+                    total += sum(row["seconds"] for row in runs.read_history(d / runs.HISTORY))
+    return total
+
+
+def _duration(seconds: float) -> str:
+    m, s = divmod(round(seconds), 60)
+    h, m = divmod(m, 60)
+    return f"{h} h {m:02d} min" if h else (f"{m} min {s:02d} s" if m else f"{s} s")
+
+
+def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
+    """``docs/results.md``: the README's Results, generated from a ``reproduce`` folder.
+
+    Args:
+        out_dir: the folder of a finished ``aemrs reproduce`` (its ``reproduce.json`` and
+            ``reproduce.csv``).
+        command: the command line to state as the generator (default ``aemrs results``).
+
+    """
+    result = load_results(out_dir)
+    doc = runs.read_json(Path(out_dir) / SETTINGS)
+    made = reproduce_command(result)
+    config = result.readings[result.fitness[0]].configs[1]
+    seeds = result.seeds
+    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
+    settings = "the paper's settings" if config == paper else "**not the paper's settings**"
+    model = doc.get("model_version", "unrecorded")
+    lines = [
+        "<!-- Generated by `"
+        + (command or "aemrs results")
+        + "`; do not edit by hand (`make results` makes it again). -->",
+        "",
+        f"`{made}` (aemrs {doc.get('aemrs_version', '?')}, model version {model}): "
+        f"case 1 and case 2 for seeds {seeds[0]}-{seeds[-1]} under "
+        f"{_plural(result.fitness)}, {settings}, {config.test_trials} test trials per "
+        "room, beside the paper's single runs and the scripted baselines "
+        f"({', '.join(_core.BASELINES)}) with the same sensors and actions. The runs' "
+        f"histories record {_duration(_training_seconds(result))} of training.",
+        "",
+    ]
+    for f in result.fitness:
+        lines.append(result.readings[f].table.replace("## Fitness reading", "### Fitness reading"))
+    return "\n".join(lines)

@@ -189,7 +189,7 @@ def genome_document(
 
 
 def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any]]:
-    """Read a saved genome (``best.json``): the (57,) float64 genome and the whole JSON.
+    """Read a saved genome (``best.json``): the (GENOME_SIZE,) float64 genome and the JSON.
 
     Raises:
         GenomeError: the file is not an aemrs genome; the message names the file and field.

@@ -31,11 +31,20 @@ import numpy as np
 
 from aemrs import _core, cmaes, runs
 from aemrs.cmaes import CmaRun
-from aemrs.config import FITNESS_RULES, PAPER_TABLE, ConfigError, GAConfig, TrainConfig
+from aemrs.config import (
+    FITNESS_RULES,
+    ConfigError,
+    GAConfig,
+    TrainConfig,
+    default_test_rooms,
+    paper_average,
+    paper_pct,
+)
 from aemrs.reproduce import (
     AVERAGE,
     UNSEEN,
     ReadingResult,
+    check_runs,
     fmt_ci,
     fmt_p,
     mean_ci,
@@ -52,7 +61,7 @@ __all__ = [
     "study",
 ]
 
-PAPER_AVERAGE = {c: float(np.mean(list(PAPER_TABLE[c].values()))) for c in (1, 2)}
+PAPER_AVERAGE = {c: float(paper_average(c, default_test_rooms()) or 0.0) for c in (1, 2)}
 """The paper's six-room averages: 76.5 (case 1) and 61.7 (case 2)."""
 
 
@@ -254,7 +263,8 @@ def study(
     out, doc_path, fig_path = Path(out_dir), Path(doc), Path(figure)
     ga = dict(ga or {})
     _check(seeds, confirm_seeds, doc_path, fig_path, ga, fields)
-    # Validate every row's settings and the CMA-ES budget before any run starts.
+    # Validate, then act: every row's settings, the CMA-ES budget and every run directory
+    # that exists already (same settings, same world) before any run starts.
     for fitness in FITNESS_RULES:
         for row in VARIANT_ROWS:
             _template(
@@ -264,6 +274,7 @@ def study(
     template = _template(ga=ga, generations=generations, **fields)
     budget = cma_episodes or template.ga.population * template.generations
     cmaes.CmaConfig(episodes=budget, popsize=cma_popsize, sigma0=cma_sigma0)
+    _check_existing(out, seeds, confirm_seeds, ga, generations, fields)
 
     seed_list = list(range(seeds))
     flags = _cli_flags(ga, generations, fields)
@@ -383,6 +394,39 @@ def study(
     )
 
 
+def _check_existing(
+    out: Path,
+    seeds: int,
+    confirm_seeds: int,
+    ga: Mapping[str, Any],
+    generations: int | None,
+    fields: Mapping[str, Any],
+) -> None:
+    """Check the run directories a study would reuse, for either BASE reading."""
+    from aemrs.config import build_config
+
+    def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
+        return {
+            (case, seed): build_config(
+                case=case,
+                seed=seed,
+                fitness=fitness,
+                ga=dict(row_ga),
+                generations=generations,
+                **row_fields,
+            )
+            for seed in range(n)
+            for case in (1, 2)
+        }
+
+    for fitness in FITNESS_RULES:
+        check_runs(out, fitness, configs(fitness, confirm_seeds, ga, fields))
+        for row in VARIANT_ROWS:
+            row_ga, row_fields = dict(ga) | dict(row.ga), dict(fields) | dict(row.fields)
+            row_configs = configs(fitness, seeds, row_ga, row_fields)
+            check_runs(out / row.slug, fitness, row_configs)
+
+
 def _command(out: Path, seeds: int, fitness: str, change: str, flags: str) -> str:
     parts = ["aemrs reproduce", f"--seeds {seeds}", f"--fitness {fitness}", change, flags]
     parts.append(f"--out {out}")
@@ -430,7 +474,7 @@ def _duration(seconds: float) -> str:
 def _distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -> float:
     from aemrs.config import room_label
 
-    return float(np.mean([abs(values[room_label(s)] - PAPER_TABLE[case][int(s)]) for s in specs]))
+    return float(np.mean([abs(values[room_label(s)] - (paper_pct(case, s) or 0.0)) for s in specs]))
 
 
 def _table(
@@ -472,7 +516,8 @@ def _table(
         + " | ".join(
             [
                 "CMA-ES generalist (reference)",
-                f"one controller optimised on rooms 1-6 at once, {cfg.episodes_used} episodes "
+                f"one controller optimised on rooms {', '.join(cfg.rooms)} at once, "
+                f"{cfg.episodes_used} episodes "
                 f"({base} reading); shown in the case 1 columns",
                 fmt_ci(cma_avg),
                 "—",

@@ -7,6 +7,13 @@
 ``seeding.generator(seed, INIT)``. A run therefore needs no saved RNG state: the checkpoint
 (population, history, best individuals) is enough to continue bit for bit.
 
+Validate, then act: ``train`` checks the whole config and loads every training and test room
+before it creates or changes anything in the run directory, so a refused start leaves
+nothing behind. ``config.json`` records the world the run is made in: the simulator's model
+version (``_core.MODEL_VERSION``) and each training and test room's content key
+(:func:`room_id`); ``resume`` refuses, before it touches a file, a run whose rooms have
+changed or that another model version made (:func:`check_resume`).
+
 "Best so far" is per schedule stage: the rooms of a schedule differ in difficulty, so
 fitness is only compared within one stage. The history's ``best_so_far`` restarts at each
 stage's first generation, and ``select="best-ever"`` hands on the best individual seen in
@@ -28,7 +35,17 @@ from aemrs.callbacks import GenerationRecord, TrainCallback
 from aemrs.config import ConfigError, TrainConfig, load_room
 from aemrs.evaluation import RoomTest, test_genome, write_tables
 
-__all__ = ["RUN_FORMAT", "TrainInterrupted", "TrainResult", "read_run_config", "train"]
+__all__ = [
+    "RUN_FORMAT",
+    "TrainInterrupted",
+    "TrainResult",
+    "check_resume",
+    "check_start",
+    "read_run_config",
+    "room_id",
+    "train",
+    "world",
+]
 
 RUN_FORMAT = "aemrs-run"
 
@@ -67,18 +84,39 @@ class TrainInterrupted(KeyboardInterrupt):
         self.completed = completed
 
 
-def _run_doc(config: TrainConfig) -> dict[str, Any]:
+def room_id(room: _core.Room) -> str:
+    """A room's content key as 32 hex digits: ``seeding.room_key`` of the room.
+
+    That is the first 128 bits of the SHA-256 of its canonical TOML (what ``aemrs rooms
+    show N --toml | sha256sum`` prints first).
+    """
+    k1, k2 = seeding.room_key(room)
+    return (k1.to_bytes(8, "little") + k2.to_bytes(8, "little")).hex()
+
+
+def world(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
+    """What ``config.json`` records of the run's world: model version and room keys."""
+    return {
+        "model_version": _core.MODEL_VERSION,
+        "rooms": {
+            "train": {spec: room_id(rooms[spec]) for spec in config.training_rooms},
+            "test": {spec: room_id(rooms[spec]) for spec in config.test_rooms},
+        },
+    }
+
+
+def _run_doc(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
     return {
         "format": RUN_FORMAT,
         "version": 1,
         "aemrs_version": _core.__version__,
         "seed": config.seed,
+        **world(config, rooms),
         "config": config.to_dict(),
     }
 
 
-def read_run_config(out_dir: str | Path) -> TrainConfig:
-    """Read the config saved in a run directory's ``config.json``."""
+def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], TrainConfig]:
     path = Path(out_dir) / runs.CONFIG
     if not path.is_file():
         raise ConfigError(f"{out_dir}: not an aemrs run directory (no {runs.CONFIG})")
@@ -86,9 +124,114 @@ def read_run_config(out_dir: str | Path) -> TrainConfig:
     if not isinstance(doc, dict) or doc.get("format") != RUN_FORMAT:
         raise ConfigError(f"{path}: field 'format': expected {RUN_FORMAT!r}")
     try:
-        return TrainConfig.from_dict(doc.get("config"))
+        return path, doc, TrainConfig.from_dict(doc.get("config"))
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+
+
+def read_run_config(out_dir: str | Path) -> TrainConfig:
+    """Read the config saved in a run directory's ``config.json``."""
+    return _read_doc(out_dir)[2]
+
+
+def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _core.Room]:
+    """Check that a fresh run can start, touching nothing: return its rooms (spec -> Room).
+
+    Raises:
+        ConfigError: not a config, a room that cannot be loaded, or ``out_dir`` already
+            holds a run.
+        RoomError / OSError: a room file is invalid or unreadable.
+
+    """
+    if not isinstance(config, TrainConfig):
+        raise ConfigError(f"config: expected a TrainConfig, got {type(config).__name__}")
+    rooms = config.load_rooms()
+    if out_dir is not None:
+        out = Path(out_dir)
+        if out.exists() and not out.is_dir():
+            raise ConfigError(f"{out}: exists and is not a directory")
+        if (out / runs.CONFIG).exists() or (out / runs.CHECKPOINT).exists():
+            raise ConfigError(
+                f"{out}: already holds a run; resume it (aemrs train --resume {out}) "
+                "or choose another --out"
+            )
+    return rooms
+
+
+_ROLES = (("train", "training"), ("test", "test"))
+
+
+def check_resume(out_dir: str | Path) -> tuple[TrainConfig, dict[str, _core.Room]]:
+    """Check that the run in ``out_dir`` continues in its own world, touching nothing.
+
+    The run's ``config.json`` must record the model version and every training and test
+    room's content key, and they must match this aemrs and the rooms as they are now.
+    A ``config.json`` without them (written by an older aemrs, which did not record them)
+    is refused: nothing can show that the run would continue in the world it was made in.
+
+    Returns:
+        The saved config and its rooms (spec -> Room, as loaded and checked).
+
+    Raises:
+        ConfigError: not a run directory, a run from an older aemrs, another model
+            version, or a room that changed or can no longer be loaded (named).
+
+    """
+    path, doc, config = _read_doc(out_dir)
+    made_by = f"aemrs {doc.get('aemrs_version', '(unknown version)')}"
+    recorded = doc.get("rooms")
+    version = doc.get("model_version")
+    if "model_version" not in doc or not isinstance(recorded, dict):
+        raise ConfigError(
+            f"{path}: the run was made by an older aemrs ({made_by}), which did not record "
+            "the model version and the rooms' contents; it cannot be checked to continue in "
+            "the same world, so it cannot be resumed: start it afresh with another --out"
+        )
+    if version != _core.MODEL_VERSION:
+        raise ConfigError(
+            f"{path}: the run was made with model version {version!r} ({made_by}); this "
+            f"aemrs {_core.__version__} simulates model version {_core.MODEL_VERSION}, which "
+            "gives other results for the same seed: resume it with the aemrs that made it, "
+            "or start afresh with another --out"
+        )
+    roles = {"train": config.training_rooms, "test": config.test_rooms}
+    if any(
+        not isinstance(recorded.get(r), dict) or set(recorded[r]) != set(specs)
+        for r, specs in roles.items()
+    ):
+        raise ConfigError(
+            f"{path}: field 'rooms': expected the content key of every training and test "
+            "room of the config"
+        )
+    rooms: dict[str, _core.Room] = {}
+    changed = []
+    for spec in dict.fromkeys((*config.training_rooms, *config.test_rooms)):
+        role = " and ".join(n for r, n in _ROLES if spec in roles[r])
+        what = f"{role} room {spec}"
+        try:
+            rooms[spec] = load_room(spec)
+        except (_core.AemrsError, OSError) as exc:
+            changed.append(f"{what} can no longer be loaded ({_one_line(exc)})")
+            continue
+        now = room_id(rooms[spec])
+        was = {recorded[r][spec] for r in roles if spec in roles[r]}
+        if was != {now}:
+            changed.append(
+                f"{what} has changed since the run started (content key "
+                f"{', '.join(sorted(was))}, now {now})"
+            )
+    if changed:
+        raise ConfigError(
+            f"{path}: resuming would continue in another world: {'; '.join(changed)}; "
+            "restore the room or start afresh with another --out"
+        )
+    return config, rooms
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    return "; ".join(ln.strip() for ln in str(exc).splitlines() if ln.strip())
 
 
 class _State:
@@ -173,28 +316,28 @@ def _check_stage_best(
         raise ValueError(f"best_ever (generation {best[1]}) is not the best of the current stage")
 
 
-def _prepare_dir(config: TrainConfig | None, out: Path, resume: bool) -> TrainConfig:
+def _prepare_dir(
+    config: TrainConfig | None, out: Path, resume: bool
+) -> tuple[TrainConfig, dict[str, _core.Room]]:
+    """Check everything, then create or clean the run directory (nothing is touched first)."""
     if resume:
-        saved = read_run_config(out)
-        for name in (runs.CONFIG, runs.HISTORY, runs.CHECKPOINT, runs.BEST, runs.TABLE_CSV,
-                     runs.TABLE_MD):  # fmt: skip
-            for stray in out.glob(f".{name}.*.tmp"):  # left by a hard kill mid-write
-                stray.unlink(missing_ok=True)
+        saved, rooms = check_resume(out)
         if config is not None and config != saved:
             raise ConfigError(
                 f"{out}: the given config differs from the run's {runs.CONFIG}; "
                 "resume with the saved config (pass None)"
             )
-        return saved
+        return saved, rooms
     assert config is not None
-    if (out / runs.CONFIG).exists() or (out / runs.CHECKPOINT).exists():
-        raise ConfigError(
-            f"{out}: already holds a run; resume it (aemrs train --resume {out}) "
-            "or choose another --out"
-        )
-    out.mkdir(parents=True, exist_ok=True)
-    runs.write_json(out / runs.CONFIG, _run_doc(config))
-    return config
+    rooms = check_start(config, out)
+    return config, rooms
+
+
+def _remove_strays(out: Path) -> None:
+    for name in (runs.CONFIG, runs.HISTORY, runs.CHECKPOINT, runs.BEST, runs.TABLE_CSV,
+                 runs.TABLE_MD):  # fmt: skip
+        for stray in out.glob(f".{name}.*.tmp"):  # left by a hard kill mid-write
+            stray.unlink(missing_ok=True)
 
 
 def train(
@@ -216,7 +359,10 @@ def train(
         threads: worker threads for ``evaluate`` (the results do not depend on it).
 
     Raises:
-        ConfigError: bad config, an existing run without ``resume``, a broken run dir.
+        ConfigError: bad config, a room that cannot be loaded, an existing run without
+            ``resume``, a broken run dir, or (``resume``) a run whose rooms changed or that
+            another model version made. Raised before any file is created or changed.
+        RoomError / OSError: a room file is invalid or unreadable (also before any file).
         TrainInterrupted: Ctrl-C; with ``out_dir`` the last generation is checkpointed.
 
     """
@@ -224,14 +370,22 @@ def train(
     if resume and out is None:
         raise ConfigError("resume: needs the run directory (out_dir)")
     if out is not None:
-        config = _prepare_dir(config, out, resume)
-    if not isinstance(config, TrainConfig):
-        raise ConfigError(f"config: expected a TrainConfig, got {type(config).__name__}")
+        config, rooms = _prepare_dir(config, out, resume)
+    else:
+        rooms = check_start(config, None)  # type: ignore[arg-type]
+    assert isinstance(config, TrainConfig)
     cbs = tuple(callbacks)
     state = _State(config)
     ckpt = out / runs.CHECKPOINT if out is not None else None
     if resume and ckpt is not None and ckpt.exists():
         state.load(ckpt, config)
+    # Everything is checked: now act.
+    if out is not None:
+        if resume:
+            _remove_strays(out)
+        else:
+            out.mkdir(parents=True, exist_ok=True)
+            runs.write_json(out / runs.CONFIG, _run_doc(config, rooms))
     resumed_from = state.next_generation
     if out is not None:
         runs.write_history(out / runs.HISTORY, state.history)
@@ -239,8 +393,8 @@ def train(
     try:
         for cb in cbs:
             cb.on_start(config, resumed_from=resumed_from)
-        _evolve(config, state, ckpt, out, cbs, threads)
-        return _finish(config, state, out, cbs, threads, resumed_from)
+        _evolve(config, state, ckpt, out, cbs, threads, rooms)
+        return _finish(config, state, out, cbs, threads, resumed_from, rooms)
     except KeyboardInterrupt:
         if out is not None:  # history.csv may lag the checkpoint by one row: align it
             runs.write_history(out / runs.HISTORY, state.history[: state.saved])
@@ -254,6 +408,7 @@ def _evolve(
     out: Path | None,
     cbs: tuple[TrainCallback, ...],
     threads: int | None,
+    rooms: dict[str, _core.Room],
 ) -> None:
     room = None
     current_stage = -1
@@ -265,7 +420,7 @@ def _evolve(
             state.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
         if stage != current_stage:
             spec = config.schedule[stage]
-            room = load_room(spec.room)
+            room = rooms[spec.room]
             current_stage = stage
             for cb in cbs:
                 cb.on_room(stage, room, spec.label, g)
@@ -330,6 +485,7 @@ def _finish(
     cbs: tuple[TrainCallback, ...],
     threads: int | None,
     resumed_from: int,
+    rooms: dict[str, _core.Room],
 ) -> TrainResult:
     fitness, generation, genome = state.last_best if config.select == "last" else state.best_ever
     tests = test_genome(
@@ -339,6 +495,7 @@ def _finish(
         seed=config.seed,
         case=config.case,
         threads=threads,
+        loaded=rooms,
         **config.episode_kwargs,
     )
     if out is not None:

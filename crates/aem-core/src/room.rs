@@ -18,12 +18,12 @@ pub const BUNDLED_ROOMS: usize = BUNDLED.len();
 
 /// The six bundled rooms, compiled in so that [`Room::bundled`] works in any install.
 const BUNDLED: [&str; 6] = [
-    include_str!("../../../rooms/room1.toml"),
-    include_str!("../../../rooms/room2.toml"),
-    include_str!("../../../rooms/room3.toml"),
-    include_str!("../../../rooms/room4.toml"),
-    include_str!("../../../rooms/room5.toml"),
-    include_str!("../../../rooms/room6.toml"),
+    include_str!("../rooms/room1.toml"),
+    include_str!("../rooms/room2.toml"),
+    include_str!("../rooms/room3.toml"),
+    include_str!("../rooms/room4.toml"),
+    include_str!("../rooms/room5.toml"),
+    include_str!("../rooms/room6.toml"),
 ];
 
 /// A room as described: a square of side `size` mm (origin at the lower-left corner, y up),

@@ -1,0 +1,104 @@
+"""One source for each fact: the package source hard-codes none of them twice."""
+
+import inspect
+import re
+from pathlib import Path
+
+import pytest
+
+import aemrs
+from aemrs import _core, config, evaluation, ga, reproduce
+
+PACKAGE = Path(aemrs.__file__).resolve().parent
+SOURCES = sorted(PACKAGE.rglob("*.py"))
+
+
+def _hits(pattern, *, allowed=()):
+    out = []
+    for path in SOURCES:
+        rel = path.relative_to(PACKAGE).as_posix()
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            if re.search(pattern, line) and (rel, line.strip()) not in allowed:
+                out.append(f"{rel}:{n}: {line.strip()}")
+    return out
+
+
+def test_the_sources_are_found():
+    names = {p.relative_to(PACKAGE).as_posix() for p in SOURCES}
+    assert {"config.py", "cli.py", "reproduce.py", "recording/train.py"} <= names
+
+
+@pytest.mark.parametrize(
+    ("fact", "pattern"),
+    [
+        ("the genome size (use _core.GENOME_SIZE)", r"(?<![\w.])57(?![\w.])"),
+        ("the bundled room numbers (use config.BUNDLED_ROOMS)", r"1\.\.6|1 to 6|\b1-6\b"),
+        ("the bundled room range", r"range\(1,\s*7\)"),
+        ("the default test rooms (use config.default_test_rooms)",
+         r"range\(1,\s*BUNDLED_ROOMS\s*\+\s*1\)"),
+    ],
+)  # fmt: skip
+def test_no_module_hard_codes(fact, pattern):
+    allowed = set()
+    if "default test rooms" in fact:  # its one definition
+        allowed = {("config.py", "return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))")}
+    assert _hits(pattern, allowed=allowed) == [], fact
+
+
+def test_the_single_definitions():
+    assert config.BUNDLED_ROOMS == _core.BUNDLED_ROOMS
+    assert ga.GENOME_SIZE == aemrs.GENOME_SIZE == _core.GENOME_SIZE
+    assert config.default_test_rooms() == tuple(str(n) for n in range(1, _core.BUNDLED_ROOMS + 1))
+    assert config.TrainConfig(schedule=config.preset("case1").schedule).test_rooms == (
+        config.default_test_rooms()
+    )
+    from aemrs.cmaes import CmaConfig
+
+    assert CmaConfig().rooms == CmaConfig().test_rooms == config.default_test_rooms()
+
+
+def test_test_streams_are_derived_in_seeding_only():
+    # the stream keys TEST / BASELINE are used by seeding.test_seed / baseline_seed alone
+    hits = _hits(r"\b(seeding\.)?(TEST|BASELINE)\b")
+    assert [h for h in hits if not h.startswith("seeding.py:")] == []
+
+
+def test_one_table_1_renderer():
+    # a run's table and reproduce's table are both rendered by evaluation.render_table1
+    assert "render_table1(" in inspect.getsource(evaluation.format_table)
+    assert "render_table1(" in inspect.getsource(reproduce._with_table)
+    builders = _hits(r'"\|" \+ "---\|" \* len')  # a Markdown table's separator row
+    assert {h.split(":")[0] for h in builders} <= {"evaluation.py", "study.py"}, builders
+    # the paper's values come from config.paper_pct / paper_average in both
+    assert config.paper_pct(2, "6") == config.PAPER_TABLE[2][6]
+    assert config.paper_pct(None, "6") is None and config.paper_pct(1, "my.toml") is None
+    assert config.paper_average(1, config.default_test_rooms()) == pytest.approx(76.483333)
+    assert config.paper_average(1, ("1", "x.toml")) is None
+
+
+def test_the_two_tables_show_the_same_things_alike(tmp_path):
+    """Room labels, the paper's columns and the average row read the same in both tables."""
+    from click.testing import CliRunner
+
+    from aemrs.cli import cli
+
+    out = tmp_path / "rep"
+    args = ["reproduce", "--seeds", "2", "--fitness", "centre", "--population", "12",
+            "--elites", "2", "--partners", "3", "--generations", "1", "--steps", "40",
+            "--test-trials", "1", "--quiet", "--out", out]  # fmt: skip
+    res = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+    assert res.exit_code == 0, res.output
+
+    def table(text):
+        lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
+        head = [c.strip() for c in lines[0].strip("|").split("|")]
+        return {ln.split("|")[1].strip(): dict(zip(head, [c.strip() for c in
+                ln.strip("|").split("|")], strict=True)) for ln in lines[1:]}  # fmt: skip
+
+    across = table((out / "reproduce.md").read_text())
+    for case in (1, 2):
+        run = table((out / "centre" / f"case{case}-s0" / "table.md").read_text())
+        assert list(run) == [*across][: len(run)]  # Room 1..6, then average
+        for label, row in run.items():
+            column = f"paper case {case}"
+            assert row[column] == across[label][column], (label, column)

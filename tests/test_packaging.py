@@ -1,0 +1,117 @@
+"""Packaging facts checked without building: `make package-smoke` builds and installs for real.
+
+The declared dependencies cover what the package imports, the core crate carries the rooms
+it compiles in (through its `rooms` symlink to the one top-level `rooms/`), the wheel is
+abi3 and CI runs the packaging smoke test.
+"""
+
+import ast
+import re
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import aemrs
+from aemrs.config import BUNDLED_ROOMS
+
+ROOT = Path(__file__).resolve().parent.parent
+PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+PROJECT = PYPROJECT["project"]
+# import name -> distribution name, where they differ
+DISTRIBUTION = {"rerun": "rerun-sdk"}
+
+
+def _names(requirements):
+    return {re.split(r"[\s<>=!~;\[]", r, maxsplit=1)[0].lower() for r in requirements}
+
+
+REQUIRED = _names(PROJECT["dependencies"])
+OPTIONAL = set().union(*(_names(r) for r in PROJECT["optional-dependencies"].values()))
+
+
+def test_rerun_and_scipy_are_required_matplotlib_is_an_extra():
+    assert {"numpy", "click", "scipy", "rerun-sdk"} <= REQUIRED
+    assert "matplotlib" not in REQUIRED
+    assert "matplotlib" in _names(PROJECT["optional-dependencies"]["figures"])
+
+
+def _imports(path):
+    """(module-level, nested) third-party top-level import names of one source file."""
+    tree = ast.parse(path.read_text(), str(path))
+    top, nested = set(), set()
+
+    def visit(node, at_top):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            return  # typing-only imports
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [node.module]
+        else:
+            names = []
+        for name in names:
+            root = name.split(".")[0]
+            if root != "aemrs" and root not in sys.stdlib_module_names:
+                (top if at_top else nested).add(DISTRIBUTION.get(root, root).lower())
+        deeper = at_top and not isinstance(
+            node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef | ast.Lambda
+        )
+        for child in ast.iter_child_nodes(node):
+            visit(child, deeper)
+
+    visit(tree, True)
+    return top, nested
+
+
+def test_every_import_is_a_declared_dependency():
+    sources = sorted((ROOT / "python" / "aemrs").rglob("*.py"))
+    assert sources
+    undeclared, optional_at_import = [], []
+    for path in sources:
+        top, nested = _imports(path)
+        rel = path.relative_to(ROOT).as_posix()
+        undeclared += [f"{rel}: {n}" for n in sorted(top | nested) if n not in REQUIRED | OPTIONAL]
+        # a module-level import of an extra breaks `import aemrs...` without that extra
+        optional_at_import += [f"{rel}: {n}" for n in sorted(top) if n not in REQUIRED]
+    assert undeclared == [], "imported but not in pyproject's dependencies or extras"
+    assert optional_at_import == [], "imported at module level but not a required dependency"
+
+
+def test_the_core_crate_owns_the_rooms_it_embeds():
+    files = sorted(p.name for p in (ROOT / "rooms").glob("*.toml"))
+    assert files == [f"room{n}.toml" for n in range(1, BUNDLED_ROOMS + 1)]
+    crate = ROOT / "crates" / "aem-core"
+    link = crate / "rooms"
+    assert link.is_symlink() and link.resolve() == (ROOT / "rooms").resolve()
+    room_rs = (crate / "src" / "room.rs").read_text()
+    # paths inside the crate only: `cargo package` leaves out anything above it
+    embedded = re.findall(r'include_str!\("([^"]+)"\)', room_rs)
+    assert embedded == [f"../rooms/{f}" for f in files]
+    include = tomllib.loads((crate / "Cargo.toml").read_text())["package"].get("include")
+    assert include is None or "/rooms/*.toml" in include
+
+
+@pytest.mark.parametrize("n", range(1, BUNDLED_ROOMS + 1))
+def test_the_compiled_in_rooms_are_the_files(n):
+    bundled, loaded = aemrs.Room.bundled(n), aemrs.Room.load(ROOT / "rooms" / f"room{n}.toml")
+    assert bundled.name == loaded.name and bundled.start == loaded.start
+    assert np.array_equal(bundled.walls, loaded.walls)
+    assert np.array_equal(bundled.obstacles, loaded.obstacles)
+
+
+def test_one_abi3_wheel_for_cpython_3_11_and_later():
+    assert PROJECT["requires-python"] == ">=3.11"
+    py = tomllib.loads((ROOT / "crates" / "aem-py" / "Cargo.toml").read_text())
+    assert "abi3-py311" in py["dependencies"]["pyo3"]["features"]
+
+
+def test_ci_runs_the_packaging_smoke_test():
+    assert "make package-smoke" in (ROOT / ".ci" / "run").read_text()
+    assert "package-smoke:" in (ROOT / "Makefile").read_text()
+    script = (ROOT / "scripts" / "package-smoke.sh").read_text()
+    for step in ("cargo package -p aem-core", "sdist", "build --release", "rooms list",
+                 "--rerun out.rrd", "--figures"):  # fmt: skip
+        assert step in script, step
