@@ -44,3 +44,17 @@ results: install ## the README's Results and Speed: docs/results.md (aemrs repro
 	aemrs results runs/reproduce --doc docs/results.md
 	$(PY) bench/bench_evaluate.py --markdown docs/speed.md
 	$(PY) bench/bench_ga.py --markdown docs/speed.md
+
+# Fuzzing (cargo-fuzz, nightly; `cargo install cargo-fuzz`): crates/aem-core/fuzz, its own
+# workspace. Both targets check that every input loads or is refused with a room error
+# naming where, in under a second (-timeout=1); a finding is saved to fuzz/artifacts/.
+FUZZ_SECONDS ?= 600
+FUZZ_RUN = cd crates/aem-core/fuzz && mkdir -p corpus/rooms corpus/room_spec && cargo +nightly fuzz run -s none
+
+.PHONY: fuzz fuzz-ci
+fuzz: ## long fuzz run of the room parser and validator: FUZZ_SECONDS (600) per target
+	$(FUZZ_RUN) rooms corpus/rooms seeds/rooms -- -max_total_time=$(FUZZ_SECONDS) -timeout=1 -rss_limit_mb=4096 -print_final_stats=1
+	$(FUZZ_RUN) room_spec corpus/room_spec -- -max_total_time=$(FUZZ_SECONDS) -timeout=1 -rss_limit_mb=4096 -print_final_stats=1
+
+fuzz-ci: ## the short fuzz run CI makes: 25 s per target (plus the build)
+	$(MAKE) fuzz FUZZ_SECONDS=25

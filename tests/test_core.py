@@ -119,7 +119,7 @@ def test_rollout_actions_straight_run_and_custom_start():
     assert ep.poses[-1] == pytest.approx([1000, 1055, math.pi / 2])
     with pytest.raises(aemrs.GenomeError, match=r"actions\[1\] is 4, expected 0, 1, 2 or 3"):
         aemrs.rollout_actions([0, 4], room)
-    with pytest.raises(aemrs.GenomeError, match="touch nothing"):
+    with pytest.raises(aemrs.ArgumentError, match=r"start \(10, 10, 0\): .*leaves the room"):
         aemrs.rollout_actions([0], room, start=(10, 10, 0))
 
 
@@ -166,17 +166,17 @@ def test_bad_arguments_are_clear_errors():
     g_inf[3] = np.inf
     with pytest.raises(aemrs.GenomeError, match=r"genome\[3\] is inf"):
         aemrs.rollout(g_inf, room)
-    with pytest.raises(aemrs.GenomeError, match="steps must be from 1"):
+    with pytest.raises(aemrs.ArgumentError, match="steps must be from 1"):
         aemrs.rollout(g, room, steps=0)
-    with pytest.raises(aemrs.GenomeError, match="steps must be from 1"):
+    with pytest.raises(aemrs.ArgumentError, match="steps must be from 1"):
         aemrs.evaluate(g[None], room, steps=10**9)
-    with pytest.raises(aemrs.GenomeError, match="threads must be at least 1"):
+    with pytest.raises(aemrs.ArgumentError, match="threads must be at least 1"):
         aemrs.evaluate(g[None], room, threads=0)
-    with pytest.raises(aemrs.GenomeError, match=r"seed must be in \[0, 2\*\*64\)"):
+    with pytest.raises(aemrs.ArgumentError, match=r"seed must be in \[0, 2\*\*64\)"):
         aemrs.rollout(g, room, seed=-1)
-    with pytest.raises(aemrs.GenomeError, match="unknown baseline"):
+    with pytest.raises(aemrs.ArgumentError, match="unknown baseline"):
         aemrs.rollout_baseline("roomba", room)
-    with pytest.raises(aemrs.GenomeError, match="pose"):
+    with pytest.raises(aemrs.ArgumentError, match=r"pose must be \(x, y, heading\)"):
         aemrs.sense(room, (1.0, 2.0))
     assert aemrs.rollout(g, room, seed=2**64 - 1).steps == 1000
 
@@ -271,7 +271,7 @@ def test_room_exposes_both_z_max():
     assert room.centre_zones == int((centre == 0).sum())
     assert room.max_zones_for("centre", 1000) == min(1001, room.centre_zones)
     assert room.max_zones_for("centre", 5000) == room.centre_zones
-    with pytest.raises(aemrs.GenomeError, match="'footprint' or 'centre'"):
+    with pytest.raises(aemrs.ArgumentError, match="'footprint' or 'centre'"):
         room.max_zones_for("area")
 
 
@@ -293,7 +293,54 @@ def test_fitness_and_noise_model_options_through_evaluate(population: np.ndarray
     a = aemrs.rollout(g, room, seed=3, steps=300, noise_model="additive").sensors
     m = aemrs.rollout(g, room, seed=3, steps=300).sensors
     assert not np.array_equal(a, m)
-    with pytest.raises(aemrs.GenomeError, match="noise_model must be"):
+    with pytest.raises(aemrs.ArgumentError, match="noise_model must be"):
         aemrs.evaluate(population[:2], room, noise_model="gaussian")
-    with pytest.raises(aemrs.GenomeError, match="fitness must be"):
+    with pytest.raises(aemrs.ArgumentError, match="fitness must be"):
         aemrs.rollout_actions([0], room, fitness="")
+
+
+def test_argument_errors_are_their_own_class_and_name_the_argument():
+    room = aemrs.Room.bundled(1)
+    g = np.zeros(aemrs.GENOME_SIZE)
+    assert issubclass(aemrs.ArgumentError, aemrs.AemrsError)
+    assert issubclass(aemrs.ArgumentError, ValueError)
+    assert not issubclass(aemrs.ArgumentError, aemrs.GenomeError)
+    # conversion failures: wrong types and negative integers, named with their value
+    cases = [
+        (lambda: aemrs.rollout(g, room, steps="10"), r"steps must be an integer, got '10'"),
+        (lambda: aemrs.rollout(g, room, steps=-1), r"steps must be in \[0, 2\*\*64\), got -1"),
+        (lambda: aemrs.rollout(g, room, seed=1.5), r"seed must be an integer, got 1\.5"),
+        (lambda: aemrs.rollout(g, room, index=-3), r"index must be in \[0, 2\*\*64\), got -3"),
+        (lambda: aemrs.evaluate(g[None], room, threads=-2), r"threads must be in .*got -2"),
+        (lambda: aemrs.evaluate(g[None], room, threads="2"), r"threads must be an integer"),
+        (lambda: room.max_zones_for("centre", steps=-5), r"steps must be in .*got -5"),
+        (lambda: aemrs.sense(room, "here"), r"pose must hold real numbers"),
+        (lambda: aemrs.rollout_actions([0], room, start=(1.0, 2.0)), r"start must be"),
+    ]
+    for call, message in cases:
+        with pytest.raises(aemrs.ArgumentError, match=message):
+            call()
+    # genome and action-list problems stay GenomeError
+    with pytest.raises(aemrs.GenomeError, match="at least one action"):
+        aemrs.rollout_actions([], room)
+    with pytest.raises(aemrs.GenomeError, match=r"actions\[0\] is 1\.5"):
+        aemrs.rollout_actions([1.5], room)
+
+
+def test_a_pose_outside_the_room_or_inside_a_shape_is_refused_naming_it():
+    room = aemrs.Room.bundled(1)
+    with pytest.raises(aemrs.ArgumentError, match=r"pose \(-500, 100, 0\): .*leaves the room"):
+        aemrs.sense(room, (-500.0, 100.0, 0.0))
+    with pytest.raises(aemrs.ArgumentError, match="pose must be finite"):
+        aemrs.sense(room, (float("nan"), 100.0, 0.0))
+    # inside an obstacle of room 1, and overlapping a wall
+    x, y, r = (float(v) for v in room.obstacles[0])
+    with pytest.raises(aemrs.ArgumentError, match=r"pose .*overlaps obstacles\[0\]"):
+        aemrs.sense(room, (x, y, 0.0))
+    with pytest.raises(aemrs.ArgumentError, match=r"start .*touches obstacles\[0\]"):
+        aemrs.rollout_actions([0], room, start=(x + r + aemrs.ROBOT_RADIUS, y, 0.0))
+    # a robot at exact contact (a pose rollouts reach) can sense
+    contact = (x + r + aemrs.ROBOT_RADIUS, y, np.pi)
+    assert aemrs.sense(room, contact).max() > 0
+    # at a wall: the disc pressed against the left outer wall reads it
+    assert aemrs.sense(room, (aemrs.ROBOT_RADIUS, 1000.0, np.pi)).max() > 0

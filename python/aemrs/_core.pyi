@@ -20,6 +20,7 @@ __all__ = [
     "SENSOR_RANGE",
     "SENSOR_SPREAD",
     "AemrsError",
+    "ArgumentError",
     "Episode",
     "GenomeError",
     "Room",
@@ -69,7 +70,10 @@ class RoomError(AemrsError, ValueError):
     """A room file or room description is invalid."""
 
 class GenomeError(AemrsError, ValueError):
-    """A genome, population, action list or rollout argument is invalid."""
+    """A genome, population or action list is invalid."""
+
+class ArgumentError(AemrsError, ValueError):
+    """A rollout or evaluate argument is invalid: steps, threads, seed, pose, option name."""
 
 @final
 class Room:
@@ -159,7 +163,12 @@ def sense(
     seed: int = 0,
     noise_model: str = "multiplicative",
 ) -> npt.NDArray[np.float64]:
-    """(8,) readings in [0, 1] at ``pose`` = (x, y, heading)."""
+    """(8,) readings in [0, 1] at ``pose`` = (x, y, heading).
+
+    The pose must be one the robot can take: its disc inside the room and overlapping no
+    wall or obstacle by more than CONTACT_TOLERANCE (touching is allowed); else
+    ``ArgumentError`` naming the pose.
+    """
 
 def rollout(
     genome: npt.ArrayLike,
@@ -181,7 +190,11 @@ def rollout_actions(
     start: tuple[float, float, float] | None = None,
     fitness: str = "footprint",
 ) -> Episode:
-    """Replay a given action list (values 0..3), noise-free sensors."""
+    """Replay a given action list (values 0..3), noise-free sensors.
+
+    ``start`` (default: the room's) must leave the robot's disc inside the room and clear
+    of every wall and obstacle by more than CONTACT_TOLERANCE, else ``ArgumentError``.
+    """
 
 def rollout_baseline(
     name: str,

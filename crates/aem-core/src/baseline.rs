@@ -55,7 +55,7 @@ impl Baseline {
                 lost: None,
                 turned: false,
             }),
-            other => Err(Error::genome(format!(
+            other => Err(Error::argument(format!(
                 "unknown baseline {other:?}; expected one of {}",
                 BASELINES.join(", ")
             ))),

@@ -175,8 +175,13 @@ pub struct ActionList {
 }
 
 impl ActionList {
-    /// From action indices 0..=3.
+    /// From action indices 0..=3 (at least one).
     pub fn new(indices: &[u8]) -> Result<ActionList> {
+        if indices.is_empty() {
+            return Err(Error::genome(
+                "actions must hold at least one action (0 to 3)",
+            ));
+        }
         let actions = indices
             .iter()
             .enumerate()

@@ -18,9 +18,13 @@ pub enum Error {
         /// What was expected.
         message: String,
     },
-    /// A genome, population, action list or rollout argument is invalid.
+    /// A genome, population or action list is invalid.
     #[error("{0}")]
     Genome(String),
+    /// A rollout or evaluation argument is invalid: steps, threads, a pose (`sense`, a
+    /// rollout's `start`), an option name (fitness rule, noise model, baseline), the model.
+    #[error("{0}")]
+    Argument(String),
     /// The caller asked a running evaluation to stop (e.g. Ctrl-C).
     #[error("evaluation cancelled")]
     Cancelled,
@@ -41,8 +45,13 @@ impl Error {
         }
     }
 
-    /// A genome / argument error.
+    /// A genome / population / action list error.
     pub fn genome(message: impl Into<String>) -> Self {
         Error::Genome(message.into())
+    }
+
+    /// An argument error.
+    pub fn argument(message: impl Into<String>) -> Self {
+        Error::Argument(message.into())
     }
 }

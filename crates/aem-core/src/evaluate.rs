@@ -64,11 +64,11 @@ pub fn evaluate_cancellable(
     };
     match threads {
         None => run(),
-        Some(0) => Err(Error::genome("threads must be at least 1")),
+        Some(0) => Err(Error::argument("threads must be at least 1, got 0")),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| Error::genome(format!("cannot start {n} threads: {e}")))?
+            .map_err(|e| Error::argument(format!("threads: cannot start {n} threads: {e}")))?
             .install(run),
     }
 }

@@ -47,7 +47,7 @@ impl FitnessRule {
             .into_iter()
             .find(|r| r.name() == name)
             .ok_or_else(|| {
-                Error::genome(format!(
+                Error::argument(format!(
                     "fitness must be 'footprint' or 'centre', got {name:?}"
                 ))
             })

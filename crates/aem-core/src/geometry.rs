@@ -124,6 +124,9 @@ impl Inflated {
     }
 }
 
+/// The most culling cells per side of a room ([`Geometry::new`]).
+pub const MAX_CELLS: usize = 100;
+
 /// The room's shapes with their robot-inflated twins and a culling grid.
 ///
 /// Cell `c` lists every shape within `reach` of some point of `c`, so a robot whose centre
@@ -145,9 +148,12 @@ pub struct Geometry {
 impl Geometry {
     /// Builds the geometry of a square room of side `size` for a robot of `robot_radius`
     /// whose sensors and moves reach at most `reach` mm from its centre.
+    ///
+    /// Cells are `robot_radius` wide, or `size / MAX_CELLS` in larger rooms, so the grid
+    /// has at most `MAX_CELLS²` cells (the culling is exact for any cell size).
     pub fn new(shapes: Vec<Shape>, size: f64, robot_radius: f64, reach: f64) -> Self {
-        let cell = robot_radius.max(1.0);
-        let cells = ((size / cell).ceil() as usize).max(1);
+        let cell = robot_radius.max(1.0).max(size / MAX_CELLS as f64);
+        let cells = ((size / cell).ceil() as usize).clamp(1, MAX_CELLS);
         let half_diag = cell * std::f64::consts::FRAC_1_SQRT_2;
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells * cells];
         for (k, shape) in shapes.iter().enumerate() {

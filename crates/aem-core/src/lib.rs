@@ -29,5 +29,5 @@ pub use robot::{Action, Model, Robot, RobotSpec};
 pub use rollout::{
     Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,
 };
-pub use room::{BUNDLED_ROOMS, Room, RoomSpec};
+pub use room::{BUNDLED_ROOMS, Clearance, Room, RoomSpec};
 pub use sensor::{NoiseModel, SensorArray, SensorModel, SensorSpec};

@@ -3,10 +3,9 @@
 use crate::controller::Controller;
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
-use crate::geometry::CONTACT_TOLERANCE;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{HEADINGS, Robot};
-use crate::room::Room;
+use crate::room::{Clearance, Room};
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
 use parry2d_f64::math::Vector;
@@ -15,9 +14,10 @@ use parry2d_f64::math::Vector;
 pub const MAX_STEPS: usize = 1_000_000;
 
 /// Version of the simulated model: raised whenever a change makes the same seed give other
-/// results (1: the first release; 2: contacts decided by one tolerance). A run records it;
-/// resuming a run made under another model version is refused.
-pub const MODEL_VERSION: u32 = 2;
+/// results (1: the first release; 2: contacts decided by one tolerance; 3: Z_max from the
+/// exact free set, so that it counts the zones reachable only at contact). A run records
+/// it; resuming a run made under another model version is refused.
+pub const MODEL_VERSION: u32 = 3;
 
 /// How to run an episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,35 +84,19 @@ pub struct Episode {
     pub outcome: Outcome,
 }
 
+/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, and a
+/// given `start` clear of every shape ([`Room::check_pose`]).
 fn check(room: &Room, opts: &RolloutOptions, start: Option<[f64; 3]>) -> Result<[f64; 3]> {
     if opts.steps == 0 || opts.steps > MAX_STEPS {
-        return Err(Error::genome(format!(
+        return Err(Error::argument(format!(
             "steps must be from 1 to {MAX_STEPS}, got {}",
             opts.steps
         )));
     }
-    let Some(s) = start else {
-        return Ok(room.spec().start);
-    };
-    let [x, y, h] = s;
-    let r = room.model().robot.radius;
-    let size = room.spec().size;
-    if !(x.is_finite() && y.is_finite() && h.is_finite()) {
-        return Err(Error::genome(format!("start must be finite, got {s:?}")));
+    match start {
+        None => Ok(room.spec().start),
+        Some(s) => room.check_pose("start", s, Clearance::Start),
     }
-    let p = Vector::new(x, y);
-    let inside = x > r && y > r && x < size - r && y < size - r;
-    let g = room.geometry();
-    if !inside
-        || g.shapes()
-            .iter()
-            .any(|sh| sh.distance(p) <= r + CONTACT_TOLERANCE)
-    {
-        return Err(Error::genome(format!(
-            "start ({x}, {y}): the robot disc (radius {r} mm) must lie in the room and touch nothing"
-        )));
-    }
-    Ok(s)
 }
 
 /// Noise-free readings at the robot's current position, per lattice heading: a robot that
@@ -168,6 +152,14 @@ pub fn simulate<C: Controller>(
     let mut zones = ZoneState::new(room.base_map(rule));
     let c = robot.centre();
     rule.mark(&mut zones, grid, c, c, spec.radius, 0);
+    // Z_max is what the robot can reach from the room's start; a `start` elsewhere may
+    // lie in a part of the room cut off from it
+    #[cfg(debug_assertions)]
+    let from_room_start = start.is_none_or(|s| s == room.spec().start);
+    #[cfg(debug_assertions)]
+    if from_room_start {
+        assert_reachable(room, rule, c, c, 0);
+    }
     if let Some(t) = trace.as_deref_mut() {
         t.poses.reserve(opts.steps + 1);
         t.actions.reserve(opts.steps);
@@ -188,6 +180,10 @@ pub fn simulate<C: Controller>(
         let (p0, p1) = robot.act(action, geometry, spec);
         if p0 != p1 {
             rule.mark(&mut zones, grid, p0, p1, spec.radius, step as i32);
+            #[cfg(debug_assertions)]
+            if from_room_start {
+                assert_reachable(room, rule, p0, p1, step);
+            }
         }
     }
     if let Some(t) = trace {
@@ -201,6 +197,31 @@ pub fn simulate<C: Controller>(
         fitness: zones.visited as f64 / max_zones.max(1) as f64,
     };
     Ok((outcome, zones))
+}
+
+/// Debug builds, episodes from the room's start: every zone the robot's body overlaps on
+/// the move from `p0` to `p1` (footprint rule) or its centre ends in (centre rule) is one
+/// the rule's map calls reachable — Z_max never misses a zone the robot reaches
+/// ([`crate::reach`]).
+#[cfg(debug_assertions)]
+fn assert_reachable(room: &Room, rule: FitnessRule, p0: Vector, p1: Vector, step: usize) {
+    let (map, grid) = (room.base_map(rule), room.grid());
+    let check = |z: usize| {
+        assert!(
+            map[z] != crate::zones::UNREACHABLE,
+            "{}: step {step}: the robot moving from {p0:?} to {p1:?} reaches zone ({}, {}), \
+             which the {rule} map calls unreachable",
+            room.source(),
+            z % grid.n,
+            z / grid.n
+        );
+    };
+    match rule {
+        FitnessRule::Footprint => {
+            grid.for_each_swept(p0, p1, room.model().robot.radius, check);
+        }
+        FitnessRule::Centre => check(grid.zone_of(p1)),
+    }
 }
 
 /// Runs and records an episode.
@@ -219,7 +240,9 @@ pub fn rollout<C: Controller>(
     })
 }
 
-/// The readings of the sensors of a robot at `pose` (`[x, y, heading]`); with
+/// The readings of the sensors of a robot at `pose` (`[x, y, heading]`), a pose the robot
+/// can take: in the room, overlapping no shape by more than the contact tolerance (else an
+/// [`Error::Argument`] naming the pose); with
 /// `noise = Some((seed, model))`, noisy with the `(seed, index 0)` sensor stream (the stream
 /// of the first step of individual 0's episode) under `model`.
 pub fn sense(
@@ -227,9 +250,7 @@ pub fn sense(
     pose: [f64; 3],
     noise: Option<(u64, NoiseModel)>,
 ) -> Result<[f64; SENSORS]> {
-    if pose.iter().any(|v| !v.is_finite()) {
-        return Err(Error::genome(format!("pose must be finite, got {pose:?}")));
-    }
+    let pose = room.check_pose("pose", pose, Clearance::Contact)?;
     let iso = nalgebra::Isometry2::new(nalgebra::Vector2::new(pose[0], pose[1]), pose[2]);
     let mut rng = noise.map(|(seed, model)| (StreamRng::new(seed, 0, Stream::SensorNoise), model));
     let noise = rng.as_mut().map(|(r, model)| (r, *model));

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
 use crate::geometry::{CONTACT_TOLERANCE, Geometry, Shape};
-use crate::reach::{Reachability, reachability};
+use crate::reach::{self, Reachability, reachability};
 use crate::robot::Model;
 use crate::room_file;
 use crate::sensor::SensorArray;
@@ -15,6 +15,20 @@ use std::path::Path;
 
 /// The number of bundled rooms, numbered 1 to `BUNDLED_ROOMS`.
 pub const BUNDLED_ROOMS: usize = BUNDLED.len();
+
+/// Smallest side of a room, mm (two robot diameters).
+pub const MIN_SIZE: f64 = 110.0;
+/// Largest side of a room, mm: the Z_max lattice stays at most `reach::MAX_LINES` lines per
+/// side with a spacing below the robot radius.
+pub const MAX_SIZE: f64 = 30_000.0;
+/// Most zones per side.
+pub const MAX_ZONES: usize = 1000;
+/// Narrowest zone, mm (`size / zones`): the Z_max lattice's default spacing.
+pub const MIN_ZONE_SIDE: f64 = 2.5;
+/// Most inner walls in a room.
+pub const MAX_WALLS: usize = 1000;
+/// Most obstacles in a room.
+pub const MAX_OBSTACLES: usize = 1000;
 
 /// The six bundled rooms, compiled in so that [`Room::bundled`] works in any install.
 const BUNDLED: [&str; 6] = [
@@ -94,7 +108,8 @@ impl Room {
     /// Validates `spec` for a given robot model.
     pub fn with_model(spec: RoomSpec, source: &str, model: Model) -> Result<Room> {
         let radius = model.robot.radius;
-        validate(&spec, source, radius)?;
+        validate(&spec, source)?;
+        validate_model(&model)?;
         let mut shapes: Vec<Shape> = spec
             .all_walls()
             .iter()
@@ -112,21 +127,19 @@ impl Room {
         let geometry = Geometry::new(shapes, spec.size, radius, model.reach());
         let [x, y, _] = spec.start;
         let start = Vector::new(x, y);
-        if let Some(k) = (0..geometry.shapes().len())
-            .find(|&k| geometry.shape(k as u32).distance(start) <= radius + CONTACT_TOLERANCE)
-        {
+        if let Some(problem) = disc_problem(&spec, &geometry, radius, start, Clearance::Start) {
             return Err(Error::room(
                 source,
                 "start",
                 format!(
-                    "the robot disc (radius {radius} mm) at ({x}, {y}) touches {}; \
-                     move the start into free space",
-                    shape_name(&spec, k)
+                    "the robot disc (radius {radius} mm) at ({x}, {y}) {problem}; \
+                     move the start into free space"
                 ),
             ));
         }
         let grid = ZoneGrid::new(spec.size, spec.zones);
-        let reach = reachability(&geometry, &grid, spec.size, start, radius, model.lattice);
+        let h = reach::spacing(spec.size, model.lattice, radius, grid.side);
+        let reach = reachability(&geometry, &grid, spec.size, start, radius, h);
         Ok(Room {
             sensors: model.sensors.prepare(),
             spec,
@@ -239,6 +252,85 @@ impl Room {
     pub fn to_toml(&self) -> String {
         room_file::write(&self.spec)
     }
+
+    /// `pose` (`[x, y, heading]`) if the robot can stand there with the given clearance,
+    /// else an [`Error::Argument`] naming the pose as `what` (e.g. `"start"`, `"pose"`) and
+    /// what the disc leaves or touches.
+    pub fn check_pose(&self, what: &str, pose: [f64; 3], clearance: Clearance) -> Result<[f64; 3]> {
+        let [x, y, h] = pose;
+        if !(x.is_finite() && y.is_finite() && h.is_finite()) {
+            return Err(Error::argument(format!(
+                "{what} must be finite (x, y, heading), got ({x}, {y}, {h})"
+            )));
+        }
+        let r = self.model.robot.radius;
+        match disc_problem(&self.spec, &self.geometry, r, Vector::new(x, y), clearance) {
+            None => Ok(pose),
+            Some(problem) => Err(Error::argument(format!(
+                "{what} ({x}, {y}, {h}): the robot disc (radius {r} mm) {problem}"
+            ))),
+        }
+    }
+}
+
+/// How clear of the room's shapes a robot disc must be at a pose ([`Room::check_pose`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clearance {
+    /// Clear of every shape by more than the contact tolerance, as a start pose must be
+    /// (a room file's `start`, a rollout's `start`).
+    Start,
+    /// Overlapping no shape by more than the contact tolerance: any pose the robot can take,
+    /// at contact included (`sense`).
+    Contact,
+}
+
+/// What is wrong with a robot disc of radius `r` centred at `p` in the room, if anything:
+/// it leaves the room, or it touches (`Start`) / overlaps (`Contact`) a shape, named.
+fn disc_problem(
+    spec: &RoomSpec,
+    geometry: &Geometry,
+    r: f64,
+    p: Vector,
+    clearance: Clearance,
+) -> Option<String> {
+    let size = spec.size;
+    let (x, y) = (p.x, p.y);
+    let inside = match clearance {
+        Clearance::Start => x > r && y > r && x < size - r && y < size - r,
+        Clearance::Contact => {
+            let (lo, hi) = (r - CONTACT_TOLERANCE, size - r + CONTACT_TOLERANCE);
+            x >= lo && y >= lo && x <= hi && y <= hi
+        }
+    };
+    if !inside {
+        return Some(format!("leaves the room [0, {size}] mm"));
+    }
+    // inside the room, the culling list of the cell holds every shape within reach
+    let hit = geometry.near(p).iter().copied().find(|&k| {
+        let d = geometry.shape(k).distance(p);
+        match clearance {
+            Clearance::Start => d <= r + CONTACT_TOLERANCE,
+            Clearance::Contact => d < r - CONTACT_TOLERANCE,
+        }
+    })?;
+    let name = shape_name(spec, hit as usize);
+    Some(match clearance {
+        Clearance::Start => format!("touches {name}"),
+        Clearance::Contact => format!("overlaps {name}"),
+    })
+}
+
+/// A model the simulation can run: positive, finite body, step and lattice.
+fn validate_model(model: &Model) -> Result<()> {
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let (r, step, h) = (model.robot.radius, model.robot.step, model.lattice);
+    if !(ok(r) && ok(step) && ok(h)) {
+        return Err(Error::argument(format!(
+            "model: expected a positive, finite robot radius, step and lattice, got {r}, \
+             {step}, {h} mm"
+        )));
+    }
+    Ok(())
 }
 
 fn shape_name(spec: &RoomSpec, k: usize) -> String {
@@ -251,30 +343,46 @@ fn shape_name(spec: &RoomSpec, k: usize) -> String {
     }
 }
 
-fn validate(spec: &RoomSpec, source: &str, r: f64) -> Result<()> {
+fn validate(spec: &RoomSpec, source: &str) -> Result<()> {
     let err = |field: &str, m: String| Err(Error::room(source, field, m));
     let size = spec.size;
-    if !size.is_finite() || !(110.0..=1.0e6).contains(&size) {
+    if !size.is_finite() || !(MIN_SIZE..=MAX_SIZE).contains(&size) {
         return err(
             "size",
-            format!("expected a side from 110 to 1e6 mm, got {size}"),
+            format!("expected a side from {MIN_SIZE} to {MAX_SIZE} mm, got {size}"),
         );
     }
-    if !(1..=1000).contains(&spec.zones) {
+    if !(1..=MAX_ZONES).contains(&spec.zones) {
         return err(
             "zones",
-            format!("expected 1..=1000 zones per side, got {}", spec.zones),
-        );
-    }
-    if spec.walls.len() > room_file::MAX_ITEMS || spec.obstacles.len() > room_file::MAX_ITEMS {
-        return err(
-            "",
             format!(
-                "at most {} walls and {} obstacles",
-                room_file::MAX_ITEMS,
-                room_file::MAX_ITEMS
+                "expected 1..={MAX_ZONES} zones per side, got {}",
+                spec.zones
             ),
         );
+    }
+    let side = size / spec.zones as f64;
+    if side < MIN_ZONE_SIDE {
+        return err(
+            "zones",
+            format!(
+                "{} zones per side of a {size} mm room are {side} mm wide, less than the \
+                 {MIN_ZONE_SIDE} mm a zone may be; use at most {}",
+                spec.zones,
+                (size / MIN_ZONE_SIDE).floor()
+            ),
+        );
+    }
+    for (field, count, max) in [
+        ("walls", spec.walls.len(), MAX_WALLS),
+        ("obstacles", spec.obstacles.len(), MAX_OBSTACLES),
+    ] {
+        if count > max {
+            return err(
+                field,
+                format!("{count} entries, more than the {max} allowed"),
+            );
+        }
     }
     let inside = |x: f64, y: f64| {
         x.is_finite() && y.is_finite() && (0.0..=size).contains(&x) && (0.0..=size).contains(&y)
@@ -305,10 +413,13 @@ fn validate(spec: &RoomSpec, source: &str, r: f64) -> Result<()> {
                 ),
             );
         }
-        if !(o[2].is_finite() && o[2] > 0.0) {
+        if !(o[2].is_finite() && o[2] > 0.0 && o[2] <= size) {
             return err(
                 &format!("obstacles[{i}].radius"),
-                format!("expected a radius > 0 mm, got {}", o[2]),
+                format!(
+                    "expected a radius > 0 mm and at most the room's side {size} mm, got {}",
+                    o[2]
+                ),
             );
         }
     }
@@ -319,11 +430,6 @@ fn validate(spec: &RoomSpec, source: &str, r: f64) -> Result<()> {
             format!("expected finite x, y, heading, got [{x}, {y}, {h}]"),
         );
     }
-    if !(x > r && y > r && x < size - r && y < size - r) {
-        return err(
-            "start",
-            format!("the robot disc (radius {r} mm) at ({x}, {y}) leaves the room [0, {size}] mm"),
-        );
-    }
+    // the start's clearance is checked once the geometry exists (`disc_problem`)
     Ok(())
 }

@@ -18,13 +18,11 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::room::RoomSpec;
+use crate::room::{MAX_OBSTACLES, MAX_WALLS, MAX_ZONES, RoomSpec};
 use toml::{Table, Value};
 
 /// Largest room file accepted, bytes.
 pub const MAX_FILE_BYTES: usize = 1 << 20;
-/// Largest number of inner walls, and of obstacles, in one room.
-pub const MAX_ITEMS: usize = 10_000;
 
 /// Parses room TOML `text`; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
@@ -71,11 +69,11 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
     let size = t.opt_number("size")?.unwrap_or(default.size);
     let zones = match t.opt_integer("zones")? {
         None => default.zones,
-        Some(z) if (1..=1000).contains(&z) => z as usize,
+        Some(z) if (1..=MAX_ZONES as i64).contains(&z) => z as usize,
         Some(z) => {
             return Err(t.err(
                 "zones",
-                format!("expected 1..=1000 zones per side, got {z}"),
+                format!("expected 1..={MAX_ZONES} zones per side, got {z}"),
             ));
         }
     };
@@ -88,7 +86,7 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
         start[2] = s.opt_number("heading_deg")?.unwrap_or(0.0).to_radians();
     }
     let mut walls = Vec::new();
-    for (i, w) in t.array("walls")?.iter().enumerate() {
+    for (i, w) in t.array("walls", MAX_WALLS)?.iter().enumerate() {
         let w = Fields::table(w, &format!("walls[{i}]"), source)?;
         w.only(&["from", "to"])?;
         let [x0, y0] = w.point("from")?;
@@ -96,7 +94,7 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
         walls.push([x0, y0, x1, y1]);
     }
     let mut obstacles = Vec::new();
-    for (i, o) in t.array("obstacles")?.iter().enumerate() {
+    for (i, o) in t.array("obstacles", MAX_OBSTACLES)?.iter().enumerate() {
         let o = Fields::table(o, &format!("obstacles[{i}]"), source)?;
         o.only(&["center", "radius"])?;
         let [x, y] = o.point("center")?;
@@ -235,12 +233,12 @@ impl<'a> Fields<'a> {
         self.table.get(key).map(|_| self.number(key)).transpose()
     }
 
-    fn array(&self, key: &str) -> Result<&'a [Value]> {
+    fn array(&self, key: &str, max: usize) -> Result<&'a [Value]> {
         match self.table.get(key) {
             None => Ok(&[]),
-            Some(Value::Array(a)) if a.len() > MAX_ITEMS => Err(self.err(
+            Some(Value::Array(a)) if a.len() > max => Err(self.err(
                 key,
-                format!("{} entries, more than the {MAX_ITEMS} allowed", a.len()),
+                format!("{} entries, more than the {max} allowed", a.len()),
             )),
             Some(Value::Array(a)) => Ok(a.as_slice()),
             Some(other) => Err(self.err(

@@ -37,7 +37,7 @@ impl NoiseModel {
             .into_iter()
             .find(|m| m.name() == name)
             .ok_or_else(|| {
-                crate::Error::genome(format!(
+                crate::Error::argument(format!(
                     "noise_model must be 'multiplicative' or 'additive', got {name:?}"
                 ))
             })

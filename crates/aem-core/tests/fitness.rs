@@ -70,15 +70,16 @@ fn a_step_that_stays_inside_its_zone_visits_nothing_new() {
 
 #[test]
 fn z_max_is_the_reachable_centre_zones_when_fewer_than_steps_plus_one() {
-    // a 275 mm room of 5 x 5 zones, a wall at x = 110 from the floor to y = 220: the 55 mm
-    // gap above it is exactly the disc's diameter, so the disc cannot pass without touching;
-    // the centre reaches x in (27.5, 82.5), y in (27.5, 247.5): columns 0 and 1, five rows
+    // a 275 mm room of 5 x 5 zones, a wall at x = 110 from the floor to y = 221: the 54 mm
+    // gap above it is narrower than the disc; the centre reaches x in [27.5, 82.5], y in
+    // [27.5, 247.5]: columns 0 and 1, five rows (a 55 mm gap is passable: see
+    // `tests/reach.rs`)
     let spec = RoomSpec {
         name: "split".into(),
         size: 275.0,
         zones: 5,
         start: [55.0, 55.0, 0.0],
-        walls: vec![[110.0, 0.0, 110.0, 220.0]],
+        walls: vec![[110.0, 0.0, 110.0, 221.0]],
         obstacles: vec![],
     };
     let room = Room::new(spec, "split").unwrap();

@@ -114,10 +114,30 @@ fn every_validation_rule_names_the_field() {
         "schema = 1\nname = [1\n",
         &["invalid TOML at line 2, column"],
     );
-    let many = "[[obstacles]]\ncenter = [500.0, 500.0]\nradius = 1.0\n".repeat(10_001);
+    let many = "[[obstacles]]\ncenter = [500.0, 500.0]\nradius = 1.0\n".repeat(1001);
     assert_err(
         &format!("schema = 1\n{many}"),
-        &["obstacles: 10001 entries, more than the 10000"],
+        &["obstacles: 1001 entries, more than the 1000 allowed"],
+    );
+    let many = "[[walls]]\nfrom = [500.0, 500.0]\nto = [600.0, 500.0]\n".repeat(1001);
+    assert_err(
+        &format!("schema = 1\n{many}"),
+        &["walls: 1001 entries, more than the 1000 allowed"],
+    );
+    assert_err(
+        "schema = 1\nsize = 51100.0\nzones = 20\n",
+        &["size: expected a side from 110 to 30000 mm, got 51100"],
+    );
+    assert_err(
+        "schema = 1\nsize = 110.0\nzones = 1000\n",
+        &[
+            "zones: 1000 zones per side of a 110 mm room are 0.11 mm wide",
+            "use at most 44",
+        ],
+    );
+    assert_err(
+        "schema = 1\n[[obstacles]]\ncenter = [500.0, 500.0]\nradius = 1e300\n",
+        &["obstacles[0].radius: expected a radius > 0 mm and at most the room's side"],
     );
     let big = format!("schema = 1\n#{}\n", "x".repeat(1 << 20));
     assert_err(&big, &["more than the 1048576 bytes"]);

@@ -1,6 +1,6 @@
 //! The one mapping of core errors to the Python exception tree:
 //! `AemrsError(Exception)`, `RoomError(AemrsError, ValueError)`,
-//! `GenomeError(AemrsError, ValueError)`.
+//! `GenomeError(AemrsError, ValueError)`, `ArgumentError(AemrsError, ValueError)`.
 
 use aem_core as core;
 use pyo3::exceptions::{PyException, PyValueError};
@@ -10,6 +10,7 @@ use pyo3::types::{PyDict, PyTuple, PyType};
 
 static ROOM_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static GENOME_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static ARGUMENT_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 fn make(py: Python<'_>, name: &str, bases: Bound<'_, PyTuple>, doc: &str) -> PyResult<Py<PyType>> {
     let dict = PyDict::new(py);
@@ -35,13 +36,19 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let room = sub("RoomError", "A room file or room description is invalid.")?;
     let genome = sub(
         "GenomeError",
-        "A genome, population, action list or rollout argument is invalid.",
+        "A genome, population or action list is invalid.",
+    )?;
+    let argument = sub(
+        "ArgumentError",
+        "A rollout or evaluate argument is invalid: steps, threads, seed, pose, option name.",
     )?;
     m.add("AemrsError", base.bind(py))?;
     m.add("RoomError", room.bind(py))?;
     m.add("GenomeError", genome.bind(py))?;
+    m.add("ArgumentError", argument.bind(py))?;
     let _ = ROOM_ERROR.set(py, room);
     let _ = GENOME_ERROR.set(py, genome);
+    let _ = ARGUMENT_ERROR.set(py, argument);
     Ok(())
 }
 
@@ -52,9 +59,15 @@ fn raise(cell: &PyOnceLock<Py<PyType>>, message: String) -> PyErr {
     })
 }
 
-/// A bad argument (shape, dtype, range): `GenomeError`.
-pub fn arg_error(message: String) -> PyErr {
+/// A genome, population or action list that cannot be converted (shape, dtype):
+/// `GenomeError`.
+pub fn genome_error(message: String) -> PyErr {
     raise(&GENOME_ERROR, message)
+}
+
+/// An argument that cannot be converted (type, sign, shape of a pose): `ArgumentError`.
+pub fn argument_error(message: String) -> PyErr {
+    raise(&ARGUMENT_ERROR, message)
 }
 
 /// Maps a core error to its Python class.
@@ -62,6 +75,7 @@ pub fn to_py(e: core::Error) -> PyErr {
     match e {
         core::Error::Room { .. } => raise(&ROOM_ERROR, e.to_string()),
         core::Error::Genome(m) => raise(&GENOME_ERROR, m),
+        core::Error::Argument(m) => raise(&ARGUMENT_ERROR, m),
         core::Error::Cancelled => {
             pyo3::exceptions::PyKeyboardInterrupt::new_err("evaluation cancelled")
         }

@@ -12,7 +12,7 @@ use std::sync::{Arc, mpsc};
 use std::time::Duration;
 
 mod errors;
-use errors::{arg_error, to_py};
+use errors::{argument_error, genome_error, to_py};
 
 /// A validated room.
 #[pyclass(frozen, name = "Room", module = "aemrs")]
@@ -111,12 +111,10 @@ impl PyRoom {
         self.inner.reachability().centre_zones
     }
 
-    #[pyo3(signature = (fitness = "footprint", steps = 1000), text_signature = "(self, fitness='footprint', steps=1000)")]
-    fn max_zones_for(&self, fitness: &str, steps: i64) -> PyResult<usize> {
+    #[pyo3(signature = (fitness = "footprint", steps = Steps(1000)), text_signature = "(self, fitness='footprint', steps=1000)")]
+    fn max_zones_for(&self, fitness: &str, steps: Steps) -> PyResult<usize> {
         let rule = core::FitnessRule::by_name(fitness).map_err(to_py)?;
-        let steps = usize::try_from(steps)
-            .map_err(|_| arg_error(format!("steps must be >= 0, got {steps}")))?;
-        Ok(self.inner.max_zones_for(rule, steps))
+        Ok(self.inner.max_zones_for(rule, steps.0))
     }
 
     #[pyo3(signature = (fitness = "footprint"), text_signature = "(self, fitness='footprint')")]
@@ -222,20 +220,22 @@ impl PyEpisode {
 }
 
 /// `obj` as a C-contiguous float64 array with `ndim` dimensions; returns data and shape.
+/// A failed conversion is `err(message naming the argument)`.
 fn float_array(
     py: Python<'_>,
     obj: &Bound<'_, PyAny>,
     name: &str,
     ndim: usize,
+    err: fn(String) -> PyErr,
 ) -> PyResult<(Vec<f64>, Vec<usize>)> {
     let np = py.import("numpy")?;
     let arr = np
         .call_method1("asarray", (obj,))
-        .map_err(|e| arg_error(format!("{name} must be an array of numbers: {e}")))?;
+        .map_err(|e| err(format!("{name} must be an array of numbers: {e}")))?;
     let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
     if !matches!(kind.as_str(), "f" | "i" | "u") {
         let dtype = arr.getattr("dtype")?.str()?.to_string();
-        return Err(arg_error(format!(
+        return Err(err(format!(
             "{name} must hold real numbers, got dtype {dtype}"
         )));
     }
@@ -244,14 +244,14 @@ fn float_array(
     let arr = np.call_method("ascontiguousarray", (arr,), Some(&kwargs))?;
     let arr: PyReadonlyArrayDyn<'_, f64> = arr.extract()?;
     if arr.ndim() != ndim {
-        return Err(arg_error(format!(
+        return Err(err(format!(
             "{name} must be {ndim}-dimensional, got shape {:?}",
             arr.shape()
         )));
     }
     let data = arr
         .as_slice()
-        .map_err(|e| arg_error(format!("{name}: {e}")))?
+        .map_err(|e| err(format!("{name}: {e}")))?
         .to_vec();
     Ok((data, arr.shape().to_vec()))
 }
@@ -262,7 +262,7 @@ fn genome_rows(
     name: &str,
     ndim: usize,
 ) -> PyResult<Vec<f64>> {
-    let (data, shape) = float_array(py, obj, name, ndim)?;
+    let (data, shape) = float_array(py, obj, name, ndim, genome_error)?;
     let g = core::GENOME_SIZE;
     if shape.last() != Some(&g) || shape.iter().product::<usize>() == 0 {
         let want = if ndim == 1 {
@@ -270,7 +270,7 @@ fn genome_rows(
         } else {
             format!("(P, {g}) with P >= 1")
         };
-        return Err(arg_error(format!(
+        return Err(genome_error(format!(
             "{name} must have shape {want}, got {shape:?}"
         )));
     }
@@ -311,57 +311,68 @@ fn detach_interruptible<T: Send>(
     outcome.map_err(to_py)
 }
 
-/// A run seed: any Python int in [0, 2**64), else a `GenomeError` saying so.
-#[derive(Clone, Copy)]
-struct Seed(u64);
+/// An integer argument of the core's type `T` (unsigned), converted without range checks
+/// of its own (the core checks steps and threads): else an `ArgumentError` naming it.
+fn uint<T: TryFrom<i128>>(obj: Borrowed<'_, '_, PyAny>, name: &str) -> PyResult<T> {
+    let wide: i128 = obj.extract().map_err(|_| {
+        let shown = obj
+            .repr()
+            .map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        argument_error(format!("{name} must be an integer, got {shown}"))
+    })?;
+    T::try_from(wide).map_err(|_| {
+        let bits = 8 * std::mem::size_of::<T>();
+        argument_error(format!("{name} must be in [0, 2**{bits}), got {wide}"))
+    })
+}
 
-impl<'a, 'py> FromPyObject<'a, 'py> for Seed {
-    type Error = PyErr;
+/// Integer arguments as Python passes them, each converted by [`uint`] under its name.
+macro_rules! int_argument {
+    ($(#[$doc:meta] $name:ident($t:ty) = $arg:literal;)*) => {$(
+        #[$doc]
+        #[derive(Clone, Copy)]
+        struct $name($t);
 
-    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        let wide: i128 = obj
-            .extract()
-            .map_err(|_| arg_error(format!("seed must be an integer, got {}", obj.as_any())))?;
-        u64::try_from(wide)
-            .map(Seed)
-            .map_err(|_| arg_error(format!("seed must be in [0, 2**64), got {wide}")))
-    }
+        impl<'a, 'py> FromPyObject<'a, 'py> for $name {
+            type Error = PyErr;
+
+            fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+                uint(obj, $arg).map($name)
+            }
+        }
+    )*};
+}
+
+int_argument! {
+    /// A run seed: any int in [0, 2**64).
+    Seed(u64) = "seed";
+    /// An individual's index: any int in [0, 2**64).
+    Index(u64) = "index";
+    /// Episode steps (the core checks 1..=MAX_STEPS).
+    Steps(usize) = "steps";
+    /// Worker threads (the core checks >= 1).
+    Threads(usize) = "threads";
 }
 
 /// The episode settings every rollout entry point takes, as Python passes them.
 struct Settings<'a> {
-    steps: i64,
+    steps: Steps,
     seed: Seed,
-    index: i64,
+    index: Index,
     noise: bool,
     noise_model: &'a str,
     fitness: &'a str,
 }
 
+/// The core's options; the core checks them when it runs the episode.
 fn options(set: Settings<'_>) -> PyResult<core::RolloutOptions> {
-    let Settings {
-        steps,
-        seed: Seed(seed),
-        index,
-        noise,
-        noise_model,
-        fitness,
-    } = set;
-    let max = core::MAX_STEPS as i64;
-    if !(1..=max).contains(&steps) {
-        return Err(arg_error(format!(
-            "steps must be from 1 to {max}, got {steps}"
-        )));
-    }
-    let index =
-        u64::try_from(index).map_err(|_| arg_error(format!("index must be >= 0, got {index}")))?;
     Ok(core::RolloutOptions {
-        steps: steps as usize,
-        seed,
-        index,
-        noise,
-        noise_model: core::NoiseModel::by_name(noise_model).map_err(to_py)?,
-        fitness: core::FitnessRule::by_name(fitness).map_err(to_py)?,
+        steps: set.steps.0,
+        seed: set.seed.0,
+        index: set.index.0,
+        noise: set.noise,
+        noise_model: core::NoiseModel::by_name(set.noise_model).map_err(to_py)?,
+        fitness: core::FitnessRule::by_name(set.fitness).map_err(to_py)?,
     })
 }
 
@@ -379,9 +390,9 @@ fn episode(
 }
 
 fn pose3(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
-    let (v, shape) = float_array(py, obj, name, 1)?;
+    let (v, shape) = float_array(py, obj, name, 1, argument_error)?;
     <[f64; 3]>::try_from(v).map_err(|_| {
-        arg_error(format!(
+        argument_error(format!(
             "{name} must be (x, y, heading), got shape {shape:?}"
         ))
     })
@@ -398,16 +409,9 @@ fn sense<'py>(
     noise_model: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let pose = pose3(py, pose, "pose")?;
-    let opts = options(Settings {
-        steps: 1,
-        seed,
-        index: 0,
-        noise,
-        noise_model,
-        fitness: "footprint",
-    })?;
+    let model = core::NoiseModel::by_name(noise_model).map_err(to_py)?;
     let r = Arc::clone(&room.inner);
-    let noisy = opts.noise.then_some((opts.seed, opts.noise_model));
+    let noisy = noise.then_some((seed.0, model));
     let out = py
         .detach(move || core::sense(&r, pose, noisy))
         .map_err(to_py)?;
@@ -415,15 +419,15 @@ fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
+#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
 #[allow(clippy::too_many_arguments)]
 fn rollout(
     py: Python<'_>,
     genome: &Bound<'_, PyAny>,
     room: &PyRoom,
-    steps: i64,
+    steps: Steps,
     seed: Seed,
-    index: i64,
+    index: Index,
     noise: bool,
     noise_model: &str,
     fitness: &str,
@@ -451,15 +455,16 @@ fn rollout_actions(
     start: Option<&Bound<'_, PyAny>>,
     fitness: &str,
 ) -> PyResult<PyEpisode> {
-    let (a, _) = float_array(py, actions, "actions", 1)?;
+    let (a, _) = float_array(py, actions, "actions", 1, genome_error)?;
+    // whole numbers become action indices (the core checks 0..=3); others are refused here
     let idx = a
         .iter()
         .enumerate()
         .map(|(i, &v)| {
-            if v == v.trunc() && (0.0..=3.0).contains(&v) {
+            if v == v.trunc() && (0.0..=255.0).contains(&v) {
                 Ok(v as u8)
             } else {
-                Err(arg_error(format!(
+                Err(genome_error(format!(
                     "actions[{i}] is {v}, expected 0, 1, 2 or 3"
                 )))
             }
@@ -467,9 +472,9 @@ fn rollout_actions(
         .collect::<PyResult<Vec<u8>>>()?;
     let start = start.map(|s| pose3(py, s, "start")).transpose()?;
     let opts = options(Settings {
-        steps: idx.len() as i64,
+        steps: Steps(idx.len()),
         seed: Seed(0),
-        index: 0,
+        index: Index(0),
         noise: false,
         noise_model: "multiplicative",
         fitness,
@@ -480,15 +485,15 @@ fn rollout_actions(
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = 1000, seed = Seed(0), index = 0, noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
+#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
 #[allow(clippy::too_many_arguments)]
 fn rollout_baseline(
     py: Python<'_>,
     name: &str,
     room: &PyRoom,
-    steps: i64,
+    steps: Steps,
     seed: Seed,
-    index: i64,
+    index: Index,
     noise: bool,
     noise_model: &str,
     fitness: &str,
@@ -506,16 +511,16 @@ fn rollout_baseline(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = 1000, seed = Seed(0), noise = true, threads = None, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='multiplicative', fitness='footprint')")]
+#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='multiplicative', fitness='footprint')")]
 #[allow(clippy::too_many_arguments)]
 fn evaluate<'py>(
     py: Python<'py>,
     genomes: &Bound<'py, PyAny>,
     room: &PyRoom,
-    steps: i64,
+    steps: Steps,
     seed: Seed,
     noise: bool,
-    threads: Option<i64>,
+    threads: Option<Threads>,
     noise_model: &str,
     fitness: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -523,16 +528,12 @@ fn evaluate<'py>(
     let opts = options(Settings {
         steps,
         seed,
-        index: 0,
+        index: Index(0),
         noise,
         noise_model,
         fitness,
     })?;
-    let threads = match threads {
-        None => None,
-        Some(n) if n >= 1 => Some(n as usize),
-        Some(n) => return Err(arg_error(format!("threads must be at least 1, got {n}"))),
-    };
+    let threads = threads.map(|t| t.0);
     let r = Arc::clone(&room.inner);
     let fit = detach_interruptible(py, move |cancel| {
         core::evaluate_cancellable(&r, &g, &opts, threads, cancel)
