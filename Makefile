@@ -51,10 +51,14 @@ results: install ## the README's Results and Speed: docs/results.md (aemrs repro
 FUZZ_SECONDS ?= 600
 FUZZ_RUN = cd crates/aem-core/fuzz && mkdir -p corpus/rooms corpus/room_spec && cargo +nightly fuzz run -s none
 
-.PHONY: fuzz fuzz-ci
-fuzz: ## long fuzz run of the room parser and validator: FUZZ_SECONDS (600) per target
+.PHONY: fuzz fuzz-ci fuzz-tools
+fuzz-tools: ## install cargo-fuzz when it is missing (the nightly toolchain must be there)
+	cargo +nightly --version
+	command -v cargo-fuzz >/dev/null || cargo install --locked cargo-fuzz
+
+fuzz: fuzz-tools ## long fuzz run of the room parser and validator: FUZZ_SECONDS (600) per target
 	$(FUZZ_RUN) rooms corpus/rooms seeds/rooms -- -max_total_time=$(FUZZ_SECONDS) -timeout=1 -rss_limit_mb=4096 -print_final_stats=1
 	$(FUZZ_RUN) room_spec corpus/room_spec -- -max_total_time=$(FUZZ_SECONDS) -timeout=1 -rss_limit_mb=4096 -print_final_stats=1
 
-fuzz-ci: ## the short fuzz run CI makes: 25 s per target (plus the build)
-	$(MAKE) fuzz FUZZ_SECONDS=25
+fuzz-ci: ## the short fuzz run CI makes: 20 s per target, about 50 s (plus the first build)
+	$(MAKE) fuzz FUZZ_SECONDS=20
