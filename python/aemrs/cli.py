@@ -469,13 +469,15 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
             callbacks=callbacks, threads=o["threads"], **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
-        click.echo(
-            "\nInterrupted; finished runs are kept. Run the same command to continue.",
-            err=True,
-        )
-        ctx.exit(INTERRUPTED)
+        _resumable_interrupt(ctx)
     click.echo(result.table, nl=False)
     click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv, reproduce.json", err=True)
+
+
+def _resumable_interrupt(ctx: click.Context) -> None:
+    """Ctrl-C in a multi-run command: say how to continue and exit 130."""
+    click.echo("\nInterrupted; finished runs are kept. Run the same command to continue.", err=True)
+    ctx.exit(INTERRUPTED)
 
 
 # --------------------------------------------------------------------------- study
@@ -537,11 +539,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
             callbacks=callbacks, log=log, threads=o["threads"], command=command, **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
-        click.echo(
-            "\nInterrupted; finished runs are kept. Run the same command to continue.",
-            err=True,
-        )
-        ctx.exit(INTERRUPTED)
+        _resumable_interrupt(ctx)
     click.echo(result.conclusion, nl=False)
     click.echo(f"Wrote {o['doc']} and {o['figure']} (runs in {o['out']})", err=True)
 
