@@ -123,7 +123,17 @@ impl SensorModel {
     /// The response `r(d)` of one ray hitting at `d` mm.
     #[inline]
     pub fn response(&self, d: f64) -> f64 {
+        if d <= self.offset && self.decay >= 0.0 {
+            return 1.0; // exp of a non-negative number is at least 1: saturated, no exp call
+        }
         (-self.decay * (d - self.offset)).exp().min(1.0)
+    }
+
+    /// The quantised reading `⌊levels · v + ½⌋ / levels` of `v` in [0, 1].
+    #[inline]
+    pub fn quantise(&self, v: f64) -> f64 {
+        // v · levels + ½ ≥ 0, so truncation is ⌊·⌋ (one instruction, not a libm call)
+        ((v * self.levels + 0.5) as u64) as f64 / self.levels
     }
 
     /// How far from the robot centre any ray can reach, mm.
@@ -151,11 +161,19 @@ impl SensorModel {
                 rays[k][j] = Vector2::new(a.cos(), a.sin());
             }
         }
+        // every quantised value, by level: a lookup instead of a division per reading
+        let top = self.levels + 0.5;
+        let levels = if self.levels.fract() == 0.0 && (1.0..=65_535.0).contains(&self.levels) {
+            (0..=top as usize).map(|q| q as f64 / self.levels).collect()
+        } else {
+            Vec::new()
+        };
         SensorArray {
             model: self.clone(),
             points,
             rays,
             reach: self.reach(),
+            levels,
         }
     }
 }
@@ -167,6 +185,8 @@ pub struct SensorArray {
     points: [Point2<f64>; SENSORS],
     rays: [[Vector2<f64>; 3]; SENSORS],
     reach: f64,
+    /// `q / levels` for every level `q` (empty when `levels` is not a whole number).
+    levels: Vec<f64>,
 }
 
 /// Most shapes considered at once before falling back to the whole culling list.
@@ -257,8 +277,12 @@ impl SensorArray {
             {
                 v = model.apply(v, rng.symmetric(m.noise));
             }
-            // v · levels + ½ ≥ 0, so truncation is ⌊·⌋ (one instruction, not a libm call)
-            *o = ((v * m.levels + 0.5) as u64) as f64 / m.levels;
+            // v · levels + ½ is in [0, levels + ½]: i64 truncation is ⌊·⌋ (one instruction)
+            let q = (v * m.levels + 0.5) as i64;
+            *o = match usize::try_from(q).ok().and_then(|q| self.levels.get(q)) {
+                Some(&level) => level,
+                None => m.quantise(v),
+            };
         }
     }
 }

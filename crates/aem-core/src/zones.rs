@@ -49,10 +49,14 @@ impl ZoneGrid {
     /// Indices `lo..=hi` (clamped) of the zones spanning the interval `[a, b]` on one axis.
     #[inline]
     fn span(&self, a: f64, b: f64) -> (usize, usize) {
-        let last = self.n as f64 - 1.0;
-        let lo = (a / self.side).floor().clamp(0.0, last) as usize;
-        let hi = (b / self.side).floor().clamp(0.0, last) as usize;
-        (lo, hi)
+        (self.index(a / self.side), self.index(b / self.side))
+    }
+
+    /// `⌊u⌋` clamped to `0..n` (NaN: 0), by truncation: for u ≥ 0 it is the floor, and
+    /// every u < 0 clamps to 0 either way (one instruction instead of a libm call).
+    #[inline]
+    fn index(&self, u: f64) -> usize {
+        (u as i64).clamp(0, self.n as i64 - 1) as usize
     }
 
     /// The zone holding the point `p` under the centre rule: a point on a zone edge, or
@@ -60,12 +64,7 @@ impl ZoneGrid {
     /// outside the grid are clamped to it.
     #[inline]
     pub fn zone_of(&self, p: Vector) -> usize {
-        let last = self.n as f64 - 1.0;
-        let idx = |v: f64| {
-            ((v + CONTACT_TOLERANCE) / self.side)
-                .floor()
-                .clamp(0.0, last) as usize
-        };
+        let idx = |v: f64| self.index((v + CONTACT_TOLERANCE) / self.side);
         idx(p.y) * self.n + idx(p.x)
     }
 
@@ -73,6 +72,22 @@ impl ZoneGrid {
     /// the segment `[p0, p1]` (see the module doc).
     #[inline]
     pub fn for_each_swept(&self, p0: Vector, p1: Vector, r: f64, mut f: impl FnMut(usize)) {
+        self.for_each_swept_of(p0, p1, r, &mut (), |_, _| true, |z, _| f(z));
+    }
+
+    /// [`ZoneGrid::for_each_swept`] over the zones `z` with `candidate(z, data)` only,
+    /// tested before the geometry (which it skips for the others); `f(z, data)` gets the
+    /// same `data`, so that both may look at (and `f` change) one zone map.
+    #[inline]
+    pub fn for_each_swept_of<D: ?Sized>(
+        &self,
+        p0: Vector,
+        p1: Vector,
+        r: f64,
+        data: &mut D,
+        candidate: impl Fn(usize, &D) -> bool,
+        mut f: impl FnMut(usize, &mut D),
+    ) {
         let lo = p0.min(p1) - Vector::splat(r);
         let hi = p0.max(p1) + Vector::splat(r);
         let (x0, x1) = self.span(lo.x, hi.x);
@@ -80,10 +95,14 @@ impl ZoneGrid {
         let r2 = overlap_sq(r);
         for iy in y0..=y1 {
             for ix in x0..=x1 {
+                let z = iy * self.n + ix;
+                if !candidate(z, data) {
+                    continue;
+                }
                 let zlo = Vector::new(ix as f64 * self.side, iy as f64 * self.side);
                 let zhi = zlo + Vector::splat(self.side);
                 if segment_box_distance_sq(p0, p1, zlo, zhi) < r2 {
-                    f(iy * self.n + ix);
+                    f(z, data);
                 }
             }
         }
@@ -188,7 +207,9 @@ impl ZoneState {
     /// Unreachable zones stay `-1` (they are never part of Z_max).
     #[inline]
     pub fn sweep(&mut self, grid: &ZoneGrid, p0: Vector, p1: Vector, r: f64, step: i32) {
-        grid.for_each_swept(p0, p1, r, |z| self.visit(z, step));
+        // only unvisited zones can change: the others skip the geometry
+        let unvisited = |z: usize, s: &ZoneState| s.map[z] == UNVISITED;
+        grid.for_each_swept_of(p0, p1, r, self, unvisited, |z, s| s.visit(z, step));
     }
 
     /// Marks zone `z` visited at `step` (unless it is unreachable or visited already).
