@@ -20,7 +20,19 @@ pub trait Controller {
     /// The action for the readings `inputs` (values in [0, 1]); `rng` is the controller's
     /// own random stream.
     fn act(&mut self, inputs: &[f64; SENSORS], rng: &mut StreamRng) -> Action;
+
+    /// The action [`Controller::act`] takes for *every* reading between `lo` and `hi`
+    /// (per input) without drawing from its stream or changing state, if the controller
+    /// can prove one; `None` (the default) when it cannot. A rollout that records no
+    /// readings uses it to skip the readings of a robot standing still ([`crate::rollout`]).
+    fn act_in_box(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> Option<Action> {
+        None
+    }
 }
+
+/// Slack, absolute, on the hidden units' bounds in [`Network::act_in_box`]: the computed
+/// tanh need not be monotone to the last bit (it is within 2.5e-16 of the true one).
+const TANH_SLACK: f64 = 1e-12;
 
 /// The 8-5-2 network of the paper, with biases and tanh units.
 ///
@@ -112,10 +124,6 @@ impl Network {
     /// rounding error, its sign is settled. Otherwise the outputs are summed exactly as
     /// [`Network::outputs`] does, so the action is always that of the full evaluation.
     fn decide(&self, inputs: &[f64; INPUTS]) -> Action {
-        let mut z = [0.0; HIDDEN];
-        for (zj, (row, b)) in z.iter_mut().zip(self.w1.iter().zip(self.b1)) {
-            *zj = row.iter().zip(inputs).fold(b, |acc, (w, x)| acc + w * x);
-        }
         let mut h = [0.0; HIDDEN];
         let mut part = self.b2;
         for (i, &j) in self.order.iter().enumerate() {
@@ -123,7 +131,11 @@ impl Network {
             if settled {
                 return Self::action(part);
             }
-            h[j] = tanh(z[j]);
+            let z = self.w1[j]
+                .iter()
+                .zip(inputs)
+                .fold(self.b1[j], |acc, (w, x)| acc + w * x);
+            h[j] = tanh(z);
             for (p, row) in part.iter_mut().zip(&self.w2) {
                 *p += row[j] * h[j];
             }
@@ -153,6 +165,44 @@ impl Controller for Network {
         } else {
             self.decide(inputs)
         }
+    }
+
+    /// Interval bounds on [`Network::outputs`] over the box: `act` is the signs of the
+    /// outputs for every input (the blind action too, `decide` of the zero input), so one
+    /// action for the whole box is proven when neither output's bounds straddle 0.
+    ///
+    /// The bounds on `W1 · s + b1` and on `W2 · h + b2` are exact for the floating-point
+    /// sums `outputs` computes: each term takes the box end that minimises (maximises) it
+    /// for the weight's sign, and rounding is monotone in every operand, so the same sums
+    /// in the same order bound the computed value at every point of the box. The hidden
+    /// units' bounds are widened by `TANH_SLACK`.
+    fn act_in_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> Option<Action> {
+        let (mut hl, mut hh) = ([0.0; HIDDEN], [0.0; HIDDEN]);
+        for j in 0..HIDDEN {
+            let (mut zl, mut zh) = (self.b1[j], self.b1[j]);
+            for ((&w, &l), &u) in self.w1[j].iter().zip(lo).zip(hi) {
+                let (a, b) = if w >= 0.0 { (l, u) } else { (u, l) };
+                zl += w * a;
+                zh += w * b;
+            }
+            hl[j] = tanh(zl) - TANH_SLACK;
+            hh[j] = tanh(zh) + TANH_SLACK;
+        }
+        let mut forward = [false; OUTPUTS];
+        for (k, f) in forward.iter_mut().enumerate() {
+            let (mut ol, mut oh) = (self.b2[k], self.b2[k]);
+            for ((&w, &l), &u) in self.w2[k].iter().zip(&hl).zip(&hh) {
+                let (a, b) = if w >= 0.0 { (l, u) } else { (u, l) };
+                ol += w * a;
+                oh += w * b;
+            }
+            *f = match (ol >= 0.0, oh >= 0.0) {
+                (true, _) => true,
+                (false, false) => false,
+                (false, true) => return None,
+            };
+        }
+        Some(Self::action(forward.map(|f| if f { 1.0 } else { -1.0 })))
     }
 }
 

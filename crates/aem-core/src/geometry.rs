@@ -29,6 +29,58 @@ pub fn dir_to_parry(v: &Vector2<f64>) -> Vector {
 /// - A zone is *visited* only when the swept disc overlaps its interior by more than it.
 pub const CONTACT_TOLERANCE: f64 = 1e-6;
 
+/// Margin, mm, by which the culling boxes ([`Aabb`]) are grown: a shape is skipped only
+/// when the query misses it by more than this, so culling changes no result (parry's
+/// rounding at room scale is ~1e-11 mm).
+pub const CULL_MARGIN: f64 = 1e-6;
+
+/// An axis-aligned box `[lo, hi]`, mm: the cheap first test of the culled queries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    /// Lower-left corner.
+    pub lo: Vector,
+    /// Upper-right corner.
+    pub hi: Vector,
+}
+
+impl Aabb {
+    /// The box of the points `a` and `b`.
+    #[inline]
+    pub fn of(a: Vector, b: Vector) -> Aabb {
+        Aabb {
+            lo: a.min(b),
+            hi: a.max(b),
+        }
+    }
+
+    /// The box grown by `d` on every side.
+    #[inline]
+    pub fn grown(self, d: f64) -> Aabb {
+        Aabb {
+            lo: self.lo - Vector::splat(d),
+            hi: self.hi + Vector::splat(d),
+        }
+    }
+
+    /// The box that also holds `p`.
+    #[inline]
+    pub fn with(self, p: Vector) -> Aabb {
+        Aabb {
+            lo: self.lo.min(p),
+            hi: self.hi.max(p),
+        }
+    }
+
+    /// Whether the boxes share a point.
+    #[inline]
+    pub fn overlaps(&self, other: &Aabb) -> bool {
+        self.lo.x <= other.hi.x
+            && other.lo.x <= self.hi.x
+            && self.lo.y <= other.hi.y
+            && other.lo.y <= self.hi.y
+    }
+}
+
 /// One solid thing in a room: a wall segment or a circular obstacle.
 #[derive(Debug, Clone)]
 pub enum Shape {
@@ -93,14 +145,11 @@ impl Shape {
         }
     }
 
-    /// Axis-aligned bounds (min, max).
-    fn bounds(&self) -> (Vector, Vector) {
+    /// The shape's axis-aligned bounding box.
+    pub fn aabb(&self) -> Aabb {
         match self {
-            Shape::Wall(s) => (s.a.min(s.b), s.a.max(s.b)),
-            Shape::Circle { center, ball } => (
-                *center - Vector::splat(ball.radius),
-                *center + Vector::splat(ball.radius),
-            ),
+            Shape::Wall(s) => Aabb::of(s.a, s.b),
+            Shape::Circle { center, ball } => Aabb::of(*center, *center).grown(ball.radius),
         }
     }
 }
@@ -136,8 +185,12 @@ pub const MAX_CELLS: usize = 100;
 #[derive(Debug, Clone)]
 pub struct Geometry {
     shapes: Vec<Shape>,
+    /// Each shape's box grown by [`CULL_MARGIN`].
+    boxes: Vec<Aabb>,
     contact: Vec<Inflated>,
     blocking: Vec<Inflated>,
+    /// Each blocking shape's box (the shape's grown by R − tolerance) grown by the margin.
+    blocking_boxes: Vec<Aabb>,
     robot_radius: f64,
     cell: f64,
     cells: usize,
@@ -157,7 +210,7 @@ impl Geometry {
         let half_diag = cell * std::f64::consts::FRAC_1_SQRT_2;
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells * cells];
         for (k, shape) in shapes.iter().enumerate() {
-            let (lo, hi) = shape.bounds();
+            let Aabb { lo, hi } = shape.aabb();
             let grow = reach + 2.0 * half_diag;
             let range = |a: f64, b: f64| {
                 let i0 = ((a - grow) / cell).floor().max(0.0) as usize;
@@ -185,10 +238,15 @@ impl Geometry {
             .iter()
             .map(|s| s.inflated(robot_radius - CONTACT_TOLERANCE))
             .collect();
+        let boxes = shapes.iter().map(|s| s.aabb().grown(CULL_MARGIN)).collect();
+        let grow = robot_radius - CONTACT_TOLERANCE + CULL_MARGIN;
+        let blocking_boxes = shapes.iter().map(|s| s.aabb().grown(grow)).collect();
         Geometry {
             shapes,
+            boxes,
             contact,
             blocking,
+            blocking_boxes,
             robot_radius,
             cell,
             cells,
@@ -205,7 +263,8 @@ impl Geometry {
     /// Indices of the shapes near the cell containing `p` (see the struct doc).
     #[inline]
     pub fn near(&self, p: Vector) -> &[u32] {
-        let clamp = |v: f64| ((v / self.cell).floor().max(0.0) as usize).min(self.cells - 1);
+        // ⌊v / cell⌋ clamped to the grid, by truncation (every v < 0 clamps to 0 either way)
+        let clamp = |v: f64| ((v / self.cell) as i64).clamp(0, self.cells as i64 - 1) as usize;
         let c = clamp(p.y) * self.cells + clamp(p.x);
         let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
         &self.cell_items[a..b]
@@ -215,6 +274,13 @@ impl Geometry {
     #[inline]
     pub fn shape(&self, k: u32) -> &Shape {
         &self.shapes[k as usize]
+    }
+
+    /// Shape `k`'s box grown by [`CULL_MARGIN`]: a query that stays outside it cannot
+    /// touch the shape.
+    #[inline]
+    pub fn aabb(&self, k: u32) -> &Aabb {
+        &self.boxes[k as usize]
     }
 
     /// Whether a robot disc centred at `p` is clear of every shape (gap > tolerance).
@@ -235,8 +301,12 @@ impl Geometry {
     /// away from a touched one, is not blocked: the disc's gap never falls below −tolerance.
     pub fn sweep(&self, centre: Vector, dir: Vector, max: f64) -> f64 {
         let mut free = max;
+        let path = Aabb::of(centre, centre + dir * max);
         for &k in self.near(centre) {
             let k = k as usize;
+            if !self.blocking_boxes[k].overlaps(&path) {
+                continue; // the grown shape is beyond the whole move
+            }
             if let Some(block) = self.blocking[k].ray_distance(centre, dir, free) {
                 if block == 0.0 && self.shapes[k].is_left_by(centre, dir) {
                     continue; // overlapping it by more than the tolerance already: may leave

@@ -18,6 +18,9 @@ fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The Weyl increment of the state per draw (SplitMix64's golden gamma).
+const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
+
 /// A SplitMix64 generator keyed by `(seed, index, stream)`.
 ///
 /// The state is `mix64(seed ^ mix64(index ^ mix64(stream)))`; each draw adds the golden
@@ -38,8 +41,15 @@ impl StreamRng {
     /// Next 64 random bits.
     #[inline]
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        self.state = self.state.wrapping_add(GAMMA);
         mix64(self.state)
+    }
+
+    /// Skips `draws` draws of any kind (each takes one `next_u64`) in O(1): the stream is
+    /// then where it would be after them.
+    #[inline]
+    pub fn skip(&mut self, draws: u64) {
+        self.state = self.state.wrapping_add(GAMMA.wrapping_mul(draws));
     }
 
     /// Uniform in [0, 1), 53 bits.
@@ -76,6 +86,17 @@ mod tests {
         assert_eq!(xs, ys);
         assert_ne!(xs[0], c.next_u64());
         assert_ne!(xs[0], d.next_u64());
+    }
+
+    #[test]
+    fn skip_lands_where_the_draws_would() {
+        let mut a = StreamRng::new(3, 1, Stream::SensorNoise);
+        let mut b = a.clone();
+        for _ in 0..5 {
+            a.symmetric(0.05);
+        }
+        b.skip(5);
+        assert_eq!(a.next_u64(), b.next_u64());
     }
 
     #[test]

@@ -163,11 +163,22 @@ impl Robot {
         geometry: &Geometry,
         spec: &RobotSpec,
     ) -> (Vector, Vector) {
+        self.act_with(action, |centre, dir| geometry.sweep(centre, dir, spec.step))
+    }
+
+    /// [`Robot::act`] with the forward travel given by `travel(centre, heading direction)`
+    /// (a [`Geometry::sweep`] of the step, or its cached result for the same pose).
+    #[inline]
+    pub fn act_with(
+        &mut self,
+        action: Action,
+        travel: impl FnOnce(Vector, Vector) -> f64,
+    ) -> (Vector, Vector) {
         let before = self.centre();
         match action {
             Action::Forward => {
                 let dir = self.pose.rotation * Vector2::x();
-                let travel = geometry.sweep(before, dir_to_parry(&dir), spec.step);
+                let travel = travel(before, dir_to_parry(&dir));
                 self.pose.translation.vector += dir * travel;
             }
             turn => {

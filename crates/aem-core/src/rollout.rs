@@ -4,7 +4,7 @@ use crate::controller::Controller;
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
 use crate::rng::{Stream, StreamRng};
-use crate::robot::{HEADINGS, Robot};
+use crate::robot::{Action, HEADINGS, Robot};
 use crate::room::{Clearance, Room};
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
@@ -99,36 +99,83 @@ fn check(room: &Room, opts: &RolloutOptions, start: Option<[f64; 3]>) -> Result<
     }
 }
 
-/// Noise-free readings at the robot's current position, per lattice heading: a robot that
-/// is stuck or turning in place (most steps of many controllers) re-reads them for free.
-struct RawCache {
+/// What the rollout knows about the robot's current position, per lattice heading: a robot
+/// that is blocked or turning in place (most steps of evolved controllers) re-uses it.
+///
+/// - the noise-free readings ([`SensorArray::raw`]) and how many noise draws they take;
+/// - whether the controller's action is the same for every noise draw
+///   ([`Controller::act_in_box`] over [`SensorArray::bounds`]), worked out on the first
+///   re-use: then a step that records nothing skips the readings and the controller, and
+///   only advances the noise stream by the draws (the results are the same bit for bit);
+/// - the forward move's travel ([`Geometry::sweep`] depends on the pose alone).
+///
+/// [`SensorArray::raw`]: crate::sensor::SensorArray::raw
+/// [`SensorArray::bounds`]: crate::sensor::SensorArray::bounds
+/// [`Geometry::sweep`]: crate::geometry::Geometry::sweep
+struct PoseCache {
     at: Vector,
+    /// Bit `k`: heading `k`'s entry holds this position's readings.
     valid: u16,
-    raw: [[f64; SENSORS]; HEADINGS],
+    entries: [Entry; HEADINGS],
 }
 
-impl RawCache {
+#[derive(Clone, Copy)]
+struct Entry {
+    raw: [f64; SENSORS],
+    draws: u64,
+    decision: Decision,
+    /// The forward travel, mm; NaN until a forward move from here is swept.
+    travel: f64,
+}
+
+/// What is known of the controller's action over every noise draw at one pose.
+#[derive(Clone, Copy, PartialEq)]
+enum Decision {
+    /// The readings were used once: not worked out yet.
+    Unknown,
+    /// The action may depend on the draws.
+    Open,
+    /// The action for every draw.
+    Fixed(Action),
+}
+
+impl PoseCache {
     fn new(at: Vector) -> Self {
-        RawCache {
+        let empty = Entry {
+            raw: [0.0; SENSORS],
+            draws: 0,
+            decision: Decision::Unknown,
+            travel: f64::NAN,
+        };
+        PoseCache {
             at,
             valid: 0,
-            raw: [[0.0; SENSORS]; HEADINGS],
+            entries: [empty; HEADINGS],
         }
     }
 
+    /// The entry of the robot's pose; `fresh` when its readings were just computed.
     #[inline]
-    fn get(&mut self, robot: &Robot, compute: impl FnOnce(&mut [f64; SENSORS])) -> &[f64; SENSORS] {
+    fn get(
+        &mut self,
+        robot: &Robot,
+        compute: impl FnOnce(&mut [f64; SENSORS]),
+    ) -> (&mut Entry, bool) {
         let c = robot.centre();
         if c != self.at {
             self.at = c;
             self.valid = 0;
         }
         let k = robot.heading_index();
-        if self.valid & (1 << k) == 0 {
-            compute(&mut self.raw[k]);
+        let e = &mut self.entries[k];
+        let fresh = self.valid & (1 << k) == 0;
+        if fresh {
+            compute(&mut e.raw);
+            e.decision = Decision::Unknown;
+            e.travel = f64::NAN;
             self.valid |= 1 << k;
         }
-        &self.raw[k]
+        (e, fresh)
     }
 }
 
@@ -166,18 +213,48 @@ pub fn simulate<C: Controller>(
         t.sensors.reserve(opts.steps);
     }
     let mut readings = [0.0; SENSORS];
-    let mut cache = RawCache::new(robot.centre());
+    let mut cache = PoseCache::new(robot.centre());
+    let noise_model = opts.noise.then_some(opts.noise_model);
     for step in 1..=opts.steps {
-        let raw = cache.get(&robot, |out| sensors.raw(geometry, robot.pose(), out));
-        let rng = opts.noise.then_some((&mut noise, opts.noise_model));
-        sensors.finish(raw, rng, &mut readings);
-        let action = controller.act(&readings, &mut own);
+        let (entry, fresh) = cache.get(&robot, |out| sensors.raw(geometry, robot.pose(), out));
+        if !fresh && entry.decision == Decision::Unknown && trace.is_none() {
+            let (lo, hi, draws) = sensors.bounds(&entry.raw, noise_model);
+            entry.draws = draws;
+            entry.decision = controller
+                .act_in_box(&lo, &hi)
+                .map_or(Decision::Open, Decision::Fixed);
+        }
+        let action = match entry.decision {
+            Decision::Fixed(action) if trace.is_none() => {
+                #[cfg(debug_assertions)]
+                {
+                    // the skipped readings would have given the same action
+                    let mut rng = noise.clone();
+                    let rng = noise_model.map(|m| (&mut rng, m));
+                    sensors.finish(&entry.raw, rng, &mut readings);
+                    let exact = controller.act(&readings, &mut own.clone());
+                    assert_eq!(exact, action, "step {step}: readings {readings:?}");
+                }
+                noise.skip(entry.draws);
+                action
+            }
+            _ => {
+                let rng = opts.noise.then_some((&mut noise, opts.noise_model));
+                sensors.finish(&entry.raw, rng, &mut readings);
+                controller.act(&readings, &mut own)
+            }
+        };
         if let Some(t) = trace.as_deref_mut() {
             t.poses.push(robot.state());
             t.actions.push(action as u8);
             t.sensors.push(readings);
         }
-        let (p0, p1) = robot.act(action, geometry, spec);
+        let (p0, p1) = robot.act_with(action, |centre, dir| {
+            if entry.travel.is_nan() {
+                entry.travel = geometry.sweep(centre, dir, spec.step);
+            }
+            entry.travel
+        });
         if p0 != p1 {
             rule.mark(&mut zones, grid, p0, p1, spec.radius, step as i32);
             #[cfg(debug_assertions)]

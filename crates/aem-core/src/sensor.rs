@@ -1,7 +1,7 @@
 //! The eight IR proximity sensors: three rays each, an exponential response, noise and
 //! 10-bit quantisation.
 
-use crate::geometry::{Geometry, dir_to_parry, to_parry};
+use crate::geometry::{Aabb, Geometry, dir_to_parry, to_parry};
 use crate::rng::StreamRng;
 use nalgebra::{Isometry2, Point2, Vector2};
 
@@ -217,10 +217,11 @@ impl SensorArray {
         *out = [0.0; SENSORS];
         let centre = to_parry(&Point2::from(pose.translation.vector));
         let near = geometry.near(centre);
+        let reach = Aabb::of(centre, centre).grown(self.reach);
         let mut cand = [0u32; MAX_CANDIDATES];
         let mut n = 0;
         for &k in near {
-            if geometry.shape(k).distance(centre) <= self.reach {
+            if geometry.aabb(k).overlaps(&reach) {
                 if n == MAX_CANDIDATES {
                     n = usize::MAX;
                     break;
@@ -237,23 +238,27 @@ impl SensorArray {
         let m = &self.model;
         for ((o, point), rays) in out.iter_mut().zip(&self.points).zip(&self.rays) {
             let p = to_parry(&(pose * point));
+            let dirs = rays.map(|r| dir_to_parry(&(pose.rotation * r)));
+            // the box of the sensor's three rays: a shape outside it is not hit
+            let fan = dirs
+                .iter()
+                .fold(Aabb::of(p, p), |b, &d| b.with(p + d * m.range));
             let mut hit = [f64::INFINITY; 3];
-            let mut dirs = None;
+            let mut seen = false;
             for &k in cand {
-                let shape = geometry.shape(k);
-                if shape.distance(p) > m.range {
+                if !geometry.aabb(k).overlaps(&fan) {
                     continue;
                 }
-                let dirs =
-                    dirs.get_or_insert_with(|| rays.map(|r| dir_to_parry(&(pose.rotation * r))));
+                let shape = geometry.shape(k);
                 for j in 0..3 {
                     let max = hit[j].min(m.range);
                     if let Some(t) = shape.ray_distance(p, dirs[j], max) {
                         hit[j] = t;
+                        seen = true;
                     }
                 }
             }
-            if dirs.is_none() {
+            if !seen {
                 continue;
             }
             let r = hit.map(|d| if d.is_finite() { m.response(d) } else { 0.0 });
@@ -269,20 +274,49 @@ impl SensorArray {
         mut noise: Option<(&mut StreamRng, NoiseModel)>,
         out: &mut [f64; SENSORS],
     ) {
-        let m = &self.model;
         for (o, &v) in out.iter_mut().zip(raw) {
-            let mut v = v;
-            if v > 0.0
-                && let Some((rng, model)) = noise.as_mut()
-            {
-                v = model.apply(v, rng.symmetric(m.noise));
-            }
-            // v · levels + ½ is in [0, levels + ½]: i64 truncation is ⌊·⌋ (one instruction)
-            let q = (v * m.levels + 0.5) as i64;
-            *o = match usize::try_from(q).ok().and_then(|q| self.levels.get(q)) {
-                Some(&level) => level,
-                None => m.quantise(v),
+            *o = match noise.as_mut() {
+                Some((rng, model)) if v > 0.0 => {
+                    let u = rng.symmetric(self.model.noise);
+                    self.quantised(model.apply(v, u))
+                }
+                _ => self.quantised(v),
             };
+        }
+    }
+
+    /// The box every reading [`SensorArray::finish`] can make of `raw` lies in, whatever
+    /// the noise draws `u ∈ [−noise, noise)`: noise and quantisation are monotone in `u`
+    /// (so is their rounding), so the ends are the readings at `u = ∓noise`. Also returns
+    /// how many draws `finish` takes (one per non-zero reading).
+    pub fn bounds(
+        &self,
+        raw: &[f64; SENSORS],
+        noise: Option<NoiseModel>,
+    ) -> ([f64; SENSORS], [f64; SENSORS], u64) {
+        let (mut lo, mut hi, mut draws) = ([0.0; SENSORS], [0.0; SENSORS], 0);
+        let a = self.model.noise;
+        for ((l, h), &v) in lo.iter_mut().zip(&mut hi).zip(raw) {
+            (*l, *h) = match noise {
+                Some(model) if v > 0.0 => {
+                    draws += 1;
+                    let ends = [-a, a].map(|u| self.quantised(model.apply(v, u)));
+                    (ends[0].min(ends[1]), ends[0].max(ends[1]))
+                }
+                _ => (self.quantised(v), self.quantised(v)),
+            };
+        }
+        (lo, hi, draws)
+    }
+
+    /// `v` (in [0, 1]) quantised: [`SensorModel::quantise`], by lookup.
+    #[inline]
+    fn quantised(&self, v: f64) -> f64 {
+        // v · levels + ½ is in [0, levels + ½]: i64 truncation is ⌊·⌋ (one instruction)
+        let q = (v * self.model.levels + 0.5) as i64;
+        match usize::try_from(q).ok().and_then(|q| self.levels.get(q)) {
+            Some(&level) => level,
+            None => self.model.quantise(v),
         }
     }
 }
