@@ -102,3 +102,109 @@ fn coarse_culling_cells_of_large_rooms_are_exact() {
     }
     assert!(seen > 20, "only {seen} poses saw anything");
 }
+
+/// The readings at `pose` from plain parry ray casts against every shape of the room: no
+/// culling grid, no boxes (the reference the culled kernel must equal bit for bit).
+fn reference_raw(room: &Room, pose: &Isometry2<f64>) -> [f64; 8] {
+    let m = room.sensors().model();
+    let mut out = [0.0; 8];
+    for (o, s) in out.iter_mut().zip(&m.layout) {
+        let p = pose * nalgebra::Point2::new(s.x, s.y);
+        let p = Vector::new(p.x, p.y);
+        let r = [s.direction + m.spread, s.direction, s.direction - m.spread].map(|a| {
+            let d = pose.rotation * Vector2::new(a.cos(), a.sin());
+            let hit = room
+                .geometry()
+                .shapes()
+                .iter()
+                .filter_map(|sh| sh.ray_distance(p, Vector::new(d.x, d.y), m.range))
+                .fold(f64::INFINITY, f64::min);
+            if hit.is_finite() {
+                m.response(hit)
+            } else {
+                0.0
+            }
+        });
+        *o = (r[0] + 2.0 * r[1] + r[2]) / 4.0;
+    }
+    out
+}
+
+/// The forward travel from `c` along `dir` by the swept-disc rule against every shape, with
+/// plain parry casts on the grown shapes (see `Geometry::sweep`).
+fn reference_sweep(room: &Room, c: Vector, dir: Vector, max: f64) -> f64 {
+    use aem_core::geometry::{CONTACT_TOLERANCE, Shape};
+    use parry2d_f64::query::{Ray, RayCast};
+    use parry2d_f64::shape::{Ball, Capsule};
+    let radius = room.model().robot.radius;
+    let cast = |sh: &Shape, grow: f64, free: f64| match sh {
+        Shape::Wall(s) => {
+            Capsule::new(s.a, s.b, grow).cast_local_ray(&Ray::new(c, dir), free, true)
+        }
+        Shape::Circle { center, ball } => {
+            Ball::new(ball.radius + grow).cast_local_ray(&Ray::new(c - *center, dir), free, true)
+        }
+    };
+    let mut free = max;
+    for sh in room.geometry().shapes() {
+        if let Some(block) = cast(sh, radius - CONTACT_TOLERANCE, free) {
+            if block == 0.0 && (c - sh.closest_point(c)).dot(dir) >= 0.0 {
+                continue;
+            }
+            let contact = cast(sh, radius, free);
+            free = free.min(contact.filter(|&t| t <= block).unwrap_or(0.0).max(0.0));
+        }
+    }
+    free
+}
+
+#[test]
+fn culled_kernels_equal_plain_parry_on_the_poses_of_evolved_robots() {
+    #[path = "support/populations.rs"]
+    mod populations;
+    use aem_core::{GENOME_SIZE, Network, RolloutOptions, rollout};
+    let pop = populations::evolved(1);
+    let (mut poses, mut seen, mut blocked) = (0, 0, 0);
+    for n in 1..=6 {
+        let room = Room::bundled(n).unwrap();
+        let step = room.model().robot.step;
+        for i in (0..200).step_by(40) {
+            let g = &pop[i * GENOME_SIZE..(i + 1) * GENOME_SIZE];
+            let o = RolloutOptions {
+                index: i as u64,
+                steps: 300,
+                ..RolloutOptions::default()
+            };
+            let ep = rollout(&room, &mut Network::new(g).unwrap(), &o, None).unwrap();
+            for &[x, y, h] in ep.trace.poses.iter().step_by(3) {
+                poses += 1;
+                let pose = Isometry2::new(Vector2::new(x, y), h);
+                let mut raw = [0.0; 8];
+                room.sensors().raw(room.geometry(), &pose, &mut raw);
+                assert_eq!(
+                    raw,
+                    reference_raw(&room, &pose),
+                    "room {n} pose {x} {y} {h}"
+                );
+                seen += usize::from(raw.iter().any(|&v| v > 0.0));
+                let c = Vector::new(x, y);
+                for k in 0..12 {
+                    let a = h + f64::from(k) * std::f64::consts::TAU / 12.0;
+                    let dir = Vector::new(a.cos(), a.sin());
+                    let t = room.geometry().sweep(c, dir, step);
+                    assert_eq!(
+                        t,
+                        reference_sweep(&room, c, dir, step),
+                        "room {n} at {c:?} {a}"
+                    );
+                    blocked += usize::from(t < step);
+                }
+            }
+        }
+    }
+    // the poses are the hard ones: most see a wall, many moves are blocked
+    assert!(
+        seen > poses / 2 && blocked > poses,
+        "{seen} and {blocked} of {poses}"
+    );
+}

@@ -5,43 +5,16 @@
 //! `AEM_GOLDEN_PRINT=1 cargo test --release --test golden -- --nocapture`.
 #![allow(clippy::unwrap_used)]
 
+#[path = "support/populations.rs"]
+mod populations;
+
 use aem_core::{
-    FitnessRule, GENOME_SIZE, Network, NoiseModel, RolloutOptions, Room, evaluate, rng::Stream,
-    rng::StreamRng, rollout,
+    FitnessRule, GENOME_SIZE, Network, NoiseModel, RolloutOptions, Room, evaluate, rollout,
 };
+use populations::{evolved, random, thin};
 
 /// Every `EVERY`th individual of a 200-genome population is pinned (debug builds are slow).
 const EVERY: usize = 5;
-
-/// A population saved by `np.save` (float64, C order, `P × GENOME_SIZE`).
-fn npy(name: &str) -> Vec<f64> {
-    let path = format!("{}/../../bench/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(&bytes[..6], b"\x93NUMPY", "{path}: not an .npy file");
-    let header = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    let text = std::str::from_utf8(&bytes[10..10 + header]).unwrap();
-    assert!(
-        text.contains("'<f8'") && text.contains("False"),
-        "{path}: {text}"
-    );
-    bytes[10 + header..]
-        .chunks_exact(8)
-        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
-        .collect()
-}
-
-fn random_population() -> Vec<f64> {
-    let mut rng = StreamRng::new(2024, 0, Stream::Controller);
-    (0..200 * GENOME_SIZE).map(|_| rng.symmetric(1.0)).collect()
-}
-
-fn thin(pop: &[f64]) -> Vec<f64> {
-    pop.chunks(GENOME_SIZE)
-        .step_by(EVERY)
-        .flatten()
-        .copied()
-        .collect()
-}
 
 /// FNV-1a over the bits of `values`.
 fn digest(values: impl IntoIterator<Item = f64>) -> u64 {
@@ -52,9 +25,9 @@ fn digest(values: impl IntoIterator<Item = f64>) -> u64 {
 
 fn populations() -> [(&'static str, Vec<f64>); 3] {
     [
-        ("random", thin(&random_population())),
-        ("case1", thin(&npy("case1_seed0_population.npy"))),
-        ("case2", thin(&npy("case2_seed0_population.npy"))),
+        ("random", thin(&random(200, 2024), EVERY)),
+        ("case1", thin(&evolved(1), EVERY)),
+        ("case2", thin(&evolved(2), EVERY)),
     ]
 }
 
