@@ -10,6 +10,8 @@ half-written.
 
 from __future__ import annotations
 
+import copy
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -478,6 +480,132 @@ def _resumable_interrupt(ctx: click.Context) -> None:
     """Ctrl-C in a multi-run command: say how to continue and exit 130."""
     click.echo("\nInterrupted; finished runs are kept. Run the same command to continue.", err=True)
     ctx.exit(INTERRUPTED)
+
+
+# --------------------------------------------------------------------------- sweep
+
+_SWEEP_FIXED = (
+    "room", "generations", "population", "trials", "test_trials", "test_rooms", "steps",
+    "noise", "noise_model", "fitness", "crossover", "scheme", "select", "elites", "partners",
+    "mutation_rate",
+)  # fmt: skip
+"""``aemrs train`` options a sweep takes as fixed settings (the same click options)."""
+_TRAIN_PARAMS = {p.name: p for p in train_command.params}
+
+
+def _with_train_options(f: Any) -> Any:
+    """Give a command ``aemrs train``'s setting options (copies of the same click options)."""
+    for name in reversed(_SWEEP_FIXED):  # click lists decorated options bottom-up
+        f.__click_params__ = [*getattr(f, "__click_params__", []), copy.copy(_TRAIN_PARAMS[name])]
+    return f
+
+
+def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
+    """``KEY=V1,V2,...`` (or ``;``-separated, for values holding commas) -> (setting, values)."""
+    from aemrs.sweep import check_key
+
+    key, sep, values = text.partition("=")
+    where = f"--grid {text}"
+    if not sep or not key.strip():
+        raise UserError(f"{where}: expected KEY=V1,V2,... (e.g. crossover=uniform,one-point)")
+    name = check_key(key, where="--grid", grid=True)
+    param = _TRAIN_PARAMS[name]
+    parts = [v.strip() for v in values.split(";" if ";" in values else ",")]
+    if not all(parts):
+        raise UserError(f"{where}: {name}: empty value (expected V1,V2,...)")
+    out = []
+    for v in parts:
+        try:
+            out.append(param.type.convert(v, param, ctx))
+        except click.BadParameter as exc:
+            raise UserError(f"--grid {name}: {v!r}: {exc.message}") from None
+    return name, tuple(out)
+
+
+@cli.command("sweep")
+@click.argument("spec_file", metavar="[SPEC.toml]", required=False,
+                type=click.Path(exists=True, dir_okay=False))  # fmt: skip
+@click.option("--case", "cases", type=click.Choice(["1", "2"]), multiple=True,
+              help="A paper experiment (repeatable: --case 1 --case 2).")  # fmt: skip
+@click.option("--schedule", "schedules", multiple=True,
+              help="A schedule ROOM:GENERATIONS,... (repeatable).")  # fmt: skip
+@click.option("--seeds", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Seeds per grid cell and experiment.")  # fmt: skip
+@click.option("--first-seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True)
+@click.option("--grid", "grid", multiple=True, metavar="KEY=V1,V2,...",
+              help="Vary a train option (repeatable): crossover=uniform,one-point.")  # fmt: skip
+@_with_train_options
+@click.option("--out", type=click.Path(file_okay=False),
+              help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip
+@click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
+              show_default=True, help="In this process, or one Ray task per run.")  # fmt: skip
+@click.option("--ray-address", metavar="auto|HOST:PORT",
+              help="A running Ray cluster [start a local Ray instance].")  # fmt: skip
+@click.option("--threads", type=click.IntRange(min=1),
+              help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.pass_context
+def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
+    """Run a grid of training runs (locally or on Ray) and summarise it per grid cell.
+
+    Each run is what `aemrs train` makes of its settings, in OUT/<grid values>/<case>-s<seed>;
+    OUT/summary.md, summary.csv and summary.png give per cell and test room the mean ± 95 %
+    CI over seeds. Running the same sweep again continues it (finished runs are kept).
+    """
+    from aemrs.executors import LocalExecutor, RayExecutor
+    from aemrs.progress import SweepProgress
+    from aemrs.sweep import SUMMARY_CSV, SUMMARY_MD, SUMMARY_PNG, SweepSpec, sweep
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+    if spec_file is not None:
+        flags = {n: "--" + n.replace("_", "-") for n in (*_SWEEP_FIXED, "seeds", "first_seed")}
+        flags |= {"cases": "--case", "schedules": "--schedule", "grid": "--grid"}
+        dropped = [flag for n, flag in flags.items() if given(n)]
+        if dropped:
+            raise click.UsageError(
+                f"{spec_file} holds the sweep's settings; drop {', '.join(dropped)}"
+            )
+        spec = SweepSpec.from_toml(spec_file)
+        doc = tomllib.loads(Path(spec_file).read_text(encoding="utf-8"))
+        out = Path(o["out"] or doc.get("out") or "runs/sweep")
+    else:
+        grid = [_grid_values(g, ctx) for g in o["grid"]]
+        fixed = [(n, o[n]) for n in _SWEEP_FIXED if given(n)]
+        spec = SweepSpec(
+            settings=tuple(fixed),
+            cases=tuple(int(c) for c in o["cases"]),
+            schedules=tuple(o["schedules"]),
+            grid=tuple(grid),
+            seeds=o["seeds"],
+            first_seed=o["first_seed"],
+        )
+        out = Path(o["out"] or "runs/sweep")
+    if o["ray_address"] and o["executor"] != "ray":
+        raise click.UsageError("--ray-address needs --executor ray")
+    executor: Any
+    if o["executor"] == "ray":
+        executor = RayExecutor(address=o["ray_address"], threads=o["threads"])
+    else:
+        executor = LocalExecutor(threads=o["threads"])
+    progress = None if o["quiet"] else SweepProgress()
+    try:
+        result = sweep(spec, out_dir=out, executor=executor, progress=progress)
+    except KeyboardInterrupt:
+        _resumable_interrupt(ctx)
+    click.echo(result.table, nl=False)
+    written = [n for n in (SUMMARY_MD, SUMMARY_CSV, SUMMARY_PNG) if (out / n).is_file()]
+    ran = sum(result.trained.values())
+    click.echo(
+        f"{len(result.runs)} runs ({ran} run now, {len(result.runs) - ran} already done); "
+        f"saved in {out}: sweep.toml, {', '.join(written)}",
+        err=True,
+    )
+    if SUMMARY_PNG not in written:
+        click.echo("No summary.png: it needs matplotlib (pip install 'aemrs[figures]')", err=True)
+    if getattr(executor, "startup_seconds", None) is not None:
+        click.echo(f"Ray start-up: {executor.startup_seconds:.1f} s", err=True)
 
 
 # --------------------------------------------------------------------------- study

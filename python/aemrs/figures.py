@@ -10,6 +10,7 @@ atomically (temporary file in the same folder, then ``os.replace``).
   schedule stage, stage (room) changes marked (Figures 11-14).
 * :func:`rooms_gallery` - the bundled rooms.
 * :func:`fidelity_figure` - the fidelity study: six-room averages per row, CIs, the paper.
+* :func:`sweep_figure` - a sweep's summary: per grid cell the mean per test room with CIs.
 * :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
 """
 
@@ -37,6 +38,7 @@ __all__ = [
     "fitness_figure",
     "paths_figure",
     "rooms_gallery",
+    "sweep_figure",
     "test_panels",
     "write_run_figures",
 ]
@@ -356,6 +358,42 @@ def fidelity_figure(
     ax.grid(axis="y", alpha=0.3)
     fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
     ax.set_title(title, fontsize=11)
+    return _save(fig, Path(path))
+
+
+def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> Path:
+    """Plot a sweep's summary: per test room and the average, one marker per cell.
+
+    Args:
+        path: Output PNG.
+        cells: ``aemrs.sweep.CellSummary`` entries (``name``, ``scores``, ``ci``).
+        title: Axes title (default: the number of cells and seeds).
+
+    Returns:
+        The PNG's path.
+
+    """
+    if not cells:
+        raise aemrs.AemrsError(f"{path}: no cells to plot")
+    labels = list(dict.fromkeys(lb for c in cells for lb in c.scores))
+    fig = _new_figure(max(8.0, 0.9 * len(labels) + 0.25 * len(cells) * len(labels)), 5.0)
+    ax = fig.subplots()
+    x = np.arange(len(labels), dtype=float)
+    width = 0.8 / len(cells)
+    for i, c in enumerate(cells):
+        got = [c.ci(lb) if lb in c.scores else (np.nan, np.nan) for lb in labels]
+        means = np.array([m for m, _ in got])
+        halves = np.nan_to_num(np.array([h for _, h in got]), nan=0.0)
+        ax.errorbar(
+            x - 0.4 + width * (i + 0.5), means, yerr=halves, fmt="o", capsize=3,
+            markersize=5, linewidth=1.2, label=c.name,
+        )  # fmt: skip
+    ax.set_xticks(x, labels)
+    ax.set_ylabel("exploration % (mean ± 95 % CI over seeds)")
+    seeds = max(len(c.seeds) for c in cells)
+    ax.set_title(title or f"Sweep: {len(cells)} cell(s), {seeds} seed(s)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize="small", ncols=max(1, min(4, len(cells) // 8 + 1)))
     return _save(fig, Path(path))
 
 

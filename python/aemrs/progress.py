@@ -5,6 +5,9 @@ best and mean fitness beside it). Anywhere else (a log file, a pipe, a test runn
 off and a few plain lines are written instead: one when a schedule stage (room) starts,
 one at most every ``interval`` seconds (60) while it runs, and one when the run ends, so a
 log holds a handful of lines per run however many generations it has.
+
+:class:`SweepProgress` is the one bar of a sweep across its runs (done / total, rate and
+time left), with the same plain-lines fallback off a terminal.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from tqdm import tqdm
 
 from aemrs.callbacks import GenerationRecord
 
-__all__ = ["ProgressBar"]
+__all__ = ["ProgressBar", "SweepProgress"]
 
 
 def _duration(seconds: float) -> str:
@@ -132,4 +135,65 @@ class ProgressBar:
         self._last_line = time.perf_counter()
         prefix = f"{self.prefix}: " if self.prefix else ""
         self.stream.write(prefix + text + "\n")
+        self.stream.flush()
+
+
+class SweepProgress:
+    """Runs done / total of a sweep, with tqdm's rate and time left, on ``stream``.
+
+    Finished runs found at the start count as done (the bar starts there). Off a terminal
+    one line when the sweep starts, one at most every ``interval`` seconds as runs finish,
+    and one at the end.
+    """
+
+    def __init__(
+        self, stream: TextIO | None = None, *, interval: float = 60.0, tty: bool | None = None
+    ):
+        self.stream = stream if stream is not None else sys.stderr
+        self.interval = interval
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)()) if tty is None else tty
+        self.total = self.done = self.first = 0
+        self.t0 = self._last_line = 0.0
+        self._bar: tqdm | None = None
+
+    def start(self, *, total: int, done: int) -> None:
+        """The sweep has ``total`` runs, ``done`` of them finished before."""
+        self.total, self.done, self.first = total, done, done
+        self.t0 = self._last_line = time.perf_counter()
+        if self.tty:
+            self._bar = tqdm(
+                total=total, initial=done, desc="sweep", unit="run", file=self.stream,
+                dynamic_ncols=True, leave=True,
+            )  # fmt: skip
+        else:
+            self._line(f"{done}/{total} runs done, {total - done} to run")
+
+    def advance(self, key: str) -> None:
+        """Run ``key`` has finished."""
+        self.done += 1
+        if self._bar is not None:
+            self._bar.set_postfix_str(key, refresh=False)
+            self._bar.update(1)
+            return
+        now = time.perf_counter()
+        if self.done == self.total or now - self._last_line >= self.interval:
+            elapsed = now - self.t0
+            rate = (self.done - self.first) / elapsed if elapsed > 0 else 0.0
+            left = (self.total - self.done) / rate if rate > 0 else 0.0
+            when = (
+                f"done in {_duration(elapsed)}"
+                if self.done == self.total
+                else (f"{_duration(left)} left")
+            )
+            self._line(f"{self.done}/{self.total} runs done (last: {key}), {when}")
+
+    def close(self) -> None:
+        """End the bar's line; safe to call more than once."""
+        if self._bar is not None:
+            bar, self._bar = self._bar, None
+            bar.close()
+
+    def _line(self, text: str) -> None:
+        self._last_line = time.perf_counter()
+        self.stream.write(f"sweep: {text}\n")
         self.stream.flush()

@@ -31,7 +31,7 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy import stats
@@ -54,7 +54,10 @@ from aemrs.evaluation import (
     room_rows,
     test_baseline,
 )
-from aemrs.train import check_resume, read_run_config, train
+from aemrs.sweep import PlannedRun, SweepSpec, check_run, execute, finished_scores, mean_ci, plan
+
+if TYPE_CHECKING:
+    from aemrs.executors import Executor
 
 __all__ = [
     "AVERAGE",
@@ -120,15 +123,6 @@ def paired_t_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float,
     return float(one.statistic), float(one.pvalue), float(two.pvalue)
 
 
-def mean_ci(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and half-width of the 95 % Student-t confidence interval (NaN for one value)."""
-    v = np.asarray(values, dtype=np.float64)
-    if v.size < 2:
-        return float(v.mean()), math.nan
-    half = float(stats.t.ppf(0.975, v.size - 1)) * float(v.std(ddof=1)) / math.sqrt(v.size)
-    return float(v.mean()), half
-
-
 def parse_fitness(value: str | Sequence[str]) -> tuple[str, ...]:
     """Read ``"both"``, one reading or a sequence of readings into a tuple of readings."""
     if isinstance(value, str):
@@ -190,60 +184,6 @@ class ReproduceResult:
     out_dir: Path | None
 
 
-def finished_scores(
-    run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
-) -> dict[str, float] | None:
-    """Room label -> mean exploration % of a finished run's ``table.csv``, else ``None``.
-
-    A run is finished when its ``best.json`` and ``table.csv`` exist (both are written after
-    the last generation) and the table has the rooms ``test_rooms`` (specs, in order) with
-    ``test_trials`` trials each.
-    """
-    run = Path(run_dir)
-    if not (run / runs.BEST).is_file() or not (run / runs.TABLE_CSV).is_file():
-        return None
-    with (run / runs.TABLE_CSV).open(encoding="utf-8", newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    try:
-        specs = tuple(r["spec"] for r in rows)
-        trials = {int(r["trials"]) for r in rows}
-        scores = {r["room"]: float(r["mean_pct"]) for r in rows}
-    except (KeyError, TypeError, ValueError):
-        return None
-    if specs != tuple(test_rooms) or trials != {test_trials}:
-        return None
-    return scores
-
-
-def _run_case(
-    run_dir: Path,
-    config: TrainConfig,
-    callbacks: Sequence[Any],
-    threads: int | None,
-) -> tuple[dict[str, float], bool]:
-    """Train, resume or reuse one run: (room label -> exploration %, trained?)."""
-    if (run_dir / runs.CONFIG).exists():
-        _check_run(run_dir, config)
-        done = finished_scores(
-            run_dir, test_rooms=config.test_rooms, test_trials=config.test_trials
-        )
-        if done is not None:
-            return done, False
-        result = train(None, out_dir=run_dir, resume=True, callbacks=callbacks, threads=threads)
-    else:
-        result = train(config, out_dir=run_dir, callbacks=callbacks, threads=threads)
-    return {t.label: t.mean_pct for t in result.tests}, True
-
-
-def _check_run(run_dir: Path, config: TrainConfig) -> None:
-    """An existing run must have ``config`` and its world (model version, rooms)."""
-    if read_run_config(run_dir) != config:
-        raise ConfigError(
-            f"{run_dir}: holds a run with other settings; use another --out or remove it"
-        )
-    check_resume(run_dir)  # a finished run of another world is not reused either
-
-
 def check_runs(
     out_dir: str | Path, fitness: str, configs: Mapping[tuple[int, int], TrainConfig]
 ) -> None:
@@ -257,26 +197,47 @@ def check_runs(
     for (case, seed), config in configs.items():
         run_dir = Path(out_dir) / fitness / f"case{case}-s{seed}"
         if (run_dir / runs.CONFIG).exists():
-            _check_run(run_dir, config)
+            check_run(run_dir, config)
 
 
-def _configs(
+def reading_spec(
     fitness: str,
     seeds: Sequence[int],
     ga: Mapping[str, Any] | None,
     generations: int | None,
     fields: Mapping[str, Any],
-) -> dict[tuple[int, int], TrainConfig]:
+) -> SweepSpec:
+    """The sweep of one reading: cases 1 and 2 x ``seeds``, grid ``fitness = [reading]``.
+
+    Its runs are ``<reading>/case{c}-s{seed}``: ``reproduce`` is this preset of ``sweep``.
+    """
     for bad in ("fitness", "case", "seed", "schedule", "room", "test_rooms"):
         if bad in fields:
             raise ConfigError(f"reproduce: {bad!r} is fixed by reproduce (got {bad}=...)")
-    return {
-        (case, seed): build_config(
-            case=case, generations=generations, ga=ga, seed=seed, fitness=fitness, **fields
-        )
-        for seed in seeds
-        for case in (1, 2)
-    }
+    settings = {**dict(ga or {}), **dict(fields)}
+    if generations is not None:
+        settings["generations"] = generations
+    return SweepSpec(
+        settings=tuple(settings.items()),
+        cases=(1, 2),
+        grid=(("fitness", (fitness,)),),
+        seeds=tuple(seeds),
+    )
+
+
+def _plan(
+    fitness: str,
+    seeds: Sequence[int],
+    ga: Mapping[str, Any] | None,
+    generations: int | None,
+    fields: Mapping[str, Any],
+) -> list[PlannedRun]:
+    return plan(reading_spec(fitness, seeds, ga, generations, fields))
+
+
+def _configs(planned: Sequence[PlannedRun]) -> dict[tuple[int, int], TrainConfig]:
+    """``(case, seed) -> config`` of a reading's planned runs."""
+    return {(int(r.config.case or 0), r.seed): r.config for r in planned}
 
 
 def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
@@ -297,35 +258,46 @@ def run_reading(
     generations: int | None = None,
     callbacks: CallbackFactory = lambda fitness, case, seed: (),
     threads: int | None = None,
+    executor: Executor | None = None,
     **fields: Any,
 ) -> ReadingResult:
     """Run (or reuse) case 1 and case 2 for every seed under one reading; score and test.
 
-    The runs are ``out_dir/<fitness>/case{c}-s{seed}``; nothing else is written. The
-    arguments are those of :func:`reproduce`, with one reading.
+    The runs are ``out_dir/<fitness>/case{c}-s{seed}``, planned and executed by
+    ``aemrs.sweep`` (:func:`reading_spec`); nothing else is written. The arguments are
+    those of :func:`reproduce`, with one reading.
     """
+    if executor is None:
+        from aemrs.executors import LocalExecutor
+
+        executor = LocalExecutor(threads=threads)
     seeds = _check_seeds(seeds)
     fitness = parse_fitness(fitness)[0]
-    configs = _configs(fitness, seeds, ga, generations, fields)
+    planned = _plan(fitness, seeds, ga, generations, fields)
+    configs = _configs(planned)
     check_runs(out_dir, fitness, configs)
     template = configs[(1, seeds[0])]
-    root = Path(out_dir) / fitness
     specs = template.test_rooms
     labels = tuple(room_label(s) for s in specs)
     names = (*CASES, *_core.BASELINES)
     scores: dict[str, dict[str, list[float]]] = {n: {lb: [] for lb in labels} for n in names}
     dirs: dict[str, list[Path]] = {c: [] for c in CASES}
-    trained = 0
+
+    def run_callbacks(run: PlannedRun) -> Sequence[Any]:
+        return callbacks(fitness, int(run.config.case or 0), run.seed)
+
+    trained = execute(planned, out_dir, executor=executor, callbacks=run_callbacks)
+    for run in planned:
+        run_dir = Path(out_dir) / run.key
+        got = finished_scores(
+            run_dir, test_rooms=run.config.test_rooms, test_trials=run.config.test_trials
+        )
+        if got is None:  # pragma: no cover - execute leaves every run finished
+            raise ConfigError(f"{run_dir}: the run has not finished")
+        dirs[run.experiment].append(run_dir)
+        for lb in labels:
+            scores[run.experiment][lb].append(got[lb])
     for seed in seeds:
-        for case in (1, 2):
-            run_dir = root / f"case{case}-s{seed}"
-            got, did_train = _run_case(
-                run_dir, configs[(case, seed)], callbacks(fitness, case, seed), threads
-            )
-            trained += did_train
-            dirs[f"case{case}"].append(run_dir)
-            for lb in labels:
-                scores[f"case{case}"][lb].append(got[lb])
         for name in _core.BASELINES:
             tests = test_baseline(
                 name,
@@ -339,6 +311,7 @@ def run_reading(
             )
             for t in tests:
                 scores[name][t.label].append(t.mean_pct)
+    trained_runs = sum(trained.values())
     return _summarise(
         fitness=fitness,
         seeds=seeds,
@@ -346,7 +319,7 @@ def run_reading(
         scores=scores,
         configs={1: template, 2: configs[(2, seeds[0])]},
         run_dirs=dirs,
-        trained=trained,
+        trained=trained_runs,
     )
 
 
@@ -419,6 +392,7 @@ def reproduce(
     generations: int | None = None,
     callbacks: CallbackFactory = lambda fitness, case, seed: (),
     threads: int | None = None,
+    executor: Executor | None = None,
     **fields: Any,
 ) -> ReproduceResult:
     """Run case 1 and case 2 for every seed and reading, score baselines, write the tables.
@@ -434,6 +408,8 @@ def reproduce(
         generations: generations per room (default: the paper's 60 and 180).
         callbacks: ``(reading, case, seed) -> observers`` for each training run.
         threads: evaluate's worker threads (the results do not depend on it).
+        executor: where the runs run (``aemrs.executors``; default in this process, with
+            ``threads``); ``callbacks`` only reach runs of the in-process executor.
         **fields: other TrainConfig fields for both cases (``trials``, ``test_trials``,
             ``steps``, ``noise``, ``noise_model``, ``select``); the test rooms are the six.
 
@@ -445,7 +421,9 @@ def reproduce(
     """
     seeds = _check_seeds(seeds)
     readings = parse_fitness(fitness)
-    configs = {f: _configs(f, seeds, ga, generations, fields) for f in readings}
+    configs = {f: _configs(_plan(f, seeds, ga, generations, fields)) for f in readings}
+    if executor is not None:
+        executor.check()
     for f in readings:  # validate, then act: every existing run before any file is written
         check_runs(out_dir, f, configs[f])
     out = Path(out_dir)
@@ -475,6 +453,7 @@ def reproduce(
             generations=generations,
             callbacks=callbacks,
             threads=threads,
+            executor=executor,
             **fields,
         )
         for f in readings

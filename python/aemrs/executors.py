@@ -1,0 +1,236 @@
+"""Where a sweep's runs run: in this process, or one Ray task per run.
+
+Both executors run :func:`aemrs.sweep.run_one` (what ``aemrs train`` does) and give the
+same files bit for bit, timings aside: a run is fixed by its config.
+
+* :class:`LocalExecutor` trains each run in this process, one after another, in its run
+  directory (checkpointed there every generation, so an interrupted run resumes).
+* :class:`RayExecutor` submits each run as a Ray task (``num_cpus`` = its threads). The
+  task trains in a temporary directory on whichever node runs it, starting from the run
+  directory's files as the driver sent them (a resumed run's checkpoint), and returns every
+  file; the driver writes them into the run directory atomically, the tables last. No
+  shared file system is needed. A task whose worker process dies is retried
+  (``max_retries``) and, being deterministic, gives the same files. Without an address a
+  local Ray instance is started, bound to 127.0.0.1 with the dashboard and usage reporting
+  off; ``"auto"`` or ``HOST:PORT`` joins a running cluster (``ray start``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
+
+from aemrs import _core, runs
+from aemrs.config import ConfigError, TrainConfig
+
+if TYPE_CHECKING:
+    from aemrs.callbacks import TrainCallback
+    from aemrs.sweep import PlannedRun
+
+__all__ = ["EXECUTORS", "Executor", "LocalExecutor", "RayExecutor", "train_files"]
+
+EXECUTORS = ("local", "ray")
+LAST_FILES = (runs.BEST, runs.TABLE_MD, runs.TABLE_CSV)
+"""Written last, in this order: a run counts as finished once ``table.csv`` is there."""
+
+
+class Executor(Protocol):
+    """Runs a sweep's unfinished runs; yields each run once its files are in place."""
+
+    def check(self) -> None:
+        """Check that the executor can run (e.g. Ray is installed), before anything is written."""
+
+    def run(
+        self,
+        planned: Sequence[PlannedRun],
+        out_dir: Path,
+        *,
+        callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
+    ) -> Iterator[PlannedRun]:
+        """Run ``planned`` below ``out_dir``, yielding each run as it finishes."""
+        ...
+
+
+class LocalExecutor:
+    """Each run in this process, in plan order, with ``threads`` worker threads (all cores)."""
+
+    def __init__(self, *, threads: int | None = None) -> None:
+        self.threads = threads
+
+    def check(self) -> None:
+        """Nothing to check: the in-process executor always runs."""
+
+    def run(
+        self,
+        planned: Sequence[PlannedRun],
+        out_dir: Path,
+        *,
+        callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
+    ) -> Iterator[PlannedRun]:
+        """Train (or resume) each run in its directory; yield it when it is done."""
+        from aemrs.sweep import run_one
+
+        for run in planned:
+            cbs = callbacks(run) if callbacks is not None else ()
+            run_one(run.config, out_dir / run.key, threads=self.threads, callbacks=cbs)
+            yield run
+
+
+def _read_files(run_dir: Path) -> dict[str, bytes]:
+    """Every whole file of a run directory (temp files of a killed write left out)."""
+    if not run_dir.is_dir():
+        return {}
+    return {
+        p.name: p.read_bytes()
+        for p in sorted(run_dir.iterdir())
+        if p.is_file() and not p.name.startswith(".")
+    }
+
+
+def train_files(
+    config_doc: Mapping[str, Any],
+    files: Mapping[str, bytes],
+    *,
+    threads: int | None,
+    model_version: int,
+) -> dict[str, bytes]:
+    """A Ray task's body: run ``run_one`` in a temporary directory holding ``files``.
+
+    Returns every file of the run directory afterwards. ``model_version`` is the driver's:
+    a worker with another simulator (another aemrs installed on a node) refuses the run
+    rather than give other results.
+    """
+    if model_version != _core.MODEL_VERSION:
+        raise ConfigError(
+            f"this Ray worker's aemrs {_core.__version__} simulates model version "
+            f"{_core.MODEL_VERSION}, the driver's {model_version}: install the same aemrs "
+            "on every node"
+        )
+    from aemrs.sweep import run_one
+
+    config = TrainConfig.from_dict(config_doc)
+    with tempfile.TemporaryDirectory(prefix="aemrs-run-") as tmp:
+        run_dir = Path(tmp) / "run"
+        run_dir.mkdir()
+        for name, data in files.items():
+            (run_dir / Path(name).name).write_bytes(data)
+        run_one(config, run_dir, threads=threads)
+        return _read_files(run_dir)
+
+
+def write_files(run_dir: Path, files: Mapping[str, bytes]) -> None:
+    """Put a run's returned files in place, each atomically, the tables last."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    order = [n for n in files if n not in LAST_FILES] + [n for n in LAST_FILES if n in files]
+    for name in order:
+        runs.atomic_write_bytes(run_dir / name, files[name])
+
+
+_REMOTE: Any = None
+
+
+def _remote(ray: Any) -> Any:
+    global _REMOTE
+    if _REMOTE is None:
+        _REMOTE = ray.remote(max_retries=RayExecutor.max_retries, retry_exceptions=False)(_task)
+    return _REMOTE
+
+
+def _task(
+    config_doc: dict[str, Any], files: dict[str, bytes], threads: int, model_version: int
+) -> dict[str, bytes]:
+    return train_files(config_doc, files, threads=threads, model_version=model_version)
+
+
+class RayExecutor:
+    """One Ray task per run; the driver (this process) writes every file.
+
+    Args:
+        address: ``None`` to start a local Ray instance (127.0.0.1, no dashboard), else
+            ``"auto"`` or ``HOST:PORT`` of a running cluster.
+        threads: worker threads per run and the task's ``num_cpus`` (1).
+
+    """
+
+    max_retries = 3
+    """How often a task whose worker died is run again."""
+
+    def __init__(self, *, address: str | None = None, threads: int | None = None) -> None:
+        self.address = address
+        self.threads = threads or 1
+        self.startup_seconds: float | None = None
+        """How long connecting to (or starting) Ray took, once started."""
+
+    def check(self) -> None:
+        """Raise ConfigError if Ray is not installed."""
+        try:
+            import ray  # noqa: F401
+        except ImportError as exc:
+            raise ConfigError(
+                f"--executor ray needs Ray ({exc}): pip install 'aemrs[ray]'"
+            ) from None
+
+    def _start(self) -> tuple[Any, bool]:
+        import ray
+
+        if ray.is_initialized():
+            return ray, False
+        t0 = time.perf_counter()
+        if self.address is None:
+            os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+            ray.init(
+                address="local",
+                include_dashboard=False,
+                _node_ip_address="127.0.0.1",
+                log_to_driver=False,
+                configure_logging=False,
+            )
+        else:
+            try:
+                ray.init(address=self.address, log_to_driver=False, configure_logging=False)
+            except ConnectionError as exc:
+                raise ConfigError(f"--ray-address {self.address}: {exc}") from None
+        self.startup_seconds = time.perf_counter() - t0
+        return ray, True
+
+    def run(
+        self,
+        planned: Sequence[PlannedRun],
+        out_dir: Path,
+        *,
+        callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
+    ) -> Iterator[PlannedRun]:
+        """Submit every run, write each one's files as its task returns, yield it."""
+        if not planned:
+            return
+        ray, started = self._start()
+        remote = _remote(ray).options(num_cpus=self.threads)
+        pending: dict[Any, PlannedRun] = {}
+        try:
+            for run in planned:
+                ref = remote.remote(
+                    run.config.to_dict(),
+                    _read_files(out_dir / run.key),
+                    self.threads,
+                    _core.MODEL_VERSION,
+                )
+                pending[ref] = run
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                run = pending.pop(done[0])
+                try:
+                    files = ray.get(done[0])
+                except ray.exceptions.RayTaskError as exc:
+                    cause = exc.cause if exc.cause is not None else exc
+                    raise cause from None
+                write_files(out_dir / run.key, files)
+                yield run
+        finally:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            if started:
+                ray.shutdown()

@@ -1,0 +1,642 @@
+"""``aemrs sweep``: a grid of training runs, run by an executor, and one summary.
+
+A :class:`SweepSpec` holds fixed train settings, the experiments (``--case`` and
+``--schedule`` entries), a grid (``KEY -> values``, any train setting) and the seeds.
+:func:`plan` expands it into :class:`PlannedRun` entries, grid values outermost, then the
+seed, then the experiment, each with its resolved ``TrainConfig`` and its directory below
+the sweep folder: ``<cell>/<experiment>-s<seed>``, where ``<cell>`` is the grid values
+joined by commas (no grid: no cell level). A run directory is exactly what ``aemrs train``
+writes for its config.
+
+:func:`execute` checks every existing run (same settings, same world) before anything is
+written, skips finished ones and hands the rest to an executor (``aemrs.executors``:
+in-process, or one Ray task per run); a run is deterministic, so the executor never
+changes a result. :func:`sweep` adds ``sweep.toml`` (the spec), ``summary.csv``,
+``summary.md`` (per grid cell and test room: mean ± 95 % Student-t CI over seeds) and
+``summary.png``. ``aemrs reproduce`` plans and executes its runs through this module.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import re
+import tomllib
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from scipy import stats
+
+from aemrs import runs
+from aemrs.config import ConfigError, GAConfig, TrainConfig, build_config, room_label
+from aemrs.evaluation import Column, TableRow, render_table1, room_rows
+from aemrs.train import check_resume, read_run_config, train
+
+if TYPE_CHECKING:
+    from aemrs.callbacks import TrainCallback
+    from aemrs.executors import Executor
+    from aemrs.progress import SweepProgress
+
+__all__ = [
+    "AVERAGE",
+    "GRID_KEYS",
+    "SPEC",
+    "SUMMARY_CSV",
+    "SUMMARY_MD",
+    "SUMMARY_PNG",
+    "CellSummary",
+    "PlannedRun",
+    "SweepResult",
+    "SweepSpec",
+    "check_run",
+    "execute",
+    "finished_scores",
+    "mean_ci",
+    "plan",
+    "run_one",
+    "summarise",
+    "sweep",
+]
+
+SPEC = "sweep.toml"
+SUMMARY_CSV = "summary.csv"
+SUMMARY_MD = "summary.md"
+SUMMARY_PNG = "summary.png"
+AVERAGE = "average"
+"""Label of a cell's average over its test rooms (per seed, then across seeds)."""
+
+_GA_KEYS = tuple(f.name for f in dataclasses.fields(GAConfig))
+_BUILD_KEYS = ("case", "schedule", "room", "generations", "test_rooms")
+_FIELD_KEYS = ("trials", "test_trials", "steps", "noise", "noise_model", "fitness", "select")
+SETTINGS = (*_BUILD_KEYS, *_GA_KEYS, *_FIELD_KEYS)
+"""Every train setting a sweep may fix (``aemrs train``'s options, plus ``init_range``)."""
+GRID_KEYS = tuple(k for k in SETTINGS if k not in ("case", "schedule"))
+"""The settings a grid may vary (cases and schedules are listed with ``case``/``schedule``)."""
+_NOT_SETTINGS = {
+    "seed": "the seeds are given by seeds / first_seed (--seeds, --first-seed)",
+    "out": "--out names the sweep folder",
+    "resume": "a sweep resumes its unfinished runs by itself",
+    "threads": "threads change no result: give --threads to aemrs sweep",
+}
+
+
+def key_name(key: str) -> str:
+    """A setting's name with ``-`` as ``_`` (``mutation-rate`` -> ``mutation_rate``)."""
+    return key.strip().replace("-", "_")
+
+
+def check_key(key: str, *, where: str, grid: bool = False) -> str:
+    """Return the setting name of ``key``, or raise ConfigError naming it and the choices."""
+    name = key_name(key)
+    allowed = GRID_KEYS if grid else SETTINGS
+    if name in _NOT_SETTINGS:
+        raise ConfigError(f"{where}: {key!r} is not a sweep setting ({_NOT_SETTINGS[name]})")
+    if grid and name in ("case", "schedule"):
+        raise ConfigError(
+            f"{where}: {key!r}: give several experiments with --case / --schedule "
+            "(repeatable; in a spec file: case = [1, 2], schedule = [...]) rather than a grid"
+        )
+    if name not in allowed:
+        raise ConfigError(
+            f"{where}: unknown train setting {key!r} (expected one of "
+            f"{', '.join(k.replace('_', '-') for k in allowed)})"
+        )
+    return name
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepSpec:
+    """A sweep: fixed settings, experiments, a grid and seeds (what ``sweep.toml`` holds).
+
+    ``settings`` and ``grid`` use the setting names of ``SETTINGS`` (``aemrs train``'s
+    options with ``_``); ``cases`` and ``schedules`` are the experiments (none: one
+    experiment made of the fixed settings alone, as ``aemrs train`` makes it); the seeds
+    are ``first_seed .. first_seed + seeds - 1``.
+    """
+
+    settings: tuple[tuple[str, Any], ...] = ()
+    cases: tuple[int, ...] = ()
+    schedules: tuple[str, ...] = ()
+    grid: tuple[tuple[str, tuple[Any, ...]], ...] = ()
+    seeds: int | tuple[int, ...] = 1
+    """How many seeds (from ``first_seed``), or the seeds themselves."""
+    first_seed: int = 0
+
+    def __post_init__(self) -> None:
+        names = [check_key(k, where="setting") for k, _ in self.settings]
+        if len(set(names)) != len(names):
+            raise ConfigError("settings: a setting is given twice")
+        for name in names:
+            if name in ("case", "schedule"):
+                raise ConfigError(f"setting {name!r}: give it as an experiment (cases/schedules)")
+        for c in self.cases:
+            if c not in (1, 2) or isinstance(c, bool):
+                raise ConfigError(f"case: expected 1 or 2, got {c!r}")
+        if len(set(self.cases)) != len(self.cases):
+            raise ConfigError("case: a case is given twice")
+        if len(set(self.schedules)) != len(self.schedules):
+            raise ConfigError("schedule: a schedule is given twice")
+        seen: set[str] = set()
+        for key, values in self.grid:
+            name = check_key(key, where="grid", grid=True)
+            if name in seen:
+                raise ConfigError(f"grid {name}: the key is given twice")
+            if name in names:
+                raise ConfigError(f"grid {name}: also given as a fixed setting; give it once")
+            seen.add(name)
+            if not values:
+                raise ConfigError(f"grid {name}: expected at least one value")
+            if len({json.dumps(v) for v in values}) != len(values):
+                raise ConfigError(f"grid {name}: a value is given twice")
+        checks = [("first_seed", self.first_seed, 0)]
+        if isinstance(self.seeds, tuple):
+            if not self.seeds or len(set(self.seeds)) != len(self.seeds):
+                raise ConfigError(f"seeds: expected distinct seeds, got {list(self.seeds)}")
+            checks += [("seeds", s, 0) for s in self.seeds]
+        else:
+            checks.append(("seeds", self.seeds, 1))
+        for what, n, lo in checks:
+            if isinstance(n, bool) or not isinstance(n, int) or not lo <= n < 2**63:
+                raise ConfigError(f"{what}: expected an integer >= {lo}, got {n!r}")
+
+    @property
+    def seed_list(self) -> tuple[int, ...]:
+        """The run seeds, in order."""
+        if isinstance(self.seeds, tuple):
+            return self.seeds
+        return tuple(range(self.first_seed, self.first_seed + self.seeds))
+
+    def to_toml(self) -> str:
+        """The spec as TOML (``from_toml`` reads it back to an equal spec)."""
+        lines = ["# aemrs sweep spec: run it with `aemrs sweep THIS_FILE --out DIR`", ""]
+        if isinstance(self.seeds, tuple):
+            lines.append(f"seeds = {_toml_value(list(self.seeds))}")
+        else:
+            lines.append(f"seeds = {self.seeds}")
+            lines.append(f"first_seed = {self.first_seed}")
+        if self.cases:
+            lines.append(f"case = {_toml_value(list(self.cases))}")
+        if self.schedules:
+            lines.append(f"schedule = {_toml_value(list(self.schedules))}")
+        for key, value in self.settings:
+            lines.append(f"{key} = {_toml_value(value)}")
+        if self.grid:
+            lines += ["", "[grid]"]
+            lines += [f"{key} = {_toml_value(list(values))}" for key, values in self.grid]
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], *, where: str) -> SweepSpec:
+        """Build a spec from a parsed TOML document; errors name ``where`` and the key."""
+        data = dict(data)
+        out = data.pop("out", None)  # the folder: read by the CLI, not part of the spec
+        del out
+        grid = data.pop("grid", {})
+        if not isinstance(grid, Mapping):
+            raise ConfigError(f"{where}: field 'grid': expected a table KEY = [values]")
+        cases = data.pop("case", [])
+        schedules = data.pop("schedule", [])
+        seeds = data.pop("seeds", 1)
+        seeds = tuple(seeds) if isinstance(seeds, list) else seeds
+        first = data.pop("first_seed", data.pop("first-seed", 0))
+        cases = [cases] if isinstance(cases, int) else cases
+        schedules = [schedules] if isinstance(schedules, str) else schedules
+        if not isinstance(cases, list) or not isinstance(schedules, list):
+            raise ConfigError(f"{where}: fields 'case', 'schedule': expected lists")
+        gridded = []
+        for key, values in grid.items():
+            if not isinstance(values, list):
+                raise ConfigError(f"{where}: grid {key}: expected a list of values")
+            gridded.append((check_key(key, where=f"{where}: grid", grid=True), tuple(values)))
+        settings = tuple((check_key(k, where=f"{where}: field {k!r}"), v) for k, v in data.items())
+        try:
+            return cls(
+                settings=settings,
+                cases=tuple(cases),
+                schedules=tuple(schedules),
+                grid=tuple(gridded),
+                seeds=seeds,
+                first_seed=first,
+            )
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> SweepSpec:
+        """Read a spec file (``sweep.toml``); errors name the file and the field."""
+        try:
+            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+        return cls.from_mapping(data, where=str(path))
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ConfigError(f"setting value {value!r}: expected a finite number")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise ConfigError(f"setting value {value!r}: expected a number, string, boolean or list")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlannedRun:
+    """One run of a sweep: where it lives (``key``, relative to the sweep folder) and its config.
+
+    ``cell`` is the grid values ``((key, value), ...)``; ``experiment`` is ``case1``,
+    ``case2``, ``schedule<i>`` or (no experiment given) ``case<c>`` / ``run``.
+    """
+
+    key: str
+    cell: tuple[tuple[str, Any], ...]
+    experiment: str
+    seed: int
+    config: TrainConfig
+
+
+def _fmt(value: Any) -> str:
+    return ("true" if value else "false") if isinstance(value, bool) else str(value)
+
+
+def cell_name(cell: Sequence[tuple[str, Any]]) -> str:
+    """The folder of a grid cell: its values joined by commas (safe characters only)."""
+    return re.sub(r"[^A-Za-z0-9._,=:+-]", "_", ",".join(_fmt(v) for _, v in cell))
+
+
+def _config(settings: Mapping[str, Any], *, seed: int) -> TrainConfig:
+    build = {k: settings[k] for k in _BUILD_KEYS if k in settings}
+    if "case" in build:
+        build["case"] = int(build["case"])
+    ga = {k: settings[k] for k in _GA_KEYS if k in settings}
+    fields = {k: settings[k] for k in _FIELD_KEYS if k in settings}
+    try:
+        return build_config(**build, ga=ga, seed=seed, **fields)
+    except TypeError as exc:  # e.g. a string where a number goes, before a check names it
+        raise ConfigError(f"malformed setting ({exc})") from None
+
+
+def plan(spec: SweepSpec) -> list[PlannedRun]:
+    """Every run of ``spec`` with its config: grid cells, then seeds, then experiments.
+
+    Raises:
+        ConfigError: a setting or grid value that makes no valid config (named with its
+            cell), before anything is run or written.
+
+    """
+    experiments: list[tuple[str | None, dict[str, Any]]] = [
+        (f"case{c}", {"case": c}) for c in spec.cases
+    ]
+    experiments += [(f"schedule{i}", {"schedule": s}) for i, s in enumerate(spec.schedules, 1)]
+    if not experiments:
+        experiments = [(None, {})]
+    keys = [k for k, _ in spec.grid]
+    cells = [tuple(zip(keys, values, strict=True)) for values in _product(spec.grid)]
+    fixed = dict(spec.settings)
+    out = []
+    for cell in cells:
+        for seed in spec.seed_list:
+            for name, exp in experiments:
+                settings = {**fixed, **dict(cell), **exp}
+                try:
+                    config = _config(settings, seed=seed)
+                except ConfigError as exc:
+                    where = ", ".join(f"{k}={_fmt(v)}" for k, v in (*exp.items(), *cell))
+                    raise ConfigError(f"{where or 'settings'}: {exc}") from None
+                exp_name = name or (f"case{config.case}" if config.case else "run")
+                rel = f"{exp_name}-s{seed}"
+                key = f"{cell_name(cell)}/{rel}" if cell else rel
+                out.append(
+                    PlannedRun(key=key, cell=cell, experiment=exp_name, seed=seed, config=config)
+                )
+    if len({r.key for r in out}) != len(out):
+        raise ConfigError("grid: two grid cells would share a run folder (values too alike)")
+    return out
+
+
+def _product(grid: Sequence[tuple[str, Sequence[Any]]]) -> list[tuple[Any, ...]]:
+    combos: list[tuple[Any, ...]] = [()]
+    for _, values in grid:
+        combos = [(*c, v) for c in combos for v in values]
+    return combos
+
+
+# --------------------------------------------------------------------------- running
+
+
+def finished_scores(
+    run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
+) -> dict[str, float] | None:
+    """Room label -> mean exploration % of a finished run's ``table.csv``, else ``None``.
+
+    A run is finished when its ``best.json`` and ``table.csv`` exist (both are written after
+    the last generation) and the table has the rooms ``test_rooms`` (specs, in order) with
+    ``test_trials`` trials each.
+    """
+    run = Path(run_dir)
+    if not (run / runs.BEST).is_file() or not (run / runs.TABLE_CSV).is_file():
+        return None
+    with (run / runs.TABLE_CSV).open(encoding="utf-8", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    try:
+        specs = tuple(r["spec"] for r in rows)
+        trials = {int(r["trials"]) for r in rows}
+        scores = {r["room"]: float(r["mean_pct"]) for r in rows}
+    except (KeyError, TypeError, ValueError):
+        return None
+    if specs != tuple(test_rooms) or trials != {test_trials}:
+        return None
+    return scores
+
+
+def check_run(run_dir: str | Path, config: TrainConfig) -> None:
+    """An existing run must have ``config`` and its world (model version, rooms).
+
+    Raises:
+        ConfigError: the run has other settings, another model version, or changed rooms.
+
+    """
+    if read_run_config(run_dir) != config:
+        raise ConfigError(
+            f"{run_dir}: holds a run with other settings; use another --out or remove it"
+        )
+    check_resume(run_dir)  # a finished run of another world is not reused either
+
+
+def is_finished(run_dir: Path, config: TrainConfig) -> bool:
+    """Whether ``run_dir`` holds the finished, tested run of ``config``."""
+    done = finished_scores(run_dir, test_rooms=config.test_rooms, test_trials=config.test_trials)
+    return done is not None
+
+
+def run_one(
+    config: TrainConfig,
+    run_dir: str | Path,
+    *,
+    threads: int | None = None,
+    callbacks: Iterable[TrainCallback] = (),
+) -> bool:
+    """Train, resume or keep the run of ``config`` in ``run_dir``; whether it trained.
+
+    What ``aemrs train`` does (``--resume`` for an unfinished run); a finished run is left
+    exactly as it is.
+    """
+    run = Path(run_dir)
+    if (run / runs.CONFIG).exists():
+        check_run(run, config)
+        if is_finished(run, config):
+            return False
+        train(None, out_dir=run, resume=True, callbacks=callbacks, threads=threads)
+    else:
+        train(config, out_dir=run, callbacks=callbacks, threads=threads)
+    return True
+
+
+def execute(
+    planned: Sequence[PlannedRun],
+    out_dir: str | Path,
+    *,
+    executor: Executor | None = None,
+    progress: SweepProgress | None = None,
+    callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
+) -> dict[str, bool]:
+    """Run every unfinished run of ``planned`` below ``out_dir``: run key -> trained?
+
+    Every existing run directory is checked first (nothing is written before); finished
+    runs are skipped, unfinished ones resumed. ``callbacks`` (per run) only reach runs of
+    the in-process executor.
+
+    Raises:
+        ConfigError: an existing run with other settings or of another world.
+        KeyboardInterrupt: Ctrl-C (every file is whole; the same call continues).
+
+    """
+    from aemrs.executors import LocalExecutor
+
+    out = Path(out_dir)
+    pending = []
+    for run in planned:
+        run_dir = out / run.key
+        if (run_dir / runs.CONFIG).exists():
+            check_run(run_dir, run.config)
+            if is_finished(run_dir, run.config):
+                continue
+        pending.append(run)
+    if progress is not None:
+        progress.start(total=len(planned), done=len(planned) - len(pending))
+    trained = {r.key: False for r in planned}
+    ex = executor if executor is not None else LocalExecutor()
+    try:
+        for run in ex.run(pending, out, callbacks=callbacks):
+            trained[run.key] = True
+            if progress is not None:
+                progress.advance(run.key)
+    finally:
+        if progress is not None:
+            progress.close()
+    return trained
+
+
+# --------------------------------------------------------------------------- summary
+
+
+def mean_ci(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and half-width of the 95 % Student-t confidence interval (NaN for one value)."""
+    v = np.asarray(values, dtype=np.float64)
+    if v.size < 2:
+        return float(v.mean()), math.nan
+    half = float(stats.t.ppf(0.975, v.size - 1)) * float(v.std(ddof=1)) / math.sqrt(v.size)
+    return float(v.mean()), half
+
+
+@dataclass(frozen=True, kw_only=True)
+class CellSummary:
+    """One grid cell and experiment: per test room (and ``AVERAGE``) the per-seed scores."""
+
+    cell: tuple[tuple[str, Any], ...]
+    experiment: str
+    seeds: tuple[int, ...]
+    specs: tuple[str, ...]
+    scores: dict[str, list[float]]
+    """Room label (or ``AVERAGE``) -> exploration % per seed, in seed order."""
+
+    @property
+    def name(self) -> str:
+        """``"<cell> <experiment>"``, e.g. ``"one-point,centre case1"``."""
+        values = ",".join(_fmt(v) for _, v in self.cell)
+        return f"{values} {self.experiment}" if values else self.experiment
+
+    def ci(self, label: str) -> tuple[float, float]:
+        """Mean and 95 % CI half-width of ``scores[label]`` across seeds."""
+        return mean_ci(self.scores[label])
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepResult:
+    """A finished sweep: its runs, which of them trained now, the summary per cell."""
+
+    spec: SweepSpec
+    runs: tuple[PlannedRun, ...]
+    trained: dict[str, bool]
+    cells: tuple[CellSummary, ...]
+    table: str
+    out_dir: Path
+
+
+def summarise(planned: Sequence[PlannedRun], out_dir: str | Path) -> tuple[CellSummary, ...]:
+    """Read every run's ``table.csv``: the scores per grid cell and experiment."""
+    groups: dict[tuple[Any, ...], list[PlannedRun]] = {}
+    for run in planned:
+        groups.setdefault((run.cell, run.experiment), []).append(run)
+    out = []
+    for (cell, experiment), members in groups.items():
+        specs = members[0].config.test_rooms
+        labels = [room_label(s) for s in specs]
+        scores: dict[str, list[float]] = {lb: [] for lb in labels}
+        for run in members:
+            got = finished_scores(
+                Path(out_dir) / run.key,
+                test_rooms=run.config.test_rooms,
+                test_trials=run.config.test_trials,
+            )
+            if got is None:
+                raise ConfigError(f"{Path(out_dir) / run.key}: the run has not finished")
+            for lb in labels:
+                scores[lb].append(got[lb])
+        scores[AVERAGE] = [float(x) for x in np.mean([scores[lb] for lb in labels], axis=0)]
+        out.append(
+            CellSummary(
+                cell=cell,
+                experiment=experiment,
+                seeds=tuple(r.seed for r in members),
+                specs=specs,
+                scores=scores,
+            )
+        )
+    return tuple(out)
+
+
+def _fmt_ci(mean: float, half: float) -> str:
+    return f"{mean:.1f}" if math.isnan(half) else f"{mean:.1f} ± {half:.1f}"
+
+
+def summary_csv(cells: Sequence[CellSummary], grid_keys: Sequence[str]) -> str:
+    """``summary.csv``: one row per cell and room (and average), mean and CI half-width."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["cell", *grid_keys, "experiment", "room", "seeds", "mean_pct", "ci95_pct"])
+    for c in cells:
+        values = dict(c.cell)
+        for label, per_seed in c.scores.items():
+            mean, half = mean_ci(per_seed)
+            w.writerow(
+                [
+                    cell_name(c.cell),
+                    *(_fmt(values[k]) for k in grid_keys),
+                    c.experiment,
+                    label,
+                    len(per_seed),
+                    repr(mean),
+                    "" if math.isnan(half) else repr(half),
+                ]
+            )
+    return buf.getvalue()
+
+
+def summary_markdown(spec: SweepSpec, cells: Sequence[CellSummary]) -> str:
+    """``summary.md``: per test room (and the average) one column per grid cell."""
+    specs = tuple(dict.fromkeys(s for c in cells for s in c.specs))
+    rows = room_rows(specs, [(AVERAGE, specs)])
+
+    def column(c: CellSummary) -> Column:
+        def cell(row: TableRow) -> str:
+            label = AVERAGE if row.is_average else row.label
+            return _fmt_ci(*c.ci(label)) if label in c.scores else ""
+
+        return Column(header=c.name, cell=cell)
+
+    seeds = spec.seed_list
+    grid = "; ".join(f"{k} = {', '.join(_fmt(v) for v in vs)}" for k, vs in spec.grid)
+    fixed = ", ".join(f"{k} = {_fmt(v)}" for k, v in spec.settings)
+    lines = [
+        f"# Sweep: {len(cells)} cell(s) x {len(seeds)} seed(s)",
+        "",
+        f"Exploration % of each run's chosen individual, mean ± 95% CI (Student t) across "
+        f"seeds {seeds[0]}-{seeds[-1]}; the average row is each seed's mean over the cell's "
+        "test rooms.",
+        "",
+        f"Grid: {grid or 'none'}. Fixed settings: {fixed or 'the defaults of aemrs train'}.",
+        "",
+        render_table1(rows, [column(c) for c in cells]).rstrip("\n"),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def sweep(
+    spec: SweepSpec,
+    *,
+    out_dir: str | Path,
+    executor: Executor | None = None,
+    progress: SweepProgress | None = None,
+    callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
+    figure: bool = True,
+) -> SweepResult:
+    """Plan, check, run and summarise a sweep in ``out_dir`` (resumes a started one).
+
+    Writes ``sweep.toml`` (the spec), one run directory per run, ``summary.csv``,
+    ``summary.md`` and (with ``figure`` and matplotlib installed) ``summary.png``.
+
+    Raises:
+        ConfigError: a bad spec or value (named), ``out_dir`` holding another sweep, or a
+            run directory with other settings; before anything is written.
+        KeyboardInterrupt: Ctrl-C (every file whole; the same call continues).
+
+    """
+    out = Path(out_dir)
+    planned = plan(spec)
+    spec_path = out / SPEC
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out}: exists and is not a directory")
+    if spec_path.is_file() and SweepSpec.from_toml(spec_path) != spec:
+        raise ConfigError(
+            f"{spec_path}: {out} holds another sweep; run it with `aemrs sweep {spec_path} "
+            f"--out {out}` or choose another --out"
+        )
+    for run in planned:  # validate, then act
+        if (out / run.key / runs.CONFIG).exists():
+            check_run(out / run.key, run.config)
+    if executor is not None:
+        executor.check()
+    out.mkdir(parents=True, exist_ok=True)
+    runs.atomic_write_text(spec_path, spec.to_toml())
+    trained = execute(planned, out, executor=executor, progress=progress, callbacks=callbacks)
+    cells = summarise(planned, out)
+    keys = [k for k, _ in spec.grid]
+    table = summary_markdown(spec, cells)
+    runs.atomic_write_text(out / SUMMARY_CSV, summary_csv(cells, keys))
+    runs.atomic_write_text(out / SUMMARY_MD, table)
+    if figure:
+        try:
+            import matplotlib  # noqa: F401  (optional: the figure is skipped without it)
+        except ImportError:
+            pass
+        else:
+            from aemrs.figures import sweep_figure
+
+            sweep_figure(out / SUMMARY_PNG, cells)
+    return SweepResult(
+        spec=spec, runs=tuple(planned), trained=trained, cells=cells, table=table, out_dir=out
+    )
