@@ -6,7 +6,7 @@ PY ?= python3
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
 
-install: ## build the Rust core and install aemrs (editable) with rerun, matplotlib, pytest, ruff
+install: ## build the Rust core and install aemrs (editable) with rerun, matplotlib, ray, pytest, ruff
 	$(PY) -m pip install -q -e '.[dev]'
 
 train: install ## the main job: the paper's case 1, recorded into out.rrd, with figures

@@ -422,6 +422,26 @@ def _ga_options(f: Any) -> Any:
     return f
 
 
+def _executor_options(f: Any) -> Any:
+    """``--executor local|ray`` and ``--ray-address`` (sweep and reproduce)."""
+    f = click.option("--ray-address", metavar="auto|HOST:PORT",
+                     help="A running Ray cluster [start a local Ray instance].")(f)  # fmt: skip
+    return click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
+                        show_default=True,
+                        help="In this process, or one Ray task per run.")(f)  # fmt: skip
+
+
+def _executor(o: dict[str, Any]) -> Any:
+    """The executor of ``--executor`` / ``--ray-address`` / ``--threads``."""
+    from aemrs.executors import LocalExecutor, RayExecutor
+
+    if o["ray_address"] and o["executor"] != "ray":
+        raise click.UsageError("--ray-address needs --executor ray")
+    if o["executor"] == "ray":
+        return RayExecutor(address=o["ray_address"], threads=o["threads"])
+    return LocalExecutor(threads=o["threads"])
+
+
 def _reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """(GAConfig changes, other TrainConfig fields) from the shared options."""
     ga = {k: o[k] for k in ("population", "elites", "partners", "mutation_rate")}
@@ -452,13 +472,19 @@ def _reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
               show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
+@_executor_options
 @click.pass_context
 def reproduce_command(ctx: click.Context, **o: Any) -> None:
-    """Case 1 and case 2 for N seeds per fitness reading: Table 1 with CIs, paired tests."""
+    """Case 1 and case 2 for N seeds per fitness reading: Table 1 with CIs, paired tests.
+
+    A preset of `aemrs sweep` (cases 1 and 2, a grid over the readings) with the paper's
+    baselines and paired tests; --executor ray runs each run as a Ray task.
+    """
     from aemrs.reproduce import reproduce
 
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
     ga, fields = _reproduce_fields(o)
+    executor = _executor(o)
 
     def callbacks(fitness: str, case: int, seed: int) -> list[Any]:
         if o["quiet"]:
@@ -468,10 +494,12 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
     try:
         result = reproduce(
             seeds, out_dir=o["out"], fitness=o["fitness"], ga=ga, generations=o["generations"],
-            callbacks=callbacks, threads=o["threads"], **fields,
+            callbacks=callbacks, threads=o["threads"], executor=executor, **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
         _resumable_interrupt(ctx)
+    finally:
+        executor.close()
     click.echo(result.table, nl=False)
     click.echo(f"Saved in {o['out']}: reproduce.md, reproduce.csv, reproduce.json", err=True)
 
@@ -537,10 +565,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
 @_with_train_options
 @click.option("--out", type=click.Path(file_okay=False),
               help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip
-@click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
-              show_default=True, help="In this process, or one Ray task per run.")  # fmt: skip
-@click.option("--ray-address", metavar="auto|HOST:PORT",
-              help="A running Ray cluster [start a local Ray instance].")  # fmt: skip
+@_executor_options
 @click.option("--threads", type=click.IntRange(min=1),
               help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
@@ -552,7 +577,6 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
     OUT/summary.md, summary.csv and summary.png give per cell and test room the mean ± 95 %
     CI over seeds. Running the same sweep again continues it (finished runs are kept).
     """
-    from aemrs.executors import LocalExecutor, RayExecutor
     from aemrs.progress import SweepProgress
     from aemrs.sweep import SUMMARY_CSV, SUMMARY_MD, SUMMARY_PNG, SweepSpec, sweep
 
@@ -582,18 +606,14 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
             first_seed=o["first_seed"],
         )
         out = Path(o["out"] or "runs/sweep")
-    if o["ray_address"] and o["executor"] != "ray":
-        raise click.UsageError("--ray-address needs --executor ray")
-    executor: Any
-    if o["executor"] == "ray":
-        executor = RayExecutor(address=o["ray_address"], threads=o["threads"])
-    else:
-        executor = LocalExecutor(threads=o["threads"])
+    executor = _executor(o)
     progress = None if o["quiet"] else SweepProgress()
     try:
         result = sweep(spec, out_dir=out, executor=executor, progress=progress)
     except KeyboardInterrupt:
         _resumable_interrupt(ctx)
+    finally:
+        executor.close()
     click.echo(result.table, nl=False)
     written = [n for n in (SUMMARY_MD, SUMMARY_CSV, SUMMARY_PNG) if (out / n).is_file()]
     ran = sum(result.trained.values())

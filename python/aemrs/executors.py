@@ -44,6 +44,9 @@ class Executor(Protocol):
     def check(self) -> None:
         """Check that the executor can run (e.g. Ray is installed), before anything is written."""
 
+    def close(self) -> None:
+        """Release what the executor started (a local Ray instance); safe to call twice."""
+
     def run(
         self,
         planned: Sequence[PlannedRun],
@@ -63,6 +66,9 @@ class LocalExecutor:
 
     def check(self) -> None:
         """Nothing to check: the in-process executor always runs."""
+
+    def close(self) -> None:
+        """Nothing to release."""
 
     def run(
         self,
@@ -128,6 +134,8 @@ def write_files(run_dir: Path, files: Mapping[str, bytes]) -> None:
     order = [n for n in files if n not in LAST_FILES] + [n for n in LAST_FILES if n in files]
     for name in order:
         runs.atomic_write_bytes(run_dir / name, files[name])
+    for stray in run_dir.glob(".*.tmp"):  # left by a hard kill of an earlier local run
+        stray.unlink(missing_ok=True)
 
 
 _REMOTE: Any = None
@@ -164,6 +172,8 @@ class RayExecutor:
         self.threads = threads or 1
         self.startup_seconds: float | None = None
         """How long connecting to (or starting) Ray took, once started."""
+        self._ray: Any = None
+        self._started = False
 
     def check(self) -> None:
         """Raise ConfigError if Ray is not installed."""
@@ -174,11 +184,13 @@ class RayExecutor:
                 f"--executor ray needs Ray ({exc}): pip install 'aemrs[ray]'"
             ) from None
 
-    def _start(self) -> tuple[Any, bool]:
+    def _start(self) -> Any:
+        """Connect to Ray (or start it) once; later runs reuse the connection."""
         import ray
 
-        if ray.is_initialized():
-            return ray, False
+        if self._ray is not None or ray.is_initialized():
+            self._ray = ray
+            return ray
         t0 = time.perf_counter()
         if self.address is None:
             os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
@@ -195,7 +207,14 @@ class RayExecutor:
             except ConnectionError as exc:
                 raise ConfigError(f"--ray-address {self.address}: {exc}") from None
         self.startup_seconds = time.perf_counter() - t0
-        return ray, True
+        self._ray, self._started = ray, True
+        return ray
+
+    def close(self) -> None:
+        """Shut down the Ray instance or connection this executor made (not one it found)."""
+        if self._started:
+            self._ray.shutdown()
+        self._ray, self._started = None, False
 
     def run(
         self,
@@ -207,7 +226,7 @@ class RayExecutor:
         """Submit every run, write each one's files as its task returns, yield it."""
         if not planned:
             return
-        ray, started = self._start()
+        ray = self._start()
         remote = _remote(ray).options(num_cpus=self.threads)
         pending: dict[Any, PlannedRun] = {}
         try:
@@ -230,7 +249,5 @@ class RayExecutor:
                 write_files(out_dir / run.key, files)
                 yield run
         finally:
-            for ref in pending:
+            for ref in pending:  # Ctrl-C or an error: stop the runs not yet returned
                 ray.cancel(ref, force=True)
-            if started:
-                ray.shutdown()

@@ -439,12 +439,14 @@ def execute(
         progress.start(total=len(planned), done=len(planned) - len(pending))
     trained = {r.key: False for r in planned}
     ex = executor if executor is not None else LocalExecutor()
+    running = ex.run(pending, out, callbacks=callbacks)
     try:
-        for run in ex.run(pending, out, callbacks=callbacks):
+        for run in running:
             trained[run.key] = True
             if progress is not None:
                 progress.advance(run.key)
     finally:
+        running.close()  # a Ctrl-C between two runs: the executor stops (Ray: tasks cancelled)
         if progress is not None:
             progress.close()
     return trained

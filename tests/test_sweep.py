@@ -1,0 +1,343 @@
+"""``aemrs sweep``: the plan, the spec file, the summary, resuming, and the Ray executor.
+
+The Ray tests start one local Ray instance bound to 127.0.0.1 (dashboard and usage
+reporting off) and are skipped when Ray is not installed (``pip install 'aemrs[ray]'``).
+"""
+
+import csv
+import json
+import os
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from aemrs import _core, runs, sweep
+from aemrs.cli import cli
+from aemrs.config import build_config
+from aemrs.executors import LocalExecutor
+
+TINY = [
+    "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
+    "--steps", "60", "--test-trials", "2",
+]  # fmt: skip
+GRID = ["--case", "1", "--case", "2", "--seeds", "2", "--grid", "crossover=uniform,one-point"]
+
+
+def invoke(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+
+
+def ok(*args):
+    res = invoke(*args)
+    assert res.exit_code == 0, res.output
+    return res
+
+
+def fails(*args, message):
+    res = invoke(*args)
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    errors = [ln for ln in res.stderr.splitlines() if ln.startswith("Error:")]
+    assert len(errors) == 1 and message in errors[0], res.stderr
+    return errors[0]
+
+
+def without_timings(path):
+    """A run file's content with the wall-time fields (history ``seconds``) left out."""
+    if path.name == runs.HISTORY:
+        rows = list(csv.DictReader(path.open()))
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+    if path.name == runs.CHECKPOINT:
+        state, arrays = runs.load_checkpoint(path)
+        for row in state["history"]:
+            row.pop("seconds")
+        return state, {k: v.tobytes() for k, v in sorted(arrays.items())}
+    return path.read_bytes()
+
+
+def tree(root):
+    """Every file below ``root`` (relative path -> content without timings)."""
+    root = Path(root)
+    return {
+        p.relative_to(root).as_posix(): without_timings(p)
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+def snapshot(root):
+    return {p: p.stat().st_mtime_ns for p in Path(root).rglob("*") if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The grid sweep with the local executor (through the CLI)."""
+    out = tmp_path_factory.mktemp("sweep") / "ref"
+    res = ok("sweep", *GRID, *TINY, "--out", out, "--quiet")
+    return out, res
+
+
+def test_the_layout_and_the_summary(reference):
+    out, res = reference
+    cells = ("uniform", "one-point")
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        [*cells, "summary.csv", "summary.md", "summary.png", "sweep.toml"]
+    )
+    for cell in cells:
+        assert sorted(p.name for p in (out / cell).iterdir()) == [
+            "case1-s0", "case1-s1", "case2-s0", "case2-s1",
+        ]  # fmt: skip
+    doc = json.loads((out / "one-point" / "case2-s1" / runs.CONFIG).read_text())
+    assert doc["config"]["ga"]["crossover"] == "one-point" and doc["seed"] == 1
+    assert doc["config"]["case"] == 2 and doc["config"]["ga"]["population"] == 12
+    md = (out / "summary.md").read_text()
+    assert res.stdout == md
+    assert "| room | uniform case1 | uniform case2 | one-point case1 | one-point case2 |" in md
+    rows = list(csv.DictReader((out / "summary.csv").open()))
+    assert len(rows) == 4 * 7  # 4 cells x (6 rooms + the average)
+    # mean ± 95 % CI over the seeds, from the runs' own tables (scipy's t quantile)
+    from scipy import stats
+
+    row = next(
+        r for r in rows if r["cell"] == "one-point" and r["experiment"] == "case1"
+        and r["room"] == "Room 4"
+    )  # fmt: skip
+    values = [
+        float(next(t for t in csv.DictReader((out / "one-point" / f"case1-s{s}" /
+              runs.TABLE_CSV).open()) if t["room"] == "Room 4")["mean_pct"])
+        for s in (0, 1)
+    ]  # fmt: skip
+    assert float(row["mean_pct"]) == pytest.approx(np.mean(values))
+    half = stats.t.ppf(0.975, 1) * stats.sem(values)
+    assert float(row["ci95_pct"]) == pytest.approx(half)
+    assert row["crossover"] == "one-point" and row["seeds"] == "2"
+
+
+def test_a_run_dir_is_what_train_writes(reference, tmp_path):
+    out, _ = reference
+    ok("train", "--case", "2", "--seed", "1", "--crossover", "one-point", *TINY,
+       "--out", tmp_path / "t", "--quiet")  # fmt: skip
+    assert tree(tmp_path / "t") == tree(out / "one-point" / "case2-s1")
+
+
+def test_the_spec_file_round_trips_and_runs_the_same_sweep(reference, tmp_path):
+    out, _ = reference
+    spec = sweep.SweepSpec.from_toml(out / "sweep.toml")
+    assert sweep.SweepSpec.from_toml(out / "sweep.toml").to_toml() == spec.to_toml()
+    assert spec.cases == (1, 2) and spec.seeds == 2
+    assert dict(spec.grid) == {"crossover": ("uniform", "one-point")}
+    assert dict(spec.settings)["population"] == 12
+    ok("sweep", out / "sweep.toml", "--out", tmp_path / "again", "--quiet")
+    assert tree(tmp_path / "again") == tree(out)
+    fails(
+        "sweep", out / "sweep.toml", "--seeds", "3", "--out", tmp_path / "x", message=""
+    )  # fmt: skip  (a usage error: the file holds the settings)
+
+
+def test_plan_order_and_configs():
+    spec = sweep.SweepSpec(
+        settings=(("population", 12), ("elites", 2), ("partners", 3), ("generations", 2)),
+        cases=(1, 2),
+        grid=(("fitness", ("centre", "footprint")),),
+        seeds=(3, 5),
+    )
+    planned = sweep.plan(spec)
+    assert [r.key for r in planned] == [
+        f"{f}/case{c}-s{s}" for f in ("centre", "footprint") for s in (3, 5) for c in (1, 2)
+    ]
+    run = planned[1]
+    assert run.config == build_config(
+        case=2, generations=2, ga={"population": 12, "elites": 2, "partners": 3}, seed=3,
+        fitness="centre",
+    )  # fmt: skip
+    schedules = sweep.plan(sweep.SweepSpec(schedules=("4:2", "5:2,6:2"), seeds=1))
+    assert [r.key for r in schedules] == ["schedule1-s0", "schedule2-s0"]
+    assert sweep.plan(sweep.SweepSpec(settings=(("room", "3"),)))[0].key == "run-s0"
+
+
+def test_rerunning_a_finished_sweep_does_no_work(reference, monkeypatch):
+    out, res = reference
+    import aemrs.sweep as sweep_module
+
+    def no_training(*args, **kwargs):
+        raise AssertionError("a finished run was trained again")
+
+    monkeypatch.setattr(sweep_module, "train", no_training)
+    runs_before = {p: t for p, t in snapshot(out).items() if "case" in p.parent.name}
+    again = ok("sweep", *GRID, *TINY, "--out", out)
+    assert again.stdout == res.stdout
+    assert "8 runs (0 run now, 8 already done)" in again.stderr
+    assert {p: t for p, t in snapshot(out).items() if p in runs_before} == runs_before
+
+
+def test_an_interrupted_sweep_resumes_to_the_same_result(reference, tmp_path, monkeypatch):
+    out, _ = reference
+    calls = []
+    real = _core.evaluate
+
+    def evaluate(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 15:  # the second run's test (each run: 1 call per generation, 6 tests)
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    with monkeypatch.context() as m:
+        m.setattr(_core, "evaluate", evaluate)
+        res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet")
+    assert res.exit_code == 130 and "Traceback" not in res.output
+    assert "Interrupted" in res.stderr
+    assert not list(tmp_path.rglob("*.tmp")) and not (tmp_path / "summary.csv").exists()
+    started = [p.parent for p in tmp_path.rglob(runs.CONFIG)]
+    assert 0 < len(started) < 8
+    again = ok("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet")
+    assert "run now" in again.stderr
+    assert tree(tmp_path) == tree(out)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--grid", "popsize=10,20"], "popsize"),
+        (["--grid", "population=12,abc"], "population"),
+        (["--grid", "mutation-rate=0.1,2"], "mutation_rate=2"),
+        (["--grid", "seed=1,2"], "'seed'"),
+        (["--grid", "case=1,2"], "'case'"),
+        (["--grid", "crossover=uniform,uniform"], "crossover"),
+        (["--grid", "crossover=uniform", "--grid", "crossover=one-point"], "crossover"),
+        (["--grid", "steps=0,10"], "steps"),
+        (["--grid", "population"], "--grid population"),
+        (["--grid", "population=12", "--population", "12"], "population"),
+    ],
+)
+def test_bad_grid_keys_and_values_exit_2_before_any_run(tmp_path, args, message):
+    out = tmp_path / "s"
+    fails("sweep", *TINY, *args, "--out", out, "--quiet", message=message)
+    assert not out.exists()
+
+
+def test_a_bad_spec_file_names_the_field(tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text('seeds = 2\npopsize = 3\n[grid]\ncrossover = ["uniform"]\n')
+    fails("sweep", spec, "--out", tmp_path / "s", message="popsize")
+    spec.write_text('seeds = 2\n[grid]\nfitness = ["centre", "area"]\n')
+    fails("sweep", spec, "--out", tmp_path / "s", message="fitness")
+    assert not (tmp_path / "s").exists()
+
+
+def test_another_sweep_in_the_folder_is_refused(reference, tmp_path):
+    out, _ = reference
+    before = snapshot(out)
+    fails("sweep", *GRID, *TINY, "--seeds", "3", "--out", out, message="another sweep")
+    assert snapshot(out) == before
+
+
+def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    fails("sweep", *TINY, "--executor", "ray", "--out", tmp_path / "s", message="aemrs[ray]")
+    assert not (tmp_path / "s").exists()
+
+
+# --------------------------------------------------------------------------- Ray
+
+
+@pytest.fixture(scope="module")
+def ray_local():
+    ray = pytest.importorskip("ray")
+    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
+    if ray.is_initialized():  # pragma: no cover
+        ray.shutdown()
+    ray.init(
+        address="local",
+        num_cpus=2,
+        include_dashboard=False,
+        _node_ip_address="127.0.0.1",
+        log_to_driver=False,
+        configure_logging=False,
+    )
+    yield ray
+    ray.shutdown()
+
+
+def test_ray_gives_the_same_sweep_as_local(reference, ray_local, tmp_path):
+    out, res = reference
+    got = ok("sweep", *GRID, *TINY, "--out", tmp_path, "--executor", "ray", "--quiet")
+    assert got.stdout == res.stdout
+    assert tree(tmp_path) == tree(out)
+
+
+def _task_processes():
+    """PIDs of Ray worker processes executing a run (their title is ray::<task>)."""
+    found = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                cmd = (d / "cmdline").read_bytes()
+            except OSError:
+                continue
+            if cmd.startswith(b"ray::_task"):
+                found.append(int(d.name))
+    return found
+
+
+SLOW = ["--case", "2", "--seeds", "3", "--population", "40", "--elites", "4", "--partners", "5",
+        "--generations", "60", "--steps", "1000", "--test-trials", "2"]  # fmt: skip
+
+
+@pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs /proc")
+def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_local, tmp_path):
+    from aemrs.executors import RayExecutor
+
+    spec = sweep.SweepSpec(
+        settings=(("population", 40), ("elites", 4), ("partners", 5), ("generations", 60),
+                  ("steps", 1000), ("test_trials", 2)),
+        cases=(2,), seeds=3,
+    )  # fmt: skip
+    local = sweep.sweep(spec, out_dir=tmp_path / "local", executor=LocalExecutor(threads=1))
+    killed = []
+    stop = threading.Event()
+
+    def killer():
+        while not stop.is_set() and not killed:
+            for pid in _task_processes():
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+                break
+            time.sleep(0.005)
+
+    thread = threading.Thread(target=killer, daemon=True)
+    thread.start()
+    try:
+        got = sweep.sweep(spec, out_dir=tmp_path / "ray", executor=RayExecutor(threads=1))
+    finally:
+        stop.set()
+        thread.join()
+    assert killed, "no Ray worker was running a task to kill"
+    assert got.table == local.table
+    assert tree(tmp_path / "ray") == tree(tmp_path / "local")
+
+
+def test_ray_resumes_an_interrupted_local_sweep(reference, ray_local, tmp_path, monkeypatch):
+    out, _ = reference
+    calls = []
+    real = _core.evaluate
+
+    def evaluate(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 14:  # the second run (case 2, seed 0), generation 1
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    with monkeypatch.context() as m:
+        m.setattr(_core, "evaluate", evaluate)
+        res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet")
+    assert res.exit_code == 130
+    ckpt = tmp_path / "uniform" / "case2-s0" / runs.CHECKPOINT
+    assert runs.load_checkpoint(ckpt)[0]["next_generation"] == 1  # unfinished, resumable
+    ok("sweep", *GRID, *TINY, "--out", tmp_path, "--executor", "ray", "--quiet")
+    assert tree(tmp_path) == tree(out)
