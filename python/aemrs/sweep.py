@@ -623,7 +623,8 @@ def sweep(
     if executor is not None:
         executor.check()
     out.mkdir(parents=True, exist_ok=True)
-    runs.atomic_write_text(spec_path, spec.to_toml())
+    if not spec_path.is_file():  # else it is this sweep's already
+        runs.atomic_write_text(spec_path, spec.to_toml())
     trained = execute(planned, out, executor=executor, progress=progress, callbacks=callbacks)
     cells = summarise(planned, out)
     keys = [k for k, _ in spec.grid]
