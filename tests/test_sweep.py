@@ -280,7 +280,7 @@ def _task_processes():
                 cmd = (d / "cmdline").read_bytes()
             except OSError:
                 continue
-            if cmd.startswith(b"ray::_task"):
+            if cmd.startswith(b"ray::aemrs_run"):
                 found.append(int(d.name))
     return found
 
@@ -341,3 +341,37 @@ def test_ray_resumes_an_interrupted_local_sweep(reference, ray_local, tmp_path, 
     assert runs.load_checkpoint(ckpt)[0]["next_generation"] == 1  # unfinished, resumable
     ok("sweep", *GRID, *TINY, "--out", tmp_path, "--executor", "ray", "--quiet")
     assert tree(tmp_path) == tree(out)
+
+
+def test_ctrl_c_on_ray_exits_130_and_the_same_command_continues(
+    reference, ray_local, tmp_path, monkeypatch
+):
+    out, _ = reference
+    import aemrs.executors as executors
+
+    real = executors.write_files
+    written = []
+
+    def write_files(run_dir, files):
+        if len(written) == 3:  # Ctrl-C while the driver collects the fourth run
+            raise KeyboardInterrupt
+        written.append(run_dir)
+        real(run_dir, files)
+
+    with monkeypatch.context() as m:
+        m.setattr(executors, "write_files", write_files)
+        res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--executor", "ray", "--quiet")
+    assert res.exit_code == 130 and "Traceback" not in res.output
+    assert "Interrupted" in res.stderr
+    assert not list(tmp_path.rglob("*.tmp")) and not (tmp_path / "summary.csv").exists()
+    assert len(list(tmp_path.rglob(runs.TABLE_CSV))) == 3
+    ok("sweep", *GRID, *TINY, "--out", tmp_path, "--executor", "ray", "--quiet")
+    assert tree(tmp_path) == tree(out)
+
+
+def test_reproduce_on_ray_is_the_same(ray_local, tmp_path):
+    args = ["reproduce", "--seeds", "2", "--fitness", "centre", *TINY, "--quiet"]
+    local = ok(*args, "--out", tmp_path / "local")
+    got = ok(*args, "--out", tmp_path / "ray", "--executor", "ray")
+    assert got.stdout == local.stdout
+    assert tree(tmp_path / "ray") == tree(tmp_path / "local")

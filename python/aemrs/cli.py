@@ -491,10 +491,16 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
             return []
         return [ProgressBar(prefix=f"{fitness} case {case} seed {seed}")]
 
+    progress = None
+    if o["executor"] == "ray" and not o["quiet"]:  # runs elsewhere: one bar over them
+        from aemrs.progress import SweepProgress
+
+        progress = SweepProgress()
     try:
         result = reproduce(
             seeds, out_dir=o["out"], fitness=o["fitness"], ga=ga, generations=o["generations"],
-            callbacks=callbacks, threads=o["threads"], executor=executor, **fields,
+            callbacks=callbacks, threads=o["threads"], executor=executor, progress=progress,
+            **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
         _resumable_interrupt(ctx)

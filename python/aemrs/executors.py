@@ -144,13 +144,14 @@ _REMOTE: Any = None
 def _remote(ray: Any) -> Any:
     global _REMOTE
     if _REMOTE is None:
-        _REMOTE = ray.remote(max_retries=RayExecutor.max_retries, retry_exceptions=False)(_task)
+        _REMOTE = ray.remote(max_retries=RayExecutor.max_retries, retry_exceptions=False)(aemrs_run)
     return _REMOTE
 
 
-def _task(
+def aemrs_run(
     config_doc: dict[str, Any], files: dict[str, bytes], threads: int, model_version: int
 ) -> dict[str, bytes]:
+    """The Ray task (a worker's process title is ``ray::aemrs_run`` while it runs one)."""
     return train_files(config_doc, files, threads=threads, model_version=model_version)
 
 
@@ -243,9 +244,16 @@ class RayExecutor:
                 run = pending.pop(done[0])
                 try:
                     files = ray.get(done[0])
-                except ray.exceptions.RayTaskError as exc:
+                except ray.exceptions.RayTaskError as exc:  # the run itself raised
                     cause = exc.cause if exc.cause is not None else exc
                     raise cause from None
+                except ray.exceptions.RayError as exc:  # e.g. its worker died too often
+                    first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+                    raise _core.AemrsError(
+                        f"{out_dir / run.key}: its Ray task failed ({type(exc).__name__}"
+                        f"{': ' + first if first else ''}); finished runs are kept, run the "
+                        "same command to continue"
+                    ) from None
                 write_files(out_dir / run.key, files)
                 yield run
         finally:

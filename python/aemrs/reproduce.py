@@ -58,6 +58,7 @@ from aemrs.sweep import PlannedRun, SweepSpec, check_run, execute, finished_scor
 
 if TYPE_CHECKING:
     from aemrs.executors import Executor
+    from aemrs.progress import SweepProgress
 
 __all__ = [
     "AVERAGE",
@@ -259,6 +260,7 @@ def run_reading(
     callbacks: CallbackFactory = lambda fitness, case, seed: (),
     threads: int | None = None,
     executor: Executor | None = None,
+    progress: SweepProgress | None = None,
     **fields: Any,
 ) -> ReadingResult:
     """Run (or reuse) case 1 and case 2 for every seed under one reading; score and test.
@@ -286,7 +288,9 @@ def run_reading(
     def run_callbacks(run: PlannedRun) -> Sequence[Any]:
         return callbacks(fitness, int(run.config.case or 0), run.seed)
 
-    trained = execute(planned, out_dir, executor=executor, callbacks=run_callbacks)
+    trained = execute(
+        planned, out_dir, executor=executor, progress=progress, callbacks=run_callbacks
+    )
     for run in planned:
         run_dir = Path(out_dir) / run.key
         got = finished_scores(
@@ -393,6 +397,7 @@ def reproduce(
     callbacks: CallbackFactory = lambda fitness, case, seed: (),
     threads: int | None = None,
     executor: Executor | None = None,
+    progress: SweepProgress | None = None,
     **fields: Any,
 ) -> ReproduceResult:
     """Run case 1 and case 2 for every seed and reading, score baselines, write the tables.
@@ -410,6 +415,7 @@ def reproduce(
         threads: evaluate's worker threads (the results do not depend on it).
         executor: where the runs run (``aemrs.executors``; default in this process, with
             ``threads``); ``callbacks`` only reach runs of the in-process executor.
+        progress: one bar over each reading's runs (``aemrs.progress.SweepProgress``).
         **fields: other TrainConfig fields for both cases (``trials``, ``test_trials``,
             ``steps``, ``noise``, ``noise_model``, ``select``); the test rooms are the six.
 
@@ -454,6 +460,7 @@ def reproduce(
             callbacks=callbacks,
             threads=threads,
             executor=executor,
+            progress=progress,
             **fields,
         )
         for f in readings
