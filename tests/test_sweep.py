@@ -200,6 +200,56 @@ def test_an_interrupted_sweep_resumes_to_the_same_result(reference, tmp_path, mo
     assert tree(tmp_path) == tree(out)
 
 
+def test_the_spec_is_canonical():
+    a = sweep.SweepSpec(settings=(("steps", 60), ("mutation-rate", 0.1)), seeds=2)
+    b = sweep.SweepSpec(settings=(("mutation_rate", 0.1), ("steps", 60)), seeds=2)
+    assert a == b and dict(a.settings) == {"mutation_rate": 0.1, "steps": 60}
+    assert sweep.plan(a)[0].config.ga.mutation_rate == 0.1
+    spec = sweep.SweepSpec(
+        settings=(("noise", False), ("test_rooms", "1,2"), ("elites", 2), ("partners", 3)),
+        schedules=("4:2",),
+        grid=(("fitness", ("centre", "footprint")), ("population", (20, 30))),
+        seeds=(3, 7),
+    )
+    text = spec.to_toml()
+    assert "noise = false" in text and "seeds = [3, 7]" in text
+    assert [k for k, _ in spec.grid] == ["fitness", "population"]  # the grid keeps its order
+    assert sweep.SweepSpec.from_mapping(__import__("tomllib").loads(text), where="x") == spec
+    assert [r.key for r in sweep.plan(spec)][:3] == [
+        "centre,20/schedule1-s3", "centre,20/schedule1-s7", "centre,30/schedule1-s3",
+    ]  # fmt: skip
+
+
+def test_the_spec_file_may_name_the_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "spec.toml").write_text(
+        'out = "here"\nseeds = 1\nroom = "2"\npopulation = 12\nelites = 2\npartners = 3\n'
+        'generations = 1\nsteps = 30\ntest_trials = 1\ntest_rooms = "2"\n'
+    )
+    res = ok("sweep", "spec.toml", "--quiet")
+    assert (tmp_path / "here" / "run-s0" / runs.TABLE_CSV).is_file()
+    assert "| Room 2 |" in res.stdout
+    doc = json.loads((tmp_path / "here" / "run-s0" / runs.CONFIG).read_text())
+    assert doc["config"]["schedule"] == [{"room": "2", "generations": 1}]
+
+
+def test_the_sweep_progress_lines_off_a_terminal():
+    import io
+
+    from aemrs.progress import SweepProgress
+
+    buf = io.StringIO()
+    bar = SweepProgress(buf, interval=0.0)
+    bar.start(total=3, done=1)
+    bar.advance("a/case1-s0")
+    bar.advance("a/case2-s0")
+    bar.close()
+    lines = buf.getvalue().splitlines()
+    assert lines[0] == "sweep: 1/3 runs done, 2 to run"
+    assert lines[1].startswith("sweep: 2/3 runs done (last: a/case1-s0), ") and "left" in lines[1]
+    assert lines[2].startswith("sweep: 3/3 runs done (last: a/case2-s0), done in ")
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

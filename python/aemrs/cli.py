@@ -598,8 +598,10 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
                 f"{spec_file} holds the sweep's settings; drop {', '.join(dropped)}"
             )
         spec = SweepSpec.from_toml(spec_file)
-        doc = tomllib.loads(Path(spec_file).read_text(encoding="utf-8"))
-        out = Path(o["out"] or doc.get("out") or "runs/sweep")
+        doc_out = tomllib.loads(Path(spec_file).read_text(encoding="utf-8")).get("out")
+        if doc_out is not None and not isinstance(doc_out, str):
+            raise UserError(f"{spec_file}: field 'out': expected a folder name (a string)")
+        out = Path(o["out"] or doc_out or "runs/sweep")
     else:
         grid = [_grid_values(g, ctx) for g in o["grid"]]
         fixed = [(n, o[n]) for n in _SWEEP_FIXED if given(n)]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import os
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -53,7 +53,7 @@ class Executor(Protocol):
         out_dir: Path,
         *,
         callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
-    ) -> Iterator[PlannedRun]:
+    ) -> Generator[PlannedRun, None, None]:
         """Run ``planned`` below ``out_dir``, yielding each run as it finishes."""
         ...
 
@@ -76,7 +76,7 @@ class LocalExecutor:
         out_dir: Path,
         *,
         callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
-    ) -> Iterator[PlannedRun]:
+    ) -> Generator[PlannedRun, None, None]:
         """Train (or resume) each run in its directory; yield it when it is done."""
         from aemrs.sweep import run_one
 
@@ -223,7 +223,7 @@ class RayExecutor:
         out_dir: Path,
         *,
         callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
-    ) -> Iterator[PlannedRun]:
+    ) -> Generator[PlannedRun, None, None]:
         """Submit every run, write each one's files as its task returns, yield it."""
         if not planned:
             return

@@ -132,6 +132,12 @@ class SweepSpec:
         names = [check_key(k, where="setting") for k, _ in self.settings]
         if len(set(names)) != len(names):
             raise ConfigError("settings: a setting is given twice")
+        # canonical form: setting names with "_", fixed settings in SETTINGS order (their
+        # order means nothing; the grid's order names the cells and stays as given)
+        settings = sorted(zip(names, (v for _, v in self.settings), strict=True),
+                          key=lambda kv: SETTINGS.index(kv[0]))  # fmt: skip
+        object.__setattr__(self, "settings", tuple(settings))
+        object.__setattr__(self, "grid", tuple((key_name(k), tuple(vs)) for k, vs in self.grid))
         for name in names:
             if name in ("case", "schedule"):
                 raise ConfigError(f"setting {name!r}: give it as an experiment (cases/schedules)")
@@ -195,8 +201,7 @@ class SweepSpec:
     def from_mapping(cls, data: Mapping[str, Any], *, where: str) -> SweepSpec:
         """Build a spec from a parsed TOML document; errors name ``where`` and the key."""
         data = dict(data)
-        out = data.pop("out", None)  # the folder: read by the CLI, not part of the spec
-        del out
+        data.pop("out", None)  # the sweep folder: read by the CLI, not part of the spec
         grid = data.pop("grid", {})
         if not isinstance(grid, Mapping):
             raise ConfigError(f"{where}: field 'grid': expected a table KEY = [values]")
