@@ -140,6 +140,20 @@ def test_the_spec_file_round_trips_and_runs_the_same_sweep(reference, tmp_path):
     )  # fmt: skip  (a usage error: the file holds the settings)
 
 
+def test_sweep_has_every_train_setting_option():
+    from aemrs.cli import sweep_command, train_command
+
+    train = {p.name for p in train_command.params}
+    swept = {p.name for p in sweep_command.params}
+    not_settings = {"seed", "out", "resume", "quiet", "threads", "rerun_path", "rerun_spawn",
+                    "rerun_connect", "figures", "case", "schedule"}  # fmt: skip
+    assert train - not_settings <= swept
+    assert train - not_settings == set(sweep.SETTINGS) - {"case", "schedule", "init_range"}
+    assert {"cases", "schedules", "grid", "seeds", "first_seed", "executor", "ray_address"} <= swept
+    out = invoke("sweep", "--help").output
+    assert "--grid KEY=V1,V2,..." in out and "--ray-address" in out
+
+
 def test_plan_order_and_configs():
     spec = sweep.SweepSpec(
         settings=(("population", 12), ("elites", 2), ("partners", 3), ("generations", 2)),
