@@ -439,3 +439,21 @@ def test_reproduce_on_ray_is_the_same(ray_local, tmp_path):
     got = ok(*args, "--out", tmp_path / "ray", "--executor", "ray")
     assert got.stdout == local.stdout
     assert tree(tmp_path / "ray") == tree(tmp_path / "local")
+
+
+def test_a_dead_workers_task_folder_is_removed(tmp_path, monkeypatch):
+    import subprocess
+    import tempfile
+
+    from aemrs import executors
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()  # reaped: its pid names no process now
+    (tmp_path / f"aemrs-run-{dead.pid}-abc").mkdir()
+    (tmp_path / f"aemrs-run-{os.getppid()}-abc").mkdir()  # a live process's
+    (tmp_path / "aemrs-run-other").mkdir()  # not a task folder
+    executors._remove_dead_dirs()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [f"aemrs-run-{os.getppid()}-abc", "aemrs-run-other"]
+    )

@@ -10,7 +10,8 @@ same files bit for bit, timings aside: a run is fixed by its config.
   directory's files as the driver sent them (a resumed run's checkpoint), and returns every
   file; the driver writes them into the run directory atomically, the tables last. No
   shared file system is needed. A task whose worker process dies is retried
-  (``max_retries``) and, being deterministic, gives the same files. Without an address a
+  (``max_retries``) and, being deterministic, gives the same files; the next task on that
+  node removes the dead worker's temporary directory. Without an address a
   local Ray instance is started, bound to 127.0.0.1 with the dashboard and usage reporting
   off; ``"auto"`` or ``HOST:PORT`` joins a running cluster (``ray start``).
 """
@@ -18,6 +19,7 @@ same files bit for bit, timings aside: a run is fixed by its config.
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 import time
 from collections.abc import Callable, Generator, Mapping, Sequence
@@ -119,13 +121,32 @@ def train_files(
     from aemrs.sweep import run_one
 
     config = TrainConfig.from_dict(config_doc)
-    with tempfile.TemporaryDirectory(prefix="aemrs-run-") as tmp:
+    _remove_dead_dirs()
+    with tempfile.TemporaryDirectory(prefix=f"{_TMP_PREFIX}{os.getpid()}-") as tmp:
         run_dir = Path(tmp) / "run"
         run_dir.mkdir()
         for name, data in files.items():
             (run_dir / Path(name).name).write_bytes(data)
         run_one(config, run_dir, threads=threads)
         return _read_files(run_dir)
+
+
+_TMP_PREFIX = "aemrs-run-"
+"""A task's folder is ``<tempdir>/aemrs-run-<pid>-<random>``."""
+
+
+def _remove_dead_dirs() -> None:
+    """Remove the task folders of worker processes that died (killed mid-run)."""
+    for d in Path(tempfile.gettempdir()).glob(f"{_TMP_PREFIX}*-*"):
+        pid = d.name.removeprefix(_TMP_PREFIX).split("-", 1)[0]
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:  # no such process: its folder is left over
+            shutil.rmtree(d, ignore_errors=True)
+        except OSError:  # another user's process: alive, keep its folder
+            continue
 
 
 def write_files(run_dir: Path, files: Mapping[str, bytes]) -> None:
