@@ -39,7 +39,8 @@ CHILD = textwrap.dedent(
     args = {args!r}
     resume = sys.argv[2] == "resume"
     config = None if resume else build_config(**args)
-    train(config, out_dir=sys.argv[1], resume=resume, callbacks=[Slow()])
+    # a checkpoint every generation, so that the kills land at many points of a run
+    train(config, out_dir=sys.argv[1], resume=resume, callbacks=[Slow()], checkpoint_seconds=0)
     """
 )
 
@@ -168,3 +169,25 @@ def test_ctrl_c_saves_and_exits_130(tmp_path):
     assert 2 <= done < 400
     state, arrays = runs.load_checkpoint(out / runs.CHECKPOINT)
     assert state["next_generation"] == done and arrays["population"].shape == (200, 57)
+
+
+def test_checkpoints_are_written_by_time_and_at_stage_ends(tmp_path, monkeypatch):
+    """Checkpoint I/O is bounded: at most one a second within a stage, plus one per stage;
+    the history is appended, and the run's files are those of a run that saved every time."""
+    saves = []
+    real = runs.save_checkpoint
+    monkeypatch.setattr(runs, "save_checkpoint", lambda *a: (saves.append(a[1]), real(*a)))
+    config = build_config(**ARGS)
+    t = time.monotonic()
+    result = train(config, out_dir=tmp_path / "timed")
+    elapsed = time.monotonic() - t
+    assert [s["next_generation"] for s in saves][-2:] == [6, 12]  # the two stage ends
+    assert len(saves) <= 2 + elapsed / 1.0
+    before = len(saves)
+    every = train(config, out_dir=tmp_path / "every", checkpoint_seconds=0)
+    assert [s["next_generation"] for s in saves[before:]] == list(range(1, 13))
+    assert strip(runs.read_history(tmp_path / "timed" / runs.HISTORY)) == strip(every.history)
+    assert strip(result.history) == strip(every.history)
+    for name in (runs.CHECKPOINT, runs.BEST, runs.TABLE_MD):
+        a = (tmp_path / "timed" / name).read_bytes()
+        assert a == (tmp_path / "every" / name).read_bytes().replace(b"every", b"timed"), name

@@ -54,9 +54,7 @@ def without_timings(path):
         rows = list(csv.DictReader(path.open()))
         return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
     if path.name == runs.CHECKPOINT:
-        state, arrays = runs.load_checkpoint(path)
-        for row in state["history"]:
-            row.pop("seconds")
+        state, arrays = runs.load_checkpoint(path)  # no timings: the history is in history.csv
         return state, {k: v.tobytes() for k, v in sorted(arrays.items())}
     return path.read_bytes()
 

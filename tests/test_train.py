@@ -313,8 +313,10 @@ def test_checkpoint_with_best_so_far_across_stages_is_refused(monkeypatch, tmp_p
     with pytest.raises(TrainInterrupted):
         train(cfg, out_dir=out, callbacks=[StopAt(4)])
     state, arrays = runs.load_checkpoint(out / runs.CHECKPOINT)
+    # a version-1 checkpoint held the history, as an older aemrs wrote it: the best across stages
+    state["history"] = runs.read_history(out / runs.HISTORY)
     top, where = -np.inf, -1
-    for row in state["history"]:  # what an older aemrs wrote: the best across stages
+    for row in state["history"]:
         if row["best"] > top:
             top, where = row["best"], row["generation"]
         row["best_so_far"] = top

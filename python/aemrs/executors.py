@@ -150,9 +150,12 @@ def _remove_dead_dirs() -> None:
 
 
 def write_files(run_dir: Path, files: Mapping[str, bytes]) -> None:
-    """Put a run's returned files in place, each atomically, the tables last."""
+    """Put a run's returned files in place, each atomically: the history first, the tables last."""
     run_dir.mkdir(parents=True, exist_ok=True)
-    order = [n for n in files if n not in LAST_FILES] + [n for n in LAST_FILES if n in files]
+    # history.csv before the checkpoint that counts its rows (a resume reads them back)
+    first = [runs.HISTORY] if runs.HISTORY in files else []
+    rest = [n for n in files if n not in LAST_FILES and n not in first]
+    order = first + rest + [n for n in LAST_FILES if n in files]
     for name in order:
         runs.atomic_write_bytes(run_dir / name, files[name])
     for stray in run_dir.glob(".*.tmp"):  # left by a hard kill of an earlier local run

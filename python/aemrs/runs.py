@@ -36,6 +36,7 @@ __all__ = [
     "HISTORY_FIELDS",
     "TABLE_CSV",
     "TABLE_MD",
+    "append_history",
     "atomic_write_bytes",
     "atomic_write_text",
     "genome_document",
@@ -59,7 +60,10 @@ GENOME_FORMAT = "aemrs-genome"
 GENOME_LAYOUT = (
     "W1 (5x8, row-major: hidden, input), b1 (5), W2 (2x5, row-major: output, hidden), b2 (2)"
 )
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
+"""Version of ``checkpoint.npz``: 2 keeps the history in ``history.csv`` (appended), not in
+the checkpoint; version 1 checkpoints (history inside) are still read."""
+_READABLE_CHECKPOINTS = (1, CHECKPOINT_VERSION)
 
 
 def _umask() -> int:
@@ -121,10 +125,28 @@ def _csv_value(value: Any) -> Any:
     return repr(value) if isinstance(value, float) else value
 
 
+def append_history(path: str | os.PathLike[str], rows: Iterable[Mapping[str, Any]]) -> None:
+    """Append rows to a ``history.csv`` that ``write_history`` started, durably (fsync).
+
+    A hard kill mid-append can leave a partial last line; ``read_history`` ignores it.
+    """
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    for row in rows:
+        writer.writerow([_csv_value(row[k]) for k in HISTORY_FIELDS])
+    with open(path, "a", encoding="utf-8", newline="") as fh:
+        fh.write(buf.getvalue())
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
 def read_history(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """Read ``history.csv`` back (numbers parsed)."""
+    """Read ``history.csv`` back (numbers parsed); a partial last line (no newline) is not a row."""
     with open(path, encoding="utf-8", newline="") as fh:
-        rows = list(csv.DictReader(fh))
+        text = fh.read()
+    if not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    rows = list(csv.DictReader(io.StringIO(text)))
     out = []
     for row in rows:
         d: dict[str, Any] = dict(row)
@@ -156,9 +178,9 @@ def load_checkpoint(
             arrays = {k: npz[k] for k in npz.files if k != "state"}
     except (ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise ConfigError(f"{path}: not a valid aemrs checkpoint ({exc})") from None
-    if state.get("checkpoint_version") != CHECKPOINT_VERSION:
+    if state.get("checkpoint_version") not in _READABLE_CHECKPOINTS:
         raise ConfigError(
-            f"{path}: checkpoint_version: expected {CHECKPOINT_VERSION}, "
+            f"{path}: checkpoint_version: expected one of {_READABLE_CHECKPOINTS}, "
             f"got {state.get('checkpoint_version')!r}"
         )
     return state, arrays

@@ -1,11 +1,13 @@
-"""The training loop: evolve, checkpoint every generation, resume exactly, test the result.
+"""The training loop: evolve, checkpoint by time, resume exactly, test the result.
 
 ``train(config)`` runs the schedule of ``config`` generation by generation. Generation
 ``g`` evaluates its population with one ``aemrs.evaluate`` call per trial ``t`` (seed
 ``seeding.derive(seed, EVAL, g, t)``), then draws the next population from
 ``seeding.generator(seed, GA, g)``. The initial population comes from
 ``seeding.generator(seed, INIT)``. A run therefore needs no saved RNG state: the checkpoint
-(population, history, best individuals) is enough to continue bit for bit.
+(population, best individuals, with the history appended to ``history.csv``) is enough to
+continue bit for bit. A run checkpoints at most every ``CHECKPOINT_SECONDS`` within a stage,
+at the end of every stage and of the run, and on Ctrl-C.
 
 Validate, then act: ``train`` checks the whole config and loads every training and test room
 before it creates or changes anything in the run directory, so a refused start leaves
@@ -36,6 +38,7 @@ from aemrs.config import ConfigError, TrainConfig, load_room
 from aemrs.evaluation import RoomTest, test_genome, write_tables
 
 __all__ = [
+    "CHECKPOINT_SECONDS",
     "RUN_FORMAT",
     "TrainInterrupted",
     "TrainResult",
@@ -234,12 +237,24 @@ def _one_line(exc: BaseException) -> str:
     return "; ".join(ln.strip() for ln in str(exc).splitlines() if ln.strip())
 
 
+CHECKPOINT_SECONDS = 1.0
+"""Least time between two checkpoints within a schedule stage, seconds: a run also
+checkpoints at the end of each stage, at its end and when it is interrupted."""
+
+
 class _State:
     """What a checkpoint holds: everything needed to continue the run.
 
     ``best_ever`` is ``(fitness, generation, genome)`` of the best individual seen in the
     current schedule stage (reset when a stage starts); ``last_best`` that of the last
-    evaluated generation.
+    evaluated generation. ``committed`` is the last finished generation's
+    ``(next_generation, population, best_ever, last_best)``, set in one assignment, so
+    that a Ctrl-C at any moment finds a consistent state to checkpoint; ``saved`` is the
+    ``next_generation`` of the checkpoint on disk.
+
+    The history is not in the checkpoint: its rows are appended to ``history.csv`` before
+    the checkpoint that counts them is written, and a resume reads the first
+    ``next_generation`` rows back (a hard kill may leave more, or a partial line).
     """
 
     def __init__(self, config: TrainConfig) -> None:
@@ -254,40 +269,63 @@ class _State:
         self.history: list[dict[str, Any]] = []
         self.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
         self.last_best = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
+        self.commit()
 
-    def save(self, path: Path) -> None:
+    def commit(self) -> None:
+        self.committed = (self.next_generation, self.population, self.best_ever, self.last_best)
+
+    def save(self, out: Path, *, rewrite: bool = False) -> None:
+        """Append the committed generations' history rows, then write the checkpoint.
+
+        ``rewrite`` (on Ctrl-C, which may have cut a ``save`` short) writes the whole
+        history afresh instead, so that it holds exactly the checkpoint's rows.
+        """
+        nxt, population, best_ever, last_best = self.committed
+        if rewrite:
+            runs.write_history(out / runs.HISTORY, self.history[:nxt])
+        elif nxt > self.saved:
+            runs.append_history(out / runs.HISTORY, self.history[self.saved : nxt])
+        if nxt <= self.saved:  # nothing new (no checkpoint before the first generation)
+            return
         state = {
-            "next_generation": self.next_generation,
-            "history": self.history,
-            "best_ever": [self.best_ever[0], self.best_ever[1]],
-            "last_best": [self.last_best[0], self.last_best[1]],
+            "next_generation": nxt,
+            "best_ever": [best_ever[0], best_ever[1]],
+            "last_best": [last_best[0], last_best[1]],
         }
         arrays = {
-            "population": self.population,
-            "best_ever_genome": self.best_ever[2],
-            "last_best_genome": self.last_best[2],
+            "population": population,
+            "best_ever_genome": best_ever[2],
+            "last_best_genome": last_best[2],
         }
-        runs.save_checkpoint(path, state, arrays)
+        runs.save_checkpoint(out / runs.CHECKPOINT, state, arrays)
+        self.saved = nxt
 
-    def load(self, path: Path, config: TrainConfig) -> None:
+    def load(self, out: Path, config: TrainConfig) -> None:
+        path = out / runs.CHECKPOINT
         state, arrays = runs.load_checkpoint(path)
         try:
             pop = arrays["population"]
             if pop.shape != (config.ga.population, _core.GENOME_SIZE):
                 raise ValueError(f"population shape {pop.shape}")
             nxt = int(state["next_generation"])
-            if not 1 <= nxt <= config.generations or len(state["history"]) != nxt:
-                raise ValueError(f"next_generation {nxt}")
+            if "history" in state:  # checkpoint version 1 held the history
+                history = list(state["history"])
+            else:
+                history = runs.read_history(out / runs.HISTORY)[:nxt]
+            if not 1 <= nxt <= config.generations or len(history) != nxt:
+                raise ValueError(f"next_generation {nxt} with {len(history)} history rows")
             self.next_generation = nxt
             self.population = pop
-            self.history = list(state["history"])
+            self.history = history
             fe, ge = state["best_ever"]
             fl, gl = state["last_best"]
             self.best_ever = (float(fe), int(ge), arrays["best_ever_genome"])
             self.last_best = (float(fl), int(gl), arrays["last_best_genome"])
             _check_stage_best(config, self.history, self.best_ever)
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, OSError) as exc:
             raise ConfigError(f"{path}: checkpoint does not match the run ({exc})") from None
+        self.saved = nxt
+        self.commit()
 
 
 def _check_stage_best(
@@ -347,6 +385,7 @@ def train(
     callbacks: Iterable[TrainCallback] = (),
     resume: bool = False,
     threads: int | None = None,
+    checkpoint_seconds: float = CHECKPOINT_SECONDS,
 ) -> TrainResult:
     """Run (or resume) a training run, test its chosen individual and save everything.
 
@@ -357,6 +396,8 @@ def train(
         callbacks: observers (``aemrs.callbacks.TrainCallback``); they never change the run.
         resume: continue the run in ``out_dir`` from its last checkpoint.
         threads: worker threads for ``evaluate`` (the results do not depend on it).
+        checkpoint_seconds: least time between checkpoints within a stage (0: every
+            generation); stage ends, the run's end and Ctrl-C always checkpoint.
 
     Raises:
         ConfigError: bad config, a room that cannot be loaded, an existing run without
@@ -376,9 +417,8 @@ def train(
     assert isinstance(config, TrainConfig)
     cbs = tuple(callbacks)
     state = _State(config)
-    ckpt = out / runs.CHECKPOINT if out is not None else None
-    if resume and ckpt is not None and ckpt.exists():
-        state.load(ckpt, config)
+    if resume and out is not None and (out / runs.CHECKPOINT).exists():
+        state.load(out, config)
     # Everything is checked: now act.
     if out is not None:
         if resume:
@@ -386,31 +426,31 @@ def train(
         else:
             out.mkdir(parents=True, exist_ok=True)
             runs.write_json(out / runs.CONFIG, _run_doc(config, rooms))
-    resumed_from = state.next_generation
-    if out is not None:
+        # the checkpoint's rows only (a hard kill may have left more, or a partial line)
         runs.write_history(out / runs.HISTORY, state.history)
-    state.saved = resumed_from
+    resumed_from = state.next_generation
     try:
         for cb in cbs:
             cb.on_start(config, resumed_from=resumed_from)
-        _evolve(config, state, ckpt, out, cbs, threads, rooms)
+        _evolve(config, state, out, cbs, threads, rooms, checkpoint_seconds)
         return _finish(config, state, out, cbs, threads, resumed_from, rooms)
     except KeyboardInterrupt:
-        if out is not None:  # history.csv may lag the checkpoint by one row: align it
-            runs.write_history(out / runs.HISTORY, state.history[: state.saved])
+        if out is not None:
+            state.save(out, rewrite=True)  # the last finished generation
         raise TrainInterrupted(out, state.saved if out is not None else 0) from None
 
 
 def _evolve(
     config: TrainConfig,
     state: _State,
-    ckpt: Path | None,
     out: Path | None,
     cbs: tuple[TrainCallback, ...],
     threads: int | None,
     rooms: dict[str, _core.Room],
+    checkpoint_seconds: float,
 ) -> None:
     room = None
+    last_save = time.monotonic()
     current_stage = -1
     total = config.generations
     for g in range(state.next_generation, total):
@@ -452,10 +492,11 @@ def _evolve(
         }
         state.history.append(row)
         state.next_generation = g + 1
-        if ckpt is not None and out is not None:
-            state.save(ckpt)
-            state.saved = g + 1
-            runs.write_history(out / runs.HISTORY, state.history)
+        state.commit()
+        stage_end = g + 1 == config.stage_start(stage) + config.schedule[stage].generations
+        if out is not None and (stage_end or time.monotonic() - last_save >= checkpoint_seconds):
+            state.save(out)
+            last_save = time.monotonic()
         record = GenerationRecord(
             generation=g,
             stage=stage,
