@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import Any, TextIO
-
-from tqdm import tqdm
+from typing import TYPE_CHECKING, Any, TextIO
 
 from aemrs.callbacks import GenerationRecord
+
+if TYPE_CHECKING:  # tqdm is imported when a bar is drawn: `aemrs rooms list` starts faster
+    from tqdm import tqdm
 
 __all__ = ["ProgressBar", "SweepProgress"]
 
@@ -70,6 +71,8 @@ class ProgressBar:
         self.first = resumed_from
         self.t0 = self._last_line = time.perf_counter()
         if self.tty:
+            from tqdm import tqdm
+
             self._bar = tqdm(
                 total=self.total,
                 initial=resumed_from,
@@ -161,6 +164,8 @@ class SweepProgress:
         self.total, self.done, self.first = total, done, done
         self.t0 = self._last_line = time.perf_counter()
         if self.tty:
+            from tqdm import tqdm
+
             self._bar = tqdm(
                 total=total, initial=done, desc="sweep", unit="run", file=self.stream,
                 dynamic_ncols=True, leave=True,
