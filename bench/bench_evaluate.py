@@ -1,69 +1,160 @@
-"""Robot-steps per second of ``aemrs.evaluate`` through the Python API.
+"""Robot-steps per second of ``aemrs.evaluate``, beside the numpy reference, in one run.
 
-P = 200 genomes uniform in [-1, 1] (a first generation), 1000 steps, room 6, noise on, with
-1 and 2 threads; prints the median of ``--repeat`` timed calls and the 2-thread speed-up.
-Run: ``python bench/bench_evaluate.py``; ``--markdown docs/speed.md`` also writes the figures
-as a Markdown table into that file's ``bench_evaluate.py`` section (``bench/speedmd.py``).
+Populations of P = 200: random genomes uniform in [-1, 1] (a first generation) and the
+evolved last populations of ``aemrs train --case 1`` and ``--case 2`` (seed 0, saved in
+``bench/data/``); rooms 1, 4 and 6; 1000 steps, noise on; 1 and 2 threads. Each figure is
+the median of ``--repeat`` timed calls (each with its own seed), with the spread (min–max).
+The numpy reference (``step_numpy.bench(N, steps, reps, dtype)``, a vectorised step of a
+Khepera-like model, not the aemrs model) runs in the same process, and every figure is also
+given as a multiple of it.
+
+``--end-to-end`` also times, as a user runs them (subprocesses, median of ``--runs``),
+``aemrs train --case 1`` and ``aemrs rooms list``; ``--reproduce`` adds one
+``aemrs reproduce --seeds 10`` per fitness reading. ``--markdown FILE`` (repeatable) writes
+the figures as a Markdown table into FILE's ``bench_evaluate.py`` section (``bench/speedmd.py``):
+``docs/speed.md`` and the README's Speed table are made this way.
+
+Run: ``python bench/bench_evaluate.py --end-to-end --markdown docs/speed.md --markdown README.md``.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import platform
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 import aemrs
 
+HERE = Path(__file__).resolve().parent
+ROOMS = (1, 4, 6)
+STEPS = 1000
+DEFAULT_REFERENCE = HERE.parent.parent / "shared" / "peers" / "step_numpy.py"
 
-def median_rate(genomes: np.ndarray, room: aemrs.Room, threads: int, repeat: int) -> float:
-    aemrs.evaluate(genomes, room, seed=0, threads=threads)  # warm-up
-    times = []
+
+def populations(p: int) -> dict[str, np.ndarray]:
+    """The benchmark populations: random, and the evolved case 1 and case 2 ones."""
+    rng = np.random.default_rng(2024)
+    pops = {"random": rng.uniform(-1, 1, (p, aemrs.GENOME_SIZE))}
+    for case in (1, 2):
+        evolved = np.load(HERE / "data" / f"case{case}_seed0_population.npy")
+        pops[f"evolved case {case}"] = evolved[:p]
+    return pops
+
+
+def rates(genomes: np.ndarray, room: aemrs.Room, threads: int, repeat: int) -> list[float]:
+    """Robot-steps/s of ``repeat`` timed calls (after one warm-up)."""
+    aemrs.evaluate(genomes, room, seed=0, threads=threads)
+    out = []
     for r in range(repeat):
         t = time.perf_counter()
-        aemrs.evaluate(genomes, room, seed=r, threads=threads)
-        times.append(time.perf_counter() - t)
-    return genomes.shape[0] * 1000 / statistics.median(times)
+        aemrs.evaluate(genomes, room, seed=r + 1, threads=threads)
+        out.append(genomes.shape[0] * STEPS / (time.perf_counter() - t))
+    return out
+
+
+def numpy_reference(path: Path, n: int, repeat: int) -> float | None:
+    """Median robot-steps/s of the numpy reference (None when its file is not there)."""
+    if not path.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location("step_numpy", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    vals, _ = module.bench(n, 200, repeat, np.float64)
+    return float(statistics.median(vals))
+
+
+def wall(cmd: list[str], runs: int) -> list[float]:
+    """Wall seconds of ``runs`` runs of ``cmd`` (each in a fresh temporary directory)."""
+    out = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory() as tmp:
+            t = time.perf_counter()
+            subprocess.run([*cmd], cwd=tmp, check=True, capture_output=True)
+            out.append(time.perf_counter() - t)
+    return out
+
+
+def spread(values: list[float], scale: float, fmt: str) -> str:
+    """``median (min–max)`` of ``values / scale``."""
+    v = [x / scale for x in values]
+    return f"{statistics.median(v):{fmt}} ({min(v):{fmt}}–{max(v):{fmt}})"
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--repeat", type=int, default=15)
-    parser.add_argument("--room", type=int, default=6)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=9, help="timed calls per figure")
     parser.add_argument("--population", type=int, default=200)
-    parser.add_argument("--markdown", metavar="FILE", help="also write a Markdown table here")
+    parser.add_argument("--reference", type=Path, default=DEFAULT_REFERENCE,
+                        help="the numpy reference, step_numpy.py")  # fmt: skip
+    parser.add_argument("--end-to-end", action="store_true",
+                        help="also time aemrs train --case 1 and aemrs rooms list")  # fmt: skip
+    parser.add_argument("--reproduce", action="store_true",
+                        help="also time aemrs reproduce --seeds 10 (minutes)")  # fmt: skip
+    parser.add_argument("--runs", type=int, default=5, help="runs of each end-to-end command")
+    parser.add_argument("--markdown", metavar="FILE", action="append", default=[],
+                        help="write the figures into FILE's bench_evaluate.py section")  # fmt: skip
     args = parser.parse_args()
-    room = aemrs.Room.bundled(args.room)
-    rng = np.random.default_rng(2024)
-    genomes = rng.uniform(-1, 1, (args.population, aemrs.GENOME_SIZE))
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
-    print(
-        f"aemrs {aemrs.__version__}, {machine}; room {args.room}, P = {args.population}, "
-        "1000 steps, noise on"
-    )
-    rates = {t: median_rate(genomes, room, t, args.repeat) for t in (1, 2)}
-    for t, rate in rates.items():
-        print(f"threads={t}: {rate / 1e6:6.2f} M robot-steps/s (median of {args.repeat})")
-    print(f"speed-up 2 vs 1 thread: {rates[2] / rates[1]:.2f}x")
-    if args.markdown:
+    print(f"aemrs {aemrs.__version__}, model version {aemrs._core.MODEL_VERSION}, {machine}")
+    ref = numpy_reference(args.reference, args.population, 3)
+    ref_text = f"{ref / 1e3:.0f} k robot-steps/s" if ref else "not found"
+    print(f"numpy reference ({args.reference}): {ref_text}")
+    rows: list[tuple[str, str]] = []
+    medians: dict[tuple[str, int], list[float]] = {}
+    for name, genomes in populations(args.population).items():
+        for n in ROOMS:
+            room = aemrs.Room.bundled(n)
+            for threads in (1, 2):
+                r = rates(genomes, room, threads, args.repeat)
+                medians.setdefault((name, threads), []).append(statistics.median(r))
+                times = f", {statistics.median(r) / ref:,.0f}x numpy" if ref else ""
+                what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
+                figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
+                print(f"{what:<40} {figure}")
+                rows.append((f"`evaluate`, {what}", figure))
+    for name in populations(args.population):
+        one, two = (statistics.median(medians[(name, t)]) for t in (1, 2))
+        line = f"{one / 1e6:.1f} M / {two / 1e6:.1f} M robot-steps/s, {two / one:.2f}x"
+        print(f"{name}: median over rooms 1 / 2 threads: {line}")
+        rows.append((f"`evaluate`, {name}, median over rooms, 1 / 2 threads", line))
+    if ref:
+        rows.append(("numpy reference (`step_numpy.bench`, N = 200, float64)", ref_text))
+    exe = [sys.executable, "-m", "aemrs.cli"]
+    if args.end_to_end:
+        for what, cmd in (
+            ("`aemrs train --case 1`, wall", [*exe, "train", "--case", "1", "--quiet"]),
+            ("`aemrs rooms list`, wall", [*exe, "rooms", "list"]),
+        ):
+            figure = f"{spread(wall(cmd, args.runs), 1.0, '.2f')} s"
+            print(f"{what}: {figure}")
+            rows.append((f"{what} (median of {args.runs})", figure))
+    if args.reproduce:
+        for reading in ("footprint", "centre"):
+            cmd = [*exe, "reproduce", "--seeds", "10", "--fitness", reading, "--quiet"]
+            figure = f"{wall(cmd, 1)[0]:.1f} s"
+            print(f"`aemrs reproduce --seeds 10 --fitness {reading}`: {figure}")
+            rows.append((f"`aemrs reproduce --seeds 10 --fitness {reading}`, wall", figure))
+    for path in args.markdown:
+        sys.path.insert(0, str(HERE))
         import speedmd
 
-        what = (
-            f"`evaluate`, P = {args.population} random genomes, 1000 steps, room {args.room}, "
-            f"noise on (median of {args.repeat})"
-        )
-        rows = [(f"{what}, {t} thread{'s' if t > 1 else ''}",
-                 f"{rate / 1e6:.2f} M robot-steps/s") for t, rate in rates.items()]  # fmt: skip
-        rows.append(("speed-up, 2 threads vs 1", f"{rates[2] / rates[1]:.2f}x"))
         body = (
-            f"### `evaluate` through the Python API\n\n`{speedmd.command()}`: aemrs "
-            f"{aemrs.__version__}, {machine}.\n\n" + speedmd.table(rows)
+            f"`{speedmd.command()}`: aemrs {aemrs.__version__} (model version "
+            f"{aemrs._core.MODEL_VERSION}), {machine}; P = {args.population}, {STEPS} steps, noise "
+            f"on; median (min–max) of {args.repeat} calls.\n\n" + speedmd.table(rows)
         )
-        speedmd.write_section(args.markdown, "bench_evaluate.py", body)
-        print(f"wrote {args.markdown}")
+        speedmd.write_section(path, "bench_evaluate.py", body)
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":

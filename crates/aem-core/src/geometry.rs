@@ -2,7 +2,8 @@
 //! culling grid that lists, per cell, the shapes a robot in that cell can sense or touch.
 
 use nalgebra::{Point2, Vector2};
-use parry2d_f64::math::Vector;
+use parry2d_f64::math::{DEFAULT_EPSILON, Vector};
+use parry2d_f64::query::details::closest_points_line_line_parameters_eps;
 use parry2d_f64::query::{PointQuery, Ray, RayCast};
 use parry2d_f64::shape::{Ball, Capsule, Segment};
 
@@ -187,6 +188,9 @@ pub struct Geometry {
     shapes: Vec<Shape>,
     /// Each shape's box grown by [`CULL_MARGIN`].
     boxes: Vec<Aabb>,
+    /// Each wall's unit normal as parry computes it (zero for circles and for walls
+    /// without one), kept for [`Geometry::ray_distance`].
+    normals: Vec<Vector>,
     contact: Vec<Inflated>,
     blocking: Vec<Inflated>,
     /// Each blocking shape's box (the shape's grown by R − tolerance) grown by the margin.
@@ -239,11 +243,19 @@ impl Geometry {
             .map(|s| s.inflated(robot_radius - CONTACT_TOLERANCE))
             .collect();
         let boxes = shapes.iter().map(|s| s.aabb().grown(CULL_MARGIN)).collect();
+        let normals = shapes
+            .iter()
+            .map(|s| match s {
+                Shape::Wall(w) => w.normal().unwrap_or(Vector::ZERO),
+                Shape::Circle { .. } => Vector::ZERO,
+            })
+            .collect();
         let grow = robot_radius - CONTACT_TOLERANCE + CULL_MARGIN;
         let blocking_boxes = shapes.iter().map(|s| s.aabb().grown(grow)).collect();
         Geometry {
             shapes,
             boxes,
+            normals,
             contact,
             blocking,
             blocking_boxes,
@@ -274,6 +286,33 @@ impl Geometry {
     #[inline]
     pub fn shape(&self, k: u32) -> &Shape {
         &self.shapes[k as usize]
+    }
+
+    /// Distance along the unit direction `dir` from `origin` to shape `k`, if within `max`:
+    /// [`Shape::ray_distance`] (parry's cast), bit for bit, faster for walls.
+    ///
+    /// For a wall it is parry's segment cast with the wall's normal computed once instead
+    /// of per cast: the same line–line parameters (parry's own function), the same bounds,
+    /// the same test of the normal against the ray; a ray parallel to the wall takes
+    /// parry's cast itself.
+    #[inline]
+    pub fn ray_distance(&self, k: u32, origin: Vector, dir: Vector, max: f64) -> Option<f64> {
+        let k = k as usize;
+        let Shape::Wall(wall) = &self.shapes[k] else {
+            return self.shapes[k].ray_distance(origin, dir, max);
+        };
+        let seg = wall.scaled_direction();
+        let (t, u, parallel) =
+            closest_points_line_line_parameters_eps(origin, dir, wall.a, seg, DEFAULT_EPSILON);
+        if parallel {
+            return self.shapes[k].ray_distance(origin, dir, max);
+        }
+        if (0.0..=max).contains(&t) && (0.0..=1.0).contains(&u) {
+            let dot = self.normals[k].dot(dir);
+            (dot > 0.0 || dot < 0.0).then_some(t)
+        } else {
+            None
+        }
     }
 
     /// Shape `k`'s box grown by [`CULL_MARGIN`]: a query that stays outside it cannot

@@ -239,20 +239,24 @@ impl SensorArray {
         for ((o, point), rays) in out.iter_mut().zip(&self.points).zip(&self.rays) {
             let p = to_parry(&(pose * point));
             let dirs = rays.map(|r| dir_to_parry(&(pose.rotation * r)));
-            // the box of the sensor's three rays: a shape outside it is not hit
-            let fan = dirs
+            // the boxes of each ray and of the sensor's three: a shape outside one is not hit
+            let ray_box = dirs.map(|d| Aabb::of(p, p + d * m.range));
+            let fan = ray_box
                 .iter()
-                .fold(Aabb::of(p, p), |b, &d| b.with(p + d * m.range));
+                .fold(ray_box[0], |b, r| b.with(r.lo).with(r.hi));
             let mut hit = [f64::INFINITY; 3];
             let mut seen = false;
             for &k in cand {
-                if !geometry.aabb(k).overlaps(&fan) {
+                let shape_box = geometry.aabb(k);
+                if !shape_box.overlaps(&fan) {
                     continue;
                 }
-                let shape = geometry.shape(k);
                 for j in 0..3 {
+                    if !shape_box.overlaps(&ray_box[j]) {
+                        continue;
+                    }
                     let max = hit[j].min(m.range);
-                    if let Some(t) = shape.ray_distance(p, dirs[j], max) {
+                    if let Some(t) = geometry.ray_distance(k, p, dirs[j], max) {
                         hit[j] = t;
                         seen = true;
                     }

@@ -208,3 +208,55 @@ fn culled_kernels_equal_plain_parry_on_the_poses_of_evolved_robots() {
         "{seen} and {blocked} of {poses}"
     );
 }
+
+#[test]
+fn the_wall_ray_kernel_equals_parrys_cast_bit_for_bit() {
+    use aem_core::geometry::Shape;
+    use parry2d_f64::shape::Segment;
+    let mut rng = StreamRng::new(41, 0, Stream::Controller);
+    let mut u = |a: f64, b: f64| a + (b - a) * rng.next_f64();
+    let mut walls = Vec::new();
+    for _ in 0..60 {
+        let a = Vector::new(u(0.0, 500.0), u(0.0, 500.0));
+        // axis-aligned, diagonal, random and degenerate walls
+        let b = match walls.len() % 4 {
+            0 => a + Vector::new(u(-300.0, 300.0), 0.0),
+            1 => a + Vector::new(0.0, u(-300.0, 300.0)),
+            2 => Vector::new(u(0.0, 500.0), u(0.0, 500.0)),
+            _ => a + Vector::new(1e-9, 0.0),
+        };
+        walls.push(Shape::Wall(Segment::new(a, b)));
+    }
+    let g = Geometry::new(walls.clone(), 500.0, 27.5, 1e9);
+    let (mut casts, mut hits) = (0, 0);
+    for _ in 0..4000 {
+        let origin = Vector::new(u(-50.0, 550.0), u(-50.0, 550.0));
+        for (k, wall) in walls.iter().enumerate() {
+            let Shape::Wall(s) = wall else { unreachable!() };
+            let along = (s.b - s.a).normalize_or_zero();
+            // lattice headings, directions along the wall (nearly parallel), and at random
+            let angle = match casts % 3 {
+                0 => (casts % 24) as f64 * 15f64.to_radians(),
+                1 => along.y.atan2(along.x) + [0.0, 1e-12, -1e-9, std::f64::consts::PI][casts % 4],
+                _ => u(-3.2, 3.2),
+            };
+            let dir = Vector::new(angle.cos(), angle.sin());
+            // origins on the wall's line too
+            let o = if casts % 5 == 0 {
+                s.a + (s.b - s.a) * u(-0.5, 1.5)
+            } else {
+                origin
+            };
+            let want = wall.ray_distance(o, dir, 50.0 + 400.0 * ((casts % 2) as f64));
+            let got = g.ray_distance(k as u32, o, dir, 50.0 + 400.0 * ((casts % 2) as f64));
+            assert_eq!(
+                got.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "wall {k}, {o:?} {dir:?}"
+            );
+            casts += 1;
+            hits += usize::from(want.is_some());
+        }
+    }
+    assert!(hits > casts / 20, "{hits} hits of {casts}");
+}
