@@ -309,7 +309,7 @@ impl Geometry {
         }
         if (0.0..=max).contains(&t) && (0.0..=1.0).contains(&u) {
             let dot = self.normals[k].dot(dir);
-            (dot > 0.0 || dot < 0.0).then_some(t)
+            (dot.abs() > 0.0).then_some(t) // parry: dot > 0 or dot < 0 (not 0, not NaN)
         } else {
             None
         }
