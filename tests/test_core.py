@@ -170,8 +170,11 @@ def test_bad_arguments_are_clear_errors():
         aemrs.rollout(g, room, steps=0)
     with pytest.raises(aemrs.ArgumentError, match="steps must be from 1"):
         aemrs.evaluate(g[None], room, steps=10**9)
-    with pytest.raises(aemrs.ArgumentError, match="threads must be at least 1"):
-        aemrs.evaluate(g[None], room, threads=0)
+    for threads in (0, 1025):
+        with pytest.raises(
+            aemrs.ArgumentError, match=f"threads must be from 1 to 1024, got {threads}"
+        ):
+            aemrs.evaluate(g[None], room, threads=threads)
     with pytest.raises(aemrs.ArgumentError, match=r"seed must be in \[0, 2\*\*64\)"):
         aemrs.rollout(g, room, seed=-1)
     with pytest.raises(aemrs.ArgumentError, match="unknown baseline"):

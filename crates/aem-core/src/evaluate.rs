@@ -4,8 +4,13 @@ use crate::controller::{GENOME_SIZE, Network};
 use crate::error::{Error, Result};
 use crate::rollout::{RolloutOptions, simulate};
 use crate::room::Room;
+use rayon::ThreadPool;
 use rayon::prelude::*;
+use std::sync::{Arc, Mutex};
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Most worker threads an evaluation may ask for (its pool is kept for later calls).
+pub const MAX_THREADS: usize = 1024;
 
 /// Fitness of each genome of a population, `genomes` being `P × GENOME_SIZE` row-major.
 ///
@@ -64,11 +69,28 @@ pub fn evaluate_cancellable(
     };
     match threads {
         None => run(),
-        Some(0) => Err(Error::argument("threads must be at least 1, got 0")),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::argument(format!("threads: cannot start {n} threads: {e}")))?
-            .install(run),
+        Some(n) => pool(n)?.install(run),
     }
+}
+
+/// The pool of `n` threads, started on first use and kept (a population's evaluation is
+/// ~10 ms: starting threads for each call would cost a few per cent of it).
+fn pool(n: usize) -> Result<Arc<ThreadPool>> {
+    static POOLS: Mutex<Vec<(usize, Arc<ThreadPool>)>> = Mutex::new(Vec::new());
+    if !(1..=MAX_THREADS).contains(&n) {
+        return Err(Error::argument(format!(
+            "threads must be from 1 to {MAX_THREADS}, got {n}"
+        )));
+    }
+    let mut pools = POOLS.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, p)) = pools.iter().find(|(m, _)| *m == n) {
+        return Ok(Arc::clone(p));
+    }
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| Error::argument(format!("threads: cannot start {n} threads: {e}")))?;
+    let p = Arc::new(p);
+    pools.push((n, Arc::clone(&p)));
+    Ok(p)
 }
