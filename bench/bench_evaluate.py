@@ -106,22 +106,25 @@ def main() -> None:
     args = parser.parse_args()
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
     print(f"aemrs {aemrs.__version__}, model version {aemrs._core.MODEL_VERSION}, {machine}")
+    measured = {}
+    for name, genomes in populations(args.population).items():
+        for n in ROOMS:
+            room = aemrs.Room.bundled(n)
+            for threads in (1, 2):
+                measured[(name, n, threads)] = rates(genomes, room, threads, args.repeat)
+    # the reference last: numpy's BLAS threads may spin for a while after it, on our cores
     ref = numpy_reference(args.reference, args.population, 3)
     ref_text = f"{ref / 1e3:.0f} k robot-steps/s" if ref else "not found"
     print(f"numpy reference ({args.reference}): {ref_text}")
     rows: list[tuple[str, str]] = []
     medians: dict[tuple[str, int], list[float]] = {}
-    for name, genomes in populations(args.population).items():
-        for n in ROOMS:
-            room = aemrs.Room.bundled(n)
-            for threads in (1, 2):
-                r = rates(genomes, room, threads, args.repeat)
-                medians.setdefault((name, threads), []).append(statistics.median(r))
-                times = f", {statistics.median(r) / ref:,.0f}x numpy" if ref else ""
-                what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
-                figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
-                print(f"{what:<40} {figure}")
-                rows.append((f"`evaluate`, {what}", figure))
+    for (name, n, threads), r in measured.items():
+        medians.setdefault((name, threads), []).append(statistics.median(r))
+        times = f", {statistics.median(r) / ref:,.0f}x numpy" if ref else ""
+        what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
+        figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
+        print(f"{what:<40} {figure}")
+        rows.append((f"`evaluate`, {what}", figure))
     for name in populations(args.population):
         one, two = (statistics.median(medians[(name, t)]) for t in (1, 2))
         line = f"{one / 1e6:.1f} M / {two / 1e6:.1f} M robot-steps/s, {two / one:.2f}x"

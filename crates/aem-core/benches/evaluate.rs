@@ -1,37 +1,45 @@
-//! Robot-steps per second of `evaluate`: P = 200 random genomes, 1000 steps, room 6, noise on,
-//! with 1 and 2 threads (the issue's target: ≥ 10 M steps/s with 2 threads, ≥ 1.7× 1 thread).
+//! Robot-steps per second of `evaluate`, P = 200, 1000 steps, noise on, 1 and 2 threads: a
+//! random population in room 6 and the evolved case-1 and case-2 populations of
+//! `bench/data/` in rooms 1, 4 and 6 (issue 8's targets: ≥ 13 M/s with 1 thread, ≥ 25 M/s
+//! with 2 on the evolved ones); and preparing room 6.
+#![allow(missing_docs, clippy::unwrap_used)]
 
-use aem_core::{GENOME_SIZE, RolloutOptions, Room, evaluate, rng::Stream, rng::StreamRng};
+#[path = "../tests/support/populations.rs"]
+mod populations;
+
+use aem_core::{RolloutOptions, Room, evaluate};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
 const P: usize = 200;
 const STEPS: usize = 1000;
 
-fn population() -> Vec<f64> {
-    let mut rng = StreamRng::new(2024, 0, Stream::Controller);
-    (0..P * GENOME_SIZE).map(|_| rng.symmetric(1.0)).collect()
-}
-
 fn bench(c: &mut Criterion) {
-    let room = Room::bundled(6).expect("bundled room 6");
-    let genomes = population();
     let opts = RolloutOptions {
         steps: STEPS,
         seed: 1,
-        index: 0,
         noise: true,
         ..RolloutOptions::default()
     };
-    let mut group = c.benchmark_group("evaluate_room6_p200");
-    group.throughput(Throughput::Elements((P * STEPS) as u64));
-    group.sample_size(20);
-    for threads in [1usize, 2] {
-        group.bench_function(format!("threads_{threads}"), |b| {
-            b.iter(|| evaluate(&room, black_box(&genomes), &opts, Some(threads)))
-        });
+    let workloads = [
+        ("random", populations::random(P, 2024), vec![6]),
+        ("case1", populations::evolved(1), vec![1, 4, 6]),
+        ("case2", populations::evolved(2), vec![1, 4, 6]),
+    ];
+    for (name, genomes, rooms) in &workloads {
+        for &n in rooms {
+            let room = Room::bundled(n).unwrap();
+            let mut group = c.benchmark_group(format!("evaluate_{name}_room{n}_p200"));
+            group.throughput(Throughput::Elements((P * STEPS) as u64));
+            group.sample_size(20);
+            for threads in [1usize, 2] {
+                group.bench_function(format!("threads_{threads}"), |b| {
+                    b.iter(|| evaluate(&room, black_box(genomes), &opts, Some(threads)))
+                });
+            }
+            group.finish();
+        }
     }
-    group.finish();
     c.bench_function("room6_prepare", |b| b.iter(|| Room::bundled(6)));
 }
 

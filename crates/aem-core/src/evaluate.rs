@@ -6,8 +6,8 @@ use crate::rollout::{RolloutOptions, simulate};
 use crate::room::Room;
 use rayon::ThreadPool;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Most worker threads an evaluation may ask for (its pool is kept for later calls).
 pub const MAX_THREADS: usize = 1024;
@@ -49,23 +49,43 @@ pub fn evaluate_cancellable(
             genomes[k]
         )));
     }
-    let one = |(i, g): (usize, &[f64])| -> Result<f64> {
+    let p = genomes.len() / GENOME_SIZE;
+    let one = |i: usize| -> Result<f64> {
         if cancel.load(Ordering::Relaxed) {
             return Err(Error::Cancelled);
         }
-        let mut net = Network::new(g)?;
+        let mut net = Network::new(&genomes[i * GENOME_SIZE..(i + 1) * GENOME_SIZE])?;
         let o = RolloutOptions {
             index: i as u64,
             ..*opts
         };
         Ok(simulate(room, &mut net, &o, None, None)?.0.fitness)
     };
-    let run = || {
-        genomes
-            .par_chunks(GENOME_SIZE)
-            .enumerate()
-            .map(one)
-            .collect::<Result<Vec<f64>>>()
+    // Individuals differ 10-100x in cost (a robot stuck at a wall is cheap, an explorer
+    // dear). Each worker takes the next individual in population order, one at a time, so
+    // no worker idles while another holds a run of dear ones; the GA puts its elites
+    // (the explorers) first, which makes the order close to longest-first.
+    let run = || -> Result<Vec<f64>> {
+        let next = AtomicUsize::new(0);
+        let workers = rayon::current_num_threads().min(p);
+        let parts = (0..workers)
+            .into_par_iter()
+            .map(|_| {
+                let mut done = Vec::new();
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= p {
+                        return Ok(done);
+                    }
+                    done.push((i, one(i)?));
+                }
+            })
+            .collect::<Result<Vec<Vec<(usize, f64)>>>>()?;
+        let mut fitness = vec![0.0; p];
+        for (i, f) in parts.into_iter().flatten() {
+            fitness[i] = f;
+        }
+        Ok(fitness)
     };
     match threads {
         None => run(),
@@ -82,7 +102,9 @@ fn pool(n: usize) -> Result<Arc<ThreadPool>> {
             "threads must be from 1 to {MAX_THREADS}, got {n}"
         )));
     }
-    let mut pools = POOLS.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let mut pools = POOLS
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     if let Some((_, p)) = pools.iter().find(|(m, _)| *m == n) {
         return Ok(Arc::clone(p));
     }

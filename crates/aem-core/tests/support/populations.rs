@@ -5,8 +5,15 @@ use aem_core::{GENOME_SIZE, rng::Stream, rng::StreamRng};
 
 /// A population saved by `np.save` in `bench/data/` (float64, C order, `P × GENOME_SIZE`).
 pub fn npy(name: &str) -> Vec<f64> {
-    let path = format!("{}/../../bench/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    let bytes = std::fs::read(&path).unwrap();
+    npy_file(&format!(
+        "{}/../../bench/data/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+}
+
+/// A population saved by `np.save` at `path`.
+pub fn npy_file(path: &str) -> Vec<f64> {
+    let bytes = std::fs::read(path).unwrap();
     assert_eq!(&bytes[..6], b"\x93NUMPY", "{path}: not an .npy file");
     let header = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let text = std::str::from_utf8(&bytes[10..10 + header]).unwrap();
