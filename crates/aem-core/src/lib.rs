@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod baseline;
+pub mod batch;
 pub mod controller;
 pub mod error;
 pub mod evaluate;
@@ -21,6 +22,7 @@ pub mod sensor;
 pub mod zones;
 
 pub use baseline::{BASELINES, Baseline};
+pub use batch::{Batch, EnvOutput, EnvSpec, Reset};
 pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
 pub use error::{Error, Result};
 pub use evaluate::{evaluate, evaluate_cancellable};

@@ -112,6 +112,7 @@ fn check(room: &Room, opts: &RolloutOptions, start: Option<[f64; 3]>) -> Result<
 /// [`SensorArray::raw`]: crate::sensor::SensorArray::raw
 /// [`SensorArray::bounds`]: crate::sensor::SensorArray::bounds
 /// [`Geometry::sweep`]: crate::geometry::Geometry::sweep
+#[derive(Debug, Clone)]
 struct PoseCache {
     at: Vector,
     /// Bit `k`: heading `k`'s entry holds this position's readings.
@@ -119,7 +120,7 @@ struct PoseCache {
     entries: [Entry; HEADINGS],
 }
 
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct Entry {
     raw: [f64; SENSORS],
     draws: u64,
@@ -129,7 +130,7 @@ struct Entry {
 }
 
 /// What is known of the controller's action over every noise draw at one pose.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum Decision {
     /// The readings were used once: not worked out yet.
     Unknown,
@@ -177,6 +178,209 @@ impl PoseCache {
         }
         (e, fresh)
     }
+
+    /// The entry of the robot's pose, which [`PoseCache::get`] filled for this step.
+    #[inline(always)]
+    fn current(&mut self, robot: &Robot) -> &mut Entry {
+        debug_assert!(self.at == robot.centre() && self.valid & (1 << robot.heading_index()) != 0);
+        &mut self.entries[robot.heading_index()]
+    }
+}
+
+/// One episode in progress — the robot, its zones, its two random streams and the pose
+/// cache — advanced one step at a time: the one step path of [`simulate`] and of the
+/// batched stepper ([`crate::batch`]).
+///
+/// A step is [`EpisodeState::step`] (a controller inside the simulator: readings, action,
+/// move) or, for a controller outside it, [`EpisodeState::sense`] (the readings, drawing
+/// the step's noise) and then [`EpisodeState::act`] (the move); both make the move with the
+/// same code. Every method takes the room the state was started in ([`EpisodeState::new`]).
+#[derive(Debug, Clone)]
+pub(crate) struct EpisodeState {
+    body: Body,
+    cache: PoseCache,
+}
+
+/// Everything of an episode but the pose cache (so that a step can hold a cache entry
+/// while it moves the robot).
+#[derive(Debug, Clone)]
+struct Body {
+    robot: Robot,
+    zones: ZoneState,
+    noise: StreamRng,
+    own: StreamRng,
+    rule: FitnessRule,
+    noise_model: Option<NoiseModel>,
+    steps: usize,
+    /// Debug builds check that every reached zone is one Z_max counts, which holds for
+    /// episodes from the room's start only: a `start` elsewhere may lie in a part of the
+    /// room cut off from it.
+    #[cfg(debug_assertions)]
+    from_room_start: bool,
+}
+
+impl Body {
+    /// The readings of the cached raw ones, drawing the step's noise.
+    #[inline(always)]
+    fn finish(&mut self, room: &Room, entry: &Entry, out: &mut [f64; SENSORS]) {
+        let rng = self.noise_model.map(|m| (&mut self.noise, m));
+        room.sensors().finish(&entry.raw, rng, out);
+    }
+
+    /// Performs `action` as the next step from the pose of `entry`, marking zones.
+    #[inline(always)]
+    fn act(&mut self, room: &Room, action: Action, entry: &mut Entry) {
+        self.steps += 1;
+        let (geometry, spec) = (room.geometry(), &room.model().robot);
+        let (p0, p1) = self.robot.act_with(action, |centre, dir| {
+            if entry.travel.is_nan() {
+                entry.travel = geometry.sweep(centre, dir, spec.step);
+            }
+            entry.travel
+        });
+        if p0 != p1 {
+            let step = self.steps as i32;
+            self.rule
+                .mark(&mut self.zones, room.grid(), p0, p1, spec.radius, step);
+            #[cfg(debug_assertions)]
+            if self.from_room_start {
+                assert_reachable(room, self.rule, p0, p1, self.steps);
+            }
+        }
+    }
+}
+
+impl EpisodeState {
+    /// The state before the first step of an episode in `room` under `opts` (its `steps`
+    /// are checked, not kept), from `start` (default: the room's start); the start pose's
+    /// zones are marked visited at step 0.
+    pub(crate) fn new(
+        room: &Room,
+        opts: &RolloutOptions,
+        start: Option<[f64; 3]>,
+    ) -> Result<EpisodeState> {
+        let [x, y, h] = check(room, opts, start)?;
+        let robot = Robot::new(x, y, h);
+        let rule = opts.fitness;
+        let mut zones = ZoneState::new(room.base_map(rule));
+        let c = robot.centre();
+        rule.mark(&mut zones, room.grid(), c, c, room.model().robot.radius, 0);
+        #[cfg(debug_assertions)]
+        let from_room_start = start.is_none_or(|s| s == room.spec().start);
+        #[cfg(debug_assertions)]
+        if from_room_start {
+            assert_reachable(room, rule, c, c, 0);
+        }
+        let body = Body {
+            robot,
+            zones,
+            noise: StreamRng::new(opts.seed, opts.index, Stream::SensorNoise),
+            own: StreamRng::new(opts.seed, opts.index, Stream::Controller),
+            rule,
+            noise_model: opts.noise.then_some(opts.noise_model),
+            steps: 0,
+            #[cfg(debug_assertions)]
+            from_room_start,
+        };
+        Ok(EpisodeState {
+            body,
+            cache: PoseCache::new(c),
+        })
+    }
+
+    /// One step of `controller`: the readings at the current pose (written to `readings`,
+    /// drawing the step's noise), its action (returned), the move. With `shortcut`, a robot
+    /// that re-uses a pose whose action the controller proves for every noise draw gets
+    /// that action without the readings (`readings` is left as it is) and the noise stream
+    /// skips their draws — the same episode bit for bit, for a caller recording no readings.
+    #[inline(always)]
+    pub(crate) fn step<C: Controller>(
+        &mut self,
+        room: &Room,
+        controller: &mut C,
+        shortcut: bool,
+        readings: &mut [f64; SENSORS],
+    ) -> Action {
+        let (sensors, body) = (room.sensors(), &mut self.body);
+        let robot = &body.robot;
+        let (entry, fresh) = self
+            .cache
+            .get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+        if shortcut && !fresh && entry.decision == Decision::Unknown {
+            let (lo, hi, draws) = sensors.bounds(&entry.raw, body.noise_model);
+            entry.draws = draws;
+            entry.decision = controller
+                .act_in_box(&lo, &hi)
+                .map_or(Decision::Open, Decision::Fixed);
+        }
+        let action = match entry.decision {
+            Decision::Fixed(action) if shortcut => {
+                #[cfg(debug_assertions)]
+                {
+                    // the skipped readings would have given the same action
+                    let mut probe = body.clone();
+                    probe.finish(room, entry, readings);
+                    let exact = controller.act(readings, &mut probe.own);
+                    let step = body.steps + 1;
+                    assert_eq!(exact, action, "step {step}: readings {readings:?}");
+                }
+                body.noise.skip(entry.draws);
+                action
+            }
+            _ => {
+                body.finish(room, entry, readings);
+                controller.act(readings, &mut body.own)
+            }
+        };
+        body.act(room, action, entry);
+        action
+    }
+
+    /// Writes the readings at the current pose into `out`, drawing the next step's sensor
+    /// noise (once per step, before [`EpisodeState::act`]).
+    #[inline(always)]
+    pub(crate) fn sense(&mut self, room: &Room, out: &mut [f64; SENSORS]) {
+        let (sensors, body) = (room.sensors(), &mut self.body);
+        let robot = &body.robot;
+        let (entry, _) = self
+            .cache
+            .get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+        body.finish(room, entry, out);
+    }
+
+    /// Performs `action` as the next step (after [`EpisodeState::sense`] at this pose).
+    #[inline(always)]
+    pub(crate) fn act(&mut self, room: &Room, action: Action) {
+        let entry = self.cache.current(&self.body.robot);
+        self.body.act(room, action, entry);
+    }
+
+    /// The robot.
+    pub(crate) fn robot(&self) -> &Robot {
+        &self.body.robot
+    }
+
+    /// The zone map so far.
+    pub(crate) fn zones(&self) -> &ZoneState {
+        &self.body.zones
+    }
+
+    /// Steps taken.
+    pub(crate) fn steps(&self) -> usize {
+        self.body.steps
+    }
+
+    /// The score after `steps` steps: Z_v so far over the Z_max of an episode of `steps`.
+    pub(crate) fn outcome(&self, room: &Room, steps: usize) -> Outcome {
+        let (rule, visited) = (self.body.rule, self.body.zones.visited);
+        let max_zones = room.max_zones_for(rule, steps);
+        Outcome {
+            rule,
+            visited,
+            max_zones,
+            fitness: visited as f64 / max_zones.max(1) as f64,
+        }
+    }
 }
 
 /// Runs an episode of `controller` in `room`; records it when `trace` is given.
@@ -187,93 +391,25 @@ pub fn simulate<C: Controller>(
     start: Option<[f64; 3]>,
     mut trace: Option<&mut Trace>,
 ) -> Result<(Outcome, ZoneState)> {
-    let [x, y, h] = check(room, opts, start)?;
-    let geometry = room.geometry();
-    let sensors = room.sensors();
-    let grid = room.grid();
-    let spec = &room.model().robot;
-    let mut noise = StreamRng::new(opts.seed, opts.index, Stream::SensorNoise);
-    let mut own = StreamRng::new(opts.seed, opts.index, Stream::Controller);
-    let mut robot = Robot::new(x, y, h);
-    let rule = opts.fitness;
-    let mut zones = ZoneState::new(room.base_map(rule));
-    let c = robot.centre();
-    rule.mark(&mut zones, grid, c, c, spec.radius, 0);
-    // Z_max is what the robot can reach from the room's start; a `start` elsewhere may
-    // lie in a part of the room cut off from it
-    #[cfg(debug_assertions)]
-    let from_room_start = start.is_none_or(|s| s == room.spec().start);
-    #[cfg(debug_assertions)]
-    if from_room_start {
-        assert_reachable(room, rule, c, c, 0);
-    }
+    let mut ep = EpisodeState::new(room, opts, start)?;
     if let Some(t) = trace.as_deref_mut() {
         t.poses.reserve(opts.steps + 1);
         t.actions.reserve(opts.steps);
         t.sensors.reserve(opts.steps);
+        t.poses.push(ep.robot().state());
     }
+    let shortcut = trace.is_none();
     let mut readings = [0.0; SENSORS];
-    let mut cache = PoseCache::new(robot.centre());
-    let noise_model = opts.noise.then_some(opts.noise_model);
-    for step in 1..=opts.steps {
-        let (entry, fresh) = cache.get(&robot, |out| sensors.raw(geometry, robot.pose(), out));
-        if !fresh && entry.decision == Decision::Unknown && trace.is_none() {
-            let (lo, hi, draws) = sensors.bounds(&entry.raw, noise_model);
-            entry.draws = draws;
-            entry.decision = controller
-                .act_in_box(&lo, &hi)
-                .map_or(Decision::Open, Decision::Fixed);
-        }
-        let action = match entry.decision {
-            Decision::Fixed(action) if trace.is_none() => {
-                #[cfg(debug_assertions)]
-                {
-                    // the skipped readings would have given the same action
-                    let mut rng = noise.clone();
-                    let rng = noise_model.map(|m| (&mut rng, m));
-                    sensors.finish(&entry.raw, rng, &mut readings);
-                    let exact = controller.act(&readings, &mut own.clone());
-                    assert_eq!(exact, action, "step {step}: readings {readings:?}");
-                }
-                noise.skip(entry.draws);
-                action
-            }
-            _ => {
-                let rng = opts.noise.then_some((&mut noise, opts.noise_model));
-                sensors.finish(&entry.raw, rng, &mut readings);
-                controller.act(&readings, &mut own)
-            }
-        };
+    for _ in 0..opts.steps {
+        let action = ep.step(room, controller, shortcut, &mut readings);
         if let Some(t) = trace.as_deref_mut() {
-            t.poses.push(robot.state());
             t.actions.push(action as u8);
             t.sensors.push(readings);
-        }
-        let (p0, p1) = robot.act_with(action, |centre, dir| {
-            if entry.travel.is_nan() {
-                entry.travel = geometry.sweep(centre, dir, spec.step);
-            }
-            entry.travel
-        });
-        if p0 != p1 {
-            rule.mark(&mut zones, grid, p0, p1, spec.radius, step as i32);
-            #[cfg(debug_assertions)]
-            if from_room_start {
-                assert_reachable(room, rule, p0, p1, step);
-            }
+            t.poses.push(ep.robot().state());
         }
     }
-    if let Some(t) = trace {
-        t.poses.push(robot.state());
-    }
-    let max_zones = room.max_zones_for(rule, opts.steps);
-    let outcome = Outcome {
-        rule,
-        visited: zones.visited,
-        max_zones,
-        fitness: zones.visited as f64 / max_zones.max(1) as f64,
-    };
-    Ok((outcome, zones))
+    let outcome = ep.outcome(room, opts.steps);
+    Ok((outcome, ep.body.zones))
 }
 
 /// Debug builds, episodes from the room's start: every zone the robot's body overlaps on

@@ -1,0 +1,334 @@
+//! Batched stepping: N robots, each in its own episode (room, fitness reading, noise
+//! stream), advanced together by one call per step — the core of the Gymnasium vector
+//! environment (`aemrs.gym`), for controllers that live outside the simulator.
+//!
+//! Each robot runs the step path of [`crate::rollout::simulate`] itself
+//! ([`EpisodeState`]), so stepping robot `i` with a rollout's actions gives that rollout's
+//! poses and zones bit for bit, and choosing its actions with the episode's own readings
+//! and the 8-5-2 network gives [`crate::rollout()`]'s episode (same seed and index).
+//!
+//! Timing of one robot, as Gymnasium has it: [`Batch::step`] with a reset of robot `i`
+//! starts its episode and returns the readings at the start pose (drawing the first
+//! step's noise); each later step performs the action, marks zones and returns the
+//! readings at the new pose. The reward is the zones first counted in that step over
+//! Z_max — the first step also counts the start pose's zones — so an episode's rewards
+//! add up to its fitness. An episode is *truncated* after `steps` steps and *terminated*
+//! once it has visited all Z_max zones (its fitness is 1 and cannot grow).
+
+use crate::error::{Error, Result};
+use crate::fitness::FitnessRule;
+use crate::robot::Action;
+use crate::rollout::{EpisodeState, Outcome, RolloutOptions};
+use crate::room::Room;
+use crate::sensor::{NoiseModel, SENSORS};
+use crate::zones::ZoneState;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Robots per rayon task: below twice this a step runs on the calling thread.
+const PER_TASK: usize = 32;
+
+/// How one robot of a batch runs its episodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvSpec {
+    /// Index of the robot's room in the batch's rooms.
+    pub room: usize,
+    /// Steps after which an episode is truncated (1..=[`crate::MAX_STEPS`]); Z_max is that
+    /// of an episode of this length.
+    pub steps: usize,
+    /// Whether the sensors are noisy.
+    pub noise: bool,
+    /// How the noise enters a reading.
+    pub noise_model: NoiseModel,
+    /// Which zones count as visited and what Z_max is.
+    pub fitness: FitnessRule,
+}
+
+/// A request to (re)start robot `env`'s episode with the random streams of `(seed, index)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reset {
+    /// The robot.
+    pub env: usize,
+    /// Run seed of the episode's streams.
+    pub seed: u64,
+    /// Individual index of the episode's streams.
+    pub index: u64,
+}
+
+/// What the last call told about one robot.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnvOutput {
+    /// The readings at the robot's pose, values in [0, 1].
+    pub observation: [f64; SENSORS],
+    /// Zones first counted in the step (the first step also counts the start's).
+    pub new_zones: usize,
+    /// `new_zones / Z_max`.
+    pub reward: f64,
+    /// Whether the episode has visited all Z_max zones.
+    pub terminated: bool,
+    /// Whether the episode has made its `steps` steps.
+    pub truncated: bool,
+}
+
+/// One robot: its spec, its episode (none before the first reset) and its last output.
+#[derive(Debug, Clone)]
+struct Slot {
+    spec: EnvSpec,
+    max_zones: usize,
+    episode: Option<EpisodeState>,
+    /// Zones already paid out as reward in the current episode.
+    credited: usize,
+    out: EnvOutput,
+}
+
+/// What a slot does in a step.
+#[derive(Debug, Clone, Copy)]
+enum Command {
+    Act(Action),
+    Reset { seed: u64, index: u64 },
+}
+
+impl Slot {
+    fn run(&mut self, room: &Room, command: Command) -> Result<()> {
+        let out = &mut self.out;
+        let episode = match command {
+            Command::Reset { seed, index } => {
+                let opts = RolloutOptions {
+                    steps: self.spec.steps,
+                    seed,
+                    index,
+                    noise: self.spec.noise,
+                    noise_model: self.spec.noise_model,
+                    fitness: self.spec.fitness,
+                };
+                self.credited = 0;
+                *out = EnvOutput::default();
+                self.episode.insert(EpisodeState::new(room, &opts, None)?)
+            }
+            Command::Act(action) => {
+                let Some(episode) = self.episode.as_mut() else {
+                    return Err(Error::argument("an episode must be reset before it steps"));
+                };
+                episode.act(room, action);
+                let visited = episode.zones().visited;
+                out.new_zones = visited - self.credited;
+                out.reward = out.new_zones as f64 / self.max_zones.max(1) as f64;
+                self.credited = visited;
+                out.terminated = visited >= self.max_zones;
+                out.truncated = episode.steps() >= self.spec.steps;
+                episode
+            }
+        };
+        episode.sense(room, &mut out.observation);
+        Ok(())
+    }
+
+    fn ended(&self) -> bool {
+        self.out.terminated || self.out.truncated
+    }
+}
+
+/// N robots stepped together (see the module doc).
+#[derive(Debug)]
+pub struct Batch {
+    rooms: Vec<Arc<Room>>,
+    slots: Vec<Slot>,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Batch {
+    /// A batch of one robot per entry of `envs` in `rooms`, none started yet; `threads`:
+    /// `None` steps on rayon's global pool, `Some(n)` on a pool of `n` threads of its own.
+    pub fn new(rooms: Vec<Arc<Room>>, envs: &[EnvSpec], threads: Option<usize>) -> Result<Batch> {
+        if envs.is_empty() {
+            return Err(Error::argument("a batch needs at least one environment"));
+        }
+        let slots = envs
+            .iter()
+            .enumerate()
+            .map(|(i, spec)| {
+                let room = rooms.get(spec.room).ok_or_else(|| {
+                    Error::argument(format!(
+                        "environment {i}: room index {} is out of range for {} rooms",
+                        spec.room,
+                        rooms.len()
+                    ))
+                })?;
+                let opts = RolloutOptions {
+                    steps: spec.steps,
+                    ..RolloutOptions::default()
+                };
+                // checks steps now rather than at the first reset
+                EpisodeState::new(room, &opts, None)?;
+                Ok(Slot {
+                    spec: *spec,
+                    max_zones: room.max_zones_for(spec.fitness, spec.steps),
+                    episode: None,
+                    credited: 0,
+                    out: EnvOutput::default(),
+                })
+            })
+            .collect::<Result<Vec<Slot>>>()?;
+        let pool = match threads {
+            None => None,
+            Some(0) => return Err(Error::argument("threads must be at least 1, got 0")),
+            Some(n) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| {
+                        Error::argument(format!("threads: cannot start {n} threads: {e}"))
+                    })?,
+            ),
+        };
+        Ok(Batch { rooms, slots, pool })
+    }
+
+    /// Number of robots.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Whether the batch has no robots (never: [`Batch::new`] refuses that).
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Robot `env`'s spec.
+    pub fn spec(&self, env: usize) -> Option<&EnvSpec> {
+        self.slots.get(env).map(|s| &s.spec)
+    }
+
+    /// Robot `env`'s Z_max.
+    pub fn max_zones(&self, env: usize) -> Option<usize> {
+        self.slots.get(env).map(|s| s.max_zones)
+    }
+
+    /// (Re)starts the episodes of `resets` only; the other robots and their outputs are
+    /// left as they are.
+    pub fn reset(&mut self, resets: &[Reset]) -> Result<()> {
+        let mut commands = vec![None; self.len()];
+        self.plan_resets(resets, &mut commands)?;
+        self.run(&commands)
+    }
+
+    /// One step of every robot: robot `i` performs action `actions[i]` (0..=3, as in
+    /// [`Action`]), except the robots of `resets`, which start a new episode instead (their
+    /// action is ignored). Every other robot's episode must be running: reset at least once
+    /// and not ended. Nothing changes when an argument is refused.
+    pub fn step(&mut self, actions: &[i64], resets: &[Reset]) -> Result<()> {
+        if actions.len() != self.len() {
+            return Err(Error::argument(format!(
+                "actions must hold one action per environment ({}), got {}",
+                self.len(),
+                actions.len()
+            )));
+        }
+        let mut commands = vec![None; self.len()];
+        self.plan_resets(resets, &mut commands)?;
+        for (i, (c, &a)) in commands.iter_mut().zip(actions).enumerate() {
+            if c.is_some() {
+                continue;
+            }
+            let action = u8::try_from(a)
+                .ok()
+                .and_then(Action::from_index)
+                .ok_or_else(|| {
+                    Error::argument(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
+                })?;
+            let slot = &self.slots[i];
+            if slot.episode.is_none() {
+                return Err(Error::argument(format!(
+                    "environment {i} has not been reset: reset it before stepping"
+                )));
+            }
+            if slot.ended() {
+                return Err(Error::argument(format!(
+                    "environment {i}'s episode has ended (step {} of {}): reset it before \
+                     stepping again",
+                    slot.episode.as_ref().map_or(0, EpisodeState::steps),
+                    slot.spec.steps
+                )));
+            }
+            *c = Some(Command::Act(action));
+        }
+        self.run(&commands)
+    }
+
+    fn plan_resets(&self, resets: &[Reset], commands: &mut [Option<Command>]) -> Result<()> {
+        for r in resets {
+            let c = commands.get_mut(r.env).ok_or_else(|| {
+                Error::argument(format!(
+                    "cannot reset environment {}: the batch has {}",
+                    r.env,
+                    self.slots.len()
+                ))
+            })?;
+            if c.is_some() {
+                return Err(Error::argument(format!(
+                    "environment {} is reset twice in one call",
+                    r.env
+                )));
+            }
+            *c = Some(Command::Reset {
+                seed: r.seed,
+                index: r.index,
+            });
+        }
+        Ok(())
+    }
+
+    /// Carries out the commands (`None`: leave the robot alone), in parallel for large N.
+    fn run(&mut self, commands: &[Option<Command>]) -> Result<()> {
+        let rooms = &self.rooms;
+        let one = |(slot, c): (&mut Slot, &Option<Command>)| match c {
+            Some(c) => slot.run(&rooms[slot.spec.room], *c),
+            None => Ok(()),
+        };
+        if self.slots.len() < 2 * PER_TASK {
+            return self.slots.iter_mut().zip(commands).try_for_each(one);
+        }
+        let par = |slots: &mut [Slot]| {
+            slots
+                .par_iter_mut()
+                .zip(commands)
+                .with_min_len(PER_TASK)
+                .try_for_each(one)
+        };
+        match &self.pool {
+            Some(pool) => pool.install(|| par(&mut self.slots)),
+            None => par(&mut self.slots),
+        }
+    }
+
+    /// What the last call told about each robot, in order.
+    pub fn outputs(&self) -> impl ExactSizeIterator<Item = &EnvOutput> {
+        self.slots.iter().map(|s| &s.out)
+    }
+
+    /// Robot `env`'s current pose `[x, y, heading]` (`None` before its first reset).
+    pub fn pose(&self, env: usize) -> Option<[f64; 3]> {
+        self.episode(env).map(|e| e.robot().state())
+    }
+
+    /// Robot `env`'s zone map and first-visit steps so far.
+    pub fn zones(&self, env: usize) -> Option<&ZoneState> {
+        self.episode(env).map(EpisodeState::zones)
+    }
+
+    /// Robot `env`'s score so far: Z_v over the Z_max of its full episode.
+    pub fn outcome(&self, env: usize) -> Option<Outcome> {
+        let slot = self.slots.get(env)?;
+        let room = &self.rooms[slot.spec.room];
+        Some(slot.episode.as_ref()?.outcome(room, slot.spec.steps))
+    }
+
+    /// Steps robot `env`'s current episode has made.
+    pub fn steps(&self, env: usize) -> Option<usize> {
+        self.episode(env).map(EpisodeState::steps)
+    }
+
+    fn episode(&self, env: usize) -> Option<&EpisodeState> {
+        self.slots.get(env)?.episode.as_ref()
+    }
+}
