@@ -1,7 +1,8 @@
 """Type stubs of the compiled simulator core ``aemrs._core`` (Rust: crates/aem-core)."""
 
+from collections.abc import Sequence
 from os import PathLike
-from typing import final
+from typing import TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +22,7 @@ __all__ = [
     "SENSOR_SPREAD",
     "AemrsError",
     "ArgumentError",
+    "Batch",
     "Episode",
     "GenomeError",
     "Room",
@@ -226,3 +228,65 @@ def evaluate(
     bit for bit, whatever ``threads`` is. Ctrl-C stops a running call within about 50 ms
     plus one episode and raises ``KeyboardInterrupt``.
     """
+
+_StepArrays: TypeAlias = tuple[
+    npt.NDArray[np.float32],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+    npt.NDArray[np.bool_],
+    npt.NDArray[np.int64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.int64],
+]
+"""What ``Batch.reset`` and ``Batch.step`` return, one row per environment: observations
+(N, 8) float32, rewards (N,), terminated (N,), truncated (N,), new zones (N,), poses (N, 3)
+(NaN before an environment's first reset) and visited zones Z_v (N,)."""
+
+@final
+class Batch:
+    """N robots, each in its own episode, stepped together by one call (GIL released).
+
+    Environment ``i`` runs in ``rooms[room_index[i]]`` under ``fitness`` (one rule name
+    for all, or one per environment), episodes of ``steps`` steps. A reset of ``i`` with
+    ``(i, seed, index)`` starts an episode on the simulator streams ``(seed, index)``, the
+    same as ``rollout(..., seed=seed, index=index)``; its observation is the readings at the
+    start pose. A step performs each action and returns the readings at the new pose; the
+    reward is the zones first counted in the step over Z_max (the first step also counts
+    the start pose's zones), so an episode's rewards add up to its fitness. An episode is
+    truncated after ``steps`` steps and terminated once it has visited all Z_max zones;
+    stepping it again needs a reset. ``threads``: ``None`` uses every core, else that many.
+    """
+
+    def __new__(
+        cls,
+        rooms: Sequence[Room],
+        room_index: Sequence[int],
+        *,
+        steps: int = 1000,
+        noise: bool = True,
+        noise_model: str = "multiplicative",
+        fitness: str | Sequence[str] = "footprint",
+        threads: int | None = None,
+    ) -> Batch: ...
+    def __len__(self) -> int: ...
+    @property
+    def max_zones(self) -> npt.NDArray[np.int64]:
+        """(N,): Z_max of each environment's episodes."""
+    def reset(self, resets: Sequence[tuple[int, int, int]]) -> _StepArrays:
+        """(Re)start the episodes of ``(env, seed, index)``; the others are left alone."""
+    def step(
+        self, actions: npt.ArrayLike, resets: Sequence[tuple[int, int, int]] | None = None
+    ) -> _StepArrays:
+        """One step of every environment, in one call.
+
+        Environment ``i`` performs ``actions[i]`` (an integer 0..3), except those in
+        ``resets``, which start a new episode instead (their action is ignored).
+
+        ``actions`` must be 1-D with one whole number per environment (any integer or float
+        dtype), each 0..3; every stepped environment must have a running episode. Else
+        ``ArgumentError`` naming the first bad entry, and nothing changes.
+        """
+    def zone_map(self, env: int) -> npt.NDArray[np.int8]:
+        """(zones, zones) map of environment ``env``'s episode: -1 unreachable, 0, 1 visited."""
+    def first_visit(self, env: int) -> npt.NDArray[np.int32]:
+        """(zones, zones): step after which a zone was first covered (0 = start), -1 never."""

@@ -541,6 +541,288 @@ fn evaluate<'py>(
     Ok(PyArray1::from_vec(py, fit).into_any())
 }
 
+/// The action of each environment of a batch step: a 1-D array of whole numbers (any
+/// integer or float dtype); the core checks that each is 0..=3.
+fn actions_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
+    if let Ok(a) = obj.cast::<PyArray1<i64>>()
+        && let Ok(r) = a.try_readonly()
+        && let Ok(v) = r.as_slice()
+    {
+        return Ok(v.to_vec());
+    }
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| argument_error(format!("actions must be an array of integers: {e}")))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    if shape.len() != 1 {
+        return Err(argument_error(format!(
+            "actions must be 1-dimensional (one action per environment), got shape {shape:?}"
+        )));
+    }
+    let bad = |i: usize, v: &dyn std::fmt::Display| {
+        argument_error(format!("actions[{i}] is {v}, expected 0, 1, 2 or 3"))
+    };
+    match kind.as_str() {
+        "i" | "u" => {
+            let ints: Vec<i128> = arr.call_method0("tolist")?.extract()?;
+            ints.iter()
+                .enumerate()
+                .map(|(i, &v)| i64::try_from(v).map_err(|_| bad(i, &v)))
+                .collect()
+        }
+        "f" => {
+            let (v, _) = float_array(py, &arr, "actions", 1, argument_error)?;
+            v.iter()
+                .enumerate()
+                .map(|(i, &x)| {
+                    // whole numbers in i64's range become actions (the core checks 0..=3)
+                    if x == x.trunc() && x.abs() < 9.0e18 {
+                        Ok(x as i64)
+                    } else {
+                        Err(bad(i, &x))
+                    }
+                })
+                .collect()
+        }
+        _ => {
+            let dtype = arr.getattr("dtype")?.str()?.to_string();
+            Err(argument_error(format!(
+                "actions must be integers 0 to 3, got dtype {dtype}"
+            )))
+        }
+    }
+}
+
+/// `(env, seed, index)` triples as the core's resets; a negative `env` is refused here.
+fn resets_arg(resets: Option<Vec<(i64, Seed, Index)>>) -> PyResult<Vec<core::Reset>> {
+    resets
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(env, seed, index)| {
+            let env = usize::try_from(env).map_err(|_| {
+                argument_error(format!("cannot reset environment {env}: not an index"))
+            })?;
+            Ok(core::Reset {
+                env,
+                seed: seed.0,
+                index: index.0,
+            })
+        })
+        .collect()
+}
+
+/// A fitness reading for every environment: one name for all, or one per environment.
+fn fitness_arg(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<core::FitnessRule>> {
+    let names: Vec<String> = match obj.extract::<String>() {
+        Ok(one) => vec![one; n],
+        Err(_) => obj.extract().map_err(|_| {
+            argument_error("fitness must be a rule name or one name per environment".into())
+        })?,
+    };
+    if names.len() != n {
+        return Err(argument_error(format!(
+            "fitness must name one rule per environment ({n}), got {}",
+            names.len()
+        )));
+    }
+    names
+        .iter()
+        .map(|f| core::FitnessRule::by_name(f).map_err(to_py))
+        .collect()
+}
+
+/// N robots stepped together, each in its own episode (`aem_core::batch`).
+#[pyclass(name = "Batch", module = "aemrs")]
+struct PyBatch {
+    inner: core::Batch,
+    /// Zones per side of each environment's room.
+    zones: Vec<usize>,
+}
+
+/// What a batch call returns: observations (N, 8) float32, rewards (N,), terminated (N,),
+/// truncated (N,), new zones (N,), poses (N, 3), visited (N,).
+type StepArrays<'py> = (
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+);
+
+impl PyBatch {
+    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<StepArrays<'py>> {
+        let b = &self.inner;
+        let n = b.len();
+        let sensors = core::sensor::SENSORS;
+        let mut obs = Vec::with_capacity(n * sensors);
+        let (mut reward, mut term, mut trunc, mut new) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for o in b.outputs() {
+            obs.extend(o.observation.iter().map(|&v| v as f32));
+            reward.push(o.reward);
+            term.push(o.terminated);
+            trunc.push(o.truncated);
+            new.push(o.new_zones as i64);
+        }
+        let mut poses = Vec::with_capacity(n * 3);
+        let mut visited = Vec::with_capacity(n);
+        for i in 0..n {
+            poses.extend(b.pose(i).unwrap_or([f64::NAN; 3]));
+            visited.push(b.zones(i).map_or(0, |z| z.visited as i64));
+        }
+        Ok((
+            PyArray1::from_vec(py, obs)
+                .reshape([n, sensors])?
+                .into_any(),
+            PyArray1::from_vec(py, reward).into_any(),
+            PyArray1::from_vec(py, term).into_any(),
+            PyArray1::from_vec(py, trunc).into_any(),
+            PyArray1::from_vec(py, new).into_any(),
+            f64_array(py, poses, &[n, 3])?,
+            PyArray1::from_vec(py, visited).into_any(),
+        ))
+    }
+
+    fn env(&self, env: i64) -> PyResult<usize> {
+        usize::try_from(env)
+            .ok()
+            .filter(|&e| e < self.inner.len())
+            .ok_or_else(|| {
+                argument_error(format!(
+                    "env must be from 0 to {}, got {env}",
+                    self.inner.len() - 1
+                ))
+            })
+    }
+}
+
+#[pymethods]
+impl PyBatch {
+    #[new]
+    #[pyo3(signature = (rooms, room_index, *, steps = Steps(1000), noise = true, noise_model = "multiplicative", fitness = None, threads = None), text_signature = "(rooms, room_index, *, steps=1000, noise=True, noise_model='multiplicative', fitness='footprint', threads=None)")]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        rooms: Vec<PyRef<'_, PyRoom>>,
+        room_index: Vec<i64>,
+        steps: Steps,
+        noise: bool,
+        noise_model: &str,
+        fitness: Option<&Bound<'_, PyAny>>,
+        threads: Option<Threads>,
+    ) -> PyResult<Self> {
+        let n = room_index.len();
+        let rules = match fitness {
+            Some(f) => fitness_arg(f, n)?,
+            None => vec![core::FitnessRule::default(); n],
+        };
+        let noise_model = core::NoiseModel::by_name(noise_model).map_err(to_py)?;
+        let mut zones = Vec::with_capacity(n);
+        let envs = room_index
+            .iter()
+            .zip(rules)
+            .enumerate()
+            .map(|(i, (&r, fitness))| {
+                let room = usize::try_from(r)
+                    .ok()
+                    .filter(|&r| r < rooms.len())
+                    .ok_or_else(|| {
+                        argument_error(format!(
+                            "room_index[{i}] is {r}, expected 0 to {} (one of the rooms)",
+                            rooms.len() as i64 - 1
+                        ))
+                    })?;
+                zones.push(rooms[room].inner.spec().zones);
+                Ok(core::EnvSpec {
+                    room,
+                    steps: steps.0,
+                    noise,
+                    noise_model,
+                    fitness,
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let rooms: Vec<Arc<core::Room>> = rooms.iter().map(|r| Arc::clone(&r.inner)).collect();
+        let threads = threads.map(|t| t.0);
+        let inner = py
+            .detach(move || core::Batch::new(rooms, &envs, threads))
+            .map_err(to_py)?;
+        Ok(PyBatch { inner, zones })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    #[getter]
+    fn max_zones<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let n = self.inner.len();
+        let z: Vec<i64> = (0..n)
+            .map(|i| self.inner.max_zones(i).map_or(0, |z| z as i64))
+            .collect();
+        PyArray1::from_vec(py, z).into_any()
+    }
+
+    #[pyo3(signature = (resets), text_signature = "(self, resets)")]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        resets: Vec<(i64, Seed, Index)>,
+    ) -> PyResult<StepArrays<'py>> {
+        let resets = resets_arg(Some(resets))?;
+        let inner = &mut self.inner;
+        py.detach(move || inner.reset(&resets)).map_err(to_py)?;
+        self.arrays(py)
+    }
+
+    #[pyo3(signature = (actions, resets = None), text_signature = "(self, actions, resets=None)")]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        resets: Option<Vec<(i64, Seed, Index)>>,
+    ) -> PyResult<StepArrays<'py>> {
+        let actions = actions_arg(py, actions)?;
+        let resets = resets_arg(resets)?;
+        let inner = &mut self.inner;
+        py.detach(move || inner.step(&actions, &resets))
+            .map_err(to_py)?;
+        self.arrays(py)
+    }
+
+    fn zone_map<'py>(&self, py: Python<'py>, env: i64) -> PyResult<Bound<'py, PyAny>> {
+        let e = self.env(env)?;
+        let map = self
+            .inner
+            .zones(e)
+            .map(|z| z.map.clone())
+            .ok_or_else(|| argument_error(format!("environment {e} has not been reset")))?;
+        zone_array(py, map, self.zones[e])
+    }
+
+    fn first_visit<'py>(&self, py: Python<'py>, env: i64) -> PyResult<Bound<'py, PyAny>> {
+        let e = self.env(env)?;
+        let v = self
+            .inner
+            .zones(e)
+            .map(|z| z.first_visit.clone())
+            .ok_or_else(|| argument_error(format!("environment {e} has not been reset")))?;
+        zone_array(py, v, self.zones[e])
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Batch(envs={})", self.inner.len())
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -571,6 +853,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NOISE_MODELS", PyTuple::new(py, noise)?)?;
     m.add_class::<PyRoom>()?;
     m.add_class::<PyEpisode>()?;
+    m.add_class::<PyBatch>()?;
     m.add_function(wrap_pyfunction!(sense, m)?)?;
     m.add_function(wrap_pyfunction!(rollout, m)?)?;
     m.add_function(wrap_pyfunction!(rollout_actions, m)?)?;
