@@ -13,7 +13,10 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
 * ``generator(seed, INIT)``: the initial population;
 * ``CMAES`` (the CMA-ES reference, ``aemrs.cmaes``): ``generator(seed, CMAES, 0)`` its start
   point, ``generator(seed, CMAES, 1)`` its normal draws, ``derive(seed, CMAES, 2, g, r)``
-  the simulator seed of CMA generation ``g`` in training room ``r``.
+  the simulator seed of CMA generation ``g`` in training room ``r``;
+* ``generator(seed, GYM)``: an ``aemrs.gym`` environment reset with ``seed`` (a vector
+  environment's sub-environment ``i`` with ``seed + i``, Gymnasium's convention); each of
+  its episodes runs on the simulator seed of the generator's next draw (``draw_seed``).
 
 Because each generation has its own stream, a resumed run needs no saved RNG state.
 """
@@ -33,11 +36,13 @@ __all__ = [
     "CMAES",
     "EVAL",
     "GA",
+    "GYM",
     "INIT",
     "TEST",
     "baseline_seed",
     "check_seed",
     "derive",
+    "draw_seed",
     "generator",
     "room_key",
     "test_seed",
@@ -49,6 +54,7 @@ EVAL = 2
 TEST = 3
 BASELINE = 4
 CMAES = 5
+GYM = 6
 
 _MAX_SEED = 2**64 - 1
 
@@ -78,6 +84,11 @@ def derive(seed: int, *key: int) -> int:
 def generator(seed: int, *key: int) -> np.random.Generator:
     """A fresh numpy ``Generator`` (PCG64) for the stream ``key`` below ``seed``."""
     return np.random.Generator(np.random.PCG64(_sequence(seed, key)))
+
+
+def draw_seed(rng: np.random.Generator) -> int:
+    """The next 64-bit simulator seed from ``rng`` (one draw)."""
+    return int(rng.integers(2**64, dtype=np.uint64))
 
 
 def room_key(room: Room) -> tuple[int, int]:
