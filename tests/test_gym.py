@@ -1,0 +1,305 @@
+"""aemrs.gym: Gymnasium's checker, seeding, exactness against rollouts, the vector env
+(identical to single envs, next-step autoreset), bad actions, rendering, the docs."""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+from gymnasium.vector import AutoresetMode, VectorEnv  # noqa: E402
+
+import aemrs  # noqa: E402
+import aemrs.gym  # noqa: E402
+from aemrs import seeding  # noqa: E402
+from aemrs._core import Batch  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = aemrs.gym.ENV_ID
+
+
+def make(**kwargs):
+    return gymnasium.make(ENV, **kwargs)
+
+
+def make_vec(n, **kwargs):
+    return gymnasium.make_vec(ENV, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+
+
+def actions(n, seed=0):
+    """Forward-heavy random actions, so that robots reach walls and slide along them."""
+    return np.random.default_rng(seed).choice(4, size=n, p=[0.6, 0.15, 0.15, 0.1])
+
+
+@pytest.mark.parametrize("fitness", ["footprint", "centre"])
+def test_check_env_passes_without_warnings(fitness):
+    env = make(room=3, fitness=fitness, max_steps=50, render_mode="rgb_array")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    assert [str(w.message) for w in caught] == []
+    assert env.observation_space == gymnasium.spaces.Box(0, 1, (8,), np.float32)
+    assert env.action_space == gymnasium.spaces.Discrete(4)
+
+
+def test_room_takes_a_number_a_path_or_a_room():
+    three = aemrs.Room.bundled(3)
+    for room in (3, np.int64(3), str(ROOT / "rooms" / "room3.toml"), ROOT / "rooms/room3.toml"):
+        env = make(room=room)
+        _, info = env.reset(seed=0)
+        assert env.unwrapped.room.to_toml() == three.to_toml()
+        assert info["max_zones"] == three.max_zones
+    assert make(room=three).unwrapped.room is three
+    with pytest.raises(aemrs.RoomError):
+        make(room=7)
+    with pytest.raises(aemrs.ArgumentError):
+        make(room=3.5)
+    centre = make(room=three, fitness="centre", max_steps=200)
+    assert centre.reset(seed=0)[1]["max_zones"] == three.max_zones_for("centre", 200) == 201
+
+
+def run(env, acts, **reset):
+    obs, info = env.reset(**reset)
+    out = [(obs, 0.0, False, False, info)]
+    for a in acts:
+        out.append(env.step(a))
+        if out[-1][2] or out[-1][3]:
+            break
+    return out
+
+
+def same(a, b):
+    assert len(a) == len(b)
+    for (o1, r1, te1, tr1, i1), (o2, r2, te2, tr2, i2) in zip(a, b, strict=True):
+        assert np.array_equal(o1, o2) and r1 == r2 and te1 == te2 and tr1 == tr2
+        assert np.array_equal(i1["pose"], i2["pose"]) and i1["visited"] == i2["visited"]
+
+
+def test_reset_with_a_seed_is_deterministic_and_the_stream_goes_on():
+    env = make(room=6, max_steps=120)
+    acts = actions(120)
+    first = run(env, acts, seed=5)
+    following = run(env, acts)  # the stream's next episode
+    same(run(env, acts, seed=5), first)
+    same(run(env, acts), following)
+    other = make(room=6, max_steps=120)
+    same(run(other, acts, seed=5), first)
+    assert first[0][4]["sim_seed"] == seeding.draw_seed(seeding.generator(5, seeding.GYM))
+    assert following[0][4]["sim_seed"] != first[0][4]["sim_seed"]
+    assert run(env, acts, seed=6)[0][4]["sim_seed"] != first[0][4]["sim_seed"]
+    # noise-free episodes depend on the actions only
+    quiet = make(room=6, max_steps=120, noise=False)
+    same(run(quiet, acts, seed=1)[:], run(quiet, acts, seed=2))
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=-1)
+
+
+@pytest.mark.parametrize(("room", "fitness"), [(1, "footprint"), (6, "centre"), (4, "footprint")])
+def test_the_return_is_rollout_actions_fitness_and_the_poses_its_poses(room, fitness):
+    r = aemrs.Room.bundled(room)
+    acts = actions(400, seed=room)
+    episode = aemrs.rollout_actions(acts, r, fitness=fitness)
+    env = make(room=r, fitness=fitness, max_steps=400, noise=False)
+    out = run(env, acts, seed=0)
+    assert len(out) == 401 and out[-1][3] and not out[-1][2]
+    poses = np.array([o[4]["pose"] for o in out])
+    assert np.array_equal(poses, episode.poses)
+    readings = np.array([o[0] for o in out[:-1]], dtype=np.float64)
+    assert np.array_equal(np.round(readings * 1023) / 1023, episode.sensors)
+    ret = sum(o[1] for o in out)
+    assert ret == pytest.approx(episode.fitness, abs=1e-12)
+    info = out[-1][4]
+    assert (info["visited"], info["max_zones"]) == (episode.visited, episode.max_zones)
+    assert info["fitness"] == episode.fitness
+    assert np.array_equal(env.unwrapped.zone_map(), episode.zone_map)
+
+
+def network(genome, readings):
+    w1, b1 = genome[:40].reshape(5, 8), genome[40:45]
+    w2, b2 = genome[45:55].reshape(2, 5), genome[55:57]
+    left, right = w2 @ np.tanh(w1 @ readings + b1) + b2
+    return int(left < 0) + 2 * int(right < 0)
+
+
+def test_a_genome_through_the_env_is_its_rollout():
+    room = aemrs.Room.bundled(2)
+    genomes = np.random.default_rng(3).uniform(-1, 1, (6, aemrs.GENOME_SIZE))
+    for i, g in enumerate(genomes):
+        episode = aemrs.rollout(g, room, seed=11, index=i, steps=300)
+        env = make(room=room, max_steps=300)
+        obs, info = env.reset(options={"sim_seed": 11, "index": i})
+        assert (info["sim_seed"], info["index"]) == (11, i)
+        acts, ret, done = [], 0.0, False
+        while not done:
+            readings = np.round(obs.astype(np.float64) * 1023) / 1023
+            acts.append(network(g, readings))
+            obs, reward, terminated, truncated, info = env.step(acts[-1])
+            ret, done = ret + reward, terminated or truncated
+        assert np.array_equal(acts, episode.actions)
+        assert info["visited"] == episode.visited
+        assert ret == pytest.approx(episode.fitness, abs=1e-12)
+
+
+def test_the_vector_env_is_n_single_envs_with_next_step_autoreset():
+    n, steps, horizon = 5, 25, 70  # two resets per robot, at steps 26 and 52
+    envs = make_vec(n, room=6, max_steps=steps)
+    assert isinstance(envs, VectorEnv) and isinstance(envs.unwrapped, aemrs.gym.ExploreVectorEnv)
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert envs.single_observation_space == gymnasium.spaces.Box(0, 1, (8,), np.float32)
+    assert envs.action_space == gymnasium.spaces.MultiDiscrete([4] * n)
+    singles = [make(room=6, max_steps=steps) for _ in range(n)]
+    acts = actions(n * horizon, seed=9).reshape(horizon, n)
+    obs, info = envs.reset(seed=40)
+    ends = [False] * n
+    for i, env in enumerate(singles):
+        o, inf = env.reset(seed=40 + i)
+        assert np.array_equal(obs[i], o) and np.array_equal(info["pose"][i], inf["pose"])
+    resets = 0
+    for t in range(horizon):
+        obs, reward, terminated, truncated, info = envs.step(acts[t])
+        assert info["_pose"].all() and (info["max_zones"] == singles[0].unwrapped.max_zones).all()
+        for i, env in enumerate(singles):
+            if ends[i]:  # next-step autoreset: reset, the action ignored, reward 0, no flags
+                o, inf = env.reset()
+                r, te, tr = 0.0, False, False
+                resets += 1
+            else:
+                o, r, te, tr, inf = env.step(acts[t, i])
+            ends[i] = te or tr
+            assert np.array_equal(obs[i], o) and reward[i] == r, (t, i)
+            assert (terminated[i], truncated[i]) == (te, tr), (t, i)
+            assert np.array_equal(info["pose"][i], inf["pose"])
+            assert info["visited"][i] == inf["visited"]
+    assert resets == 2 * n
+
+
+def test_an_autoreset_step_ignores_the_action_and_starts_the_next_episode():
+    envs = make_vec(3, room=1, max_steps=4)
+    envs.reset(seed=0)
+    for _ in range(4):
+        _, _, _, truncated, _ = envs.step(np.zeros(3, dtype=np.int64))
+    assert truncated.all()
+    first = envs.step(np.zeros(3, dtype=np.int64))
+    envs.reset(seed=0)
+    for _ in range(4):
+        envs.step(np.zeros(3, dtype=np.int64))
+    second = envs.step(np.full(3, 3))
+    for a, b in zip(first[:4], second[:4], strict=True):
+        assert np.array_equal(a, b)
+    obs, reward, terminated, truncated, info = first
+    assert (reward == 0).all() and not terminated.any() and not truncated.any()
+    assert (info["visited"] < 10).all()  # the start pose's zones only
+    # the episodes after an autoreset are the streams' next ones, as single envs have them
+    single = make(room=1, max_steps=4)
+    single.reset(seed=1)
+    assert np.array_equal(single.reset()[0], obs[1])
+    # reset_mask resets the masked robots only
+    envs.step(np.zeros(3, dtype=np.int64))
+    poses = envs.step(np.zeros(3, dtype=np.int64))[4]["pose"].copy()
+    obs, info = envs.reset(options={"reset_mask": np.array([False, True, False])})
+    assert np.array_equal(info["pose"][[0, 2]], poses[[0, 2]])
+    assert np.array_equal(info["pose"][1], aemrs.Room.bundled(1).start)
+
+
+def test_one_or_two_threads_give_the_same_steps():
+    acts = actions(256 * 30, seed=4).reshape(30, 256)
+    outs = []
+    for threads in (1, 2):
+        envs = make_vec(256, room=5, max_steps=1000, threads=threads)
+        envs.reset(seed=3)
+        outs.append([envs.step(a)[:4] for a in acts])
+    for a, b in zip(*outs, strict=True):
+        for x, y in zip(a, b, strict=True):
+            assert np.array_equal(x, y)
+
+
+BAD_SINGLE = [4, -1, 2.5, float("nan"), np.float64("inf"), [1, 2], np.array([[1]]), "a", True]
+
+
+@pytest.mark.parametrize("bad", BAD_SINGLE, ids=repr)
+def test_bad_single_actions_raise_argument_errors_and_change_nothing(bad):
+    env = make(room=2, max_steps=20)
+    env.reset(seed=0)
+    env.step(0)
+    with pytest.raises(aemrs.ArgumentError, match="action") as e:
+        env.step(bad)
+    assert isinstance(e.value, aemrs.AemrsError) and isinstance(e.value, ValueError)
+    # the episode goes on as if the bad call had not happened
+    reference = make(room=2, max_steps=20)
+    reference.reset(seed=0)
+    reference.step(0)
+    same([env.step(1)], [reference.step(1)])
+
+
+@pytest.mark.parametrize(
+    ("bad", "message"),
+    [
+        (np.array([0, 1, 4]), r"actions\[2\] is 4, expected 0, 1, 2 or 3"),
+        (np.array([0, -1, 0]), r"actions\[1\] is -1"),
+        (np.array([0.0, np.nan, 0.0]), r"actions\[1\] is NaN"),
+        (np.array([0.5, 0, 0]), r"actions\[0\] is 0.5"),
+        (np.array([0, 1]), r"one action per environment \(3\), got 2"),
+        (np.zeros((3, 1), dtype=np.int64), r"1-dimensional"),
+        (np.array(["a", "b", "c"]), r"integers"),
+        (np.array([2**63, 0, 0], dtype=np.uint64), r"actions\[0\] is 9223372036854775808"),
+    ],
+)
+def test_bad_vector_actions_raise_argument_errors(bad, message):
+    envs = make_vec(3, room=2, max_steps=20)
+    envs.reset(seed=0)
+    with pytest.raises(aemrs.ArgumentError, match=message):
+        envs.step(bad)
+    # whole floats and other integer dtypes are actions too
+    envs.step(np.array([0.0, 1.0, 2.0]))
+    envs.step(np.array([3, 0, 1], dtype=np.uint8))
+
+
+def test_the_core_batch_refuses_bad_setups():
+    room = aemrs.Room.bundled(1)
+    with pytest.raises(aemrs.ArgumentError, match="room_index"):
+        Batch([room], [0, 1])
+    with pytest.raises(aemrs.ArgumentError, match="fitness"):
+        Batch([room], [0, 0], fitness=["centre"])
+    with pytest.raises(aemrs.ArgumentError, match="steps"):
+        Batch([room], [0], steps=0)
+    b = Batch([room, aemrs.Room.bundled(2)], [0, 1], fitness=["centre", "footprint"])
+    assert len(b) == 2 and list(b.max_zones) == [1001, aemrs.Room.bundled(2).max_zones]
+    with pytest.raises(aemrs.ArgumentError, match="has not been reset"):
+        b.step([0, 0])
+    with pytest.raises(aemrs.ArgumentError, match="cannot reset environment -1"):
+        b.reset([(-1, 0, 0)])
+    obs, reward, *_ = b.reset([(0, 1, 0), (1, 1, 0)])
+    assert obs.shape == (2, 8) and obs.dtype == np.float32 and (reward == 0).all()
+
+
+def test_render_draws_room_zones_path_and_robot():
+    env = make(room=6, max_steps=200, render_mode="rgb_array")
+    with pytest.raises(gymnasium.error.ResetNeeded):
+        env.unwrapped.render()
+    env.reset(seed=2)
+    for a in actions(200, seed=2):
+        env.step(a)
+    frame = env.render()
+    assert frame.shape == (400, 400, 3) and frame.dtype == np.uint8
+    colours = {tuple(c) for c in frame.reshape(-1, 3)}
+    for colour in (aemrs.gym._VISITED, aemrs.gym._WALL, aemrs.gym._PATH, aemrs.gym._ROBOT):
+        assert colour in colours
+    # the visited area in the frame matches the zone map's share of visited zones
+    visited = (env.unwrapped.zone_map() == 1).mean()
+    blue = (frame == aemrs.gym._VISITED).all(axis=2).mean()
+    assert 0.5 * visited < blue <= visited
+    assert make(room=6).unwrapped.render() is None
+
+
+def test_docs_gym_examples_run():
+    doc = (ROOT / "docs" / "gym.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", doc, flags=re.S)
+    assert len(blocks) == 3
+    for code in blocks:
+        exec(compile(code, "docs/gym.md", "exec"), {"__name__": "docs"})
