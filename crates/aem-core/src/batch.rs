@@ -22,10 +22,9 @@ use crate::rollout::{EpisodeState, Outcome, RolloutOptions};
 use crate::room::Room;
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
-use rayon::prelude::*;
 use std::sync::Arc;
 
-/// Robots per rayon task: below twice this a step runs on the calling thread.
+/// Fewest robots per thread: a batch of fewer than twice this steps on the calling thread.
 const PER_TASK: usize = 32;
 
 /// How one robot of a batch runs its episodes.
@@ -126,6 +125,25 @@ impl Slot {
     fn ended(&self) -> bool {
         self.out.terminated || self.out.truncated
     }
+}
+
+/// A run of consecutive robots, their commands and how stepping them went.
+type Part<'a> = (&'a mut [Slot], &'a [Option<Command>], Result<()>);
+
+/// Hands every part of `rest` to the pool of `scope` and works on `first` meanwhile.
+fn spread<'s, 'p, W>(
+    scope: &rayon::Scope<'s>,
+    first: &mut Part<'p>,
+    rest: &'s mut [Part<'p>],
+    work: &'s W,
+) where
+    W: Fn(&mut Part<'p>) + Sync,
+    'p: 's,
+{
+    for part in rest.iter_mut() {
+        scope.spawn(move |_| work(part));
+    }
+    work(first);
 }
 
 /// N robots stepped together (see the module doc).
@@ -279,26 +297,40 @@ impl Batch {
     }
 
     /// Carries out the commands (`None`: leave the robot alone), in parallel for large N.
+    ///
+    /// The robots are cut into one run of consecutive robots per thread; the calling thread
+    /// steps the first run itself while the pool steps the others, so that a step costs
+    /// one thread wake-up, not the two of handing all the work to the pool.
     fn run(&mut self, commands: &[Option<Command>]) -> Result<()> {
         let rooms = &self.rooms;
         let one = |(slot, c): (&mut Slot, &Option<Command>)| match c {
             Some(c) => slot.run(&rooms[slot.spec.room], *c),
             None => Ok(()),
         };
-        if self.slots.len() < 2 * PER_TASK {
+        let threads = self.pool.as_ref().map_or_else(
+            rayon::current_num_threads,
+            rayon::ThreadPool::current_num_threads,
+        );
+        let size = self.slots.len().div_ceil(threads).max(PER_TASK);
+        if size >= self.slots.len() {
             return self.slots.iter_mut().zip(commands).try_for_each(one);
         }
-        let par = |slots: &mut [Slot]| {
-            slots
-                .par_iter_mut()
-                .zip(commands)
-                .with_min_len(PER_TASK)
-                .try_for_each(one)
+        let mut parts: Vec<Part<'_>> = self
+            .slots
+            .chunks_mut(size)
+            .zip(commands.chunks(size))
+            .map(|(s, c)| (s, c, Ok(())))
+            .collect();
+        let work = |(slots, commands, result): &mut Part<'_>| {
+            *result = slots.iter_mut().zip(commands.iter()).try_for_each(one);
         };
-        match &self.pool {
-            Some(pool) => pool.install(|| par(&mut self.slots)),
-            None => par(&mut self.slots),
+        if let Some((first, rest)) = parts.split_first_mut() {
+            match &self.pool {
+                Some(pool) => pool.in_place_scope(|s| spread(s, first, rest, &work)),
+                None => rayon::in_place_scope(|s| spread(s, first, rest, &work)),
+            }
         }
+        parts.into_iter().try_for_each(|(_, _, r)| r)
     }
 
     /// What the last call told about each robot, in order.
