@@ -7,6 +7,7 @@ abi3 and CI runs the packaging smoke test.
 
 import ast
 import re
+import subprocess
 import sys
 import tomllib
 from pathlib import Path
@@ -66,6 +67,11 @@ def _imports(path):
     return top, nested
 
 
+# modules that exist for an extra and import it at module level: `import aemrs.gym` needs
+# `aemrs[gym]` and says so; `import aemrs` never imports them
+EXTRA_MODULES = {"python/aemrs/gym.py": {"gymnasium"}}
+
+
 def test_every_import_is_a_declared_dependency():
     sources = sorted((ROOT / "python" / "aemrs").rglob("*.py"))
     assert sources
@@ -74,8 +80,10 @@ def test_every_import_is_a_declared_dependency():
         top, nested = _imports(path)
         rel = path.relative_to(ROOT).as_posix()
         undeclared += [f"{rel}: {n}" for n in sorted(top | nested) if n not in REQUIRED | OPTIONAL]
-        # a module-level import of an extra breaks `import aemrs...` without that extra
-        optional_at_import += [f"{rel}: {n}" for n in sorted(top) if n not in REQUIRED]
+        # a module-level import of an extra breaks `import aemrs...` without that extra,
+        # except in the module that is the extra's own entry point (it says what to install)
+        own = EXTRA_MODULES.get(rel, set())
+        optional_at_import += [f"{rel}: {n}" for n in sorted(top) if n not in REQUIRED | own]
     assert undeclared == [], "imported but not in pyproject's dependencies or extras"
     assert optional_at_import == [], "imported at module level but not a required dependency"
 
@@ -115,3 +123,17 @@ def test_ci_runs_the_packaging_smoke_test():
     for step in ("cargo package -p aem-core", "sdist", "build --release", "rooms list",
                  "--rerun out.rrd", "--figures"):  # fmt: skip
         assert step in script, step
+
+
+def test_an_extra_module_names_its_extra_and_aemrs_never_imports_it():
+    code = (
+        "import sys; sys.modules['gymnasium'] = None\n"
+        "import aemrs\n"
+        "assert 'aemrs.gym' not in sys.modules\n"
+        "try:\n"
+        "    import aemrs.gym\n"
+        "except ImportError as e:\n"
+        "    print(e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "pip install 'aemrs[gym]'" in out.stdout

@@ -93,7 +93,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     and the episode's simulator streams ``sim_seed`` and ``index``.
 
     Args:
-        room: a bundled room number (1-6), a room file path or a ``Room``.
+        room: a bundled room number (1 to ``BUNDLED_ROOMS``), a room file path or a ``Room``.
         fitness: ``"footprint"`` or ``"centre"`` (see ``aemrs.FITNESS_RULES``).
         max_steps: episode length, steps.
         noise: whether the sensors are noisy.

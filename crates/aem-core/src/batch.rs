@@ -2,10 +2,11 @@
 //! stream), advanced together by one call per step — the core of the Gymnasium vector
 //! environment (`aemrs.gym`), for controllers that live outside the simulator.
 //!
-//! Each robot runs the step path of [`crate::rollout::simulate`] itself
-//! ([`EpisodeState`]), so stepping robot `i` with a rollout's actions gives that rollout's
+//! Each robot runs the step path of [`crate::rollout::simulate`] itself (its
+//! `EpisodeState`), so stepping robot `i` with a rollout's actions gives that rollout's
 //! poses and zones bit for bit, and choosing its actions with the episode's own readings
-//! and the 8-5-2 network gives [`crate::rollout()`]'s episode (same seed and index).
+//! and the 8-5-2 network gives [`crate::rollout()`]'s episode (same seed and index). With
+//! more than one thread the robots are split into one run per thread.
 //!
 //! Timing of one robot, as Gymnasium has it: [`Batch::step`] with a reset of robot `i`
 //! starts its episode and returns the readings at the start pose (drawing the first
