@@ -24,6 +24,8 @@ use crate::room::Room;
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 /// Fewest robots per thread: a batch of fewer than twice this steps on the calling thread.
 const PER_TASK: usize = 32;
@@ -128,24 +130,45 @@ impl Slot {
     }
 }
 
-/// A run of consecutive robots, their commands and how stepping them went.
-type Part<'a> = (&'a mut [Slot], &'a [Option<Command>], Result<()>);
+/// A run of consecutive robots, their commands, how stepping them went and when it ended.
+struct Part<'a> {
+    slots: &'a mut [Slot],
+    commands: &'a [Option<Command>],
+    result: Result<()>,
+    done: Option<Instant>,
+}
 
-/// Hands every part of `rest` to the pool of `scope` and works on `first` meanwhile.
+/// Hands every part of `rest` to the pool of `scope` and works on `first` meanwhile;
+/// `pending` counts the parts still running.
 fn spread<'s, 'p, W>(
     scope: &rayon::Scope<'s>,
     first: &mut Part<'p>,
     rest: &'s mut [Part<'p>],
     work: &'s W,
+    pending: &'s AtomicUsize,
 ) where
     W: Fn(&mut Part<'p>) + Sync,
     'p: 's,
 {
+    pending.store(rest.len(), Ordering::Relaxed);
     for part in rest.iter_mut() {
-        scope.spawn(move |_| work(part));
+        scope.spawn(move |_| {
+            work(part);
+            pending.fetch_sub(1, Ordering::Release);
+        });
     }
     work(first);
+    // the other runs end within microseconds of this one: waiting for them here, rather
+    // than asleep at the end of the scope, saves the calling thread a wake-up; yielding,
+    // not spinning, so that a pool thread woken on this core can run
+    let since = Instant::now();
+    while pending.load(Ordering::Acquire) > 0 && since.elapsed() < SPIN {
+        std::thread::yield_now();
+    }
 }
+
+/// Longest the calling thread spins for the other threads' runs before it blocks.
+const SPIN: Duration = Duration::from_micros(500);
 
 /// N robots stepped together (see the module doc).
 #[derive(Debug)]
@@ -153,6 +176,9 @@ pub struct Batch {
     rooms: Vec<Arc<Room>>,
     slots: Vec<Slot>,
     pool: Option<rayon::ThreadPool>,
+    /// Robots the calling thread steps itself when the pool shares the work (adapted to
+    /// how late the pool's threads start).
+    lead: Option<f64>,
 }
 
 impl Batch {
@@ -200,7 +226,12 @@ impl Batch {
                     })?,
             ),
         };
-        Ok(Batch { rooms, slots, pool })
+        Ok(Batch {
+            rooms,
+            slots,
+            pool,
+            lead: None,
+        })
     }
 
     /// Number of robots.
@@ -312,26 +343,54 @@ impl Batch {
             rayon::current_num_threads,
             rayon::ThreadPool::current_num_threads,
         );
-        let size = self.slots.len().div_ceil(threads).max(PER_TASK);
-        if size >= self.slots.len() {
+        let n = self.slots.len();
+        if threads == 1 || n < 2 * PER_TASK {
             return self.slots.iter_mut().zip(commands).try_for_each(one);
         }
-        let mut parts: Vec<Part<'_>> = self
-            .slots
-            .chunks_mut(size)
-            .zip(commands.chunks(size))
-            .map(|(s, c)| (s, c, Ok(())))
+        // the caller's run is `lead` robots, the pool's runs share the rest
+        let others = threads.min(n / PER_TASK) - 1;
+        let lead = (self.lead.unwrap_or(n as f64 / (others + 1) as f64) as usize)
+            .clamp(PER_TASK.min(n), n - others);
+        let (head, tail) = self.slots.split_at_mut(lead);
+        let (head_commands, tail_commands) = commands.split_at(lead);
+        let size = tail.len().div_ceil(others);
+        let mut parts: Vec<Part<'_>> = std::iter::once((head, head_commands))
+            .chain(tail.chunks_mut(size).zip(tail_commands.chunks(size)))
+            .map(|(slots, commands)| Part {
+                slots,
+                commands,
+                result: Ok(()),
+                done: None,
+            })
             .collect();
-        let work = |(slots, commands, result): &mut Part<'_>| {
-            *result = slots.iter_mut().zip(commands.iter()).try_for_each(one);
+        let work = |part: &mut Part<'_>| {
+            part.result = part
+                .slots
+                .iter_mut()
+                .zip(part.commands.iter())
+                .try_for_each(one);
+            part.done = Some(Instant::now());
         };
+        let pending = AtomicUsize::new(0);
+        let start = Instant::now();
         if let Some((first, rest)) = parts.split_first_mut() {
+            let (work, pending) = (&work, &pending);
             match &self.pool {
-                Some(pool) => pool.in_place_scope(|s| spread(s, first, rest, &work)),
-                None => rayon::in_place_scope(|s| spread(s, first, rest, &work)),
+                Some(pool) => pool.in_place_scope(|s| spread(s, first, rest, work, pending)),
+                None => rayon::in_place_scope(|s| spread(s, first, rest, work, pending)),
             }
         }
-        parts.into_iter().try_for_each(|(_, _, r)| r)
+        // move robots between the caller and the pool so that they end together next time:
+        // the pool's threads start late by a wake-up; which thread steps a robot changes
+        // nothing in its episode
+        let took = |p: &Part<'_>| p.done.map_or(0.0, |d| (d - start).as_secs_f64());
+        let mine = took(&parts[0]);
+        let theirs = parts[1..].iter().map(took).fold(0.0, f64::max);
+        if mine > 0.0 {
+            let moved = 0.25 * lead as f64 * (theirs - mine) / mine;
+            self.lead = Some((lead as f64 + moved).clamp(1.0, n as f64));
+        }
+        parts.into_iter().try_for_each(|p| p.result)
     }
 
     /// What the last call told about each robot, in order.
