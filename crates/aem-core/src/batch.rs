@@ -5,8 +5,10 @@
 //! Each robot runs the step path of [`crate::rollout::simulate`] itself (its
 //! `EpisodeState`), so stepping robot `i` with a rollout's actions gives that rollout's
 //! poses and zones bit for bit, and choosing its actions with the episode's own readings
-//! and the 8-5-2 network gives [`crate::rollout()`]'s episode (same seed and index). With
-//! more than one thread the robots are split into one run per thread.
+//! and the 8-5-2 network gives [`crate::rollout()`]'s episode (same seed and index). Its
+//! readings are always computed (they are the observation), so the rollout's shortcut for
+//! a controller that proves its action without them does not apply. With more than one
+//! thread the robots are split into one run per thread.
 //!
 //! Timing of one robot, as Gymnasium has it: [`Batch::step`] with a reset of robot `i`
 //! starts its episode and returns the readings at the start pose (drawing the first
