@@ -3,7 +3,7 @@
 Populations of P = 200: random genomes uniform in [-1, 1] (a first generation) and the
 evolved last populations of ``aemrs train --case 1`` and ``--case 2`` (seed 0, saved in
 ``bench/data/``); rooms 1, 4 and 6; 1000 steps, noise on; 1 and 2 threads. Each figure is
-the median of ``--repeat`` timed calls (each with its own seed), with the spread (min–max).
+the median of ``--repeat`` timed calls (each with its own seed), with the spread (min-max).
 The numpy reference (``step_numpy.bench(N, steps, reps, dtype)``, a vectorised step of a
 Khepera-like model, not the aemrs model) runs in the same process, and every figure is also
 given as a multiple of it.
@@ -85,9 +85,9 @@ def wall(cmd: list[str], runs: int) -> list[float]:
 
 
 def spread(values: list[float], scale: float, fmt: str) -> str:
-    """``median (min–max)`` of ``values / scale``."""
+    """``median (min-max)`` of ``values / scale``."""
     v = [x / scale for x in values]
-    return f"{statistics.median(v):{fmt}} ({min(v):{fmt}}–{max(v):{fmt}})"
+    return f"{statistics.median(v):{fmt}} ({min(v):{fmt}}-{max(v):{fmt}})"
 
 
 def main() -> None:
@@ -154,7 +154,7 @@ def main() -> None:
         body = (
             f"`{speedmd.command()}`: aemrs {aemrs.__version__} (model version "
             f"{aemrs._core.MODEL_VERSION}), {machine}; P = {args.population}, {STEPS} steps, noise "
-            f"on; median (min–max) of {args.repeat} calls.\n\n" + speedmd.table(rows)
+            f"on; median (min-max) of {args.repeat} calls.\n\n" + speedmd.table(rows)
         )
         speedmd.write_section(path, "bench_evaluate.py", body)
         print(f"wrote {path}")

@@ -24,7 +24,7 @@ pub trait Controller {
     /// The action [`Controller::act`] takes for *every* reading between `lo` and `hi`
     /// (per input) without drawing from its stream or changing state, if the controller
     /// can prove one; `None` (the default) when it cannot. A rollout that records no
-    /// readings uses it to skip the readings of a robot standing still ([`crate::rollout`]).
+    /// readings uses it to skip the readings of a robot standing still ([`mod@crate::rollout`]).
     fn act_in_box(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> Option<Action> {
         None
     }
