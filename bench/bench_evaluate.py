@@ -73,14 +73,16 @@ def numpy_reference(path: Path, n: int, repeat: int) -> float | None:
     return float(statistics.median(vals))
 
 
-def wall(cmd: list[str], runs: int) -> list[float]:
-    """Wall seconds of ``runs`` runs of ``cmd`` (each in a fresh temporary directory)."""
+def wall(cmd: list[str], runs: int, *, warm_up: bool = True) -> list[float]:
+    """Wall seconds of ``runs`` runs of ``cmd`` (each in a fresh temporary directory), after
+    one untimed run with ``warm_up`` (the first after an install reads its files from disk)."""
     out = []
-    for _ in range(runs):
+    for k in range(runs + int(warm_up)):
         with tempfile.TemporaryDirectory() as tmp:
             t = time.perf_counter()
             subprocess.run([*cmd], cwd=tmp, check=True, capture_output=True)
-            out.append(time.perf_counter() - t)
+            if k or not warm_up:
+                out.append(time.perf_counter() - t)
     return out
 
 
@@ -144,7 +146,7 @@ def main() -> None:
     if args.reproduce:
         for reading in ("footprint", "centre"):
             cmd = [*exe, "reproduce", "--seeds", "10", "--fitness", reading, "--quiet"]
-            figure = f"{wall(cmd, 1)[0]:.1f} s"
+            figure = f"{wall(cmd, 1, warm_up=False)[0]:.1f} s"
             print(f"`aemrs reproduce --seeds 10 --fitness {reading}`: {figure}")
             rows.append((f"`aemrs reproduce --seeds 10 --fitness {reading}`, wall", figure))
     for path in args.markdown:

@@ -440,6 +440,36 @@ def train(
         raise TrainInterrupted(out, state.saved if out is not None else 0) from None
 
 
+class _Streams:
+    """Each generation's evaluation seeds and GA generator, derived a block ahead.
+
+    The same streams, but derived in a tight loop rather than each right after the
+    simulator ran, when numpy's code and data are out of the caches (~0.17 ms a generation,
+    2 % of one).
+    """
+
+    BLOCK = 64
+
+    def __init__(self, seed: int, trials: int) -> None:
+        self.seed, self.trials = seed, trials
+        self.start = -1
+        self.block: list[tuple[tuple[int, ...], np.random.Generator]] = []
+
+    def of(self, g: int) -> tuple[tuple[int, ...], np.random.Generator]:
+        """Generation ``g``'s ``derive(seed, EVAL, g, t)`` per trial, ``generator(seed, GA, g)``."""
+        if not self.start <= g < self.start + len(self.block):
+            trials = range(self.trials)
+            self.start = g
+            self.block = [
+                (
+                    tuple(seeding.derive(self.seed, seeding.EVAL, h, t) for t in trials),
+                    seeding.generator(self.seed, seeding.GA, h),
+                )
+                for h in range(g, g + self.BLOCK)
+            ]
+        return self.block[g - self.start]
+
+
 def _evolve(
     config: TrainConfig,
     state: _State,
@@ -451,6 +481,7 @@ def _evolve(
 ) -> None:
     room = None
     last_save = time.monotonic()
+    streams = _Streams(config.seed, config.trials)
     current_stage = -1
     total = config.generations
     for g in range(state.next_generation, total):
@@ -464,7 +495,7 @@ def _evolve(
             current_stage = stage
             for cb in cbs:
                 cb.on_room(stage, room, spec.label, g)
-        seeds = tuple(seeding.derive(config.seed, seeding.EVAL, g, t) for t in range(config.trials))
+        seeds, ga_rng = streams.of(g)
         fit = np.zeros(config.ga.population)
         for s in seeds:
             fit += _core.evaluate(
@@ -478,8 +509,7 @@ def _evolve(
         state.last_best = (float(fit[b]), g, best_genome)
         evaluated = state.population
         if g + 1 < total:
-            rng = seeding.generator(config.seed, seeding.GA, g)
-            state.population = ga.next_generation(evaluated, fit, rng, config.ga)
+            state.population = ga.next_generation(evaluated, fit, ga_rng, config.ga)
         seconds = time.perf_counter() - t0
         row = {
             "generation": g,
