@@ -20,7 +20,6 @@ Run: ``python bench/bench_evaluate.py --end-to-end --markdown docs/speed.md --ma
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import platform
 import statistics
@@ -31,13 +30,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from reference import DEFAULT_PATH, numpy_reference
 
 import aemrs
 
 HERE = Path(__file__).resolve().parent
 ROOMS = (1, 4, 6)
 STEPS = 1000
-DEFAULT_REFERENCE = HERE.parent.parent / "shared" / "peers" / "step_numpy.py"
 
 
 def populations(p: int) -> dict[str, np.ndarray]:
@@ -59,18 +58,6 @@ def rates(genomes: np.ndarray, room: aemrs.Room, threads: int, repeat: int) -> l
         aemrs.evaluate(genomes, room, seed=r + 1, threads=threads)
         out.append(genomes.shape[0] * STEPS / (time.perf_counter() - t))
     return out
-
-
-def numpy_reference(path: Path, n: int, repeat: int) -> float | None:
-    """Median robot-steps/s of the numpy reference (None when its file is not there)."""
-    if not path.is_file():
-        return None
-    spec = importlib.util.spec_from_file_location("step_numpy", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    vals, _ = module.bench(n, 200, repeat, np.float64)
-    return float(statistics.median(vals))
 
 
 def wall(cmd: list[str], runs: int, *, warm_up: bool = True) -> list[float]:
@@ -96,7 +83,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=9, help="timed calls per figure")
     parser.add_argument("--population", type=int, default=200)
-    parser.add_argument("--reference", type=Path, default=DEFAULT_REFERENCE,
+    parser.add_argument("--reference", type=Path, default=DEFAULT_PATH,
                         help="the numpy reference, step_numpy.py")  # fmt: skip
     parser.add_argument("--end-to-end", action="store_true",
                         help="also time aemrs train --case 1 and aemrs rooms list")  # fmt: skip
@@ -115,7 +102,7 @@ def main() -> None:
             for threads in (1, 2):
                 measured[(name, n, threads)] = rates(genomes, room, threads, args.repeat)
     # the reference last: numpy's BLAS threads may spin for a while after it, on our cores
-    ref = numpy_reference(args.reference, args.population, 3)
+    ref = numpy_reference(args.reference, args.population, 200, 3)
     ref_text = f"{ref / 1e3:.0f} k robot-steps/s" if ref else "not found"
     print(f"numpy reference ({args.reference}): {ref_text}")
     rows: list[tuple[str, str]] = []

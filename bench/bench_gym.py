@@ -16,7 +16,6 @@ Run: ``python bench/bench_gym.py``.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import platform
 import statistics
@@ -25,12 +24,13 @@ from pathlib import Path
 
 import gymnasium
 import numpy as np
+from reference import DEFAULT_PATH, numpy_reference
 
 import aemrs
 import aemrs.gym
 from aemrs._core import Batch
 
-NUMPY_REF = Path("/work/shared/peers/step_numpy.py")
+NUMPY_REF = DEFAULT_PATH
 
 
 def vector_rate(n: int, threads: int, room: int, steps: int, repeat: int) -> float:
@@ -80,17 +80,6 @@ def single_env(room: int, steps: int, repeat: int) -> dict[str, float]:
     for name, env in (("env.unwrapped.step", wrapped.unwrapped), ("gymnasium.make env", wrapped)):
         out[name] = per_step_us(env.step, actions, lambda r, e=env: e.reset(seed=r), repeat)
     return out
-
-
-def numpy_reference(path: Path, n: int, steps: int, repeat: int) -> float | None:
-    if not path.exists():
-        return None
-    spec = importlib.util.spec_from_file_location("step_numpy", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    vals, _ = module.bench(n, steps, repeat, np.float64)
-    return statistics.median(vals)
 
 
 def main() -> None:
