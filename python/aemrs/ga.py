@@ -73,10 +73,8 @@ def mutate(
     init_range: float = 1.0,
 ) -> npt.NDArray[np.float64]:
     """Replace each gene with probability ``rate`` by a new uniform value (a new array)."""
-    mask = rng.random(genomes.shape) < rate
-    fresh = rng.uniform(-init_range, init_range, size=int(mask.sum()))
     out = genomes.copy()
-    out[mask] = fresh
+    _mutate_in_place(rng, out, rate, init_range)
     return out
 
 
@@ -116,14 +114,21 @@ def next_generation(
     keys = rng.random((e, rest.size))
     chosen = np.argpartition(keys, k - 1, axis=1)[:, :k] if k else np.zeros((e, 0), np.intp)
     partner_idx = rest[chosen].reshape(-1)
-    children = crossover(rng, np.repeat(elites, k, axis=0), pop[partner_idx], config.crossover)
-    randoms = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
-    fresh = mutate(
-        rng,
-        np.concatenate([children, randoms]),
-        config.mutation_rate,
-        init_range=config.init_range,
-    )
-    if config.n_kept:
-        return np.concatenate([elites, fresh])
-    return fresh
+    # the next population is written in place: kept elites, then children, then randoms
+    out = np.empty((config.population, genes))
+    kept = config.n_kept
+    out[:kept] = elites[:kept]
+    fresh = out[kept:]
+    n = e * k
+    fresh[:n] = crossover(rng, np.repeat(elites, k, axis=0), pop[partner_idx], config.crossover)
+    fresh[n:] = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
+    _mutate_in_place(rng, fresh, config.mutation_rate, config.init_range)
+    return out
+
+
+def _mutate_in_place(
+    rng: np.random.Generator, genomes: npt.NDArray[np.float64], rate: float, init_range: float
+) -> None:
+    """``mutate`` writing into ``genomes``: the mask's draws, then one value per masked gene."""
+    mask = rng.random(genomes.shape) < rate
+    genomes[mask] = rng.uniform(-init_range, init_range, size=int(np.count_nonzero(mask)))
