@@ -9,6 +9,7 @@ from click.testing import CliRunner
 import aemrs
 from aemrs import runs
 from aemrs.cli import cli
+from clirun import fails
 
 SMALL = [
     "--population", "24", "--elites", "2", "--partners", "5", "--steps", "120",
@@ -20,17 +21,6 @@ def run(*args, ok=True):
     result = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
     if ok:
         assert result.exit_code == 0, result.output
-    return result
-
-
-def fails(*args, message):
-    """A user error: exit 2, one ``Error:`` line naming the problem, no traceback."""
-    result = run(*args, ok=False)
-    assert result.exit_code == 2, result.output
-    assert "Traceback" not in result.output
-    errors = [ln for ln in result.stderr.splitlines() if ln.startswith("Error:")]
-    assert len(errors) == 1, result.stderr
-    assert message in errors[0], errors[0]
     return result
 
 

@@ -7,12 +7,11 @@ import re
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy import stats
 
 import aemrs
 from aemrs import cmaes, runs
-from aemrs.cli import cli
+from clirun import fails, invoke
 
 pytest.importorskip("cma")
 pytest.importorskip("matplotlib")
@@ -22,19 +21,6 @@ TINY = [
     "--partners", "3", "--generations", "2", "--steps", "60", "--test-trials", "2",
     "--cma-episodes", "144", "--cma-popsize", "8", "--quiet",
 ]  # fmt: skip
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-
-
-def fails(*args, message):
-    res = invoke(*args)
-    assert res.exit_code == 2, res.output
-    assert "Traceback" not in res.output
-    errors = [ln for ln in res.stderr.splitlines() if ln.startswith("Error:")]
-    assert len(errors) == 1 and message in errors[0], res.stderr
-    return res
 
 
 @pytest.fixture(scope="module")

@@ -15,12 +15,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 from aemrs import _core, runs, sweep
-from aemrs.cli import cli
 from aemrs.config import build_config
 from aemrs.executors import LocalExecutor
+from clirun import fails, invoke
 
 TINY = [
     "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
@@ -29,23 +28,10 @@ TINY = [
 GRID = ["--case", "1", "--case", "2", "--seeds", "2", "--grid", "crossover=uniform,one-point"]
 
 
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-
-
 def ok(*args):
     res = invoke(*args)
     assert res.exit_code == 0, res.output
     return res
-
-
-def fails(*args, message):
-    res = invoke(*args)
-    assert res.exit_code == 2, res.output
-    assert "Traceback" not in res.output
-    errors = [ln for ln in res.stderr.splitlines() if ln.startswith("Error:")]
-    assert len(errors) == 1 and message in errors[0], res.stderr
-    return errors[0]
 
 
 def without_timings(path):
