@@ -225,8 +225,9 @@ def evaluate(
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
     ``evaluate(G, room, seed=s)[i] == rollout(G[i], room, seed=s, index=i).fitness``
-    bit for bit, whatever ``threads`` is. Ctrl-C stops a running call within about 50 ms
-    plus one episode and raises ``KeyboardInterrupt``.
+    bit for bit, whatever ``threads`` is (``None``: one per core; the calling thread is
+    one of them). Ctrl-C stops a running call within about 50 ms plus one episode and
+    raises ``KeyboardInterrupt``.
     """
 
 _StepArrays: TypeAlias = tuple[

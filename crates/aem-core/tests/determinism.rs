@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used)]
 
 use aem_core::{
-    Baseline, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, rng::Stream, rng::StreamRng,
-    rollout,
+    Baseline, Error, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, evaluate_interruptible,
+    rng::Stream, rng::StreamRng, rollout,
 };
 
 fn population(p: usize, seed: u64) -> Vec<f64> {
@@ -92,4 +92,42 @@ fn bad_genomes_and_options_are_errors_not_panics() {
         ..opts
     };
     assert!(evaluate(&room, &[0.0; GENOME_SIZE], &huge, None).is_err());
+}
+
+#[test]
+fn an_interrupt_stops_a_long_evaluation_on_any_number_of_threads() {
+    // a few seconds of work: the calling thread asks after `POLL` and the call ends
+    // cancelled; a call shorter than `POLL` never asks
+    let room = Room::bundled(1).unwrap();
+    let g = population(400, 8);
+    let long = RolloutOptions {
+        steps: 20_000,
+        ..RolloutOptions::default()
+    };
+    for threads in [Some(1), Some(2), Some(3)] {
+        let mut asked = 0;
+        let r = evaluate_interruptible(&room, &g, &long, threads, &mut || {
+            asked += 1;
+            true
+        });
+        assert!(
+            matches!(r, Err(Error::Cancelled)),
+            "threads {threads:?}: {r:?}"
+        );
+        assert_eq!(asked, 1, "threads {threads:?}");
+    }
+    let short = RolloutOptions {
+        steps: 20,
+        ..RolloutOptions::default()
+    };
+    let mut asked = 0;
+    let fit = evaluate_interruptible(&room, &g[..2 * GENOME_SIZE], &short, Some(2), &mut || {
+        asked += 1;
+        true
+    });
+    assert_eq!(
+        fit.unwrap(),
+        evaluate(&room, &g[..2 * GENOME_SIZE], &short, Some(1)).unwrap()
+    );
+    assert_eq!(asked, 0);
 }

@@ -3,13 +3,10 @@
 
 use aem_core as core;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, mpsc};
-use std::time::Duration;
+use std::sync::Arc;
 
 mod errors;
 use errors::{argument_error, genome_error, to_py};
@@ -278,39 +275,6 @@ fn genome_rows(
     Ok(data)
 }
 
-/// Runs `f` with the GIL released on a helper thread while this thread checks for Ctrl-C
-/// every 50 ms; on a signal, `f`'s cancel flag is set and the signal's exception returned.
-fn detach_interruptible<T: Send>(
-    py: Python<'_>,
-    f: impl FnOnce(&AtomicBool) -> core::Result<T> + Send,
-) -> PyResult<T> {
-    let outcome = py.detach(move || {
-        let cancel = AtomicBool::new(false);
-        let (done, result) = mpsc::channel();
-        std::thread::scope(|s| {
-            let cancel = &cancel;
-            s.spawn(move || {
-                let _ = done.send(f(cancel));
-            });
-            loop {
-                match result.recv_timeout(Duration::from_millis(50)) {
-                    Ok(r) => return Ok(r),
-                    Err(mpsc::RecvTimeoutError::Disconnected) => {
-                        return Err(PyRuntimeError::new_err("evaluation thread failed"));
-                    }
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if let Err(e) = Python::attach(|py| py.check_signals()) {
-                            cancel.store(true, Ordering::Relaxed);
-                            return Err(e);
-                        }
-                    }
-                }
-            }
-        })
-    })?;
-    outcome.map_err(to_py)
-}
-
 /// An integer argument of the core's type `T` (unsigned), converted without range checks
 /// of its own (the core checks steps and threads): else an `ArgumentError` naming it.
 fn uint<T: TryFrom<i128>>(obj: Borrowed<'_, '_, PyAny>, name: &str) -> PyResult<T> {
@@ -534,11 +498,20 @@ fn evaluate<'py>(
         fitness,
     })?;
     let threads = threads.map(|t| t.0);
-    let r = Arc::clone(&room.inner);
-    let fit = detach_interruptible(py, move |cancel| {
-        core::evaluate_cancellable(&r, &g, &opts, threads, cancel)
-    })?;
-    Ok(PyArray1::from_vec(py, fit).into_any())
+    // the calling thread evaluates too, and asks Python for Ctrl-C every `core::POLL`
+    let mut signal = None;
+    let fit = py.detach(|| {
+        core::evaluate_interruptible(&room.inner, &g, &opts, threads, &mut || {
+            if signal.is_none() {
+                signal = Python::attach(|py| py.check_signals()).err();
+            }
+            signal.is_some()
+        })
+    });
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    Ok(PyArray1::from_vec(py, fit.map_err(to_py)?).into_any())
 }
 
 /// The action of each environment of a batch step: a 1-D array of whole numbers (any
