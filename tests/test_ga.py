@@ -192,3 +192,29 @@ def test_no_partners_means_no_children():
     new = ga.next_generation(pop, fit, np.random.default_rng(0), cfg)
     np.testing.assert_array_equal(new[:2], pop[np.argsort(-fit)[:2]])
     assert not any(any(_origin(row, pop)) for row in new[2:])
+
+
+@pytest.mark.parametrize("n", [200, 600])
+def test_partner_order_is_key_order_not_numpys_selection_order(n, monkeypatch):
+    # each elite's k partners are the rest's k smallest keys in key order (ties by
+    # position). The step used argpartition, whose order within the k is the CPU's: its
+    # SIMD path (this machine's float64) sorts them, its scalar path (other CPUs; here
+    # long doubles) does not, and the children differed. With the scalar path forced:
+    original = np.argpartition
+    monkeypatch.setattr(
+        np,
+        "argpartition",
+        lambda a, *args, **kw: original(np.asarray(a, np.longdouble), *args, **kw),
+    )
+    pop, fit = _evaluated(11, n=n)
+    order = np.argsort(-fit, kind="stable")
+    cfg = GAConfig(population=n, mutation_rate=0.0, crossover="one-point")
+    new = ga.next_generation(pop, fit, np.random.default_rng(4), cfg)
+    keys = np.random.default_rng(4).random((10, n - 10))  # the step's first draw
+    for e in range(10):
+        smallest = sorted(range(n - 10), key=lambda j: (keys[e, j], j))[:10]
+        expected = [order[10 + j] for j in smallest]
+        # the last gene of a one-point child is its partner's
+        tails = new[10 + 10 * e : 20 + 10 * e, -1]
+        got = [int(np.flatnonzero(pop[:, -1] == t)[0]) for t in tails]
+        assert got == expected, f"elite {e}"

@@ -25,7 +25,14 @@ import numpy.typing as npt
 from aemrs import _core
 from aemrs.config import GAConfig
 
-__all__ = ["crossover", "mutate", "next_generation", "random_population", "rank"]
+__all__ = [
+    "breed",
+    "crossover",
+    "mutate",
+    "next_generation",
+    "random_population",
+    "rank",
+]
 
 GENOME_SIZE: int = _core.GENOME_SIZE
 
@@ -54,15 +61,17 @@ def crossover(
     ``uniform``: each gene from either parent with p = 1/2; ``one-point``:
     ``first[:c]`` then ``second[c:]``, the cut ``c`` uniform in 1..genes-1.
     """
-    n, genes = first.shape
+    return np.where(_take_first(rng, *first.shape, kind), first, second)
+
+
+def _take_first(rng: np.random.Generator, n: int, genes: int, kind: str) -> npt.NDArray[np.bool_]:
+    """``crossover``'s draws: where each of ``n`` children takes its first parent's gene."""
     if kind == "uniform":
-        take_first = rng.random((n, genes)) < 0.5
-    elif kind == "one-point":
+        return rng.random((n, genes)) < 0.5
+    if kind == "one-point":
         cuts = rng.integers(1, genes, size=n) if genes > 1 else np.zeros(n, dtype=np.int64)
-        take_first = np.arange(genes)[None, :] < cuts[:, None]
-    else:
-        raise ValueError(f"crossover: unknown kind {kind!r}")
-    return np.where(take_first, first, second)
+        return np.arange(genes)[None, :] < cuts[:, None]
+    raise ValueError(f"crossover: unknown kind {kind!r}")
 
 
 def mutate(
@@ -104,23 +113,36 @@ def next_generation(
         )
     if fit.shape != (pop.shape[0],):
         raise ValueError(f"fitness: expected shape ({pop.shape[0]},), got {fit.shape}")
-    genes = pop.shape[1]
-    order = rank(fit)
-    e, k = config.elites, config.partners
-    elites = pop[order[:e]]
-    rest = order[e:]
+    return breed(pop, rank(fit), rng, config)
+
+
+def breed(
+    population: npt.NDArray[np.float64],
+    order: npt.NDArray[np.intp],
+    rng: np.random.Generator,
+    config: GAConfig,
+) -> npt.NDArray[np.float64]:
+    """``next_generation`` given the ranking ``order = rank(fitness)``, without its checks.
+
+    (``train`` ranks once, for its statistics and for this step.)
+    """
+    p, genes = population.shape
+    e, k, kept = config.elites, config.partners, config.n_kept
+    n = e * k
+    elites = population[order[:e]]
     # K distinct partners per elite: the rest's K smallest of fresh uniform keys (a uniform
-    # random K-subset; argpartition's order within it is fixed, so the step is deterministic).
-    keys = rng.random((e, rest.size))
-    chosen = np.argpartition(keys, k - 1, axis=1)[:, :k] if k else np.zeros((e, 0), np.intp)
-    partner_idx = rest[chosen].reshape(-1)
+    # random K-subset), in the order of their keys. The stable sort makes that order the
+    # same everywhere: argpartition's order within the K depends on the CPU (its SIMD and
+    # scalar paths differ in 99 % of draws), and so did the children.
+    keys = rng.random((e, p - e))
+    partners = order[e + np.argsort(keys, axis=1, kind="stable")[:, :k]]
     # the next population is written in place: kept elites, then children, then randoms
-    out = np.empty((config.population, genes))
-    kept = config.n_kept
+    out = np.empty((p, genes))
     out[:kept] = elites[:kept]
     fresh = out[kept:]
-    n = e * k
-    fresh[:n] = crossover(rng, np.repeat(elites, k, axis=0), pop[partner_idx], config.crossover)
+    take_first = _take_first(rng, n, genes, config.crossover).reshape(e, k, genes)
+    mates = population[partners.reshape(-1)].reshape(e, k, genes)
+    fresh[:n] = np.where(take_first, elites[:, None, :], mates).reshape(n, genes)
     fresh[n:] = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
     _mutate_in_place(rng, fresh, config.mutation_rate, config.init_range)
     return out

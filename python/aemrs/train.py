@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from aemrs import _core, ga, runs, seeding
 from aemrs.callbacks import GenerationRecord, TrainCallback
@@ -496,27 +497,25 @@ def _evolve(
             for cb in cbs:
                 cb.on_room(stage, room, spec.label, g)
         seeds, ga_rng = streams.of(g)
-        fit = np.zeros(config.ga.population)
-        for s in seeds:
-            fit += _core.evaluate(
-                state.population, room, seed=s, threads=threads, **config.episode_kwargs
-            )
-        fit /= config.trials
-        b = int(np.argmax(fit))
+        fit = _fitness(state.population, room, seeds, threads, config)
+        # one ranking for the statistics and the GA step; order[0] is argmax's (first) best
+        order = ga.rank(fit)
+        b = int(order[0])
+        best = float(fit[b])
         best_genome = state.population[b].copy()
-        if fit[b] > state.best_ever[0]:
-            state.best_ever = (float(fit[b]), g, best_genome)
-        state.last_best = (float(fit[b]), g, best_genome)
+        if best > state.best_ever[0]:
+            state.best_ever = (best, g, best_genome)
+        state.last_best = (best, g, best_genome)
         evaluated = state.population
         if g + 1 < total:
-            state.population = ga.next_generation(evaluated, fit, ga_rng, config.ga)
+            state.population = ga.breed(evaluated, order, ga_rng, config.ga)
         seconds = time.perf_counter() - t0
         row = {
             "generation": g,
             "room": config.schedule[stage].label,
-            "best": float(fit[b]),
+            "best": best,
             "mean": float(np.mean(fit)),
-            "worst": float(np.min(fit)),
+            "worst": float(fit[order[-1]]),
             "best_so_far": state.best_ever[0],
             "seconds": seconds,
         }
@@ -527,6 +526,8 @@ def _evolve(
         if out is not None and (stage_end or time.monotonic() - last_save >= checkpoint_seconds):
             state.save(out)
             last_save = time.monotonic()
+        if not cbs:
+            continue
         record = GenerationRecord(
             generation=g,
             stage=stage,
@@ -547,6 +548,25 @@ def _evolve(
         )
         for cb in cbs:
             cb.on_generation(record)
+
+
+def _fitness(
+    population: npt.NDArray[np.float64],
+    room: _core.Room,
+    seeds: tuple[int, ...],
+    threads: int | None,
+    config: TrainConfig,
+) -> npt.NDArray[np.float64]:
+    """The mean fitness over the generation's trials (one trial: its array as it is)."""
+    if len(seeds) == 1:  # what the sum below gives for one trial, bit for bit
+        return _core.evaluate(
+            population, room, seed=seeds[0], threads=threads, **config.episode_kwargs
+        )
+    fit = np.zeros(config.ga.population)
+    for s in seeds:
+        fit += _core.evaluate(population, room, seed=s, threads=threads, **config.episode_kwargs)
+    fit /= config.trials
+    return fit
 
 
 def _finish(
