@@ -341,3 +341,25 @@ def test_a_rooms_test_stream_depends_on_the_room_not_its_position():
         aemrs.Room.from_toml(aemrs.Room.bundled(3).to_toml(), source="copy")
     )
     assert seeding.room_key(aemrs.Room.bundled(3)) != seeding.room_key(aemrs.Room.bundled(4))
+
+
+@pytest.mark.parametrize("failing", ["append_history", "save_checkpoint"])
+def test_a_checkpoint_that_cannot_be_written_fails_the_run(tmp_path, monkeypatch, failing):
+    # checkpoints are written on a helper thread: its error still ends the run, and the
+    # files on disk are the last whole checkpoint's (the first stage's here)
+    real = getattr(runs, failing)
+    calls = []
+
+    def second_fails(*args):
+        calls.append(args)
+        if len(calls) == 2:
+            raise OSError("disk full")
+        return real(*args)
+
+    monkeypatch.setattr(runs, failing, second_fails)
+    with pytest.raises(OSError, match="disk full"):
+        train(tiny(), out_dir=tmp_path / "run")
+    state, _ = runs.load_checkpoint(tmp_path / "run" / runs.CHECKPOINT)
+    assert state["next_generation"] == 3
+    assert len(runs.read_history(tmp_path / "run" / runs.HISTORY)) >= 3
+    assert not (tmp_path / "run" / runs.BEST).exists()

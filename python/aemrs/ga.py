@@ -8,7 +8,8 @@ Layout of the next population (``paper`` scheme, defaults in brackets):
 
 * rows ``0 .. E-1``: the elites [10], best first, copied unchanged;
 * rows ``E .. E+E*K-1``: the children [100], ``K`` per elite in elite order, each elite
-  crossed with ``K`` [10] partners drawn without replacement from the non-elite rest;
+  crossed with ``K`` [10] partners drawn without replacement from the non-elite rest (the
+  rest's ``K`` smallest of fresh uniform keys, in the order of their keys);
 * the remaining rows [90]: new individuals uniform in ``[-r, r]``.
 
 Every non-elite row is then mutated: each gene replaced, with probability

@@ -25,7 +25,8 @@ the last stage.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -275,19 +276,16 @@ class _State:
     def commit(self) -> None:
         self.committed = (self.next_generation, self.population, self.best_ever, self.last_best)
 
-    def save(self, out: Path, *, rewrite: bool = False) -> None:
+    def save(self, out: Path, *, rewrite: bool = False, writer: _Writer | None = None) -> None:
         """Append the committed generations' history rows, then write the checkpoint.
 
         ``rewrite`` (on Ctrl-C, which may have cut a ``save`` short) writes the whole
-        history afresh instead, so that it holds exactly the checkpoint's rows.
+        history afresh instead, so that it holds exactly the checkpoint's rows. With a
+        ``writer``, the files are written on its thread (``saved`` counts them at once).
         """
         nxt, population, best_ever, last_best = self.committed
-        if rewrite:
-            runs.write_history(out / runs.HISTORY, self.history[:nxt])
-        elif nxt > self.saved:
-            runs.append_history(out / runs.HISTORY, self.history[self.saved : nxt])
-        if nxt <= self.saved:  # nothing new (no checkpoint before the first generation)
-            return
+        rows = self.history[:nxt] if rewrite else self.history[self.saved : nxt]
+        checkpoint = nxt > self.saved  # else nothing new (none before the first generation)
         state = {
             "next_generation": nxt,
             "best_ever": [best_ever[0], best_ever[1]],
@@ -298,8 +296,20 @@ class _State:
             "best_ever_genome": best_ever[2],
             "last_best_genome": last_best[2],
         }
-        runs.save_checkpoint(out / runs.CHECKPOINT, state, arrays)
-        self.saved = nxt
+
+        def write() -> None:
+            if rewrite:
+                runs.write_history(out / runs.HISTORY, rows)
+            elif rows:
+                runs.append_history(out / runs.HISTORY, rows)
+            if checkpoint:
+                runs.save_checkpoint(out / runs.CHECKPOINT, state, arrays)
+
+        self.saved = max(self.saved, nxt)
+        if writer is None:
+            write()
+        else:
+            writer.submit(write)
 
     def load(self, out: Path, config: TrainConfig) -> None:
         path = out / runs.CHECKPOINT
@@ -430,15 +440,51 @@ def train(
         # the checkpoint's rows only (a hard kill may have left more, or a partial line)
         runs.write_history(out / runs.HISTORY, state.history)
     resumed_from = state.next_generation
+    writer = _Writer()
     try:
         for cb in cbs:
             cb.on_start(config, resumed_from=resumed_from)
-        _evolve(config, state, out, cbs, threads, rooms, checkpoint_seconds)
-        return _finish(config, state, out, cbs, threads, resumed_from, rooms)
+        _evolve(config, state, out, cbs, threads, rooms, checkpoint_seconds, writer)
+        return _finish(config, state, out, cbs, threads, resumed_from, rooms, writer)
     except KeyboardInterrupt:
         if out is not None:
+            writer.wait()  # a write under way ends first: Ctrl-C does not cut it short
             state.save(out, rewrite=True)  # the last finished generation
         raise TrainInterrupted(out, state.saved if out is not None else 0) from None
+    finally:
+        writer.close()
+
+
+class _Writer:
+    """Checkpoints written on a helper thread, in order, one at a time.
+
+    Writing one is mostly waiting for the disk (two fsyncs: the history, then the
+    checkpoint, ~4 ms here, 1 % of a case-1 run): the run goes on meanwhile. The next
+    ``submit`` waits for the write before it; a write's error is raised by the next
+    ``submit`` or ``wait``.
+    """
+
+    def __init__(self) -> None:
+        self._pool: ThreadPoolExecutor | None = None
+        self._pending: Future[None] | None = None
+
+    def submit(self, write: Callable[[], None]) -> None:
+        """Start ``write`` once the write before it has ended."""
+        self.wait()
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(1, thread_name_prefix="aemrs-checkpoint")
+        self._pending = self._pool.submit(write)
+
+    def wait(self) -> None:
+        """Wait for the write under way, if any; raise its error."""
+        if self._pending is not None:
+            self._pending.result()  # a Ctrl-C here leaves it pending, for the next wait
+            self._pending = None
+
+    def close(self) -> None:
+        """Let the write under way end (its error, if any, is dropped) and stop the thread."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
 
 
 class _Streams:
@@ -479,6 +525,7 @@ def _evolve(
     threads: int | None,
     rooms: dict[str, _core.Room],
     checkpoint_seconds: float,
+    writer: _Writer,
 ) -> None:
     room = None
     last_save = time.monotonic()
@@ -524,7 +571,7 @@ def _evolve(
         state.commit()
         stage_end = g + 1 == config.stage_start(stage) + config.schedule[stage].generations
         if out is not None and (stage_end or time.monotonic() - last_save >= checkpoint_seconds):
-            state.save(out)
+            state.save(out, writer=writer)
             last_save = time.monotonic()
         if not cbs:
             continue
@@ -577,6 +624,7 @@ def _finish(
     threads: int | None,
     resumed_from: int,
     rooms: dict[str, _core.Room],
+    writer: _Writer,
 ) -> TrainResult:
     fitness, generation, genome = state.last_best if config.select == "last" else state.best_ever
     tests = test_genome(
@@ -589,6 +637,7 @@ def _finish(
         loaded=rooms,
         **config.episode_kwargs,
     )
+    writer.wait()  # the last checkpoint is on disk (or its error raised) before the results
     if out is not None:
         doc = runs.genome_document(
             genome,
