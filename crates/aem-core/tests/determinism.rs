@@ -1,6 +1,9 @@
 //! One seed fixes everything: evaluate equals per-individual rollouts, whatever the threads.
 #![allow(clippy::unwrap_used)]
 
+#[path = "support/populations.rs"]
+mod populations;
+
 use aem_core::{
     Baseline, Error, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, evaluate_interruptible,
     rng::Stream, rng::StreamRng, rollout,
@@ -96,17 +99,18 @@ fn bad_genomes_and_options_are_errors_not_panics() {
 
 #[test]
 fn an_interrupt_stops_a_long_evaluation_on_any_number_of_threads() {
-    // a few seconds of work: the calling thread asks after `POLL` and the call ends
-    // cancelled; a call shorter than `POLL` never asks
+    // the evolved case-1 population over 50 000 steps is seconds of work (random genomes
+    // mostly stand still, which the pose cache makes cheap): the calling thread asks after
+    // `POLL` and the call ends cancelled; a call shorter than `POLL` never asks
     let room = Room::bundled(1).unwrap();
-    let g = population(400, 8);
+    let pop = populations::evolved(1);
     let long = RolloutOptions {
-        steps: 20_000,
+        steps: 50_000,
         ..RolloutOptions::default()
     };
     for threads in [Some(1), Some(2), Some(3)] {
         let mut asked = 0;
-        let r = evaluate_interruptible(&room, &g, &long, threads, &mut || {
+        let r = evaluate_interruptible(&room, &pop, &long, threads, &mut || {
             asked += 1;
             true
         });
@@ -116,18 +120,16 @@ fn an_interrupt_stops_a_long_evaluation_on_any_number_of_threads() {
         );
         assert_eq!(asked, 1, "threads {threads:?}");
     }
+    let few = &pop[..4 * GENOME_SIZE];
     let short = RolloutOptions {
         steps: 20,
         ..RolloutOptions::default()
     };
     let mut asked = 0;
-    let fit = evaluate_interruptible(&room, &g[..2 * GENOME_SIZE], &short, Some(2), &mut || {
+    let fit = evaluate_interruptible(&room, few, &short, Some(2), &mut || {
         asked += 1;
         true
     });
-    assert_eq!(
-        fit.unwrap(),
-        evaluate(&room, &g[..2 * GENOME_SIZE], &short, Some(1)).unwrap()
-    );
+    assert_eq!(fit.unwrap(), evaluate(&room, few, &short, Some(1)).unwrap());
     assert_eq!(asked, 0);
 }
