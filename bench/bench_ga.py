@@ -1,21 +1,35 @@
-"""Time the GA's own work per generation against one ``aemrs.evaluate`` call.
+"""The GA's and Python's share of a real training run, and what its checkpoints cost.
 
-Usage: python bench/bench_ga.py [--repeats N] [--threads T] [--markdown docs/speed.md]
+Usage: python bench/bench_ga.py [--runs N] [--case 1] [--threads T] [--markdown docs/speed.md]
 (``--markdown`` also writes the figures into that file's ``bench_ga.py`` section.)
-The issue's budget: the GA step must stay under 5% of evaluate's time (paper settings:
-population 200, 1000 steps, room 1).
+
+It runs ``aemrs.train`` on the paper's case into a run directory and times, inside each
+run, every ``evaluate`` call, every GA step (``ga.breed``) and the checkpoints:
+
+* Python's share: the evolution loop's wall time less its ``evaluate`` calls, over the
+  loop's time (the issue's budget: 5 %);
+* the GA step: its median per generation, right after the simulator ran;
+* checkpoint I/O (the issue's budget: 1 % of a run): what the run waits for (``save``
+  and waiting for the writer thread) plus the writer thread's CPU time (the fsyncs it
+  waits for cost the run nothing). Whole runs with and without a run directory cannot
+  show it: on this machine paired runs differ by +-50 ms.
 """
 
 import argparse
+import importlib
 import os
 import platform
+import shutil
+import statistics
+import tempfile
 import time
 
 import numpy as np
 
 import aemrs
-from aemrs import ga, runs, seeding
-from aemrs.config import GAConfig
+from aemrs import config as aconfig
+
+train_module = importlib.import_module("aemrs.train")
 
 
 def cpu_name() -> str:
@@ -29,63 +43,128 @@ def cpu_name() -> str:
     return platform.processor() or "unknown CPU"
 
 
+class Timers:
+    """Wraps ``train``'s evaluate, GA step, loop and checkpoint writing with timers."""
+
+    def __init__(self) -> None:
+        self.reset()
+        core, ga, runs = train_module._core, train_module.ga, train_module.runs
+        real_evaluate, real_breed, real_evolve = core.evaluate, ga.breed, train_module._evolve
+        state, writer = train_module._State, train_module._Writer
+        real_save, real_wait = state.save, writer.wait
+        real_append, real_checkpoint = runs.append_history, runs.save_checkpoint
+
+        def waited(real):
+            def timed(*args, **kwargs):
+                t = time.perf_counter()
+                try:
+                    return real(*args, **kwargs)
+                finally:
+                    self.waits += time.perf_counter() - t
+
+            return timed
+
+        def cpu(real):  # on the writer thread: its CPU time, not the disk's
+            def timed(*args, **kwargs):
+                t = time.thread_time()
+                try:
+                    return real(*args, **kwargs)
+                finally:
+                    self.writer_cpu += time.thread_time() - t
+
+            return timed
+
+        state.save, writer.wait = waited(real_save), waited(real_wait)
+        runs.append_history, runs.save_checkpoint = cpu(real_append), cpu(real_checkpoint)
+
+        def evaluate(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return real_evaluate(*args, **kwargs)
+            finally:
+                self.evaluate += time.perf_counter() - t
+
+        def breed(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return real_breed(*args, **kwargs)
+            finally:
+                self.steps.append(time.perf_counter() - t)
+
+        def evolve(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return real_evolve(*args, **kwargs)
+            finally:
+                self.evolve += time.perf_counter() - t
+
+        proxy = type("Core", (), {"__getattr__": lambda _, name: getattr(core, name)})()
+        proxy.evaluate = evaluate
+        train_module._core = proxy
+        ga_proxy = type("GA", (), {"__getattr__": lambda _, name: getattr(ga, name)})()
+        ga_proxy.breed = breed
+        train_module.ga = ga_proxy
+        train_module._evolve = evolve
+
+    def reset(self) -> None:
+        self.evaluate = self.evolve = self.waits = self.writer_cpu = 0.0
+        self.steps: list[float] = []
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--runs", type=int, default=7, help="runs (default 7)")
+    parser.add_argument("--case", type=int, default=1, choices=(1, 2))
     parser.add_argument("--threads", type=int, default=None)
-    parser.add_argument(
-        "--checkpoint", help="start from the population in a run's checkpoint.npz (evolved)"
-    )
     parser.add_argument("--markdown", metavar="FILE", help="also write a Markdown table here")
     args = parser.parse_args()
-    cfg = GAConfig()
-    room = aemrs.Room.bundled(1)
-    if args.checkpoint:
-        pop = runs.load_checkpoint(args.checkpoint)[1]["population"]
-    else:
-        pop = ga.random_population(seeding.generator(0, seeding.INIT), cfg.population)
-    what = "evolved" if args.checkpoint else "random"
-    eval_times, ga_times = [], []
-    for g in range(args.repeats):
-        t0 = time.perf_counter()
-        fit = aemrs.evaluate(
-            pop, room, seed=seeding.derive(0, seeding.EVAL, g, 0), threads=args.threads
-        )
-        t1 = time.perf_counter()
-        # the whole per-generation overhead of train() besides evaluate: seeds, stats, step
-        seeding.derive(0, seeding.EVAL, g, 0)
-        b = int(np.argmax(fit))
-        _ = (pop[b].copy(), float(np.mean(fit)), float(np.min(fit)))
-        pop = ga.next_generation(pop, fit, seeding.generator(0, seeding.GA, g), cfg)
-        t2 = time.perf_counter()
-        eval_times.append(t1 - t0)
-        ga_times.append(t2 - t1)
-    ev, st = float(np.median(eval_times)), float(np.median(ga_times))
+    cfg = aconfig.preset(f"case{args.case}")
+    timers = Timers()
+    shares, steps, walls, checkpoints = [], [], [], []
+    scratch = tempfile.mkdtemp(prefix="aemrs-bench-ga-")
+    try:
+        for r in range(args.runs):
+            out = os.path.join(scratch, f"run{r}")
+            timers.reset()
+            t = time.perf_counter()
+            aemrs.train(cfg, out_dir=out, threads=args.threads)
+            walls.append(time.perf_counter() - t)
+            shares.append(1 - timers.evaluate / timers.evolve)
+            steps.append(float(np.median(timers.steps)))
+            checkpoints.append(timers.waits + timers.writer_cpu)
+            shutil.rmtree(out)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    share, step = statistics.median(shares), statistics.median(steps)
+    io_ms, run_ms = 1e3 * statistics.median(checkpoints), 1e3 * statistics.median(walls)
+    io_share = statistics.median(c / w for c, w in zip(checkpoints, walls, strict=True))
     machine = (
         f"{platform.machine()} {cpu_name()}, {os.cpu_count()} logical CPUs, "
         f"{platform.python_implementation()} {platform.python_version()}, "
         f"numpy {np.__version__}, aemrs {aemrs.__version__}"
     )
-    print(f"machine: {machine}")
-    print(
-        f"evaluate ({what} population 200 x 1000 steps, threads={args.threads or 'all'}): "
-        f"median {ev * 1e3:.1f} ms over {args.repeats} generations"
-    )
-    print(f"GA step + bookkeeping: median {st * 1e3:.3f} ms")
-    print(f"ratio GA / evaluate: {100 * st / ev:.2f}% (budget 5%)")
+    spread = f"{100 * min(shares):.1f}-{100 * max(shares):.1f}"
+    print(f"machine: {machine}; load before: {os.getloadavg()[0]:.2f}")
+    print(f"case {args.case}, {args.runs} runs, threads={args.threads or 'all'}")
+    print(f"GA and all Python: {100 * share:.2f} % of the evolution loop ({spread}; budget 5 %)")
+    print(f"GA step (ga.breed) right after the simulator: median {1e6 * step:.0f} us")
+    print(f"run: median {run_ms:.0f} ms (the evolution and the test)")
+    print(f"checkpoint I/O on the run's path: {io_ms:.2f} ms, {100 * io_share:.2f} % of a run")
     if args.markdown:
         import speedmd
 
-        threads = args.threads or "all"
         rows = [
-            (f"`evaluate`, {what} population 200 x 1000 steps, room 1, threads = {threads} "
-             f"(median of {args.repeats} generations)", f"{ev * 1e3:.1f} ms"),
-            ("GA step + bookkeeping per generation (median)", f"{st * 1e3:.3f} ms"),
-            ("GA / evaluate (budget 5 %)", f"{100 * st / ev:.2f} %"),
+            (f"GA and all Python, share of case {args.case}'s evolution loop (median of "
+             f"{args.runs} runs; budget 5 %)", f"{100 * share:.2f} % ({spread} %)"),
+            ("GA step (`ga.breed`) per generation, right after the simulator (median)",
+             f"{1e6 * step:.0f} us"),
+            (f"`aemrs.train` case {args.case} with a run directory (median)", f"{run_ms:.0f} ms"),
+            ("checkpoint I/O the run waits for, plus the writer thread's CPU time (median; "
+             "budget 1 % of a run)", f"{io_ms:.2f} ms, {100 * io_share:.2f} %"),
         ]  # fmt: skip
         body = (
-            f"### The GA's own work per generation\n\n`{speedmd.command()}`: {machine}.\n\n"
-            + speedmd.table(rows)
+            f"### The GA's and Python's share of a training run\n\n"
+            f"`{speedmd.command()}`: {machine}.\n\n" + speedmd.table(rows)
         )
         speedmd.write_section(args.markdown, "bench_ga.py", body)
         print(f"wrote {args.markdown}")
