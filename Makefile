@@ -20,12 +20,13 @@ rust-test: ## the Rust tests of aem-core
 py-test: ## the Python tests (slow ones deselected; add -m slow to run them)
 	$(PY) -m pytest -q
 
-lint: ## formatters, linters and the stub check (mypy.stubtest), as CI runs them
+lint: ## formatters, linters, the stub check (mypy.stubtest) and mypy, as CI runs them
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	ruff check python tests bench
 	ruff format --check python tests bench
 	$(PY) -m mypy.stubtest aemrs._core
+	$(PY) -m mypy
 
 package-smoke: ## cargo package aem-core; build the sdist and the abi3 wheel, pip install each in a fresh venv and run aemrs
 	PY=$(PY) scripts/package-smoke.sh

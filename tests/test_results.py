@@ -110,7 +110,7 @@ def test_reproduce_command_round_trips():
     ("script", "args", "section"),
     [
         ("bench_evaluate.py", ["--repeat", "1", "--population", "8"], "bench_evaluate.py"),
-        ("bench_ga.py", ["--repeats", "1"], "bench_ga.py"),
+        ("bench_ga.py", ["--runs", "1"], "bench_ga.py"),
     ],
 )
 def test_bench_scripts_write_their_section_of_speed_md(tmp_path, script, args, section):

@@ -283,7 +283,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
     from aemrs.runs import load_genome
 
     genome, doc = load_genome(genome_file)
-    saved = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+    saved = runs.genome_config(doc)
     if o["out"] and any((Path(o["out"]) / f).exists() for f in (runs.CONFIG, runs.BEST)):
         raise UserError(
             f"--out {o['out']}: holds a run; eval never overwrites a run's files, "

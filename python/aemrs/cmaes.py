@@ -130,7 +130,7 @@ class CmaConfig:
         return d
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> CmaConfig:
+    def from_dict(cls, data: object) -> CmaConfig:
         """Rebuild a config from ``to_dict`` output (bad fields raise ConfigError)."""
         if not isinstance(data, Mapping):
             raise ConfigError("cma config: expected a JSON object")

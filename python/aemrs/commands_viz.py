@@ -64,8 +64,9 @@ def _user_errors(what: str) -> Iterator[None]:
 def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
     """Return the run's test seed for ``room`` (as ``aemrs eval`` scores it), else 0."""
     from aemrs import seeding
+    from aemrs.runs import genome_config
 
-    config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+    config = genome_config(doc)
     seed = doc.get("seed", config.get("seed"))
     if isinstance(seed, int) and not isinstance(seed, bool):
         return seeding.test_seed(seed, room), f"the run's test seed for the room (run seed {seed})"
@@ -141,12 +142,12 @@ def replay(
         import aemrs
         from aemrs.config import load_room, parse_rooms, room_label
         from aemrs.recording import record_replay
-        from aemrs.runs import load_genome
+        from aemrs.runs import genome_config, load_genome
 
         genome, doc = load_genome(best)
         spec = parse_rooms(room_spec, where="--room")[0]
         room = load_room(spec)
-        config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+        config = genome_config(doc)
         steps = steps if steps is not None else int(config.get("steps", 1000))
         noise = noise if noise is not None else bool(config.get("noise", True))
         noise_model = noise_model or str(config.get("noise_model", "multiplicative"))

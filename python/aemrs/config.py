@@ -368,7 +368,7 @@ class TrainConfig:
         return d
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+    def from_dict(cls, data: object) -> TrainConfig:
         """Rebuild a config from ``to_dict`` output; unknown or bad fields raise ConfigError."""
         if not isinstance(data, Mapping):
             raise ConfigError("config: expected a JSON object")
@@ -408,8 +408,7 @@ def preset(name: str, **overrides: Any) -> TrainConfig:
     """
     key = name.replace(" ", "").replace("_", "").lower()
     if key in ("case1", "1"):
-        schedule = (Stage(room="1", generations=60), Stage(room="2", generations=60))
-        schedule += (Stage(room="3", generations=60),)
+        schedule = tuple(Stage(room=r, generations=60) for r in ("1", "2", "3"))
         return TrainConfig(schedule=schedule, case=1, **overrides)
     if key in ("case2", "2"):
         return TrainConfig(schedule=(Stage(room="1", generations=180),), case=2, **overrides)

@@ -282,8 +282,9 @@ def fidelity_figure(
     x = np.arange(len(rows), dtype=float)
     colors = ("tab:blue", "tab:orange")
     for case, (color, offset) in enumerate(zip(colors, (-0.13, 0.13), strict=True), 1):
-        means = np.array([r[case][0] for r in rows])
-        halves = np.nan_to_num(np.array([r[case][1] for r in rows]), nan=0.0)
+        per_row = [(r[1], r[2])[case - 1] for r in rows]
+        means = np.array([m for m, _ in per_row])
+        halves = np.nan_to_num(np.array([h for _, h in per_row]), nan=0.0)
         ax.errorbar(
             x + offset,
             means,
@@ -313,8 +314,8 @@ def fidelity_figure(
             linewidth=1.3,
             label=f"paper case {case}: {paper[case - 1]:.1f} %",
         )
-        if base is not None and not np.isnan(rows[base][case][1]):
-            m, h = rows[base][case]
+        m, h = (rows[base][1], rows[base][2])[case - 1] if base is not None else (0.0, np.nan)
+        if not np.isnan(h):
             ax.axhspan(
                 m - h,
                 m + h,

@@ -62,7 +62,8 @@ def crossover(
     ``uniform``: each gene from either parent with p = 1/2; ``one-point``:
     ``first[:c]`` then ``second[c:]``, the cut ``c`` uniform in 1..genes-1.
     """
-    return np.where(_take_first(rng, *first.shape, kind), first, second)
+    n, genes = first.shape
+    return np.where(_take_first(rng, n, genes, kind), first, second)
 
 
 def _take_first(rng: np.random.Generator, n: int, genes: int, kind: str) -> npt.NDArray[np.bool_]:

@@ -176,7 +176,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
         """(zones, zones) map of the current episode: -1 unreachable, 0 unvisited, 1 visited."""
         return self._batch.zone_map(0)
 
-    def render(self) -> npt.NDArray[np.uint8] | None:  # type: ignore[override]
+    def render(self) -> npt.NDArray[np.uint8] | None:
         """An RGB frame (``render_mode="rgb_array"``) of room, visited zones, path and robot."""
         if self.render_mode is None:
             return None

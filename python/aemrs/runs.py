@@ -162,7 +162,7 @@ def save_checkpoint(
 ) -> None:
     """Save JSON ``state`` and float64 ``arrays`` in one .npz, atomically (no pickle)."""
     buf = io.BytesIO()
-    payload = {k: np.asarray(v, dtype=np.float64) for k, v in arrays.items()}
+    payload: dict[str, Any] = {k: np.asarray(v, dtype=np.float64) for k, v in arrays.items()}
     doc = {"checkpoint_version": CHECKPOINT_VERSION, **state}
     np.savez(buf, state=np.array(json.dumps(doc, allow_nan=False)), **payload)
     atomic_write_bytes(path, buf.getvalue())
@@ -208,6 +208,12 @@ def genome_document(
         "seed": int(seed),
         "config": dict(config),
     }
+
+
+def genome_config(doc: Mapping[str, Any]) -> dict[str, Any]:
+    """The run config a genome document (``load_genome``) carries, or ``{}`` if none."""
+    config = doc.get("config")
+    return config if isinstance(config, dict) else {}
 
 
 def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any]]:

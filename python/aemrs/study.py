@@ -449,7 +449,7 @@ def _work(
         dirs.update(per_case)
     trained = sum(r.reading.trained for r in results) + confirmation.trained
     history = 0.0
-    for d in [*dirs, *(r.out_dir for r in cma_runs)]:
+    for d in [*dirs, *(r.out_dir for r in cma_runs if r.out_dir is not None)]:
         path = Path(d) / runs.HISTORY
         if path.is_file():
             history += sum(row["seconds"] for row in runs.read_history(path))
@@ -645,7 +645,10 @@ def _conclusion(
         f"seed), averages {fmt_ci(cma_avg)} % over the six rooms, {where} "
         f"({m_1:.1f} %); the paper's case 1: {PAPER_AVERAGE[1]:.1f} %."
     )
-    top = {c: max(results, key=lambda r, c=c: r.reading.summary(f"case{c}")[0]) for c in (1, 2)}
+    top = {
+        1: max(results, key=lambda r: r.reading.summary("case1")[0]),
+        2: max(results, key=lambda r: r.reading.summary("case2")[0]),
+    }
     lines.append(
         "- The highest six-room averages of any row: case 1 "
         f"{top[1].reading.summary('case1')[0]:.1f} % (*{top[1].row.title}*), case 2 "

@@ -527,7 +527,6 @@ def _evolve(
     checkpoint_seconds: float,
     writer: _Writer,
 ) -> None:
-    room = None
     last_save = time.monotonic()
     streams = _Streams(config.seed, config.trials)
     current_stage = -1
@@ -535,11 +534,11 @@ def _evolve(
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
         stage = config.stage_of(g)
+        spec = config.schedule[stage]
+        room = rooms[spec.room]
         if g == config.stage_start(stage):  # best so far and best-ever are per stage
             state.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
         if stage != current_stage:
-            spec = config.schedule[stage]
-            room = rooms[spec.room]
             current_stage = stage
             for cb in cbs:
                 cb.on_room(stage, room, spec.label, g)
@@ -557,12 +556,13 @@ def _evolve(
         if g + 1 < total:
             state.population = ga.breed(evaluated, order, ga_rng, config.ga)
         seconds = time.perf_counter() - t0
+        mean, worst = float(np.mean(fit)), float(fit[order[-1]])
         row = {
             "generation": g,
-            "room": config.schedule[stage].label,
+            "room": spec.label,
             "best": best,
-            "mean": float(np.mean(fit)),
-            "worst": float(fit[order[-1]]),
+            "mean": mean,
+            "worst": worst,
             "best_so_far": state.best_ever[0],
             "seconds": seconds,
         }
@@ -579,11 +579,11 @@ def _evolve(
             generation=g,
             stage=stage,
             room=room,
-            room_label=row["room"],
-            best=row["best"],
-            mean=row["mean"],
-            worst=row["worst"],
-            best_so_far=row["best_so_far"],
+            room_label=spec.label,
+            best=best,
+            mean=mean,
+            worst=worst,
+            best_so_far=state.best_ever[0],
             seconds=seconds,
             best_genome=best_genome,
             best_index=b,
