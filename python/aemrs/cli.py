@@ -11,6 +11,7 @@ half-written.
 from __future__ import annotations
 
 import copy
+import os
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -348,8 +349,11 @@ def rooms_group() -> None:
 @rooms_group.command("list")
 def rooms_list() -> None:
     """List the bundled rooms."""
+    from concurrent.futures import ThreadPoolExecutor
+
     specs = default_test_rooms()
-    rooms = [_load_room(spec) for spec in specs]
+    with ThreadPoolExecutor(os.cpu_count()) as pool:  # preparing a room releases the GIL
+        rooms = list(pool.map(_load_room, specs))
     width = max(len(r.name) for r in rooms)
     click.echo(f"{'room':<5} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
     for n, r in zip(specs, rooms, strict=True):

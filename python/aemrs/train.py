@@ -26,10 +26,9 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -38,6 +37,9 @@ from aemrs import _core, ga, runs, seeding
 from aemrs.callbacks import GenerationRecord, TrainCallback
 from aemrs.config import ConfigError, TrainConfig, load_room
 from aemrs.evaluation import RoomTest, test_genome, write_tables
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future, ThreadPoolExecutor
 
 __all__ = [
     "CHECKPOINT_SECONDS",
@@ -465,13 +467,15 @@ class _Writer:
     """
 
     def __init__(self) -> None:
-        self._pool: ThreadPoolExecutor | None = None
+        self._pool: ThreadPoolExecutor | None = None  # started by the first write
         self._pending: Future[None] | None = None
 
     def submit(self, write: Callable[[], None]) -> None:
         """Start ``write`` once the write before it has ended."""
         self.wait()
         if self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor  # 5 ms: not for `import aemrs`
+
             self._pool = ThreadPoolExecutor(1, thread_name_prefix="aemrs-checkpoint")
         self._pending = self._pool.submit(write)
 
