@@ -227,7 +227,7 @@ def test_bad_single_actions_raise_argument_errors_and_change_nothing(bad):
     env = make(room=2, max_steps=20)
     env.reset(seed=0)
     env.step(0)
-    with pytest.raises(aemrs.ArgumentError, match="action") as e:
+    with pytest.raises(aemrs.ArgumentError, match=r"^action must be one integer 0 to 3") as e:
         env.step(bad)
     assert isinstance(e.value, aemrs.AemrsError) and isinstance(e.value, ValueError)
     # the episode goes on as if the bad call had not happened

@@ -152,10 +152,10 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     def step(
         self, action: Any
     ) -> tuple[npt.NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
-        """Perform one action (an integer 0-3); else ``ArgumentError``."""
+        """Perform one action (an integer 0-3, or a whole float); else ``ArgumentError``."""
         a = np.asarray(action)
-        if a.shape not in ((), (1,)):
-            raise ArgumentError(f"action must be one integer 0 to 3, got shape {a.shape}")
+        if a.shape not in ((), (1,)) or a.dtype.kind not in "iuf" or a.item() not in (0, 1, 2, 3):
+            raise ArgumentError(f"action must be one integer 0 to 3, got {action!r}")
         obs, reward, terminated, truncated, _, poses, visited = self._batch.step(a.reshape(1))
         if self.render_mode:
             self._path.append(poses[0])
