@@ -163,6 +163,11 @@ def test_cmaes_budget_seeding_and_replay(tmp_path):
     assert cmaes.CmaConfig.from_dict(settings["config"]) == config
     with pytest.raises(aemrs.ConfigError, match="other settings"):
         cmaes.run(dataclasses.replace(config, rooms=("1",)), out_dir=tmp_path / "a")
+    # and refused when another model version made it (its scores would be another world's)
+    settings["model_version"] = aemrs._core.MODEL_VERSION - 1
+    (tmp_path / "a" / cmaes.SETTINGS).write_text(json.dumps(settings))
+    with pytest.raises(aemrs.ConfigError, match="model_version"):
+        cmaes.run(config, out_dir=tmp_path / "a")
 
 
 def test_cmaes_candidates_are_scored_with_one_evaluate_per_room(monkeypatch):

@@ -257,6 +257,12 @@ def _read_settings(path: Path) -> CmaConfig:
     doc = runs.read_json(path)
     if not isinstance(doc, dict) or doc.get("format") != CMAES_FORMAT:
         raise ConfigError(f"{path}: field 'format': expected {CMAES_FORMAT!r}")
+    if doc.get("model_version") != _core.MODEL_VERSION:
+        raise ConfigError(
+            f"{path}: field 'model_version': the run was made with model version "
+            f"{doc.get('model_version')!r}, this aemrs simulates {_core.MODEL_VERSION} (other "
+            "results for the same seed); use another --out or remove it"
+        )
     try:
         return CmaConfig.from_dict(doc.get("config"))
     except ConfigError as exc:
@@ -304,6 +310,7 @@ def run(
                 "format": CMAES_FORMAT,
                 "version": 1,
                 "aemrs_version": _core.__version__,
+                "model_version": _core.MODEL_VERSION,
                 "seed": config.seed,
                 "config": config.to_dict(),
             },
