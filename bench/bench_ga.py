@@ -49,66 +49,46 @@ class Timers:
     def __init__(self) -> None:
         self.reset()
         core, ga, runs = train_module._core, train_module.ga, train_module.runs
-        real_evaluate, real_breed, real_evolve = core.evaluate, ga.breed, train_module._evolve
-        state, writer = train_module._State, train_module._Writer
-        real_save, real_wait = state.save, writer.wait
-        real_append, real_checkpoint = runs.append_history, runs.save_checkpoint
+        wall, cpu = time.perf_counter, time.thread_time  # cpu: the writer thread's, not disk's
+        # the modules train uses, with timed stand-ins for what is measured
+        train_module._core = _Proxy(core, evaluate=self._timed(core.evaluate, wall, "evaluate"))
+        train_module.ga = _Proxy(ga, breed=self._timed(ga.breed, wall, "steps"))
+        train_module._evolve = self._timed(train_module._evolve, wall, "evolve")
+        for cls, name in ((train_module._State, "save"), (train_module._Writer, "wait")):
+            setattr(cls, name, self._timed(getattr(cls, name), wall, "waits"))
+        for name in ("append_history", "save_checkpoint"):
+            setattr(runs, name, self._timed(getattr(runs, name), cpu, "writer_cpu"))
 
-        def waited(real):
-            def timed(*args, **kwargs):
-                t = time.perf_counter()
-                try:
-                    return real(*args, **kwargs)
-                finally:
-                    self.waits += time.perf_counter() - t
+    def _timed(self, real, clock, what):
+        """``real``, adding the ``clock`` time of each call to ``self.<what>`` (or a list)."""
 
-            return timed
-
-        def cpu(real):  # on the writer thread: its CPU time, not the disk's
-            def timed(*args, **kwargs):
-                t = time.thread_time()
-                try:
-                    return real(*args, **kwargs)
-                finally:
-                    self.writer_cpu += time.thread_time() - t
-
-            return timed
-
-        state.save, writer.wait = waited(real_save), waited(real_wait)
-        runs.append_history, runs.save_checkpoint = cpu(real_append), cpu(real_checkpoint)
-
-        def evaluate(*args, **kwargs):
-            t = time.perf_counter()
+        def timed(*args, **kwargs):
+            t = clock()
             try:
-                return real_evaluate(*args, **kwargs)
+                return real(*args, **kwargs)
             finally:
-                self.evaluate += time.perf_counter() - t
+                spent = clock() - t
+                if isinstance(getattr(self, what), list):
+                    getattr(self, what).append(spent)
+                else:
+                    setattr(self, what, getattr(self, what) + spent)
 
-        def breed(*args, **kwargs):
-            t = time.perf_counter()
-            try:
-                return real_breed(*args, **kwargs)
-            finally:
-                self.steps.append(time.perf_counter() - t)
-
-        def evolve(*args, **kwargs):
-            t = time.perf_counter()
-            try:
-                return real_evolve(*args, **kwargs)
-            finally:
-                self.evolve += time.perf_counter() - t
-
-        proxy = type("Core", (), {"__getattr__": lambda _, name: getattr(core, name)})()
-        proxy.evaluate = evaluate
-        train_module._core = proxy
-        ga_proxy = type("GA", (), {"__getattr__": lambda _, name: getattr(ga, name)})()
-        ga_proxy.breed = breed
-        train_module.ga = ga_proxy
-        train_module._evolve = evolve
+        return timed
 
     def reset(self) -> None:
         self.evaluate = self.evolve = self.waits = self.writer_cpu = 0.0
         self.steps: list[float] = []
+
+
+class _Proxy:
+    """A module with some of its attributes replaced."""
+
+    def __init__(self, module, **replaced) -> None:
+        self._module = module
+        self.__dict__.update(replaced)
+
+    def __getattr__(self, name):
+        return getattr(self._module, name)
 
 
 def main() -> None:
