@@ -13,6 +13,7 @@ import pytest
 from aemrs import runs
 from aemrs.config import build_config
 from aemrs.train import TrainInterrupted, train
+from stops import StopAt
 
 ARGS = {
     "schedule": "1:6,2:6",
@@ -91,26 +92,6 @@ def test_resume_after_sigkill_equals_uninterrupted(tmp_path, select):
     np.testing.assert_array_equal(genome, full.best_genome)
 
 
-class StopAfter:
-    """Ctrl-C once generation ``generation`` is checkpointed (observers see it after that)."""
-
-    def __init__(self, generation):
-        self.generation = generation
-
-    def on_start(self, config, *, resumed_from):
-        pass
-
-    def on_room(self, *a):
-        pass
-
-    def on_generation(self, record):
-        if record.generation == self.generation:
-            raise KeyboardInterrupt
-
-    def on_finish(self, result):
-        pass
-
-
 def test_best_ever_resume_across_a_stage_boundary_equals_uninterrupted(tmp_path):
     """Checkpoints exactly at the stage boundary (6) and inside stage 2 continue exactly.
 
@@ -123,13 +104,13 @@ def test_best_ever_resume_across_a_stage_boundary_equals_uninterrupted(tmp_path)
     assert boundary <= full.best_generation < config.generations
     out = tmp_path / "cut"
     with pytest.raises(TrainInterrupted) as info:
-        train(config, out_dir=out, callbacks=[StopAfter(boundary - 1)])
+        train(config, out_dir=out, callbacks=[StopAt(boundary - 1)])
     assert info.value.completed == boundary
     state, _ = runs.load_checkpoint(out / runs.CHECKPOINT)
     assert state["next_generation"] == boundary
     assert state["best_ever"][1] < boundary  # stage 1's best, dropped when stage 2 starts
     with pytest.raises(TrainInterrupted) as info:  # the boundary generation, then one more
-        train(None, out_dir=out, resume=True, callbacks=[StopAfter(boundary + 1)])
+        train(None, out_dir=out, resume=True, callbacks=[StopAt(boundary + 1)])
     assert info.value.completed == boundary + 2
     state, _ = runs.load_checkpoint(out / runs.CHECKPOINT)
     assert boundary <= state["best_ever"][1] <= boundary + 1

@@ -10,6 +10,7 @@ from aemrs import _core, runs
 from aemrs.cli import cli
 from aemrs.config import ConfigError, build_config
 from aemrs.train import TrainInterrupted, room_id, train
+from stops import StopAt
 
 BASE = {
     "--population": "24", "--elites": "2", "--partners": "5", "--steps": "100",
@@ -108,24 +109,6 @@ def test_the_python_api_checks_before_it_writes(tmp_path):
 
 
 # ------------------------------------------------------------------ resume checks the world
-
-
-class StopAt:
-    def __init__(self, generation):
-        self.generation = generation
-
-    def on_start(self, config, *, resumed_from):
-        pass
-
-    def on_room(self, *a):
-        pass
-
-    def on_generation(self, record):
-        if record.generation == self.generation:
-            raise KeyboardInterrupt
-
-    def on_finish(self, result):
-        pass
 
 
 @pytest.fixture

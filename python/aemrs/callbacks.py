@@ -69,7 +69,11 @@ class GenerationRecord:
 
 
 class TrainCallback(Protocol):
-    """Observer of a training run; every method is optional to act on but must exist."""
+    """Observer of a training run; every method is optional to act on but must exist.
+
+    A class may subclass ``TrainCallback`` to inherit no-op methods and define only those
+    it acts on.
+    """
 
     def on_start(self, config: Any, *, resumed_from: int) -> None:
         """The run starts (``resumed_from`` = first generation to run, 0 when fresh)."""

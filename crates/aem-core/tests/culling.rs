@@ -12,33 +12,8 @@ use parry2d_f64::math::Vector;
 fn culled_queries_equal_brute_force_in_every_bundled_room() {
     for n in 1..=6 {
         let room = Room::bundled(n).unwrap();
-        let size = room.spec().size;
-        let g = room.geometry();
-        // the same shapes with a reach so large that every cell lists every shape
-        let all = Geometry::new(g.shapes().to_vec(), size, room.model().robot.radius, 1e9);
-        assert_eq!(all.near(Vector::new(1.0, 1.0)).len(), g.shapes().len());
         let mut rng = StreamRng::new(n as u64, 0, Stream::Controller);
-        let (mut checked, mut seen) = (0, 0);
-        while checked < 3000 {
-            let p = Vector::new(rng.next_f64() * size, rng.next_f64() * size);
-            if !g.disc_is_free(p) {
-                continue;
-            }
-            checked += 1;
-            let h = rng.symmetric(std::f64::consts::PI);
-            let pose = Isometry2::new(Vector2::new(p.x, p.y), h);
-            let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
-            room.sensors().raw(g, &pose, &mut a);
-            room.sensors().raw(&all, &pose, &mut b);
-            assert_eq!(a, b, "room {n}, pose {p:?} {h}");
-            seen += usize::from(a.iter().any(|&v| v > 0.0));
-            let dir = Vector::new(h.cos(), h.sin());
-            assert_eq!(
-                g.sweep(p, dir, 55.0),
-                all.sweep(p, dir, 55.0),
-                "room {n} at {p:?}"
-            );
-        }
+        let seen = culled_equals_unculled(&room, &mut rng, 3000);
         assert!(seen > 50, "room {n}: only {seen} poses saw anything");
     }
 }
@@ -81,10 +56,20 @@ fn coarse_culling_cells_of_large_rooms_are_exact() {
         }
     }
     let room = Room::new(spec, "large").unwrap();
+    let seen = culled_equals_unculled(&room, &mut rng, 5000);
+    assert!(seen > 20, "only {seen} poses saw anything");
+}
+
+/// At `poses` random free poses of `room`, the readings and the forward move's travel
+/// equal those against the same shapes with a reach so large that every cell lists every
+/// shape (no culling); returns how many of the poses saw anything.
+fn culled_equals_unculled(room: &Room, rng: &mut StreamRng, poses: usize) -> usize {
+    let size = room.spec().size;
     let g = room.geometry();
     let all = Geometry::new(g.shapes().to_vec(), size, room.model().robot.radius, 1e9);
+    assert_eq!(all.near(Vector::new(1.0, 1.0)).len(), g.shapes().len());
     let (mut checked, mut seen) = (0, 0);
-    while checked < 5000 {
+    while checked < poses {
         let p = Vector::new(rng.next_f64() * size, rng.next_f64() * size);
         if !g.disc_is_free(p) {
             continue;
@@ -95,12 +80,17 @@ fn coarse_culling_cells_of_large_rooms_are_exact() {
         let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
         room.sensors().raw(g, &pose, &mut a);
         room.sensors().raw(&all, &pose, &mut b);
-        assert_eq!(a, b, "pose {p:?} {h}");
+        assert_eq!(a, b, "{}: pose {p:?} {h}", room.spec().name);
         seen += usize::from(a.iter().any(|&v| v > 0.0));
         let dir = Vector::new(h.cos(), h.sin());
-        assert_eq!(g.sweep(p, dir, 55.0), all.sweep(p, dir, 55.0), "at {p:?}");
+        let name = &room.spec().name;
+        assert_eq!(
+            g.sweep(p, dir, 55.0),
+            all.sweep(p, dir, 55.0),
+            "{name} at {p:?}"
+        );
     }
-    assert!(seen > 20, "only {seen} poses saw anything");
+    seen
 }
 
 /// The readings at `pose` from plain parry ray casts against every shape of the room: no
