@@ -3,12 +3,15 @@
 Usage: python bench/bench_ga.py [--runs N] [--case 1] [--threads T] [--markdown docs/speed.md]
 (``--markdown`` also writes the figures into that file's ``bench_ga.py`` section.)
 
-It runs ``aemrs.train`` on the paper's case into a run directory and times, inside each
-run, every ``evaluate`` call, every GA step (``ga.breed``) and the checkpoints:
+It runs ``aemrs.train`` on the paper's case into a run directory, with every
+generation's population, room and seeds recorded, and just before and just after each run
+replays them through ``aemrs.evaluate`` alone (the same work and nothing else; the mean of
+the two replays cancels the machine's drift):
 
-* Python's share: the evolution loop's wall time less its ``evaluate`` calls, over the
-  loop's time (the issue's budget: 5 %);
-* the GA step: its median per generation, right after the simulator ran;
+* GA and all Python (the issue's budget: 5 % of a generation): the evolution loop's wall
+  time less the replay's, over the loop's. Train's Python runs while the pool's threads
+  evaluate (``train._Ahead``), so it costs only what it does not hide;
+* the GA step: its draws (``ga.draw``) and its breeding (``ga.breed``), medians;
 * checkpoint I/O (the issue's budget: 1 % of a run): what the run waits for (``save``
   and waiting for the writer thread) plus the writer thread's CPU time (the fsyncs it
   waits for cost the run nothing). Whole runs with and without a run directory cannot
@@ -48,16 +51,23 @@ class Timers:
 
     def __init__(self) -> None:
         self.reset()
-        core, ga, runs = train_module._core, train_module.ga, train_module.runs
+        ga, runs, ahead = train_module.ga, train_module.runs, train_module._Ahead
         wall, cpu = time.perf_counter, time.thread_time  # cpu: the writer thread's, not disk's
         # the modules train uses, with timed stand-ins for what is measured
-        train_module._core = _Proxy(core, evaluate=self._timed(core.evaluate, wall, "evaluate"))
-        train_module.ga = _Proxy(ga, breed=self._timed(ga.breed, wall, "steps"))
+        draw, breed = self._timed(ga.draw, wall, "draws"), self._timed(ga.breed, wall, "breeds")
+        train_module.ga = _Proxy(ga, draw=draw, breed=breed)
         train_module._evolve = self._timed(train_module._evolve, wall, "evolve")
         for cls, name in ((train_module._State, "save"), (train_module._Writer, "wait")):
             setattr(cls, name, self._timed(getattr(cls, name), wall, "waits"))
         for name in ("append_history", "save_checkpoint"):
             setattr(runs, name, self._timed(getattr(runs, name), cpu, "writer_cpu"))
+        real_rest = ahead.rest
+
+        def rest(this, g, population, room, seeds):  # each generation's whole population
+            self.work.append((population, room, seeds))
+            return real_rest(this, g, population, room, seeds)
+
+        ahead.rest = rest
 
     def _timed(self, real, clock, what):
         """``real``, adding the ``clock`` time of each call to ``self.<what>`` (or a list)."""
@@ -76,8 +86,20 @@ class Timers:
         return timed
 
     def reset(self) -> None:
-        self.evaluate = self.evolve = self.waits = self.writer_cpu = 0.0
-        self.steps: list[float] = []
+        self.evolve = self.waits = self.writer_cpu = 0.0
+        self.draws: list[float] = []
+        self.breeds: list[float] = []
+        self.work: list[tuple] = []
+
+    @staticmethod
+    def replay(config: aconfig.TrainConfig, threads: int | None, work: list) -> float:
+        """Wall time of the recorded generations' evaluations alone."""
+        kw = config.episode_kwargs
+        t = time.perf_counter()
+        for population, room, seeds in work:
+            for seed in seeds:
+                aemrs.evaluate(population, room, seed=seed, threads=threads, **kw)
+        return time.perf_counter() - t
 
 
 class _Proxy:
@@ -100,22 +122,28 @@ def main() -> None:
     args = parser.parse_args()
     cfg = aconfig.preset(f"case{args.case}")
     timers = Timers()
-    shares, steps, walls, checkpoints = [], [], [], []
+    shares, draws, breeds, walls, checkpoints = [], [], [], [], []
     scratch = tempfile.mkdtemp(prefix="aemrs-bench-ga-")
     try:
+        aemrs.train(cfg, threads=args.threads)  # every run is the same work: record it once
+        work = timers.work
         for r in range(args.runs):
             out = os.path.join(scratch, f"run{r}")
+            before = timers.replay(cfg, args.threads, work)
             timers.reset()
             t = time.perf_counter()
             aemrs.train(cfg, out_dir=out, threads=args.threads)
             walls.append(time.perf_counter() - t)
-            shares.append(1 - timers.evaluate / timers.evolve)
-            steps.append(float(np.median(timers.steps)))
+            after = timers.replay(cfg, args.threads, work)
+            shares.append(1 - (before + after) / 2 / timers.evolve)
+            draws.append(float(np.median(timers.draws)))
+            breeds.append(float(np.median(timers.breeds)))
             checkpoints.append(timers.waits + timers.writer_cpu)
             shutil.rmtree(out)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
-    share, step = statistics.median(shares), statistics.median(steps)
+    share = statistics.median(shares)
+    draw_us, breed_us = 1e6 * statistics.median(draws), 1e6 * statistics.median(breeds)
     io_ms, run_ms = 1e3 * statistics.median(checkpoints), 1e3 * statistics.median(walls)
     io_share = statistics.median(c / w for c, w in zip(checkpoints, walls, strict=True))
     machine = (
@@ -123,21 +151,22 @@ def main() -> None:
         f"{platform.python_implementation()} {platform.python_version()}, "
         f"numpy {np.__version__}, aemrs {aemrs.__version__}"
     )
-    spread = f"{100 * min(shares):.1f}-{100 * max(shares):.1f}"
+    spread = f"{100 * min(shares):.1f} to {100 * max(shares):.1f}"
     print(f"machine: {machine}; load before: {os.getloadavg()[0]:.2f}")
     print(f"case {args.case}, {args.runs} runs, threads={args.threads or 'all'}")
     print(f"GA and all Python: {100 * share:.2f} % of the evolution loop ({spread}; budget 5 %)")
-    print(f"GA step (ga.breed) right after the simulator: median {1e6 * step:.0f} us")
+    print(f"GA step: draws {draw_us:.0f} us (while the pool evaluates), breeding {breed_us:.0f} us")
     print(f"run: median {run_ms:.0f} ms (the evolution and the test)")
     print(f"checkpoint I/O on the run's path: {io_ms:.2f} ms, {100 * io_share:.2f} % of a run")
     if args.markdown:
         import speedmd
 
         rows = [
-            (f"GA and all Python, share of case {args.case}'s evolution loop (median of "
-             f"{args.runs} runs; budget 5 %)", f"{100 * share:.2f} % ({spread} %)"),
-            ("GA step (`ga.breed`) per generation, right after the simulator (median)",
-             f"{1e6 * step:.0f} us"),
+            (f"GA and all Python: case {args.case}'s evolution loop less its evaluations "
+             f"replayed alone, over the loop (median of {args.runs} runs; budget 5 %)",
+             f"{100 * share:.2f} % ({spread} %)"),
+            ("GA step per generation: draws (`ga.draw`) / breeding (`ga.breed`), medians; "
+             "both while the pool evaluates", f"{draw_us:.0f} us / {breed_us:.0f} us"),
             (f"`aemrs.train` case {args.case} with a run directory (median)", f"{run_ms:.0f} ms"),
             ("checkpoint I/O the run waits for, plus the writer thread's CPU time (median; "
              "budget 1 % of a run)", f"{io_ms:.2f} ms, {100 * io_share:.2f} %"),

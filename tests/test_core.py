@@ -347,3 +347,20 @@ def test_a_pose_outside_the_room_or_inside_a_shape_is_refused_naming_it():
     assert aemrs.sense(room, contact).max() > 0
     # at a wall: the disc pressed against the left outer wall reads it
     assert aemrs.sense(room, (aemrs.ROBOT_RADIUS, 1000.0, np.pi)).max() > 0
+
+
+def test_a_started_evaluation_joins_to_evaluates_results():
+    # train's jobs: rows r as individuals first_index + r, the mean over the seeds
+    room = aemrs.Room.bundled(2)
+    g = np.random.default_rng(5).uniform(-1, 1, (30, aemrs.GENOME_SIZE))
+    whole = [aemrs.evaluate(g, room, seed=s, steps=80) for s in (3, 4)]
+    tail = aemrs._core.Evaluation(g[20:], room, seeds=[3, 4], first_index=20, steps=80)
+    head = aemrs._core.Evaluation(g[:20], room, seeds=[3, 4], steps=80, threads=1)
+    got = np.concatenate([head.join(), tail.join()])
+    assert np.array_equal(got, (np.zeros(30) + whole[0] + whole[1]) / 2)
+    with pytest.raises(aemrs.ArgumentError, match="joined already"):
+        tail.join()
+    with pytest.raises(aemrs.ArgumentError, match="seeds"):
+        aemrs._core.Evaluation(g, room, seeds=[])
+    with pytest.raises(aemrs.GenomeError, match="shape"):
+        aemrs._core.Evaluation(g[:, :5], room, seeds=[1])

@@ -17,6 +17,7 @@ from click.testing import CliRunner
 
 from aemrs import _core, runs
 from aemrs.cli import cli
+from seams import interrupt_at
 
 REPRODUCE = [
     "reproduce", "--seeds", "2", "--fitness", "centre", "--population", "12", "--elites", "2",
@@ -89,7 +90,7 @@ def reference(tmp_path_factory):
 
 
 def _training(m):
-    m.setattr(_core, "evaluate", fail_on(3)(_core.evaluate))  # in generation 1 of a run
+    interrupt_at(m, 3)  # in generation 1 or 2 of the first run
 
 
 def _testing(m):
@@ -169,7 +170,7 @@ def study_reference(tmp_path_factory):
 
 
 def _study_training(m):
-    m.setattr(_core, "evaluate", fail_on(0)(_core.evaluate))
+    interrupt_at(m, 0)
 
 
 def _study_baselines(m):
@@ -188,7 +189,7 @@ def _study_confirmation(m):
     real = aemrs.study.run_reading
 
     def run_reading(*a, **kw):
-        m.setattr(_core, "evaluate", fail_on(0)(_core.evaluate))  # its first new run
+        interrupt_at(m, 0)  # its first new run
         return real(*a, **kw)
 
     m.setattr(aemrs.study, "run_reading", run_reading)

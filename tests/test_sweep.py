@@ -16,10 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aemrs import _core, runs, sweep
+from aemrs import runs, sweep
 from aemrs.config import build_config
 from aemrs.executors import LocalExecutor
 from clirun import fails, invoke
+from seams import on_evaluations
 
 TINY = [
     "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
@@ -176,17 +177,17 @@ def test_rerunning_a_finished_sweep_does_no_work(reference, monkeypatch):
 
 def test_an_interrupted_sweep_resumes_to_the_same_result(reference, tmp_path, monkeypatch):
     out, _ = reference
-    calls = []
-    real = _core.evaluate
+    train_module = sys.modules["aemrs.train"]  # `aemrs.train` is the function
+    real, tests = train_module.test_genome, []
 
-    def evaluate(*args, **kwargs):
-        calls.append(1)
-        if len(calls) == 15:  # the second run's test (each run: 1 call per generation, 6 tests)
+    def test_genome(*args, **kwargs):
+        tests.append(1)
+        if len(tests) == 2:  # the second run's test
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
     with monkeypatch.context() as m:
-        m.setattr(_core, "evaluate", evaluate)
+        m.setattr(train_module, "test_genome", test_genome)
         res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet")
     assert res.exit_code == 130 and "Traceback" not in res.output
     assert "Interrupted" in res.stderr
@@ -372,17 +373,22 @@ def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_local, tmp_path
 
 def test_ray_resumes_an_interrupted_local_sweep(reference, ray_local, tmp_path, monkeypatch):
     out, _ = reference
-    calls = []
-    real = _core.evaluate
+    train_module = sys.modules["aemrs.train"]
+    real_evolve, started = train_module._evolve, []
 
-    def evaluate(*args, **kwargs):
-        calls.append(1)
-        if len(calls) == 14:  # the second run (case 2, seed 0), generation 1
-            raise KeyboardInterrupt
-        return real(*args, **kwargs)
+    def evolve(*args, **kwargs):  # each run's evaluations are counted from 0
+        started.append(0)
+        return real_evolve(*args, **kwargs)
+
+    def hook(_):
+        if len(started) == 2:  # the second run (case 2, seed 0)
+            started[-1] += 1
+            if started[-1] == 2:  # its generation 1 (generation 0 is one evaluation)
+                raise KeyboardInterrupt
 
     with monkeypatch.context() as m:
-        m.setattr(_core, "evaluate", evaluate)
+        m.setattr(train_module, "_evolve", evolve)
+        on_evaluations(m, hook)
         res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet")
     assert res.exit_code == 130
     ckpt = tmp_path / "uniform" / "case2-s0" / runs.CHECKPOINT

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 import aemrs
-from aemrs import evaluation, runs, seeding
+from aemrs import evaluation, ga, runs, seeding
 from aemrs.config import ConfigError, build_config
 from aemrs.train import TrainInterrupted, train
+from seams import fake_simulator
 
 GA = {"population": 24, "elites": 2, "partners": 5}
 
@@ -173,15 +174,13 @@ def test_best_ever_is_the_best_of_the_last_stage():
 
 def easy_room_1(monkeypatch):
     """Replace the simulator by a fitness of the genome alone, higher in room 1 than else."""
-    from aemrs import _core
-
     room1 = aemrs.Room.bundled(1).name
 
-    def fake_evaluate(population, room, **_):  # fitness in 0.5..1 in room 1, 0..0.5 else
-        score = 0.5 * (1 + np.tanh(np.asarray(population)[:, :5].sum(axis=1))) / 2
+    def fitness(population, room):  # in 0.5..1 in room 1, in 0..0.5 elsewhere
+        score = 0.5 * (1 + np.tanh(population[:, :5].sum(axis=1))) / 2
         return score + (0.5 if room.name == room1 else 0.0)
 
-    monkeypatch.setattr(_core, "evaluate", fake_evaluate)
+    fake_simulator(monkeypatch, fitness)
 
 
 def test_best_ever_ignores_a_fitter_earlier_stage(monkeypatch):
@@ -363,3 +362,23 @@ def test_a_checkpoint_that_cannot_be_written_fails_the_run(tmp_path, monkeypatch
     assert state["next_generation"] == 3
     assert len(runs.read_history(tmp_path / "run" / runs.HISTORY)) >= 3
     assert not (tmp_path / "run" / runs.BEST).exists()
+
+
+@pytest.mark.parametrize(("threads", "trials"), [(1, 1), (2, 1), (2, 2), (3, 2)])
+def test_the_loop_equals_one_evaluate_and_one_ga_step_per_generation(threads, trials):
+    # train begins each generation's random individuals during the previous step and
+    # evaluates the rest after it: the run must be the plain loop of the spec, bit for bit
+    cfg = small(seed=4, trials=trials)
+    result = train(cfg, threads=threads)
+    ga_cfg, kw = cfg.ga, cfg.episode_kwargs
+    pop = ga.random_population(seeding.generator(4, seeding.INIT), ga_cfg.population)
+    for g, row in enumerate(result.history):
+        room = aemrs.Room.bundled(int(cfg.schedule[cfg.stage_of(g)].room))
+        fit = np.zeros(ga_cfg.population)
+        for t in range(trials):
+            fit += aemrs.evaluate(pop, room, seed=seeding.derive(4, seeding.EVAL, g, t), **kw)
+        fit /= trials
+        assert (row["best"], row["mean"], row["worst"]) == (fit.max(), fit.mean(), fit.min())
+        if g + 1 < cfg.generations:
+            pop = ga.next_generation(pop, fit, seeding.generator(4, seeding.GA, g), ga_cfg)
+    assert np.array_equal(result.best_genome, pop[int(np.argmax(fit))])

@@ -24,6 +24,7 @@ __all__ = [
     "ArgumentError",
     "Batch",
     "Episode",
+    "Evaluation",
     "GenomeError",
     "Room",
     "RoomError",
@@ -242,6 +243,33 @@ _StepArrays: TypeAlias = tuple[
 """What ``Batch.reset`` and ``Batch.step`` return, one row per environment: observations
 (N, 8) float32, rewards (N,), terminated (N,), truncated (N,), new zones (N,), poses (N, 3)
 (NaN before an environment's first reset) and visited zones Z_v (N,)."""
+
+@final
+class Evaluation:
+    """An ``evaluate`` started on the pool's threads (``threads - 1``) while Python goes on.
+
+    ``join()`` evaluates the rest with the calling thread too and returns each row's mean
+    fitness over ``seeds`` (summed in order from 0, then divided: what adding one
+    ``evaluate`` per seed into zeros gives, bit for bit); row ``r`` runs as individual
+    ``first_index + r``. Evaluations started one after another run in that order.
+    Dropped unjoined, it is cancelled.
+    """
+
+    def __new__(
+        cls,
+        genomes: npt.ArrayLike,
+        room: Room,
+        *,
+        seeds: Sequence[int],
+        first_index: int = 0,
+        steps: int = 1000,
+        noise: bool = True,
+        threads: int | None = None,
+        noise_model: str = "multiplicative",
+        fitness: str = "footprint",
+    ) -> Evaluation: ...
+    def join(self) -> npt.NDArray[np.float64]:
+        """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""
 
 @final
 class Batch:

@@ -20,6 +20,8 @@ crossover, random individuals, mutation mask, mutation values).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import numpy.typing as npt
 
@@ -27,8 +29,10 @@ from aemrs import _core
 from aemrs.config import GAConfig
 
 __all__ = [
+    "Draws",
     "breed",
     "crossover",
+    "draw",
     "mutate",
     "next_generation",
     "random_population",
@@ -115,38 +119,70 @@ def next_generation(
         )
     if fit.shape != (pop.shape[0],):
         raise ValueError(f"fitness: expected shape ({pop.shape[0]},), got {fit.shape}")
-    return breed(pop, rank(fit), rng, config)
+    return breed(pop, rank(fit), draw(rng, config, pop.shape[1]), config)
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class Draws:
+    """A generation's random choices, made before its fitness is known (``draw``)."""
+
+    partners: npt.NDArray[np.intp]
+    """``(E, K)`` each elite's partners, as positions in the ranking (E..P-1)."""
+    take_first: npt.NDArray[np.bool_]
+    """``(E, K, genes)`` where a child takes its elite's gene rather than its partner's."""
+    randoms: npt.NDArray[np.float64]
+    """``(P - kept - E*K, genes)`` the new random individuals, already mutated."""
+    mutated: npt.NDArray[np.bool_]
+    """``(E*K, genes)`` the children's mutated genes."""
+    mutations: npt.NDArray[np.float64]
+    """Their new values, in row-major order."""
+
+
+def draw(rng: np.random.Generator, config: GAConfig, genes: int = GENOME_SIZE) -> Draws:
+    """Make one step's draws from ``rng``, in the order of the module docstring.
+
+    None depends on the fitness: ``train`` makes them, and starts evaluating the next
+    generation's random individuals, while the simulator runs. An elite's partners are the
+    rest's K smallest of fresh uniform keys (a uniform random K-subset) in the order of
+    their keys; a stable sort makes that order the same everywhere (argpartition's order
+    within the K depends on the CPU: its SIMD and scalar paths differ in 99 % of draws,
+    and so did the children).
+    """
+    p, e, k, kept = config.population, config.elites, config.partners, config.n_kept
+    n = e * k
+    keys = rng.random((e, p - e))
+    partners = e + np.argsort(keys, axis=1, kind="stable")[:, :k]
+    take_first = _take_first(rng, n, genes, config.crossover).reshape(e, k, genes)
+    randoms = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
+    mask = rng.random((p - kept, genes)) < config.mutation_rate  # children, then randoms
+    values = rng.uniform(-config.init_range, config.init_range, int(np.count_nonzero(mask)))
+    mutated = mask[:n]
+    c = int(np.count_nonzero(mutated))
+    randoms[mask[n:]] = values[c:]
+    return Draws(partners, take_first, randoms, mutated, values[:c])
 
 
 def breed(
     population: npt.NDArray[np.float64],
     order: npt.NDArray[np.intp],
-    rng: np.random.Generator,
+    draws: Draws,
     config: GAConfig,
 ) -> npt.NDArray[np.float64]:
-    """``next_generation`` given the ranking ``order = rank(fitness)``, without its checks.
+    """The next population from the ranking ``order = rank(fitness)`` and a step's draws.
 
-    (``train`` ranks once, for its statistics and for this step.)
+    No checks (``next_generation`` makes them). Layout: kept elites, children, randoms.
     """
     p, genes = population.shape
     e, k, kept = config.elites, config.partners, config.n_kept
     n = e * k
     elites = population[order[:e]]
-    # K distinct partners per elite: the rest's K smallest of fresh uniform keys (a uniform
-    # random K-subset), in the order of their keys. The stable sort makes that order the
-    # same everywhere: argpartition's order within the K depends on the CPU (its SIMD and
-    # scalar paths differ in 99 % of draws), and so did the children.
-    keys = rng.random((e, p - e))
-    partners = order[e + np.argsort(keys, axis=1, kind="stable")[:, :k]]
-    # the next population is written in place: kept elites, then children, then randoms
+    mates = population[order[draws.partners].reshape(-1)].reshape(e, k, genes)
     out = np.empty((p, genes))
     out[:kept] = elites[:kept]
-    fresh = out[kept:]
-    take_first = _take_first(rng, n, genes, config.crossover).reshape(e, k, genes)
-    mates = population[partners.reshape(-1)].reshape(e, k, genes)
-    fresh[:n] = np.where(take_first, elites[:, None, :], mates).reshape(n, genes)
-    fresh[n:] = random_population(rng, config.n_random, init_range=config.init_range, genes=genes)
-    _mutate_in_place(rng, fresh, config.mutation_rate, config.init_range)
+    children = out[kept : kept + n]
+    children[:] = np.where(draws.take_first, elites[:, None, :], mates).reshape(n, genes)
+    children[draws.mutated] = draws.mutations
+    out[kept + n :] = draws.randoms
     return out
 
 

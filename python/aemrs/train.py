@@ -25,7 +25,7 @@ the last stage.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -535,6 +535,7 @@ def _evolve(
     streams = _Streams(config.seed, config.trials)
     current_stage = -1
     total = config.generations
+    ahead = _Ahead(config, rooms, streams, threads)
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
         stage = config.stage_of(g)
@@ -547,7 +548,13 @@ def _evolve(
             for cb in cbs:
                 cb.on_room(stage, room, spec.label, g)
         seeds, ga_rng = streams.of(g)
-        fit = _fitness(state.population, room, seeds, threads, config)
+        # the pool evaluates this generation (its random rows begun during the last step)
+        # while this thread makes the next step's draws, then joins in
+        evaluation = ahead.rest(g, state.population, room, seeds)
+        draws = ga.draw(ga_rng, config.ga) if g + 1 < total else None
+        fit = evaluation()
+        if draws is not None:
+            ahead.begin(g + 1, draws.randoms)  # the pool's work while this thread breeds
         # one ranking for the statistics and the GA step; order[0] is argmax's (first) best
         order = ga.rank(fit)
         b = int(order[0])
@@ -557,8 +564,8 @@ def _evolve(
             state.best_ever = (best, g, best_genome)
         state.last_best = (best, g, best_genome)
         evaluated = state.population
-        if g + 1 < total:
-            state.population = ga.breed(evaluated, order, ga_rng, config.ga)
+        if draws is not None:
+            state.population = ga.breed(evaluated, order, draws, config.ga)
         seconds = time.perf_counter() - t0
         mean, worst = float(np.mean(fit)), float(fit[order[-1]])
         row = {
@@ -601,23 +608,62 @@ def _evolve(
             cb.on_generation(record)
 
 
-def _fitness(
-    population: npt.NDArray[np.float64],
-    room: _core.Room,
-    seeds: tuple[int, ...],
-    threads: int | None,
-    config: TrainConfig,
-) -> npt.NDArray[np.float64]:
-    """The mean fitness over the generation's trials (one trial: its array as it is)."""
-    if len(seeds) == 1:  # what the sum below gives for one trial, bit for bit
-        return _core.evaluate(
-            population, room, seed=seeds[0], threads=threads, **config.episode_kwargs
+class _Ahead:
+    """A generation's evaluation begun before its population is whole.
+
+    The GA's new random individuals need no fitness, so the pool's threads evaluate them
+    (``begin``) while this thread ranks and breeds, and the step's Python does not leave a
+    core idle. ``rest`` evaluates the other rows. The results are those of one
+    ``evaluate`` per trial of the whole population, bit for bit: row r runs as individual
+    r whenever it runs, and the trials are summed in order.
+    """
+
+    def __init__(
+        self,
+        config: TrainConfig,
+        rooms: dict[str, _core.Room],
+        streams: _Streams,
+        threads: int | None,
+    ) -> None:
+        self.config, self.rooms, self.streams, self.threads = config, rooms, streams, threads
+        self.pending: tuple[int, int, _core.Evaluation] | None = None  # generation, row, job
+
+    def _start(
+        self, genomes: npt.NDArray[np.float64], room: _core.Room, seeds: Sequence[int], row: int
+    ) -> _core.Evaluation:
+        kw = self.config.episode_kwargs
+        return _core.Evaluation(
+            genomes, room, seeds=seeds, first_index=row, threads=self.threads, **kw
         )
-    fit = np.zeros(config.ga.population)
-    for s in seeds:
-        fit += _core.evaluate(population, room, seed=s, threads=threads, **config.episode_kwargs)
-    fit /= config.trials
-    return fit
+
+    def begin(self, g: int, randoms: npt.NDArray[np.float64]) -> None:
+        """Start evaluating generation ``g``'s random individuals, its last rows."""
+        if len(randoms):
+            room = self.rooms[self.config.schedule[self.config.stage_of(g)].room]
+            row = self.config.ga.population - len(randoms)
+            self.pending = (g, row, self._start(randoms, room, self.streams.of(g)[0], row))
+
+    def rest(
+        self,
+        g: int,
+        population: npt.NDArray[np.float64],
+        room: _core.Room,
+        seeds: Sequence[int],
+    ) -> Callable[[], npt.NDArray[np.float64]]:
+        """Start evaluating the rest of generation ``g``; the returned function joins both."""
+        pending, self.pending = self.pending, None
+        if pending is None or pending[0] != g:
+            return self._start(population, room, seeds, 0).join
+        _, row, tail = pending
+        head = self._start(population[:row], room, seeds, 0)
+
+        def join() -> npt.NDArray[np.float64]:
+            # this thread takes the head while the pool's threads go on with the tail, then
+            # helps with the tail: one wait for the others' last rows, as in one evaluate
+            first = head.join()
+            return np.concatenate([first, tail.join()])
+
+        return join
 
 
 def _finish(

@@ -5,12 +5,16 @@ use crate::error::{Error, Result};
 use crate::rollout::{RolloutOptions, simulate};
 use crate::room::Room;
 use rayon::ThreadPool;
+use std::ops::Deref;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Most worker threads an evaluation may ask for (its pool is kept for later calls).
 pub const MAX_THREADS: usize = 1024;
+
+/// How often the calling thread of an evaluation asks whether to stop.
+pub const POLL: Duration = Duration::from_millis(50);
 
 /// Fitness of each genome of a population, `genomes` being `P × GENOME_SIZE` row-major.
 ///
@@ -27,9 +31,6 @@ pub fn evaluate(
     evaluate_interruptible(room, genomes, opts, threads, &mut || false)
 }
 
-/// How often the calling thread of [`evaluate_interruptible`] asks whether to stop.
-pub const POLL: Duration = Duration::from_millis(50);
-
 /// [`evaluate`] that stops early with [`Error::Cancelled`] once `interrupt` returns true.
 ///
 /// The calling thread asks between its individuals, and while it waits for the other
@@ -42,107 +43,208 @@ pub fn evaluate_interruptible(
     threads: Option<usize>,
     interrupt: &mut dyn FnMut() -> bool,
 ) -> Result<Vec<f64>> {
-    if genomes.is_empty() || genomes.len() % GENOME_SIZE != 0 {
-        return Err(Error::genome(format!(
-            "genomes must be a non-empty P x {GENOME_SIZE} array, got {} numbers",
-            genomes.len()
-        )));
+    let (job, total) = Job::new(room, genomes, opts, 0, vec![opts.seed], threads)?;
+    if total == 1 {
+        return job.finish(interrupt);
     }
-    if let Some(k) = genomes.iter().position(|w| !w.is_finite()) {
-        return Err(Error::genome(format!(
-            "genomes[{}, {}] is {}, expected a finite number",
-            k / GENOME_SIZE,
-            k % GENOME_SIZE,
-            genomes[k]
-        )));
+    pool(total - 1)?.in_place_scope(|s| {
+        s.spawn_broadcast(|_, _| job.work());
+        job.finish(interrupt)
+    })
+}
+
+/// An evaluation under way on a pool's threads while the calling thread does other work;
+/// [`Evaluation::join`] then joins in and gives the results.
+///
+/// Row `r` runs as individual `first_index + r`, once per seed, and its fitness is the
+/// mean over the seeds, summed in their order from 0 and divided by their number (what a
+/// loop of [`evaluate`] calls adding into zeros gives, bit for bit). Evaluations started
+/// one after another run in that order on the pool. Dropped unjoined, it is cancelled.
+#[derive(Debug)]
+pub struct Evaluation {
+    job: Arc<Job<Arc<Room>, Vec<f64>>>,
+}
+
+impl Evaluation {
+    /// Starts evaluating `genomes` (`P × GENOME_SIZE`) on `threads - 1` pool threads.
+    pub fn start(
+        room: Arc<Room>,
+        genomes: Vec<f64>,
+        opts: &RolloutOptions,
+        first_index: u64,
+        seeds: Vec<u64>,
+        threads: Option<usize>,
+    ) -> Result<Self> {
+        let (job, total) = Job::new(room, genomes, opts, first_index, seeds, threads)?;
+        let job = Arc::new(job);
+        if total > 1 {
+            let helper = Arc::clone(&job);
+            pool(total - 1)?.spawn_broadcast(move |_| helper.work());
+        }
+        Ok(Evaluation { job })
     }
-    let total = threads.unwrap_or_else(rayon::current_num_threads);
-    if !(1..=MAX_THREADS).contains(&total) {
-        return Err(Error::argument(format!(
-            "threads must be from 1 to {MAX_THREADS}, got {total}"
-        )));
+
+    /// Evaluates what is left with the calling thread too; the mean fitness of each row.
+    ///
+    /// `interrupt` is asked as by [`evaluate_interruptible`].
+    pub fn join(self, interrupt: &mut dyn FnMut() -> bool) -> Result<Vec<f64>> {
+        self.job.finish(interrupt)
     }
-    let p = genomes.len() / GENOME_SIZE;
-    let cancelled = AtomicBool::new(false);
-    let one = |i: usize| -> Result<f64> {
-        let mut net = Network::new(&genomes[i * GENOME_SIZE..(i + 1) * GENOME_SIZE])?;
-        let o = RolloutOptions {
-            index: i as u64,
-            ..*opts
+}
+
+impl Drop for Evaluation {
+    fn drop(&mut self) {
+        self.job.cancelled.store(true, Ordering::Relaxed);
+    }
+}
+
+/// One evaluation's work, shared by its threads: each takes the next row until none is
+/// left (individuals differ 10-100x in cost, so no thread idles while another holds a run
+/// of dear ones).
+#[derive(Debug)]
+struct Job<R, G> {
+    room: R,
+    genomes: G,
+    opts: RolloutOptions,
+    first_index: u64,
+    seeds: Vec<u64>,
+    rows: usize,
+    next: AtomicUsize,
+    finished: AtomicUsize,
+    fitness: Vec<AtomicU64>,
+    failure: Mutex<Option<Error>>,
+    cancelled: AtomicBool,
+}
+
+impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
+    /// The checked job and the number of threads to run it on.
+    fn new(
+        room: R,
+        genomes: G,
+        opts: &RolloutOptions,
+        first_index: u64,
+        seeds: Vec<u64>,
+        threads: Option<usize>,
+    ) -> Result<(Self, usize)> {
+        if genomes.is_empty() || genomes.len() % GENOME_SIZE != 0 {
+            return Err(Error::genome(format!(
+                "genomes must be a non-empty P x {GENOME_SIZE} array, got {} numbers",
+                genomes.len()
+            )));
+        }
+        if let Some(k) = genomes.iter().position(|w| !w.is_finite()) {
+            return Err(Error::genome(format!(
+                "genomes[{}, {}] is {}, expected a finite number",
+                k / GENOME_SIZE,
+                k % GENOME_SIZE,
+                genomes[k]
+            )));
+        }
+        if seeds.is_empty() {
+            return Err(Error::argument("seeds must not be empty (one per trial)"));
+        }
+        let total = threads.unwrap_or_else(rayon::current_num_threads);
+        if !(1..=MAX_THREADS).contains(&total) {
+            return Err(Error::argument(format!(
+                "threads must be from 1 to {MAX_THREADS}, got {total}"
+            )));
+        }
+        let rows = genomes.len() / GENOME_SIZE;
+        let job = Job {
+            room,
+            genomes,
+            opts: *opts,
+            first_index,
+            seeds,
+            rows,
+            next: AtomicUsize::new(0),
+            finished: AtomicUsize::new(0),
+            fitness: (0..rows).map(|_| AtomicU64::new(0)).collect(),
+            failure: Mutex::new(None),
+            cancelled: AtomicBool::new(false),
         };
-        Ok(simulate(room, &mut net, &o, None, None)?.0.fitness)
-    };
-    // Individuals differ 10-100x in cost (a robot stuck at a wall is cheap, an explorer
-    // dear): every thread takes the next individual in population order, one at a time,
-    // until none is left, so no thread idles while another holds a run of dear ones. The
-    // calling thread is one of them, beside a pool of `total - 1` woken at once (one
-    // broadcast), and it waits for the others awake: a calling thread that sleeps through
-    // the call (or hands it to a thread of its own) comes back to cold caches, which costs
-    // the Python code after it more than the GA's whole budget.
-    let next = AtomicUsize::new(0);
-    let fitness: Vec<AtomicU64> = (0..p).map(|_| AtomicU64::new(0)).collect();
-    let failure: Mutex<Option<Error>> = Mutex::new(None);
-    let fail = |e: Error| {
-        next.store(p, Ordering::Relaxed); // nobody starts another individual
-        let mut slot = failure.lock().unwrap_or_else(|poison| poison.into_inner());
-        slot.get_or_insert(e);
-    };
-    // one individual, or none when all are taken or the call was cancelled
-    let take = || -> bool {
-        let i = next.fetch_add(1, Ordering::Relaxed);
-        if i >= p {
+        Ok((job, total))
+    }
+
+    /// Row `r`'s mean fitness over the seeds.
+    fn row(&self, r: usize) -> Result<f64> {
+        let genome = &self.genomes[r * GENOME_SIZE..(r + 1) * GENOME_SIZE];
+        let mut sum = 0.0;
+        for &seed in &self.seeds {
+            let o = RolloutOptions {
+                seed,
+                index: self.first_index + r as u64,
+                ..self.opts
+            };
+            sum += simulate(&self.room, &mut Network::new(genome)?, &o, None, None)?
+                .0
+                .fitness;
+        }
+        Ok(sum / self.seeds.len() as f64)
+    }
+
+    /// Takes and runs the next row (skips it once cancelled); false when none is left.
+    fn take(&self) -> bool {
+        let r = self.next.fetch_add(1, Ordering::Relaxed);
+        if r >= self.rows {
             return false;
         }
-        if cancelled.load(Ordering::Relaxed) {
-            fail(Error::Cancelled);
-            return false;
-        }
-        match one(i) {
-            Ok(f) => fitness[i].store(f.to_bits(), Ordering::Relaxed),
-            Err(e) => fail(e),
-        }
-        true
-    };
-    let mut last_poll = Instant::now();
-    let mut poll = || {
-        if last_poll.elapsed() >= POLL && !cancelled.load(Ordering::Relaxed) {
-            last_poll = Instant::now();
-            if interrupt() {
-                cancelled.store(true, Ordering::Relaxed);
+        if !self.cancelled.load(Ordering::Relaxed) {
+            match self.row(r) {
+                Ok(f) => self.fitness[r].store(f.to_bits(), Ordering::Relaxed),
+                Err(e) => {
+                    let mut slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
+                    slot.get_or_insert(e);
+                    self.cancelled.store(true, Ordering::Relaxed);
+                }
             }
         }
-    };
-    if total == 1 {
-        while take() {
+        self.finished.fetch_add(1, Ordering::Release);
+        true
+    }
+
+    /// A pool thread's part: rows until none is left.
+    fn work(&self) {
+        while self.take() {}
+    }
+
+    /// The calling thread's part: rows until none is left, then (awake: a thread that
+    /// sleeps comes back to cold caches, and so does the Python code after it) the other
+    /// threads' last rows; asking `interrupt` every [`POLL`] meanwhile.
+    fn finish(&self, interrupt: &mut dyn FnMut() -> bool) -> Result<Vec<f64>> {
+        let mut last_poll = Instant::now();
+        let mut poll = || {
+            if last_poll.elapsed() >= POLL && !self.cancelled.load(Ordering::Relaxed) {
+                last_poll = Instant::now();
+                if interrupt() {
+                    self.cancelled.store(true, Ordering::Relaxed);
+                }
+            }
+        };
+        while self.take() {
             poll();
         }
-    } else {
-        let pending = AtomicUsize::new(total - 1);
-        pool(total - 1)?.in_place_scope(|s| {
-            s.spawn_broadcast(|_, _| {
-                while take() {}
-                pending.fetch_sub(1, Ordering::Release);
-            });
-            while take() {
-                poll();
-            }
-            // the others' last individuals: awake, asking meanwhile
-            while pending.load(Ordering::Acquire) > 0 {
-                std::thread::yield_now();
-                poll();
-            }
-        });
+        while self.finished.load(Ordering::Acquire) < self.rows {
+            std::thread::yield_now();
+            poll();
+        }
+        let failure = self
+            .failure
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take();
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        if self.cancelled.load(Ordering::Relaxed) {
+            return Err(Error::Cancelled);
+        }
+        Ok(self
+            .fitness
+            .iter()
+            .map(|f| f64::from_bits(f.load(Ordering::Relaxed)))
+            .collect())
     }
-    if let Some(e) = failure
-        .into_inner()
-        .unwrap_or_else(|poison| poison.into_inner())
-    {
-        return Err(e);
-    }
-    Ok(fitness
-        .into_iter()
-        .map(|f| f64::from_bits(f.into_inner()))
-        .collect())
 }
 
 /// The pool of `n` threads, started on first use and kept (a population's evaluation is

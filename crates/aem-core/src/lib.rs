@@ -25,7 +25,7 @@ pub use baseline::{BASELINES, Baseline};
 pub use batch::{Batch, EnvOutput, EnvSpec, Reset};
 pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
 pub use error::{Error, Result};
-pub use evaluate::{POLL, evaluate, evaluate_interruptible};
+pub use evaluate::{Evaluation, POLL, evaluate, evaluate_interruptible};
 pub use fitness::FitnessRule;
 pub use robot::{Action, Model, Robot, RobotSpec};
 pub use rollout::{

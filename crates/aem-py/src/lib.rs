@@ -498,20 +498,85 @@ fn evaluate<'py>(
         fitness,
     })?;
     let threads = threads.map(|t| t.0);
-    // the calling thread evaluates too, and asks Python for Ctrl-C every `core::POLL`
+    let fit = interruptible(py, |interrupt| {
+        core::evaluate_interruptible(&room.inner, &g, &opts, threads, interrupt)
+    })?;
+    Ok(PyArray1::from_vec(py, fit).into_any())
+}
+
+/// Runs `f` with the GIL released; the interrupt it gets checks Python's signals (the
+/// core asks every `core::POLL`), and a signal's exception (Ctrl-C) is returned.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce(&mut dyn FnMut() -> bool) -> core::Result<T> + Send,
+) -> PyResult<T> {
     let mut signal = None;
-    let fit = py.detach(|| {
-        core::evaluate_interruptible(&room.inner, &g, &opts, threads, &mut || {
+    let out = py.detach(|| {
+        f(&mut || {
             if signal.is_none() {
                 signal = Python::attach(|py| py.check_signals()).err();
             }
             signal.is_some()
         })
     });
-    if let Some(e) = signal {
-        return Err(e);
+    match signal {
+        Some(e) => Err(e),
+        None => out.map_err(to_py),
     }
-    Ok(PyArray1::from_vec(py, fit.map_err(to_py)?).into_any())
+}
+
+/// A population's evaluation started on the pool's threads (`threads - 1` of them) while
+/// Python goes on; `join()` evaluates the rest with the calling thread too and returns the
+/// mean fitness of each row over `seeds`. Row `r` is individual `first_index + r`.
+#[pyclass(name = "Evaluation", module = "aemrs._core")]
+struct PyEvaluation {
+    inner: Option<core::Evaluation>,
+}
+
+#[pymethods]
+impl PyEvaluation {
+    #[new]
+    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='multiplicative', fitness='footprint')")]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        genomes: &Bound<'_, PyAny>,
+        room: &PyRoom,
+        seeds: Vec<Seed>,
+        first_index: Index,
+        steps: Steps,
+        noise: bool,
+        threads: Option<Threads>,
+        noise_model: &str,
+        fitness: &str,
+    ) -> PyResult<Self> {
+        let g = genome_rows(py, genomes, "genomes", 2)?;
+        let opts = options(Settings {
+            steps,
+            seed: Seed(0),
+            index: Index(0),
+            noise,
+            noise_model,
+            fitness,
+        })?;
+        let seeds = seeds.into_iter().map(|s| s.0).collect();
+        let threads = threads.map(|t| t.0);
+        let room = Arc::clone(&room.inner);
+        let inner = core::Evaluation::start(room, g, &opts, first_index.0, seeds, threads);
+        Ok(PyEvaluation {
+            inner: Some(inner.map_err(to_py)?),
+        })
+    }
+
+    /// The mean fitness of each row (once; Ctrl-C stops it as it stops `evaluate`).
+    fn join<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let job = self
+            .inner
+            .take()
+            .ok_or_else(|| argument_error("this evaluation was joined already".to_owned()))?;
+        let fit = interruptible(py, |interrupt| job.join(interrupt))?;
+        Ok(PyArray1::from_vec(py, fit))
+    }
 }
 
 /// The action of each environment of a batch step: a 1-D array of whole numbers (any
@@ -827,6 +892,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRoom>()?;
     m.add_class::<PyEpisode>()?;
     m.add_class::<PyBatch>()?;
+    m.add_class::<PyEvaluation>()?;
     m.add_function(wrap_pyfunction!(sense, m)?)?;
     m.add_function(wrap_pyfunction!(rollout, m)?)?;
     m.add_function(wrap_pyfunction!(rollout_actions, m)?)?;
