@@ -3,14 +3,17 @@
 Usage: python bench/bench_ga.py [--runs N] [--case 1] [--threads T] [--markdown docs/speed.md]
 (``--markdown`` also writes the figures into that file's ``bench_ga.py`` section.)
 
-It runs ``aemrs.train`` on the paper's case into a run directory, with every
-generation's population, room and seeds recorded, and just before and just after each run
-replays them through ``aemrs.evaluate`` alone (the same work and nothing else; the mean of
-the two replays cancels the machine's drift):
+It runs ``aemrs.train`` on the paper's case, timing each generation (from the start of its
+evaluation to the next one's), and after each run replays every generation's evaluation
+through ``aemrs.evaluate`` alone (the same work and nothing else), timing each too; then
+the same run into a run directory, for its checkpoints:
 
-* GA and all Python (the issue's budget: 5 % of a generation): the evolution loop's wall
-  time less the replay's, over the loop's. Train's Python runs while the pool's threads
-  evaluate (``train._Ahead``), so it costs only what it does not hide;
+* GA and all Python (the issue's budget: 5 % of a generation): per generation the median
+  over the runs of its time in training and of its replay; the share is what training
+  adds, summed over the generations, over the training time. Train's Python runs while
+  the pool's threads evaluate (``train._Ahead``), so it costs only what it does not hide.
+  (Whole runs against whole replays differ by +-20 % here: the medians per generation
+  leave the machine's drift and spikes out);
 * the GA step: its draws (``ga.draw``) and its breeding (``ga.breed``), medians;
 * checkpoint I/O (the issue's budget: 1 % of a run): what the run waits for (``save``
   and waiting for the writer thread) plus the writer thread's CPU time (the fsyncs it
@@ -61,13 +64,18 @@ class Timers:
             setattr(cls, name, self._timed(getattr(cls, name), wall, "waits"))
         for name in ("append_history", "save_checkpoint"):
             setattr(runs, name, self._timed(getattr(runs, name), cpu, "writer_cpu"))
-        real_rest = ahead.rest
+        real_rest, real_finish = ahead.rest, train_module._finish
 
         def rest(this, g, population, room, seeds):  # each generation's whole population
             self.work.append((population, room, seeds))
+            self.starts.append(time.perf_counter())
             return real_rest(this, g, population, room, seeds)
 
-        ahead.rest = rest
+        def finish(*args, **kwargs):  # the last generation ends
+            self.starts.append(time.perf_counter())
+            return real_finish(*args, **kwargs)
+
+        ahead.rest, train_module._finish = rest, finish
 
     def _timed(self, real, clock, what):
         """``real``, adding the ``clock`` time of each call to ``self.<what>`` (or a list)."""
@@ -90,16 +98,21 @@ class Timers:
         self.draws: list[float] = []
         self.breeds: list[float] = []
         self.work: list[tuple] = []
+        self.starts: list[float] = []
 
-    @staticmethod
-    def replay(config: aconfig.TrainConfig, threads: int | None, work: list) -> float:
-        """Wall time of the recorded generations' evaluations alone."""
-        kw = config.episode_kwargs
-        t = time.perf_counter()
-        for population, room, seeds in work:
+    def generations(self) -> np.ndarray:
+        """Each generation's time in the last run, s."""
+        return np.diff(self.starts)
+
+    def replay(self, config: aconfig.TrainConfig, threads: int | None) -> np.ndarray:
+        """Each recorded generation's evaluation alone, s."""
+        kw, times = config.episode_kwargs, []
+        for population, room, seeds in self.work:
+            t = time.perf_counter()
             for seed in seeds:
                 aemrs.evaluate(population, room, seed=seed, threads=threads, **kw)
-        return time.perf_counter() - t
+            times.append(time.perf_counter() - t)
+        return np.array(times)
 
 
 class _Proxy:
@@ -122,39 +135,39 @@ def main() -> None:
     args = parser.parse_args()
     cfg = aconfig.preset(f"case{args.case}")
     timers = Timers()
-    shares, draws, breeds, walls, checkpoints = [], [], [], [], []
+    loops, replays, draws, breeds, walls, checkpoints = [], [], [], [], [], []
     scratch = tempfile.mkdtemp(prefix="aemrs-bench-ga-")
     try:
-        aemrs.train(cfg, threads=args.threads)  # every run is the same work: record it once
-        work = timers.work
         for r in range(args.runs):
+            timers.reset()
+            aemrs.train(cfg, threads=args.threads)  # no files: the GA and Python alone
+            loops.append(timers.generations())
+            replays.append(timers.replay(cfg, args.threads))
+            draws.append(float(np.median(timers.draws)))
+            breeds.append(float(np.median(timers.breeds)))
             out = os.path.join(scratch, f"run{r}")
-            before = timers.replay(cfg, args.threads, work)
             timers.reset()
             t = time.perf_counter()
             aemrs.train(cfg, out_dir=out, threads=args.threads)
             walls.append(time.perf_counter() - t)
-            after = timers.replay(cfg, args.threads, work)
-            shares.append(1 - (before + after) / 2 / timers.evolve)
-            draws.append(float(np.median(timers.draws)))
-            breeds.append(float(np.median(timers.breeds)))
             checkpoints.append(timers.waits + timers.writer_cpu)
             shutil.rmtree(out)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
-    share = statistics.median(shares)
+    loop, alone = np.median(loops, axis=0), np.median(replays, axis=0)  # per generation
+    share = float(1 - alone.sum() / loop.sum())
     draw_us, breed_us = 1e6 * statistics.median(draws), 1e6 * statistics.median(breeds)
     io_ms, run_ms = 1e3 * statistics.median(checkpoints), 1e3 * statistics.median(walls)
     io_share = statistics.median(c / w for c, w in zip(checkpoints, walls, strict=True))
+    per_gen = f"{1e3 * loop.mean():.2f} ms a generation, {1e3 * alone.mean():.2f} ms alone"
     machine = (
         f"{platform.machine()} {cpu_name()}, {os.cpu_count()} logical CPUs, "
         f"{platform.python_implementation()} {platform.python_version()}, "
         f"numpy {np.__version__}, aemrs {aemrs.__version__}"
     )
-    spread = f"{100 * min(shares):.1f} to {100 * max(shares):.1f}"
     print(f"machine: {machine}; load before: {os.getloadavg()[0]:.2f}")
     print(f"case {args.case}, {args.runs} runs, threads={args.threads or 'all'}")
-    print(f"GA and all Python: {100 * share:.2f} % of the evolution loop ({spread}; budget 5 %)")
+    print(f"GA and all Python: {100 * share:.2f} % of a generation ({per_gen}; budget 5 %)")
     print(f"GA step: draws {draw_us:.0f} us (while the pool evaluates), breeding {breed_us:.0f} us")
     print(f"run: median {run_ms:.0f} ms (the evolution and the test)")
     print(f"checkpoint I/O on the run's path: {io_ms:.2f} ms, {100 * io_share:.2f} % of a run")
@@ -162,9 +175,9 @@ def main() -> None:
         import speedmd
 
         rows = [
-            (f"GA and all Python: case {args.case}'s evolution loop less its evaluations "
-             f"replayed alone, over the loop (median of {args.runs} runs; budget 5 %)",
-             f"{100 * share:.2f} % ({spread} %)"),
+            (f"GA and all Python: what training adds to each generation's evaluation "
+             f"replayed alone (medians per generation over {args.runs} runs of case "
+             f"{args.case}; budget 5 %)", f"{100 * share:.2f} % ({per_gen})"),
             ("GA step per generation: draws (`ga.draw`) / breeding (`ga.breed`), medians; "
              "both while the pool evaluates", f"{draw_us:.0f} us / {breed_us:.0f} us"),
             (f"`aemrs.train` case {args.case} with a run directory (median)", f"{run_ms:.0f} ms"),
