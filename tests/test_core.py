@@ -302,6 +302,22 @@ def test_fitness_and_noise_model_options_through_evaluate(population: np.ndarray
         aemrs.rollout_actions([0], room, fitness="")
 
 
+def test_additive_all_noise_reaches_the_readings_that_see_nothing(population: np.ndarray):
+    room = aemrs.Room.bundled(1)
+    g = population[0]
+    clean = aemrs.rollout(g, room, seed=3, steps=200, noise=False).sensors
+    one = aemrs.rollout(g, room, seed=3, steps=200, noise_model="additive").sensors
+    every = aemrs.rollout(g, room, seed=3, steps=200, noise_model="additive-all").sensors
+    # additive spares the zeros; additive-all reads q(clip(u, 0, 1)) <= q(0.05) there
+    assert np.all(one[clean == 0] == 0)
+    zeros = every[clean == 0]
+    assert zeros.size > 0 and zeros.max() <= round(0.05 * 1023) / 1023
+    assert 0.3 < np.mean(zeros > 0) < 0.7
+    # and the same seed gives the same episode
+    again = aemrs.rollout(g, room, seed=3, steps=200, noise_model="additive-all")
+    assert np.array_equal(again.sensors, every)
+
+
 def test_argument_errors_are_their_own_class_and_name_the_argument():
     room = aemrs.Room.bundled(1)
     g = np.zeros(aemrs.GENOME_SIZE)

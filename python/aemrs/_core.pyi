@@ -63,8 +63,9 @@ FITNESS_RULES: tuple[str, ...]
 zones the body can reach) and "centre" (the centre's zone after each step; Z_max =
 min(steps + 1, zones holding a reachable centre position))."""
 NOISE_MODELS: tuple[str, ...]
-"""How sensor noise u ~ U[-0.05, 0.05) enters a non-zero reading v, default first:
-"multiplicative" (v * (1 + u)) and "additive" (v + u); clipped to [0, 1]."""
+"""How sensor noise u ~ U[-0.05, 0.05) enters a reading v, clipped to [0, 1]:
+"multiplicative" (v * (1 + u), non-zero readings only), "additive" (v + u, non-zero
+readings only) and "additive-all" (v + u on every reading, zero included)."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""

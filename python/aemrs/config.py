@@ -63,7 +63,8 @@ FITNESS_RULES: tuple[str, ...] = _core.FITNESS_RULES
 """``footprint`` (default): zones the swept body overlaps, Z_max = zones the body can reach;
 ``centre``: the centre's zone after each step, Z_max = min(steps + 1, reachable centre zones)."""
 NOISE_MODELS: tuple[str, ...] = _core.NOISE_MODELS
-"""``multiplicative`` (default): v * (1 + u); ``additive``: v + u; u ~ U[-0.05, 0.05)."""
+"""``multiplicative``: v * (1 + u) and ``additive``: v + u on the non-zero readings;
+``additive-all``: v + u on every reading, zero included; u ~ U[-0.05, 0.05)."""
 
 PAPER_TABLE: dict[int, dict[int, float]] = {
     1: {1: 77.0, 2: 82.5, 3: 81.4, 4: 75.0, 5: 74.0, 6: 69.0},

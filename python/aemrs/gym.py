@@ -97,7 +97,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
         fitness: ``"footprint"`` or ``"centre"`` (see ``aemrs.FITNESS_RULES``).
         max_steps: episode length, steps.
         noise: whether the sensors are noisy.
-        noise_model: ``"multiplicative"`` or ``"additive"``.
+        noise_model: ``"multiplicative"``, ``"additive"`` or ``"additive-all"``.
         render_mode: ``None`` or ``"rgb_array"`` (room, zones, path and robot).
     """
 

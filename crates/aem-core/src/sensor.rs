@@ -8,27 +8,43 @@ use nalgebra::{Isometry2, Point2, Vector2};
 /// Number of IR sensors.
 pub const SENSORS: usize = 8;
 
-/// How the sensor noise `u ~ U[-noise, noise)` enters a non-zero reading `v` (the paper's
-/// "5% random noise" does not say which; nothing seen reads 0 under both).
+/// How the sensor noise `u ~ U[-noise, noise)` enters a reading `v` (the paper's "5% random
+/// noise" does not say which). Under `Multiplicative` and `Additive` a zero reading (nothing
+/// seen) takes no draw and stays 0; under `AdditiveAll` every reading takes one, so a robot
+/// in the open reads small random values, as a real IR sensor does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 pub enum NoiseModel {
     /// `v ← clip(v · (1 + u), 0, 1)`: ±5 % of the reading (the default).
     #[default]
     Multiplicative,
-    /// `v ← clip(v + u, 0, 1)`: ±5 % of full scale.
+    /// `v ← clip(v + u, 0, 1)` for `v > 0`: ±5 % of full scale.
     Additive,
+    /// `v ← clip(v + u, 0, 1)` for every reading, zero included: ±5 % of full scale.
+    AdditiveAll,
 }
 
 impl NoiseModel {
-    /// Both models, the default first.
-    pub const ALL: [NoiseModel; 2] = [NoiseModel::Multiplicative, NoiseModel::Additive];
+    /// Every model, the default first.
+    pub const ALL: [NoiseModel; 3] = [
+        NoiseModel::Multiplicative,
+        NoiseModel::Additive,
+        NoiseModel::AdditiveAll,
+    ];
 
-    /// The model's name: `"multiplicative"` or `"additive"`.
+    /// The model's name: `"multiplicative"`, `"additive"` or `"additive-all"`.
     pub fn name(self) -> &'static str {
         match self {
             NoiseModel::Multiplicative => "multiplicative",
             NoiseModel::Additive => "additive",
+            NoiseModel::AdditiveAll => "additive-all",
         }
+    }
+
+    /// Whether the raw reading `v` takes a noise draw (every reading under `AdditiveAll`,
+    /// the non-zero ones otherwise).
+    #[inline]
+    pub fn draws(self, v: f64) -> bool {
+        v > 0.0 || self == NoiseModel::AdditiveAll
     }
 
     /// The model called `name`.
@@ -38,7 +54,8 @@ impl NoiseModel {
             .find(|m| m.name() == name)
             .ok_or_else(|| {
                 crate::Error::argument(format!(
-                    "noise_model must be 'multiplicative' or 'additive', got {name:?}"
+                    "noise_model must be 'multiplicative', 'additive' or 'additive-all', \
+                     got {name:?}"
                 ))
             })
     }
@@ -48,7 +65,7 @@ impl NoiseModel {
     fn apply(self, v: f64, u: f64) -> f64 {
         match self {
             NoiseModel::Multiplicative => (v * (1.0 + u)).clamp(0.0, 1.0),
-            NoiseModel::Additive => (v + u).clamp(0.0, 1.0),
+            NoiseModel::Additive | NoiseModel::AdditiveAll => (v + u).clamp(0.0, 1.0),
         }
     }
 }
@@ -70,9 +87,10 @@ pub struct SensorSpec {
 /// each at most `range` mm long, against every wall and obstacle. A ray hitting at distance
 /// `d` mm responds `r(d) = min(1, exp(-decay · (d − offset)))`, a ray hitting nothing
 /// `r = 0`. The reading is `v = (r_left + 2 r_centre + r_right) / 4`; with noise, one draw
-/// `u ~ U[-noise, noise)` per non-zero reading in sensor order (nothing seen stays 0) and
-/// `v ← clip(v · (1 + u), 0, 1)` or `v ← clip(v + u, 0, 1)` by the [`NoiseModel`] of the
-/// episode; finally `v ← ⌊levels · v + ½⌋ / levels`.
+/// `u ~ U[-noise, noise)` per reading that takes one ([`NoiseModel::draws`]: the non-zero
+/// ones, or all eight under `additive-all`), in sensor order, and `v ← clip(v · (1 + u), 0,
+/// 1)` or `v ← clip(v + u, 0, 1)` by the [`NoiseModel`] of the episode; finally
+/// `v ← ⌊levels · v + ½⌋ / levels`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensorModel {
     /// Sensor poses, in K-Team order (0 left 90° … 5 right 90°, 6 back-right, 7 back-left).
@@ -85,7 +103,7 @@ pub struct SensorModel {
     pub decay: f64,
     /// Distance up to which the response saturates at 1, mm.
     pub offset: f64,
-    /// Half-width of the multiplicative uniform noise (0.05 = ±5 %).
+    /// Half-width of the uniform noise draw `u` (0.05 = ±5 %).
     pub noise: f64,
     /// Quantisation levels (1023 for a 10-bit sensor).
     pub levels: f64,
@@ -280,7 +298,7 @@ impl SensorArray {
     ) {
         for (o, &v) in out.iter_mut().zip(raw) {
             *o = match noise.as_mut() {
-                Some((rng, model)) if v > 0.0 => {
+                Some((rng, model)) if model.draws(v) => {
                     let u = rng.symmetric(self.model.noise);
                     self.quantised(model.apply(v, u))
                 }
@@ -292,7 +310,7 @@ impl SensorArray {
     /// The box every reading [`SensorArray::finish`] can make of `raw` lies in, whatever
     /// the noise draws `u ∈ [−noise, noise)`: noise and quantisation are monotone in `u`
     /// (so is their rounding), so the ends are the readings at `u = ∓noise`. Also returns
-    /// how many draws `finish` takes (one per non-zero reading).
+    /// how many draws `finish` takes (one per reading that [`NoiseModel::draws`]).
     pub fn bounds(
         &self,
         raw: &[f64; SENSORS],
@@ -302,7 +320,7 @@ impl SensorArray {
         let a = self.model.noise;
         for ((l, h), &v) in lo.iter_mut().zip(&mut hi).zip(raw) {
             (*l, *h) = match noise {
-                Some(model) if v > 0.0 => {
+                Some(model) if model.draws(v) => {
                     draws += 1;
                     let ends = [-a, a].map(|u| self.quantised(model.apply(v, u)));
                     (ends[0].min(ends[1]), ends[0].max(ends[1]))

@@ -147,3 +147,46 @@ fn additive_noise_is_five_percent_of_full_scale_and_keeps_zero() {
         "additive noise must exceed ±5 % of small readings"
     );
 }
+
+#[test]
+fn additive_all_noise_reaches_zero_readings_within_five_percent() {
+    let room = empty();
+    // in the open: nothing in range, so every clean reading is 0
+    let pose = [1375.0, 1375.0, 0.3];
+    assert_eq!(sense(&room, pose, None).unwrap(), [0.0; 8]);
+    let (mut nonzero, mut top) = (0, 0.0f64);
+    for seed in 0..400 {
+        let s = sense(&room, pose, Some((seed, NoiseModel::AdditiveAll))).unwrap();
+        for v in s {
+            // v = q(clip(0 + u, 0, 1)) with u in [-0.05, 0.05): 0 <= v <= q(0.05)
+            assert!((0.0..=q(0.05)).contains(&v), "{v}");
+            // a quantised level: 1023 v is a whole number
+            assert_eq!((v * 1023.0).round(), v * 1023.0);
+            nonzero += usize::from(v > 0.0);
+            top = top.max(v);
+        }
+        // the same seed gives the same readings
+        assert_eq!(
+            s,
+            sense(&room, pose, Some((seed, NoiseModel::AdditiveAll))).unwrap()
+        );
+    }
+    // about half the draws are positive (u >= 0.5 / 1023 quantises above zero)
+    assert!((1300..1900).contains(&nonzero), "{nonzero} of 3200");
+    assert!(top > 0.045, "the largest draw reads near 0.05, got {top}");
+}
+
+#[test]
+fn additive_all_noise_equals_additive_on_nonzero_readings_bounded_by_full_scale() {
+    let room = empty();
+    let pose = [2750.0 - 27.5 - 30.0, 1375.0, 0.0];
+    let clean = sense(&room, pose, None).unwrap();
+    assert!(clean.iter().any(|&v| v > 0.0) && clean.contains(&0.0));
+    for seed in 0..200 {
+        let s = sense(&room, pose, Some((seed, NoiseModel::AdditiveAll))).unwrap();
+        for k in 0..8 {
+            let d = (s[k] - clean[k]).abs();
+            assert!(d <= 0.05 + 1.0 / 1023.0, "{k}: {d}");
+        }
+    }
+}

@@ -93,7 +93,11 @@ fn the_noise_box_holds_every_noisy_reading_and_counts_the_draws() {
                 };
             }
             let (lo, hi, draws) = sensors.bounds(&raw, Some(model));
-            assert_eq!(draws, raw.iter().filter(|&&v| v > 0.0).count() as u64);
+            let drawn = match model {
+                NoiseModel::AdditiveAll => 8,
+                _ => raw.iter().filter(|&&v| v > 0.0).count() as u64,
+            };
+            assert_eq!(draws, drawn, "{model:?}");
             let mut rng = StreamRng::new(trial, 1, Stream::SensorNoise);
             for _ in 0..200 {
                 let mut skipped = rng.clone();
@@ -125,6 +129,7 @@ fn episodes_that_skip_readings_equal_recorded_episodes() {
         for (rule, noise, model) in [
             (FitnessRule::Footprint, true, NoiseModel::Multiplicative),
             (FitnessRule::Centre, true, NoiseModel::Additive),
+            (FitnessRule::Centre, true, NoiseModel::AdditiveAll),
             (FitnessRule::Footprint, false, NoiseModel::Multiplicative),
         ] {
             let opts = RolloutOptions {
