@@ -49,8 +49,9 @@ run() {
 
 step "cargo package -p aem-core (CARGO_TARGET_DIR=$CARGO_TARGET_DIR)"
 cargo package -p aem-core --allow-dirty --list >"$WORK/crate-files.txt"
-for n in 1 2 3 4 5 6; do
-    grep -qx "rooms/room$n.toml" "$WORK/crate-files.txt" || fail "aem-core package lacks rooms/room$n.toml"
+ROOM_FILES=(room{1..6}.toml paper/room{1..6}.toml)  # every bundled set's files
+for r in "${ROOM_FILES[@]}"; do
+    grep -qx "rooms/$r" "$WORK/crate-files.txt" || fail "aem-core package lacks rooms/$r"
 done
 run "$WORK/cargo-package.log" cargo package -p aem-core --allow-dirty
 tail -n 3 "$WORK/cargo-package.log"
@@ -70,12 +71,12 @@ SDIST=${SDISTS[0]}
 BASE=$(basename "$SDIST" .tar.gz)
 mkdir "$WORK/unpacked"
 tar -xzf "$SDIST" -C "$WORK/unpacked"
-for n in 1 2 3 4 5 6; do
-    f=$WORK/unpacked/$BASE/crates/aem-core/rooms/room$n.toml
-    [[ -f $f && ! -L $f ]] || fail "sdist lacks crates/aem-core/rooms/room$n.toml as a file"
-    cmp -s "$f" "rooms/room$n.toml" || fail "sdist's room$n.toml differs from rooms/room$n.toml"
+for r in "${ROOM_FILES[@]}"; do
+    f=$WORK/unpacked/$BASE/crates/aem-core/rooms/$r
+    [[ -f $f && ! -L $f ]] || fail "sdist lacks crates/aem-core/rooms/$r as a file"
+    cmp -s "$f" "rooms/$r" || fail "sdist's $r differs from rooms/$r"
 done
-echo "$(basename "$SDIST"): $(tar -tzf "$SDIST" | wc -l) files, the six rooms included"
+echo "$(basename "$SDIST"): $(tar -tzf "$SDIST" | wc -l) files, every set's rooms included"
 
 step "maturin build --release"
 run "$WORK/wheel.log" "$MATURIN" build --release --out "$WORK/wheels"

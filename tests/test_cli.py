@@ -9,6 +9,7 @@ from click.testing import CliRunner
 import aemrs
 from aemrs import runs
 from aemrs.cli import cli
+from aemrs.config import bundled_spec
 from clirun import fails
 
 SMALL = [
@@ -76,7 +77,7 @@ def test_eval_reproduces_the_table(trained, tmp_path):
     settings = json.loads((tmp_path / "eval.json").read_text())
     genome, doc = runs.load_genome(out / runs.BEST)
     assert settings["genome"] == genome.tolist() and settings["seed"] == doc["seed"] == 4
-    assert settings["rooms"] == ["1", "2"] and settings["trials"] == 2
+    assert settings["rooms"] == [bundled_spec(1), bundled_spec(2)] and settings["trials"] == 2
     res = run("eval", out / runs.BEST, "--rooms", "6", "--trials", "3", "--seed", "1")
     assert "| Room 6 |" in res.stdout and "3 trials" in res.stdout
 
@@ -115,7 +116,17 @@ def test_train_errors(tmp_path):
 
 def test_rooms_commands(tmp_path):
     listed = run("rooms", "list").stdout
-    assert len(listed.splitlines()) == 7
+    # every set's six rooms, named SET:N
+    assert len(listed.splitlines()) == 1 + 6 * len(aemrs.ROOM_SETS)
+    for room_set in aemrs.ROOM_SETS:
+        for n in range(1, 7):
+            assert f"{room_set}:{n} " in listed
+    only = run("rooms", "list", "--set", "paper").stdout.splitlines()
+    assert len(only) == 7 and all(line.startswith("paper:") for line in only[1:])
+    assert aemrs.Room.bundled(3, "paper").name in only[3]
+    fails("rooms", "list", "--set", "nope", message="--set")
+    shown = run("rooms", "show", "paper:2").stdout.splitlines()
+    assert shown[0].startswith(aemrs.Room.bundled(2, "paper").name) and "(paper:2)" in shown[0]
     # regression: long room names pushed the number columns out of line
     assert len({len(line) for line in listed.splitlines()}) == 1, listed
     assert str(aemrs.Room.bundled(4).max_zones) in listed

@@ -6,12 +6,16 @@ import json
 import pytest
 
 from aemrs.config import (
+    DEFAULT_ROOM_SET,
     PAPER_TABLE,
+    ROOM_SETS,
     ConfigError,
     GAConfig,
     Stage,
     TrainConfig,
     build_config,
+    bundled_spec,
+    paper_pct,
     parse_rooms,
     parse_schedule,
     preset,
@@ -19,17 +23,22 @@ from aemrs.config import (
 )
 
 
+def b(n: int) -> str:
+    """Room n of the default set, as configs spell it."""
+    return bundled_spec(n)
+
+
 def test_presets_are_the_papers_cases():
     c1 = preset("case1", seed=3)
-    assert [(s.room, s.generations) for s in c1.schedule] == [("1", 60), ("2", 60), ("3", 60)]
+    assert [(s.room, s.generations) for s in c1.schedule] == [(b(1), 60), (b(2), 60), (b(3), 60)]
     assert c1.case == 1 and c1.seed == 3 and c1.generations == 180
     c2 = preset("case 2")
-    assert [(s.room, s.generations) for s in c2.schedule] == [("1", 180)]
+    assert [(s.room, s.generations) for s in c2.schedule] == [(b(1), 180)]
     assert c2.case == 2
     ga = c1.ga
     assert (ga.population, ga.elites, ga.partners, ga.mutation_rate) == (200, 10, 10, 0.01)
     assert (ga.crossover, ga.scheme, c1.select, c1.trials) == ("uniform", "paper", "last", 1)
-    assert c1.test_rooms == ("1", "2", "3", "4", "5", "6") and c1.test_trials == 10
+    assert c1.test_rooms == tuple(b(n) for n in range(1, 7)) and c1.test_trials == 10
     assert PAPER_TABLE[1][2] == 82.5 and PAPER_TABLE[2][6] == 29.0
     with pytest.raises(ConfigError, match="case1 or case2"):
         preset("case3")
@@ -55,7 +64,7 @@ def test_parse_schedule_numbers_and_files(tmp_path):
     room = tmp_path / "my:room.toml"  # a colon in the name: the last one splits
     room.write_text("x")
     stages = parse_schedule(f"4:60, 5:30,{room}:7")
-    assert [(s.room, s.generations) for s in stages] == [("4", 60), ("5", 30), (str(room), 7)]
+    assert [(s.room, s.generations) for s in stages] == [(b(4), 60), (b(5), 30), (str(room), 7)]
     assert stages[0].label == "Room 4" and stages[2].label == "my:room.toml"
     assert room_label("6") == "Room 6"
 
@@ -78,7 +87,7 @@ def test_parse_schedule_errors(text, message):
 
 
 def test_parse_rooms():
-    assert parse_rooms("1, 3,6") == ("1", "3", "6")
+    assert parse_rooms("1, 3,6") == (b(1), b(3), b(6))
     with pytest.raises(ConfigError, match="--rooms"):
         parse_rooms("0", where="--rooms")
 
@@ -87,12 +96,50 @@ def test_build_config_choices():
     assert build_config().case == 1  # default: the paper's case 1
     c = build_config(case=1, generations=5, ga={"population": 40, "elites": 3}, seed=4)
     assert [s.generations for s in c.schedule] == [5, 5, 5] and c.ga.population == 40
-    assert build_config(case=2).schedule == (Stage(room="1", generations=180),)
+    assert build_config(case=2).schedule == (Stage(room=b(1), generations=180),)
     c = build_config(room="4", generations=9)
-    assert c.schedule == (Stage(room="4", generations=9),) and c.case is None
+    assert c.schedule == (Stage(room=b(4), generations=9),) and c.case is None
     assert build_config(case=2, room="1").case == 2
     c = build_config(schedule="4:60,5:60", test_rooms="1,2")
-    assert c.case is None and c.generations == 120 and c.test_rooms == ("1", "2")
+    assert c.case is None and c.generations == 120 and c.test_rooms == (b(1), b(2))
+
+
+def test_room_sets_are_named_set_colon_number_wherever_a_room_is_taken():
+    assert set(ROOM_SETS) == {"structured", "paper"} and DEFAULT_ROOM_SET in ROOM_SETS
+    other = next(s for s in ROOM_SETS if s != DEFAULT_ROOM_SET)
+    # a plain number is the default set's room; SET:N names any set's
+    assert parse_rooms(f"2,{other}:5") == (f"{DEFAULT_ROOM_SET}:2", f"{other}:5")
+    stages = parse_schedule(f"{other}:1:60,3:5")
+    assert [(s.room, s.generations) for s in stages] == [(f"{other}:1", 60), (b(3), 5)]
+    assert room_label(b(3)) == "Room 3" and room_label(f"{other}:3") == f"Room 3 ({other})"
+    # a preset and build_config in another set: the case's rooms and the test rooms
+    c1 = preset("case1", room_set=other)
+    assert [s.room for s in c1.schedule] == [f"{other}:{n}" for n in (1, 2, 3)]
+    assert c1.test_rooms == tuple(f"{other}:{n}" for n in range(1, 7))
+    c2 = build_config(case=2, room_set=other)
+    assert c2.schedule[0].room == f"{other}:1" and c2.case == 2
+    assert build_config(room="4", room_set=other).schedule[0].room == f"{other}:4"
+    with pytest.raises(ConfigError, match="room set: expected one of"):
+        build_config(room_set="nope")
+    with pytest.raises(ConfigError, match="bundled rooms are"):
+        parse_rooms(f"{other}:7")
+    with pytest.raises(ConfigError, match="neither a bundled room"):
+        parse_rooms("nope:3")
+    # the paper's value of room N is that of every set's room N
+    assert paper_pct(1, f"{other}:2") == paper_pct(1, b(2)) == 82.5
+
+
+def test_a_saved_config_with_plain_room_numbers_means_the_structured_set():
+    # configs written before room sets stored "3" for what is now structured:3
+    legacy = preset("case2").to_dict()
+    legacy["schedule"] = [{"room": "1", "generations": 180}]
+    legacy["test_rooms"] = ["1", "6"]
+    back = TrainConfig.from_dict(legacy)
+    assert back.schedule[0].room == "structured:1"
+    assert back.test_rooms == ("structured:1", "structured:6")
+    # a new config round-trips as written
+    cfg = preset("case1", room_set="paper")
+    assert TrainConfig.from_dict(cfg.to_dict()) == cfg
 
 
 @pytest.mark.parametrize(

@@ -35,7 +35,7 @@ def test_bundled_rooms_match_their_files(n: int):
     room = aemrs.Room.bundled(n)
     same = aemrs.Room.load(ROOMS / f"room{n}.toml")
     assert room.name == same.name and room.name.startswith(f"Room {n}")
-    assert room.source == f"bundled:{n}"
+    assert room.source == f"structured:{n}"
     assert same.source.endswith(f"room{n}.toml")
     assert room.size == 2750.0 and room.zones == 50
     assert room.start == (55.0, 55.0, 0.0)
@@ -67,8 +67,13 @@ def test_room_errors_name_file_and_field(tmp_path: Path):
         aemrs.Room.load(bad)
     with pytest.raises(aemrs.RoomError, match="cannot read the file"):
         aemrs.Room.load(tmp_path / "nope.toml")
-    with pytest.raises(aemrs.RoomError, match="bundled rooms are 1 to 6"):
+    with pytest.raises(aemrs.RoomError, match="rooms are numbered 1 to 6, got 7"):
         aemrs.Room.bundled(7)
+    # regression: a negative number became room 0 and the error said bundled:0
+    with pytest.raises(aemrs.RoomError, match=r"structured:-1: .* got -1"):
+        aemrs.Room.bundled(-1, "structured")
+    with pytest.raises(aemrs.ArgumentError, match="room set must be one of structured, paper"):
+        aemrs.Room.bundled(1, "nope")
     with pytest.raises(aemrs.RoomError) as err:
         aemrs.Room.from_toml("schema = 3\n", source="mine")
     assert str(err.value) == "mine: schema: expected 1, got 3"

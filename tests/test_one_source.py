@@ -41,14 +41,21 @@ def test_the_sources_are_found():
 def test_no_module_hard_codes(fact, pattern):
     allowed = set()
     if "default test rooms" in fact:  # its one definition
-        allowed = {("config.py", "return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))")}
+        allowed = {
+            (
+                "config.py",
+                "return tuple(bundled_spec(n, room_set) for n in range(1, BUNDLED_ROOMS + 1))",
+            )
+        }
     assert _hits(pattern, allowed=allowed) == [], fact
 
 
 def test_the_single_definitions():
     assert config.BUNDLED_ROOMS == _core.BUNDLED_ROOMS
     assert ga.GENOME_SIZE == aemrs.GENOME_SIZE == _core.GENOME_SIZE
-    assert config.default_test_rooms() == tuple(str(n) for n in range(1, _core.BUNDLED_ROOMS + 1))
+    assert config.default_test_rooms() == tuple(
+        f"{_core.DEFAULT_ROOM_SET}:{n}" for n in range(1, _core.BUNDLED_ROOMS + 1)
+    )
     assert config.TrainConfig(schedule=config.preset("case1").schedule).test_rooms == (
         config.default_test_rooms()
     )

@@ -89,22 +89,31 @@ def test_every_import_is_a_declared_dependency():
 
 
 def test_the_core_crate_owns_the_rooms_it_embeds():
-    files = sorted(p.name for p in (ROOT / "rooms").glob("*.toml"))
-    assert files == [f"room{n}.toml" for n in range(1, BUNDLED_ROOMS + 1)]
+    sets = {"structured": "", "paper": "paper/"}  # each set's folder below rooms/
+    assert set(sets) == set(aemrs.ROOM_SETS)
+    files = [
+        f"{folder}{p.name}"
+        for folder in sets.values()
+        for p in sorted((ROOT / "rooms" / folder).glob("*.toml"))
+    ]
+    assert files == [f"{d}room{n}.toml" for d in sets.values() for n in range(1, BUNDLED_ROOMS + 1)]
     crate = ROOT / "crates" / "aem-core"
     link = crate / "rooms"
     assert link.is_symlink() and link.resolve() == (ROOT / "rooms").resolve()
-    room_rs = (crate / "src" / "room.rs").read_text()
+    room_rs = (crate / "src" / "room_set.rs").read_text()
     # paths inside the crate only: `cargo package` leaves out anything above it
     embedded = re.findall(r'include_str!\("([^"]+)"\)', room_rs)
     assert embedded == [f"../rooms/{f}" for f in files]
     include = tomllib.loads((crate / "Cargo.toml").read_text())["package"].get("include")
-    assert include is None or "/rooms/*.toml" in include
+    assert include is None or {"/rooms/*.toml", "/rooms/paper/*.toml"} <= set(include)
 
 
 @pytest.mark.parametrize("n", range(1, BUNDLED_ROOMS + 1))
-def test_the_compiled_in_rooms_are_the_files(n):
-    bundled, loaded = aemrs.Room.bundled(n), aemrs.Room.load(ROOT / "rooms" / f"room{n}.toml")
+@pytest.mark.parametrize(("room_set", "folder"), [("structured", ""), ("paper", "paper/")])
+def test_the_compiled_in_rooms_are_the_files(n, room_set, folder):
+    bundled = aemrs.Room.bundled(n, room_set)
+    loaded = aemrs.Room.load(ROOT / "rooms" / f"{folder}room{n}.toml")
+    assert bundled.to_toml() == loaded.to_toml()
     assert bundled.name == loaded.name and bundled.start == loaded.start
     assert np.array_equal(bundled.walls, loaded.walls)
     assert np.array_equal(bundled.obstacles, loaded.obstacles)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from aemrs import runs, sweep
-from aemrs.config import build_config
+from aemrs.config import build_config, bundled_spec
 from aemrs.executors import LocalExecutor
 from clirun import fails, invoke
 from seams import on_evaluations
@@ -229,7 +229,7 @@ def test_the_spec_file_may_name_the_folder(tmp_path, monkeypatch):
     assert (tmp_path / "here" / "run-s0" / runs.TABLE_CSV).is_file()
     assert "| Room 2 |" in res.stdout
     doc = json.loads((tmp_path / "here" / "run-s0" / runs.CONFIG).read_text())
-    assert doc["config"]["schedule"] == [{"room": "2", "generations": 1}]
+    assert doc["config"]["schedule"] == [{"room": bundled_spec(2), "generations": 1}]
 
 
 def test_the_sweep_progress_lines_off_a_terminal():

@@ -8,7 +8,7 @@ import pytest
 
 import aemrs
 from aemrs import evaluation, ga, runs, seeding
-from aemrs.config import ConfigError, build_config
+from aemrs.config import ConfigError, build_config, load_room
 from aemrs.train import TrainInterrupted, train
 from seams import fake_simulator
 
@@ -96,8 +96,9 @@ def test_callbacks_order_and_records():
         assert rec.eval_seeds == (seeding.derive(1, seeding.EVAL, rec.generation, 0),)
         # the record replays the path that earned its fitness
         ep = aemrs.rollout(
-            rec.best_genome, rec.room, seed=rec.eval_seeds[0], index=rec.best_index, steps=150
-        )
+            rec.best_genome, rec.room, seed=rec.eval_seeds[0], index=rec.best_index, steps=150,
+            fitness=rec.fitness, noise_model=rec.noise_model,
+        )  # fmt: skip
         assert ep.fitness == rec.best
         assert rec.worst <= rec.mean <= rec.best <= rec.best_so_far
     assert result.history[-1]["best"] == result.best_fitness  # select="last"
@@ -111,7 +112,9 @@ def test_trials_average_and_best_ever_selection():
     rec = log.records[0]
     assert len(rec.eval_seeds) == 2
     fits = [
-        aemrs.rollout(rec.best_genome, rec.room, seed=s, index=rec.best_index, steps=150).fitness
+        aemrs.rollout(
+            rec.best_genome, rec.room, seed=s, index=rec.best_index, **cfg.episode_kwargs
+        ).fitness
         for s in rec.eval_seeds
     ]
     assert rec.best == pytest.approx(np.mean(fits), abs=1e-12)
@@ -208,7 +211,9 @@ def test_tests_follow_the_seeding_contract():
         assert t.test_seed == seeding.derive(5, seeding.TEST, *seeding.room_key(t.room))
         assert t.fitness.shape == (3,)
         for j in range(3):
-            ep = aemrs.rollout(result.best_genome, t.room, seed=t.test_seed, index=j, steps=150)
+            ep = aemrs.rollout(
+                result.best_genome, t.room, seed=t.test_seed, index=j, **cfg.episode_kwargs
+            )
             assert ep.fitness == t.fitness[j]
         assert t.mean == pytest.approx(t.fitness.mean()) and t.paper is None
     paper = train(small(seed=5, schedule=None, case=2, generations=2))
@@ -373,7 +378,7 @@ def test_the_loop_equals_one_evaluate_and_one_ga_step_per_generation(threads, tr
     ga_cfg, kw = cfg.ga, cfg.episode_kwargs
     pop = ga.random_population(seeding.generator(4, seeding.INIT), ga_cfg.population)
     for g, row in enumerate(result.history):
-        room = aemrs.Room.bundled(int(cfg.schedule[cfg.stage_of(g)].room))
+        room = load_room(cfg.schedule[cfg.stage_of(g)].room)
         fit = np.zeros(ga_cfg.population)
         for t in range(trials):
             fit += aemrs.evaluate(pop, room, seed=seeding.derive(4, seeding.EVAL, g, t), **kw)

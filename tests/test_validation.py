@@ -8,7 +8,7 @@ from click.testing import CliRunner
 import aemrs
 from aemrs import _core, runs
 from aemrs.cli import cli
-from aemrs.config import ConfigError, build_config
+from aemrs.config import ConfigError, build_config, bundled_spec
 from aemrs.train import TrainInterrupted, room_id, train
 from stops import StopAt
 
@@ -134,8 +134,8 @@ def test_config_json_records_the_world(killed):
     assert doc["model_version"] == _core.MODEL_VERSION
     key = room_id(aemrs.Room.load(room))
     assert doc["rooms"] == {
-        "train": {"1": room_id(aemrs.Room.bundled(1)), str(room): key},
-        "test": {"3": room_id(aemrs.Room.bundled(3)), str(room): key},
+        "train": {bundled_spec(1): room_id(aemrs.Room.bundled(1)), str(room): key},
+        "test": {bundled_spec(3): room_id(aemrs.Room.bundled(3)), str(room): key},
     }
     assert len(key) == 32 and int(key, 16) >= 0
 

@@ -44,7 +44,11 @@ MODEL_VERSION: int
 MAX_STEPS: int
 """The longest episode accepted, steps (1 000 000)."""
 BUNDLED_ROOMS: int
-"""The number of bundled rooms, numbered 1 to BUNDLED_ROOMS (6)."""
+"""Rooms per bundled set, numbered 1 to BUNDLED_ROOMS (6)."""
+ROOM_SETS: tuple[str, ...]
+"""The bundled room sets, the default first: "structured" and "paper"."""
+DEFAULT_ROOM_SET: str
+"""The set a plain room number refers to."""
 ROBOT_RADIUS: float
 """Robot disc radius, mm (27.5)."""
 CONTACT_TOLERANCE: float
@@ -90,13 +94,13 @@ class Room:
     def from_toml(text: str, *, source: str = "<string>") -> Room:
         """Parse and validate room TOML text; ``source`` names it in errors."""
     @staticmethod
-    def bundled(n: int) -> Room:
-        """One of the six bundled rooms, n = 1..6."""
+    def bundled(n: int, set: str | None = None) -> Room:
+        """Bundled room n = 1..6 of the set ``set`` (default: DEFAULT_ROOM_SET)."""
     @property
     def name(self) -> str: ...
     @property
     def source(self) -> str:
-        """Where the room came from: a file path, ``bundled:N`` or the given source."""
+        """Where the room came from: a file path, ``SET:N`` or the given source."""
     @property
     def size(self) -> float:
         """Side of the square room, mm."""

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+
 if TYPE_CHECKING:
     import numpy as np
 
@@ -49,8 +51,8 @@ class GenerationRecord:
     eval_seeds: tuple[int, ...]
     steps: int
     noise: bool
-    noise_model: str = "multiplicative"
-    fitness: str = "footprint"
+    noise_model: str = DEFAULT_NOISE_MODEL
+    fitness: str = DEFAULT_FITNESS
 
     def replay(self) -> Episode:
         """Re-run trial 0 of the generation's best: the path that earned its fitness."""

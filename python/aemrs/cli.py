@@ -22,8 +22,14 @@ import numpy as np
 from aemrs import _core, commands_viz
 from aemrs.config import (
     CROSSOVERS,
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    DEFAULT_ROOM_SET,
     FITNESS_RULES,
+    LEGACY_FITNESS,
+    LEGACY_NOISE_MODEL,
     NOISE_MODELS,
+    ROOM_SETS,
     SCHEMES,
     SELECTIONS,
     build_config,
@@ -137,11 +143,14 @@ def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
 @click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
 @click.option("--test-trials", type=int, default=10, show_default=True)
 @click.option("--test-rooms", help=f"Rooms to test in, e.g. 1,2,my.toml [{_ROOMS}].")
+@click.option("--set", "room_set", type=click.Choice(ROOM_SETS),
+              help="Bundled room set of the case's rooms, of plain room numbers and of the "
+              f"default test rooms [{DEFAULT_ROOM_SET}].")  # fmt: skip
 @click.option("--steps", type=_STEPS, default=1000, show_default=True)
 @click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default="multiplicative",
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
               show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
-@click.option("--fitness", type=click.Choice(FITNESS_RULES), default="footprint",
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
               show_default=True, help=_FITNESS_HELP)  # fmt: skip
 @click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
 @click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True,
@@ -190,6 +199,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             room=o["room"],
             generations=o["generations"],
             test_rooms=o["test_rooms"],
+            room_set=o["room_set"],
             ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
             | {"mutation_rate": o["mutation_rate"]},
             seed=o["seed"],
@@ -303,8 +313,8 @@ def eval_command(genome_file: str, **o: Any) -> None:
     seed = o["seed"] if o["seed"] is not None else doc.get("seed", 0)
     steps = o["steps"] or saved.get("steps", 1000)
     noise = o["noise"] if o["noise"] is not None else saved.get("noise", True)
-    noise_model = o["noise_model"] or saved.get("noise_model", "multiplicative")
-    fitness = o["fitness"] or saved.get("fitness", "footprint")
+    noise_model = o["noise_model"] or saved.get("noise_model", LEGACY_NOISE_MODEL)
+    fitness = o["fitness"] or saved.get("fitness", LEGACY_FITNESS)
     if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
         raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
     case = saved.get("case")
@@ -347,25 +357,28 @@ def rooms_group() -> None:
 
 
 @rooms_group.command("list")
-def rooms_list() -> None:
-    """List the bundled rooms."""
+@click.option("--set", "room_sets", type=click.Choice(ROOM_SETS), multiple=True,
+              help="Only this bundled set (repeatable) [default: every set].")  # fmt: skip
+def rooms_list(room_sets: tuple[str, ...]) -> None:
+    """List the bundled rooms, set by set (SET:N names a room wherever a room is taken)."""
     from concurrent.futures import ThreadPoolExecutor
 
-    specs = default_test_rooms()
+    specs = [s for rs in room_sets or ROOM_SETS for s in default_test_rooms(rs)]
     with ThreadPoolExecutor(os.cpu_count()) as pool:  # preparing a room releases the GIL
         rooms = list(pool.map(_load_room, specs))
     width = max(len(r.name) for r in rooms)
-    click.echo(f"{'room':<5} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
+    key = max(len(s) for s in specs)
+    click.echo(f"{'room':<{key}} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
     for n, r in zip(specs, rooms, strict=True):
         walls = len(r.walls) - 4
         click.echo(
-            f"{n:<5} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}"
+            f"{n:<{key}} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}"
             f"  {r.centre_zones:>12}"
         )
 
 
 @rooms_group.command("show")
-@click.argument("room", metavar="N|FILE")
+@click.argument("room", metavar="N|SET:N|FILE")
 @click.option("--toml", "as_toml", is_flag=True, help="Print the room as TOML.")
 def rooms_show(room: str, as_toml: bool) -> None:
     """Show a room's summary and its zone map (# unreachable, . reachable)."""
@@ -453,7 +466,7 @@ def _reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
         if k in o:
             ga[k] = o[k]
     fields = {"test_trials": o["test_trials"], "steps": o["steps"]}
-    for k in ("trials", "noise", "noise_model", "select"):
+    for k in ("trials", "noise", "noise_model", "select", "room_set"):
         if k in o:
             fields[k] = o[k]
     return ga, fields
@@ -472,7 +485,7 @@ def _reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
 @click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True)
 @click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
 @click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default="multiplicative",
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
               show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
@@ -523,7 +536,7 @@ def _resumable_interrupt(ctx: click.Context) -> None:
 # --------------------------------------------------------------------------- sweep
 
 _SWEEP_FIXED = (
-    "room", "generations", "population", "trials", "test_trials", "test_rooms", "steps",
+    "room", "generations", "population", "trials", "test_trials", "test_rooms", "room_set", "steps",
     "noise", "noise_model", "fitness", "crossover", "scheme", "select", "elites", "partners",
     "mutation_rate",
 )  # fmt: skip

@@ -35,6 +35,8 @@ import numpy as np
 
 from aemrs import _core, runs, seeding
 from aemrs.config import (
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
     NOISE_MODELS,
     ConfigError,
@@ -69,8 +71,8 @@ class CmaConfig:
     init_range: float = 1.0
     steps: int = 1000
     noise: bool = True
-    noise_model: str = "multiplicative"
-    fitness: str = "footprint"
+    noise_model: str = DEFAULT_NOISE_MODEL
+    fitness: str = DEFAULT_FITNESS
     test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
     test_trials: int = 10
 

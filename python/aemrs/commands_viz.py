@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 import click
 
 from aemrs import _core
-from aemrs.config import bundled_rooms_text
+from aemrs.config import LEGACY_FITNESS, LEGACY_NOISE_MODEL, bundled_rooms_text
 
 __all__ = ["figures", "replay", "rerun_options"]
 
@@ -150,8 +150,8 @@ def replay(
         config = genome_config(doc)
         steps = steps if steps is not None else int(config.get("steps", 1000))
         noise = noise if noise is not None else bool(config.get("noise", True))
-        noise_model = noise_model or str(config.get("noise_model", "multiplicative"))
-        fitness = fitness or str(config.get("fitness", "footprint"))
+        noise_model = noise_model or str(config.get("noise_model", LEGACY_NOISE_MODEL))
+        fitness = fitness or str(config.get("fitness", LEGACY_FITNESS))
         where = "--seed"
         if seed is None:
             seed, where = _default_seed(doc, room)

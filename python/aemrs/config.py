@@ -4,12 +4,14 @@ A run is fixed by a :class:`TrainConfig` (which includes its seed): the schedule
 training rooms, the GA settings (:class:`GAConfig`), the trials per individual, which
 individual is handed on, and how it is tested. ``preset("case1")`` and ``preset("case2")``
 are the paper's two experiments; :func:`parse_schedule` reads ``"4:60,5:60,6:60"`` where a
-room is a bundled room number (``1..BUNDLED_ROOMS``) or a room TOML file.
+room is a bundled room (``N`` of the default set or ``SET:N``, ``N`` in ``1..BUNDLED_ROOMS``)
+or a room TOML file.
 
-Every fact about the bundled rooms and the paper's Table 1 lives here once: the number of
-bundled rooms (``BUNDLED_ROOMS``, the core's), the default test rooms
-(:func:`default_test_rooms`), the paper's values (``PAPER_TABLE``, :func:`paper_pct`,
-:func:`paper_average`).
+Every fact about the bundled rooms and the paper's Table 1 lives here once: the sets
+(``ROOM_SETS``, ``DEFAULT_ROOM_SET``) and their size (``BUNDLED_ROOMS``, the core's), the
+canonical spec of a bundled room (``SET:N``, :func:`bundled_spec`, :func:`bundled_ref`), the
+default test rooms (:func:`default_test_rooms`), the paper's values (``PAPER_TABLE``,
+:func:`paper_pct`, :func:`paper_average`).
 """
 
 from __future__ import annotations
@@ -28,9 +30,13 @@ from aemrs.seeding import check_seed
 __all__ = [
     "BUNDLED_ROOMS",
     "CROSSOVERS",
+    "DEFAULT_FITNESS",
+    "DEFAULT_NOISE_MODEL",
+    "DEFAULT_ROOM_SET",
     "FITNESS_RULES",
     "NOISE_MODELS",
     "PAPER_TABLE",
+    "ROOM_SETS",
     "SCHEMES",
     "SELECTIONS",
     "ConfigError",
@@ -38,7 +44,11 @@ __all__ = [
     "Stage",
     "TrainConfig",
     "build_config",
+    "bundled_ref",
     "bundled_rooms_text",
+    "bundled_spec",
+    "canonical_spec",
+    "check_room_set",
     "default_test_rooms",
     "load_room",
     "load_rooms",
@@ -51,7 +61,14 @@ __all__ = [
 ]
 
 BUNDLED_ROOMS: int = _core.BUNDLED_ROOMS
-"""The bundled rooms are numbered 1 to BUNDLED_ROOMS (the core's constant)."""
+"""Each bundled set's rooms are numbered 1 to BUNDLED_ROOMS (the core's constant)."""
+ROOM_SETS: tuple[str, ...] = _core.ROOM_SETS
+"""The bundled room sets (the core's): ``structured`` and ``paper``."""
+DEFAULT_ROOM_SET: str = _core.DEFAULT_ROOM_SET
+"""The set a plain room number (``"3"``) refers to."""
+LEGACY_ROOM_SET = "structured"
+"""The set a plain room number in a saved config means: configs written before room sets
+existed stored ``"3"`` for what is now ``structured:3``; new configs store ``SET:N``."""
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
@@ -59,8 +76,18 @@ rest random, elites not kept."""
 SELECTIONS = ("last", "best-ever")
 """``last``: the best of the last generation (the paper); ``best-ever``: the best seen in the
 last schedule stage (fitness is compared within one stage's room only)."""
+DEFAULT_FITNESS = "centre"
+"""The fitness reading of a run unless told otherwise: the one the fidelity study
+(docs/fidelity.md) finds closer to the paper's Table 1. The core's functions keep
+``footprint`` as their own default."""
+DEFAULT_NOISE_MODEL = "additive-all"
+"""The sensor noise model of a run unless told otherwise: the one the fidelity study finds
+closer to the paper's Table 1. The core's functions keep ``multiplicative``."""
+LEGACY_FITNESS = "footprint"
+LEGACY_NOISE_MODEL = "multiplicative"
+"""What a saved genome or run without these fields was made with (older aemrs)."""
 FITNESS_RULES: tuple[str, ...] = _core.FITNESS_RULES
-"""``footprint`` (default): zones the swept body overlaps, Z_max = zones the body can reach;
+"""``footprint``: zones the swept body overlaps, Z_max = zones the body can reach;
 ``centre``: the centre's zone after each step, Z_max = min(steps + 1, reachable centre zones)."""
 NOISE_MODELS: tuple[str, ...] = _core.NOISE_MODELS
 """``multiplicative``: v * (1 + u) and ``additive``: v + u on the non-zero readings;
@@ -74,19 +101,44 @@ PAPER_TABLE: dict[int, dict[int, float]] = {
 
 
 def bundled_rooms_text() -> str:
-    """``"1..N"``: the bundled room numbers, for messages and help texts."""
-    return f"1..{BUNDLED_ROOMS}"
+    """``"1..N or SET:N"``: the bundled room numbers, for messages and help texts."""
+    return f"1..{BUNDLED_ROOMS} or SET:N ({'/'.join(ROOM_SETS)})"
 
 
-def default_test_rooms() -> tuple[str, ...]:
-    """The default test rooms: every bundled room, ``("1", ..., str(BUNDLED_ROOMS))``."""
-    return tuple(str(n) for n in range(1, BUNDLED_ROOMS + 1))
+def bundled_spec(n: int, room_set: str | None = None) -> str:
+    """The canonical spec ``SET:N`` of bundled room ``n`` (default set: DEFAULT_ROOM_SET)."""
+    return f"{room_set or DEFAULT_ROOM_SET}:{n}"
+
+
+def bundled_ref(spec: str, *, default_set: str | None = None) -> tuple[str, int] | None:
+    """``(set, n)`` when ``spec`` names a bundled room (``N`` or ``SET:N``), else ``None``.
+
+    A plain number means ``default_set`` (DEFAULT_ROOM_SET unless given). The number is not
+    range-checked here; :func:`load_room` and the parsers do.
+    """
+    room_set, sep, number = spec.rpartition(":")
+    if not number.isdigit() or not number.isascii():
+        return None
+    if not sep:
+        return default_set or DEFAULT_ROOM_SET, int(number)
+    if room_set in ROOM_SETS:
+        return room_set, int(number)
+    return None
+
+
+def default_test_rooms(room_set: str | None = None) -> tuple[str, ...]:
+    """The default test rooms: every room of a bundled set (``SET:1`` ... ``SET:6``)."""
+    return tuple(bundled_spec(n, room_set) for n in range(1, BUNDLED_ROOMS + 1))
 
 
 def paper_pct(case: int | None, spec: str) -> float | None:
-    """The paper's Table 1 value (%) of ``case`` in room ``spec``; ``None`` if it has none."""
-    if case in PAPER_TABLE and spec.isdigit():
-        return PAPER_TABLE[case].get(int(spec))
+    """The paper's Table 1 value (%) of ``case`` in room ``spec``; ``None`` if it has none.
+
+    Room N of every bundled set stands for the paper's room N.
+    """
+    ref = bundled_ref(spec)
+    if case in PAPER_TABLE and ref is not None:
+        return PAPER_TABLE[case].get(ref[1])
     return None
 
 
@@ -113,29 +165,38 @@ def _check_choice(name: str, value: object, choices: tuple[str, ...]) -> None:
 
 
 def room_label(spec: str) -> str:
-    """Return a short label for a room spec: ``"Room 3"`` for bundled rooms, else the file name."""
-    return f"Room {spec}" if spec.isdigit() else Path(spec).name
+    """Return a short label for a room spec.
+
+    ``"Room 3"`` for room 3 of the default set, ``"Room 3 (paper)"`` for another set's, else
+    the file name.
+    """
+    ref = bundled_ref(spec)
+    if ref is None:
+        return Path(spec).name
+    room_set, n = ref
+    return f"Room {n}" if room_set == DEFAULT_ROOM_SET else f"Room {n} ({room_set})"
 
 
 @functools.cache
-def _bundled(n: int) -> _core.Room:
+def _bundled(room_set: str, n: int) -> _core.Room:
     # Rooms are immutable and computing Z_max takes ~0.1 s: load each bundled one once.
-    return _core.Room.bundled(n)
+    return _core.Room.bundled(n, room_set)
 
 
 def load_room(spec: str) -> _core.Room:
-    """Load a room from its spec: a bundled room number or a TOML file path.
+    """Load a room from its spec: a bundled room (``N`` or ``SET:N``) or a TOML file path.
 
     Raises:
         ConfigError: a number outside ``1..BUNDLED_ROOMS``.
         RoomError / OSError: the file is invalid or unreadable.
 
     """
-    if spec.isdigit():
-        n = int(spec)
+    ref = bundled_ref(spec)
+    if ref is not None:
+        room_set, n = ref
         if not 1 <= n <= BUNDLED_ROOMS:
             raise ConfigError(f"room {spec}: bundled rooms are numbered {bundled_rooms_text()}")
-        return _bundled(n)
+        return _bundled(room_set, n)
     path = Path(spec)
     if not path.is_file():
         raise ConfigError(
@@ -143,6 +204,12 @@ def load_room(spec: str) -> _core.Room:
             "or an existing room TOML file"
         )
     return _core.Room.load(path)
+
+
+def canonical_spec(spec: str, *, default_set: str | None = None) -> str:
+    """``spec`` with a bundled room written ``SET:N`` (a plain number: ``default_set``)."""
+    ref = bundled_ref(spec, default_set=default_set)
+    return spec if ref is None else bundled_spec(ref[1], ref[0])
 
 
 def load_rooms(specs: Sequence[str]) -> dict[str, _core.Room]:
@@ -154,14 +221,16 @@ def load_rooms(specs: Sequence[str]) -> dict[str, _core.Room]:
     return rooms
 
 
-def _room_spec(text: str, *, where: str) -> str:
+def _room_spec(text: str, *, where: str, default_set: str | None = None) -> str:
+    """The canonical spec of a room given on the command line or in a spec file."""
     text = text.strip()
     if not text:
         raise ConfigError(f"{where}: empty room (expected {bundled_rooms_text()} or a TOML file)")
-    if text.isdigit():
-        if not 1 <= int(text) <= BUNDLED_ROOMS:
+    ref = bundled_ref(text, default_set=default_set)
+    if ref is not None:
+        if not 1 <= ref[1] <= BUNDLED_ROOMS:
             raise ConfigError(f"{where}: room {text}: bundled rooms are {bundled_rooms_text()}")
-        return str(int(text))
+        return bundled_spec(ref[1], ref[0])
     path = Path(text).expanduser()
     if not path.is_file():
         raise ConfigError(
@@ -171,10 +240,14 @@ def _room_spec(text: str, *, where: str) -> str:
     return str(path.resolve())
 
 
-def parse_rooms(text: str, *, where: str = "rooms") -> tuple[str, ...]:
-    """Parse a comma-separated list of room specs (``"1,2,rooms/x.toml"``)."""
-    specs = tuple(_room_spec(part, where=where) for part in text.split(","))
-    return specs
+def parse_rooms(
+    text: str, *, where: str = "rooms", default_set: str | None = None
+) -> tuple[str, ...]:
+    """Parse a comma-separated list of room specs (``"1,paper:2,rooms/x.toml"``).
+
+    A plain number is room N of ``default_set`` (DEFAULT_ROOM_SET unless given).
+    """
+    return tuple(_room_spec(p, where=where, default_set=default_set) for p in text.split(","))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -187,6 +260,7 @@ class Stage:
     def __post_init__(self) -> None:
         if not isinstance(self.room, str) or not self.room:
             raise ConfigError(f"schedule room: expected a room spec, got {self.room!r}")
+        object.__setattr__(self, "room", canonical_spec(self.room))
         _check_int("schedule generations", self.generations, 1)
 
     @property
@@ -195,8 +269,11 @@ class Stage:
         return room_label(self.room)
 
 
-def parse_schedule(text: str) -> tuple[Stage, ...]:
-    """Parse ``"ROOM:GENERATIONS,..."``, e.g. ``"4:60,5:60,6:60"`` or ``"my.toml:100"``."""
+def parse_schedule(text: str, *, default_set: str | None = None) -> tuple[Stage, ...]:
+    """Parse ``"ROOM:GENERATIONS,..."``, e.g. ``"4:60,paper:5:60"`` or ``"my.toml:100"``.
+
+    A plain room number is room N of ``default_set`` (DEFAULT_ROOM_SET unless given).
+    """
     stages = []
     for i, part in enumerate(text.split(",")):
         room, sep, gens = part.strip().rpartition(":")
@@ -205,7 +282,8 @@ def parse_schedule(text: str) -> tuple[Stage, ...]:
             raise ConfigError(f"{where}: expected ROOM:GENERATIONS, e.g. 1:60")
         if int(gens) < 1:
             raise ConfigError(f"{where}: generations must be >= 1")
-        stages.append(Stage(room=_room_spec(room, where=where), generations=int(gens)))
+        spec = _room_spec(room, where=where, default_set=default_set)
+        stages.append(Stage(room=spec, generations=int(gens)))
     return tuple(stages)
 
 
@@ -283,9 +361,9 @@ class TrainConfig:
     select: str = "last"
     steps: int = 1000
     noise: bool = True
-    noise_model: str = "multiplicative"
+    noise_model: str = DEFAULT_NOISE_MODEL
     """How sensor noise enters a reading (``NOISE_MODELS``), when ``noise`` is on."""
-    fitness: str = "footprint"
+    fitness: str = DEFAULT_FITNESS
     """The fitness reading (``FITNESS_RULES``), in training and in the test."""
     test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
     test_trials: int = 10
@@ -316,6 +394,9 @@ class TrainConfig:
         _check_choice("fitness", self.fitness, FITNESS_RULES)
         if not isinstance(self.test_rooms, tuple) or not self.test_rooms:
             raise ConfigError("test_rooms: expected at least one room")
+        if not all(isinstance(s, str) and s for s in self.test_rooms):
+            raise ConfigError("test_rooms: expected room specs")
+        object.__setattr__(self, "test_rooms", tuple(canonical_spec(s) for s in self.test_rooms))
         _check_int("test_trials", self.test_trials, 1)
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
@@ -383,7 +464,7 @@ class TrainConfig:
             if not isinstance(sched, list):
                 raise ConfigError("schedule: expected a list of {room, generations}")
             data["schedule"] = tuple(
-                Stage(room=e["room"], generations=e["generations"]) for e in sched
+                Stage(room=_legacy(e["room"]), generations=e["generations"]) for e in sched
             )
             ga = data.get("ga", {})
             if not isinstance(ga, Mapping):
@@ -396,23 +477,43 @@ class TrainConfig:
             if "test_rooms" in data:
                 if not isinstance(data["test_rooms"], list):
                     raise ConfigError("test_rooms: expected a list of room specs")
-                data["test_rooms"] = tuple(data["test_rooms"])
+                data["test_rooms"] = tuple(_legacy(s) for s in data["test_rooms"])
             return cls(**data)
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"config: malformed field ({exc})") from None
 
 
-def preset(name: str, **overrides: Any) -> TrainConfig:
+def _legacy(spec: Any) -> Any:
+    """A saved room spec: a plain number is a ``structured`` room (see LEGACY_ROOM_SET)."""
+    if isinstance(spec, str):
+        return canonical_spec(spec, default_set=LEGACY_ROOM_SET)
+    return spec
+
+
+def check_room_set(room_set: str | None) -> str:
+    """``room_set`` if it names a bundled set (``None``: DEFAULT_ROOM_SET), else ConfigError."""
+    if room_set is None:
+        return DEFAULT_ROOM_SET
+    _check_choice("room set", room_set, ROOM_SETS)
+    return room_set
+
+
+def preset(name: str, *, room_set: str | None = None, **overrides: Any) -> TrainConfig:
     """Return one of the paper's experiments: ``"case1"`` (rooms 1, 2, 3 x 60) or ``"case2"``.
 
-    ``overrides`` are TrainConfig fields (e.g. ``seed=3``).
+    The rooms are those of the bundled set ``room_set`` (default: DEFAULT_ROOM_SET), and so
+    are the test rooms unless ``overrides`` give them; ``overrides`` are TrainConfig fields
+    (e.g. ``seed=3``).
     """
+    room_set = check_room_set(room_set)
+    overrides.setdefault("test_rooms", default_test_rooms(room_set))
     key = name.replace(" ", "").replace("_", "").lower()
     if key in ("case1", "1"):
-        schedule = tuple(Stage(room=r, generations=60) for r in ("1", "2", "3"))
+        schedule = tuple(Stage(room=bundled_spec(n, room_set), generations=60) for n in (1, 2, 3))
         return TrainConfig(schedule=schedule, case=1, **overrides)
     if key in ("case2", "2"):
-        return TrainConfig(schedule=(Stage(room="1", generations=180),), case=2, **overrides)
+        stage = Stage(room=bundled_spec(1, room_set), generations=180)
+        return TrainConfig(schedule=(stage,), case=2, **overrides)
     raise ConfigError(f"preset {name!r}: expected case1 or case2")
 
 
@@ -424,6 +525,7 @@ def build_config(
     generations: int | None = None,
     ga: Mapping[str, Any] | None = None,
     test_rooms: str | None = None,
+    room_set: str | None = None,
     **fields: Any,
 ) -> TrainConfig:
     """Build a config from command-line style choices (what ``aemrs train`` does).
@@ -435,12 +537,15 @@ def build_config(
         room: the single training room (a case-2 style run); case 1 has its own rooms.
         generations: generations per room of the case / room (not with ``schedule``).
         ga: GAConfig fields to change (e.g. ``{"population": 50}``).
-        test_rooms: comma-separated room specs to test in (default: every bundled room).
+        test_rooms: comma-separated room specs to test in (default: every room of the set).
+        room_set: the bundled set of the case's rooms, of plain room numbers and of the
+            default test rooms (default: DEFAULT_ROOM_SET).
         **fields: other TrainConfig fields (``seed``, ``trials``, ``select``, ...).
 
     """
     if generations is not None:
         _check_int("--generations", generations, 1)
+    room_set = check_room_set(room_set)
     if schedule is not None:
         if case is not None or room is not None:
             raise ConfigError("--schedule replaces --case and --room: give only one of them")
@@ -448,19 +553,24 @@ def build_config(
             raise ConfigError(
                 "--generations cannot be combined with --schedule (give ROOM:GENERATIONS)"
             )
-        stages = parse_schedule(schedule)
+        stages = parse_schedule(schedule, default_set=room_set)
         paper_case = None
     elif case == 1 or (case is None and room is None):
         if room is not None:
             raise ConfigError("--room: case 1 trains in rooms 1, 2, 3; use --schedule instead")
-        stages = tuple(Stage(room=str(n), generations=generations or 60) for n in (1, 2, 3))
+        stages = tuple(
+            Stage(room=bundled_spec(n, room_set), generations=generations or 60) for n in (1, 2, 3)
+        )
         paper_case = 1
     elif case in (2, None):
-        spec = _room_spec(room, where="--room") if room is not None else "1"
+        first = bundled_spec(1, room_set)
+        spec = _room_spec(room, where="--room", default_set=room_set) if room else first
         stages = (Stage(room=spec, generations=generations or 180),)
-        paper_case = 2 if spec == "1" else None
+        paper_case = 2 if spec == first else None
     else:
         raise ConfigError(f"--case: expected 1 or 2, got {case!r}")
     if test_rooms is not None:
-        fields["test_rooms"] = parse_rooms(test_rooms, where="--test-rooms")
+        fields["test_rooms"] = parse_rooms(test_rooms, where="--test-rooms", default_set=room_set)
+    else:
+        fields["test_rooms"] = default_test_rooms(room_set)
     return TrainConfig(schedule=stages, ga=GAConfig(**(ga or {})), case=paper_case, **fields)

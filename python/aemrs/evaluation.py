@@ -26,7 +26,14 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core, seeding
-from aemrs.config import load_room, paper_average, paper_pct, room_label
+from aemrs.config import (
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    load_room,
+    paper_average,
+    paper_pct,
+    room_label,
+)
 
 __all__ = [
     "TABLE_FIELDS",
@@ -111,8 +118,8 @@ def test_genome(
     seed: int,
     steps: int = 1000,
     noise: bool = True,
-    noise_model: str = "multiplicative",
-    fitness: str = "footprint",
+    noise_model: str = DEFAULT_NOISE_MODEL,
+    fitness: str = DEFAULT_FITNESS,
     case: int | None = None,
     threads: int | None = None,
     loaded: Mapping[str, _core.Room] | None = None,
@@ -162,8 +169,8 @@ def test_baseline(
     seed: int,
     steps: int = 1000,
     noise: bool = True,
-    noise_model: str = "multiplicative",
-    fitness: str = "footprint",
+    noise_model: str = DEFAULT_NOISE_MODEL,
+    fitness: str = DEFAULT_FITNESS,
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     b = list(_core.BASELINES).index(name)

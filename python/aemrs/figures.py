@@ -27,6 +27,7 @@ import numpy.typing as npt
 
 import aemrs
 from aemrs import seeding
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
@@ -127,8 +128,8 @@ def paths_figure(
     *,
     steps: int = 1000,
     noise: bool = True,
-    noise_model: str = "multiplicative",
-    fitness: str = "footprint",
+    noise_model: str = DEFAULT_NOISE_MODEL,
+    fitness: str = DEFAULT_FITNESS,
     title: str = "",
     notes: Sequence[str] | None = None,
 ) -> Path:

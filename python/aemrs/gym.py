@@ -41,6 +41,7 @@ from gymnasium.vector.utils import batch_space
 
 from aemrs import seeding
 from aemrs._core import ROBOT_RADIUS, SENSOR_LAYOUT, ArgumentError, Batch, Room
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, bundled_ref
 
 __all__ = ["ENV_ID", "ExploreEnv", "ExploreVectorEnv", "render_frame", "resolve_room"]
 
@@ -54,13 +55,15 @@ _VECTOR_METADATA: dict[str, Any] = {"render_modes": [], "autoreset_mode": Autore
 
 
 def resolve_room(room: RoomLike) -> Room:
-    """A ``Room`` from a bundled room number, a room file path or a ``Room``."""
+    """A ``Room`` from a bundled room (``3`` or ``"paper:3"``), a room file path or a ``Room``."""
     if isinstance(room, Room):
         return room
     if isinstance(room, bool):
         raise ArgumentError(f"room must be a bundled number, a path or a Room, got {room!r}")
     if isinstance(room, (int, np.integer)):
         return Room.bundled(int(room))
+    if isinstance(room, str) and (ref := bundled_ref(room)) is not None:
+        return Room.bundled(ref[1], ref[0])
     if isinstance(room, (str, os.PathLike)):
         return Room.load(room)
     raise ArgumentError(f"room must be a bundled number, a path or a Room, got {room!r}")
@@ -93,11 +96,12 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     and the episode's simulator streams ``sim_seed`` and ``index``.
 
     Args:
-        room: a bundled room number (1 to ``BUNDLED_ROOMS``), a room file path or a ``Room``.
-        fitness: ``"footprint"`` or ``"centre"`` (see ``aemrs.FITNESS_RULES``).
+        room: a bundled room (a number 1 to ``BUNDLED_ROOMS`` of the default set, or
+            ``"SET:N"``), a room file path or a ``Room``.
+        fitness: ``"centre"`` (default) or ``"footprint"`` (see ``aemrs.FITNESS_RULES``).
         max_steps: episode length, steps.
         noise: whether the sensors are noisy.
-        noise_model: ``"multiplicative"``, ``"additive"`` or ``"additive-all"``.
+        noise_model: ``"additive-all"`` (default), ``"multiplicative"`` or ``"additive"``.
         render_mode: ``None`` or ``"rgb_array"`` (room, zones, path and robot).
     """
 
@@ -106,10 +110,10 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     def __init__(
         self,
         room: RoomLike = 1,
-        fitness: str = "footprint",
+        fitness: str = DEFAULT_FITNESS,
         max_steps: int = 1000,
         noise: bool = True,
-        noise_model: str = "multiplicative",
+        noise_model: str = DEFAULT_NOISE_MODEL,
         render_mode: str | None = None,
     ) -> None:
         if render_mode not in (None, "rgb_array"):
@@ -203,10 +207,10 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
         self,
         num_envs: int = 1,
         room: RoomLike = 1,
-        fitness: str = "footprint",
+        fitness: str = DEFAULT_FITNESS,
         max_steps: int = 1000,
         noise: bool = True,
-        noise_model: str = "multiplicative",
+        noise_model: str = DEFAULT_NOISE_MODEL,
         render_mode: str | None = None,
         threads: int | None = None,
     ) -> None:

@@ -38,11 +38,13 @@ from scipy import stats
 
 from aemrs import _core, runs
 from aemrs.config import (
+    DEFAULT_FITNESS,
     FITNESS_RULES,
     ConfigError,
     GAConfig,
     TrainConfig,
     build_config,
+    bundled_ref,
     paper_pct,
     room_label,
 )
@@ -92,7 +94,7 @@ AVERAGE = "average"
 """Key of the six-room average in ``ReadingResult.tests`` / ``averages``."""
 UNSEEN = "rooms 4-6"
 """Key of the rooms 4-6 average (the rooms neither case trains in)."""
-UNSEEN_ROOMS = ("4", "5", "6")
+UNSEEN_ROOMS = (4, 5, 6)
 
 CallbackFactory = Callable[[str, int, int], Sequence[Any]]
 """``(fitness reading, case, seed) -> observers`` of one training run."""
@@ -241,6 +243,11 @@ def _configs(planned: Sequence[PlannedRun]) -> dict[tuple[int, int], TrainConfig
     return {(int(r.config.case or 0), r.seed): r.config for r in planned}
 
 
+def unseen_rooms(specs: Sequence[str]) -> tuple[str, ...]:
+    """The test rooms of ``specs`` numbered 4-6 (any bundled set): neither case trains there."""
+    return tuple(s for s in specs if (ref := bundled_ref(s)) and ref[1] in UNSEEN_ROOMS)
+
+
 def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
     out = tuple(int(s) for s in seeds)
     if not out:
@@ -254,7 +261,7 @@ def run_reading(
     seeds: Sequence[int],
     *,
     out_dir: str | Path,
-    fitness: str = "footprint",
+    fitness: str = DEFAULT_FITNESS,
     ga: Mapping[str, Any] | None = None,
     generations: int | None = None,
     callbacks: CallbackFactory = lambda fitness, case, seed: (),
@@ -340,7 +347,7 @@ def _summarise(
     """Averages, tests, distances and the table from the per-seed scores of one reading."""
     names = (*CASES, *_core.BASELINES)
     labels = tuple(room_label(s) for s in specs)
-    unseen = tuple(room_label(s) for s in UNSEEN_ROOMS)
+    unseen = tuple(room_label(s) for s in unseen_rooms(specs))
     averages = {
         AVERAGE: {n: _mean_over(scores[n], labels) for n in names},
         UNSEEN: {n: _mean_over(scores[n], unseen) for n in names},
@@ -523,7 +530,7 @@ def verdict(result: ReadingResult, key: str) -> str:
 
 def _with_table(r: ReadingResult) -> ReadingResult:
     names = (*CASES, *_core.BASELINES)
-    rows = room_rows(r.specs, [(AVERAGE, r.specs), (UNSEEN, UNSEEN_ROOMS)])
+    rows = room_rows(r.specs, [(AVERAGE, r.specs), (UNSEEN, unseen_rooms(r.specs))])
 
     def controller(name: str) -> Column:
         def cell(row: TableRow) -> str:  # per-seed values: a room's scores or an average

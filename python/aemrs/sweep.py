@@ -72,7 +72,7 @@ AVERAGE = "average"
 """Label of a cell's average over its test rooms (per seed, then across seeds)."""
 
 _GA_KEYS = tuple(f.name for f in dataclasses.fields(GAConfig))
-_BUILD_KEYS = ("case", "schedule", "room", "generations", "test_rooms")
+_BUILD_KEYS = ("case", "schedule", "room", "generations", "test_rooms", "room_set")
 _FIELD_KEYS = ("trials", "test_trials", "steps", "noise", "noise_model", "fitness", "select")
 SETTINGS = (*_BUILD_KEYS, *_GA_KEYS, *_FIELD_KEYS)
 """Every train setting a sweep may fix (``aemrs train``'s options, plus ``init_range``)."""

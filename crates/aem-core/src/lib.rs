@@ -18,6 +18,7 @@ pub mod robot;
 pub mod rollout;
 pub mod room;
 pub mod room_file;
+pub mod room_set;
 pub mod sensor;
 pub mod zones;
 
@@ -31,5 +32,6 @@ pub use robot::{Action, Model, Robot, RobotSpec};
 pub use rollout::{
     Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,
 };
-pub use room::{BUNDLED_ROOMS, Clearance, Room, RoomSpec};
+pub use room::{Clearance, Room, RoomSpec};
+pub use room_set::{BUNDLED_ROOMS, DEFAULT_ROOM_SET, ROOM_SETS, RoomSet};
 pub use sensor::{NoiseModel, SensorArray, SensorModel, SensorSpec};

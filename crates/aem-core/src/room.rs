@@ -13,9 +13,6 @@ use parry2d_f64::math::Vector;
 use parry2d_f64::shape::{Ball, Segment};
 use std::path::Path;
 
-/// The number of bundled rooms, numbered 1 to `BUNDLED_ROOMS`.
-pub const BUNDLED_ROOMS: usize = BUNDLED.len();
-
 /// Smallest side of a room, mm (two robot diameters).
 pub const MIN_SIZE: f64 = 110.0;
 /// Largest side of a room, mm: the Z_max lattice stays at most `reach::MAX_LINES` lines per
@@ -29,16 +26,6 @@ pub const MIN_ZONE_SIDE: f64 = 2.5;
 pub const MAX_WALLS: usize = 1000;
 /// Most obstacles in a room.
 pub const MAX_OBSTACLES: usize = 1000;
-
-/// The six bundled rooms, compiled in so that [`Room::bundled`] works in any install.
-const BUNDLED: [&str; 6] = [
-    include_str!("../rooms/room1.toml"),
-    include_str!("../rooms/room2.toml"),
-    include_str!("../rooms/room3.toml"),
-    include_str!("../rooms/room4.toml"),
-    include_str!("../rooms/room5.toml"),
-    include_str!("../rooms/room6.toml"),
-];
 
 /// A room as described: a square of side `size` mm (origin at the lower-left corner, y up),
 /// inner walls (segments), circular obstacles and the robot's start pose.
@@ -175,21 +162,6 @@ impl Room {
         let text = std::fs::read_to_string(path)
             .map_err(|e| Error::room(&source, "", format!("cannot read the file: {e}")))?;
         Room::from_toml(&text, &source)
-    }
-
-    /// Bundled room `n` (1..=6).
-    pub fn bundled(n: usize) -> Result<Room> {
-        let text = n
-            .checked_sub(1)
-            .and_then(|i| BUNDLED.get(i))
-            .ok_or_else(|| {
-                Error::room(
-                    &format!("bundled:{n}"),
-                    "",
-                    format!("bundled rooms are 1 to {BUNDLED_ROOMS}"),
-                )
-            })?;
-        Room::from_toml(text, &format!("bundled:{n}"))
     }
 
     /// The description.

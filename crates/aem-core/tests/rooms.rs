@@ -213,7 +213,7 @@ fn bundled_rooms_load_and_every_free_place_is_reachable() {
             room.spec().name.starts_with(&format!("Room {n}")),
             "room {n}"
         );
-        assert_eq!(room.source(), format!("bundled:{n}"));
+        assert_eq!(room.source(), format!("structured:{n}"));
     }
     assert!(Room::bundled(0).is_err() && Room::bundled(7).is_err());
 }

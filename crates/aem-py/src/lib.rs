@@ -54,9 +54,10 @@ impl PyRoom {
     }
 
     #[staticmethod]
-    fn bundled(py: Python<'_>, n: i64) -> PyResult<Self> {
-        let n = usize::try_from(n).unwrap_or(0);
-        new_room(py, move || core::Room::bundled(n))
+    #[pyo3(signature = (n, set = None), text_signature = "(n, set=None)")]
+    fn bundled(py: Python<'_>, n: i64, set: Option<String>) -> PyResult<Self> {
+        let set = set.unwrap_or_else(|| core::DEFAULT_ROOM_SET.to_owned());
+        new_room(py, move || core::Room::bundled_in(&set, n))
     }
 
     #[getter]
@@ -870,6 +871,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MODEL_VERSION", core::MODEL_VERSION)?;
     m.add("MAX_STEPS", core::MAX_STEPS)?;
     m.add("BUNDLED_ROOMS", core::BUNDLED_ROOMS)?;
+    let sets = core::ROOM_SETS.map(|s| s.name);
+    m.add("ROOM_SETS", PyTuple::new(py, sets)?)?;
+    m.add("DEFAULT_ROOM_SET", core::DEFAULT_ROOM_SET)?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;

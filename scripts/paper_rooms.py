@@ -1,0 +1,202 @@
+"""Design and calibrate the bundled ``paper`` room set (docs/rooms.md).
+
+The rooms follow the paper's text only: 2750 mm squares, walls as straight segments,
+obstacles as circles, rooms that differ in the amount and type of obstacles, room 1 the
+simplest, the start in the lower-left corner. Each room is made from a few numbers
+(``DESIGNS``): circles placed by a seeded draw (``numpy.random.default_rng(seed)``, kept
+clear of each other, of the walls and of the start corner) and wall segments given by hand.
+
+    python scripts/paper_rooms.py write            # rooms/paper/room{1..6}.toml
+    python scripts/paper_rooms.py calibrate --seeds 10 [--train-room FILE]
+
+``calibrate`` runs the paper's case-2 procedure (the GA, room 1 x 180 generations, one run
+per seed, under the reading and noise model given) and tests each run's individual in the
+six rooms, 10 trials each, beside the paper's case-2 column: the calibration table of
+docs/rooms.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "rooms" / "paper"
+SIZE = 2750.0
+CLEAR = 80.0
+"""Least gap between two circles, a circle and a wall, mm (more than a robot diameter)."""
+START_CLEAR = 400.0
+"""No circle within this distance of the lower-left corner (the start)."""
+PAPER_CASE2 = (71.0, 65.0, 66.0, 71.0, 68.0, 29.0)
+PAPER_CASE1 = (77.0, 82.5, 81.4, 75.0, 74.0, 69.0)
+
+
+@dataclass(frozen=True)
+class Design:
+    """One room: a title, hand-placed walls, and circles drawn from a seed."""
+
+    title: str
+    about: str
+    circles: int = 0
+    radius: tuple[float, float] = (100.0, 100.0)
+    """Circle radii are drawn uniformly in this range, mm."""
+    seed: int = 0
+    walls: tuple[tuple[float, float, float, float], ...] = ()
+    fixed: tuple[tuple[float, float, float], ...] = field(default=())
+    """Circles placed by hand (x, y, r), before the drawn ones."""
+
+
+def _segment_distance(p: np.ndarray, w: tuple[float, float, float, float]) -> float:
+    a, b = np.array(w[:2]), np.array(w[2:])
+    t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    return float(np.linalg.norm(p - (a + t * (b - a))))
+
+
+def circles(d: Design) -> list[tuple[float, float, float]]:
+    """The room's circles: the fixed ones, then ``d.circles`` drawn ones (rejection sampling)."""
+    rng = np.random.default_rng(d.seed)
+    out = list(d.fixed)
+    tries = 0
+    while len(out) < len(d.fixed) + d.circles:
+        tries += 1
+        if tries > 100_000:
+            raise SystemExit(f"{d.title}: cannot place {d.circles} circles")
+        r = float(rng.uniform(*d.radius))
+        x, y = rng.uniform(r + CLEAR, SIZE - r - CLEAR, 2)
+        p = np.array([x, y])
+        if np.hypot(x, y) < START_CLEAR + r:
+            continue
+        if any(np.hypot(x - cx, y - cy) < r + cr + CLEAR for cx, cy, cr in out):
+            continue
+        if any(_segment_distance(p, w) < r + CLEAR for w in d.walls):
+            continue
+        out.append((round(float(x), 1), round(float(y), 1), round(r, 1)))
+    return out
+
+
+def toml(n: int, d: Design) -> str:
+    """The room file's text."""
+    lines = [f"# Room {n} of the paper set: {d.title}."]
+    lines += [f"# {line}" for line in d.about.splitlines()]
+    lines += [
+        "# Made by scripts/paper_rooms.py (see docs/rooms.md); edit the design there.",
+        "schema = 1",
+        f'name = "Room {n}: {d.title}"',
+        "",
+    ]
+    for w in d.walls:
+        lines += ["[[walls]]", f"from = [{w[0]:.1f}, {w[1]:.1f}]", f"to = [{w[2]:.1f}, {w[3]:.1f}]", ""]
+    for x, y, r in circles(d):
+        lines += ["[[obstacles]]", f"center = [{x:.1f}, {y:.1f}]", f"radius = {r:.1f}", ""]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+DESIGNS: dict[int, Design] = {
+    1: Design(
+        title="open room with four pillars",
+        about="The simplest: four round pillars in an open room, no inner wall.",
+        circles=4,
+        radius=(110.0, 160.0),
+        seed=1,
+    ),
+    2: Design(
+        title="six pillars",
+        about="More obstacles of the same kind: six round pillars.",
+        circles=6,
+        radius=(90.0, 150.0),
+        seed=2,
+    ),
+    3: Design(
+        title="a wall and four pillars",
+        about="A second type of obstacle: one free-standing wall, four pillars.",
+        circles=4,
+        radius=(90.0, 150.0),
+        seed=3,
+        walls=((800.0, 1700.0, 1700.0, 1700.0),),
+    ),
+    4: Design(
+        title="three large pillars",
+        about="Fewer, larger obstacles: three wide round pillars.",
+        circles=3,
+        radius=(200.0, 260.0),
+        seed=4,
+    ),
+    5: Design(
+        title="ten small pillars",
+        about="Many small obstacles: ten thin pillars.",
+        circles=10,
+        radius=(40.0, 70.0),
+        seed=5,
+    ),
+    6: Design(
+        title="a long wall and pillars",
+        about="The hardest: a long wall closes off the lower quarter of the room, where the\n"
+        "robot starts, but for an opening of 300 mm at its right end; pillars above.",
+        circles=6,
+        radius=(70.0, 120.0),
+        seed=6,
+        walls=((0.0, 700.0, 2450.0, 700.0),),
+    ),
+}
+
+
+def write() -> None:
+    """Write every design into rooms/paper/."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    for n, d in DESIGNS.items():
+        (OUT / f"room{n}.toml").write_text(toml(n, d))
+        print(f"wrote {OUT / f'room{n}.toml'}")
+
+
+def calibrate(seeds: int, fitness: str, noise_model: str, train_room: str | None) -> None:
+    """Case 2 (room 1 x 180) for each seed, tested in the six files of rooms/paper/."""
+    import aemrs
+    from aemrs.config import build_config
+    from aemrs.evaluation import test_genome
+
+    files = [str(OUT / f"room{n}.toml") for n in range(1, 7)]
+    table = np.zeros((seeds, 6))
+    for s in range(seeds):
+        cfg = build_config(
+            schedule=f"{train_room or files[0]}:180", seed=s, fitness=fitness,
+            noise_model=noise_model, test_rooms=files[0],
+        )  # fmt: skip
+        result = aemrs.train(cfg)
+        tests = test_genome(
+            result.best_genome, files, trials=10, seed=s, fitness=fitness, noise_model=noise_model
+        )
+        table[s] = [t.mean_pct for t in tests]
+        print(f"seed {s}: " + " ".join(f"{v:5.1f}" for v in table[s]), file=sys.stderr)
+    mean = table.mean(axis=0)
+    half = 2.262 * table.std(axis=0, ddof=1) / np.sqrt(seeds) if seeds > 1 else 0 * mean
+    print("| room | case 2 (ours) | paper case 2 | ours - paper |")
+    print("|---|---|---|---|")
+    for n in range(6):
+        print(f"| {n + 1} | {mean[n]:.1f} ± {half[n]:.1f} | {PAPER_CASE2[n]:.0f} | "
+              f"{mean[n] - PAPER_CASE2[n]:+.1f} |")  # fmt: skip
+    print(f"| average | {mean.mean():.1f} | {np.mean(PAPER_CASE2):.1f} | |")
+
+
+def main() -> None:
+    """Command line."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    sub.add_parser("write")
+    c = sub.add_parser("calibrate")
+    c.add_argument("--seeds", type=int, default=10)
+    c.add_argument("--fitness", default="centre")
+    c.add_argument("--noise-model", default="additive-all")
+    c.add_argument("--train-room")
+    a = p.parse_args()
+    if a.cmd == "write":
+        write()
+    else:
+        calibrate(a.seeds, a.fitness, a.noise_model, a.train_room)
+
+
+if __name__ == "__main__":
+    main()
