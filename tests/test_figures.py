@@ -137,7 +137,10 @@ def test_replay_command(run_dir, tmp_path):
         table = {row["room"]: row for row in csv.DictReader(fh)}
     seed = int(table["Room 3"]["test_seed"])
     assert seed == aemrs.seeding.test_seed(doc["seed"], aemrs.Room.bundled(3))
-    ep = aemrs.rollout(genome, aemrs.Room.bundled(3), seed=seed, index=0, steps=400)
+    ep = aemrs.rollout(
+        genome, aemrs.Room.bundled(3), seed=seed, index=0, steps=400,
+        fitness=doc["config"]["fitness"], noise_model=doc["config"]["noise_model"],
+    )  # fmt: skip
     assert f"{100 * ep.fitness:.1f} % explored" in res.output
     assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{seed}-0"
     res = runner.invoke(replay_cmd, [best, "--room", "3"])

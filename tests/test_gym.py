@@ -17,6 +17,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv  # noqa: E402
 
 import aemrs  # noqa: E402
 import aemrs.gym  # noqa: E402
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL  # noqa: E402
+
+RUN_DEFAULTS = {"fitness": DEFAULT_FITNESS, "noise_model": DEFAULT_NOISE_MODEL}
+"""The env's defaults (a run's), which the core's functions do not share."""
 from aemrs import seeding  # noqa: E402
 from aemrs._core import Batch  # noqa: E402
 
@@ -54,7 +58,8 @@ def test_room_takes_a_number_a_path_or_a_room():
         env = make(room=room)
         _, info = env.reset(seed=0)
         assert env.unwrapped.room.to_toml() == three.to_toml()
-        assert info["max_zones"] == three.max_zones
+        assert info["max_zones"] == three.max_zones_for(aemrs.config.DEFAULT_FITNESS)
+    assert make(room="paper:3").unwrapped.room.to_toml() == aemrs.Room.bundled(3, "paper").to_toml()
     assert make(room=three).unwrapped.room is three
     with pytest.raises(aemrs.RoomError):
         make(room=7)
@@ -131,7 +136,7 @@ def test_a_genome_through_the_env_is_its_rollout():
     room = aemrs.Room.bundled(2)
     genomes = np.random.default_rng(3).uniform(-1, 1, (6, aemrs.GENOME_SIZE))
     for i, g in enumerate(genomes):
-        episode = aemrs.rollout(g, room, seed=11, index=i, steps=300)
+        episode = aemrs.rollout(g, room, seed=11, index=i, steps=300, **RUN_DEFAULTS)
         env = make(room=room, max_steps=300)
         obs, info = env.reset(options={"sim_seed": 11, "index": i})
         assert (info["sim_seed"], info["index"]) == (11, i)

@@ -211,6 +211,8 @@ def test_logged_path_is_the_replayed_best(trained):
             index=rec.best_index,
             steps=rec.steps,
             noise=rec.noise,
+            noise_model=rec.noise_model,
+            fitness=rec.fitness,
         )
         assert ep.fitness == rec.best  # one trial: the replay is the path that scored it
         got = dict(
@@ -235,7 +237,10 @@ def test_test_rooms_and_table(trained):
     chs = chunks(tmp / "train.rrd")
     result = cap.result
     for r, test in enumerate(result.tests):
-        ep = aemrs.rollout(result.best_genome, test.room, seed=test.test_seed, index=0, steps=300)
+        ep = aemrs.rollout(
+            result.best_genome, test.room, seed=test.test_seed, index=0,
+            **result.config.episode_kwargs,
+        )  # fmt: skip
         assert ep.fitness == test.fitness[0]
         ((t, (strip,)),) = values(chs, f"/test/room{r}/world/best", "LineStrips2D:strips")
         assert t is None  # static

@@ -13,6 +13,7 @@ import aemrs
 from aemrs import reproduce as rp
 from aemrs import runs, seeding
 from aemrs.cli import cli
+from aemrs.config import DEFAULT_NOISE_MODEL
 
 TINY = [
     "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
@@ -92,7 +93,15 @@ def test_reproduce_small(tmp_path):
     b = aemrs.BASELINES.index("bouncer")
     s = seeding.baseline_seed(3, b, room)
     fits = [
-        aemrs.rollout_baseline("bouncer", room, steps=60, seed=s, index=j, fitness="centre").fitness
+        aemrs.rollout_baseline(
+            "bouncer",
+            room,
+            steps=60,
+            seed=s,
+            index=j,
+            fitness="centre",
+            noise_model=DEFAULT_NOISE_MODEL,
+        ).fitness
         for j in range(2)
     ]
     assert r.scores["bouncer"]["Room 2"][0] == pytest.approx(100 * np.mean(fits))

@@ -146,7 +146,8 @@ def test_cmaes_budget_seeding_and_replay(tmp_path):
     # the saved genome is tested like a trained individual, and eval reproduces the table
     genome, doc = runs.load_genome(tmp_path / "a" / runs.BEST)
     tests = aemrs.test_genome(genome, [str(n) for n in range(1, 7)], trials=2, seed=3,
-                              steps=60, fitness="footprint")  # fmt: skip
+                              steps=60, fitness=config.fitness,
+                              noise_model=config.noise_model)  # fmt: skip
     assert [t.mean_pct for t in tests] == list(first.scores.values())
     assert doc["config"]["optimizer"] == "cma-es"
     res = invoke("eval", tmp_path / "a" / runs.BEST, "--trials", "2", "--out", tmp_path / "e")
