@@ -1,4 +1,4 @@
-"""The GA step against its specification (domain-notes §4)."""
+"""The GA step against its specification (docs/domain.md §4)."""
 
 import numpy as np
 import pytest

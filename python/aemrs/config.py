@@ -210,7 +210,7 @@ def parse_schedule(text: str) -> tuple[Stage, ...]:
 
 @dataclass(frozen=True, kw_only=True)
 class GAConfig:
-    """The genetic algorithm's settings (defaults: the paper's, see domain-notes §4)."""
+    """The genetic algorithm's settings (defaults: the paper's, see docs/domain.md §4)."""
 
     population: int = 200
     elites: int = 10

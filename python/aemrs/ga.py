@@ -1,4 +1,4 @@
-"""The genetic algorithm's step as pure numpy functions (domain-notes §4).
+"""The genetic algorithm's step as pure numpy functions (docs/domain.md §4).
 
 Every function takes its randomness from an explicit ``numpy.random.Generator`` (in
 training: ``seeding.generator(seed, seeding.GA, g)`` for generation ``g``), so one

@@ -1,4 +1,4 @@
-//! Fitness rules: which zones an episode visits and what Z_max is (domain notes §3).
+//! Fitness rules: which zones an episode visits and what Z_max is (docs/domain.md §3).
 //!
 //! The paper's fitness is `f = Z_v / Z_max`, "Z_max: maximum number of possible visited
 //! zones". It can be read two ways, and an episode is scored under one of them:

@@ -64,7 +64,7 @@ pub struct SensorSpec {
     pub direction: f64,
 }
 
-/// The IR sensor model (domain notes §2).
+/// The IR sensor model (docs/domain.md §2).
 ///
 /// Each sensor casts three rays from its point, at `direction` and `direction ± spread`,
 /// each at most `range` mm long, against every wall and obstacle. A ray hitting at distance

@@ -1,4 +1,4 @@
-//! The centre fitness rule against hand-computed episodes (domain notes §3).
+//! The centre fitness rule against hand-computed episodes (docs/domain.md §3).
 #![allow(clippy::unwrap_used)]
 
 use aem_core::zones::ZoneGrid;

@@ -1,4 +1,4 @@
-//! Sensor readings against hand-computed geometry (domain notes §2), noise off.
+//! Sensor readings against hand-computed geometry (docs/domain.md §2), noise off.
 #![allow(clippy::unwrap_used)]
 
 use aem_core::{NoiseModel, Room, RoomSpec, sense};
