@@ -4,9 +4,9 @@ Populations of P = 200: random genomes uniform in [-1, 1] (a first generation) a
 evolved last populations of ``aemrs train --case 1`` and ``--case 2`` (seed 0, saved in
 ``bench/data/``); rooms 1, 4 and 6; 1000 steps, noise on; 1 and 2 threads. Each figure is
 the median of ``--repeat`` timed calls (each with its own seed), with the spread (min-max).
-The numpy reference (``step_numpy.bench(N, steps, reps, dtype)``, a vectorised step of a
-Khepera-like model, not the aemrs model) runs in the same process, and every figure is also
-given as a multiple of it.
+The numpy reference (``bench/yardstick.py``, a vectorised numpy step of a Khepera-like
+model, not the aemrs model) runs in the same process, and every figure is also given as a
+multiple of it.
 
 ``--end-to-end`` also times, as a user runs them (subprocesses, median of ``--runs``),
 ``aemrs train --case 1`` and ``aemrs rooms list``; ``--reproduce`` adds one
@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from reference import DEFAULT_PATH, numpy_reference
+from reference import LABEL, numpy_reference
 
 import aemrs
 
@@ -83,8 +83,6 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=9, help="timed calls per figure")
     parser.add_argument("--population", type=int, default=200)
-    parser.add_argument("--reference", type=Path, default=DEFAULT_PATH,
-                        help="the numpy reference, step_numpy.py")  # fmt: skip
     parser.add_argument("--end-to-end", action="store_true",
                         help="also time aemrs train --case 1 and aemrs rooms list")  # fmt: skip
     parser.add_argument("--reproduce", action="store_true",
@@ -102,14 +100,14 @@ def main() -> None:
             for threads in (1, 2):
                 measured[(name, n, threads)] = rates(genomes, room, threads, args.repeat)
     # the reference last: numpy's BLAS threads may spin for a while after it, on our cores
-    ref = numpy_reference(args.reference, args.population, 200, 3)
-    ref_text = f"{ref / 1e3:.0f} k robot-steps/s" if ref else "not found"
-    print(f"numpy reference ({args.reference}): {ref_text}")
+    ref = numpy_reference(args.population, 200, 3)
+    ref_text = f"{ref / 1e3:.0f} k robot-steps/s"
+    print(f"numpy reference ({LABEL}, N = {args.population}): {ref_text}")
     rows: list[tuple[str, str]] = []
     medians: dict[tuple[str, int], list[float]] = {}
     for (name, n, threads), r in measured.items():
         medians.setdefault((name, threads), []).append(statistics.median(r))
-        times = f", {statistics.median(r) / ref:,.0f}x numpy" if ref else ""
+        times = f", {statistics.median(r) / ref:,.0f}x numpy"
         what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
         figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
         print(f"{what:<40} {figure}")
@@ -119,8 +117,7 @@ def main() -> None:
         line = f"{one / 1e6:.1f} M / {two / 1e6:.1f} M robot-steps/s, {two / one:.2f}x"
         print(f"{name}: median over rooms 1 / 2 threads: {line}")
         rows.append((f"`evaluate`, {name}, median over rooms, 1 / 2 threads", line))
-    if ref:
-        rows.append(("numpy reference (`step_numpy.bench`, N = 200, float64)", ref_text))
+    rows.append((f"numpy reference ({LABEL}, N = {args.population}, float64)", ref_text))
     exe = [sys.executable, "-m", "aemrs.cli"]
     if args.end_to_end:
         for what, cmd in (

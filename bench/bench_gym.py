@@ -6,9 +6,8 @@
 * A single env's ``step``: the core alone (a ``_core.Batch`` of one), the env itself
   (``.unwrapped``) and as ``gymnasium.make`` returns it (checker and order wrappers), in µs
   per step; the overhead is the difference to the core.
-* The numpy reference step (``step_numpy.py``'s ``bench(N, steps, reps, dtype)``, a
-  vectorised numpy simulator of a similar robot, not the aemrs model) in the same process,
-  and the ratio.
+* The numpy reference step (``bench/yardstick.py``, a vectorised numpy simulator of a
+  similar robot, not the aemrs model) in the same process, and the ratio.
 
 Run: ``python bench/bench_gym.py``.
 """
@@ -20,17 +19,14 @@ import os
 import platform
 import statistics
 import time
-from pathlib import Path
 
 import gymnasium
 import numpy as np
-from reference import DEFAULT_PATH, numpy_reference
+from reference import numpy_reference
 
 import aemrs
 import aemrs.gym
 from aemrs._core import Batch
-
-NUMPY_REF = DEFAULT_PATH
 
 
 def vector_rate(n: int, threads: int, room: int, steps: int, repeat: int) -> float:
@@ -87,7 +83,6 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--envs", type=int, default=256)
     parser.add_argument("--room", type=int, default=3)
-    parser.add_argument("--numpy-ref", type=Path, default=NUMPY_REF)
     args = parser.parse_args()
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
@@ -106,15 +101,12 @@ def main() -> None:
     for name, us in single.items():
         extra = "" if us == core else f" (overhead {us - core:.2f} µs)"
         print(f"single env, {name}: {us:.2f} µs per step{extra}")
-    ref = numpy_reference(args.numpy_ref, n, 200, args.repeat)
-    if ref is None:
-        print(f"numpy reference: {args.numpy_ref} not found, skipped")
-    else:
-        print(
-            f"numpy reference step_numpy.bench(N={n}, 200 steps, float64): "
-            f"{ref / 1e6:.3f} M robot-steps/s (median of {args.repeat}); "
-            f"vector env with 2 threads / numpy: {rates[2] / ref:.1f}x"
-        )
+    ref = numpy_reference(n, 200, args.repeat)
+    print(
+        f"numpy reference yardstick.bench(N={n}, 200 steps, float64): "
+        f"{ref / 1e6:.3f} M robot-steps/s (median of {args.repeat}); "
+        f"vector env with 2 threads / numpy: {rates[2] / ref:.1f}x"
+    )
     print(f"load average after: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 

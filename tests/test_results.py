@@ -128,3 +128,6 @@ def test_bench_scripts_write_their_section_of_speed_md(tmp_path, script, args, s
     assert "hand-written intro" in text and "<!-- begin other.py -->\nx\n" in text
     body = text.split(f"<!-- begin {section} -->")[1].split(f"<!-- end {section} -->")[0]
     assert "| what | figure |" in body and f"python bench/{script}" in body
+    if script == "bench_evaluate.py":  # the yardstick is in the repository: always measured
+        assert "| numpy reference (`bench/yardstick.py`, N = 8, float64) | " in body
+        assert "x numpy |" in body
