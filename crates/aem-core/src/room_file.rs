@@ -8,7 +8,7 @@
 //! [start]              # optional; default x = 55, y = 55, heading_deg = 0
 //! x = 55.0
 //! y = 55.0
-//! heading_deg = 0.0
+//! heading_deg = 0.0    # or heading_rad (radians), not both
 //! [[walls]]            # inner walls; the four outer walls always exist
 //! from = [1375.0, 0.0]
 //! to = [1375.0, 1200.0]
@@ -16,6 +16,13 @@
 //! center = [2000.0, 2000.0]
 //! radius = 150.0
 //! ```
+//!
+//! Round trip: [`write`] gives text that [`parse`] reads back to the same spec bit for bit,
+//! so that the text (the room key is the SHA-256 of it) stands for one room. Numbers are
+//! written in Rust's shortest form that reads back exactly. The start heading is held in
+//! radians; it is written as the `heading_deg` that [`parse`] turns into exactly that value
+//! (`d.to_radians()`, the degrees given in a file or the nearest that does) or, for a
+//! heading that no degree value gives (rooms built in code), as `heading_rad`.
 
 use crate::error::{Error, Result};
 use crate::room::{MAX_OBSTACLES, MAX_WALLS, MAX_ZONES, RoomSpec};
@@ -80,10 +87,20 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
     let mut start = default.start;
     if let Some(v) = table.get("start") {
         let s = Fields::table(v, "start", source)?;
-        s.only(&["x", "y", "heading_deg"])?;
+        s.only(&["x", "y", "heading_deg", "heading_rad"])?;
         start[0] = s.opt_number("x")?.unwrap_or(start[0]);
         start[1] = s.opt_number("y")?.unwrap_or(start[1]);
-        start[2] = s.opt_number("heading_deg")?.unwrap_or(0.0).to_radians();
+        start[2] = match (s.opt_number("heading_deg")?, s.opt_number("heading_rad")?) {
+            (Some(_), Some(_)) => {
+                return Err(s.err(
+                    "heading_rad",
+                    "give heading_deg or heading_rad, not both".to_owned(),
+                ));
+            }
+            (Some(deg), None) => deg.to_radians(),
+            (None, Some(rad)) => rad,
+            (None, None) => 0.0,
+        };
     }
     let mut walls = Vec::new();
     for (i, w) in t.array("walls", MAX_WALLS)?.iter().enumerate() {
@@ -116,11 +133,13 @@ pub fn write(spec: &RoomSpec) -> String {
     let q = |s: &str| Value::String(s.to_owned()).to_string();
     out.push_str(&format!("schema = 1\nname = {}\n", q(&spec.name)));
     out.push_str(&format!("size = {:?}\nzones = {}\n", spec.size, spec.zones));
+    let heading = match exact_degrees(spec.start[2]) {
+        Some(deg) => format!("heading_deg = {deg:?}"),
+        None => format!("heading_rad = {:?}", spec.start[2]),
+    };
     out.push_str(&format!(
-        "\n[start]\nx = {:?}\ny = {:?}\nheading_deg = {:?}\n",
-        spec.start[0],
-        spec.start[1],
-        spec.start[2].to_degrees()
+        "\n[start]\nx = {:?}\ny = {:?}\n{heading}\n",
+        spec.start[0], spec.start[1]
     ));
     for w in &spec.walls {
         out.push_str(&format!(
@@ -136,6 +155,28 @@ pub fn write(spec: &RoomSpec) -> String {
     }
     out
 }
+
+/// The degrees `d` with `d.to_radians() == rad` bit for bit, if any: `rad.to_degrees()`
+/// when it is one (so the text of a heading that already round-trips stays as it was),
+/// else the nearest of its neighbours within [`NEAR_ULPS`] units in the last place that is.
+pub fn exact_degrees(rad: f64) -> Option<f64> {
+    let d0 = rad.to_degrees();
+    let exact = |d: f64| d.is_finite() && d.to_radians().to_bits() == rad.to_bits();
+    if exact(d0) {
+        return Some(d0);
+    }
+    let bits = d0.to_bits();
+    (1..=NEAR_ULPS)
+        .flat_map(|k| [bits.checked_add(k), bits.checked_sub(k)])
+        .flatten()
+        .map(f64::from_bits)
+        .find(|&d| exact(d))
+}
+
+/// How far (units in the last place) from `rad.to_degrees()` [`exact_degrees`] looks: a
+/// degree → radian → degree trip rounds three times (twice in the products, once in
+/// `180 / π`) and lands within a few units of where it began (`tests/room_files.rs`).
+const NEAR_ULPS: u64 = 4;
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];

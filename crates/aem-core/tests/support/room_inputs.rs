@@ -70,25 +70,26 @@ pub fn check_spec(spec: &RoomSpec) -> Verdict {
         }
     };
     match room_file::parse(&room_file::write(spec), SOURCE) {
-        Ok(back) => {
-            // the heading goes through degrees: equal to rounding
-            let (h0, h1) = (spec.start[2], back.start[2]);
-            assert!(
-                h0 == h1 || (h0 - h1).abs() <= 1e-12 * h0.abs().max(1.0),
-                "heading {h0} read back as {h1}"
-            );
-            let back = RoomSpec {
-                start: [back.start[0], back.start[1], h0],
-                ..back
-            };
-            assert!(
-                back == *spec || has_nan(spec),
-                "{spec:?} read back as {back:?}"
-            );
-        }
+        Ok(back) => assert!(
+            bits(&back) == bits(spec) || has_nan(spec),
+            "{spec:?} read back as {back:?}"
+        ),
         Err(e) => check_error(&e, false),
     }
     verdict
+}
+
+/// A spec's name, zones, wall and obstacle counts and every number as its bits (so that
+/// -0.0 and 0.0 differ and NaN equals itself).
+pub fn bits(spec: &RoomSpec) -> (String, usize, usize, usize, Vec<u64>) {
+    let numbers = std::iter::once(spec.size)
+        .chain(spec.start)
+        .chain(spec.walls.iter().flatten().copied())
+        .chain(spec.obstacles.iter().flatten().copied())
+        .map(f64::to_bits)
+        .collect();
+    let (walls, obstacles) = (spec.walls.len(), spec.obstacles.len());
+    (spec.name.clone(), spec.zones, walls, obstacles, numbers)
 }
 
 fn has_nan(spec: &RoomSpec) -> bool {
