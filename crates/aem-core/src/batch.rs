@@ -20,6 +20,7 @@
 
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
+use crate::parallel::{self, check_threads};
 use crate::robot::Action;
 use crate::rollout::{EpisodeState, Outcome, RolloutOptions};
 use crate::room::Room;
@@ -177,7 +178,9 @@ const SPIN: Duration = Duration::from_micros(500);
 pub struct Batch {
     rooms: Vec<Arc<Room>>,
     slots: Vec<Slot>,
-    pool: Option<rayon::ThreadPool>,
+    /// `None`: rayon's global pool; `Some(n)`: the calling thread and a kept pool of `n - 1`.
+    threads: Option<usize>,
+    pool: Option<Arc<rayon::ThreadPool>>,
     /// Robots the calling thread steps itself when the pool shares the work (adapted to
     /// how late the pool's threads start).
     lead: Option<f64>,
@@ -185,7 +188,9 @@ pub struct Batch {
 
 impl Batch {
     /// A batch of one robot per entry of `envs` in `rooms`, none started yet; `threads`:
-    /// `None` steps on rayon's global pool, `Some(n)` on a pool of `n` threads of its own.
+    /// `None` steps on rayon's global pool, `Some(n)` (1 to [`parallel::MAX_THREADS`]) on
+    /// the calling thread and a kept pool of `n - 1` ([`crate::parallel`], shared with
+    /// evaluations of that many threads).
     pub fn new(rooms: Vec<Arc<Room>>, envs: &[EnvSpec], threads: Option<usize>) -> Result<Batch> {
         if envs.is_empty() {
             return Err(Error::argument("a batch needs at least one environment"));
@@ -216,21 +221,14 @@ impl Batch {
                 })
             })
             .collect::<Result<Vec<Slot>>>()?;
-        let pool = match threads {
-            None => None,
-            Some(0) => return Err(Error::argument("threads must be at least 1, got 0")),
-            Some(n) => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| {
-                        Error::argument(format!("threads: cannot start {n} threads: {e}"))
-                    })?,
-            ),
+        let pool = match threads.map(check_threads).transpose()? {
+            Some(n) if n > 1 => Some(parallel::pool(n - 1)?),
+            _ => None,
         };
         Ok(Batch {
             rooms,
             slots,
+            threads,
             pool,
             lead: None,
         })
@@ -341,10 +339,7 @@ impl Batch {
             Some(c) => slot.run(&rooms[slot.spec.room], *c),
             None => Ok(()),
         };
-        let threads = self.pool.as_ref().map_or_else(
-            rayon::current_num_threads,
-            rayon::ThreadPool::current_num_threads,
-        );
+        let threads = self.threads.unwrap_or_else(rayon::current_num_threads);
         let n = self.slots.len();
         if threads == 1 || n < 2 * PER_TASK {
             return self.slots.iter_mut().zip(commands).try_for_each(one);
@@ -377,6 +372,7 @@ impl Batch {
         let start = Instant::now();
         if let Some((first, rest)) = parts.split_first_mut() {
             let (work, pending) = (&work, &pending);
+            // (`threads == 1`, the one case without a pool of its own, returned above)
             match &self.pool {
                 Some(pool) => pool.in_place_scope(|s| spread(s, first, rest, work, pending)),
                 None => rayon::in_place_scope(|s| spread(s, first, rest, work, pending)),

@@ -2,16 +2,15 @@
 
 use crate::controller::{GENOME_SIZE, Network};
 use crate::error::{Error, Result};
+use crate::parallel::{check_threads, pool};
 use crate::rollout::{RolloutOptions, simulate};
 use crate::room::Room;
-use rayon::ThreadPool;
 use std::ops::Deref;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// Most worker threads an evaluation may ask for (its pool is kept for later calls).
-pub const MAX_THREADS: usize = 1024;
+pub use crate::parallel::MAX_THREADS;
 
 /// How often the calling thread of an evaluation asks whether to stop.
 pub const POLL: Duration = Duration::from_millis(50);
@@ -143,12 +142,7 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
         if seeds.is_empty() {
             return Err(Error::argument("seeds must not be empty (one per trial)"));
         }
-        let total = threads.unwrap_or_else(rayon::current_num_threads);
-        if !(1..=MAX_THREADS).contains(&total) {
-            return Err(Error::argument(format!(
-                "threads must be from 1 to {MAX_THREADS}, got {total}"
-            )));
-        }
+        let total = check_threads(threads.unwrap_or_else(rayon::current_num_threads))?;
         let rows = genomes.len() / GENOME_SIZE;
         let job = Job {
             room,
@@ -245,23 +239,4 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
             .map(|f| f64::from_bits(f.load(Ordering::Relaxed)))
             .collect())
     }
-}
-
-/// The pool of `n` threads, started on first use and kept (a population's evaluation is
-/// ~10 ms: starting threads for each call would cost a few per cent of it).
-fn pool(n: usize) -> Result<Arc<ThreadPool>> {
-    static POOLS: Mutex<Vec<(usize, Arc<ThreadPool>)>> = Mutex::new(Vec::new());
-    let mut pools = POOLS
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner());
-    if let Some((_, p)) = pools.iter().find(|(m, _)| *m == n) {
-        return Ok(Arc::clone(p));
-    }
-    let p = rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
-        .build()
-        .map_err(|e| Error::argument(format!("threads: cannot start {n} threads: {e}")))?;
-    let p = Arc::new(p);
-    pools.push((n, Arc::clone(&p)));
-    Ok(p)
 }

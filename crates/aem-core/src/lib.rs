@@ -12,6 +12,7 @@ pub mod error;
 pub mod evaluate;
 pub mod fitness;
 pub mod geometry;
+pub mod parallel;
 pub mod reach;
 pub mod rng;
 pub mod robot;

@@ -39,7 +39,10 @@ pub struct Model {
     pub robot: RobotSpec,
     /// The IR sensors.
     pub sensors: SensorModel,
-    /// Spacing of the centre-position lattice of the Z_max flood fill, mm.
+    /// Spacing of the scan lines on which Z_max's free set of centres is computed exactly
+    /// (`reach.rs`: free intervals on the lines and contact curves, joined by union-find),
+    /// mm; [`crate::reach::spacing`] coarsens it in large rooms and caps it by the radius
+    /// and the zone side.
     pub lattice: f64,
 }
 
