@@ -3,10 +3,14 @@
 #![allow(clippy::unwrap_used)]
 
 use aem_core::parallel::{KEPT_POOLS, MAX_THREADS, kept, pool};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+
+/// Held by each test: they share the process's cache.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 #[test]
 fn the_cache_keeps_few_pools_and_a_bounded_number_of_threads() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
     assert_eq!(
         pool(MAX_THREADS).unwrap_err().to_string(),
         format!(
@@ -34,4 +38,43 @@ fn the_cache_keeps_few_pools_and_a_bounded_number_of_threads() {
     drop(big);
     pool(2).unwrap();
     assert_eq!(kept(), [2]);
+}
+
+/// Threads of this process (Linux; `None` elsewhere).
+fn process_threads() -> Option<usize> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("Threads:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The defect: `evaluate` kept a pool for every distinct thread count for the life of the
+/// process, so calls on 2, 3, ..., 13 threads left 1 + 2 + ... + 12 = 78 threads behind.
+#[test]
+fn evaluations_on_many_thread_counts_leave_few_threads_behind() {
+    use aem_core::{GENOME_SIZE, RolloutOptions, Room, evaluate};
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(before) = process_threads() else {
+        return;
+    };
+    let room = Room::bundled(1).unwrap();
+    let opts = RolloutOptions {
+        steps: 5,
+        ..RolloutOptions::default()
+    };
+    let genomes = vec![0.1; 4 * GENOME_SIZE];
+    for threads in 2..=13 {
+        evaluate(&room, &genomes, &opts, Some(threads)).unwrap();
+    }
+    // at most the four largest pools (10 + 11 + 12 + 13 threads) stay; evicted pools' threads
+    // end a moment after
+    let bound = before + 46;
+    let since = std::time::Instant::now();
+    while process_threads().unwrap() > bound && since.elapsed().as_secs() < 5 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(
+        process_threads().unwrap() <= bound,
+        "{:?} threads",
+        process_threads()
+    );
 }
