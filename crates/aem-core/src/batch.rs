@@ -255,10 +255,18 @@ impl Batch {
     }
 
     /// (Re)starts the episodes of `resets` only; the other robots and their outputs are
-    /// left as they are.
+    /// left as they are. Every robot not yet started must be in `resets` (the first call
+    /// resets them all), so that every robot has an episode to report afterwards; else an
+    /// [`Error::Argument`] and nothing changes.
     pub fn reset(&mut self, resets: &[Reset]) -> Result<()> {
         let mut commands = vec![None; self.len()];
         self.plan_resets(resets, &mut commands)?;
+        if let Some(i) = (0..self.len()).find(|&i| commands[i].is_none() && !self.started(i)) {
+            return Err(Error::argument(format!(
+                "environment {i} has not been reset: a batch's first reset must reset every \
+                 environment"
+            )));
+        }
         self.run(&commands)
     }
 
@@ -287,7 +295,7 @@ impl Batch {
                     Error::argument(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
                 })?;
             let slot = &self.slots[i];
-            if slot.episode.is_none() {
+            if !self.started(i) {
                 return Err(Error::argument(format!(
                     "environment {i} has not been reset: reset it before stepping"
                 )));
@@ -391,34 +399,56 @@ impl Batch {
         parts.into_iter().try_for_each(|p| p.result)
     }
 
-    /// What the last call told about each robot, in order.
-    pub fn outputs(&self) -> impl ExactSizeIterator<Item = &EnvOutput> {
-        self.slots.iter().map(|s| &s.out)
+    /// What the last call told about each robot, in order; an [`Error::Argument`] before
+    /// every robot has been reset (a robot without an episode has nothing to tell).
+    pub fn outputs(&self) -> Result<impl ExactSizeIterator<Item = &EnvOutput>> {
+        if let Some(i) = (0..self.len()).find(|&i| !self.started(i)) {
+            return Err(not_reset(i));
+        }
+        Ok(self.slots.iter().map(|s| &s.out))
     }
 
-    /// Robot `env`'s current pose `[x, y, heading]` (`None` before its first reset).
-    pub fn pose(&self, env: usize) -> Option<[f64; 3]> {
-        self.episode(env).map(|e| e.robot().state())
+    /// Robot `env`'s current pose `[x, y, heading]`.
+    pub fn pose(&self, env: usize) -> Result<[f64; 3]> {
+        Ok(self.episode(env)?.0.robot().state())
     }
 
     /// Robot `env`'s zone map and first-visit steps so far.
-    pub fn zones(&self, env: usize) -> Option<&ZoneState> {
-        self.episode(env).map(EpisodeState::zones)
+    pub fn zones(&self, env: usize) -> Result<&ZoneState> {
+        Ok(self.episode(env)?.0.zones())
     }
 
     /// Robot `env`'s score so far: Z_v over the Z_max of its full episode.
-    pub fn outcome(&self, env: usize) -> Option<Outcome> {
-        let slot = self.slots.get(env)?;
-        let room = &self.rooms[slot.spec.room];
-        Some(slot.episode.as_ref()?.outcome(room, slot.spec.steps))
+    pub fn outcome(&self, env: usize) -> Result<Outcome> {
+        let (episode, slot) = self.episode(env)?;
+        Ok(episode.outcome(&self.rooms[slot.spec.room], slot.spec.steps))
     }
 
     /// Steps robot `env`'s current episode has made.
-    pub fn steps(&self, env: usize) -> Option<usize> {
-        self.episode(env).map(EpisodeState::steps)
+    pub fn steps(&self, env: usize) -> Result<usize> {
+        Ok(self.episode(env)?.0.steps())
     }
 
-    fn episode(&self, env: usize) -> Option<&EpisodeState> {
-        self.slots.get(env)?.episode.as_ref()
+    /// Whether robot `env` exists and has been reset.
+    fn started(&self, env: usize) -> bool {
+        self.slots.get(env).is_some_and(|s| s.episode.is_some())
     }
+
+    /// Robot `env`'s episode: an [`Error::Argument`] for a robot out of range or never
+    /// reset (a NaN pose or zero zones would read as values).
+    fn episode(&self, env: usize) -> Result<(&EpisodeState, &Slot)> {
+        let slot = self.slots.get(env).ok_or_else(|| {
+            Error::argument(format!(
+                "env must be from 0 to {}, got {env}",
+                self.slots.len() - 1
+            ))
+        })?;
+        Ok((slot.episode.as_ref().ok_or_else(|| not_reset(env))?, slot))
+    }
+}
+
+fn not_reset(env: usize) -> Error {
+    Error::argument(format!(
+        "environment {env} has not been reset: reset it before reading it"
+    ))
 }

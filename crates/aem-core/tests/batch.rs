@@ -61,7 +61,7 @@ fn action_lists_give_rollout_actions_poses_and_zones() {
     for t in 0..steps {
         let actions: Vec<i64> = lists.iter().map(|l| i64::from(l[t])).collect();
         batch.step(&actions, &[]).unwrap();
-        for (i, out) in batch.outputs().enumerate() {
+        for (i, out) in batch.outputs().unwrap().enumerate() {
             returns[i] += out.reward;
             new_zones[i] += out.new_zones;
             assert_eq!(out.truncated, t + 1 == steps);
@@ -98,6 +98,7 @@ fn drive(batch: &mut Batch, nets: &mut [Network], first: &[Reset]) -> Vec<Vec<[f
     for _ in 0..steps {
         let actions: Vec<i64> = batch
             .outputs()
+            .unwrap()
             .zip(nets.iter_mut())
             .enumerate()
             .map(|(i, (out, net))| {
@@ -149,15 +150,20 @@ fn a_reset_inside_a_step_starts_that_robot_again_and_leaves_the_others() {
     let envs = vec![spec(0, 3, true, FitnessRule::Footprint); 2];
     let mut batch = Batch::new(rooms, &envs, None).unwrap();
     batch.reset(&resets(2, 9)).unwrap();
-    let start: Vec<_> = batch.outputs().copied().collect();
+    let start: Vec<_> = batch.outputs().unwrap().copied().collect();
     for _ in 0..3 {
         batch.step(&[0, 0], &[]).unwrap();
     }
-    assert!(batch.outputs().all(|o| o.truncated && !o.terminated));
+    assert!(
+        batch
+            .outputs()
+            .unwrap()
+            .all(|o| o.truncated && !o.terminated)
+    );
     let e = batch.step(&[0, 0], &[]).unwrap_err().to_string();
     assert!(e.contains("environment 0's episode has ended"), "{e}");
     // robot 1 restarts with its streams: the same first readings; robot 0 is untouched
-    let before0 = *batch.outputs().next().unwrap();
+    let before0 = *batch.outputs().unwrap().next().unwrap();
     batch
         .reset(&[Reset {
             env: 1,
@@ -165,10 +171,10 @@ fn a_reset_inside_a_step_starts_that_robot_again_and_leaves_the_others() {
             index: 1,
         }])
         .unwrap();
-    let now: Vec<_> = batch.outputs().copied().collect();
+    let now: Vec<_> = batch.outputs().unwrap().copied().collect();
     assert_eq!(now[0], before0);
     assert_eq!(now[1], start[1]);
-    assert_eq!(batch.steps(1), Some(0));
+    assert_eq!(batch.steps(1).unwrap(), 0);
     // in a step: robot 0 is reset (its action ignored), robot 1 acts
     let reset0 = Reset {
         env: 0,
@@ -176,9 +182,9 @@ fn a_reset_inside_a_step_starts_that_robot_again_and_leaves_the_others() {
         index: 0,
     };
     batch.step(&[99, 0], &[reset0]).unwrap();
-    let now: Vec<_> = batch.outputs().copied().collect();
+    let now: Vec<_> = batch.outputs().unwrap().copied().collect();
     assert_eq!(now[0], start[0]);
-    assert_eq!((batch.steps(0), batch.steps(1)), (Some(0), Some(1)));
+    assert_eq!((batch.steps(0).unwrap(), batch.steps(1).unwrap()), (0, 1));
     assert!(now[1].reward > 0.0 && !now[1].truncated);
 }
 
@@ -192,7 +198,7 @@ fn an_episode_that_visits_every_counted_zone_terminates() {
     assert_eq!(batch.max_zones(0), Some(2));
     batch.reset(&resets(1, 0)).unwrap();
     batch.step(&[0], &[]).unwrap();
-    let out = batch.outputs().next().copied().unwrap();
+    let out = batch.outputs().unwrap().next().copied().unwrap();
     assert!(out.terminated && out.truncated, "{out:?}");
     assert_eq!((out.new_zones, out.reward), (2, 1.0));
 }
@@ -217,7 +223,7 @@ fn bad_calls_are_argument_errors_and_change_nothing() {
     let e = argument(batch.step(&[0, 0, 0], &[]));
     assert!(e.contains("environment 0 has not been reset"), "{e}");
     batch.reset(&resets(3, 1)).unwrap();
-    let before: Vec<_> = batch.outputs().copied().collect();
+    let before: Vec<_> = batch.outputs().unwrap().copied().collect();
     for (actions, want) in [
         (vec![0, 0], "one action per environment (3), got 2"),
         (vec![0, 4, 0], "actions[1] is 4, expected 0, 1, 2 or 3"),
@@ -236,6 +242,48 @@ fn bad_calls_are_argument_errors_and_change_nothing() {
     assert!(e.contains("cannot reset environment 3"), "{e}");
     let e = argument(batch.reset(&[r(1), r(1)]));
     assert!(e.contains("reset twice"), "{e}");
-    assert_eq!(batch.outputs().copied().collect::<Vec<_>>(), before);
-    assert_eq!(batch.steps(0), Some(0));
+    assert_eq!(
+        batch.outputs().unwrap().copied().collect::<Vec<_>>(),
+        before
+    );
+    assert_eq!(batch.steps(0).unwrap(), 0);
+}
+
+/// The defect: a robot never reset reported a NaN pose, 0 visited and all-zero readings
+/// that looked like values; now reading it is an argument error, and a first reset that
+/// leaves a robot unstarted is refused (changing nothing).
+#[test]
+fn reading_a_robot_that_was_never_reset_is_an_argument_error() {
+    let rooms = rooms();
+    let envs = vec![spec(0, 10, true, FitnessRule::Footprint); 2];
+    let mut batch = Batch::new(rooms, &envs, None).unwrap();
+    let argument = |r: Result<(), Error>| match r {
+        Err(Error::Argument(m)) => m,
+        other => panic!("expected an argument error, got {other:?}"),
+    };
+    let unread = "environment 0 has not been reset: reset it before reading it";
+    assert_eq!(argument(batch.outputs().map(|_| ())), unread);
+    assert_eq!(argument(batch.pose(0).map(|_| ())), unread);
+    assert_eq!(argument(batch.zones(0).map(|_| ())), unread);
+    assert_eq!(argument(batch.outcome(0).map(|_| ())), unread);
+    assert_eq!(argument(batch.steps(0).map(|_| ())), unread);
+    assert_eq!(
+        argument(batch.pose(2).map(|_| ())),
+        "env must be from 0 to 1, got 2"
+    );
+    let only_one = [Reset {
+        env: 1,
+        seed: 0,
+        index: 0,
+    }];
+    assert_eq!(
+        argument(batch.reset(&only_one)),
+        "environment 0 has not been reset: a batch's first reset must reset every environment"
+    );
+    assert!(batch.pose(1).is_err());
+    batch.reset(&resets(2, 0)).unwrap();
+    assert_eq!(batch.outputs().unwrap().len(), 2);
+    // once started, a robot may be reset alone
+    batch.reset(&only_one).unwrap();
+    assert_eq!(batch.pose(0).unwrap(), batch.pose(1).unwrap());
 }

@@ -703,7 +703,9 @@ impl PyBatch {
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
-        for o in b.outputs() {
+        // an error before every environment has been reset (never after a `reset` or
+        // `step` that succeeded: the first reset must start them all)
+        for o in b.outputs().map_err(to_py)? {
             obs.extend(o.observation.iter().map(|&v| v as f32));
             reward.push(o.reward);
             term.push(o.terminated);
@@ -713,8 +715,8 @@ impl PyBatch {
         let mut poses = Vec::with_capacity(n * 3);
         let mut visited = Vec::with_capacity(n);
         for i in 0..n {
-            poses.extend(b.pose(i).unwrap_or([f64::NAN; 3]));
-            visited.push(b.zones(i).map_or(0, |z| z.visited as i64));
+            poses.extend(b.pose(i).map_err(to_py)?);
+            visited.push(b.zones(i).map_err(to_py)?.visited as i64);
         }
         Ok((
             PyArray1::from_vec(py, obs)
@@ -838,11 +840,7 @@ impl PyBatch {
 
     fn zone_map<'py>(&self, py: Python<'py>, env: i64) -> PyResult<Bound<'py, PyAny>> {
         let e = self.env(env)?;
-        let map = self
-            .inner
-            .zones(e)
-            .map(|z| z.map.clone())
-            .ok_or_else(|| argument_error(format!("environment {e} has not been reset")))?;
+        let map = self.inner.zones(e).map(|z| z.map.clone()).map_err(to_py)?;
         zone_array(py, map, self.zones[e])
     }
 
@@ -852,7 +850,7 @@ impl PyBatch {
             .inner
             .zones(e)
             .map(|z| z.first_visit.clone())
-            .ok_or_else(|| argument_error(format!("environment {e} has not been reset")))?;
+            .map_err(to_py)?;
         zone_array(py, v, self.zones[e])
     }
 
