@@ -13,7 +13,12 @@ __all__ = [
     "CONTACT_TOLERANCE",
     "FITNESS_RULES",
     "GENOME_SIZE",
+    "MAX_ENVS",
+    "MAX_POPULATION",
     "MAX_STEPS",
+    "MAX_TEST_TRIALS",
+    "MAX_THREADS",
+    "MAX_TRIALS",
     "MODEL_VERSION",
     "NOISE_MODELS",
     "ROBOT_RADIUS",
@@ -43,6 +48,16 @@ MODEL_VERSION: int
 """Version of the simulated model, raised whenever the same seed would give other results."""
 MAX_STEPS: int
 """The longest episode accepted, steps (1 000 000)."""
+MAX_THREADS: int
+"""Most threads an ``evaluate``, ``Evaluation`` or ``Batch`` may run on (1024)."""
+MAX_POPULATION: int
+"""Most rows (individuals) of one ``evaluate`` / ``Evaluation`` (100 000)."""
+MAX_TRIALS: int
+"""Most seeds (trials per individual) of one ``Evaluation`` (1000)."""
+MAX_TEST_TRIALS: int
+"""Most test trials per room: they are the rows of one ``evaluate`` (= MAX_POPULATION)."""
+MAX_ENVS: int
+"""Most environments of one ``Batch`` (100 000)."""
 BUNDLED_ROOMS: int
 """The number of bundled rooms, numbered 1 to BUNDLED_ROOMS (6)."""
 ROBOT_RADIUS: float

@@ -50,9 +50,14 @@ CMAES_FORMAT = "aemrs-cmaes"
 SETTINGS = "cmaes.json"
 
 
-def _positive_int(name: str, value: object, minimum: int = 1) -> None:
+def _positive_int(name: str, value: object, minimum: int = 1, maximum: int | None = None) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ConfigError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(
+            f"{name}: expected an integer in {minimum}..{maximum} (the simulator's limit, "
+            f"docs/limits.md), got {value!r}"
+        )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -83,9 +88,9 @@ class CmaConfig:
             value = getattr(self, name)
             if not isinstance(value, tuple) or not value:
                 raise ConfigError(f"cma {name}: expected at least one room")
-        _positive_int("cma popsize", self.popsize, 2)
+        _positive_int("cma popsize", self.popsize, 2, _core.MAX_POPULATION)
         _positive_int("cma steps", self.steps)
-        _positive_int("cma test_trials", self.test_trials)
+        _positive_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
         _positive_int("cma episodes", self.episodes)
         for name in ("sigma0", "init_range"):
             v = getattr(self, name)

@@ -101,9 +101,14 @@ class ConfigError(_core.AemrsError, ValueError):
     """A training configuration, schedule, option or run directory is invalid."""
 
 
-def _check_int(name: str, value: object, minimum: int) -> None:
+def _check_int(name: str, value: object, minimum: int, maximum: int | None = None) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ConfigError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(
+            f"{name}: expected an integer in {minimum}..{maximum} (the simulator's limit, "
+            f"docs/limits.md), got {value!r}"
+        )
 
 
 def _check_choice(name: str, value: object, choices: tuple[str, ...]) -> None:
@@ -223,7 +228,7 @@ class GAConfig:
     """Genes are drawn uniformly in [-init_range, init_range] (initial and random ones)."""
 
     def __post_init__(self) -> None:
-        _check_int("population", self.population, 2)
+        _check_int("population", self.population, 2, _core.MAX_POPULATION)
         _check_int("elites", self.elites, 1)
         _check_int("partners", self.partners, 0)
         _check_choice("crossover", self.crossover, CROSSOVERS)
@@ -301,7 +306,7 @@ class TrainConfig:
             check_seed(self.seed)
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
-        _check_int("trials", self.trials, 1)
+        _check_int("trials", self.trials, 1, _core.MAX_TRIALS)
         _check_choice("select", self.select, SELECTIONS)
         _check_int("steps", self.steps, 1)
         if self.steps > _core.MAX_STEPS:
@@ -315,7 +320,7 @@ class TrainConfig:
         _check_choice("fitness", self.fitness, FITNESS_RULES)
         if not isinstance(self.test_rooms, tuple) or not self.test_rooms:
             raise ConfigError("test_rooms: expected at least one room")
-        _check_int("test_trials", self.test_trials, 1)
+        _check_int("test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
 

@@ -30,6 +30,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+/// Most robots of a batch.
+pub const MAX_ENVS: usize = 100_000;
+
 /// Fewest robots per thread: a batch of fewer than twice this steps on the calling thread.
 const PER_TASK: usize = 32;
 
@@ -192,8 +195,11 @@ impl Batch {
     /// the calling thread and a kept pool of `n - 1` ([`crate::parallel`], shared with
     /// evaluations of that many threads).
     pub fn new(rooms: Vec<Arc<Room>>, envs: &[EnvSpec], threads: Option<usize>) -> Result<Batch> {
-        if envs.is_empty() {
-            return Err(Error::argument("a batch needs at least one environment"));
+        if envs.is_empty() || envs.len() > MAX_ENVS {
+            return Err(Error::argument(format!(
+                "a batch needs 1 to {MAX_ENVS} environments, got {}",
+                envs.len()
+            )));
         }
         let slots = envs
             .iter()

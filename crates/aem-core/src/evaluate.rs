@@ -12,6 +12,13 @@ use std::time::{Duration, Instant};
 
 pub use crate::parallel::MAX_THREADS;
 
+/// Most rows (individuals) of one evaluation: a population, or the trials of a test, which
+/// are evaluated as rows of one genome (`MAX_POPULATION × GENOME_SIZE` numbers are 46 MB).
+pub const MAX_POPULATION: usize = 100_000;
+
+/// Most seeds (trials per individual) of one [`Evaluation`].
+pub const MAX_TRIALS: usize = 1000;
+
 /// How often the calling thread of an evaluation asks whether to stop.
 pub const POLL: Duration = Duration::from_millis(50);
 
@@ -139,8 +146,17 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
                 genomes[k]
             )));
         }
-        if seeds.is_empty() {
-            return Err(Error::argument("seeds must not be empty (one per trial)"));
+        if genomes.len() / GENOME_SIZE > MAX_POPULATION {
+            return Err(Error::genome(format!(
+                "genomes must have at most {MAX_POPULATION} rows (individuals), got {}",
+                genomes.len() / GENOME_SIZE
+            )));
+        }
+        if seeds.is_empty() || seeds.len() > MAX_TRIALS {
+            return Err(Error::argument(format!(
+                "seeds must hold 1 to {MAX_TRIALS} seeds (one per trial), got {}",
+                seeds.len()
+            )));
         }
         let total = check_threads(threads.unwrap_or_else(rayon::current_num_threads))?;
         let rows = genomes.len() / GENOME_SIZE;

@@ -23,10 +23,12 @@ pub mod sensor;
 pub mod zones;
 
 pub use baseline::{BASELINES, Baseline};
-pub use batch::{Batch, EnvOutput, EnvSpec, Reset};
+pub use batch::{Batch, EnvOutput, EnvSpec, MAX_ENVS, Reset};
 pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
 pub use error::{Error, Result};
-pub use evaluate::{Evaluation, POLL, evaluate, evaluate_interruptible};
+pub use evaluate::{
+    Evaluation, MAX_POPULATION, MAX_THREADS, MAX_TRIALS, POLL, evaluate, evaluate_interruptible,
+};
 pub use fitness::FitnessRule;
 pub use robot::{Action, Model, Robot, RobotSpec};
 pub use rollout::{

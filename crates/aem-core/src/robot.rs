@@ -9,6 +9,17 @@ use std::f64::consts::{PI, TAU};
 /// Headings the robot can face: its start heading plus multiples of 30°.
 pub const HEADINGS: usize = 12;
 
+/// Smallest robot radius, mm (also at least `size / reach::MAX_LINES` for a room of side
+/// `size`: [`crate::Room::with_model`]).
+pub const MIN_RADIUS: f64 = 1.0;
+/// Largest robot radius, mm (the start check also keeps the disc inside the room).
+pub const MAX_RADIUS: f64 = 1000.0;
+/// Longest forward step (action A1), mm.
+pub const MAX_STEP: f64 = 1000.0;
+/// Largest lattice spacing of a model, mm (the spacing used is capped by the radius and
+/// the zone side anyway: [`crate::reach::spacing`]).
+pub const MAX_LATTICE: f64 = 1000.0;
+
 /// The robot body and its forward step.
 ///
 /// A disc of `radius` mm. Action A1 moves the centre `step` mm along the heading unless the

@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
 use crate::geometry::{CONTACT_TOLERANCE, Geometry, Shape};
 use crate::reach::{self, Reachability, reachability};
-use crate::robot::Model;
+use crate::robot::{self, Model};
 use crate::room_file;
 use crate::sensor::SensorArray;
 use crate::zones::ZoneGrid;
@@ -109,7 +109,7 @@ impl Room {
     pub fn with_model(spec: RoomSpec, source: &str, model: Model) -> Result<Room> {
         let radius = model.robot.radius;
         validate(&spec, source)?;
-        validate_model(&model)?;
+        validate_model(&model, spec.size)?;
         let mut shapes: Vec<Shape> = spec
             .all_walls()
             .iter()
@@ -320,14 +320,36 @@ fn disc_problem(
     })
 }
 
-/// A model the simulation can run: positive, finite body, step and lattice.
-fn validate_model(model: &Model) -> Result<()> {
-    let ok = |v: f64| v.is_finite() && v > 0.0;
+/// A model the simulation can run in a room of side `size`: a radius from
+/// [`robot::MIN_RADIUS`] to [`robot::MAX_RADIUS`] and at least `size / reach::MAX_LINES`
+/// (so that Z_max's scan lines, spaced at most the radius, stay at most `MAX_LINES + 1` per
+/// axis), a step in (0, [`robot::MAX_STEP`]] and a lattice in (0, [`robot::MAX_LATTICE`]].
+fn validate_model(model: &Model, size: f64) -> Result<()> {
     let (r, step, h) = (model.robot.radius, model.robot.step, model.lattice);
-    if !(ok(r) && ok(step) && ok(h)) {
+    let (min_r, max_r) = (robot::MIN_RADIUS, robot::MAX_RADIUS);
+    if !(min_r..=max_r).contains(&r) {
         return Err(Error::argument(format!(
-            "model: expected a positive, finite robot radius, step and lattice, got {r}, \
-             {step}, {h} mm"
+            "model: robot radius must be from {min_r} to {max_r} mm, got {r}"
+        )));
+    }
+    let lines = reach::MAX_LINES as f64;
+    if r < size / lines {
+        return Err(Error::argument(format!(
+            "model: robot radius {r} mm is below the {} mm (size / {lines}) a {size} mm room \
+             needs (Z_max's scan lines are spaced at most the radius)",
+            size / lines
+        )));
+    }
+    if !(step > 0.0 && step <= robot::MAX_STEP) {
+        return Err(Error::argument(format!(
+            "model: robot step must be in (0, {}] mm, got {step}",
+            robot::MAX_STEP
+        )));
+    }
+    if !(h > 0.0 && h <= robot::MAX_LATTICE) {
+        return Err(Error::argument(format!(
+            "model: lattice must be in (0, {}] mm, got {h}",
+            robot::MAX_LATTICE
         )));
     }
     Ok(())

@@ -212,7 +212,7 @@ fn bad_calls_are_argument_errors_and_change_nothing() {
         other => panic!("expected an argument error, got {other:?}"),
     };
     let e = argument(Batch::new(rooms.clone(), &[], None).map(|_| ()));
-    assert!(e.contains("at least one"), "{e}");
+    assert!(e.contains("1 to 100000 environments, got 0"), "{e}");
     let e = argument(Batch::new(rooms.clone(), &[spec(3, 10, true, rule(0))], None).map(|_| ()));
     assert!(e.contains("room index 3"), "{e}");
     let e = argument(Batch::new(rooms.clone(), &[spec(0, 0, true, rule(0))], None).map(|_| ()));

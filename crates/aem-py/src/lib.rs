@@ -867,6 +867,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GENOME_SIZE", core::GENOME_SIZE)?;
     m.add("MODEL_VERSION", core::MODEL_VERSION)?;
     m.add("MAX_STEPS", core::MAX_STEPS)?;
+    m.add("MAX_THREADS", core::MAX_THREADS)?;
+    m.add("MAX_POPULATION", core::MAX_POPULATION)?;
+    m.add("MAX_TRIALS", core::MAX_TRIALS)?;
+    // a test's trials are the rows of one evaluate call (aemrs.evaluation)
+    m.add("MAX_TEST_TRIALS", core::MAX_POPULATION)?;
+    m.add("MAX_ENVS", core::MAX_ENVS)?;
     m.add("BUNDLED_ROOMS", core::BUNDLED_ROOMS)?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
