@@ -2,10 +2,13 @@
 //! rollout's episodes bit for bit, in parallel or not; bad calls are errors, not panics.
 #![allow(clippy::unwrap_used)]
 
+#[path = "support/episodes.rs"]
+mod episodes;
+
 use aem_core::rng::{Stream, StreamRng};
 use aem_core::{
-    ActionList, Batch, Controller, EnvSpec, Error, FitnessRule, GENOME_SIZE, Network, NoiseModel,
-    Reset, RolloutOptions, Room, rollout,
+    Batch, Controller, EnvSpec, Error, FitnessRule, GENOME_SIZE, Network, NoiseModel, Reset,
+    RolloutOptions, Room, rollout,
 };
 use std::sync::Arc;
 
@@ -69,14 +72,7 @@ fn action_lists_give_rollout_actions_poses_and_zones() {
         }
     }
     for i in 0..n {
-        let opts = RolloutOptions {
-            steps,
-            noise: false,
-            fitness: rule(i),
-            ..RolloutOptions::default()
-        };
-        let room = &rooms[i % 3];
-        let ep = rollout(room, &mut ActionList::new(&lists[i]).unwrap(), &opts, None).unwrap();
+        let ep = episodes::run(&rooms[i % 3], &lists[i], None, rule(i));
         assert_eq!(poses[i], ep.trace.poses, "env {i}");
         let zones = batch.zones(i).unwrap();
         assert_eq!(zones.map, ep.zones.map, "env {i}");

@@ -6,18 +6,13 @@ mod populations;
 
 use aem_core::{
     Baseline, Error, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, evaluate_interruptible,
-    rng::Stream, rng::StreamRng, rollout,
+    rollout,
 };
-
-fn population(p: usize, seed: u64) -> Vec<f64> {
-    let mut rng = StreamRng::new(seed, 0, Stream::Controller);
-    (0..p * GENOME_SIZE).map(|_| rng.symmetric(1.0)).collect()
-}
 
 #[test]
 fn evaluate_equals_rollouts_with_one_or_two_threads() {
     let room = Room::bundled(6).unwrap();
-    let g = population(24, 5);
+    let g = populations::random(24, 5);
     let opts = RolloutOptions {
         steps: 400,
         seed: 99,
@@ -45,7 +40,7 @@ fn evaluate_equals_rollouts_with_one_or_two_threads() {
 #[test]
 fn the_seed_changes_noisy_runs_only() {
     let room = Room::bundled(1).unwrap();
-    let g = population(16, 6);
+    let g = populations::random(16, 6);
     let run = |seed, noise| {
         let opts = RolloutOptions {
             steps: 500,

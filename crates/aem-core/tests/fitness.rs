@@ -2,23 +2,14 @@
 #![allow(clippy::unwrap_used)]
 
 use aem_core::zones::ZoneGrid;
-use aem_core::{ActionList, Episode, FitnessRule, RolloutOptions, Room, RoomSpec, rollout};
+#[path = "support/episodes.rs"]
+mod episodes;
+
+use aem_core::{Episode, FitnessRule, RolloutOptions, Room, RoomSpec};
 use parry2d_f64::math::Vector;
 
 fn centre_run(room: &Room, actions: &[u8], start: [f64; 3]) -> Episode {
-    let opts = RolloutOptions {
-        steps: actions.len(),
-        noise: false,
-        fitness: FitnessRule::Centre,
-        ..RolloutOptions::default()
-    };
-    rollout(
-        room,
-        &mut ActionList::new(actions).unwrap(),
-        &opts,
-        Some(start),
-    )
-    .unwrap()
+    episodes::run(room, actions, Some(start), FitnessRule::Centre)
 }
 
 fn empty() -> Room {

@@ -1,20 +1,19 @@
 //! Forward moves stop exactly at contact and never pass through anything.
 #![allow(clippy::unwrap_used)]
 
-use aem_core::{ActionList, Model, RolloutOptions, Room, RoomSpec, rollout};
+#[path = "support/episodes.rs"]
+mod episodes;
+#[path = "support/random_rooms.rs"]
+mod random_rooms;
+
+use aem_core::{FitnessRule, Model, Room, RoomSpec};
 use proptest::prelude::*;
+use random_rooms::{random_actions, random_circle, random_wall};
 
 const R: f64 = 27.5;
 
 fn run(room: &Room, actions: &[u8], start: [f64; 3]) -> Vec<[f64; 3]> {
-    let opts = RolloutOptions {
-        steps: actions.len(),
-        noise: false,
-        ..RolloutOptions::default()
-    };
-    let mut c = ActionList::new(actions).unwrap();
-    rollout(room, &mut c, &opts, Some(start))
-        .unwrap()
+    episodes::run(room, actions, Some(start), FitnessRule::Footprint)
         .trace
         .poses
 }
@@ -92,30 +91,15 @@ fn dist_segments(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
 }
 
 fn arb_room() -> impl Strategy<Value = RoomSpec> {
-    let wall = (
-        100.0..1900.0f64,
-        100.0..1900.0f64,
-        20.0..600.0f64,
-        0.0..std::f64::consts::TAU,
-    )
-        .prop_map(|(x, y, l, a)| {
-            [
-                x,
-                y,
-                (x + l * a.cos()).clamp(0.0, 2000.0),
-                (y + l * a.sin()).clamp(0.0, 2000.0),
-            ]
-        });
-    let circle =
-        (100.0..1900.0f64, 100.0..1900.0f64, 5.0..150.0f64).prop_map(|(x, y, r)| [x, y, r]);
+    let size = 2000.0;
     (
-        prop::collection::vec(wall, 0..12),
-        prop::collection::vec(circle, 0..12),
+        prop::collection::vec(random_wall(size, 0.01..0.3), 0..12),
+        prop::collection::vec(random_circle(size, 0.05..0.95, 5.0..150.0), 0..12),
         (40.0..1960.0f64, 40.0..1960.0f64, 0.0..6.3f64),
     )
-        .prop_map(|(walls, obstacles, (x, y, h))| RoomSpec {
+        .prop_map(move |(walls, obstacles, (x, y, h))| RoomSpec {
             name: "random".into(),
-            size: 2000.0,
+            size,
             zones: 40,
             start: [x, y, h],
             walls,
@@ -129,7 +113,7 @@ proptest! {
     #[test]
     fn moves_never_pass_through_walls_or_circles(
         spec in arb_room(),
-        actions in prop::collection::vec(prop::sample::select(vec![0u8, 0, 0, 1, 2, 3]), 1..300),
+        actions in random_actions(1..300),
     ) {
         let model = Model { lattice: 20.0, ..Model::default() };
         let Ok(room) = Room::with_model(spec.clone(), "random", model) else {

@@ -4,26 +4,23 @@
 //! actions. (Debug builds also assert it in every rollout.)
 #![allow(clippy::unwrap_used)]
 
+#[path = "support/episodes.rs"]
+mod episodes;
+#[path = "support/random_rooms.rs"]
+mod random_rooms;
+
 use aem_core::zones::{UNREACHABLE, UNVISITED};
-use aem_core::{
-    ActionList, Baseline, Episode, FitnessRule, Model, RolloutOptions, Room, RoomSpec, rollout,
-};
+use aem_core::{Baseline, Episode, FitnessRule, Model, RolloutOptions, Room, RoomSpec, rollout};
+use episodes::run;
 use parry2d_f64::math::Vector;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
+use random_rooms::{
+    grid_circle, grid_wall, random_actions, random_circle, random_wall, stub, turns_and_runs,
+};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 const R: f64 = 27.5;
-
-fn run(room: &Room, actions: &[u8], start: Option<[f64; 3]>, rule: FitnessRule) -> Episode {
-    let opts = RolloutOptions {
-        steps: actions.len(),
-        noise: false,
-        fitness: rule,
-        ..RolloutOptions::default()
-    };
-    rollout(room, &mut ActionList::new(actions).unwrap(), &opts, start).unwrap()
-}
 
 /// The zones the robot of `ep` reached under `rule` that the room's map calls unreachable,
 /// as `(ix, iy, step)`.
@@ -210,48 +207,18 @@ fn arb_room() -> impl Strategy<Value = (RoomSpec, f64)> {
     )
         .prop_flat_map(|((size, n), lattice)| {
             let side = size / n as f64;
-            let random_wall =
-                (0.0..1.0f64, 0.0..1.0f64, 0.02..0.5f64, 0.0..TAU).prop_map(move |(u, v, l, a)| {
-                    let (x, y, l) = (u * size, v * size, l * size);
-                    [
-                        x,
-                        y,
-                        (x + l * a.cos()).clamp(0.0, size),
-                        (y + l * a.sin()).clamp(0.0, size),
-                    ]
-                });
-            let grid_wall = (any::<bool>(), 1..n, 0..n, 1..n / 2).prop_map(
-                move |(horizontal, at, from, len)| {
-                    let (c, a, b) = (
-                        at as f64 * side,
-                        from as f64 * side,
-                        (from + len).min(n) as f64 * side,
-                    );
-                    if horizontal {
-                        [a, c, b, c]
-                    } else {
-                        [c, a, c, b]
-                    }
-                },
-            );
-            let stub = (0..4usize, 0.05..0.95f64, 0.05..0.5f64).prop_map(move |(outer, c, l)| {
-                let (c, l) = (c * size, l * size);
-                match outer {
-                    0 => [c, 0.0, c, l],
-                    1 => [size, c, size - l, c],
-                    2 => [c, size, c, size - l],
-                    _ => [0.0, c, l, c],
-                }
-            });
-            let wall = prop_oneof![random_wall, grid_wall, stub];
+            let wall = prop_oneof![
+                random_wall(size, 0.02..0.5),
+                grid_wall(size, n),
+                stub(
+                    size,
+                    (0.05..0.95f64).prop_map(move |c| c * size),
+                    (0.05..0.5f64).prop_map(move |l| l * size)
+                ),
+            ];
             let circle = prop_oneof![
-                (0.0..1.0f64, 0.0..1.0f64, 2.0..200.0f64).prop_map(move |(u, v, r)| [
-                    u * size,
-                    v * size,
-                    r
-                ]),
-                (1..n, 1..n, prop::sample::select(vec![R, 55.0, side]))
-                    .prop_map(move |(i, j, r)| [i as f64 * side, j as f64 * side, r]),
+                random_circle(size, 0.0..1.0, 2.0..200.0),
+                grid_circle(size, n, vec![R, 55.0, side]),
             ];
             let start = (R + 1.0..size - R - 1.0, R + 1.0..size - R - 1.0, 0.0..TAU)
                 .prop_map(|(x, y, h)| [x, y, h]);
@@ -278,17 +245,10 @@ fn arb_room() -> impl Strategy<Value = (RoomSpec, f64)> {
 /// Runs of forward moves between turns (to reach walls, press on them and slide along
 /// them), or plain random actions.
 fn arb_actions() -> impl Strategy<Value = Vec<u8>> {
-    let runs = prop::collection::vec(
-        (prop::sample::select(vec![1u8, 1, 2, 2, 3]), 0..30usize),
-        1..40,
-    )
-    .prop_map(|runs| {
-        runs.into_iter()
-            .flat_map(|(turn, run)| std::iter::once(turn).chain(std::iter::repeat_n(0, run)))
-            .collect::<Vec<u8>>()
-    });
-    let random = prop::collection::vec(prop::sample::select(vec![0u8, 0, 0, 1, 2, 3]), 1..600);
-    prop_oneof![runs, random]
+    prop_oneof![
+        turns_and_runs(vec![1, 1, 2, 2, 3], 30, 1..40),
+        random_actions(1..600)
+    ]
 }
 
 proptest! {

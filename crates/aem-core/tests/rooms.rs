@@ -1,7 +1,10 @@
 //! Room files: every validation rule, the bundled rooms, Z_max.
 #![allow(clippy::unwrap_used)]
 
-use aem_core::{ActionList, RolloutOptions, Room, RoomSpec, rollout};
+#[path = "support/episodes.rs"]
+mod episodes;
+
+use aem_core::{FitnessRule, Room, RoomSpec};
 
 fn err(text: &str) -> String {
     match Room::from_toml(text, "test.toml") {
@@ -223,12 +226,7 @@ fn straight_run_marks_the_swept_zones() {
     // from (55, 55) ten steps along +x: the disc covers x in (27.5, 632.5), y in (27.5, 82.5)
     // -> columns 0..=11, rows 0 and 1
     let room = Room::new(RoomSpec::default(), "empty").unwrap();
-    let opts = RolloutOptions {
-        steps: 10,
-        noise: false,
-        ..RolloutOptions::default()
-    };
-    let ep = rollout(&room, &mut ActionList::new(&[0; 10]).unwrap(), &opts, None).unwrap();
+    let ep = episodes::run(&room, &[0; 10], None, FitnessRule::Footprint);
     assert_eq!(ep.outcome.visited, 24);
     assert_eq!(ep.outcome.fitness, 24.0 / 2500.0);
     for iy in 0..2 {

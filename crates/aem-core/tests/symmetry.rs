@@ -4,11 +4,19 @@
 //! D4), driven by the transformed actions, gives the transformed path, zones and Z_max.
 #![allow(clippy::unwrap_used)]
 
+#[path = "support/episodes.rs"]
+mod episodes;
+#[path = "support/random_rooms.rs"]
+mod random_rooms;
+
 use aem_core::rng::{Stream, StreamRng};
 use aem_core::zones::VISITED;
-use aem_core::{ActionList, Episode, FitnessRule, Model, RolloutOptions, Room, RoomSpec, rollout};
+use aem_core::{Episode, FitnessRule, Model, Room, RoomSpec};
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
+use random_rooms::{
+    grid_circle, grid_wall, random_actions, random_circle, random_wall, stub, turns_and_runs,
+};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI, TAU};
 
 /// Robot radius, mm.
@@ -22,21 +30,9 @@ const TURN_BACK: u8 = 3;
 /// unit vectors).
 const PATH_TOLERANCE: f64 = 1e-6;
 
-/// Runs `actions` from `start` (the room's own start if `None`), noise off.
+/// [`episodes::run`] scored by the footprint rule.
 fn run(room: &Room, actions: &[u8], start: Option<[f64; 3]>) -> Episode {
-    run_rule(room, actions, start, FitnessRule::Footprint)
-}
-
-/// [`run`] scored by `rule`.
-fn run_rule(room: &Room, actions: &[u8], start: Option<[f64; 3]>, rule: FitnessRule) -> Episode {
-    let opts = RolloutOptions {
-        steps: actions.len(),
-        noise: false,
-        fitness: rule,
-        ..RolloutOptions::default()
-    };
-    let mut c = ActionList::new(actions).unwrap();
-    rollout(room, &mut c, &opts, start).unwrap()
+    episodes::run(room, actions, start, FitnessRule::Footprint)
 }
 
 /// The visited zones as `(ix, iy)`, sorted by index.
@@ -280,8 +276,8 @@ fn compare(room: &Room, image: &Room, sym: Sym, actions: &[u8]) -> Result<(), St
 fn compare_centre(room: &Room, image: &Room, sym: Sym, actions: &[u8]) -> Result<(), String> {
     let n = room.spec().zones;
     let what = format!("{} (centre rule)", sym.name());
-    let a = run_rule(room, actions, None, FitnessRule::Centre);
-    let b = run_rule(image, &sym.actions(actions), None, FitnessRule::Centre);
+    let a = episodes::run(room, actions, None, FitnessRule::Centre);
+    let b = episodes::run(image, &sym.actions(actions), None, FitnessRule::Centre);
     if let Some(z) = (0..a.zones.map.len()).find(|&z| {
         a.zones.map[z] != b.zones.map[sym.zone(n, z)]
             || a.zones.first_visit[z] != b.zones.first_visit[sym.zone(n, z)]
@@ -642,30 +638,6 @@ fn arb_room() -> impl Strategy<Value = RoomSpec> {
         .prop_flat_map(|(size, n)| {
             let side = size / n as f64;
             let k = 1..n;
-            let random_wall =
-                (0.0..1.0f64, 0.0..1.0f64, 0.01..0.3f64, 0.0..TAU).prop_map(move |(u, v, l, a)| {
-                    let (x, y, l) = (u * size, v * size, l * size);
-                    [
-                        x,
-                        y,
-                        (x + l * a.cos()).clamp(0.0, size),
-                        (y + l * a.sin()).clamp(0.0, size),
-                    ]
-                });
-            let grid_wall = (any::<bool>(), k.clone(), 0..n, 1..n / 2).prop_map(
-                move |(horizontal, at, from, len)| {
-                    let (c, a, b) = (
-                        at as f64 * side,
-                        from as f64 * side,
-                        (from + len).min(n) as f64 * side,
-                    );
-                    if horizontal {
-                        [a, c, b, c]
-                    } else {
-                        [c, a, c, b]
-                    }
-                },
-            );
             let axis_wall = (any::<bool>(), 0.05..0.95f64, 0.0..0.9f64, 0.02..0.4f64).prop_map(
                 move |(horizontal, c, a, l)| {
                     let (c, a, b) = (c * size, a * size, ((a + l) * size).min(size));
@@ -676,25 +648,20 @@ fn arb_room() -> impl Strategy<Value = RoomSpec> {
                     }
                 },
             );
-            let stub = (0..4usize, k.clone(), 1..n / 3).prop_map(move |(outer, at, len)| {
-                let (c, l) = (at as f64 * side, len as f64 * side);
-                match outer {
-                    0 => [c, 0.0, c, l],
-                    1 => [size, c, size - l, c],
-                    2 => [c, size, c, size - l],
-                    _ => [0.0, c, l, c],
-                }
-            });
-            let wall = prop_oneof![random_wall, grid_wall, axis_wall, stub];
-            let random_circle = (0.05..0.95f64, 0.05..0.95f64, 5.0..150.0f64)
-                .prop_map(move |(u, v, r)| [u * size, v * size, r]);
-            let grid_circle = (
-                k.clone(),
-                k.clone(),
-                prop::sample::select(vec![R, 55.0, 80.0]),
-            )
-                .prop_map(move |(i, j, r)| [i as f64 * side, j as f64 * side, r]);
-            let circle = prop_oneof![random_circle, grid_circle];
+            let wall = prop_oneof![
+                random_wall(size, 0.01..0.3),
+                grid_wall(size, n),
+                axis_wall,
+                stub(
+                    size,
+                    k.clone().prop_map(move |at| at as f64 * side),
+                    (1..n / 3).prop_map(move |len| len as f64 * side)
+                ),
+            ];
+            let circle = prop_oneof![
+                random_circle(size, 0.05..0.95, 5.0..150.0),
+                grid_circle(size, n, vec![R, 55.0, 80.0]),
+            ];
             let axis_heading = (0..12u32).prop_map(|k| {
                 let h = [0.0, FRAC_PI_2, PI, -FRAC_PI_2];
                 if k < 4 {
@@ -738,23 +705,10 @@ fn arb_room() -> impl Strategy<Value = RoomSpec> {
 /// Turns followed by runs of forward moves, so that the disc reaches walls, presses on
 /// them and slides along them; or plain random actions.
 fn arb_actions() -> impl Strategy<Value = Vec<u8>> {
-    let runs = prop::collection::vec(
-        (
-            prop::sample::select(vec![LEFT, LEFT, RIGHT, RIGHT, TURN_BACK]),
-            0..25usize,
-        ),
-        1..30,
-    )
-    .prop_map(|runs| {
-        runs.into_iter()
-            .flat_map(|(turn, run)| std::iter::once(turn).chain(times(FORWARD, run)))
-            .collect::<Vec<u8>>()
-    });
-    let random = prop::collection::vec(
-        prop::sample::select(vec![FORWARD, FORWARD, FORWARD, LEFT, RIGHT, TURN_BACK]),
-        1..400,
-    );
-    prop_oneof![runs, random]
+    prop_oneof![
+        turns_and_runs(vec![LEFT, LEFT, RIGHT, RIGHT, TURN_BACK], 25, 1..30),
+        random_actions(1..400)
+    ]
 }
 
 proptest! {
