@@ -154,9 +154,14 @@ class ConfigError(_core.AemrsError, ValueError):
     """A training configuration, schedule, option or run directory is invalid."""
 
 
-def _check_int(name: str, value: object, minimum: int) -> None:
+def _check_int(name: str, value: object, minimum: int, maximum: int | None = None) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise ConfigError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(
+            f"{name}: expected an integer in {minimum}..{maximum} (the simulator's limit, "
+            f"docs/limits.md), got {value!r}"
+        )
 
 
 def _check_choice(name: str, value: object, choices: tuple[str, ...]) -> None:
@@ -302,7 +307,7 @@ class GAConfig:
     """Genes are drawn uniformly in [-init_range, init_range] (initial and random ones)."""
 
     def __post_init__(self) -> None:
-        _check_int("population", self.population, 2)
+        _check_int("population", self.population, 2, _core.MAX_POPULATION)
         _check_int("elites", self.elites, 1)
         _check_int("partners", self.partners, 0)
         _check_choice("crossover", self.crossover, CROSSOVERS)
@@ -380,7 +385,7 @@ class TrainConfig:
             check_seed(self.seed)
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
-        _check_int("trials", self.trials, 1)
+        _check_int("trials", self.trials, 1, _core.MAX_TRIALS)
         _check_choice("select", self.select, SELECTIONS)
         _check_int("steps", self.steps, 1)
         if self.steps > _core.MAX_STEPS:
@@ -397,7 +402,7 @@ class TrainConfig:
         if not all(isinstance(s, str) and s for s in self.test_rooms):
             raise ConfigError("test_rooms: expected room specs")
         object.__setattr__(self, "test_rooms", tuple(canonical_spec(s) for s in self.test_rooms))
-        _check_int("test_trials", self.test_trials, 1)
+        _check_int("test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
 

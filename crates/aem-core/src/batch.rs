@@ -20,6 +20,7 @@
 
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
+use crate::parallel::{self, check_threads};
 use crate::robot::Action;
 use crate::rollout::{EpisodeState, Outcome, RolloutOptions};
 use crate::room::Room;
@@ -28,6 +29,9 @@ use crate::zones::ZoneState;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
+
+/// Most robots of a batch.
+pub const MAX_ENVS: usize = 100_000;
 
 /// Fewest robots per thread: a batch of fewer than twice this steps on the calling thread.
 const PER_TASK: usize = 32;
@@ -177,7 +181,9 @@ const SPIN: Duration = Duration::from_micros(500);
 pub struct Batch {
     rooms: Vec<Arc<Room>>,
     slots: Vec<Slot>,
-    pool: Option<rayon::ThreadPool>,
+    /// `None`: rayon's global pool; `Some(n)`: the calling thread and a kept pool of `n - 1`.
+    threads: Option<usize>,
+    pool: Option<Arc<rayon::ThreadPool>>,
     /// Robots the calling thread steps itself when the pool shares the work (adapted to
     /// how late the pool's threads start).
     lead: Option<f64>,
@@ -185,10 +191,15 @@ pub struct Batch {
 
 impl Batch {
     /// A batch of one robot per entry of `envs` in `rooms`, none started yet; `threads`:
-    /// `None` steps on rayon's global pool, `Some(n)` on a pool of `n` threads of its own.
+    /// `None` steps on rayon's global pool, `Some(n)` (1 to [`parallel::MAX_THREADS`]) on
+    /// the calling thread and a kept pool of `n - 1` ([`crate::parallel`], shared with
+    /// evaluations of that many threads).
     pub fn new(rooms: Vec<Arc<Room>>, envs: &[EnvSpec], threads: Option<usize>) -> Result<Batch> {
-        if envs.is_empty() {
-            return Err(Error::argument("a batch needs at least one environment"));
+        if envs.is_empty() || envs.len() > MAX_ENVS {
+            return Err(Error::argument(format!(
+                "a batch needs 1 to {MAX_ENVS} environments, got {}",
+                envs.len()
+            )));
         }
         let slots = envs
             .iter()
@@ -216,21 +227,14 @@ impl Batch {
                 })
             })
             .collect::<Result<Vec<Slot>>>()?;
-        let pool = match threads {
-            None => None,
-            Some(0) => return Err(Error::argument("threads must be at least 1, got 0")),
-            Some(n) => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| {
-                        Error::argument(format!("threads: cannot start {n} threads: {e}"))
-                    })?,
-            ),
+        let pool = match threads.map(check_threads).transpose()? {
+            Some(n) if n > 1 => Some(parallel::pool(n - 1)?),
+            _ => None,
         };
         Ok(Batch {
             rooms,
             slots,
+            threads,
             pool,
             lead: None,
         })
@@ -257,10 +261,18 @@ impl Batch {
     }
 
     /// (Re)starts the episodes of `resets` only; the other robots and their outputs are
-    /// left as they are.
+    /// left as they are. Every robot not yet started must be in `resets` (the first call
+    /// resets them all), so that every robot has an episode to report afterwards; else an
+    /// [`Error::Argument`] and nothing changes.
     pub fn reset(&mut self, resets: &[Reset]) -> Result<()> {
         let mut commands = vec![None; self.len()];
         self.plan_resets(resets, &mut commands)?;
+        if let Some(i) = (0..self.len()).find(|&i| commands[i].is_none() && !self.started(i)) {
+            return Err(Error::argument(format!(
+                "environment {i} has not been reset: a batch's first reset must reset every \
+                 environment"
+            )));
+        }
         self.run(&commands)
     }
 
@@ -289,7 +301,7 @@ impl Batch {
                     Error::argument(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
                 })?;
             let slot = &self.slots[i];
-            if slot.episode.is_none() {
+            if !self.started(i) {
                 return Err(Error::argument(format!(
                     "environment {i} has not been reset: reset it before stepping"
                 )));
@@ -341,10 +353,7 @@ impl Batch {
             Some(c) => slot.run(&rooms[slot.spec.room], *c),
             None => Ok(()),
         };
-        let threads = self.pool.as_ref().map_or_else(
-            rayon::current_num_threads,
-            rayon::ThreadPool::current_num_threads,
-        );
+        let threads = self.threads.unwrap_or_else(rayon::current_num_threads);
         let n = self.slots.len();
         if threads == 1 || n < 2 * PER_TASK {
             return self.slots.iter_mut().zip(commands).try_for_each(one);
@@ -377,6 +386,7 @@ impl Batch {
         let start = Instant::now();
         if let Some((first, rest)) = parts.split_first_mut() {
             let (work, pending) = (&work, &pending);
+            // (`threads == 1`, the one case without a pool of its own, returned above)
             match &self.pool {
                 Some(pool) => pool.in_place_scope(|s| spread(s, first, rest, work, pending)),
                 None => rayon::in_place_scope(|s| spread(s, first, rest, work, pending)),
@@ -395,34 +405,56 @@ impl Batch {
         parts.into_iter().try_for_each(|p| p.result)
     }
 
-    /// What the last call told about each robot, in order.
-    pub fn outputs(&self) -> impl ExactSizeIterator<Item = &EnvOutput> {
-        self.slots.iter().map(|s| &s.out)
+    /// What the last call told about each robot, in order; an [`Error::Argument`] before
+    /// every robot has been reset (a robot without an episode has nothing to tell).
+    pub fn outputs(&self) -> Result<impl ExactSizeIterator<Item = &EnvOutput>> {
+        if let Some(i) = (0..self.len()).find(|&i| !self.started(i)) {
+            return Err(not_reset(i));
+        }
+        Ok(self.slots.iter().map(|s| &s.out))
     }
 
-    /// Robot `env`'s current pose `[x, y, heading]` (`None` before its first reset).
-    pub fn pose(&self, env: usize) -> Option<[f64; 3]> {
-        self.episode(env).map(|e| e.robot().state())
+    /// Robot `env`'s current pose `[x, y, heading]`.
+    pub fn pose(&self, env: usize) -> Result<[f64; 3]> {
+        Ok(self.episode(env)?.0.robot().state())
     }
 
     /// Robot `env`'s zone map and first-visit steps so far.
-    pub fn zones(&self, env: usize) -> Option<&ZoneState> {
-        self.episode(env).map(EpisodeState::zones)
+    pub fn zones(&self, env: usize) -> Result<&ZoneState> {
+        Ok(self.episode(env)?.0.zones())
     }
 
     /// Robot `env`'s score so far: Z_v over the Z_max of its full episode.
-    pub fn outcome(&self, env: usize) -> Option<Outcome> {
-        let slot = self.slots.get(env)?;
-        let room = &self.rooms[slot.spec.room];
-        Some(slot.episode.as_ref()?.outcome(room, slot.spec.steps))
+    pub fn outcome(&self, env: usize) -> Result<Outcome> {
+        let (episode, slot) = self.episode(env)?;
+        Ok(episode.outcome(&self.rooms[slot.spec.room], slot.spec.steps))
     }
 
     /// Steps robot `env`'s current episode has made.
-    pub fn steps(&self, env: usize) -> Option<usize> {
-        self.episode(env).map(EpisodeState::steps)
+    pub fn steps(&self, env: usize) -> Result<usize> {
+        Ok(self.episode(env)?.0.steps())
     }
 
-    fn episode(&self, env: usize) -> Option<&EpisodeState> {
-        self.slots.get(env)?.episode.as_ref()
+    /// Whether robot `env` exists and has been reset.
+    fn started(&self, env: usize) -> bool {
+        self.slots.get(env).is_some_and(|s| s.episode.is_some())
     }
+
+    /// Robot `env`'s episode: an [`Error::Argument`] for a robot out of range or never
+    /// reset (a NaN pose or zero zones would read as values).
+    fn episode(&self, env: usize) -> Result<(&EpisodeState, &Slot)> {
+        let slot = self.slots.get(env).ok_or_else(|| {
+            Error::argument(format!(
+                "env must be from 0 to {}, got {env}",
+                self.slots.len() - 1
+            ))
+        })?;
+        Ok((slot.episode.as_ref().ok_or_else(|| not_reset(env))?, slot))
+    }
+}
+
+fn not_reset(env: usize) -> Error {
+    Error::argument(format!(
+        "environment {env} has not been reset: reset it before reading it"
+    ))
 }

@@ -704,7 +704,9 @@ impl PyBatch {
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
-        for o in b.outputs() {
+        // an error before every environment has been reset (never after a `reset` or
+        // `step` that succeeded: the first reset must start them all)
+        for o in b.outputs().map_err(to_py)? {
             obs.extend(o.observation.iter().map(|&v| v as f32));
             reward.push(o.reward);
             term.push(o.terminated);
@@ -714,8 +716,8 @@ impl PyBatch {
         let mut poses = Vec::with_capacity(n * 3);
         let mut visited = Vec::with_capacity(n);
         for i in 0..n {
-            poses.extend(b.pose(i).unwrap_or([f64::NAN; 3]));
-            visited.push(b.zones(i).map_or(0, |z| z.visited as i64));
+            poses.extend(b.pose(i).map_err(to_py)?);
+            visited.push(b.zones(i).map_err(to_py)?.visited as i64);
         }
         Ok((
             PyArray1::from_vec(py, obs)
@@ -839,11 +841,7 @@ impl PyBatch {
 
     fn zone_map<'py>(&self, py: Python<'py>, env: i64) -> PyResult<Bound<'py, PyAny>> {
         let e = self.env(env)?;
-        let map = self
-            .inner
-            .zones(e)
-            .map(|z| z.map.clone())
-            .ok_or_else(|| argument_error(format!("environment {e} has not been reset")))?;
+        let map = self.inner.zones(e).map(|z| z.map.clone()).map_err(to_py)?;
         zone_array(py, map, self.zones[e])
     }
 
@@ -853,7 +851,7 @@ impl PyBatch {
             .inner
             .zones(e)
             .map(|z| z.first_visit.clone())
-            .ok_or_else(|| argument_error(format!("environment {e} has not been reset")))?;
+            .map_err(to_py)?;
         zone_array(py, v, self.zones[e])
     }
 
@@ -870,6 +868,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GENOME_SIZE", core::GENOME_SIZE)?;
     m.add("MODEL_VERSION", core::MODEL_VERSION)?;
     m.add("MAX_STEPS", core::MAX_STEPS)?;
+    m.add("MAX_THREADS", core::MAX_THREADS)?;
+    m.add("MAX_POPULATION", core::MAX_POPULATION)?;
+    m.add("MAX_TRIALS", core::MAX_TRIALS)?;
+    // a test's trials are the rows of one evaluate call (aemrs.evaluation)
+    m.add("MAX_TEST_TRIALS", core::MAX_POPULATION)?;
+    m.add("MAX_ENVS", core::MAX_ENVS)?;
     m.add("BUNDLED_ROOMS", core::BUNDLED_ROOMS)?;
     let sets = core::ROOM_SETS.map(|s| s.name);
     m.add("ROOM_SETS", PyTuple::new(py, sets)?)?;
