@@ -447,3 +447,73 @@ def test_a_dead_workers_task_folder_is_removed(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         [f"aemrs-run-{os.getppid()}-abc", "aemrs-run-other"]
     )
+
+
+# --------------------------------------------------------------------- identity by content
+
+SMALL = (("room", "1"), ("generations", 1), ("population", 12), ("elites", 2),
+         ("partners", 3), ("steps", 60), ("test_trials", 2))  # fmt: skip
+
+
+def two_rooms_one_name(tmp_path):
+    """``a/x.toml`` (room 1) and ``b/x.toml`` (room 2): two rooms, one file name."""
+    specs = []
+    for parent, n in (("a", 1), ("b", 2)):
+        (tmp_path / parent).mkdir()
+        path = tmp_path / parent / "x.toml"
+        path.write_text(aemrs_room(n).to_toml())
+        specs.append(str(path))
+    return specs
+
+
+def aemrs_room(n):
+    import aemrs
+
+    return aemrs.Room.bundled(n)
+
+
+def table_scores(run_dir):
+    rows = list(csv.DictReader((run_dir / runs.TABLE_CSV).open()))
+    return {r["spec"]: float(r["mean_pct"]) for r in rows}
+
+
+def test_sweep_summary_keys_rooms_by_content_not_by_label(tmp_path):
+    """Two test rooms named x.toml: two columns, each its own scores, the average of both."""
+    a, b = two_rooms_one_name(tmp_path)
+    spec = sweep.SweepSpec(settings=(*SMALL, ("test_rooms", f"{a},{b}")), seeds=2)
+    result = sweep.sweep(spec, out_dir=tmp_path / "out", figure=False)
+    (cell,) = result.cells
+    per_seed = [table_scores(tmp_path / "out" / r.key) for r in result.runs]
+    assert per_seed[0][a] != per_seed[0][b]  # different rooms, different scores
+    from aemrs.train import room_id
+
+    ka, kb = room_id(aemrs_room(1)), room_id(aemrs_room(2))
+    assert cell.keys == (ka, kb)
+    assert cell.scores[ka] == [s[a] for s in per_seed]
+    assert cell.scores[kb] == [s[b] for s in per_seed]
+    assert cell.scores[sweep.AVERAGE] == [(s[a] + s[b]) / 2 for s in per_seed]
+    assert cell.names == {ka: "a/x.toml", kb: "b/x.toml"}
+    assert "| a/x.toml |" in result.table and "| b/x.toml |" in result.table
+    rows = list(csv.DictReader((tmp_path / "out" / "summary.csv").open()))
+    assert [(r["room"], r["room_key"]) for r in rows] == [
+        ("a/x.toml", ka), ("b/x.toml", kb), ("average", ""),
+    ]  # fmt: skip
+    assert float(rows[0]["mean_pct"]) == pytest.approx(np.mean(cell.scores[ka]))
+
+
+def test_a_malformed_table_csv_is_reported_as_malformed_not_as_unfinished(tmp_path):
+    spec = sweep.SweepSpec(settings=(*SMALL, ("test_rooms", "1,2")), seeds=1)
+    out = tmp_path / "out"
+    result = sweep.sweep(spec, out_dir=out, figure=False)
+    table = out / result.runs[0].key / runs.TABLE_CSV
+    good = table.read_text()
+    table.write_text(good.replace(good.splitlines()[1].split(",")[2], "lots", 1))
+    with pytest.raises(sweep.ConfigError, match=r"table\.csv: malformed.*mean_pct"):
+        sweep.summarise(result.runs, out)
+    before = snapshot(out)
+    with pytest.raises(sweep.ConfigError, match=r"table\.csv: malformed.*mean_pct"):
+        sweep.sweep(spec, out_dir=out, figure=False)  # refused, not resumed over
+    assert snapshot(out) == before
+    table.write_text(good.replace("Room 2,2,", "Room 3,3,", 1))  # not the config's room
+    with pytest.raises(sweep.ConfigError, match=r"table\.csv: .*rooms .*expected"):
+        sweep.summarise(result.runs, out)

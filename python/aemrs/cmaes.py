@@ -159,7 +159,7 @@ class CmaRun:
     """Its training fitness (mean over the training rooms, one episode each)."""
     generation: int
     scores: dict[str, float]
-    """Test room label -> mean exploration % over the test trials (``table.csv``)."""
+    """Test room spec -> mean exploration % over the test trials (``table.csv``)."""
     out_dir: Path | None
     trained: bool
     """False when a finished run directory was reused."""
@@ -342,7 +342,7 @@ def run(
         genome=np.array(genome, dtype=np.float64),
         fitness=fitness,
         generation=generation,
-        scores={t.label: t.mean_pct for t in tests},
+        scores={t.spec: t.mean_pct for t in tests},
         out_dir=out,
         trained=True,
     )

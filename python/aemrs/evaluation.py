@@ -36,6 +36,7 @@ __all__ = [
     "format_table",
     "paper_column",
     "render_table1",
+    "room_labels",
     "room_rows",
     "tables_csv",
     "test_baseline",
@@ -86,13 +87,50 @@ class RoomTest:
         return 100.0 * self.std
 
 
+def room_labels(specs: Sequence[str]) -> dict[str, str]:
+    """Room spec -> display label, distinct for distinct specs (labels are for display only).
+
+    A label is ``room_label(spec)`` (``"Room 3"``, the file name); files whose names
+    collide are named by their shortest distinct path tail (``a/x.toml``, ``b/x.toml``),
+    and specs that still collide get `` (2)``, `` (3)`` in the order of their spec text.
+    The result depends on the set of specs alone, not on their order.
+    """
+    unique = list(dict.fromkeys(specs))
+    base = {s: room_label(s) for s in unique}
+    out: dict[str, str] = {}
+    for label in dict.fromkeys(base.values()):
+        group = sorted(s for s in unique if base[s] == label)
+        if len(group) == 1:
+            out[group[0]] = label
+            continue
+        files = [s for s in group if not s.isdigit()]
+        names = {s: label for s in group if s.isdigit()}
+        depth = max((len(Path(s).parts) for s in files), default=1)
+        for k in range(2, depth + 1):
+            tails = {s: Path(*Path(s).parts[-k:]).as_posix() for s in files}
+            if len(set(tails.values())) == len(files):
+                names |= tails
+                break
+        seen: dict[str, int] = {}
+        for s in group:
+            name = names.get(s, label)
+            seen[name] = seen.get(name, 0) + 1
+            out[s] = name if seen[name] == 1 else f"{name} ({seen[name]})"
+    return out
+
+
 def _summary(
-    spec: str, room: _core.Room, seed: int, fit: np.ndarray, paper: float | None
+    spec: str,
+    room: _core.Room,
+    seed: int,
+    fit: np.ndarray,
+    paper: float | None,
+    label: str | None = None,
 ) -> RoomTest:
     fit = np.asarray(fit, dtype=np.float64)
     std = float(np.std(fit, ddof=1)) if fit.size > 1 else 0.0
     return RoomTest(
-        label=room_label(spec),
+        label=room_label(spec) if label is None else label,
         room=room,
         test_seed=seed,
         fitness=fit,
@@ -136,6 +174,7 @@ def test_genome(
 
     """
     g = np.asarray(genome, dtype=np.float64).reshape(1, -1)
+    labels = room_labels(rooms)
     out = []
     for spec in rooms:
         room = loaded[spec] if loaded is not None and spec in loaded else load_room(spec)
@@ -150,7 +189,7 @@ def test_genome(
             fitness=fitness,
             threads=threads,
         )
-        out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec)))
+        out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec), labels[spec]))
     return tuple(out)
 
 
@@ -167,6 +206,7 @@ def test_baseline(
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     b = list(_core.BASELINES).index(name)
+    labels = room_labels(rooms)
     out = []
     for spec in rooms:
         room = load_room(spec)
@@ -186,7 +226,7 @@ def test_baseline(
                 for j in range(trials)
             ]
         )
-        out.append(_summary(spec, room, test_seed, fit, None))
+        out.append(_summary(spec, room, test_seed, fit, None, labels[spec]))
     return tuple(out)
 
 
@@ -218,8 +258,12 @@ class Column:
 def room_rows(
     specs: Sequence[str], averages: Sequence[tuple[str, Sequence[str]]] = ()
 ) -> list[TableRow]:
-    """One row per room spec, then one per ``(label, specs averaged)`` in ``averages``."""
-    rows = [TableRow(label=room_label(s), specs=(s,), index=i) for i, s in enumerate(specs)]
+    """One row per room spec, then one per ``(label, specs averaged)`` in ``averages``.
+
+    The rooms' labels are ``room_labels(specs)``: distinct for distinct specs.
+    """
+    labels = room_labels(specs)
+    rows = [TableRow(label=labels[s], specs=(s,), index=i) for i, s in enumerate(specs)]
     rows += [TableRow(label=label, specs=tuple(group)) for label, group in averages]
     return rows
 

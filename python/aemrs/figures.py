@@ -367,7 +367,8 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
 
     Args:
         path: Output PNG.
-        cells: ``aemrs.sweep.CellSummary`` entries (``name``, ``scores``, ``ci``).
+        cells: ``aemrs.sweep.CellSummary`` entries (``name``, ``scores`` keyed by room key,
+            ``label``, ``ci``).
         title: Axes title (default: the number of cells and seeds).
 
     Returns:
@@ -376,13 +377,15 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
     """
     if not cells:
         raise aemrs.AemrsError(f"{path}: no cells to plot")
-    labels = list(dict.fromkeys(lb for c in cells for lb in c.scores))
+    keys = list(dict.fromkeys(k for c in cells for k in c.scores))
+    names = {k: c.label(k) for c in cells for k in c.scores}
+    labels = [names[k] for k in keys]
     fig = _new_figure(max(8.0, 0.9 * len(labels) + 0.25 * len(cells) * len(labels)), 5.0)
     ax = fig.subplots()
     x = np.arange(len(labels), dtype=float)
     width = 0.8 / len(cells)
     for i, c in enumerate(cells):
-        got = [c.ci(lb) if lb in c.scores else (np.nan, np.nan) for lb in labels]
+        got = [c.ci(k) if k in c.scores else (np.nan, np.nan) for k in keys]
         means = np.array([m for m, _ in got])
         halves = np.nan_to_num(np.array([h for _, h in got]), nan=0.0)
         ax.errorbar(

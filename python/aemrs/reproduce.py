@@ -299,8 +299,8 @@ def run_reading(
         if got is None:  # pragma: no cover - execute leaves every run finished
             raise ConfigError(f"{run_dir}: the run has not finished")
         dirs[run.experiment].append(run_dir)
-        for lb in labels:
-            scores[run.experiment][lb].append(got[lb])
+        for spec, lb in zip(specs, labels, strict=True):
+            scores[run.experiment][lb].append(got[spec])
     for seed in seeds:
         for name in _core.BASELINES:
             tests = test_baseline(

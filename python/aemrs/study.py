@@ -472,9 +472,8 @@ def _duration(seconds: float) -> str:
 
 
 def _distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -> float:
-    from aemrs.config import room_label
-
-    return float(np.mean([abs(values[room_label(s)] - (paper_pct(case, s) or 0.0)) for s in specs]))
+    """Mean over ``specs`` of ``|values[spec] - paper|`` (``values``: room spec -> %)."""
+    return float(np.mean([abs(values[s] - (paper_pct(case, s) or 0.0)) for s in specs]))
 
 
 def _table(

@@ -34,8 +34,8 @@ import numpy as np
 from scipy import stats
 
 from aemrs import runs
-from aemrs.config import ConfigError, GAConfig, TrainConfig, build_config, room_label
-from aemrs.evaluation import Column, TableRow, render_table1, room_rows
+from aemrs.config import ConfigError, GAConfig, TrainConfig, build_config
+from aemrs.evaluation import Column, TableRow, render_table1, room_labels
 from aemrs.train import check_resume, read_run_config, train
 
 if TYPE_CHECKING:
@@ -59,6 +59,7 @@ __all__ = [
     "finished_scores",
     "mean_ci",
     "plan",
+    "recorded_test_keys",
     "run_one",
     "summarise",
     "sweep",
@@ -345,26 +346,64 @@ def _product(grid: Sequence[tuple[str, Sequence[Any]]]) -> list[tuple[Any, ...]]
 def finished_scores(
     run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
 ) -> dict[str, float] | None:
-    """Room label -> mean exploration % of a finished run's ``table.csv``, else ``None``.
+    """Room spec -> mean exploration % of a finished run's ``table.csv``, else ``None``.
 
     A run is finished when its ``best.json`` and ``table.csv`` exist (both are written after
-    the last generation) and the table has the rooms ``test_rooms`` (specs, in order) with
-    ``test_trials`` trials each.
+    the last generation, each atomically); ``None`` means not finished.
+
+    Raises:
+        ConfigError: ``table.csv`` is malformed (named, with what is wrong), or it does not
+            hold the rooms ``test_rooms`` (specs, in order) with ``test_trials`` trials each.
+
     """
     run = Path(run_dir)
-    if not (run / runs.BEST).is_file() or not (run / runs.TABLE_CSV).is_file():
+    path = run / runs.TABLE_CSV
+    if not (run / runs.BEST).is_file() or not path.is_file():
         return None
-    with (run / runs.TABLE_CSV).open(encoding="utf-8", newline="") as fh:
-        rows = list(csv.DictReader(fh))
     try:
-        specs = tuple(r["spec"] for r in rows)
-        trials = {int(r["trials"]) for r in rows}
-        scores = {r["room"]: float(r["mean_pct"]) for r in rows}
-    except (KeyError, TypeError, ValueError):
-        return None
-    if specs != tuple(test_rooms) or trials != {test_trials}:
-        return None
+        with path.open(encoding="utf-8", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ConfigError(f"{path}: malformed ({exc})") from None
+    specs, trials, scores = [], set(), {}
+    for i, r in enumerate(rows, 2):
+        for name in ("spec", "trials", "mean_pct"):
+            value = r.get(name)
+            if value is None:
+                raise ConfigError(f"{path}: malformed: line {i} has no {name!r} field")
+        try:
+            trials.add(int(r["trials"]))
+            scores[r["spec"]] = float(r["mean_pct"])
+        except ValueError:
+            raise ConfigError(
+                f"{path}: malformed: line {i}: expected a number in 'trials' and 'mean_pct', "
+                f"got {r['trials']!r}, {r['mean_pct']!r}"
+            ) from None
+        specs.append(r["spec"])
+    if tuple(specs) != tuple(test_rooms) or trials != {test_trials}:
+        raise ConfigError(
+            f"{path}: holds rooms {', '.join(specs) or '(none)'} with trials "
+            f"{sorted(trials)}; expected rooms {', '.join(test_rooms)} with {test_trials} "
+            "trials each (the run's config): restore the file or remove the run"
+        )
     return scores
+
+
+def recorded_test_keys(run_dir: str | Path, specs: Sequence[str]) -> tuple[str, ...]:
+    """The content keys (``train.room_id``) that ``config.json`` records for test rooms ``specs``.
+
+    Raises:
+        ConfigError: ``config.json`` records no key for one of them.
+
+    """
+    path = Path(run_dir) / runs.CONFIG
+    doc = runs.read_json(path)
+    recorded = doc.get("rooms", {}).get("test") if isinstance(doc, dict) else None
+    recorded = recorded if isinstance(recorded, dict) else {}
+    missing = [s for s in specs if not isinstance(recorded.get(s), str)]
+    if missing:
+        raise ConfigError(f"{path}: field 'rooms.test': no content key of room {missing[0]}")
+    return tuple(recorded[s] for s in specs)
 
 
 def check_run(run_dir: str | Path, config: TrainConfig) -> None:
@@ -471,14 +510,24 @@ def mean_ci(values: Sequence[float]) -> tuple[float, float]:
 
 @dataclass(frozen=True, kw_only=True)
 class CellSummary:
-    """One grid cell and experiment: per test room (and ``AVERAGE``) the per-seed scores."""
+    """One grid cell and experiment: per test room (and ``AVERAGE``) the per-seed scores.
+
+    Rooms are keyed by their content key (``keys``, ``train.room_id``, as the runs'
+    ``config.json`` records it), never by a label: two rooms with one file name are two
+    rooms, two files with one content are one. ``names`` gives each key its display name
+    (distinct across the sweep, ``evaluation.room_labels``).
+    """
 
     cell: tuple[tuple[str, Any], ...]
     experiment: str
     seeds: tuple[int, ...]
     specs: tuple[str, ...]
+    keys: tuple[str, ...]
+    """The test rooms' content keys, each once, in the order of ``specs``."""
+    names: dict[str, str]
+    """Room key -> display name."""
     scores: dict[str, list[float]]
-    """Room label (or ``AVERAGE``) -> exploration % per seed, in seed order."""
+    """Room key (or ``AVERAGE``) -> exploration % per seed, in seed order."""
 
     @property
     def name(self) -> str:
@@ -486,9 +535,13 @@ class CellSummary:
         values = ",".join(_fmt(v) for _, v in self.cell)
         return f"{values} {self.experiment}" if values else self.experiment
 
-    def ci(self, label: str) -> tuple[float, float]:
-        """Mean and 95 % CI half-width of ``scores[label]`` across seeds."""
-        return mean_ci(self.scores[label])
+    def label(self, key: str) -> str:
+        """The display name of room ``key`` (``AVERAGE`` for the average)."""
+        return self.names.get(key, key)
+
+    def ci(self, key: str) -> tuple[float, float]:
+        """Mean and 95 % CI half-width of ``scores[key]`` across seeds."""
+        return mean_ci(self.scores[key])
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -504,32 +557,59 @@ class SweepResult:
 
 
 def summarise(planned: Sequence[PlannedRun], out_dir: str | Path) -> tuple[CellSummary, ...]:
-    """Read every run's ``table.csv``: the scores per grid cell and experiment."""
+    """Read every run's ``table.csv``: the scores per grid cell and experiment, keyed by room.
+
+    A room is its content key as the run's ``config.json`` records it; the average is each
+    seed's mean over the cell's distinct rooms.
+
+    Raises:
+        ConfigError: a run has not finished, or its ``table.csv`` / ``config.json`` is
+            malformed (the file named).
+
+    """
     groups: dict[tuple[Any, ...], list[PlannedRun]] = {}
     for run in planned:
         groups.setdefault((run.cell, run.experiment), []).append(run)
-    out = []
+    found = []
+    first_spec: dict[str, str] = {}  # room key -> the spec that names it
     for (cell, experiment), members in groups.items():
         specs = members[0].config.test_rooms
-        labels = [room_label(s) for s in specs]
-        scores: dict[str, list[float]] = {lb: [] for lb in labels}
+        per_key: dict[str, list[float]] = {}
         for run in members:
+            run_dir = Path(out_dir) / run.key
             got = finished_scores(
-                Path(out_dir) / run.key,
-                test_rooms=run.config.test_rooms,
-                test_trials=run.config.test_trials,
+                run_dir, test_rooms=run.config.test_rooms, test_trials=run.config.test_trials
             )
             if got is None:
-                raise ConfigError(f"{Path(out_dir) / run.key}: the run has not finished")
-            for lb in labels:
-                scores[lb].append(got[lb])
-        scores[AVERAGE] = [float(x) for x in np.mean([scores[lb] for lb in labels], axis=0)]
+                raise ConfigError(f"{run_dir}: the run has not finished")
+            keys = recorded_test_keys(run_dir, run.config.test_rooms)
+            seen = set()
+            for spec, key in zip(run.config.test_rooms, keys, strict=True):
+                if key not in seen:  # one content, one room (its test stream is the same)
+                    seen.add(key)
+                    per_key.setdefault(key, []).append(got[spec])
+                    first_spec.setdefault(key, spec)
+        if any(len(v) != len(members) for v in per_key.values()):
+            raise ConfigError(
+                f"{out_dir}: the runs of {experiment} {cell_name(cell)} were tested in rooms "
+                "of different contents"
+            )
+        found.append((cell, experiment, members, specs, per_key))
+    labels = room_labels(list(first_spec.values()))
+    names = {key: labels[spec] for key, spec in first_spec.items()}
+    out = []
+    for cell, experiment, members, specs, per_key in found:
+        keys = tuple(per_key)
+        scores = dict(per_key)
+        scores[AVERAGE] = [float(x) for x in np.mean([per_key[k] for k in keys], axis=0)]
         out.append(
             CellSummary(
                 cell=cell,
                 experiment=experiment,
                 seeds=tuple(r.seed for r in members),
                 specs=specs,
+                keys=keys,
+                names={k: names[k] for k in keys},
                 scores=scores,
             )
         )
@@ -541,20 +621,26 @@ def _fmt_ci(mean: float, half: float) -> str:
 
 
 def summary_csv(cells: Sequence[CellSummary], grid_keys: Sequence[str]) -> str:
-    """``summary.csv``: one row per cell and room (and average), mean and CI half-width."""
+    """``summary.csv``: one row per cell and room (and average), mean and CI half-width.
+
+    ``room`` is the room's display name, ``room_key`` its content key (empty for the average).
+    """
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["cell", *grid_keys, "experiment", "room", "seeds", "mean_pct", "ci95_pct"])
+    w.writerow(
+        ["cell", *grid_keys, "experiment", "room", "room_key", "seeds", "mean_pct", "ci95_pct"]
+    )
     for c in cells:
         values = dict(c.cell)
-        for label, per_seed in c.scores.items():
+        for key, per_seed in c.scores.items():
             mean, half = mean_ci(per_seed)
             w.writerow(
                 [
                     cell_name(c.cell),
                     *(_fmt(values[k]) for k in grid_keys),
                     c.experiment,
-                    label,
+                    c.label(key),
+                    "" if key == AVERAGE else key,
                     len(per_seed),
                     repr(mean),
                     "" if math.isnan(half) else repr(half),
@@ -565,13 +651,15 @@ def summary_csv(cells: Sequence[CellSummary], grid_keys: Sequence[str]) -> str:
 
 def summary_markdown(spec: SweepSpec, cells: Sequence[CellSummary]) -> str:
     """``summary.md``: per test room (and the average) one column per grid cell."""
-    specs = tuple(dict.fromkeys(s for c in cells for s in c.specs))
-    rows = room_rows(specs, [(AVERAGE, specs)])
+    names = {k: c.label(k) for c in cells for k in c.keys}
+    keys = tuple(names)
+    rows = [TableRow(label=names[k], specs=(k,), index=i) for i, k in enumerate(keys)]
+    rows.append(TableRow(label=AVERAGE, specs=keys))
 
     def column(c: CellSummary) -> Column:
         def cell(row: TableRow) -> str:
-            label = AVERAGE if row.is_average else row.label
-            return _fmt_ci(*c.ci(label)) if label in c.scores else ""
+            key = AVERAGE if row.is_average else keys[row.index or 0]
+            return _fmt_ci(*c.ci(key)) if key in c.scores else ""
 
         return Column(header=c.name, cell=cell)
 
