@@ -148,3 +148,35 @@ def test_replay_command(run_dir, tmp_path):
     bad.write_text("{}")
     res = runner.invoke(replay_cmd, [str(bad), "--rerun", str(out)])
     assert res.exit_code == 2 and "bad.json" in res.output and "format" in res.output
+
+
+def test_run_figures_key_test_rooms_by_room_not_by_label(tmp_path, monkeypatch):
+    """Test rooms a/x.toml and b/x.toml: each panel its own title and its own table note."""
+    specs = []
+    for parent, n in (("a", 1), ("b", 2)):
+        (tmp_path / parent).mkdir()
+        (tmp_path / parent / "x.toml").write_text(aemrs.Room.bundled(n).to_toml())
+        specs.append(str(tmp_path / parent / "x.toml"))
+    config = TrainConfig(
+        schedule=(Stage(room="1", generations=1),),
+        ga=GAConfig(population=12, elites=2, partners=3),
+        steps=200,
+        test_rooms=tuple(specs),
+        test_trials=2,
+    )
+    result = train(config, out_dir=tmp_path / "run")
+    seen = {}
+
+    def paths_figure(genome, rooms, path, *, notes, **kw):
+        seen["labels"] = [label for label, _, _ in rooms]
+        seen["notes"] = notes
+        return Path(path)
+
+    monkeypatch.setattr(figures, "paths_figure", paths_figure)
+    monkeypatch.setattr(figures, "fitness_figure", lambda h, path, **kw: Path(path))
+    figures.write_run_figures(tmp_path / "run")
+    assert seen["labels"] == ["a/x.toml", "b/x.toml"]
+    assert seen["notes"] == [
+        f"all 2 trials: {t.mean_pct:.1f} ± {t.std_pct:.1f} %" for t in result.tests
+    ]
+    assert len(set(seen["notes"])) == 2

@@ -518,3 +518,23 @@ def test_centre_reading_is_what_the_recording_shows(tmp_path, strict):
         image = np.asarray(zones[record.generation], dtype=np.uint8).reshape(ep.zone_map.shape)
         np.testing.assert_array_equal(image, ep.zone_map + 1)
         assert (ep.zone_map == 1).sum() == ep.visited <= config.steps + 1
+
+
+def test_recording_test_views_are_named_per_room_not_per_label(tmp_path):
+    """Test rooms a/x.toml and b/x.toml: two views with two names, both rows in the table."""
+    specs = []
+    for parent, n in (("a", 1), ("b", 3)):
+        (tmp_path / parent).mkdir()
+        (tmp_path / parent / "x.toml").write_text(aemrs.Room.bundled(n).to_toml())
+        specs.append(str(tmp_path / parent / "x.toml"))
+    config = tiny_config(generations=1).replace(test_rooms=tuple(specs))
+    recorder = RerunRecorder(path=tmp_path / "train.rrd")
+    try:
+        train(config, callbacks=[recorder])
+    finally:
+        recorder.close()
+    views = views_by_origin(tmp_path / "train.rrd")
+    names = [views[f"test/room{r}"][1]["ViewBlueprint:display_name"][0] for r in (0, 1)]
+    assert names == ["a/x.toml (test trial 0)", "b/x.toml (test trial 0)"]
+    ((_, (table,)),) = values(chunks(tmp_path / "train.rrd"), "/test/table", "TextDocument:text")
+    assert "| a/x.toml |" in table and "| b/x.toml |" in table

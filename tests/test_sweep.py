@@ -517,3 +517,35 @@ def test_a_malformed_table_csv_is_reported_as_malformed_not_as_unfinished(tmp_pa
     table.write_text(good.replace("Room 2,2,", "Room 3,3,", 1))  # not the config's room
     with pytest.raises(sweep.ConfigError, match=r"table\.csv: .*rooms .*expected"):
         sweep.summarise(result.runs, out)
+
+
+def test_room_labels_are_distinct_stable_and_for_display_only():
+    from aemrs.evaluation import room_labels
+
+    specs = ["/r/a/x.toml", "/r/b/x.toml", "1", "/s/a/x.toml", "/r/y.toml"]
+    labels = room_labels(specs)
+    assert labels == {
+        "/r/a/x.toml": "r/a/x.toml", "/r/b/x.toml": "r/b/x.toml", "1": "Room 1",
+        "/s/a/x.toml": "s/a/x.toml", "/r/y.toml": "y.toml",
+    }  # fmt: skip
+    for order in (specs[::-1], specs[2:] + specs[:2]):
+        assert room_labels(order) == labels  # the set of rooms fixes the names, not the order
+    assert room_labels(["x.toml", "./x.toml"]) == {"./x.toml": "x.toml", "x.toml": "x.toml (2)"}
+    assert room_labels(["1", "2"]) == {"1": "Room 1", "2": "Room 2"}
+
+
+def test_a_runs_table_names_two_rooms_with_one_file_name_apart(tmp_path):
+    a, b = two_rooms_one_name(tmp_path)
+    ga = {"population": 12, "elites": 2, "partners": 3}
+    config = build_config(
+        room="1", generations=1, ga=ga, steps=60, test_trials=2, test_rooms=f"{a},{b}"
+    )
+    from aemrs.train import train
+
+    result = train(config, out_dir=tmp_path / "run")
+    assert [t.label for t in result.tests] == ["a/x.toml", "b/x.toml"]
+    md = (tmp_path / "run" / runs.TABLE_MD).read_text()
+    assert "| a/x.toml |" in md and "| b/x.toml |" in md
+    assert [r["room"] for r in csv.DictReader((tmp_path / "run" / runs.TABLE_CSV).open())] == [
+        "a/x.toml", "b/x.toml",
+    ]  # fmt: skip

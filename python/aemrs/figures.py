@@ -428,20 +428,31 @@ def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = N
 
 
 def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
+    """A run's ``table.csv``: room spec -> (mean %, sd %, trials); ``{}`` if there is none."""
     if not path.is_file():
         return {}
+    from aemrs.config import ConfigError
+
     with path.open(encoding="utf-8", newline="") as fh:
-        return {
-            row["room"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
-            for row in csv.DictReader(fh)
-        }
+        try:
+            return {
+                row["spec"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
+                for row in csv.DictReader(fh)
+            }
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{path}: malformed ({exc!r})") from None
 
 
 def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
-    """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv."""
-    from aemrs.config import load_room, room_label
+    """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv.
 
-    rooms = [(room_label(spec), load_room(spec)) for spec in config.test_rooms]
+    The labels are display names, distinct for distinct rooms (``evaluation.room_labels``).
+    """
+    from aemrs.config import load_room
+    from aemrs.evaluation import room_labels
+
+    labels = room_labels(config.test_rooms)
+    rooms = [(labels[spec], load_room(spec)) for spec in config.test_rooms]
     return [(label, room, seeding.test_seed(config.seed, room)) for label, room in rooms]
 
 
@@ -490,7 +501,7 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
             noise_model=config.noise_model,
             fitness=config.fitness,
             title=f"Chosen individual in the test rooms ({name})",
-            notes=[_note(table, label) for label, _, _ in rooms],
+            notes=[_note(table, spec) for spec in config.test_rooms],
         ),
         fitness_figure(
             history,
@@ -502,8 +513,8 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
     return out
 
 
-def _note(table: Mapping[str, tuple[float, float, int]], label: str) -> str:
-    if label not in table:
+def _note(table: Mapping[str, tuple[float, float, int]], spec: str) -> str:
+    if spec not in table:
         return ""
-    mean, std, k = table[label]
+    mean, std, k = table[spec]
     return f"all {k} trials: {mean:.1f} ± {std:.1f} %"

@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 import aemrs
-from aemrs.config import load_room, room_label
+from aemrs.config import load_room
+from aemrs.evaluation import room_labels
 from aemrs.recording._rerun import (
     GENERATION,
     _grid,
@@ -132,8 +133,10 @@ class RerunRecorder:
             for i, stage in enumerate(schedule):
                 name = _stage_name(i, stage.label, config.stage_start(i))
                 self._stage_views[i] = (name, _room_size(stage.room))
-        for r, spec in enumerate(getattr(config, "test_rooms", ())):
-            self._test_views[r] = (f"{room_label(spec)} (test trial 0)", _room_size(spec))
+        specs = tuple(getattr(config, "test_rooms", ()))
+        labels = room_labels(specs)  # distinct display names: views are keyed by position
+        for r, spec in enumerate(specs):
+            self._test_views[r] = (f"{labels[spec]} (test trial 0)", _room_size(spec))
         self._rec.set_time(GENERATION, sequence=resumed_from)
         if resumed_from:
             self._rec.log("log", rr.TextLog(f"resumed at generation {resumed_from}", level="WARN"))
