@@ -195,3 +195,29 @@ def test_ctrl_c_exits_130(command, target, monkeypatch, tmp_path):
     res = invoke(command, "--out", tmp_path / "r", "--quiet")
     assert res.exit_code == 130, res.output
     assert "Run the same command to continue" in res.stderr
+
+
+@pytest.mark.parametrize("role", ["rooms", "test_rooms"])
+def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
+    """cmaes.json records each training and test room's content key; a changed one is named."""
+    room = tmp_path / "x.toml"
+    room.write_text(aemrs.Room.bundled(1).to_toml())
+    rooms = {"rooms": ("2",), "test_rooms": ("3",), role: (str(room),)}
+    config = cmaes.CmaConfig(episodes=16, popsize=8, steps=60, test_trials=2, **rooms)
+    out = tmp_path / "cma"
+    first = cmaes.run(config, out_dir=out)
+    settings = json.loads((out / cmaes.SETTINGS).read_text())
+    from aemrs.train import room_id
+
+    kind = "train" if role == "rooms" else "test"
+    assert settings["rooms"][kind] == {str(room): room_id(aemrs.Room.bundled(1))}
+    assert not cmaes.run(config, out_dir=out).trained  # unchanged: reused
+    room.write_text(aemrs.Room.bundled(2).to_toml())  # same file, another room
+    mtime = (out / runs.TABLE_CSV).stat().st_mtime_ns
+    with pytest.raises(aemrs.ConfigError, match=rf"cmaes\.json: .*room {re.escape(str(room))}"):
+        cmaes.run(config, out_dir=out)
+    assert (out / runs.TABLE_CSV).stat().st_mtime_ns == mtime and first.trained
+    del settings["rooms"]  # an older cmaes.json, which recorded no rooms: cannot be checked
+    (out / cmaes.SETTINGS).write_text(json.dumps(settings))
+    with pytest.raises(aemrs.ConfigError, match=r"cmaes\.json: .*rooms"):
+        cmaes.run(config, out_dir=out)

@@ -18,7 +18,8 @@ in training room ``r`` uses the simulator seed ``derive(seed, CMAES, 2, g, r)``,
 
 A run directory holds ``cmaes.json`` (the settings), ``history.csv`` (one row per CMA
 generation, the run files' columns), ``best.json`` (``aemrs replay`` / ``aemrs eval`` read
-it), ``table.csv`` and ``table.md``. A finished directory with the same settings is reused.
+it), ``table.csv`` and ``table.md``. A finished directory with the same settings, model
+version and rooms (each room's content key, recorded in ``cmaes.json``) is reused.
 """
 
 from __future__ import annotations
@@ -269,6 +270,38 @@ def _read_settings(path: Path) -> CmaConfig:
         raise ConfigError(f"{path}: {exc}") from None
 
 
+def _world(config: CmaConfig) -> dict[str, dict[str, str]]:
+    """Each training and test room's content key (``train.room_id``), as ``cmaes.json`` keeps it."""
+    from aemrs.train import room_id
+
+    return {
+        "train": {spec: room_id(load_room(spec)) for spec in config.rooms},
+        "test": {spec: room_id(load_room(spec)) for spec in config.test_rooms},
+    }
+
+
+def _check_rooms(path: Path, config: CmaConfig) -> None:
+    """A finished run is reused only in the rooms it was made in (same content keys)."""
+    recorded = runs.read_json(path).get("rooms")
+    now = _world(config)
+    if not isinstance(recorded, dict) or any(
+        not isinstance(recorded.get(r), dict) or set(recorded[r]) != set(now[r]) for r in now
+    ):
+        raise ConfigError(
+            f"{path}: field 'rooms': expected the content key of every training and test room "
+            "(an older aemrs did not record them, so the run cannot be checked to be of these "
+            "rooms); use another --out or remove it"
+        )
+    for role, name in (("train", "training"), ("test", "test")):
+        for spec, key in now[role].items():
+            if recorded[role][spec] != key:
+                raise ConfigError(
+                    f"{path}: {name} room {spec} has changed since the run was made (content "
+                    f"key {recorded[role][spec]}, now {key}); restore the room, or use another "
+                    "--out or remove it"
+                )
+
+
 def run(
     config: CmaConfig,
     *,
@@ -278,8 +311,12 @@ def run(
 ) -> CmaRun:
     """Optimise, test and save a CMA-ES run, or reuse the finished one in ``out_dir``.
 
+    ``cmaes.json`` records the settings, the model version and each training and test
+    room's content key; a finished run is reused only when all of them match.
+
     Raises:
-        ConfigError: ``out_dir`` holds a CMA-ES run with other settings.
+        ConfigError: ``out_dir`` holds a CMA-ES run with other settings, of another model
+            version, or whose rooms have changed since (the room named).
 
     """
     from aemrs.reproduce import finished_scores
@@ -292,6 +329,7 @@ def run(
             )
         done = finished_scores(out, test_rooms=config.test_rooms, test_trials=config.test_trials)
         if done is not None:
+            _check_rooms(out / SETTINGS, config)
             genome, doc = runs.load_genome(out / runs.BEST)
             return CmaRun(
                 config=config,
@@ -312,6 +350,7 @@ def run(
                 "aemrs_version": _core.__version__,
                 "model_version": _core.MODEL_VERSION,
                 "seed": config.seed,
+                "rooms": _world(config),
                 "config": config.to_dict(),
             },
         )
