@@ -1,7 +1,7 @@
 """The ``aemrs replay`` and ``aemrs figures`` commands (registered on ``aemrs`` by cli.py).
 
 Both import rerun / matplotlib only when they run, and turn aemrs' input errors and
-unreadable files into one-line usage errors (exit status 2).
+unreadable files into the one-line ``Error: ...`` of every other command (exit status 2).
 """
 
 from __future__ import annotations
@@ -49,16 +49,20 @@ def rerun_options(f: F) -> F:
 
 @contextlib.contextmanager
 def _user_errors(what: str) -> Iterator[None]:
-    """Turn aemrs' input errors and unreadable files into one-line usage errors (exit 2)."""
-    import aemrs
+    """Turn aemrs' input errors and unreadable files into the one-line ``Error:`` (exit 2).
+
+    The mapping of every other command (``cli.user_error``), also when a command runs alone.
+    """
+    from aemrs.cli import user_error
 
     try:
         yield
-    except aemrs.AemrsError as exc:
-        raise click.UsageError(str(exc)) from None
+    except _core.AemrsError as exc:
+        raise user_error(exc) from None
     except OSError as exc:
-        name = exc.filename if exc.filename is not None else what
-        raise click.UsageError(f"{name}: {exc.strerror or exc}") from None
+        if exc.filename is None:
+            exc.filename = what
+        raise user_error(exc) from None
 
 
 def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:

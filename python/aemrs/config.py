@@ -406,6 +406,9 @@ def preset(name: str, **overrides: Any) -> TrainConfig:
 
     ``overrides`` are TrainConfig fields (e.g. ``seed=3``).
     """
+    unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(TrainConfig)})
+    if unknown:
+        raise ConfigError(f"preset {name!r}: unknown TrainConfig field {unknown[0]!r}")
     key = name.replace(" ", "").replace("_", "").lower()
     if key in ("case1", "1"):
         schedule = tuple(Stage(room=r, generations=60) for r in ("1", "2", "3"))

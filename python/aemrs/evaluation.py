@@ -141,6 +141,15 @@ def _summary(
     )
 
 
+def _check_test(trials: object, seed: object, case: object) -> None:
+    """ArgumentError naming ``trials``, ``seed`` or ``case`` if one is bad."""
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise _core.ArgumentError(f"trials: expected an integer >= 1, got {trials!r}")
+    seeding.check_seed(seed)
+    if case not in (None, 1, 2) or isinstance(case, bool):
+        raise _core.ArgumentError(f"case: expected 1, 2 or None, got {case!r}")
+
+
 def test_genome(
     genome: npt.ArrayLike,
     rooms: Sequence[str],
@@ -173,6 +182,7 @@ def test_genome(
             others are loaded from their specs.
 
     """
+    _check_test(trials, seed, case)
     g = np.asarray(genome, dtype=np.float64).reshape(1, -1)
     labels = room_labels(rooms)
     out = []
@@ -205,6 +215,11 @@ def test_baseline(
     fitness: str = "footprint",
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
+    _check_test(trials, seed, None)
+    if name not in _core.BASELINES:
+        raise _core.ArgumentError(
+            f"baseline: expected one of {', '.join(_core.BASELINES)}, got {name!r}"
+        )
     b = list(_core.BASELINES).index(name)
     labels = room_labels(rooms)
     out = []

@@ -40,7 +40,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from aemrs import seeding
-from aemrs._core import ROBOT_RADIUS, SENSOR_LAYOUT, ArgumentError, Batch, Room
+from aemrs._core import MAX_STEPS, ROBOT_RADIUS, SENSOR_LAYOUT, ArgumentError, Batch, Room
 
 __all__ = ["ENV_ID", "ExploreEnv", "ExploreVectorEnv", "render_frame", "resolve_room"]
 
@@ -64,6 +64,13 @@ def resolve_room(room: RoomLike) -> Room:
     if isinstance(room, (str, os.PathLike)):
         return Room.load(room)
     raise ArgumentError(f"room must be a bundled number, a path or a Room, got {room!r}")
+
+
+def _check_max_steps(max_steps: object) -> None:
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)):
+        raise ArgumentError(f"max_steps must be an integer 1..{MAX_STEPS}, got {max_steps!r}")
+    if not 1 <= max_steps <= MAX_STEPS:
+        raise ArgumentError(f"max_steps must be an integer 1..{MAX_STEPS}, got {max_steps}")
 
 
 def _fresh_seed() -> int:
@@ -114,6 +121,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ArgumentError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        _check_max_steps(max_steps)
         self.room = resolve_room(room)
         self.fitness = fitness
         self.max_steps = max_steps
@@ -214,6 +222,7 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
             raise ArgumentError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode is not None:
             raise ArgumentError("the vector environment does not render; use ExploreEnv")
+        _check_max_steps(max_steps)
         self.room = resolve_room(room)
         self.num_envs = num_envs
         self.max_steps = max_steps

@@ -220,11 +220,15 @@ def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any
     """Read a saved genome (``best.json``): the (GENOME_SIZE,) float64 genome and the JSON.
 
     Raises:
-        GenomeError: the file is not an aemrs genome; the message names the file and field.
-        OSError: the file cannot be read.
+        GenomeError: the file cannot be read or is not an aemrs genome; the message names
+            the file (and the field).
 
     """
-    text = Path(path).read_text(encoding="utf-8")
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise _core.GenomeError(f"{path}: cannot read the file: {why}") from exc
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:

@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from aemrs._core import ArgumentError
+
 if TYPE_CHECKING:
     from aemrs._core import Room
 
@@ -60,12 +62,15 @@ _MAX_SEED = 2**64 - 1
 
 
 def check_seed(seed: object, *, name: str = "seed") -> int:
-    """Return ``seed`` as an int in [0, 2**64), or raise ``ValueError`` naming it."""
+    """Return ``seed`` as an int in [0, 2**64), or raise ``ArgumentError`` naming it.
+
+    ``aemrs.ArgumentError`` is an ``AemrsError`` and a ``ValueError``.
+    """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer in [0, 2**64), got {seed!r}")
+        raise ArgumentError(f"{name} must be an integer in [0, 2**64), got {seed!r}")
     value = int(seed)
     if not 0 <= value <= _MAX_SEED:
-        raise ValueError(f"{name} must be an integer in [0, 2**64), got {value}")
+        raise ArgumentError(f"{name} must be an integer in [0, 2**64), got {value}")
     return value
 
 

@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -151,7 +151,8 @@ def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _c
 
     """
     if not isinstance(config, TrainConfig):
-        raise ConfigError(f"config: expected a TrainConfig, got {type(config).__name__}")
+        hint = " (None only with resume=True and the run's out_dir)" if config is None else ""
+        raise ConfigError(f"config: expected a TrainConfig{hint}, got {type(config).__name__}")
     rooms = config.load_rooms()
     if out_dir is not None:
         out = Path(out_dir)
@@ -379,9 +380,8 @@ def _prepare_dir(
                 "resume with the saved config (pass None)"
             )
         return saved, rooms
-    assert config is not None
-    rooms = check_start(config, out)
-    return config, rooms
+    rooms = check_start(config, out)  # type: ignore[arg-type]  # refuses None by name
+    return cast(TrainConfig, config), rooms
 
 
 def _remove_strays(out: Path) -> None:
@@ -423,12 +423,12 @@ def train(
     out = Path(out_dir) if out_dir is not None else None
     if resume and out is None:
         raise ConfigError("resume: needs the run directory (out_dir)")
+    cbs = _check_arguments(callbacks, threads, checkpoint_seconds)
     if out is not None:
         config, rooms = _prepare_dir(config, out, resume)
     else:
         rooms = check_start(config, None)  # type: ignore[arg-type]
     assert isinstance(config, TrainConfig)
-    cbs = tuple(callbacks)
     state = _State(config)
     if resume and out is not None and (out / runs.CHECKPOINT).exists():
         state.load(out, config)
@@ -455,6 +455,31 @@ def train(
         raise TrainInterrupted(out, state.saved if out is not None else 0) from None
     finally:
         writer.close()
+
+
+_CALLBACK_METHODS = ("on_start", "on_room", "on_generation", "on_finish")
+
+
+def _check_arguments(
+    callbacks: Iterable[TrainCallback], threads: int | None, checkpoint_seconds: float
+) -> tuple[TrainCallback, ...]:
+    """Check ``train``'s other arguments before anything is touched (ConfigError naming one)."""
+    cbs = tuple(callbacks)
+    for i, cb in enumerate(cbs):
+        missing = [m for m in _CALLBACK_METHODS if not callable(getattr(cb, m, None))]
+        if missing:
+            raise ConfigError(
+                f"callbacks[{i}]: expected a TrainCallback (methods {', '.join(_CALLBACK_METHODS)})"
+                f", got {type(cb).__name__} without {missing[0]}"
+            )
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
+        raise ConfigError(f"threads: expected None or an integer >= 1, got {threads!r}")
+    s = checkpoint_seconds
+    if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0:
+        raise ConfigError(f"checkpoint_seconds: expected a number >= 0, got {s!r}")
+    return cbs
 
 
 class _Writer:
