@@ -303,3 +303,37 @@ def test_docs_gym_examples_run():
     assert len(blocks) == 3
     for code in blocks:
         exec(compile(code, "docs/gym.md", "exec"), {"__name__": "docs"})
+
+
+def test_each_env_has_its_own_observation_space():
+    """Seeding one env's observation space leaves every other env's space alone."""
+    a, b = make(), make()
+    vec = make_vec(2)
+    for one, other in ((a, b), (a, vec)):
+        space = one.observation_space
+        other_space = getattr(other, "single_observation_space", other.observation_space)
+        assert space is not other_space and space == other_space
+    a.observation_space.seed(0)
+    b.observation_space.seed(1)
+    vec.single_observation_space.seed(2)
+    fresh = gymnasium.spaces.Box(0.0, 1.0, (8,), np.float32, seed=0)
+    np.testing.assert_array_equal(a.observation_space.sample(), fresh.sample())
+
+
+def test_reset_calls_gymnasiums_reset_with_the_seed(monkeypatch):
+    """``ExploreEnv.reset`` goes through ``gymnasium.Env.reset(seed=...)``, as Gymnasium asks."""
+    seen = []
+    real = gymnasium.Env.reset
+
+    def spy(self, *, seed=None, options=None):
+        seen.append(seed)
+        return real(self, seed=seed, options=options)
+
+    monkeypatch.setattr(gymnasium.Env, "reset", spy)
+    env = aemrs.gym.ExploreEnv(room=3, max_steps=20)
+    _, info = env.reset(seed=5)
+    env.reset()
+    assert seen == [5, None]
+    assert env.np_random_seed == 5
+    # the episode streams are still aemrs' own: generator(seed, GYM), its first draw
+    assert info["sim_seed"] == seeding.draw_seed(seeding.generator(5, seeding.GYM))

@@ -48,7 +48,12 @@ ENV_ID = "aemrs/Explore-v0"
 
 RoomLike = int | str | os.PathLike[str] | Room
 
-_OBS_SPACE = spaces.Box(0.0, 1.0, (len(SENSOR_LAYOUT),), np.float32)
+
+def _observation_space() -> spaces.Box:
+    """The eight readings' space: a new ``Box`` per environment (each seeds its own)."""
+    return spaces.Box(0.0, 1.0, (len(SENSOR_LAYOUT),), np.float32)
+
+
 _METADATA: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
 _VECTOR_METADATA: dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
@@ -135,7 +140,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
             fitness=fitness,
         )
         self.max_zones = int(self._batch.max_zones[0])
-        self.observation_space = _OBS_SPACE
+        self.observation_space = _observation_space()
         self.action_space = spaces.Discrete(4)
         self._key = (0, 0)
         self._path: list[npt.NDArray[np.float64]] = []
@@ -143,9 +148,15 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
-        """Start an episode (see the module doc for seeding and ``options``)."""
+        """Start an episode (see the module doc for seeding and ``options``).
+
+        Gymnasium's ``Env.reset(seed=...)`` runs first; the environment's generator is then
+        aemrs' stream ``seeding.generator(seed, GYM)`` (``np_random_seed`` is ``seed``).
+        """
         if seed is not None:
             seed = seeding.check_seed(seed)
+        super().reset(seed=seed)
+        if seed is not None:
             self._np_random = seeding.generator(seed, seeding.GYM)
             self._np_random_seed = seed
         elif self._np_random is None:
@@ -237,9 +248,9 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
             threads=threads,
         )
         self._max_zones = self._batch.max_zones
-        self.single_observation_space = _OBS_SPACE
+        self.single_observation_space = _observation_space()
         self.single_action_space = spaces.Discrete(4)
-        self.observation_space = batch_space(_OBS_SPACE, num_envs)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)
