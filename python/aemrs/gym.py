@@ -49,7 +49,7 @@ ENV_ID = "aemrs/Explore-v0"
 RoomLike = int | str | os.PathLike[str] | Room
 
 
-def _observation_space() -> spaces.Box:
+def _observation_space() -> spaces.Space[npt.NDArray[np.float32]]:
     """The eight readings' space: a new ``Box`` per environment (each seeds its own)."""
     return spaces.Box(0.0, 1.0, (len(SENSOR_LAYOUT),), np.float32)
 
