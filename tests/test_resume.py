@@ -51,10 +51,18 @@ def strip(history):
 
 
 def _generations_done(out):
+    """The rows of the run's ``history.csv``; 0 before it exists. Any other error surfaces.
+
+    ``history.csv`` is written whole (atomically) and then appended; ``read_history`` drops
+    a partial last line, so a run killed at any moment leaves a readable file.
+    """
+    path = out / runs.HISTORY
     try:
-        return len(runs.read_history(out / runs.HISTORY))
-    except (OSError, KeyError, ValueError):
+        return len(runs.read_history(path))
+    except FileNotFoundError:
         return 0
+    except (OSError, KeyError, ValueError) as exc:
+        raise AssertionError(f"{path}: unreadable history ({exc!r})") from exc
 
 
 def _start(out, mode, args=ARGS):
@@ -67,9 +75,30 @@ def _kill_after(proc, out, done, delay):
     while _generations_done(out) < done and proc.poll() is None:
         assert time.monotonic() < deadline, "child made no progress"
         time.sleep(0.005)
+    got = _generations_done(out)
+    assert got >= done, f"the child exited with status {proc.returncode} after {got} generations"
     time.sleep(delay)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+
+
+def test_the_resume_helper_counts_rows_and_surfaces_a_broken_history(tmp_path):
+    """0 before history.csv exists; a malformed or unreadable one is an error, not 0 done."""
+    assert _generations_done(tmp_path) == 0
+    row = {"generation": 0, "room": "Room 1", "best": 0.5, "mean": 0.25, "worst": 0.0,
+           "best_so_far": 0.5, "seconds": 0.01}  # fmt: skip
+    runs.write_history(tmp_path / runs.HISTORY, [row])
+    assert _generations_done(tmp_path) == 1
+    with open(tmp_path / runs.HISTORY, "a") as fh:
+        fh.write("1,Room 1,0.5")  # a partial last line (a kill mid-append) is not a row
+    assert _generations_done(tmp_path) == 1
+    (tmp_path / runs.HISTORY).write_text("generation,best\nnot a number,0.5\n")
+    with pytest.raises(AssertionError, match=r"history\.csv: unreadable history"):
+        _generations_done(tmp_path)
+    (tmp_path / runs.HISTORY).unlink()
+    (tmp_path / runs.HISTORY).mkdir()  # unreadable: an OSError other than a missing file
+    with pytest.raises(AssertionError, match=r"history\.csv: unreadable history"):
+        _generations_done(tmp_path)
 
 
 @pytest.mark.parametrize("select", ["last", "best-ever"])
