@@ -482,10 +482,13 @@ def test_close_is_idempotent_and_finishes_file(tmp_path, strict):
     assert RrdReader(tmp_path / "y.rrd").store()  # has a footer: the file is complete
 
 
-def test_missing_rerun_names_the_extra(monkeypatch):
+def test_missing_rerun_says_it_is_a_required_dependency_not_an_extra(monkeypatch):
+    """rerun-sdk is required (pyproject's dependencies): its absence is a broken install."""
     monkeypatch.setitem(sys.modules, "rerun", None)
-    with pytest.raises(aemrs.AemrsError, match=r"pip install 'aemrs\[rerun\]'"):
+    with pytest.raises(aemrs.AemrsError, match="required dependency") as info:
         RerunRecorder(path="x.rrd")
+    assert "extra" not in str(info.value)
+    assert "pip install 'rerun-sdk>=0.41,<0.42'" in str(info.value)
 
 
 @pytest.mark.slow  # waits for rerun's gRPC connect timeout (about 7 s)
@@ -538,3 +541,12 @@ def test_recording_test_views_are_named_per_room_not_per_label(tmp_path):
     assert names == ["a/x.toml (test trial 0)", "b/x.toml (test trial 0)"]
     ((_, (table,)),) = values(chunks(tmp_path / "train.rrd"), "/test/table", "TextDocument:text")
     assert "| a/x.toml |" in table and "| b/x.toml |" in table
+
+
+def test_train_rerun_with_a_broken_install_says_rerun_is_required(monkeypatch, tmp_path):
+    from clirun import fails
+
+    monkeypatch.setitem(sys.modules, "aemrs.recording", None)
+    result = fails("train", "--generations", "1", "--out", tmp_path / "r", "--rerun",
+                   tmp_path / "x.rrd", message="required dependency")  # fmt: skip
+    assert "extra" not in result.stderr

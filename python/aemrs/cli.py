@@ -122,7 +122,9 @@ def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
         from aemrs.recording import RerunRecorder
     except ImportError as exc:
         raise UserError(
-            f"--rerun needs the rerun extra ({exc}); install it with: pip install 'aemrs[rerun]'"
+            f"--rerun: the recording module cannot be imported ({exc}); rerun-sdk is a required "
+            "dependency of aemrs, so the install is broken: repair it with "
+            "pip install 'rerun-sdk>=0.41,<0.42'"
         ) from None
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 

@@ -46,7 +46,8 @@ def import_rerun() -> tuple[ModuleType, ModuleType]:
         The modules ``rerun`` and ``rerun.blueprint``.
 
     Raises:
-        aemrs.AemrsError: rerun-sdk is not installed (names the extra to install).
+        aemrs.AemrsError: rerun-sdk (a required dependency) cannot be imported: a broken
+            install; the message says how to repair it.
 
     """
     try:
@@ -54,7 +55,9 @@ def import_rerun() -> tuple[ModuleType, ModuleType]:
         import rerun.blueprint as rrb
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise aemrs.AemrsError(
-            "recordings need rerun-sdk 0.41: pip install 'aemrs[rerun]'"
+            f"recordings need rerun-sdk 0.41, a required dependency of aemrs, which cannot be "
+            f"imported here ({exc}): the install is broken; repair it with: "
+            "pip install 'rerun-sdk>=0.41,<0.42'"
         ) from exc
     return rr, rrb
 
