@@ -13,3 +13,46 @@ def test_readme_python_blocks_run():
     assert blocks, "the README has a Python example"
     for code in blocks:
         exec(compile(code, str(README), "exec"), {"__name__": "readme"})
+
+
+def test_the_first_claims_figure_is_the_speed_tables():
+    """The intro's case-1 time is the generated Speed table's, not a figure written by hand."""
+    text = README.read_text()
+    claim = re.search(r"runs in ([\d.]+) s here \(`aemrs train --case 1`, the\s+median", text)
+    table = re.search(r"\| `aemrs train --case 1`, wall \(median of \d+\) \| ([\d.]+) ", text)
+    assert claim and table, "the intro claim and the Speed table's train row"
+    assert claim.group(1) == table.group(1)
+
+
+def test_the_readme_says_which_run_files_are_atomic_and_which_are_appended(tmp_path, monkeypatch):
+    """Every run file the README calls atomic goes through atomic_write_bytes; the appended
+    ones are exactly those it names after "except"."""
+    from aemrs import runs
+    from aemrs.config import build_config
+    from aemrs.train import train
+
+    atomic, appended = set(), set()
+    write, append = runs.atomic_write_bytes, runs.append_history
+
+    def spy_write(path, data):
+        atomic.add(Path(path).name)
+        write(path, data)
+
+    def spy_append(path, rows):
+        appended.add(Path(path).name)
+        append(path, rows)
+
+    monkeypatch.setattr(runs, "atomic_write_bytes", spy_write)
+    monkeypatch.setattr(runs, "append_history", spy_append)
+    config = build_config(room="1", generations=3, ga={"population": 12, "elites": 2,
+                          "partners": 3}, steps=50, test_rooms="1", test_trials=1)  # fmt: skip
+    train(config, out_dir=tmp_path / "run", checkpoint_seconds=0)
+    files = {p.name for p in (tmp_path / "run").iterdir()}
+    text = README.read_text()
+    para = text[text.index("Each run directory holds") :]
+    para = para[: para.index("\n\n")]
+    said_appended = set(re.findall(r"except\s+`([^`]+)`", para))
+    assert appended == said_appended == {runs.HISTORY}
+    assert files - appended <= atomic and files == {
+        runs.CONFIG, runs.HISTORY, runs.BEST, runs.TABLE_CSV, runs.TABLE_MD, runs.CHECKPOINT,
+    }  # fmt: skip

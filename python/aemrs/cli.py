@@ -4,7 +4,8 @@ The commands: train, eval, rooms, reproduce, study, results (cli.py) and replay,
 (commands_viz.py). Bad input of any kind (options, room files, genome files, run
 directories) prints one line ``Error: ...`` and exits with status 2, without a traceback,
 before any file is written. Ctrl-C exits with status 130 in every command and phase; files
-are only ever replaced whole (``aemrs.runs.atomic_write_text``), so nothing is left
+are replaced whole (``aemrs.runs.atomic_write_text``) but for a run's appended
+``history.csv`` (whose partial last line is never read as a row), so nothing is left
 half-written.
 """
 

@@ -1,9 +1,11 @@
 """Run directories on disk: atomic writes, checkpoints, history, the saved genome.
 
 A run directory holds ``config.json``, ``history.csv``, ``best.json``, ``table.csv``,
-``table.md`` and ``checkpoint.npz``. Every file is written to a temporary file in the same
-folder and moved into place with ``os.replace``, so a reader (or a run killed at any moment)
-only ever sees a complete old or a complete new file. Nothing is pickled.
+``table.md`` and ``checkpoint.npz``. Every file but ``history.csv`` is written to a temporary
+file in the same folder and moved into place with ``os.replace``, so a reader (or a run
+killed at any moment) only ever sees a complete old or a complete new file. ``history.csv``
+is written so when a run starts or resumes, then appended (``append_history``, fsync'd); a
+partial last line left by a hard kill is not read as a row. Nothing is pickled.
 """
 
 from __future__ import annotations
