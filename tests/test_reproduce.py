@@ -13,6 +13,7 @@ import aemrs
 from aemrs import reproduce as rp
 from aemrs import runs, seeding
 from aemrs.cli import cli
+from aemrs.train import room_id
 
 TINY = [
     "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
@@ -86,7 +87,9 @@ def test_reproduce_small(tmp_path):
     run_dir = tmp_path / "centre" / "case1-s5"
     run = aemrs.train(None, out_dir=run_dir, resume=True)
     assert run.config.fitness == "centre"
-    assert r.scores["case1"]["Room 4"][1] == run.tests[3].mean_pct
+    assert r.rooms == tuple(room_id(aemrs.Room.bundled(n)) for n in range(1, 7))
+    assert r.names == {room_id(aemrs.Room.bundled(n)): f"Room {n}" for n in range(1, 7)}
+    assert r.scores["case1"][r.rooms[3]][1] == run.tests[3].mean_pct
     # baselines follow the seeding contract, under the same reading
     room = aemrs.Room.bundled(2)
     b = aemrs.BASELINES.index("bouncer")
@@ -95,14 +98,14 @@ def test_reproduce_small(tmp_path):
         aemrs.rollout_baseline("bouncer", room, steps=60, seed=s, index=j, fitness="centre").fitness
         for j in range(2)
     ]
-    assert r.scores["bouncer"]["Room 2"][0] == pytest.approx(100 * np.mean(fits))
+    assert r.scores["bouncer"][room_id(room)][0] == pytest.approx(100 * np.mean(fits))
     for key in (rp.AVERAGE, rp.UNSEEN):
         _, one, two = r.tests[key]
         assert 0 <= one <= 1 and 0 <= two <= 1
     # the distance to the paper: mean over the rooms of |mean across seeds - paper|
     paper = aemrs.config.PAPER_TABLE
     want = np.mean(
-        [abs(np.mean(r.scores["case2"][f"Room {n}"]) - paper[2][n]) for n in range(1, 7)]
+        [abs(np.mean(r.scores["case2"][r.rooms[n - 1]]) - paper[2][n]) for n in range(1, 7)]
     )
     assert r.distance[2] == pytest.approx(want)
     assert "± " in result.table and "paper case 1" in result.table and "rooms 4-6" in result.table

@@ -12,6 +12,7 @@ import aemrs
 from aemrs import _core
 from aemrs import reproduce as rp
 from aemrs.cli import cli
+from aemrs.train import room_id
 
 ROOT = Path(__file__).resolve().parents[1]
 SETTINGS = [
@@ -68,8 +69,48 @@ def test_results_are_computed_from_the_csv(made, tmp_path):
         w.writeheader()
         w.writerows(rows)
     result = rp.load_results(copy)
-    assert result.readings["centre"].scores["random"]["Room 6"] == [99.0, 99.0]
+    six = room_id(aemrs.Room.bundled(6))
+    assert result.readings["centre"].scores["random"][six] == [99.0, 99.0]
     assert "| 99.0 ± 0.0 |" in rp.results_document(copy).split("Fitness reading: centre")[1]
+
+
+def _copy_with(made, tmp_path, change):
+    """A copy of the reproduce folder whose reproduce.csv rows went through ``change``."""
+    copy = tmp_path / "rep"
+    copy.mkdir(parents=True)
+    (copy / "reproduce.json").write_bytes((made / "reproduce.json").read_bytes())
+    rows = [change(dict(r)) for r in csv.DictReader((made / "reproduce.csv").open())]
+    with (copy / "reproduce.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    return copy
+
+
+def test_results_match_scores_by_room_content_not_by_label(made, tmp_path):
+    """reproduce.csv records each room's content key; the label is only for display."""
+    six = room_id(aemrs.Room.bundled(6))
+    rows = list(csv.DictReader((made / "reproduce.csv").open()))
+    assert {r["room_key"] for r in rows if r["room"] == "Room 6"} == {six}
+    relabelled = _copy_with(made, tmp_path / "a", lambda r: r | {"room": r["room"] + " (old)"})
+    again, first = rp.load_results(relabelled), rp.load_results(made)
+    assert again.table == first.table
+    assert {f: r.scores for f, r in again.readings.items()} == {
+        f: r.scores for f, r in first.readings.items()
+    }
+
+
+def test_results_of_rooms_that_changed_since_are_refused(made, tmp_path):
+    """Scores of another Room 6 (another content key) are not taken for this Room 6's."""
+
+    def other_room(row):
+        if row["room"] == "Room 6":
+            row["room_key"] = room_id(aemrs.Room.bundled(5))[::-1]
+        return row
+
+    copy = _copy_with(made, tmp_path, other_room)
+    with pytest.raises(aemrs.ConfigError, match=r"reproduce\.csv: no score of .* in Room 6"):
+        rp.load_results(copy)
 
 
 def test_results_errors(made, tmp_path):

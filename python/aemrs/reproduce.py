@@ -43,18 +43,20 @@ from aemrs.config import (
     GAConfig,
     TrainConfig,
     build_config,
+    load_room,
     paper_pct,
-    room_label,
 )
 from aemrs.evaluation import (
     Column,
     TableRow,
     paper_column,
     render_table1,
+    room_labels,
     room_rows,
     test_baseline,
 )
 from aemrs.sweep import PlannedRun, SweepSpec, check_run, execute, finished_scores, mean_ci, plan
+from aemrs.train import room_id
 
 if TYPE_CHECKING:
     from aemrs.executors import Executor
@@ -145,9 +147,10 @@ class ReadingResult:
     """Table 1 under one fitness reading: per-seed scores and the tests.
 
     ``scores[controller][room][i]`` is the exploration % for ``seeds[i]``; controllers are
-    ``"case1"``, ``"case2"`` and the baselines' names, rooms are labels (``"Room 3"``).
-    ``averages[key][controller]`` is the per-seed average over the six rooms
-    (``key = AVERAGE``) or rooms 4-6 (``key = UNSEEN``). ``tests`` maps a room label,
+    ``"case1"``, ``"case2"`` and the baselines' names, a room is its content key
+    (``train.room_id``; ``rooms`` in the order of ``specs``, ``names`` their display labels,
+    ``"Room 3"``). ``averages[key][controller]`` is the per-seed average over the six rooms
+    (``key = AVERAGE``) or rooms 4-6 (``key = UNSEEN``). ``tests`` maps a room key,
     ``AVERAGE`` or ``UNSEEN`` to (t, one-sided p case 1 > case 2, two-sided p);
     ``distance[case]`` is the mean over the rooms of ``|mean across seeds - paper|``.
     """
@@ -167,6 +170,8 @@ class ReadingResult:
     """``case -> run directory per seed``."""
     trained: int
     """How many of the runs trained (new or resumed) rather than being reused finished."""
+    names: dict[str, str] = dataclasses.field(default_factory=dict)
+    """Room key -> display label (``evaluation.room_labels`` of ``specs``)."""
 
     def summary(self, controller: str, key: str = AVERAGE) -> tuple[float, float]:
         """Mean across seeds and 95 % CI half-width of ``averages[key][controller]``."""
@@ -280,9 +285,9 @@ def run_reading(
     check_runs(out_dir, fitness, configs)
     template = configs[(1, seeds[0])]
     specs = template.test_rooms
-    labels = tuple(room_label(s) for s in specs)
+    key_of = _room_keys(specs)
     names = (*CASES, *_core.BASELINES)
-    scores: dict[str, dict[str, list[float]]] = {n: {lb: [] for lb in labels} for n in names}
+    scores: dict[str, dict[str, list[float]]] = {n: {key_of[s]: [] for s in specs} for n in names}
     dirs: dict[str, list[Path]] = {c: [] for c in CASES}
 
     def run_callbacks(run: PlannedRun) -> Sequence[Any]:
@@ -299,8 +304,8 @@ def run_reading(
         if got is None:  # pragma: no cover - execute leaves every run finished
             raise ConfigError(f"{run_dir}: the run has not finished")
         dirs[run.experiment].append(run_dir)
-        for spec, lb in zip(specs, labels, strict=True):
-            scores[run.experiment][lb].append(got[spec])
+        for spec in specs:
+            scores[run.experiment][key_of[spec]].append(got[spec])
     for seed in seeds:
         for name in _core.BASELINES:
             tests = test_baseline(
@@ -314,7 +319,7 @@ def run_reading(
                 fitness=fitness,
             )
             for t in tests:
-                scores[name][t.label].append(t.mean_pct)
+                scores[name][key_of[t.spec]].append(t.mean_pct)
     trained_runs = sum(trained.values())
     return _summarise(
         fitness=fitness,
@@ -337,24 +342,25 @@ def _summarise(
     run_dirs: dict[str, list[Path]],
     trained: int,
 ) -> ReadingResult:
-    """Averages, tests, distances and the table from the per-seed scores of one reading."""
+    """Averages, tests, distances and the table from the per-seed scores of one reading.
+
+    ``scores[controller]`` is keyed by room key (``_room_keys(specs)``).
+    """
     names = (*CASES, *_core.BASELINES)
-    labels = tuple(room_label(s) for s in specs)
-    unseen = tuple(room_label(s) for s in UNSEEN_ROOMS)
+    key_of = _room_keys((*specs, *UNSEEN_ROOMS))
+    keys = tuple(dict.fromkeys(key_of[s] for s in specs))
+    unseen = tuple(key_of[s] for s in UNSEEN_ROOMS)
     averages = {
-        AVERAGE: {n: _mean_over(scores[n], labels) for n in names},
+        AVERAGE: {n: _mean_over(scores[n], keys) for n in names},
         UNSEEN: {n: _mean_over(scores[n], unseen) for n in names},
     }
-    tests = {lb: paired_t_test(scores["case1"][lb], scores["case2"][lb]) for lb in labels}
+    tests = {k: paired_t_test(scores["case1"][k], scores["case2"][k]) for k in keys}
     for key in (AVERAGE, UNSEEN):
         tests[key] = paired_t_test(averages[key]["case1"], averages[key]["case2"])
     distance = {
         case: float(
             np.mean(
-                [
-                    abs(mean_ci(scores[f"case{case}"][room_label(s)])[0] - _paper(case, s))
-                    for s in specs
-                ]
+                [abs(mean_ci(scores[f"case{case}"][key_of[s]])[0] - _paper(case, s)) for s in specs]
             )
         )
         for case in (1, 2)
@@ -363,7 +369,7 @@ def _summarise(
         fitness=fitness,
         seeds=seeds,
         specs=specs,
-        rooms=labels,
+        rooms=keys,
         scores=scores,
         averages=averages,
         tests=tests,
@@ -372,8 +378,14 @@ def _summarise(
         table="",
         run_dirs=run_dirs,
         trained=trained,
+        names={key_of[s]: label for s, label in room_labels(specs).items()},
     )
     return _with_table(partial)
+
+
+def _room_keys(specs: Sequence[str]) -> dict[str, str]:
+    """Room spec -> its content key (``train.room_id``) as the room is now."""
+    return {s: room_id(load_room(s)) for s in dict.fromkeys(specs)}
 
 
 def _paper(case: int, spec: str) -> float:
@@ -383,8 +395,8 @@ def _paper(case: int, spec: str) -> float:
     return value
 
 
-def _mean_over(per_room: Mapping[str, list[float]], labels: Sequence[str]) -> list[float]:
-    return [float(x) for x in np.mean([per_room[lb] for lb in labels], axis=0)]
+def _mean_over(per_room: Mapping[str, list[float]], keys: Sequence[str]) -> list[float]:
+    return [float(x) for x in np.mean([per_room[k] for k in keys], axis=0)]
 
 
 def reproduce(
@@ -525,11 +537,14 @@ def _with_table(r: ReadingResult) -> ReadingResult:
     names = (*CASES, *_core.BASELINES)
     rows = room_rows(r.specs, [(AVERAGE, r.specs), (UNSEEN, UNSEEN_ROOMS)])
 
+    def key(row: TableRow) -> str:  # a room row's room key, or the average's key
+        return row.label if row.is_average else r.rooms[row.index or 0]
+
     def controller(name: str) -> Column:
         def cell(row: TableRow) -> str:  # per-seed values: a room's scores or an average
             if row.is_average:
                 return fmt_ci(r.averages[row.label][name])
-            return fmt_ci(r.scores[name][row.label])
+            return fmt_ci(r.scores[name][key(row)])
 
         return Column(header=_display(name), cell=cell)
 
@@ -537,7 +552,7 @@ def _with_table(r: ReadingResult) -> ReadingResult:
         *(controller(n) for n in names),
         paper_column(1),
         paper_column(2),
-        Column(header="p (case 1 > case 2)", cell=lambda row: fmt_p(r.tests[row.label][1])),
+        Column(header="p (case 1 > case 2)", cell=lambda row: fmt_p(r.tests[key(row)][1])),
     ]
     lines = [
         f"## Fitness reading: {r.fitness}",
@@ -563,12 +578,12 @@ def _with_table(r: ReadingResult) -> ReadingResult:
 def _csv(results: Mapping[str, ReadingResult]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["fitness", "controller", "room", "seed", "exploration_pct"])
+    w.writerow(["fitness", "controller", "room", "room_key", "seed", "exploration_pct"])
     for f, r in results.items():
         for n, per_room in r.scores.items():
-            for lb in r.rooms:
-                for s, v in zip(r.seeds, per_room[lb], strict=True):
-                    w.writerow([f, n, lb, s, repr(v)])
+            for k in r.rooms:
+                for s, v in zip(r.seeds, per_room[k], strict=True):
+                    w.writerow([f, n, r.names[k], k, s, repr(v)])
     return buf.getvalue()
 
 
@@ -604,26 +619,32 @@ def load_results(out_dir: str | Path) -> ReproduceResult:
     names = (*CASES, *_core.BASELINES)
     found: dict[tuple[str, str, str], dict[int, float]] = {}
     with (out / SCORES).open(encoding="utf-8", newline="") as fh:
+        reader = csv.DictReader(fh)
+        by_key = "room_key" in (reader.fieldnames or ())  # older files: rooms by label only
         try:
-            for row in csv.DictReader(fh):
-                key = (row["fitness"], row["controller"], row["room"])
+            for row in reader:
+                room = row["room_key"] if by_key else row["room"]
+                key = (row["fitness"], row["controller"], room)
                 found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"{out / SCORES}: malformed ({exc})") from None
     results = {}
     for f in readings:
         specs = configs[f][1].test_rooms
+        key_of = _room_keys(specs)
+        labels = room_labels(specs)
         scores: dict[str, dict[str, list[float]]] = {}
         for n in names:
             scores[n] = {}
             for spec in specs:
-                per_seed = found.get((f, n, room_label(spec)), {})
+                per_seed = found.get((f, n, key_of[spec] if by_key else labels[spec]), {})
                 if set(per_seed) != set(seeds):
                     raise ConfigError(
-                        f"{out / SCORES}: no score of {n} in {room_label(spec)} under the {f} "
-                        "reading for every seed (an unfinished reproduce? run it again)"
+                        f"{out / SCORES}: no score of {n} in {labels[spec]} (content key "
+                        f"{key_of[spec]}) under the {f} reading for every seed (an unfinished "
+                        "reproduce, or a room that changed since? run it again)"
                     )
-                scores[n][room_label(spec)] = [per_seed[s] for s in seeds]
+                scores[n][key_of[spec]] = [per_seed[s] for s in seeds]
         results[f] = _summarise(
             fitness=f,
             seeds=seeds,
