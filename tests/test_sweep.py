@@ -549,3 +549,24 @@ def test_a_runs_table_names_two_rooms_with_one_file_name_apart(tmp_path):
     assert [r["room"] for r in csv.DictReader((tmp_path / "run" / runs.TABLE_CSV).open())] == [
         "a/x.toml", "b/x.toml",
     ]  # fmt: skip
+
+
+def test_a_schedule_of_two_rooms_with_one_file_name_names_them_apart(tmp_path):
+    """history.csv's room (and what callbacks see) tells the two training rooms apart."""
+    a, b = two_rooms_one_name(tmp_path)
+    config = build_config(
+        schedule=f"{a}:1,{b}:1", ga={"population": 12, "elites": 2, "partners": 3},
+        steps=60, test_trials=1, test_rooms="1",
+    )  # fmt: skip
+    from aemrs.callbacks import TrainCallback
+    from aemrs.train import train
+
+    seen = []
+
+    class Rooms(TrainCallback):
+        def on_room(self, stage, room, room_label, first_generation):
+            seen.append(room_label)
+
+    train(config, out_dir=tmp_path / "run", callbacks=[Rooms()])
+    history = runs.read_history(tmp_path / "run" / runs.HISTORY)
+    assert [r["room"] for r in history] == seen == ["a/x.toml", "b/x.toml"]

@@ -36,7 +36,7 @@ import numpy.typing as npt
 from aemrs import _core, ga, runs, seeding
 from aemrs.callbacks import GenerationRecord, TrainCallback
 from aemrs.config import ConfigError, TrainConfig, load_room
-from aemrs.evaluation import RoomTest, test_genome, write_tables
+from aemrs.evaluation import RoomTest, room_labels, test_genome, write_tables
 
 if TYPE_CHECKING:
     from concurrent.futures import Future, ThreadPoolExecutor
@@ -561,6 +561,7 @@ def _evolve(
     current_stage = -1
     total = config.generations
     ahead = _Ahead(config, rooms, streams, threads)
+    labels = room_labels(config.training_rooms)  # display names, distinct per room
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
         stage = config.stage_of(g)
@@ -571,7 +572,7 @@ def _evolve(
         if stage != current_stage:
             current_stage = stage
             for cb in cbs:
-                cb.on_room(stage, room, spec.label, g)
+                cb.on_room(stage, room, labels[spec.room], g)
         seeds, ga_rng = streams.of(g)
         # the pool evaluates this generation (its random rows begun during the last step)
         # while this thread makes the next step's draws, then joins in
@@ -595,7 +596,7 @@ def _evolve(
         mean, worst = float(np.mean(fit)), float(fit[order[-1]])
         row = {
             "generation": g,
-            "room": spec.label,
+            "room": labels[spec.room],
             "best": best,
             "mean": mean,
             "worst": worst,
@@ -615,7 +616,7 @@ def _evolve(
             generation=g,
             stage=stage,
             room=room,
-            room_label=spec.label,
+            room_label=labels[spec.room],
             best=best,
             mean=mean,
             worst=worst,

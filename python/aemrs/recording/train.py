@@ -130,8 +130,9 @@ class RerunRecorder:
         )
         schedule = getattr(config, "schedule", None)
         if schedule is not None and hasattr(config, "stage_start"):
+            stages = room_labels([stage.room for stage in schedule])
             for i, stage in enumerate(schedule):
-                name = _stage_name(i, stage.label, config.stage_start(i))
+                name = _stage_name(i, stages[stage.room], config.stage_start(i))
                 self._stage_views[i] = (name, _room_size(stage.room))
         specs = tuple(getattr(config, "test_rooms", ()))
         labels = room_labels(specs)  # distinct display names: views are keyed by position
