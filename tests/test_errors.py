@@ -250,6 +250,7 @@ def test_replay_and_figures_give_the_one_line_error_of_the_other_commands(tmp_pa
         (["sweep", "--grid", "bogus=1", "--out", "{t}/r"], "bogus"),
         (["sweep", "--mutation-rate", "2", "--out", "{t}/r"], "mutation_rate"),
         (["results", "{t}"], "reproduce.json"),
+        (["study", "--population", "1", "--out", "{t}/r", "--doc", "{t}/d.md"], "population"),
     ],
     ids=lambda v: v if isinstance(v, str) else " ".join(v[:2]),
 )
