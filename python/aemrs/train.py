@@ -413,9 +413,11 @@ def train(
             generation); stage ends, the run's end and Ctrl-C always checkpoint.
 
     Raises:
-        ConfigError: bad config, a room that cannot be loaded, an existing run without
-            ``resume``, a broken run dir, or (``resume``) a run whose rooms changed or that
-            another model version made. Raised before any file is created or changed.
+        ConfigError: bad config (``None`` without ``resume``), a room that cannot be
+            loaded, an existing run without ``resume``, a broken run dir, (``resume``) a run
+            whose rooms changed or that another model version made, or a bad ``callbacks``
+            entry, ``threads`` or ``checkpoint_seconds`` (named). Raised before any file is
+            created or changed.
         RoomError / OSError: a room file is invalid or unreadable (also before any file).
         TrainInterrupted: Ctrl-C; with ``out_dir`` the last generation is checkpointed.
 
