@@ -20,7 +20,7 @@ from aemrs import figures
 from aemrs.commands_viz import figures as figures_cmd
 from aemrs.commands_viz import replay as replay_cmd
 from aemrs.config import GAConfig, Stage, TrainConfig
-from aemrs.train import train
+from aemrs.train import room_id, train
 
 
 def png_size(path: Path) -> tuple[int, int]:
@@ -139,7 +139,8 @@ def test_replay_command(run_dir, tmp_path):
     assert seed == aemrs.seeding.test_seed(doc["seed"], aemrs.Room.bundled(3))
     ep = aemrs.rollout(genome, aemrs.Room.bundled(3), seed=seed, index=0, steps=400)
     assert f"{100 * ep.fitness:.1f} % explored" in res.output
-    assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{seed}-0"
+    key = room_id(aemrs.Room.bundled(3))[:12]
+    assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{key}-{seed}-0"
     res = runner.invoke(replay_cmd, [best, "--room", "3"])
     assert res.exit_code == 2 and "--rerun" in res.output
     res = runner.invoke(replay_cmd, [best, "--room", "9", "--rerun", str(out)])
@@ -180,3 +181,21 @@ def test_run_figures_key_test_rooms_by_room_not_by_label(tmp_path, monkeypatch):
         f"all 2 trials: {t.mean_pct:.1f} ± {t.std_pct:.1f} %" for t in result.tests
     ]
     assert len(set(seen["notes"])) == 2
+
+
+def test_replays_of_two_rooms_with_one_file_name_are_two_recordings(run_dir, tmp_path):
+    """The replay's recording id names the room by content: a/x.toml and b/x.toml differ."""
+    from rerun.chunk import RrdReader
+
+    ids = []
+    for parent, n in (("a", 1), ("b", 2)):
+        (tmp_path / parent).mkdir()
+        room = tmp_path / parent / "x.toml"
+        room.write_text(aemrs.Room.bundled(n).to_toml())
+        out = tmp_path / f"{parent}.rrd"
+        res = CliRunner().invoke(replay_cmd, [str(run_dir / "best.json"), "--room", str(room),
+                                              "--seed", "7", "--rerun", str(out)])  # fmt: skip
+        assert res.exit_code == 0, res.output
+        ids.append(RrdReader(out).recordings()[0].recording_id)
+    key = room_id(aemrs.Room.bundled(1))[:12]
+    assert ids[0] == f"replay-x.toml-{key}-7-0" and ids[0] != ids[1]

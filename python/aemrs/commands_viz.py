@@ -147,6 +147,7 @@ def replay(
         from aemrs.config import load_room, parse_rooms, room_label
         from aemrs.recording import record_replay
         from aemrs.runs import genome_config, load_genome
+        from aemrs.train import room_id
 
         genome, doc = load_genome(best)
         spec = parse_rooms(room_spec, where="--room")[0]
@@ -164,13 +165,14 @@ def replay(
             noise_model=noise_model, fitness=fitness,
         )  # fmt: skip
         label = room_label(spec)
+        key = room_id(room)[:12]  # the room by content: two rooms of one file name differ
         record_replay(
             episode,
             room,
             path=rerun_path,
             spawn=rerun_spawn,
             connect=rerun_connect,
-            recording_id=f"replay-{label}-{seed}-{trial}".replace(" ", "-"),
+            recording_id=f"replay-{label}-{key}-{seed}-{trial}".replace(" ", "-"),
             title=f"aemrs replay: {best.name} in {label}, trial {trial}",
         )
     click.echo(
