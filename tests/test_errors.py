@@ -245,7 +245,7 @@ def test_replay_and_figures_give_the_one_line_error_of_the_other_commands(tmp_pa
         (["train", "--resume", "{t}"], "config.json"),
         (["eval", "{t}/missing.json"], "missing.json"),
         (["eval", "{t}/bad.json"], "genome"),
-        (["rooms", "show", "9"], "9"),
+        (["rooms", "show", "9"], "room 9"),
         (["reproduce", "--seeds", "1", "--population", "1", "--out", "{t}/r"], "population"),
         (["sweep", "--grid", "bogus=1", "--out", "{t}/r"], "bogus"),
         (["sweep", "--mutation-rate", "2", "--out", "{t}/r"], "mutation_rate"),
