@@ -20,7 +20,7 @@ from aemrs import figures
 from aemrs.commands_viz import figures as figures_cmd
 from aemrs.commands_viz import replay as replay_cmd
 from aemrs.config import GAConfig, Stage, TrainConfig
-from aemrs.train import train
+from aemrs.train import room_id, train
 
 
 def png_size(path: Path) -> tuple[int, int]:
@@ -142,7 +142,8 @@ def test_replay_command(run_dir, tmp_path):
         fitness=doc["config"]["fitness"], noise_model=doc["config"]["noise_model"],
     )  # fmt: skip
     assert f"{100 * ep.fitness:.1f} % explored" in res.output
-    assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{seed}-0"
+    key = room_id(aemrs.Room.bundled(3))[:12]
+    assert RrdReader(out).recordings()[0].recording_id == f"replay-Room-3-{key}-{seed}-0"
     res = runner.invoke(replay_cmd, [best, "--room", "3"])
     assert res.exit_code == 2 and "--rerun" in res.output
     res = runner.invoke(replay_cmd, [best, "--room", "9", "--rerun", str(out)])
@@ -151,3 +152,53 @@ def test_replay_command(run_dir, tmp_path):
     bad.write_text("{}")
     res = runner.invoke(replay_cmd, [str(bad), "--rerun", str(out)])
     assert res.exit_code == 2 and "bad.json" in res.output and "format" in res.output
+
+
+def test_run_figures_key_test_rooms_by_room_not_by_label(tmp_path, monkeypatch):
+    """Test rooms a/x.toml and b/x.toml: each panel its own title and its own table note."""
+    specs = []
+    for parent, n in (("a", 1), ("b", 2)):
+        (tmp_path / parent).mkdir()
+        (tmp_path / parent / "x.toml").write_text(aemrs.Room.bundled(n).to_toml())
+        specs.append(str(tmp_path / parent / "x.toml"))
+    config = TrainConfig(
+        schedule=(Stage(room="1", generations=1),),
+        ga=GAConfig(population=12, elites=2, partners=3),
+        steps=200,
+        test_rooms=tuple(specs),
+        test_trials=2,
+    )
+    result = train(config, out_dir=tmp_path / "run")
+    seen = {}
+
+    def paths_figure(genome, rooms, path, *, notes, **kw):
+        seen["labels"] = [label for label, _, _ in rooms]
+        seen["notes"] = notes
+        return Path(path)
+
+    monkeypatch.setattr(figures, "paths_figure", paths_figure)
+    monkeypatch.setattr(figures, "fitness_figure", lambda h, path, **kw: Path(path))
+    figures.write_run_figures(tmp_path / "run")
+    assert seen["labels"] == ["a/x.toml", "b/x.toml"]
+    assert seen["notes"] == [
+        f"all 2 trials: {t.mean_pct:.1f} ± {t.std_pct:.1f} %" for t in result.tests
+    ]
+    assert len(set(seen["notes"])) == 2
+
+
+def test_replays_of_two_rooms_with_one_file_name_are_two_recordings(run_dir, tmp_path):
+    """The replay's recording id names the room by content: a/x.toml and b/x.toml differ."""
+    from rerun.chunk import RrdReader
+
+    ids = []
+    for parent, n in (("a", 1), ("b", 2)):
+        (tmp_path / parent).mkdir()
+        room = tmp_path / parent / "x.toml"
+        room.write_text(aemrs.Room.bundled(n).to_toml())
+        out = tmp_path / f"{parent}.rrd"
+        res = CliRunner().invoke(replay_cmd, [str(run_dir / "best.json"), "--room", str(room),
+                                              "--seed", "7", "--rerun", str(out)])  # fmt: skip
+        assert res.exit_code == 0, res.output
+        ids.append(RrdReader(out).recordings()[0].recording_id)
+    key = room_id(aemrs.Room.bundled(1))[:12]
+    assert ids[0] == f"replay-x.toml-{key}-7-0" and ids[0] != ids[1]

@@ -487,10 +487,13 @@ def test_close_is_idempotent_and_finishes_file(tmp_path, strict):
     assert RrdReader(tmp_path / "y.rrd").store()  # has a footer: the file is complete
 
 
-def test_missing_rerun_names_the_extra(monkeypatch):
+def test_missing_rerun_says_it_is_a_required_dependency_not_an_extra(monkeypatch):
+    """rerun-sdk is required (pyproject's dependencies): its absence is a broken install."""
     monkeypatch.setitem(sys.modules, "rerun", None)
-    with pytest.raises(aemrs.AemrsError, match=r"pip install 'aemrs\[rerun\]'"):
+    with pytest.raises(aemrs.AemrsError, match="required dependency") as info:
         RerunRecorder(path="x.rrd")
+    assert "extra" not in str(info.value)
+    assert "pip install 'rerun-sdk>=0.41,<0.42'" in str(info.value)
 
 
 @pytest.mark.slow  # waits for rerun's gRPC connect timeout (about 7 s)
@@ -523,3 +526,32 @@ def test_centre_reading_is_what_the_recording_shows(tmp_path, strict):
         image = np.asarray(zones[record.generation], dtype=np.uint8).reshape(ep.zone_map.shape)
         np.testing.assert_array_equal(image, ep.zone_map + 1)
         assert (ep.zone_map == 1).sum() == ep.visited <= config.steps + 1
+
+
+def test_recording_test_views_are_named_per_room_not_per_label(tmp_path):
+    """Test rooms a/x.toml and b/x.toml: two views with two names, both rows in the table."""
+    specs = []
+    for parent, n in (("a", 1), ("b", 3)):
+        (tmp_path / parent).mkdir()
+        (tmp_path / parent / "x.toml").write_text(aemrs.Room.bundled(n).to_toml())
+        specs.append(str(tmp_path / parent / "x.toml"))
+    config = tiny_config(generations=1).replace(test_rooms=tuple(specs))
+    recorder = RerunRecorder(path=tmp_path / "train.rrd")
+    try:
+        train(config, callbacks=[recorder])
+    finally:
+        recorder.close()
+    views = views_by_origin(tmp_path / "train.rrd")
+    names = [views[f"test/room{r}"][1]["ViewBlueprint:display_name"][0] for r in (0, 1)]
+    assert names == ["a/x.toml (test trial 0)", "b/x.toml (test trial 0)"]
+    ((_, (table,)),) = values(chunks(tmp_path / "train.rrd"), "/test/table", "TextDocument:text")
+    assert "| a/x.toml |" in table and "| b/x.toml |" in table
+
+
+def test_train_rerun_with_a_broken_install_says_rerun_is_required(monkeypatch, tmp_path):
+    from clirun import fails
+
+    monkeypatch.setitem(sys.modules, "aemrs.recording", None)
+    result = fails("train", "--generations", "1", "--out", tmp_path / "r", "--rerun",
+                   tmp_path / "x.rrd", message="required dependency")  # fmt: skip
+    assert "extra" not in result.stderr

@@ -4,7 +4,8 @@ The commands: train, eval, rooms, reproduce, study, results (cli.py) and replay,
 (commands_viz.py). Bad input of any kind (options, room files, genome files, run
 directories) prints one line ``Error: ...`` and exits with status 2, without a traceback,
 before any file is written. Ctrl-C exits with status 130 in every command and phase; files
-are only ever replaced whole (``aemrs.runs.atomic_write_text``), so nothing is left
+are replaced whole (``aemrs.runs.atomic_write_text``) but for a run's appended
+``history.csv`` (whose partial last line is never read as a row), so nothing is left
 half-written.
 """
 
@@ -128,7 +129,9 @@ def _rerun_recorder(path: str | None, spawn: bool, connect: str | None) -> Any:
         from aemrs.recording import RerunRecorder
     except ImportError as exc:
         raise UserError(
-            f"--rerun needs the rerun extra ({exc}); install it with: pip install 'aemrs[rerun]'"
+            f"--rerun: the recording module cannot be imported ({exc}); rerun-sdk is a required "
+            "dependency of aemrs, so the install is broken: repair it with "
+            "pip install 'rerun-sdk>=0.41,<0.42'"
         ) from None
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 

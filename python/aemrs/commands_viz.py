@@ -1,7 +1,7 @@
 """The ``aemrs replay`` and ``aemrs figures`` commands (registered on ``aemrs`` by cli.py).
 
 Both import rerun / matplotlib only when they run, and turn aemrs' input errors and
-unreadable files into one-line usage errors (exit status 2).
+unreadable files into the one-line ``Error: ...`` of every other command (exit status 2).
 """
 
 from __future__ import annotations
@@ -49,16 +49,20 @@ def rerun_options(f: F) -> F:
 
 @contextlib.contextmanager
 def _user_errors(what: str) -> Iterator[None]:
-    """Turn aemrs' input errors and unreadable files into one-line usage errors (exit 2)."""
-    import aemrs
+    """Turn aemrs' input errors and unreadable files into the one-line ``Error:`` (exit 2).
+
+    The mapping of every other command (``cli.user_error``), also when a command runs alone.
+    """
+    from aemrs.cli import user_error
 
     try:
         yield
-    except aemrs.AemrsError as exc:
-        raise click.UsageError(str(exc)) from None
+    except _core.AemrsError as exc:
+        raise user_error(exc) from None
     except OSError as exc:
-        name = exc.filename if exc.filename is not None else what
-        raise click.UsageError(f"{name}: {exc.strerror or exc}") from None
+        if exc.filename is None:
+            exc.filename = what
+        raise user_error(exc) from None
 
 
 def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
@@ -143,6 +147,7 @@ def replay(
         from aemrs.config import load_room, parse_rooms, room_label
         from aemrs.recording import record_replay
         from aemrs.runs import genome_config, load_genome
+        from aemrs.train import room_id
 
         genome, doc = load_genome(best)
         spec = parse_rooms(room_spec, where="--room")[0]
@@ -160,13 +165,14 @@ def replay(
             noise_model=noise_model, fitness=fitness,
         )  # fmt: skip
         label = room_label(spec)
+        key = room_id(room)[:12]  # the room by content: two rooms of one file name differ
         record_replay(
             episode,
             room,
             path=rerun_path,
             spawn=rerun_spawn,
             connect=rerun_connect,
-            recording_id=f"replay-{label}-{seed}-{trial}".replace(" ", "-"),
+            recording_id=f"replay-{label}-{key}-{seed}-{trial}".replace(" ", "-"),
             title=f"aemrs replay: {best.name} in {label}, trial {trial}",
         )
     click.echo(

@@ -510,6 +510,9 @@ def preset(name: str, *, room_set: str | None = None, **overrides: Any) -> Train
     are the test rooms unless ``overrides`` give them; ``overrides`` are TrainConfig fields
     (e.g. ``seed=3``).
     """
+    unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(TrainConfig)})
+    if unknown:
+        raise ConfigError(f"preset {name!r}: unknown TrainConfig field {unknown[0]!r}")
     room_set = check_room_set(room_set)
     overrides.setdefault("test_rooms", default_test_rooms(room_set))
     key = name.replace(" ", "").replace("_", "").lower()

@@ -368,7 +368,8 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
 
     Args:
         path: Output PNG.
-        cells: ``aemrs.sweep.CellSummary`` entries (``name``, ``scores``, ``ci``).
+        cells: ``aemrs.sweep.CellSummary`` entries (``name``, ``scores`` keyed by room key,
+            ``label``, ``ci``).
         title: Axes title (default: the number of cells and seeds).
 
     Returns:
@@ -377,13 +378,15 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
     """
     if not cells:
         raise aemrs.AemrsError(f"{path}: no cells to plot")
-    labels = list(dict.fromkeys(lb for c in cells for lb in c.scores))
+    keys = list(dict.fromkeys(k for c in cells for k in c.scores))
+    names = {k: c.label(k) for c in cells for k in c.scores}
+    labels = [names[k] for k in keys]
     fig = _new_figure(max(8.0, 0.9 * len(labels) + 0.25 * len(cells) * len(labels)), 5.0)
     ax = fig.subplots()
     x = np.arange(len(labels), dtype=float)
     width = 0.8 / len(cells)
     for i, c in enumerate(cells):
-        got = [c.ci(lb) if lb in c.scores else (np.nan, np.nan) for lb in labels]
+        got = [c.ci(k) if k in c.scores else (np.nan, np.nan) for k in keys]
         means = np.array([m for m, _ in got])
         halves = np.nan_to_num(np.array([h for _, h in got]), nan=0.0)
         ax.errorbar(
@@ -426,20 +429,31 @@ def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = N
 
 
 def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
+    """A run's ``table.csv``: room spec -> (mean %, sd %, trials); ``{}`` if there is none."""
     if not path.is_file():
         return {}
+    from aemrs.config import ConfigError
+
     with path.open(encoding="utf-8", newline="") as fh:
-        return {
-            row["room"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
-            for row in csv.DictReader(fh)
-        }
+        try:
+            return {
+                row["spec"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
+                for row in csv.DictReader(fh)
+            }
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{path}: malformed ({exc!r})") from None
 
 
 def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
-    """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv."""
-    from aemrs.config import load_room, room_label
+    """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv.
 
-    rooms = [(room_label(spec), load_room(spec)) for spec in config.test_rooms]
+    The labels are display names, distinct for distinct rooms (``evaluation.room_labels``).
+    """
+    from aemrs.config import load_room
+    from aemrs.evaluation import room_labels
+
+    labels = room_labels(config.test_rooms)
+    rooms = [(labels[spec], load_room(spec)) for spec in config.test_rooms]
     return [(label, room, seeding.test_seed(config.seed, room)) for label, room in rooms]
 
 
@@ -488,7 +502,7 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
             noise_model=config.noise_model,
             fitness=config.fitness,
             title=f"Chosen individual in the test rooms ({name})",
-            notes=[_note(table, label) for label, _, _ in rooms],
+            notes=[_note(table, spec) for spec in config.test_rooms],
         ),
         fitness_figure(
             history,
@@ -500,8 +514,8 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
     return out
 
 
-def _note(table: Mapping[str, tuple[float, float, int]], label: str) -> str:
-    if label not in table:
+def _note(table: Mapping[str, tuple[float, float, int]], spec: str) -> str:
+    if spec not in table:
         return ""
-    mean, std, k = table[label]
+    mean, std, k = table[spec]
     return f"all {k} trials: {mean:.1f} ± {std:.1f} %"

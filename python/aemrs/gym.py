@@ -40,7 +40,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from aemrs import seeding
-from aemrs._core import ROBOT_RADIUS, SENSOR_LAYOUT, ArgumentError, Batch, Room
+from aemrs._core import MAX_STEPS, ROBOT_RADIUS, SENSOR_LAYOUT, ArgumentError, Batch, Room
 from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, bundled_ref
 
 __all__ = ["ENV_ID", "ExploreEnv", "ExploreVectorEnv", "render_frame", "resolve_room"]
@@ -49,7 +49,12 @@ ENV_ID = "aemrs/Explore-v0"
 
 RoomLike = int | str | os.PathLike[str] | Room
 
-_OBS_SPACE = spaces.Box(0.0, 1.0, (len(SENSOR_LAYOUT),), np.float32)
+
+def _observation_space() -> spaces.Space[npt.NDArray[np.float32]]:
+    """The eight readings' space: a new ``Box`` per environment (each seeds its own)."""
+    return spaces.Box(0.0, 1.0, (len(SENSOR_LAYOUT),), np.float32)
+
+
 _METADATA: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
 _VECTOR_METADATA: dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
@@ -67,6 +72,13 @@ def resolve_room(room: RoomLike) -> Room:
     if isinstance(room, (str, os.PathLike)):
         return Room.load(room)
     raise ArgumentError(f"room must be a bundled number, a path or a Room, got {room!r}")
+
+
+def _check_max_steps(max_steps: object) -> None:
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)):
+        raise ArgumentError(f"max_steps must be an integer 1..{MAX_STEPS}, got {max_steps!r}")
+    if not 1 <= max_steps <= MAX_STEPS:
+        raise ArgumentError(f"max_steps must be an integer 1..{MAX_STEPS}, got {max_steps}")
 
 
 def _fresh_seed() -> int:
@@ -118,6 +130,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ArgumentError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        _check_max_steps(max_steps)
         self.room = resolve_room(room)
         self.fitness = fitness
         self.max_steps = max_steps
@@ -131,7 +144,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
             fitness=fitness,
         )
         self.max_zones = int(self._batch.max_zones[0])
-        self.observation_space = _OBS_SPACE
+        self.observation_space = _observation_space()
         self.action_space = spaces.Discrete(4)
         self._key = (0, 0)
         self._path: list[npt.NDArray[np.float64]] = []
@@ -139,9 +152,15 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
-        """Start an episode (see the module doc for seeding and ``options``)."""
+        """Start an episode (see the module doc for seeding and ``options``).
+
+        Gymnasium's ``Env.reset(seed=...)`` runs first; the environment's generator is then
+        aemrs' stream ``seeding.generator(seed, GYM)`` (``np_random_seed`` is ``seed``).
+        """
         if seed is not None:
             seed = seeding.check_seed(seed)
+        super().reset(seed=seed)
+        if seed is not None:
             self._np_random = seeding.generator(seed, seeding.GYM)
             self._np_random_seed = seed
         elif self._np_random is None:
@@ -218,6 +237,7 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
             raise ArgumentError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode is not None:
             raise ArgumentError("the vector environment does not render; use ExploreEnv")
+        _check_max_steps(max_steps)
         self.room = resolve_room(room)
         self.num_envs = num_envs
         self.max_steps = max_steps
@@ -232,9 +252,9 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
             threads=threads,
         )
         self._max_zones = self._batch.max_zones
-        self.single_observation_space = _OBS_SPACE
+        self.single_observation_space = _observation_space()
         self.single_action_space = spaces.Discrete(4)
-        self.observation_space = batch_space(_OBS_SPACE, num_envs)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)

@@ -1,9 +1,11 @@
 """Run directories on disk: atomic writes, checkpoints, history, the saved genome.
 
 A run directory holds ``config.json``, ``history.csv``, ``best.json``, ``table.csv``,
-``table.md`` and ``checkpoint.npz``. Every file is written to a temporary file in the same
-folder and moved into place with ``os.replace``, so a reader (or a run killed at any moment)
-only ever sees a complete old or a complete new file. Nothing is pickled.
+``table.md`` and ``checkpoint.npz``. Every file but ``history.csv`` is written to a temporary
+file in the same folder and moved into place with ``os.replace``, so a reader (or a run
+killed at any moment) only ever sees a complete old or a complete new file. ``history.csv``
+is written so when a run starts or resumes, then appended (``append_history``, fsync'd); a
+partial last line left by a hard kill is not read as a row. Nothing is pickled.
 """
 
 from __future__ import annotations
@@ -220,11 +222,15 @@ def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any
     """Read a saved genome (``best.json``): the (GENOME_SIZE,) float64 genome and the JSON.
 
     Raises:
-        GenomeError: the file is not an aemrs genome; the message names the file and field.
-        OSError: the file cannot be read.
+        GenomeError: the file cannot be read or is not an aemrs genome; the message names
+            the file (and the field).
 
     """
-    text = Path(path).read_text(encoding="utf-8")
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise _core.GenomeError(f"{path}: cannot read the file: {why}") from exc
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:

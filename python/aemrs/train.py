@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -36,7 +36,7 @@ import numpy.typing as npt
 from aemrs import _core, ga, runs, seeding
 from aemrs.callbacks import GenerationRecord, TrainCallback
 from aemrs.config import ConfigError, TrainConfig, load_room
-from aemrs.evaluation import RoomTest, test_genome, write_tables
+from aemrs.evaluation import RoomTest, room_labels, test_genome, write_tables
 
 if TYPE_CHECKING:
     from concurrent.futures import Future, ThreadPoolExecutor
@@ -151,7 +151,8 @@ def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _c
 
     """
     if not isinstance(config, TrainConfig):
-        raise ConfigError(f"config: expected a TrainConfig, got {type(config).__name__}")
+        hint = " (None only with resume=True and the run's out_dir)" if config is None else ""
+        raise ConfigError(f"config: expected a TrainConfig{hint}, got {type(config).__name__}")
     rooms = config.load_rooms()
     if out_dir is not None:
         out = Path(out_dir)
@@ -379,9 +380,8 @@ def _prepare_dir(
                 "resume with the saved config (pass None)"
             )
         return saved, rooms
-    assert config is not None
-    rooms = check_start(config, out)
-    return config, rooms
+    rooms = check_start(config, out)  # type: ignore[arg-type]  # refuses None by name
+    return cast(TrainConfig, config), rooms
 
 
 def _remove_strays(out: Path) -> None:
@@ -413,9 +413,11 @@ def train(
             generation); stage ends, the run's end and Ctrl-C always checkpoint.
 
     Raises:
-        ConfigError: bad config, a room that cannot be loaded, an existing run without
-            ``resume``, a broken run dir, or (``resume``) a run whose rooms changed or that
-            another model version made. Raised before any file is created or changed.
+        ConfigError: bad config (``None`` without ``resume``), a room that cannot be
+            loaded, an existing run without ``resume``, a broken run dir, (``resume``) a run
+            whose rooms changed or that another model version made, or a bad ``callbacks``
+            entry, ``threads`` or ``checkpoint_seconds`` (named). Raised before any file is
+            created or changed.
         RoomError / OSError: a room file is invalid or unreadable (also before any file).
         TrainInterrupted: Ctrl-C; with ``out_dir`` the last generation is checkpointed.
 
@@ -423,12 +425,12 @@ def train(
     out = Path(out_dir) if out_dir is not None else None
     if resume and out is None:
         raise ConfigError("resume: needs the run directory (out_dir)")
+    cbs = _check_arguments(callbacks, threads, checkpoint_seconds)
     if out is not None:
         config, rooms = _prepare_dir(config, out, resume)
     else:
         rooms = check_start(config, None)  # type: ignore[arg-type]
     assert isinstance(config, TrainConfig)
-    cbs = tuple(callbacks)
     state = _State(config)
     if resume and out is not None and (out / runs.CHECKPOINT).exists():
         state.load(out, config)
@@ -455,6 +457,31 @@ def train(
         raise TrainInterrupted(out, state.saved if out is not None else 0) from None
     finally:
         writer.close()
+
+
+_CALLBACK_METHODS = ("on_start", "on_room", "on_generation", "on_finish")
+
+
+def _check_arguments(
+    callbacks: Iterable[TrainCallback], threads: int | None, checkpoint_seconds: float
+) -> tuple[TrainCallback, ...]:
+    """Check ``train``'s other arguments before anything is touched (ConfigError naming one)."""
+    cbs = tuple(callbacks)
+    for i, cb in enumerate(cbs):
+        missing = [m for m in _CALLBACK_METHODS if not callable(getattr(cb, m, None))]
+        if missing:
+            raise ConfigError(
+                f"callbacks[{i}]: expected a TrainCallback (methods {', '.join(_CALLBACK_METHODS)})"
+                f", got {type(cb).__name__} without {missing[0]}"
+            )
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
+        raise ConfigError(f"threads: expected None or an integer >= 1, got {threads!r}")
+    s = checkpoint_seconds
+    if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0:
+        raise ConfigError(f"checkpoint_seconds: expected a number >= 0, got {s!r}")
+    return cbs
 
 
 class _Writer:
@@ -536,6 +563,7 @@ def _evolve(
     current_stage = -1
     total = config.generations
     ahead = _Ahead(config, rooms, streams, threads)
+    labels = room_labels(config.training_rooms)  # display names, distinct per room
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
         stage = config.stage_of(g)
@@ -546,7 +574,7 @@ def _evolve(
         if stage != current_stage:
             current_stage = stage
             for cb in cbs:
-                cb.on_room(stage, room, spec.label, g)
+                cb.on_room(stage, room, labels[spec.room], g)
         seeds, ga_rng = streams.of(g)
         # the pool evaluates this generation (its random rows begun during the last step)
         # while this thread makes the next step's draws, then joins in
@@ -570,7 +598,7 @@ def _evolve(
         mean, worst = float(np.mean(fit)), float(fit[order[-1]])
         row = {
             "generation": g,
-            "room": spec.label,
+            "room": labels[spec.room],
             "best": best,
             "mean": mean,
             "worst": worst,
@@ -590,7 +618,7 @@ def _evolve(
             generation=g,
             stage=stage,
             room=room,
-            room_label=spec.label,
+            room_label=labels[spec.room],
             best=best,
             mean=mean,
             worst=worst,
