@@ -11,6 +11,7 @@ __all__ = [
     "BASELINES",
     "BUNDLED_ROOMS",
     "CONTACT_TOLERANCE",
+    "DEBUG_BUILD",
     "FITNESS_RULES",
     "GENOME_SIZE",
     "MAX_STEPS",
@@ -45,6 +46,9 @@ MAX_STEPS: int
 """The longest episode accepted, steps (1 000 000)."""
 BUNDLED_ROOMS: int
 """The number of bundled rooms, numbered 1 to BUNDLED_ROOMS (6)."""
+DEBUG_BUILD: bool
+"""True when this extension was compiled without optimisation (a debug build, e.g.
+``maturin develop --profile dev``): the simulator then runs about 100 times slower."""
 ROBOT_RADIUS: float
 """Robot disc radius, mm (27.5)."""
 CONTACT_TOLERANCE: float

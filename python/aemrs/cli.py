@@ -20,6 +20,7 @@ import click
 import numpy as np
 
 from aemrs import _core, commands_viz
+from aemrs.buildinfo import warn_if_debug_build
 from aemrs.config import (
     CROSSOVERS,
     FITNESS_RULES,
@@ -207,6 +208,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
     if o["figures"]:
         _need_matplotlib("--figures")
+    warn_if_debug_build()
     if not o["quiet"]:
         click.echo(label, err=True)
     bar = None if o["quiet"] else ProgressBar()
@@ -489,6 +491,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
     ga, fields = _reproduce_fields(o)
     executor = _executor(o)
+    warn_if_debug_build()
 
     def callbacks(fitness: str, case: int, seed: int) -> list[Any]:
         if o["quiet"]:
@@ -619,6 +622,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
         )
         out = Path(o["out"] or "runs/sweep")
     executor = _executor(o)
+    warn_if_debug_build()
     progress = None if o["quiet"] else SweepProgress()
     try:
         result = sweep(spec, out_dir=out, executor=executor, progress=progress)
@@ -691,6 +695,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
         if not o["quiet"]:
             click.echo(line, err=True)
 
+    warn_if_debug_build()
     try:
         result = study(
             seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],

@@ -870,6 +870,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MODEL_VERSION", core::MODEL_VERSION)?;
     m.add("MAX_STEPS", core::MAX_STEPS)?;
     m.add("BUNDLED_ROOMS", core::BUNDLED_ROOMS)?;
+    m.add("DEBUG_BUILD", cfg!(debug_assertions))?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;

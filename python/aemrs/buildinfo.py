@@ -1,0 +1,54 @@
+"""The build profile of the compiled core, and the one warning a debug build gives.
+
+``maturin develop`` and ``pip install -e .`` build the core at release speed (pyproject's
+``[tool.maturin] profile``). A core built in debug on purpose (``maturin develop --profile
+dev``) runs the simulator far slower; every long run (train, reproduce, sweep, study) then
+says so once per process, on stderr, with the command that fixes it.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import TextIO
+
+from aemrs import _core
+
+__all__ = ["DEBUG_SLOWDOWN", "REBUILD", "debug_build_warning", "warn_if_debug_build"]
+
+DEBUG_SLOWDOWN = 100
+"""A debug build trains over this many times slower: ``aemrs train --case 1`` took 444 s
+against 3.1 s for a release build on the same loaded machine (2 min 33 s against 1.24 s,
+125 times, on a quiet one)."""
+
+REBUILD = "maturin develop --release"
+"""The command that rebuilds the core at release speed (``pip install -e .`` does too)."""
+
+_warned = False
+
+
+def debug_build_warning() -> str | None:
+    """The warning for a debug build of the core, or None for an optimised one."""
+    if not _core.DEBUG_BUILD:
+        return None
+    return (
+        f"Warning: aemrs's simulator core is a debug build, over {DEBUG_SLOWDOWN} times slower "
+        f"than a release build; rebuild it with: {REBUILD}"
+    )
+
+
+def warn_if_debug_build(stream: TextIO | None = None) -> bool:
+    """Write the debug-build warning to ``stream`` (stderr) once per process.
+
+    Args:
+        stream: where to write; ``sys.stderr`` when None.
+
+    Returns:
+        True if the warning was written by this call.
+    """
+    global _warned
+    message = debug_build_warning()
+    if message is None or _warned:
+        return False
+    _warned = True
+    print(message, file=sys.stderr if stream is None else stream, flush=True)
+    return True

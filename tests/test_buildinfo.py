@@ -1,0 +1,76 @@
+"""The build profile: plain `maturin develop` builds at release speed, a debug build says so."""
+
+import os
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from aemrs import _core, buildinfo
+from clirun import TINY, TINY_GA, ok, options
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_build_profile_is_exposed():
+    assert isinstance(_core.DEBUG_BUILD, bool)
+    if os.environ.get("CI", "").lower() == "true":
+        assert _core.DEBUG_BUILD is False  # CI installs as a user does: `pip install -e .`
+
+
+def test_plain_maturin_develop_and_editable_installs_build_at_release_speed():
+    tool = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["maturin"]
+    # maturin's `profile` is the default of `maturin develop`, and of `pip install -e .`
+    # unless `editable-profile` says otherwise
+    assert tool["profile"] == "release"
+    assert tool.get("editable-profile", "release") == "release"
+
+
+STUDY = ["study", "--seeds", "1", "--confirm-seeds", "2",
+         *options(**TINY_GA, generations=1, steps=40, test_trials=1),
+         "--cma-episodes", "96", "--cma-popsize", "8"]  # fmt: skip
+LONG_RUNS = {
+    "train": ["train", "--case", "2", *TINY],
+    "reproduce": ["reproduce", "--seeds", "1", "--fitness", "centre", *TINY],
+    "sweep": ["sweep", "--case", "2", "--seeds", "2", *TINY],
+    "study": STUDY,
+}
+
+
+def _out(command, where):
+    if command[0] == "study":
+        return ["--out", where / "runs", "--doc", where / "f.md", "--figure", where / "f.png"]
+    return ["--out", where]
+
+
+@pytest.fixture
+def build(monkeypatch):
+    """Pretend the core is a debug build (or not) in a process that has not warned yet."""
+
+    def as_(debug):
+        monkeypatch.setattr(_core, "DEBUG_BUILD", debug)
+        monkeypatch.setattr(buildinfo, "_warned", False)
+
+    return as_
+
+
+@pytest.mark.parametrize("name", list(LONG_RUNS))
+def test_a_debug_build_says_so_once_on_stderr_when_a_long_run_starts(build, tmp_path, name):
+    build(True)
+    command = LONG_RUNS[name]
+    res = ok(*command, "--quiet", *_out(command, tmp_path / "a"))
+    said = [ln for ln in res.stderr.splitlines() if "debug build" in ln]
+    assert said == [buildinfo.debug_build_warning()]
+    assert f"over {buildinfo.DEBUG_SLOWDOWN} times slower" in said[0]
+    assert said[0].endswith("rebuild it with: maturin develop --release")
+    assert "debug build" not in res.stdout
+    # once per process: the next long run says nothing
+    again = ok(*command, "--quiet", *_out(command, tmp_path / "b"))
+    assert "debug build" not in again.stderr
+
+
+def test_a_release_build_says_nothing(build, tmp_path):
+    build(False)
+    assert buildinfo.debug_build_warning() is None
+    res = ok(*LONG_RUNS["train"], "--out", tmp_path)
+    assert "debug build" not in res.stderr
