@@ -6,7 +6,10 @@ abi3 and CI runs the packaging smoke test.
 """
 
 import ast
+import itertools
+import os
 import re
+import shlex
 import subprocess
 import sys
 import tomllib
@@ -117,12 +120,15 @@ def test_one_abi3_wheel_for_cpython_3_11_and_later():
 
 
 def test_ci_runs_the_packaging_smoke_test():
-    assert "make package-smoke" in (ROOT / ".ci" / "run").read_text()
-    assert "package-smoke:" in (ROOT / "Makefile").read_text()
-    script = (ROOT / "scripts" / "package-smoke.sh").read_text()
-    for step in ("cargo package -p aem-core", "sdist", "build --release", "rooms list",
-                 "--rerun out.rrd", "--figures"):  # fmt: skip
-        assert step in script, step
+    # CI's commands (comments left out) run `make package-smoke`, which runs the script
+    words = shlex.split((ROOT / ".ci" / "run").read_text(), comments=True)
+    assert ("make", "package-smoke") in set(itertools.pairwise(words))
+    dry = subprocess.run(["make", "-n", "package-smoke"], cwd=ROOT, capture_output=True,
+                         text=True, check=True)  # fmt: skip
+    assert dry.stdout.split()[-1] == "scripts/package-smoke.sh", dry.stdout
+    script = ROOT / "scripts" / "package-smoke.sh"
+    assert os.access(script, os.X_OK)
+    subprocess.run(["bash", "-n", str(script)], check=True)  # it parses
 
 
 def test_an_extra_module_names_its_extra_and_aemrs_never_imports_it():
@@ -137,3 +143,19 @@ def test_an_extra_module_names_its_extra_and_aemrs_never_imports_it():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "pip install 'aemrs[gym]'" in out.stdout
+
+
+def test_all_is_every_extra():
+    extras = PROJECT["optional-dependencies"]
+    every = {r for name, reqs in extras.items() if name not in ("all", "dev") for r in reqs}
+    assert sorted(extras["all"]) == sorted(every)
+    assert set(extras["all"]) <= set(extras["dev"]) | set(PROJECT["dependencies"])
+
+
+def test_the_license_file_is_the_declared_license():
+    assert PROJECT["license"] == {"text": "MIT"}
+    cargo = tomllib.loads((ROOT / "Cargo.toml").read_text())
+    assert cargo["workspace"]["package"]["license"] == "MIT"
+    text = (ROOT / "LICENSE").read_text()
+    assert text.startswith("MIT License\n") and "the aemrs authors" in text.splitlines()[2]
+    assert "Permission is hereby granted, free of charge" in text
