@@ -7,18 +7,16 @@ import re
 import warnings
 from pathlib import Path
 
+import gymnasium
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode, VectorEnv
 
-gymnasium = pytest.importorskip("gymnasium")
-
-from gymnasium.utils.env_checker import check_env  # noqa: E402
-from gymnasium.vector import AutoresetMode, VectorEnv  # noqa: E402
-
-import aemrs  # noqa: E402
-import aemrs.gym  # noqa: E402
-from aemrs import seeding  # noqa: E402
-from aemrs._core import Batch  # noqa: E402
+import aemrs
+import aemrs.gym
+from aemrs import seeding
+from aemrs._core import Batch
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = aemrs.gym.ENV_ID

@@ -13,20 +13,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 
 from aemrs import _core, runs
-from aemrs.cli import cli
+from clirun import TINY, TINY_GA, invoke, options
 from seams import interrupt_at
 
-REPRODUCE = [
-    "reproduce", "--seeds", "2", "--fitness", "centre", "--population", "12", "--elites", "2",
-    "--partners", "3", "--generations", "2", "--steps", "60", "--test-trials", "2", "--quiet",
-]  # fmt: skip
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+REPRODUCE = ["reproduce", "--seeds", "2", "--fitness", "centre", *TINY, "--quiet"]
 
 
 def interrupted(res):
@@ -145,8 +137,8 @@ def test_ctrl_c_outside_any_run_also_exits_130(tmp_path, monkeypatch):
 # ----------------------------------------------------------------------------------- study
 
 STUDY = [
-    "study", "--seeds", "1", "--confirm-seeds", "2", "--population", "12", "--elites", "2",
-    "--partners", "3", "--generations", "1", "--steps", "40", "--test-trials", "1",
+    "study", "--seeds", "1", "--confirm-seeds", "2",
+    *options(**TINY_GA, generations=1, steps=40, test_trials=1),
     "--cma-episodes", "96", "--cma-popsize", "8", "--quiet",
 ]  # fmt: skip
 
@@ -161,8 +153,6 @@ def table_lines(doc):
 
 @pytest.fixture(scope="module")
 def study_reference(tmp_path_factory):
-    pytest.importorskip("cma")
-    pytest.importorskip("matplotlib")
     root = tmp_path_factory.mktemp("study-reference")
     res = invoke(*study_args(root))
     assert res.exit_code == 0, res.output

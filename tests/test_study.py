@@ -11,14 +11,11 @@ from scipy import stats
 
 import aemrs
 from aemrs import cmaes, runs
+from clirun import TINY as TINY_RUN
 from clirun import fails, invoke
 
-pytest.importorskip("cma")
-pytest.importorskip("matplotlib")
-
 TINY = [
-    "--seeds", "2", "--confirm-seeds", "3", "--population", "12", "--elites", "2",
-    "--partners", "3", "--generations", "2", "--steps", "60", "--test-trials", "2",
+    "--seeds", "2", "--confirm-seeds", "3", *TINY_RUN,
     "--cma-episodes", "144", "--cma-popsize", "8", "--quiet",
 ]  # fmt: skip
 
@@ -28,7 +25,8 @@ def made(tmp_path_factory):
     root = tmp_path_factory.mktemp("study")
     paths = {"out": root / "runs", "doc": root / "docs" / "fidelity.md",
              "figure": root / "docs" / "img" / "fidelity.png"}  # fmt: skip
-    args = ["study", *TINY, *(x for k, p in paths.items() for x in (f"--{k}", p))]
+    args = ["study", *TINY, "--threads", "2",
+            *(x for k, p in paths.items() for x in (f"--{k}", p))]  # fmt: skip
     res = invoke(*args)
     assert res.exit_code == 0, res.output
     return paths, args, res
@@ -121,6 +119,7 @@ def test_study_bad_options_exit_2(tmp_path):
     fails("study", *TINY, "--out", tmp_path / "r", "--doc", tmp_path / "f.md",
           "--figure", tmp_path / "f.jpg", message=".png")  # fmt: skip
     fails("study", *out, "--population", "1", message="population")
+    fails("study", *out, "--mutation-rate", "2", message="mutation_rate")
     fails("study", *out, "--cma-episodes", "10", message="cma episodes")
     fails("study", *out, "--doc", tmp_path, message="directory")
     fails("study", *out, "--seeds", "0", message="--seeds")
