@@ -1,0 +1,73 @@
+"""Golden values: the paper's two runs at seed 0, pinned bit for bit.
+
+Seeding and the GA's draw order are otherwise only compared with themselves; a change that
+moves any published number fails here. The reading and noise model are given explicitly,
+so a change of their defaults does not move these values. A change that is meant to move
+them (and raises ``MODEL_VERSION`` where the simulator changes) updates the values below,
+computed with ``aemrs train --case C --seed 0 --fitness footprint --noise-model
+multiplicative`` (the other settings at their defaults) and the digests of ``digests()``.
+"""
+
+import csv
+import hashlib
+import json
+
+import numpy as np
+import pytest
+
+from aemrs import runs
+from clirun import ok
+
+SETTINGS = ["--seed", "0", "--fitness", "footprint", "--noise-model", "multiplicative"]
+
+GOLDEN = {
+    1: {
+        "generations": 180,
+        "history": "48c3288629849761ae6973df645dd0b6dd32d5e5f5aa9d273ca14d4ea5bb5f5e",
+        "table_csv": "61e4c0d98208e0dd85b5f9f8f59e318701c1330f15a69eb198b7f5684be1174d",
+        "genome": "de2b3028dfac48100cfd1466eb8617c6771b2463cee2d7bb06b565d8c2699675",
+        "fitness": 0.4558216350123865,
+        "table": {
+            "Room 1": 22.608340147179064, "Room 2": 12.572373862696445,
+            "Room 3": 43.629232039636655, "Room 4": 17.78786628146925,
+            "Room 5": 20.479933802234175, "Room 6": 1.7177914110429453,
+        },
+    },
+    2: {
+        "generations": 180,
+        "history": "85ea8426c0217e427383e8b050120876eec0d8994636eb630ffa8ce449dfabf4",
+        "table_csv": "96716ab58c23d8b572da2fe6f8300c3784f58f7b02d3a06012da2eea791f8078",
+        "genome": "b0b432da490be40179c0dd499d03cd0d9b9ad63d6acf95a12e5483073ad85787",
+        "fitness": 0.5482420278004906,
+        "table": {
+            "Room 1": 54.570727718724456, "Room 2": 12.034739454094295,
+            "Room 3": 32.658959537572244, "Room 4": 6.099876186545604,
+            "Room 5": 17.517583781547373, "Room 6": 1.7177914110429453,
+        },
+    },
+}  # fmt: skip
+
+
+def digests(run_dir) -> dict:
+    """What the test pins of a run directory (the wall times in history.csv left out)."""
+    rows = list(csv.reader((run_dir / runs.HISTORY).open(newline="")))
+    cut = rows[0].index("seconds")
+    history = "".join(",".join(r[:cut] + r[cut + 1 :]) + "\n" for r in rows)
+    doc = json.loads((run_dir / runs.BEST).read_text())
+    table = list(csv.DictReader((run_dir / runs.TABLE_CSV).open(newline="")))
+    return {
+        "generations": len(rows) - 1,
+        "history": hashlib.sha256(history.encode()).hexdigest(),
+        "table_csv": hashlib.sha256((run_dir / runs.TABLE_CSV).read_bytes()).hexdigest(),
+        "genome": hashlib.sha256(np.asarray(doc["genome"], dtype="<f8").tobytes()).hexdigest(),
+        "fitness": doc["fitness"],
+        "table": {r["room"]: float(r["mean_pct"]) for r in table},
+    }
+
+
+@pytest.mark.parametrize("case", [1, 2])
+def test_the_papers_runs_at_seed_0_give_the_pinned_values(case, tmp_path):
+    ok("train", "--case", case, *SETTINGS, "--quiet", "--out", tmp_path)
+    got, want = digests(tmp_path), GOLDEN[case]
+    assert got["table"] == want["table"]  # Table 1, the published numbers, first
+    assert got == want
