@@ -137,9 +137,15 @@ def test_evaluate_equals_rollouts_bit_for_bit_whatever_the_threads(population: n
     many = np.random.default_rng(8).uniform(-1, 1, (200, aemrs.GENOME_SIZE))
     a, b = (aemrs.evaluate(many, aemrs.Room.bundled(1), seed=s) for s in (11, 12))
     assert a.tobytes() != b.tobytes()
-    # lists and float32 are converted
-    f32 = aemrs.evaluate(population.astype(np.float32).tolist(), room, steps=50)
-    assert f32.shape == (24,)
+    # lists and float32 are converted: the fitness values of the same numbers as float64
+    f32 = many.astype(np.float32)
+    as_f64 = aemrs.evaluate(f32.astype(np.float64), aemrs.Room.bundled(1), steps=300, seed=11)
+    assert len(set(as_f64)) > 10  # the genomes score differently: a row mix-up would show
+    for given in (f32, f32.tolist()):
+        got = aemrs.evaluate(given, aemrs.Room.bundled(1), steps=300, seed=11)
+        assert got.tobytes() == as_f64.tobytes()
+    listed = aemrs.evaluate(population.tolist(), room, steps=500, seed=11, threads=1)
+    assert listed.tobytes() == one.tobytes()
 
 
 @pytest.mark.parametrize(
@@ -206,8 +212,18 @@ def test_rollout_sensors_are_the_readings_at_each_pose():
     assert (fresh == ep.sensors).mean() > 0.99
 
 
-def test_ctrl_c_stops_a_long_evaluate(tmp_path: Path):
-    # a minute's work; Ctrl-C must end it within a few seconds with KeyboardInterrupt
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of every thread of process ``pid`` so far (Linux /proc)."""
+    import os
+
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_ctrl_c_stops_a_long_evaluate_once_it_is_running(tmp_path: Path):
+    # A minute's work; Ctrl-C must end it within a few seconds with KeyboardInterrupt. The
+    # signal is sent only once the child has spent a second of CPU after 'ready': nothing but
+    # `evaluate` runs then, so the interrupt is proven to reach a running evaluate (no sleep).
     import signal
     import subprocess
     import sys
@@ -220,17 +236,27 @@ def test_ctrl_c_stops_a_long_evaluate(tmp_path: Path):
         "aemrs.evaluate(g, aemrs.Room.bundled(1), steps=300_000)\n"
         "print('finished', flush=True)\n"
     )
+    script = tmp_path / "long_evaluate.py"  # a file: the traceback then quotes its lines
+    script.write_text(code)
     proc = subprocess.Popen(
-        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
-    time.sleep(1.0)
-    sent = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=30)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
+        ready = _cpu_seconds(proc.pid)
+        deadline = time.monotonic() + 120
+        while _cpu_seconds(proc.pid) < ready + 1.0:
+            assert proc.poll() is None, "the child ended before it was interrupted"
+            assert time.monotonic() < deadline, "evaluate never used a second of CPU"
+            time.sleep(0.01)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
     assert time.monotonic() - sent < 5
     assert "finished" not in out
-    assert "KeyboardInterrupt" in err
+    assert "KeyboardInterrupt" in err and "aemrs.evaluate(" in err, err
 
 
 def test_boustrophedon_covers_two_rows_per_lane():

@@ -1,6 +1,5 @@
 """One source for each fact: the package source hard-codes none of them twice."""
 
-import inspect
 import re
 from pathlib import Path
 
@@ -8,6 +7,7 @@ import pytest
 
 import aemrs
 from aemrs import _core, config, evaluation, ga, reproduce
+from clirun import TINY_GA, ok, options
 
 PACKAGE = Path(aemrs.__file__).resolve().parent
 SOURCES = sorted(PACKAGE.rglob("*.py"))
@@ -64,9 +64,6 @@ def test_test_streams_are_derived_in_seeding_only():
 
 
 def test_one_table_1_renderer():
-    # a run's table and reproduce's table are both rendered by evaluation.render_table1
-    assert "render_table1(" in inspect.getsource(evaluation.format_table)
-    assert "render_table1(" in inspect.getsource(reproduce._with_table)
     builders = _hits(r'"\|" \+ "---\|" \* len')  # a Markdown table's separator row
     assert {h.split(":")[0] for h in builders} <= {"evaluation.py", "study.py"}, builders
     # the paper's values come from config.paper_pct / paper_average in both
@@ -76,18 +73,21 @@ def test_one_table_1_renderer():
     assert config.paper_average(1, ("1", "x.toml")) is None
 
 
-def test_the_two_tables_show_the_same_things_alike(tmp_path):
+def test_the_two_tables_show_the_same_things_alike(tmp_path, monkeypatch):
     """Room labels, the paper's columns and the average row read the same in both tables."""
-    from click.testing import CliRunner
+    # a run's table and reproduce's table are both rendered by evaluation.render_table1:
+    # a spy in its place (in every module that uses it) sees every table that is written
+    real, rendered = evaluation.render_table1, []
 
-    from aemrs.cli import cli
+    def spy(*args, **kwargs):
+        rendered.append(real(*args, **kwargs))
+        return rendered[-1]
 
+    for module in (evaluation, reproduce):
+        monkeypatch.setattr(module, "render_table1", spy)
     out = tmp_path / "rep"
-    args = ["reproduce", "--seeds", "2", "--fitness", "centre", "--population", "12",
-            "--elites", "2", "--partners", "3", "--generations", "1", "--steps", "40",
-            "--test-trials", "1", "--quiet", "--out", out]  # fmt: skip
-    res = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-    assert res.exit_code == 0, res.output
+    settings = options(**TINY_GA, generations=1, steps=40, test_trials=1)
+    ok("reproduce", "--seeds", "2", "--fitness", "centre", *settings, "--quiet", "--out", out)
 
     def table(text):
         lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
@@ -102,3 +102,5 @@ def test_the_two_tables_show_the_same_things_alike(tmp_path):
         for label, row in run.items():
             column = f"paper case {case}"
             assert row[column] == across[label][column], (label, column)
+        assert (out / "centre" / f"case{case}-s0" / "table.md").read_text() in rendered
+    assert any(t.rstrip("\n") in (out / "reproduce.md").read_text() for t in rendered)

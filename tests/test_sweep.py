@@ -1,13 +1,14 @@
 """``aemrs sweep``: the plan, the spec file, the summary, resuming, and the Ray executor.
 
 The Ray tests start one local Ray instance bound to 127.0.0.1 (dashboard and usage
-reporting off) and are skipped when Ray is not installed (``pip install 'aemrs[ray]'``).
+reporting off); Ray is a dev dependency (``pip install -e ".[dev]"``), never skipped.
 """
 
 import csv
 import json
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -19,20 +20,10 @@ import pytest
 from aemrs import runs, sweep
 from aemrs.config import build_config
 from aemrs.executors import LocalExecutor
-from clirun import fails, invoke
+from clirun import TINY, TINY_GA, fails, invoke, ok, options
 from seams import on_evaluations
 
-TINY = [
-    "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
-    "--steps", "60", "--test-trials", "2",
-]  # fmt: skip
 GRID = ["--case", "1", "--case", "2", "--seeds", "2", "--grid", "crossover=uniform,one-point"]
-
-
-def ok(*args):
-    res = invoke(*args)
-    assert res.exit_code == 0, res.output
-    return res
 
 
 def without_timings(path):
@@ -297,7 +288,8 @@ def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch):
 
 @pytest.fixture(scope="module")
 def ray_local():
-    ray = pytest.importorskip("ray")
+    import ray
+
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     if ray.is_initialized():  # pragma: no cover
         ray.shutdown()
@@ -320,8 +312,28 @@ def test_ray_gives_the_same_sweep_as_local(reference, ray_local, tmp_path):
     assert tree(tmp_path) == tree(out)
 
 
+def _parent(pid: int) -> int:
+    stat = Path(f"/proc/{pid}/stat").read_text()
+    return int(stat.rsplit(")", 1)[1].split()[1])
+
+
+def _descends_from(pid: int, ancestor: int) -> bool:
+    while pid > 1:
+        if pid == ancestor:
+            return True
+        try:
+            pid = _parent(pid)
+        except OSError:
+            return False
+    return False
+
+
 def _task_processes():
-    """PIDs of Ray worker processes executing a run (their title is ray::<task>)."""
+    """PIDs of the Ray workers this test process started that run a task (ray::aemrs_run...).
+
+    Only this process's own Ray instance (its raylet forks the workers) is looked at: Ray
+    workers of anything else on the machine are never touched.
+    """
     found = []
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
@@ -329,9 +341,31 @@ def _task_processes():
                 cmd = (d / "cmdline").read_bytes()
             except OSError:
                 continue
-            if cmd.startswith(b"ray::aemrs_run"):
+            if cmd.startswith(b"ray::aemrs_run") and _descends_from(int(d.name), os.getpid()):
                 found.append(int(d.name))
     return found
+
+
+def test_the_kill_test_sees_only_its_own_ray_workers(tmp_path):
+    # a process titled like a Ray task but not started by this test (orphaned: its parent,
+    # a subshell, exits) is not one to kill; one of this test's children is
+    pidfile = tmp_path / "pid"
+    subprocess.run(["bash", "-c", f"(exec -a ray::aemrs_run sleep 60 & echo $! > {pidfile})"],
+                   check=True)  # fmt: skip
+    own = subprocess.Popen(["bash", "-c", "exec -a ray::aemrs_run sleep 60"])
+    stranger = int(pidfile.read_text())
+    try:
+        deadline = time.monotonic() + 10
+        while not Path(f"/proc/{own.pid}/cmdline").read_bytes().startswith(b"ray::"):
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert Path(f"/proc/{stranger}/cmdline").read_bytes().startswith(b"ray::aemrs_run")
+        found = _task_processes()
+        assert own.pid in found and stranger not in found
+    finally:
+        own.kill()
+        own.wait()
+        os.kill(stranger, signal.SIGKILL)
 
 
 SLOW = ["--case", "2", "--seeds", "3", "--population", "40", "--elites", "4", "--partners", "5",
@@ -366,7 +400,7 @@ def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_local, tmp_path
     finally:
         stop.set()
         thread.join()
-    assert killed, "no Ray worker was running a task to kill"
+    assert killed, "no Ray worker of this test was running a task to kill"
     assert got.table == local.table
     assert tree(tmp_path / "ray") == tree(tmp_path / "local")
 
@@ -426,7 +460,7 @@ def test_ctrl_c_on_ray_exits_130_and_the_same_command_continues(
 def test_reproduce_on_ray_is_the_same(ray_local, tmp_path):
     args = ["reproduce", "--seeds", "2", "--fitness", "centre", *TINY, "--quiet"]
     local = ok(*args, "--out", tmp_path / "local")
-    got = ok(*args, "--out", tmp_path / "ray", "--executor", "ray")
+    got = ok(*args, "--out", tmp_path / "ray", "--executor", "ray", "--ray-address", "auto")
     assert got.stdout == local.stdout
     assert tree(tmp_path / "ray") == tree(tmp_path / "local")
 
@@ -447,3 +481,35 @@ def test_a_dead_workers_task_folder_is_removed(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         [f"aemrs-run-{os.getppid()}-abc", "aemrs-run-other"]
     )
+
+
+def test_ray_address_needs_the_ray_executor(tmp_path):
+    for command in (["sweep", "--case", "2"], ["reproduce"]):
+        fails(*command, *TINY, "--ray-address", "auto", "--out", tmp_path / "x",
+              message="--ray-address needs --executor ray")  # fmt: skip
+    assert not (tmp_path / "x").exists()
+
+
+def test_first_seed_starts_the_seeds_there_and_each_run_is_the_train_run(tmp_path):
+    ok("sweep", "--case", "2", "--seeds", "2", "--first-seed", "3", *TINY, "--out",
+       tmp_path / "s", "--quiet")  # fmt: skip
+    made = sorted(p.parent.relative_to(tmp_path / "s").as_posix()
+                  for p in (tmp_path / "s").rglob(runs.BEST))  # fmt: skip
+    assert made == ["case2-s3", "case2-s4"]
+    ok("train", "--case", "2", "--seed", "4", *TINY, "--quiet", "--out", tmp_path / "t")
+    assert tree(tmp_path / "s" / "case2-s4") == tree(tmp_path / "t")
+
+
+def test_a_sweeps_train_options_make_each_run_the_train_run(tmp_path):
+    small = options(**TINY_GA, steps=60, test_trials=2)
+    fixed = ["--crossover", "one-point", "--scheme", "literal", "--select", "best-ever",
+             "--fitness", "centre", "--no-noise", "--noise-model", "additive", "--trials", "2",
+             "--mutation-rate", "0.05", "--test-rooms", "1,3", "--generations", "2"]  # fmt: skip
+    for experiment, also in ((["--room", "2"], ["--threads", "1"]),
+                             (["--schedule", "2:2,3:1"], ["--noise"])):  # fmt: skip
+        where = tmp_path / experiment[0].strip("-")
+        settings = [*small, *fixed, *also] if "--room" in experiment else [*small, *also]
+        ok("sweep", *experiment, "--seeds", "1", *settings, "--out", where / "s", "--quiet")
+        (run,) = [p.parent for p in (where / "s").rglob(runs.BEST)]
+        ok("train", *experiment, "--seed", "0", *settings, "--quiet", "--out", where / "t")
+        assert tree(run) == tree(where / "t"), experiment

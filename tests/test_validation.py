@@ -1,25 +1,21 @@
 """Validate, then act: a refused start writes nothing; resume checks the run's world."""
 
+import hashlib
 import json
 
 import pytest
-from click.testing import CliRunner
 
 import aemrs
 from aemrs import _core, runs
-from aemrs.cli import cli
 from aemrs.config import ConfigError, build_config
 from aemrs.train import TrainInterrupted, room_id, train
+from clirun import invoke
 from stops import StopAt
 
 BASE = {
     "--population": "24", "--elites": "2", "--partners": "5", "--steps": "100",
     "--test-rooms": "1", "--test-trials": "2", "--generations": "2",
 }  # fmt: skip
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
 
 
 def train_args(out, **changes):
@@ -137,7 +133,11 @@ def test_config_json_records_the_world(killed):
         "train": {"1": room_id(aemrs.Room.bundled(1)), str(room): key},
         "test": {"3": room_id(aemrs.Room.bundled(3)), str(room): key},
     }
-    assert len(key) == 32 and int(key, 16) >= 0
+    # the documented key: the first 32 hex digits of `aemrs rooms show R --toml | sha256sum`
+    for spec, recorded in (*doc["rooms"]["train"].items(), *doc["rooms"]["test"].items()):
+        shown = invoke("rooms", "show", spec, "--toml")
+        assert shown.exit_code == 0, shown.output
+        assert recorded == hashlib.sha256(shown.stdout_bytes).hexdigest()[:32], spec
 
 
 def test_resume_after_editing_a_room_exits_2_naming_it_and_touches_nothing(killed):
