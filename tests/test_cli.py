@@ -4,56 +4,50 @@ import json
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import aemrs
 from aemrs import runs
-from aemrs.cli import cli
-from clirun import fails
+from aemrs.config import build_config
+from aemrs.evaluation import format_table, test_genome
+from clirun import SMALL_GA, fails, invoke, ok, options
+from test_cli_coverage import commands, flags
 
-SMALL = [
-    "--population", "24", "--elites", "2", "--partners", "5", "--steps", "120",
-    "--test-rooms", "1,2", "--test-trials", "2", "--quiet",
-]  # fmt: skip
-
-
-def run(*args, ok=True):
-    result = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-    if ok:
-        assert result.exit_code == 0, result.output
-    return result
+SMALL = [*options(**SMALL_GA, steps=120, test_rooms="1,2", test_trials=2), "--quiet"]
 
 
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "run"
-    result = run("train", "--case", "2", "--generations", "3", "--seed", "4", "--out", out, *SMALL)
+    # 10 generations of 300 steps: a controller whose test depends on the sensor noise
+    settings = options(**SMALL_GA, steps=300, test_rooms="1,2", test_trials=2)
+    result = ok("train", "--case", "2", "--generations", "10", "--seed", "4", "--out", out,
+                *settings, "--quiet")  # fmt: skip
     return out, result
 
 
 def test_version_and_help():
-    assert aemrs.__version__ in run("--version").output
+    assert aemrs.__version__ in ok("--version").output
     for cmd in ("train", "eval", "rooms", "reproduce", "study", "rooms list", "rooms show",
                 "rooms validate"):  # fmt: skip
-        assert "Usage:" in run(*cmd.split(), "--help").output
-    out = run("train", "--help").output
-    for opt in ("--rerun", "--rerun-spawn", "--rerun-connect", "--figures", "--resume",
-                "--schedule", "--crossover", "--scheme", "--select", "--threads"):  # fmt: skip
-        assert opt in out
+        assert "Usage:" in ok(*cmd.split(), "--help").output
+    # every option is listed in its command's help (test_cli_coverage: and run by a test)
+    for name, cmd in commands().items():
+        shown = ok(*name.split(), "--help").output
+        assert all(flag in shown for flag in flags(cmd)), name
 
 
 def test_train_writes_the_run(trained):
     out, result = trained
     assert "| Room 1 |" in result.stdout and "paper case 2" in result.stdout
     assert {p.name for p in out.iterdir()} >= {runs.CONFIG, runs.HISTORY, runs.BEST}
-    assert len(runs.read_history(out / runs.HISTORY)) == 3
+    assert len(runs.read_history(out / runs.HISTORY)) == 10
     cfg = json.loads((out / runs.CONFIG).read_text())["config"]
     assert cfg["ga"]["population"] == 24 and cfg["case"] == 2 and cfg["seed"] == 4
 
 
 def test_resume_cli_matches_and_rejects_options(trained, tmp_path):
     out, first = trained
-    again = run("train", "--resume", out, "--quiet")
+    again = ok("train", "--resume", out, "--quiet")
     assert again.stdout == first.stdout
     fails("train", "--resume", out, "--population", "30", message="drop --population")
     fails("train", "--case", "2", "--out", out, *SMALL, message="already holds a run")
@@ -62,8 +56,8 @@ def test_resume_cli_matches_and_rejects_options(trained, tmp_path):
 def test_default_out_dir(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     args = ["train", "--room", "3", "--generations", "1", *SMALL]
-    run(*args)
-    run(*args)
+    ok(*args)
+    ok(*args)
     assert (tmp_path / "runs" / "run-s0" / runs.BEST).exists()
     assert (tmp_path / "runs" / "run-s0-2" / runs.BEST).exists()
 
@@ -71,14 +65,62 @@ def test_default_out_dir(tmp_path, monkeypatch):
 def test_eval_reproduces_the_table(trained, tmp_path):
     out, _ = trained
     table = (out / runs.TABLE_MD).read_text()
-    res = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
+    res = ok("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
     assert res.stdout == table == (tmp_path / runs.TABLE_MD).read_text()
     settings = json.loads((tmp_path / "eval.json").read_text())
     genome, doc = runs.load_genome(out / runs.BEST)
     assert settings["genome"] == genome.tolist() and settings["seed"] == doc["seed"] == 4
     assert settings["rooms"] == ["1", "2"] and settings["trials"] == 2
-    res = run("eval", out / runs.BEST, "--rooms", "6", "--trials", "3", "--seed", "1")
+    res = ok("eval", out / runs.BEST, "--rooms", "6", "--trials", "3", "--seed", "1")
     assert "| Room 6 |" in res.stdout and "3 trials" in res.stdout
+
+
+# the run of `trained`: case 2, seed 4, test rooms 1 and 2, 2 trials, 300 steps, the defaults
+RUN_TEST = {"trials": 2, "seed": 4, "steps": 300, "noise": True, "noise_model": "multiplicative",
+            "fitness": "footprint", "case": 2}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("given", "changed"),
+    [
+        (["--steps", "60"], {"steps": 60}),
+        (["--no-noise"], {"noise": False}),
+        (["--noise-model", "additive"], {"noise_model": "additive"}),
+        (["--fitness", "centre"], {"fitness": "centre"}),
+        (["--seed", "5"], {"seed": 5}),
+        (["--trials", "3"], {"trials": 3}),
+    ],
+)
+def test_an_eval_option_scores_as_the_api_does_with_that_setting(trained, tmp_path, given, changed):
+    out, _ = trained
+    genome, _ = runs.load_genome(out / runs.BEST)
+    res = ok("eval", out / runs.BEST, *given, "--out", tmp_path)
+    tests = test_genome(genome, ["1", "2"], **(RUN_TEST | changed))
+    assert res.stdout == format_table(tests, case=2)
+    csv_of = runs.TABLE_CSV
+    assert (tmp_path / csv_of).read_text() != (out / csv_of).read_text()  # the option mattered
+    settings = json.loads((tmp_path / "eval.json").read_text())
+    for key, value in changed.items():
+        assert settings[key] == value, key
+
+
+def test_eval_noise_threads_and_repeated_rooms_keep_the_runs_table(trained):
+    out, _ = trained
+    table = (out / runs.TABLE_MD).read_text()
+    same = [
+        ["--noise"],
+        ["--threads", "1"],
+        ["--threads", "3"],
+        ["--rooms", "1", "--rooms", "2"],
+        ["--noise-model", "multiplicative", "--fitness", "footprint", "--steps", "300"],
+    ]
+    for given in same:
+        assert ok("eval", out / runs.BEST, *given).stdout == table, given
+    # repeated --rooms are the rooms in the order given, like one comma list
+    swapped = ok("eval", out / runs.BEST, "--rooms", "2", "--rooms", "1").stdout
+    assert swapped == ok("eval", out / runs.BEST, "--rooms", "2,1").stdout != table
+    rows = [ln.split("|")[1].strip() for ln in swapped.splitlines()[2:]]
+    assert rows == ["Room 2", "Room 1", "average"]
 
 
 def test_eval_errors(trained, tmp_path):
@@ -114,25 +156,25 @@ def test_train_errors(tmp_path):
 
 
 def test_rooms_commands(tmp_path):
-    listed = run("rooms", "list").stdout
+    listed = ok("rooms", "list").stdout
     assert len(listed.splitlines()) == 7
     # regression: long room names pushed the number columns out of line
     assert len({len(line) for line in listed.splitlines()}) == 1, listed
     assert str(aemrs.Room.bundled(4).max_zones) in listed
-    shown = run("rooms", "show", "2").stdout.splitlines()
+    shown = ok("rooms", "show", "2").stdout.splitlines()
     assert aemrs.Room.bundled(2).name in shown[0]
     grid = shown[-50:]
     assert all(len(line) == 50 for line in grid)
     assert sum(line.count(".") for line in grid) >= aemrs.Room.bundled(2).max_zones
-    toml = run("rooms", "show", "3", "--toml").stdout
+    toml = ok("rooms", "show", "3", "--toml").stdout
     good = tmp_path / "good.toml"
     good.write_text(toml)
     assert aemrs.Room.load(good).max_zones == aemrs.Room.bundled(3).max_zones
-    assert aemrs.Room.bundled(3).name in run("rooms", "show", good).stdout
-    assert f"ok: {good}" in run("rooms", "validate", good).stdout
+    assert aemrs.Room.bundled(3).name in ok("rooms", "show", good).stdout
+    assert f"ok: {good}" in ok("rooms", "validate", good).stdout
     bad = tmp_path / "bad.toml"
     bad.write_text("this is = = not toml")
-    res = run("rooms", "validate", good, bad, ok=False)
+    res = invoke("rooms", "validate", good, bad)
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert f"ok: {good}" in res.stdout and "bad.toml" in res.stderr
     fails("rooms", "show", "7", message="bundled rooms are numbered 1..6")
@@ -145,7 +187,7 @@ def test_reproduce_command(tmp_path):
     args = ["reproduce", "--seeds", "2", "--generations", "1", "--population", "24",
             "--elites", "2", "--partners", "5", "--steps", "80", "--test-trials", "2",
             "--out", out, "--quiet"]  # fmt: skip
-    res = run(*args)
+    res = ok(*args)
     assert "| Room 6 |" in res.stdout and "wall-follower" in res.stdout
     assert "paired t" in res.stdout
     assert sorted(p.name for p in out.iterdir()) == [
@@ -154,32 +196,51 @@ def test_reproduce_command(tmp_path):
     assert sorted(p.name for p in (out / "centre").iterdir()) == [
         "case1-s0", "case1-s1", "case2-s0", "case2-s1",
     ]  # fmt: skip
-    assert run(*args).stdout == res.stdout  # finished runs are reused, same table
+    assert ok(*args).stdout == res.stdout  # finished runs are reused, same table
     args[args.index("--population") + 1] = "30"
     fails(*args, message="other settings")
 
 
 def test_genome_round_trip_through_best_json(trained):
+    # best.json holds exactly the genome training handed on, bit for bit, with its fitness
     out, _ = trained
     genome, doc = runs.load_genome(out / runs.BEST)
-    assert genome.shape == (57,) and np.isfinite(genome).all() and doc["seed"] == 4
+    config = build_config(case=2, generations=10, seed=4, ga=SMALL_GA, steps=300,
+                          test_rooms="1,2", test_trials=2)  # fmt: skip
+    result = aemrs.train(config)  # the same run in memory
+    assert genome.dtype == np.float64 and genome.tobytes() == result.best_genome.tobytes()
+    assert doc["fitness"] == result.best_fitness and doc["generation"] == result.best_generation
+    assert doc["seed"] == 4 and doc["config"] == config.to_dict()
+
+
+def test_any_genome_round_trips_through_a_genome_file_bit_for_bit(tmp_path):
+    rng = np.random.default_rng(2024)
+    edge = np.array([0.0, -0.0, 5e-324, -5e-324, 1e-310, 1.7976931348623157e308, 1 / 3, -0.1])
+    for i in range(50):
+        genome = rng.uniform(-1, 1, aemrs.GENOME_SIZE) * 10.0 ** rng.integers(-300, 300)
+        genome[: edge.size] = np.roll(edge, i)
+        path = tmp_path / f"g{i}.json"
+        doc = runs.genome_document(genome, fitness=0.5, generation=3, seed=2**64 - 1, config={})
+        runs.write_json(path, doc)
+        back, read = runs.load_genome(path)
+        assert back.tobytes() == genome.tobytes() and read["seed"] == 2**64 - 1
 
 
 def test_train_eval_replay_under_the_centre_reading(tmp_path):
     out = tmp_path / "centre"
-    res = run("train", "--case", "2", "--generations", "2", "--fitness", "centre",
+    res = ok("train", "--case", "2", "--generations", "2", "--fitness", "centre",
               "--noise-model", "additive", "--out", out, *SMALL)  # fmt: skip
     cfg = json.loads((out / runs.CONFIG).read_text())["config"]
     assert cfg["fitness"] == "centre" and cfg["noise_model"] == "additive"
     table = (out / runs.TABLE_MD).read_text()
     assert res.stdout == table
     # eval takes the reading and noise model from the genome's run: the same table
-    again = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
+    again = ok("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--out", tmp_path)
     assert again.stdout == table
     settings = json.loads((tmp_path / "eval.json").read_text())
     assert settings["fitness"] == "centre" and settings["noise_model"] == "additive"
     # ...and scoring it under the other reading gives other numbers
-    other = run("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--fitness",
+    other = ok("eval", out / runs.BEST, "--rooms", "1,2", "--trials", "2", "--fitness",
                 "footprint")  # fmt: skip
     assert other.stdout != table
     fails("train", "--fitness", "area", "--out", tmp_path / "x", message="'area'")
@@ -189,12 +250,12 @@ def test_eval_with_no_options_reproduces_the_runs_table(trained, tmp_path):
     out, _ = trained
     table_md = (out / runs.TABLE_MD).read_text()
     table_csv = (out / runs.TABLE_CSV).read_text()
-    res = run("eval", out / runs.BEST, "--out", tmp_path / "e")
+    res = ok("eval", out / runs.BEST, "--out", tmp_path / "e")
     assert res.stdout == table_md  # the run's test rooms (1, 2), 2 trials, its seed and steps
     assert (tmp_path / "e" / runs.TABLE_CSV).read_text() == table_csv
     # one room of the run: the same row as in the run's table, not room 1's stream
     rows = {r.split(",")[0]: r for r in table_csv.splitlines()[1:]}
-    run("eval", out / runs.BEST, "--rooms", "2", "--out", tmp_path / "two")
+    ok("eval", out / runs.BEST, "--rooms", "2", "--out", tmp_path / "two")
     (row,) = (tmp_path / "two" / runs.TABLE_CSV).read_text().splitlines()[1:]
     assert row == rows["Room 2"]
     # eval never overwrites a run's own files

@@ -9,9 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-pytest.importorskip("matplotlib")
-
 from click.testing import CliRunner
 from matplotlib.image import imread
 
@@ -21,6 +18,7 @@ from aemrs.commands_viz import figures as figures_cmd
 from aemrs.commands_viz import replay as replay_cmd
 from aemrs.config import GAConfig, Stage, TrainConfig
 from aemrs.train import train
+from clirun import TINY_GA, ok, options
 
 
 def png_size(path: Path) -> tuple[int, int]:
@@ -122,7 +120,6 @@ def test_figures_command(run_dir, tmp_path):
 
 
 def test_replay_command(run_dir, tmp_path):
-    pytest.importorskip("rerun")
     from rerun.chunk import RrdReader
 
     runner = CliRunner()
@@ -148,3 +145,51 @@ def test_replay_command(run_dir, tmp_path):
     bad.write_text("{}")
     res = runner.invoke(replay_cmd, [str(bad), "--rerun", str(out)])
     assert res.exit_code == 2 and "bad.json" in res.output and "format" in res.output
+
+
+def test_train_figures_through_the_cli_writes_the_run_figures(tmp_path):
+    out = tmp_path / "run"
+    res = ok("train", "--case", "2", "--generations", "2",
+             *options(**TINY_GA, steps=200, test_rooms="1,2", test_trials=1),
+             "--quiet", "--out", out, "--figures")  # fmt: skip
+    written = [out / "figures" / "paths.png", out / "figures" / "fitness.png"]
+    assert [ln for ln in res.stderr.splitlines() if ln.startswith("Figure: ")] == [
+        f"Figure: {p}" for p in written
+    ]
+    assert png_size(written[0]) == (800, 430 + 30)  # 1 x 2 panels for 2 test rooms, title
+    assert png_size(written[1]) == (900, 480)
+    for path in written:
+        assert_not_blank(path)
+    # the same figures as `aemrs figures` makes of the run afterwards
+    first = [p.read_bytes() for p in written]
+    assert figures.write_run_figures(out) == written
+    assert [p.read_bytes() for p in written] == first
+
+
+@pytest.mark.parametrize(
+    ("given", "changed"),
+    [
+        (["--trial", "2", "--steps", "150"], {"index": 2, "steps": 150}),
+        (["--no-noise"], {"noise": False}),
+        (["--noise", "--noise-model", "additive"], {"noise": True, "noise_model": "additive"}),
+        (["--fitness", "centre"], {"fitness": "centre"}),
+    ],
+)
+def test_replay_options_replay_the_episode_rollout_gives(run_dir, tmp_path, given, changed):
+    best = run_dir / "best.json"
+    genome, _ = aemrs.runs.load_genome(best)
+    out = tmp_path / "r.rrd"
+    res = CliRunner().invoke(replay_cmd, [str(best), "--room", "2", "--seed", "9", *given,
+                                          "--rerun", str(out)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    settings = {"seed": 9, "index": 0, "steps": 400} | changed
+    ep = aemrs.rollout(genome, aemrs.Room.bundled(2), **settings)
+    assert f"{100 * ep.fitness:.1f} % explored ({ep.visited} of {ep.max_zones} zones" in res.output
+    assert out.stat().st_size > 0
+
+
+def test_replay_streams_to_a_running_viewer(run_dir, viewer_url):
+    res = CliRunner().invoke(replay_cmd, [str(run_dir / "best.json"), "--rerun-connect",
+                                          viewer_url])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    assert "Room 1, trial 0" in res.output and "% explored" in res.output

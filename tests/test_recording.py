@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import subprocess
@@ -11,17 +12,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import rerun as rr
+import rerun.blueprint as rrb
+from rerun.chunk import RrdReader
 
-rr = pytest.importorskip("rerun")
-import rerun.blueprint as rrb  # noqa: E402
-from rerun.chunk import RrdReader  # noqa: E402
-
-import aemrs  # noqa: E402
-from aemrs.callbacks import GenerationRecord  # noqa: E402
-from aemrs.config import GAConfig, Stage, TrainConfig  # noqa: E402
-from aemrs.recording import RerunRecorder, record_replay  # noqa: E402
-from aemrs.runs import read_history  # noqa: E402
-from aemrs.train import train  # noqa: E402
+import aemrs
+from aemrs.callbacks import GenerationRecord
+from aemrs.config import GAConfig, Stage, TrainConfig
+from aemrs.recording import RerunRecorder, record_replay
+from aemrs.runs import read_history
+from aemrs.train import train
+from clirun import TINY_GA, ok, options
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -329,9 +330,10 @@ def test_table_has_the_average_row(trained):
 
 def test_rrd_verify_passes(trained):
     tmp, _ = trained
-    exe = shutil.which("rerun")
-    if exe is None:
-        pytest.skip("the rerun CLI is not on PATH")
+    # rerun-sdk (a required dependency) installs the `rerun` CLI beside this interpreter
+    exe = shutil.which("rerun", path=os.pathsep.join([str(Path(sys.executable).parent),
+                                                       os.environ.get("PATH", "")]))  # fmt: skip
+    assert exe is not None, "rerun-sdk installed no rerun CLI"
     proc = subprocess.run(
         [exe, "rrd", "verify", str(tmp / "train.rrd")], capture_output=True, text=True
     )
@@ -496,6 +498,13 @@ def test_unreachable_viewer_is_a_user_error(tmp_path):
             train(tiny_config(generations=1), callbacks=[rec])
 
 
+def test_train_streams_to_a_running_viewer(tmp_path, viewer_url):
+    res = ok("train", "--room", "1", "--generations", "2", *options(**TINY_GA, steps=50),
+             "--test-rooms", "1", "--quiet", "--out", tmp_path / "run",
+             "--rerun-connect", viewer_url)  # fmt: skip
+    assert "| Room 1 |" in res.stdout and (tmp_path / "run" / "best.json").is_file()
+
+
 def test_centre_reading_is_what_the_recording_shows(tmp_path, strict):
     """Under fitness="centre" the logged zones are the centre rule's, and replays score it."""
     cap = Capture()
@@ -518,3 +527,22 @@ def test_centre_reading_is_what_the_recording_shows(tmp_path, strict):
         image = np.asarray(zones[record.generation], dtype=np.uint8).reshape(ep.zone_map.shape)
         np.testing.assert_array_equal(image, ep.zone_map + 1)
         assert (ep.zone_map == 1).sum() == ep.visited <= config.steps + 1
+
+
+def test_train_rerun_through_the_cli_records_the_run(tmp_path):
+    run, rrd = tmp_path / "run", tmp_path / "out.rrd"
+    res = ok("train", "--room", "2", "--generations", "3", "--seed", "5",
+             *options(**TINY_GA, steps=150, test_rooms="1,3", test_trials=2),
+             "--quiet", "--out", run, "--rerun", rrd)  # fmt: skip
+    assert f"Recording: {rrd}" in res.stderr
+    (store,) = RrdReader(rrd).recordings()
+    assert store.application_id == "aemrs" and store.recording_id == "train-seed-5"
+    chs = chunks(rrd)
+    history = read_history(run / "history.csv")
+    logged = values(chs, "/fitness", "Scalars:scalars", "generation")
+    assert [g for g, _ in logged] == [row["generation"] for row in history] == [0, 1, 2]
+    assert [v for _, v in logged] == [[r["best"], r["mean"], r["worst"]] for r in history]
+    entities = {c.entity_path for c in chs}
+    assert {"/train/stage0/world/best", "/test/room0/world/best", "/test/room1/world/best"} <= (
+        entities
+    )

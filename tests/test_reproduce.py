@@ -6,18 +6,16 @@ import math
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy import stats
 
 import aemrs
 from aemrs import reproduce as rp
 from aemrs import runs, seeding
-from aemrs.cli import cli
+from clirun import TINY as TINY_RUN
+from clirun import TINY_GA, fails, ok
 
-TINY = [
-    "--population", "12", "--elites", "2", "--partners", "3", "--generations", "2",
-    "--steps", "60", "--test-trials", "2", "--quiet",
-]  # fmt: skip
+TINY = [*TINY_RUN, "--quiet"]
+TINY_FIELDS = {"generations": 2, "steps": 60, "test_trials": 2}  # TINY's, for the API
 
 
 def test_mean_ci_matches_t_tables():
@@ -68,10 +66,8 @@ def test_reproduce_small(tmp_path):
         [3, 5],
         out_dir=tmp_path,
         fitness="centre",
-        ga={"population": 12, "elites": 2, "partners": 3},
-        generations=2,
-        steps=60,
-        test_trials=2,
+        ga=TINY_GA,
+        **TINY_FIELDS,
         callbacks=callbacks,
     )
     assert seen == [("centre", 1, 3), ("centre", 2, 3), ("centre", 1, 5), ("centre", 2, 5)]
@@ -120,20 +116,11 @@ def test_reproduce_small(tmp_path):
     # a finished run is reused as it is: no training, no test, no file rewritten
     history = run_dir / runs.HISTORY
     before = {p.name: p.stat().st_mtime_ns for p in run_dir.iterdir()}
-    again = rp.reproduce(
-        [3, 5], out_dir=tmp_path, fitness="centre", ga=settings_ga(), **TINY_FIELDS
-    )
+    again = rp.reproduce([3, 5], out_dir=tmp_path, fitness="centre", ga=TINY_GA, **TINY_FIELDS)
     assert again.readings["centre"].trained == 0
     assert again.readings["centre"].scores == r.scores
     assert {p.name: p.stat().st_mtime_ns for p in run_dir.iterdir()} == before
     assert history.exists()
-
-
-def settings_ga():
-    return {"population": 12, "elites": 2, "partners": 3}
-
-
-TINY_FIELDS = {"generations": 2, "steps": 60, "test_trials": 2}
 
 
 def _csv_scores(path):
@@ -153,9 +140,7 @@ def _csv_scores(path):
 def both(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "rep"
     args = ["reproduce", "--seeds", "2", "--fitness", "both", "--out", str(out), *TINY]
-    result = CliRunner().invoke(cli, args, catch_exceptions=False)
-    assert result.exit_code == 0, result.output
-    return out, result
+    return out, ok(*args)
 
 
 def test_reproduce_both_readings_through_the_cli(both):
@@ -214,11 +199,36 @@ def test_reproduce_bad_options_exit_2(tmp_path):
         (["--elites", "20", "--population", "12"], "elites"),
         (["--seeds", "0"], "--seeds"),
     ):
-        res = CliRunner().invoke(
-            cli, ["reproduce", "--out", str(tmp_path / "r"), "--quiet", *args],
-            catch_exceptions=False,
+        fails("reproduce", "--out", tmp_path / "r", "--quiet", *args, message=message)
+
+
+def test_first_seed_gives_the_seeds_from_there(tmp_path):
+    out = tmp_path / "rep"
+    res = ok("reproduce", "--seeds", "1", "--first-seed", "2", "--fitness", "centre", "--noise",
+             *TINY, "--out", out)  # fmt: skip
+    assert sorted(p.name for p in (out / "centre").iterdir()) == ["case1-s2", "case2-s2"]
+    assert "| Room 6 |" in res.stdout
+    train = ok("train", "--case", "2", "--seed", "2", "--fitness", "centre", *TINY,
+               "--out", tmp_path / "t")  # fmt: skip
+    assert (out / "centre" / "case2-s2" / runs.TABLE_MD).read_text() == train.stdout
+
+
+def test_reproduce_passes_its_train_options_to_both_cases(tmp_path):
+    given = ["--mutation-rate", "0.05", "--no-noise", "--noise-model", "additive",
+             "--trials", "2", "--crossover", "one-point", "--scheme", "literal",
+             "--select", "best-ever"]  # fmt: skip
+    out = tmp_path / "rep"
+    ok("reproduce", "--seeds", "1", "--fitness", "footprint", *TINY, *given, "--out", out)
+    cases = json.loads((out / "reproduce.json").read_text())["readings"]["footprint"]
+    for case in ("case1", "case2"):
+        assert cases[case]["ga"]["mutation_rate"] == 0.05
+        assert (cases[case]["noise"], cases[case]["noise_model"]) == (False, "additive")
+        assert cases[case]["trials"] == 2 and cases[case]["select"] == "best-ever"
+        assert (cases[case]["ga"]["crossover"], cases[case]["ga"]["scheme"]) == (
+            "one-point", "literal",
         )  # fmt: skip
-        assert res.exit_code == 2, res.output
-        assert "Traceback" not in res.output
-        errors = [ln for ln in res.stderr.splitlines() if ln.startswith("Error:")]
-        assert len(errors) == 1 and message in errors[0], res.stderr
+    again = ok("reproduce", "--seeds", "1", "--fitness", "footprint", *TINY, *given, "--threads",
+               "1", "--out", tmp_path / "rep1")  # fmt: skip
+    assert again.stdout == (out / "reproduce.md").read_text()  # threads change nothing
+    train = ok("train", "--case", "1", "--seed", "0", *TINY, *given, "--out", tmp_path / "t")
+    assert (out / "footprint" / "case1-s0" / runs.TABLE_MD).read_text() == train.stdout

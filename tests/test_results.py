@@ -6,22 +6,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 
 import aemrs
 from aemrs import _core
 from aemrs import reproduce as rp
-from aemrs.cli import cli
+from clirun import TINY_GA, fails, invoke, options
 
 ROOT = Path(__file__).resolve().parents[1]
-SETTINGS = [
-    "--seeds", "2", "--population", "12", "--elites", "2", "--partners", "3",
-    "--generations", "1", "--steps", "40", "--test-trials", "1",
-]  # fmt: skip
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+SETTINGS = ["--seeds", "2", *options(**TINY_GA, generations=1, steps=40, test_trials=1)]
 
 
 @pytest.fixture(scope="module")
@@ -73,11 +65,6 @@ def test_results_are_computed_from_the_csv(made, tmp_path):
 
 
 def test_results_errors(made, tmp_path):
-    def fails(*args, message):
-        res = invoke(*args)
-        assert res.exit_code == 2 and "Traceback" not in res.output, res.output
-        assert message in res.stderr, res.stderr
-
     fails("results", tmp_path, "--doc", tmp_path / "r.md", message="no reproduce.json")
     (tmp_path / "reproduce.json").write_bytes((made / "reproduce.json").read_bytes())
     fails("results", tmp_path, "--doc", tmp_path / "r.md", message="no reproduce.csv")
