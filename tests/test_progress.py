@@ -3,32 +3,21 @@
 import io
 
 import pytest
-from click.testing import CliRunner
 
-from aemrs.cli import cli
 from aemrs.config import build_config
 from aemrs.progress import ProgressBar
 from aemrs.train import TrainInterrupted, train
+from clirun import SMALL_GA, ok, options
 
-SMALL = [
-    "--population", "24", "--elites", "2", "--partners", "5", "--steps", "80",
-    "--test-rooms", "1", "--test-trials", "2",
-]  # fmt: skip
+SMALL = options(**SMALL_GA, steps=80, test_rooms="1", test_trials=2)
 
 
 def tiny(**kw):
-    return build_config(
-        ga={"population": 24, "elites": 2, "partners": 5}, steps=60, test_rooms="1",
-        test_trials=1, **kw,
-    )  # fmt: skip
+    return build_config(ga=SMALL_GA, steps=60, test_rooms="1", test_trials=1, **kw)
 
 
 def test_train_to_a_non_terminal_writes_a_handful_of_lines(tmp_path):
-    res = CliRunner().invoke(
-        cli, ["train", "--case", "2", "--generations", "5", "--out", str(tmp_path / "r"), *SMALL],
-        catch_exceptions=False,
-    )  # fmt: skip
-    assert res.exit_code == 0, res.output
+    res = ok("train", "--case", "2", "--generations", "5", "--out", tmp_path / "r", *SMALL)
     lines = res.stderr.splitlines()
     assert len(lines) <= 5, lines  # label, stage start, last generation, "Saved in"
     assert "\r" not in res.stderr and "\x1b" not in res.stderr

@@ -13,11 +13,12 @@ import pytest
 from aemrs import runs
 from aemrs.config import build_config
 from aemrs.train import TrainInterrupted, train
+from clirun import SMALL_GA
 from stops import StopAt
 
 ARGS = {
     "schedule": "1:6,2:6",
-    "ga": {"population": 24, "elites": 2, "partners": 5},
+    "ga": SMALL_GA,
     "steps": 100,
     "test_rooms": "1",
     "test_trials": 2,
@@ -51,9 +52,14 @@ def strip(history):
 
 
 def _generations_done(out):
+    """Generations in the child's history.csv so far: 0 before it exists, else its rows.
+
+    history.csv is created whole (atomically) and then appended to; read_history drops a
+    partial last line, so any other error is a real one and fails the test.
+    """
     try:
         return len(runs.read_history(out / runs.HISTORY))
-    except (OSError, KeyError, ValueError):
+    except FileNotFoundError:
         return 0
 
 

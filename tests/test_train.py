@@ -10,9 +10,10 @@ import aemrs
 from aemrs import evaluation, ga, runs, seeding
 from aemrs.config import ConfigError, build_config
 from aemrs.train import TrainInterrupted, train
+from clirun import SMALL_GA
 from seams import fake_simulator
 
-GA = {"population": 24, "elites": 2, "partners": 5}
+GA = SMALL_GA
 
 
 def small(**kw):

@@ -9,7 +9,7 @@ import aemrs
 from aemrs import _core, runs
 from aemrs.config import ConfigError, build_config
 from aemrs.train import TrainInterrupted, room_id, train
-from clirun import invoke
+from clirun import SMALL_GA, invoke
 from stops import StopAt
 
 BASE = {
@@ -96,7 +96,7 @@ def test_the_python_api_checks_before_it_writes(tmp_path):
     build_config(case=2, steps=_core.MAX_STEPS)  # the limit itself is fine
     out = tmp_path / "D"
     config = build_config(
-        case=2, generations=1, ga={"population": 24, "elites": 2, "partners": 5},
+        case=2, generations=1, ga=SMALL_GA,
         steps=50, test_rooms=f"1,{bad_size_room(tmp_path)}", test_trials=1,
     )  # fmt: skip
     with pytest.raises(aemrs.RoomError, match="size"):
@@ -114,7 +114,7 @@ def killed(tmp_path):
     room.write_text(aemrs.Room.bundled(2).to_toml())
     out = tmp_path / "run"
     config = build_config(
-        schedule=f"1:2,{room}:2", ga={"population": 24, "elites": 2, "partners": 5},
+        schedule=f"1:2,{room}:2", ga=SMALL_GA,
         steps=80, test_rooms=f"3,{room}", test_trials=2, seed=7,
     )  # fmt: skip
     with pytest.raises(TrainInterrupted):
