@@ -166,30 +166,6 @@ def test_train_figures_through_the_cli_writes_the_run_figures(tmp_path):
     assert [p.read_bytes() for p in written] == first
 
 
-@pytest.mark.parametrize(
-    ("given", "changed"),
-    [
-        (["--trial", "2", "--steps", "150"], {"index": 2, "steps": 150}),
-        (["--no-noise"], {"noise": False}),
-        (["--noise", "--noise-model", "additive"], {"noise": True, "noise_model": "additive"}),
-        (["--fitness", "centre"], {"fitness": "centre"}),
-    ],
-)
-def test_replay_options_replay_the_episode_rollout_gives(run_dir, tmp_path, given, changed):
-    best = run_dir / "best.json"
-    genome, _ = aemrs.runs.load_genome(best)
-    out = tmp_path / "r.rrd"
-    res = CliRunner().invoke(replay_cmd, [str(best), "--room", "2", "--seed", "9", *given,
-                                          "--rerun", str(out)])  # fmt: skip
-    assert res.exit_code == 0, res.output
-    settings = {"seed": 9, "index": 0, "steps": 400} | changed
-    ep = aemrs.rollout(genome, aemrs.Room.bundled(2), **settings)
-    assert f"{100 * ep.fitness:.1f} % explored ({ep.visited} of {ep.max_zones} zones" in res.output
-    assert out.stat().st_size > 0
-
-
 def test_replay_streams_to_a_running_viewer(run_dir, viewer_url):
-    res = CliRunner().invoke(replay_cmd, [str(run_dir / "best.json"), "--rerun-connect",
-                                          viewer_url])  # fmt: skip
-    assert res.exit_code == 0, res.output
+    res = ok("replay", run_dir / "best.json", "--rerun-connect", viewer_url)
     assert "Room 1, trial 0" in res.output and "% explored" in res.output

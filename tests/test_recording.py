@@ -546,3 +546,30 @@ def test_train_rerun_through_the_cli_records_the_run(tmp_path):
     assert {"/train/stage0/world/best", "/test/room0/world/best", "/test/room1/world/best"} <= (
         entities
     )
+
+
+@pytest.mark.parametrize(
+    ("given", "changed"),
+    [
+        (["--trial", "2", "--steps", "150"], {"index": 2, "steps": 150}),
+        (["--no-noise"], {"noise": False}),
+        (["--noise", "--noise-model", "additive"], {"noise": True, "noise_model": "additive"}),
+        (["--fitness", "centre"], {"fitness": "centre"}),
+    ],
+)
+def test_replay_options_record_the_episode_rollout_gives(trained, tmp_path, given, changed):
+    best = trained[0] / "run" / "best.json"
+    genome, _ = aemrs.runs.load_genome(best)
+    path = tmp_path / "r.rrd"
+    res = ok("replay", best, "--room", "2", "--seed", "9", *given, "--rerun", path)
+    run = {"seed": 9, "index": 0, "steps": 300}  # the run's steps; trial 0; the given seed
+    ep = aemrs.rollout(genome, aemrs.Room.bundled(2), **(run | changed))
+    assert f"{100 * ep.fitness:.1f} % explored ({ep.visited} of {ep.max_zones} zones" in res.output
+    chs = chunks(path)
+    sensors = np.array([v for _, v in values(chs, "/replay/sensors", "Scalars:scalars", "step")])
+    np.testing.assert_array_equal(sensors, ep.sensors)
+    coverage = values(chs, "/replay/coverage", "Scalars:scalars", "step")
+    assert coverage[-1][1] == [ep.visited / ep.max_zones]
+    # ...and the option mattered: the default replay is another episode or reading
+    default = aemrs.rollout(genome, aemrs.Room.bundled(2), **run)
+    assert ep.fitness != default.fitness or ep.sensors.tobytes() != default.sensors.tobytes()
