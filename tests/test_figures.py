@@ -9,9 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-pytest.importorskip("matplotlib")
-
 from click.testing import CliRunner
 from matplotlib.image import imread
 
@@ -21,6 +18,7 @@ from aemrs.commands_viz import figures as figures_cmd
 from aemrs.commands_viz import replay as replay_cmd
 from aemrs.config import GAConfig, Stage, TrainConfig
 from aemrs.train import room_id, train
+from clirun import TINY_GA, ok, options
 
 
 def png_size(path: Path) -> tuple[int, int]:
@@ -122,7 +120,6 @@ def test_figures_command(run_dir, tmp_path):
 
 
 def test_replay_command(run_dir, tmp_path):
-    pytest.importorskip("rerun")
     from rerun.chunk import RrdReader
 
     runner = CliRunner()
@@ -202,3 +199,27 @@ def test_replays_of_two_rooms_with_one_file_name_are_two_recordings(run_dir, tmp
         ids.append(RrdReader(out).recordings()[0].recording_id)
     key = room_id(aemrs.Room.bundled(1))[:12]
     assert ids[0] == f"replay-x.toml-{key}-7-0" and ids[0] != ids[1]
+
+
+def test_train_figures_through_the_cli_writes_the_run_figures(tmp_path):
+    out = tmp_path / "run"
+    res = ok("train", "--case", "2", "--generations", "2",
+             *options(**TINY_GA, steps=200, test_rooms="1,2", test_trials=1),
+             "--quiet", "--out", out, "--figures")  # fmt: skip
+    written = [out / "figures" / "paths.png", out / "figures" / "fitness.png"]
+    assert [ln for ln in res.stderr.splitlines() if ln.startswith("Figure: ")] == [
+        f"Figure: {p}" for p in written
+    ]
+    assert png_size(written[0]) == (800, 430 + 30)  # 1 x 2 panels for 2 test rooms, title
+    assert png_size(written[1]) == (900, 480)
+    for path in written:
+        assert_not_blank(path)
+    # the same figures as `aemrs figures` makes of the run afterwards
+    first = [p.read_bytes() for p in written]
+    assert figures.write_run_figures(out) == written
+    assert [p.read_bytes() for p in written] == first
+
+
+def test_replay_streams_to_a_running_viewer(run_dir, viewer_url):
+    res = ok("replay", run_dir / "best.json", "--rerun-connect", viewer_url)
+    assert "Room 1, trial 0" in res.output and "% explored" in res.output

@@ -13,11 +13,12 @@ import pytest
 from aemrs import runs
 from aemrs.config import build_config
 from aemrs.train import TrainInterrupted, train
+from clirun import SMALL_GA
 from stops import StopAt
 
 ARGS = {
     "schedule": "1:6,2:6",
-    "ga": {"population": 24, "elites": 2, "partners": 5},
+    "ga": SMALL_GA,
     "steps": 100,
     "test_rooms": "1",
     "test_trials": 2,
@@ -51,18 +52,15 @@ def strip(history):
 
 
 def _generations_done(out):
-    """The rows of the run's ``history.csv``; 0 before it exists. Any other error surfaces.
+    """Generations in the child's history.csv so far: 0 before it exists, else its rows.
 
-    ``history.csv`` is written whole (atomically) and then appended; ``read_history`` drops
-    a partial last line, so a run killed at any moment leaves a readable file.
+    history.csv is created whole (atomically) and then appended to; read_history drops a
+    partial last line, so any other error is a real one and fails the test.
     """
-    path = out / runs.HISTORY
     try:
-        return len(runs.read_history(path))
+        return len(runs.read_history(out / runs.HISTORY))
     except FileNotFoundError:
         return 0
-    except (OSError, KeyError, ValueError) as exc:
-        raise AssertionError(f"{path}: unreadable history ({exc!r})") from exc
 
 
 def _start(out, mode, args=ARGS):

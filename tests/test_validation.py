@@ -1,25 +1,21 @@
 """Validate, then act: a refused start writes nothing; resume checks the run's world."""
 
+import hashlib
 import json
 
 import pytest
-from click.testing import CliRunner
 
 import aemrs
 from aemrs import _core, runs
-from aemrs.cli import cli
 from aemrs.config import ConfigError, build_config, bundled_spec
 from aemrs.train import TrainInterrupted, room_id, train
+from clirun import SMALL_GA, invoke
 from stops import StopAt
 
 BASE = {
     "--population": "24", "--elites": "2", "--partners": "5", "--steps": "100",
     "--test-rooms": "1", "--test-trials": "2", "--generations": "2",
 }  # fmt: skip
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
 
 
 def train_args(out, **changes):
@@ -100,7 +96,7 @@ def test_the_python_api_checks_before_it_writes(tmp_path):
     build_config(case=2, steps=_core.MAX_STEPS)  # the limit itself is fine
     out = tmp_path / "D"
     config = build_config(
-        case=2, generations=1, ga={"population": 24, "elites": 2, "partners": 5},
+        case=2, generations=1, ga=SMALL_GA,
         steps=50, test_rooms=f"1,{bad_size_room(tmp_path)}", test_trials=1,
     )  # fmt: skip
     with pytest.raises(aemrs.RoomError, match="size"):
@@ -118,7 +114,7 @@ def killed(tmp_path):
     room.write_text(aemrs.Room.bundled(2).to_toml())
     out = tmp_path / "run"
     config = build_config(
-        schedule=f"1:2,{room}:2", ga={"population": 24, "elites": 2, "partners": 5},
+        schedule=f"1:2,{room}:2", ga=SMALL_GA,
         steps=80, test_rooms=f"3,{room}", test_trials=2, seed=7,
     )  # fmt: skip
     with pytest.raises(TrainInterrupted):
@@ -137,7 +133,11 @@ def test_config_json_records_the_world(killed):
         "train": {bundled_spec(1): room_id(aemrs.Room.bundled(1)), str(room): key},
         "test": {bundled_spec(3): room_id(aemrs.Room.bundled(3)), str(room): key},
     }
-    assert len(key) == 32 and int(key, 16) >= 0
+    # the documented key: the first 32 hex digits of `aemrs rooms show R --toml | sha256sum`
+    for spec, recorded in (*doc["rooms"]["train"].items(), *doc["rooms"]["test"].items()):
+        shown = invoke("rooms", "show", spec, "--toml")
+        assert shown.exit_code == 0, shown.output
+        assert recorded == hashlib.sha256(shown.stdout_bytes).hexdigest()[:32], spec
 
 
 def test_resume_after_editing_a_room_exits_2_naming_it_and_touches_nothing(killed):

@@ -11,6 +11,7 @@ __all__ = [
     "BASELINES",
     "BUNDLED_ROOMS",
     "CONTACT_TOLERANCE",
+    "DEBUG_BUILD",
     "FITNESS_RULES",
     "GENOME_SIZE",
     "MAX_ENVS",
@@ -64,6 +65,9 @@ ROOM_SETS: tuple[str, ...]
 """The bundled room sets, the default first: "structured" and "paper"."""
 DEFAULT_ROOM_SET: str
 """The set a plain room number refers to."""
+DEBUG_BUILD: bool
+"""True when this extension was compiled without optimisation (a debug build, e.g.
+``maturin develop --profile dev``): the simulator then runs about 100 times slower."""
 ROBOT_RADIUS: float
 """Robot disc radius, mm (27.5)."""
 CONTACT_TOLERANCE: float

@@ -878,6 +878,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let sets = core::ROOM_SETS.map(|s| s.name);
     m.add("ROOM_SETS", PyTuple::new(py, sets)?)?;
     m.add("DEFAULT_ROOM_SET", core::DEFAULT_ROOM_SET)?;
+    m.add("DEBUG_BUILD", cfg!(debug_assertions))?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;
