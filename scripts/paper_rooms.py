@@ -7,12 +7,14 @@ simplest, the start in the lower-left corner. Each room is made from a few numbe
 clear of each other, of the walls and of the start corner) and wall segments given by hand.
 
     python scripts/paper_rooms.py write            # rooms/paper/room{1..6}.toml
-    python scripts/paper_rooms.py calibrate --seeds 10 [--train-room FILE]
+    python scripts/paper_rooms.py calibrate --seeds 10 [--first-seed S]
+    python scripts/paper_rooms.py search --rooms 3,4,5 --layouts 20
 
 ``calibrate`` runs the paper's case-2 procedure (the GA, room 1 x 180 generations, one run
-per seed, under the reading and noise model given) and tests each run's individual in the
-six rooms, 10 trials each, beside the paper's case-2 column: the calibration table of
-docs/rooms.md.
+per seed, under the reading and noise model given; the individuals are cached in
+``runs/paper-rooms``) and tests each run's individual in the six rooms, 10 trials each,
+beside the paper's case-2 column: the calibration table of docs/rooms.md. ``search`` scores
+other layout seeds of a room's design against that column (it writes no room).
 """
 
 from __future__ import annotations
@@ -89,7 +91,12 @@ def toml(n: int, d: Design) -> str:
         "",
     ]
     for w in d.walls:
-        lines += ["[[walls]]", f"from = [{w[0]:.1f}, {w[1]:.1f}]", f"to = [{w[2]:.1f}, {w[3]:.1f}]", ""]
+        lines += [
+            "[[walls]]",
+            f"from = [{w[0]:.1f}, {w[1]:.1f}]",
+            f"to = [{w[2]:.1f}, {w[3]:.1f}]",
+            "",
+        ]
     for x, y, r in circles(d):
         lines += ["[[obstacles]]", f"center = [{x:.1f}, {y:.1f}]", f"radius = {r:.1f}", ""]
     return "\n".join(lines).rstrip() + "\n"
@@ -115,21 +122,22 @@ DESIGNS: dict[int, Design] = {
         about="A second type of obstacle: one short free-standing wall, four pillars.",
         circles=4,
         radius=(90.0, 150.0),
-        seed=3,
+        seed=19,
         walls=((1100.0, 1800.0, 1650.0, 1800.0),),
     ),
     4: Design(
-        title="three pillars of three sizes",
-        about="Obstacles of several sizes: three round pillars, small to large.",
-        fixed=((1900.0, 800.0, 200.0), (900.0, 1900.0, 120.0), (1950.0, 2050.0, 70.0)),
-        seed=4,
+        title="one large pillar",
+        about="The fewest obstacles, and the largest: one wide round pillar.",
+        circles=1,
+        radius=(250.0, 350.0),
+        seed=18,
     ),
     5: Design(
-        title="seven small pillars",
-        about="Small obstacles: seven thin pillars.",
-        circles=7,
-        radius=(50.0, 70.0),
-        seed=5,
+        title="four small pillars",
+        about="Small obstacles: four thin pillars.",
+        circles=4,
+        radius=(40.0, 60.0),
+        seed=23,
     ),
     6: Design(
         title="a long wall and pillars",
@@ -151,33 +159,82 @@ def write() -> None:
         print(f"wrote {OUT / f'room{n}.toml'}")
 
 
-def calibrate(seeds: int, fitness: str, noise_model: str, train_room: str | None) -> None:
-    """Case 2 (room 1 x 180) for each seed, tested in the six files of rooms/paper/."""
+def case2_robots(seeds: range, fitness: str, noise_model: str, cache: Path) -> np.ndarray:
+    """The paper's case-2 individual (room 1 x 180, the GA) of each seed, cached in ``cache``."""
     import aemrs
     from aemrs.config import build_config
+
+    room1 = str(OUT / "room1.toml")
+    genomes = []
+    for s in seeds:
+        path = cache / f"{fitness}-{noise_model}-s{s}.npy"
+        key = cache / f"{fitness}-{noise_model}-s{s}.room1.toml"
+        if path.exists() and key.exists() and key.read_text() == (OUT / "room1.toml").read_text():
+            genomes.append(np.load(path))
+            continue
+        cfg = build_config(
+            schedule=f"{room1}:180", seed=s, fitness=fitness, noise_model=noise_model,
+            test_rooms=room1,
+        )  # fmt: skip
+        genome = aemrs.train(cfg).best_genome
+        cache.mkdir(parents=True, exist_ok=True)
+        np.save(path, genome)
+        key.write_text((OUT / "room1.toml").read_text())
+        genomes.append(genome)
+    return np.array(genomes)
+
+
+def scores(genomes: np.ndarray, room: str, seeds: range, fitness: str, noise_model: str) -> list:
+    """Each robot's exploration % in ``room`` (10 test trials, its seed's test streams)."""
     from aemrs.evaluation import test_genome
 
+    return [
+        test_genome(g, [room], trials=10, seed=s, fitness=fitness, noise_model=noise_model)[
+            0
+        ].mean_pct
+        for g, s in zip(genomes, seeds, strict=True)
+    ]
+
+
+def calibrate(seeds: range, fitness: str, noise_model: str, cache: Path) -> None:
+    """Case 2 (room 1 x 180) for each seed, tested in the six files of rooms/paper/."""
+    genomes = case2_robots(seeds, fitness, noise_model, cache)
     files = [str(OUT / f"room{n}.toml") for n in range(1, 7)]
-    table = np.zeros((seeds, 6))
-    for s in range(seeds):
-        cfg = build_config(
-            schedule=f"{train_room or files[0]}:180", seed=s, fitness=fitness,
-            noise_model=noise_model, test_rooms=files[0],
-        )  # fmt: skip
-        result = aemrs.train(cfg)
-        tests = test_genome(
-            result.best_genome, files, trials=10, seed=s, fitness=fitness, noise_model=noise_model
-        )
-        table[s] = [t.mean_pct for t in tests]
-        print(f"seed {s}: " + " ".join(f"{v:5.1f}" for v in table[s]), file=sys.stderr)
+    table = np.array([scores(genomes, f, seeds, fitness, noise_model) for f in files]).T
+    for s, row in zip(seeds, table, strict=True):
+        print(f"seed {s}: " + " ".join(f"{v:5.1f}" for v in row), file=sys.stderr)
+    n = len(seeds)
     mean = table.mean(axis=0)
-    half = 2.262 * table.std(axis=0, ddof=1) / np.sqrt(seeds) if seeds > 1 else 0 * mean
+    from scipy import stats
+
+    half = stats.t.ppf(0.975, n - 1) * table.std(axis=0, ddof=1) / np.sqrt(n)
+    print(f"case 2, seeds {seeds.start}-{seeds.stop - 1}, {fitness}, {noise_model}")
     print("| room | case 2 (ours) | paper case 2 | ours - paper |")
     print("|---|---|---|---|")
-    for n in range(6):
-        print(f"| {n + 1} | {mean[n]:.1f} ± {half[n]:.1f} | {PAPER_CASE2[n]:.0f} | "
-              f"{mean[n] - PAPER_CASE2[n]:+.1f} |")  # fmt: skip
+    for r in range(6):
+        print(f"| {r + 1} | {mean[r]:.1f} ± {half[r]:.1f} | {PAPER_CASE2[r]:.0f} | "
+              f"{mean[r] - PAPER_CASE2[r]:+.1f} |")  # fmt: skip
     print(f"| average | {mean.mean():.1f} | {np.mean(PAPER_CASE2):.1f} | |")
+
+
+def search(rooms: list[int], layouts: int, seeds: range, fitness: str, noise_model: str,
+           cache: Path) -> None:  # fmt: skip
+    """For each room, the case-2 mean of each layout seed of its design (nothing written)."""
+    import dataclasses
+    import tempfile
+
+    genomes = case2_robots(seeds, fitness, noise_model, cache)
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in rooms:
+            out = []
+            for layout in range(layouts):
+                d = dataclasses.replace(DESIGNS[n], seed=layout)
+                path = Path(tmp) / f"room{n}-{layout}.toml"
+                path.write_text(toml(n, d))
+                m = float(np.mean(scores(genomes, str(path), seeds, fitness, noise_model)))
+                out.append((abs(m - PAPER_CASE2[n - 1]), layout, m))
+            for _, layout, m in sorted(out)[:5]:
+                print(f"room {n}: layout seed {layout}: {m:.1f} (paper {PAPER_CASE2[n - 1]})")
 
 
 def main() -> None:
@@ -185,16 +242,26 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     sub.add_parser("write")
-    c = sub.add_parser("calibrate")
-    c.add_argument("--seeds", type=int, default=10)
-    c.add_argument("--fitness", default="centre")
-    c.add_argument("--noise-model", default="additive-all")
-    c.add_argument("--train-room")
+    for name in ("calibrate", "search"):
+        c = sub.add_parser(name)
+        c.add_argument("--seeds", type=int, default=10)
+        c.add_argument("--first-seed", type=int, default=0)
+        c.add_argument("--fitness", default="centre")
+        c.add_argument("--noise-model", default="additive-all")
+        c.add_argument("--cache", type=Path, default=ROOT / "runs" / "paper-rooms")
+        if name == "search":
+            c.add_argument("--rooms", default="3,4,5")
+            c.add_argument("--layouts", type=int, default=20)
     a = p.parse_args()
     if a.cmd == "write":
         write()
+        return
+    seeds = range(a.first_seed, a.first_seed + a.seeds)
+    if a.cmd == "calibrate":
+        calibrate(seeds, a.fitness, a.noise_model, a.cache)
     else:
-        calibrate(a.seeds, a.fitness, a.noise_model, a.train_room)
+        rooms = [int(r) for r in a.rooms.split(",")]
+        search(rooms, a.layouts, seeds, a.fitness, a.noise_model, a.cache)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ import pytest
 
 import aemrs
 from aemrs import runs
-from aemrs.config import build_config, bundled_spec
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, build_config, bundled_spec
 from aemrs.evaluation import format_table, test_genome
 from clirun import SMALL_GA, fails, invoke, ok, options
 from test_cli_coverage import commands, flags
@@ -76,8 +76,8 @@ def test_eval_reproduces_the_table(trained, tmp_path):
 
 
 # the run of `trained`: case 2, seed 4, test rooms 1 and 2, 2 trials, 300 steps, the defaults
-RUN_TEST = {"trials": 2, "seed": 4, "steps": 300, "noise": True, "noise_model": "multiplicative",
-            "fitness": "footprint", "case": 2}  # fmt: skip
+RUN_TEST = {"trials": 2, "seed": 4, "steps": 300, "noise": True,
+            "noise_model": DEFAULT_NOISE_MODEL, "fitness": DEFAULT_FITNESS, "case": 2}  # fmt: skip
 
 
 @pytest.mark.parametrize(
@@ -86,7 +86,8 @@ RUN_TEST = {"trials": 2, "seed": 4, "steps": 300, "noise": True, "noise_model": 
         (["--steps", "60"], {"steps": 60}),
         (["--no-noise"], {"noise": False}),
         (["--noise-model", "additive"], {"noise_model": "additive"}),
-        (["--fitness", "centre"], {"fitness": "centre"}),
+        (["--noise-model", "multiplicative"], {"noise_model": "multiplicative"}),
+        (["--fitness", "footprint"], {"fitness": "footprint"}),
         (["--seed", "5"], {"seed": 5}),
         (["--trials", "3"], {"trials": 3}),
     ],
@@ -95,7 +96,7 @@ def test_an_eval_option_scores_as_the_api_does_with_that_setting(trained, tmp_pa
     out, _ = trained
     genome, _ = runs.load_genome(out / runs.BEST)
     res = ok("eval", out / runs.BEST, *given, "--out", tmp_path)
-    tests = test_genome(genome, ["1", "2"], **(RUN_TEST | changed))
+    tests = test_genome(genome, [bundled_spec(1), bundled_spec(2)], **(RUN_TEST | changed))
     assert res.stdout == format_table(tests, case=2)
     csv_of = runs.TABLE_CSV
     assert (tmp_path / csv_of).read_text() != (out / csv_of).read_text()  # the option mattered
@@ -112,7 +113,7 @@ def test_eval_noise_threads_and_repeated_rooms_keep_the_runs_table(trained):
         ["--threads", "1"],
         ["--threads", "3"],
         ["--rooms", "1", "--rooms", "2"],
-        ["--noise-model", "multiplicative", "--fitness", "footprint", "--steps", "300"],
+        ["--noise-model", DEFAULT_NOISE_MODEL, "--fitness", DEFAULT_FITNESS, "--steps", "300"],
     ]
     for given in same:
         assert ok("eval", out / runs.BEST, *given).stdout == table, given
@@ -272,3 +273,20 @@ def test_eval_with_no_options_reproduces_the_runs_table(trained, tmp_path):
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     fails("eval", out / runs.BEST, "--out", out, message="never overwrites")
     assert before == {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+
+
+def test_train_and_sweep_set_run_the_case_in_that_room_set(tmp_path):
+    small = options(**SMALL_GA, steps=60, test_trials=1)
+    ok("train", "--case", "2", "--set", "paper", "--generations", "1", *small, "--quiet",
+       "--out", tmp_path / "t")  # fmt: skip
+    cfg = json.loads((tmp_path / "t" / runs.CONFIG).read_text())["config"]
+    assert cfg["schedule"] == [{"room": "paper:1", "generations": 1}] and cfg["case"] == 2
+    assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
+    table = (tmp_path / "t" / runs.TABLE_MD).read_text()
+    assert "| Room 6 (paper) |" in table and "| 29.0 |" in table  # the paper's room-6 value
+    # a sweep with --set makes the same run
+    ok("sweep", "--case", "2", "--set", "paper", "--seeds", "1", "--generations", "1", *small,
+       "--quiet", "--out", tmp_path / "s")  # fmt: skip
+    (run,) = [p.parent for p in (tmp_path / "s").rglob(runs.BEST)]
+    assert json.loads((run / runs.CONFIG).read_text())["config"] == cfg
+    fails("train", "--set", "nope", message="--set")

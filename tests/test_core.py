@@ -67,7 +67,7 @@ def test_room_errors_name_file_and_field(tmp_path: Path):
         aemrs.Room.load(bad)
     with pytest.raises(aemrs.RoomError, match="cannot read the file"):
         aemrs.Room.load(tmp_path / "nope.toml")
-    with pytest.raises(aemrs.RoomError, match="rooms are numbered 1 to 6, got 7"):
+    with pytest.raises(aemrs.RoomError, match="are numbered 1 to 6, got 7"):
         aemrs.Room.bundled(7)
     # regression: a negative number became room 0 and the error said bundled:0
     with pytest.raises(aemrs.RoomError, match=r"structured:-1: .* got -1"):

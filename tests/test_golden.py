@@ -24,7 +24,7 @@ GOLDEN = {
     1: {
         "generations": 180,
         "history": "48c3288629849761ae6973df645dd0b6dd32d5e5f5aa9d273ca14d4ea5bb5f5e",
-        "table_csv": "61e4c0d98208e0dd85b5f9f8f59e318701c1330f15a69eb198b7f5684be1174d",
+        "table_csv": "8401d4ece3be3a6231778727cb79feebc56abdf0fda2cc776b4b7ea59d795ff1",
         "genome": "de2b3028dfac48100cfd1466eb8617c6771b2463cee2d7bb06b565d8c2699675",
         "fitness": 0.4558216350123865,
         "table": {
@@ -36,7 +36,7 @@ GOLDEN = {
     2: {
         "generations": 180,
         "history": "85ea8426c0217e427383e8b050120876eec0d8994636eb630ffa8ce449dfabf4",
-        "table_csv": "96716ab58c23d8b572da2fe6f8300c3784f58f7b02d3a06012da2eea791f8078",
+        "table_csv": "9375287d85672585b665de963555a81f324fa52303bd8b13b7d3bfc75982a027",
         "genome": "b0b432da490be40179c0dd499d03cd0d9b9ad63d6acf95a12e5483073ad85787",
         "fitness": 0.5482420278004906,
         "table": {

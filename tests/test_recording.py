@@ -17,6 +17,7 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 import aemrs
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 from aemrs.callbacks import GenerationRecord
 from aemrs.config import GAConfig, Stage, TrainConfig
 from aemrs.recording import RerunRecorder, record_replay
@@ -591,7 +592,7 @@ def test_train_rerun_through_the_cli_records_the_run(tmp_path):
         (["--trial", "2", "--steps", "150"], {"index": 2, "steps": 150}),
         (["--no-noise"], {"noise": False}),
         (["--noise", "--noise-model", "additive"], {"noise": True, "noise_model": "additive"}),
-        (["--fitness", "centre"], {"fitness": "centre"}),
+        (["--fitness", "footprint"], {"fitness": "footprint"}),
     ],
 )
 def test_replay_options_record_the_episode_rollout_gives(trained, tmp_path, given, changed):
@@ -599,7 +600,9 @@ def test_replay_options_record_the_episode_rollout_gives(trained, tmp_path, give
     genome, _ = aemrs.runs.load_genome(best)
     path = tmp_path / "r.rrd"
     res = ok("replay", best, "--room", "2", "--seed", "9", *given, "--rerun", path)
-    run = {"seed": 9, "index": 0, "steps": 300}  # the run's steps; trial 0; the given seed
+    # the run's steps and settings; trial 0; the given seed
+    run = {"seed": 9, "index": 0, "steps": 300, "fitness": DEFAULT_FITNESS,
+           "noise_model": DEFAULT_NOISE_MODEL}  # fmt: skip
     ep = aemrs.rollout(genome, aemrs.Room.bundled(2), **(run | changed))
     assert f"{100 * ep.fitness:.1f} % explored ({ep.visited} of {ep.max_zones} zones" in res.output
     chs = chunks(path)

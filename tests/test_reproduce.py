@@ -242,5 +242,6 @@ def test_reproduce_passes_its_train_options_to_both_cases(tmp_path):
     again = ok("reproduce", "--seeds", "1", "--fitness", "footprint", *TINY, *given, "--threads",
                "1", "--out", tmp_path / "rep1")  # fmt: skip
     assert again.stdout == (out / "reproduce.md").read_text()  # threads change nothing
-    train = ok("train", "--case", "1", "--seed", "0", *TINY, *given, "--out", tmp_path / "t")
+    train = ok("train", "--case", "1", "--seed", "0", "--fitness", "footprint", *TINY, *given,
+               "--out", tmp_path / "t")  # fmt: skip
     assert (out / "footprint" / "case1-s0" / runs.TABLE_MD).read_text() == train.stdout

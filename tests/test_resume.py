@@ -57,10 +57,13 @@ def _generations_done(out):
     history.csv is created whole (atomically) and then appended to; read_history drops a
     partial last line, so any other error is a real one and fails the test.
     """
+    path = out / runs.HISTORY
     try:
-        return len(runs.read_history(out / runs.HISTORY))
+        return len(runs.read_history(path))
     except FileNotFoundError:
         return 0
+    except (OSError, KeyError, ValueError) as exc:
+        raise AssertionError(f"{path}: unreadable history ({exc!r})") from exc
 
 
 def _start(out, mode, args=ARGS):

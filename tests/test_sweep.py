@@ -548,7 +548,9 @@ def test_a_malformed_table_csv_is_reported_as_malformed_not_as_unfinished(tmp_pa
     with pytest.raises(sweep.ConfigError, match=r"table\.csv: malformed.*mean_pct"):
         sweep.sweep(spec, out_dir=out, figure=False)  # refused, not resumed over
     assert snapshot(out) == before
-    table.write_text(good.replace("Room 2,2,", "Room 3,3,", 1))  # not the config's room
+    room2, room3 = f"Room 2,{bundled_spec(2)},", f"Room 3,{bundled_spec(3)},"
+    assert room2 in good
+    table.write_text(good.replace(room2, room3, 1))  # not the config's room
     with pytest.raises(sweep.ConfigError, match=r"table\.csv: .*rooms .*expected"):
         sweep.summarise(result.runs, out)
 

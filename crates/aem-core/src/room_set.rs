@@ -76,7 +76,8 @@ impl RoomSet {
                     &format!("{}:{n}", self.name),
                     "",
                     format!(
-                        "the {} set's rooms are numbered 1 to {BUNDLED_ROOMS}, got {n}",
+                        "the bundled rooms of the {} set are numbered 1 to {BUNDLED_ROOMS}, \
+                         got {n}",
                         self.name
                     ),
                 )
