@@ -17,9 +17,8 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 import aemrs
-from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 from aemrs.callbacks import GenerationRecord
-from aemrs.config import GAConfig, Stage, TrainConfig
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, GAConfig, Stage, TrainConfig
 from aemrs.recording import RerunRecorder, record_replay
 from aemrs.runs import read_history
 from aemrs.train import train
