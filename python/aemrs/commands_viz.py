@@ -195,7 +195,14 @@ def replay(
     default=None,
     help="Also draw the bundled rooms into this PNG.",
 )
-def figures(run_dir: Path | None, gallery: Path | None) -> None:
+@click.option(
+    "--set",
+    "room_set",
+    type=click.Choice(_core.ROOM_SETS),
+    default=None,
+    help="The bundled set --gallery draws [the default set].",
+)
+def figures(run_dir: Path | None, gallery: Path | None, room_set: str | None) -> None:
     """Write PNG figures of a finished run into RUN_DIR/figures.
 
     paths.png: the chosen individual's test trial 0 in each test room (zones shaded, walls
@@ -211,6 +218,6 @@ def figures(run_dir: Path | None, gallery: Path | None) -> None:
         if run_dir is not None:
             written += fig.write_run_figures(run_dir)
         if gallery is not None:
-            written.append(fig.rooms_gallery(gallery))
+            written.append(fig.rooms_gallery(gallery, room_set=room_set))
     for path in written:
         click.echo(f"wrote {path}")

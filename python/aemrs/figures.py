@@ -402,12 +402,18 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
     return _save(fig, Path(path))
 
 
-def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = None) -> Path:
-    """Draw rooms side by side (default: the six bundled rooms), unreachable zones shaded.
+def rooms_gallery(
+    path: str | Path,
+    rooms: Sequence[tuple[str, Room]] | None = None,
+    *,
+    room_set: str | None = None,
+) -> Path:
+    """Draw rooms side by side (default: a bundled set's six), unreachable zones shaded.
 
     Args:
         path: Output PNG.
-        rooms: ``(label, room)`` pairs; ``None`` for every bundled room.
+        rooms: ``(label, room)`` pairs; ``None`` for every room of ``room_set``.
+        room_set: the bundled set drawn when ``rooms`` is ``None`` (default: the default set).
 
     Returns:
         The PNG's path.
@@ -416,12 +422,15 @@ def rooms_gallery(path: str | Path, rooms: Sequence[tuple[str, Room]] | None = N
     if rooms is None:
         from aemrs.config import default_test_rooms, load_room, room_label
 
-        rooms = [(room_label(spec), load_room(spec)) for spec in default_test_rooms()]
+        rooms = [(room_label(spec), load_room(spec)) for spec in default_test_rooms(room_set)]
     rows, cols = _grid(len(rooms))
     fig = _new_figure(4.0 * cols, 4.3 * rows)
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
     for ax, (label, room) in zip(axes, rooms, strict=False):
-        name = room.name if room.name.startswith(label) else f"{label}: {room.name}"
+        plain, _, of_set = label.partition(" (")  # "Room 3 (paper)": room 3 of another set
+        name = room.name if room.name.startswith(plain) else f"{label}: {room.name}"
+        if of_set and room.name.startswith(plain):
+            name = f"{room.name} ({of_set}"
         draw_room(ax, room, title=f"{name}\nZ_max = {room.max_zones} reachable zones")
     for ax in axes[len(rooms) :]:
         ax.set_axis_off()
