@@ -290,3 +290,11 @@ def test_train_and_sweep_set_run_the_case_in_that_room_set(tmp_path):
     (run,) = [p.parent for p in (tmp_path / "s").rglob(runs.BEST)]
     assert json.loads((run / runs.CONFIG).read_text())["config"] == cfg
     fails("train", "--set", "nope", message="--set")
+    # reproduce --set: both cases in that set, tested in its six rooms
+    ok("reproduce", "--set", "paper", "--seeds", "1", "--fitness", "centre", "--generations", "1",
+       *small, "--quiet", "--out", tmp_path / "r")  # fmt: skip
+    for case, first in (("case1", "paper:1"), ("case2", "paper:1")):
+        run = json.loads((tmp_path / "r" / "centre" / f"{case}-s0" / runs.CONFIG).read_text())
+        assert run["config"]["schedule"][0]["room"] == first
+        assert run["config"]["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
+    assert "| Room 6 (paper) |" in (tmp_path / "r" / "reproduce.md").read_text()

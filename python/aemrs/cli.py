@@ -492,6 +492,12 @@ def _reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
 @click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
               show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
+@click.option(
+    "--set",
+    "room_set",
+    type=click.Choice(ROOM_SETS),
+    help=f"Bundled room set of both cases and the test rooms [{DEFAULT_ROOM_SET}].",
+)
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @_executor_options
