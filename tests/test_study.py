@@ -53,7 +53,8 @@ def test_study_writes_the_doc_and_the_figure(made):
     doc = paths["doc"].read_text()
     base = re.search(r"here \*\*(\w+)\*\*", doc).group(1)
     assert base in aemrs.FITNESS_RULES
-    for title in ("fitness footprint", "fitness centre", "noise additive", "crossover one-point",
+    for title in ("fitness footprint", "fitness centre", "noise multiplicative", "noise additive",
+                  "crossover one-point",
                   "scheme literal", "trials 3", "select best-ever",
                   "CMA-ES generalist (reference)", "paper (one run per case)"):  # fmt: skip
         assert doc.count(f"| {title}") == 1, title
@@ -101,14 +102,14 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
 def test_rerunning_the_study_trains_nothing(made):
     paths, args, _ = made
     files = sorted(paths["out"].rglob(runs.HISTORY)) + sorted(paths["out"].rglob(runs.BEST))
-    assert len(files) == 2 * (7 * 4 + 2 + 2)  # 7 rows x 4 runs, 2 more confirmation runs, 2 CMA
+    assert len(files) == 2 * (8 * 4 + 2 + 2)  # 8 rows x 4 runs, 2 more confirmation runs, 2 CMA
     before = {p: p.stat().st_mtime_ns for p in files}
     old = paths["doc"].read_text()
     res = invoke(*args)
     assert res.exit_code == 0, res.output
     assert {p: p.stat().st_mtime_ns for p in files} == before
     new = paths["doc"].read_text()
-    assert "it trained 0 of the 30 GA runs and 0 of the 2 CMA-ES runs" in new
+    assert "it trained 0 of the 34 GA runs and 0 of the 2 CMA-ES runs" in new
     strip = re.compile(r"This invocation took .*")  # the wall time and the work done differ
     assert strip.sub("", new) == strip.sub("", old)
 
@@ -221,3 +222,18 @@ def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
     (out / cmaes.SETTINGS).write_text(json.dumps(settings))
     with pytest.raises(aemrs.ConfigError, match=r"cmaes\.json: .*rooms"):
         cmaes.run(config, out_dir=out)
+
+
+def test_the_study_in_another_room_set_trains_and_tests_there(tmp_path):
+    paths = {"out": tmp_path / "runs", "doc": tmp_path / "f.md", "figure": tmp_path / "f.png"}
+    res = invoke("study", *TINY, "--set", "paper", "--confirm-seeds", "2",
+                 *(x for k, p in paths.items() for x in (f"--{k}", p)))  # fmt: skip
+    assert res.exit_code == 0, res.output
+    doc = paths["doc"].read_text()
+    assert "the paper room set" in doc and "--set paper" in doc
+    for config in paths["out"].rglob("config.json"):
+        cfg = json.loads(config.read_text())["config"]
+        assert cfg["schedule"][0]["room"] == "paper:1", config
+        assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
+    for settings in paths["out"].rglob("cmaes.json"):
+        assert json.loads(settings.read_text())["config"]["rooms"][0] == "paper:1"

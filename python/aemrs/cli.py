@@ -683,6 +683,12 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
 @_ga_options
 @click.option("--cma-episodes", type=click.IntRange(min=1),
               help="CMA-ES episodes per seed [population x case 1 generations].")  # fmt: skip
+@click.option(
+    "--set",
+    "room_set",
+    type=click.Choice(ROOM_SETS),
+    help=f"The bundled room set every row trains and tests in [{DEFAULT_ROOM_SET}].",
+)
 @click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
               help="CMA-ES candidates per generation.")  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")

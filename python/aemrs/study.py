@@ -36,6 +36,7 @@ from aemrs.config import (
     ConfigError,
     GAConfig,
     TrainConfig,
+    bundled_ref,
     default_test_rooms,
     paper_average,
     paper_pct,
@@ -95,10 +96,17 @@ READING_ROWS = (
 )
 VARIANT_ROWS = (
     Row(
+        slug="noise-multiplicative",
+        title="noise multiplicative",
+        change="a non-zero sensor reading is multiplied by (1 + u), u ~ U[-0.05, 0.05), and a "
+        "zero reading stays zero (instead of u added to every reading)",
+        fields={"noise_model": "multiplicative"},
+    ),
+    Row(
         slug="noise-additive",
         title="noise additive",
-        change="a sensor reading gets u ~ U[-0.05, 0.05) of full scale added, "
-        "instead of being multiplied by (1 + u)",
+        change="u ~ U[-0.05, 0.05) of full scale is added to the non-zero readings only, a zero "
+        "reading stays zero (instead of u added to every reading)",
         fields={"noise_model": "additive"},
     ),
     Row(
@@ -130,7 +138,7 @@ VARIANT_ROWS = (
 )
 _VARIED_GA = {"crossover", "scheme"}
 _VARIED_FIELDS = {"noise_model", "trials", "select", "fitness"}
-_ALLOWED_FIELDS = {"steps", "test_trials"}
+_ALLOWED_FIELDS = {"steps", "test_trials", "room_set"}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -175,9 +183,11 @@ def _cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[s
     if generations is not None:
         flags.append(f"--generations {generations}")
     for key, value in fields.items():
-        if getattr(defaults, key) != value:
+        if getattr(defaults, key, None) != value:
             if key == "noise":
                 flags.append("--noise" if value else "--no-noise")
+            elif key == "room_set":
+                flags.append(f"--set {value}")
             else:
                 flags.append(f"--{key.replace('_', '-')} {value}")
     return " ".join(flags)
@@ -210,7 +220,9 @@ def _check(
         raise ConfigError(f"study: {varied[0]!r} is what the rows vary; it cannot be set")
     other = sorted(set(fields) - _ALLOWED_FIELDS)
     if other:
-        raise ConfigError(f"study: {other[0]!r} cannot be set (only steps and test trials)")
+        raise ConfigError(
+            f"study: {other[0]!r} cannot be set (only steps, test trials and the room set)"
+        )
 
 
 def study(
@@ -330,6 +342,7 @@ def study(
             noise=template.noise,
             noise_model=template.noise_model,
             fitness=base,
+            rooms=template.test_rooms,
             test_rooms=template.test_rooms,
             test_trials=template.test_trials,
         )
@@ -666,8 +679,12 @@ def _settings(template: TrainConfig) -> str:
     g = template.ga
     per_room = template.schedule[0].generations
     default = _template()
-    paper = template.replace(fitness=default.fitness) == default
+    same_rooms = {"schedule": default.schedule, "test_rooms": default.test_rooms}
+    paper = template.replace(fitness=default.fitness, **same_rooms) == default
+    ref = bundled_ref(template.schedule[0].room)
+    room_set = f"the {ref[0]} room set, " if ref else ""
     text = (
+        f"{room_set}"
         f"population {g.population}, {g.elites} elites x {g.partners} partners, mutation rate "
         f"{g.mutation_rate:g}, {g.crossover} crossover, the {g.scheme} scheme, "
         f"{template.trials} trial{'s' if template.trials > 1 else ''} per individual, "
