@@ -28,7 +28,7 @@ lint: ## formatters, linters, the stub check (mypy.stubtest) and mypy, as CI run
 	$(PY) -m mypy.stubtest aemrs._core
 	$(PY) -m mypy
 
-package-smoke: ## cargo package aem-core; build the sdist and the abi3 wheel, pip install each in a fresh venv and run aemrs
+package-smoke: ## cargo package aem-core; build the sdist and the abi3 manylinux2014 wheel (zig), pip install each in a fresh venv and run aemrs
 	PY=$(PY) scripts/package-smoke.sh
 
 bench: install ## criterion bench of evaluate and the Python bench scripts

@@ -2,8 +2,10 @@
 # Packaging smoke test, as a user installs aemrs (`make package-smoke`; CI runs it).
 #
 #  1. `cargo package -p aem-core` (with its verify build): the crate carries the rooms it embeds.
-#  2. `maturin sdist` and `maturin build --release` into a temp dir: the sdist holds the six
-#     room files (identical to rooms/*.toml) and the wheel is the one abi3 wheel (cp311-abi3).
+#  2. `maturin sdist` and `maturin build --release --compatibility manylinux2014 --zig` (zig
+#     from PyPI's ziglang links against glibc 2.17) into a temp dir: the sdist holds the six
+#     room files (identical to rooms/*.toml) and LICENSE; the wheel is the one abi3 wheel
+#     (cp311-abi3), tagged manylinux2014 (installable on glibc >= 2.17), with LICENSE.
 #  3. Two fresh virtualenvs: `pip install` the wheel in one, the sdist (built from source) in
 #     the other; in each `aemrs --version`, `aemrs rooms list`, a 2-generation `aemrs train`
 #     with a rerun recording (non-empty .rrd); in the wheel's venv (no matplotlib) `--figures`
@@ -55,12 +57,15 @@ done
 run "$WORK/cargo-package.log" cargo package -p aem-core --allow-dirty
 tail -n 3 "$WORK/cargo-package.log"
 
-step "maturin (build tool venv)"
+step "maturin, ziglang (build tool venv)"
 "$PY" -m venv "$WORK/tools"
-# The same maturin range as pyproject's build-system, which pip uses for the sdist.
-run "$WORK/tools.log" "$WORK/tools/bin/pip" install 'maturin>=1.8,<2'
+# The same maturin range as pyproject's build-system, which pip uses for the sdist; zig
+# (ziglang) links the wheel against an old glibc for the manylinux2014 tag.
+run "$WORK/tools.log" "$WORK/tools/bin/pip" install 'maturin>=1.8,<2' ziglang
 MATURIN=$WORK/tools/bin/maturin
+export PATH=$WORK/tools/bin:$PATH # maturin --zig runs `python -m ziglang` from the tools venv
 "$MATURIN" --version
+echo "zig $("$WORK/tools/bin/python" -m ziglang version)"
 
 step "maturin sdist"
 run "$WORK/sdist.log" "$MATURIN" sdist --out "$WORK/dist"
@@ -75,15 +80,28 @@ for n in 1 2 3 4 5 6; do
     [[ -f $f && ! -L $f ]] || fail "sdist lacks crates/aem-core/rooms/room$n.toml as a file"
     cmp -s "$f" "rooms/room$n.toml" || fail "sdist's room$n.toml differs from rooms/room$n.toml"
 done
-echo "$(basename "$SDIST"): $(tar -tzf "$SDIST" | wc -l) files, the six rooms included"
+cmp -s "$WORK/unpacked/$BASE/LICENSE" LICENSE || fail "sdist lacks LICENSE (or it differs)"
+echo "$(basename "$SDIST"): $(tar -tzf "$SDIST" | wc -l) files, the six rooms and LICENSE included"
 
-step "maturin build --release"
-run "$WORK/wheel.log" "$MATURIN" build --release --out "$WORK/wheels"
+step "maturin build --release --compatibility manylinux2014 --zig"
+run "$WORK/wheel.log" "$MATURIN" build --release --compatibility manylinux2014 --zig \
+    --out "$WORK/wheels"
 WHEELS=("$WORK"/wheels/*.whl)
 [[ ${#WHEELS[@]} == 1 && -f ${WHEELS[0]} ]] || fail "expected one wheel, got: ${WHEELS[*]}"
 WHEEL=${WHEELS[0]}
 [[ $(basename "$WHEEL") == aemrs-*-cp311-abi3-*.whl ]] || fail "not a cp311-abi3 wheel: $WHEEL"
-echo "$(basename "$WHEEL")"
+# the platform tags: manylinux2014_<arch> and its alias manylinux_2_17_<arch> (glibc 2.17 on)
+PLATFORMS=$(basename "$WHEEL" .whl)
+PLATFORMS=${PLATFORMS##*-}
+[[ .$PLATFORMS. =~ \.manylinux2014_[a-z0-9_]+\. && .$PLATFORMS. =~ \.manylinux_2_17_[a-z0-9_]+\. ]] ||
+    fail "not a manylinux2014 wheel: $(basename "$WHEEL")"
+"$PY" - "$WHEEL" <<'PYEOF' || fail "the wheel lacks LICENSE (or it differs)"
+import sys, zipfile
+names = zipfile.ZipFile(sys.argv[1]).namelist()
+found = [n for n in names if n.split("/")[0].endswith(".dist-info") and n.endswith("/LICENSE")]
+sys.exit(not found or zipfile.ZipFile(sys.argv[1]).read(found[0]) != open("LICENSE", "rb").read())
+PYEOF
+echo "$(basename "$WHEEL"), LICENSE included"
 
 # smoke KIND ARTIFACT: a fresh venv, `pip install ARTIFACT`, then the user's commands.
 smoke() {
