@@ -123,9 +123,10 @@ def test_ci_runs_the_packaging_smoke_test():
     # CI's commands (comments left out) run `make package-smoke`, which runs the script
     words = shlex.split((ROOT / ".ci" / "run").read_text(), comments=True)
     assert ("make", "package-smoke") in set(itertools.pairwise(words))
-    dry = subprocess.run(["make", "-n", "package-smoke"], cwd=ROOT, capture_output=True,
-                         text=True, check=True)  # fmt: skip
-    assert dry.stdout.split()[-1] == "scripts/package-smoke.sh", dry.stdout
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}  # not nested
+    dry = subprocess.run(["make", "-n", "--no-print-directory", "package-smoke"], cwd=ROOT,
+                         env=env, capture_output=True, text=True, check=True)  # fmt: skip
+    assert [ln.split()[-1] for ln in dry.stdout.splitlines()] == ["scripts/package-smoke.sh"]
     script = ROOT / "scripts" / "package-smoke.sh"
     assert os.access(script, os.X_OK)
     subprocess.run(["bash", "-n", str(script)], check=True)  # it parses
