@@ -248,6 +248,13 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         if recorder is not None:
             recorder.close()
     _print_tests(result.tests, case=result.config.case)
+    cfg = result.config
+    noise = f"{cfg.noise_model} sensor noise" if cfg.noise else "no sensor noise"
+    click.echo(
+        f"Fitness reading {cfg.fitness}, {noise}. Why these numbers differ from the paper's "
+        "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
+        err=True,
+    )
     click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
     if o["figures"]:
         from aemrs.figures import write_run_figures
