@@ -80,7 +80,7 @@ CEILING_FIELDS = (
 """``ceiling.csv``'s columns: ``kind`` is specialist, generalist, paper-case1, paper-case2,
 best-baseline or boustrophedon; ``values`` the per-seed scores (``;``-separated)."""
 GENERALIST = "generalist"
-DEFAULT_BUDGETS = (18_000, 72_000, 288_000)
+DEFAULT_BUDGETS: tuple[int, ...] = (18_000, 72_000, 288_000)
 """The budgets of ``aemrs ceiling --growth`` unless told otherwise."""
 FORWARD_MM = 55.0
 """How far one forward action moves the robot (mm; ``aemrs.Episode.actions``)."""
@@ -407,11 +407,12 @@ def format_matrix(result: Ceiling) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _settings_text(config: cmaes.CmaConfig, seeds: int) -> str:
+def _settings_text(config: cmaes.CmaConfig, seeds: int, budget: str = "") -> str:
     noise = f"noise {config.noise_model}" if config.noise else "no noise"
+    budget = budget or f"a budget of {config.episodes} episodes per run"
     return (
         f"CMA-ES (population {config.popsize}, sigma0 {config.sigma0}, start uniform in "
-        f"±{config.init_range:g}), a budget of {config.episodes} episodes per run, seeds "
+        f"±{config.init_range:g}), {budget}, seeds "
         f"0..{seeds - 1}; fitness reading {config.fitness}, {noise}, {config.steps} steps, "
         f"{config.test_trials} test trials per room and seed"
     )
@@ -558,6 +559,7 @@ def growth(
         seconds=time.perf_counter() - t0, table=table, out_dir=out,
     )  # fmt: skip
     if out is not None:
+        settings = _settings_text(configs[budgets[0]], len(seed_list), "each budget below")
         name = f"growth-{_room_dir(spec)}"
         out.mkdir(parents=True, exist_ok=True)
         doc = [
@@ -566,7 +568,7 @@ def growth(
             "Each budget is a lower bound on the class's ceiling in the room; the rise from one "
             "budget to the next says how far from the ceiling the smaller budget stopped.",
             "",
-            f"Settings: {_settings_text(configs[budgets[0]], len(seed_list))}.",
+            f"Settings: {settings}.",
             "",
             table,
             f"{counter.total} runs ({counter.trained} optimised now), {result.seconds:.0f} s; "

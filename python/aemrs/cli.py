@@ -717,6 +717,105 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     click.echo(f"Wrote {o['doc']} and {o['figure']} (runs in {o['out']})", err=True)
 
 
+# --------------------------------------------------------------------------- ceiling
+
+
+@cli.command("ceiling")
+@click.option("--rooms", help=f"Rooms, e.g. structured:1,structured:4,my.toml [every room of "
+              f"--set] ({_ROOMS}).")  # fmt: skip
+@click.option("--set", "room_set", type=click.Choice(ROOM_SETS), default=DEFAULT_ROOM_SET,
+              show_default=True, help="Set of the default rooms and plain numbers.")  # fmt: skip
+@click.option("--episodes", type=click.IntRange(min=1), default=72_000, show_default=True,
+              help="CMA-ES episode budget of each run.")  # fmt: skip
+@click.option("--seeds", type=click.IntRange(min=1), default=3, show_default=True,
+              help="Runs per row, seeds 0..N-1.")  # fmt: skip
+@click.option("--generalist", is_flag=True, help="Also optimise one controller on all the rooms.")
+@click.option("--growth", metavar="ROOM",
+              help="Instead: ROOM's specialist at each of --budgets.")  # fmt: skip
+@click.option("--budgets", metavar="E1,E2,...",
+              help="Budgets of --growth [18000,72000,288000].")  # fmt: skip
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
+              show_default=True, help=_FITNESS_HELP)  # fmt: skip
+@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
+              show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
+@click.option("--steps", type=_STEPS, default=1000, show_default=True)
+@click.option("--test-trials", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
+              show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
+@click.option("--quiet", is_flag=True, help="No progress lines.")
+@click.pass_context
+def ceiling_command(ctx: click.Context, **o: Any) -> None:
+    """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
+
+    A lower bound on the class's ceiling (what one optimiser found with that budget), beside
+    the paper's values, the best scripted baseline and an open-loop boustrophedon.
+    """
+    from aemrs.ceiling import DEFAULT_BUDGETS, ceiling, growth
+    from aemrs.config import parse_rooms
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+    if o["growth"] is not None:
+        dropped = [f"--{n}" for n in ("rooms", "episodes", "generalist") if given(n)]
+        if dropped:
+            raise UserError(
+                f"--growth runs one room at each of --budgets; drop {', '.join(dropped)}"
+            )
+    elif o["budgets"] is not None:
+        raise UserError("--budgets: only with --growth ROOM")
+    budgets = DEFAULT_BUDGETS
+    if o["budgets"] is not None:
+        parts = [p.strip() for p in o["budgets"].split(",")]
+        if not all(p.isdigit() and int(p) >= 1 for p in parts):
+            raise UserError(f"--budgets {o['budgets']}: expected episode counts, e.g. 18000,72000")
+        budgets = tuple(int(p) for p in parts)
+    try:
+        import cma  # noqa: F401  (an optional dependency: checked before any run starts)
+    except ImportError as exc:
+        raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    words = ["aemrs ceiling"]
+    for name in ctx.params:
+        if name in ("threads", "quiet") or not given(name):
+            continue
+        value = ctx.params[name]
+        flag = "--" + ("set" if name == "room_set" else name.replace("_", "-"))
+        if isinstance(value, bool):
+            words.append(flag if value else f"--no-{name}")
+        else:
+            words.append(f"{flag} {value}")
+    settings = {
+        k: o[k] for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials")
+    }
+    log = None if o["quiet"] else (lambda line: click.echo(line, err=True))
+    try:
+        if o["growth"] is not None:
+            (room,) = parse_rooms(o["growth"], where="--growth", default_set=o["room_set"])
+            result: Any = growth(
+                room, budgets=budgets, out_dir=o["out"], threads=o["threads"], log=log,
+                command=" ".join(words), **settings,
+            )  # fmt: skip
+        else:
+            if o["rooms"] is not None:
+                specs = parse_rooms(o["rooms"], where="--rooms", default_set=o["room_set"])
+            else:
+                specs = default_test_rooms(o["room_set"])
+            result = ceiling(
+                specs, episodes=o["episodes"], generalist=o["generalist"], out_dir=o["out"],
+                threads=o["threads"], log=log, command=" ".join(words), **settings,
+            )  # fmt: skip
+    except KeyboardInterrupt:
+        _resumable_interrupt(ctx)
+    click.echo(result.table, nl=False)
+    click.echo(
+        f"A lower bound on the ceiling (one optimiser, one budget); {result.trained} run(s) "
+        f"optimised now; saved in {o['out']}",
+        err=True,
+    )
+
+
 # --------------------------------------------------------------------------- results
 
 

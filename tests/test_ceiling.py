@@ -1,0 +1,204 @@
+"""``aemrs ceiling``: the transfer matrix, its reuse, the boustrophedon, the CLI."""
+
+import csv
+
+import numpy as np
+import pytest
+
+import aemrs
+from aemrs import ceiling as ceil
+from aemrs.config import ConfigError, load_room
+from clirun import fails, invoke
+
+pytest.importorskip("cma")
+
+ROOMS = ("structured:1", "structured:4")
+SMALL = {"episodes": 48, "seeds": 2, "steps": 50}
+
+EMPTY = """schema = 1
+name = "empty"
+size = 2750.0
+zones = 50
+
+[start]
+x = 55.0
+y = 55.0
+heading_deg = 0.0
+"""
+
+
+@pytest.fixture(scope="module")
+def matrix(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ceiling")
+    return out, ceil.ceiling(ROOMS, generalist=True, out_dir=out, **SMALL)
+
+
+def test_matrix_rows_columns_and_own_room_cells(matrix):
+    out, result = matrix
+    assert result.labels == ("Room 1", "Room 4")
+    assert [r.label for r in result.rows] == ["Room 1", "Room 4", ceil.GENERALIST]
+    assert [r.trained for r in result.rows] == [("structured:1",), ("structured:4",), ROOMS]
+    for row in result.rows:
+        assert set(row.scores) == set(result.labels)
+        assert all(len(v) == 2 for v in row.scores.values())
+        assert [run.config.seed for run in row.runs] == [0, 1]
+        for i, run in enumerate(row.runs):  # a run's own test is the matrix's cell
+            for label, pct in run.scores.items():
+                assert row.scores[label][i] == pct
+    assert result.trained == 6
+    lines = result.table.splitlines()
+    assert lines[0] == "| trained on | test in Room 1 | test in Room 4 |"
+    assert [ln.split(" | ")[0] for ln in lines[2:]] == [
+        "| Room 1", "| Room 4", "| generalist (all 2)", "| paper, case 1 / case 2",
+        "| best baseline", "| open-loop boustrophedon",
+    ]  # fmt: skip
+    assert lines[2].split(" | ")[1].startswith("**")  # own room in bold
+    assert not lines[2].split(" | ")[2].startswith("**")
+    assert "77 / 71" in lines[5] and "75 / 71" in lines[5]
+    doc = (out / ceil.CEILING_MD).read_text(encoding="utf-8")
+    assert "lower bound" in doc and result.table in doc
+    with (out / ceil.CEILING_CSV).open(encoding="utf-8", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 3 * 2 + 4 * 2
+    spec = [r for r in rows if r["kind"] == "specialist" and r["trained_on"] == "structured:4"]
+    assert [float(r["mean_pct"]) for r in spec] == [
+        pytest.approx(np.mean(result.rows[1].scores[lb])) for lb in result.labels
+    ]
+
+
+def test_a_second_call_reuses_every_run(matrix):
+    out, first = matrix
+    best = sorted(out.glob("*/*/s*/best.json"))
+    assert len(best) == 6
+    mtimes = [p.stat().st_mtime_ns for p in best]
+    again = ceil.ceiling(ROOMS, generalist=True, out_dir=out, **SMALL)
+    assert again.trained == 0
+    assert not any(run.trained for row in again.rows for run in row.runs)
+    assert [p.stat().st_mtime_ns for p in best] == mtimes
+    assert again.table == first.table
+
+
+def test_a_specialist_is_reused_by_a_matrix_of_other_rooms(matrix):
+    out, first = matrix
+    alone = ceil.ceiling(ROOMS[:1], out_dir=out, **SMALL)
+    assert alone.trained == 0
+    assert alone.rows[0].scores["Room 1"] == first.rows[0].scores["Room 1"]
+
+
+def test_an_edited_room_file_is_a_new_run(tmp_path):
+    room = tmp_path / "empty.toml"
+    room.write_text(EMPTY, encoding="utf-8")
+    kw = {"episodes": 24, "seeds": 1, "steps": 30, "out_dir": tmp_path / "out"}
+    assert ceil.ceiling([str(room)], **kw).trained == 1
+    assert ceil.ceiling([str(room)], **kw).trained == 0
+    room.write_text(EMPTY.replace("x = 55.0", "x = 110.0"), encoding="utf-8")
+    assert ceil.ceiling([str(room)], **kw).trained == 1
+    assert len(list((tmp_path / "out").glob("empty-*"))) == 2
+
+
+def test_boustrophedon_lanes_by_hand_and_deterministic():
+    room = load_room("structured:1")  # 2750 mm, start (55, 55) facing east
+    actions = ceil.boustrophedon(room, 1000)
+    assert actions.dtype == np.int8 and actions.shape == (1000,)
+    assert np.array_equal(actions, ceil.boustrophedon(room, 1000))
+    lane = [0] * 48
+    one = [*lane, 1, 1, 1, 0, 1, 1, 1, *lane, 2, 2, 2, 0, 2, 2, 2]  # 48 = (2750 - 27.5 - 55) // 55
+    assert actions[: len(one)].tolist() == one
+    assert actions.tolist() == (one * 10)[:1000]
+
+
+def test_boustrophedon_covers_the_empty_room_as_counted(tmp_path):
+    path = tmp_path / "empty.toml"
+    path.write_text(EMPTY, encoding="utf-8")
+    room = aemrs.Room.load(path)
+    ep = aemrs.rollout_actions(ceil.boustrophedon(room, 1000), room, fitness="centre")
+    # start + 18 lanes x 48 steps + 18 lane changes + the 19th lane's 10 steps, no wall hit
+    assert ep.visited == 1 + 18 * 48 + 18 + 10
+    assert ep.poses[-1].tolist() == [55.0 + 10 * 55.0, 55.0 + 18 * 55.0, 0.0]
+
+
+def test_boustrophedon_cell_is_rollout_actions(matrix):
+    _, result = matrix
+    for spec, label in zip(result.specs, result.labels, strict=True):
+        room = load_room(spec)
+        ep = aemrs.rollout_actions(ceil.boustrophedon(room, 50), room, fitness="centre")
+        assert result.boustrophedon[label] == 100.0 * ep.fitness
+
+
+def test_best_baseline_is_the_best_of_the_baselines(matrix):
+    _, result = matrix
+    from aemrs.evaluation import test_baseline
+
+    for spec, label in zip(result.specs, result.labels, strict=True):
+        means = {
+            name: np.mean(
+                [
+                    test_baseline(name, [spec], trials=10, seed=s, steps=50, fitness="centre",
+                                  noise_model="additive-all")[0].mean_pct
+                    for s in (0, 1)
+                ]
+            )
+            for name in aemrs.BASELINES
+        }  # fmt: skip
+        name, values = result.baseline[label]
+        assert name == max(means, key=lambda n: means[n])
+        assert np.mean(values) == pytest.approx(means[name])
+
+
+def test_bad_settings_fail_before_anything_runs(tmp_path):
+    with pytest.raises(ConfigError, match="cma episodes"):
+        ceil.ceiling(ROOMS, episodes=10, out_dir=tmp_path / "a")
+    with pytest.raises(ConfigError, match="seeds"):
+        ceil.ceiling(ROOMS, seeds=0, out_dir=tmp_path / "a")
+    with pytest.raises(ConfigError, match="cma episodes"):  # the generalist's generation: 48
+        ceil.ceiling(ROOMS, episodes=30, generalist=True, out_dir=tmp_path / "a")
+    for d in ("x", "y"):
+        (tmp_path / d).mkdir()
+        (tmp_path / d / "r.toml").write_text(EMPTY, encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"labelled 'r\.toml'"):
+        ceil.ceiling([str(tmp_path / "x/r.toml"), str(tmp_path / "y/r.toml")], out_dir=None)
+    assert not (tmp_path / "a").exists()
+
+
+def test_growth_reuses_the_matrix_runs(matrix):
+    out, first = matrix
+    g = ceil.growth("structured:1", budgets=(24, 48), seeds=2, steps=50, out_dir=out)
+    assert g.trained == 2  # 48 is the matrix's budget
+    assert g.scores[48] == first.rows[0].scores["Room 1"]
+    assert g.table.splitlines()[2].startswith("| 24 | 1 |")
+    assert g.table.splitlines()[3].startswith("| 48 | 2 |")
+    assert len(list(out.glob("growth-structured-1-*.md"))) == 1
+
+
+def test_cli_prints_the_matrix_and_reuses(matrix):
+    out, first = matrix
+    args = ("ceiling", "--rooms", "1,4", "--set", "structured", "--episodes", 48, "--seeds", 2,
+            "--steps", 50, "--generalist", "--out", out)  # fmt: skip
+    result = invoke(*args)
+    assert result.exit_code == 0, result.output
+    assert result.stdout == first.table
+    assert "0 run(s) optimised now" in result.stderr
+    assert "reused" in result.stderr
+    quiet = invoke(*args, "--quiet")
+    assert quiet.stderr.count("\n") == 1
+    growth = invoke("ceiling", "--growth", "structured:1", "--budgets", "48", "--seeds", 2,
+                    "--steps", 50, "--out", out, "--quiet")  # fmt: skip
+    assert growth.exit_code == 0, growth.output
+    assert "| 48 | 2 |" in growth.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--budgets", "48"), "--budgets: only with --growth"),
+        (("--growth", "1", "--rooms", "2"), "drop --rooms"),
+        (("--growth", "1", "--budgets", "1,x"), "--budgets 1,x: expected episode counts"),
+        (("--rooms", "9"), "--rooms: room 9"),
+        (("--rooms", "1", "--episodes", "5"), "cma episodes"),
+        (("--seeds", "0"), "--seeds"),
+        (("--noise-model", "loud"), "--noise-model"),
+    ],
+)
+def test_cli_bad_options_one_line_exit_2(tmp_path, args, message):
+    fails("ceiling", "--out", tmp_path / "o", *args, message=message)
+    assert not (tmp_path / "o").exists()
