@@ -102,7 +102,26 @@ def test_boustrophedon_lanes_by_hand_and_deterministic():
     assert actions.dtype == np.int8 and actions.shape == (1000,)
     assert np.array_equal(actions, ceil.boustrophedon(room, 1000))
     lane = [0] * 48
-    one = [*lane, 1, 1, 1, 0, 1, 1, 1, *lane, 2, 2, 2, 0, 2, 2, 2]  # 48 = (2750 - 27.5 - 55) // 55
+    one = [
+        *lane,
+        1,
+        1,
+        1,
+        0,
+        0,
+        1,
+        1,
+        1,
+        *lane,
+        2,
+        2,
+        2,
+        0,
+        0,
+        2,
+        2,
+        2,
+    ]  # 48 = (2750 - 27.5 - 55) // 55
     assert actions[: len(one)].tolist() == one
     assert actions.tolist() == (one * 10)[:1000]
 
@@ -111,10 +130,13 @@ def test_boustrophedon_covers_the_empty_room_as_counted(tmp_path):
     path = tmp_path / "empty.toml"
     path.write_text(EMPTY, encoding="utf-8")
     room = aemrs.Room.load(path)
-    ep = aemrs.rollout_actions(ceil.boustrophedon(room, 1000), room, fitness="centre")
-    # start + 18 lanes x 48 steps + 18 lane changes + the 19th lane's 10 steps, no wall hit
-    assert ep.visited == 1 + 18 * 48 + 18 + 10
-    assert ep.poses[-1].tolist() == [55.0 + 10 * 55.0, 55.0 + 18 * 55.0, 0.0]
+    actions = ceil.boustrophedon(room, 1000)
+    ep = aemrs.rollout_actions(actions, room, fitness="centre")
+    # start + 17 lanes x (48 + 2 steps) + the 18th lane's 48 steps, no wall hit
+    assert ep.visited == 1 + 17 * 50 + 48
+    assert ep.poses[-1].tolist() == [55.0, 55.0 + 17 * 110.0, np.pi]
+    # under footprint two zone rows per lane, no overlap (tests/test_core.py's lawn-mower)
+    assert aemrs.rollout_actions(actions, room).fitness == 0.72
 
 
 def test_boustrophedon_cell_is_rollout_actions(matrix):

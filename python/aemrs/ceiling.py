@@ -87,6 +87,8 @@ FORWARD_MM = 55.0
 _FORWARD, _LEFT, _RIGHT = 0, 1, 2
 _QUARTER = 3
 """Turns of 30 degrees in a quarter turn."""
+_LANE_STEPS = 2
+"""Forward steps from one lane to the next (110 mm: two zone rows)."""
 
 
 # --------------------------------------------------------------------------- boustrophedon
@@ -96,15 +98,17 @@ def boustrophedon(room: _core.Room, steps: int = 1000) -> npt.NDArray[np.int8]:
     """An open-loop lawn-mower action list of ``steps`` actions for ``room``.
 
     From the room's start pose (lower-left corner, facing along a wall): forward for a lane
-    of ``L`` steps, a quarter turn (3 x 30 degrees) towards the room, one step forward (the
-    next lane, 55 mm = one zone = the robot's diameter over), a quarter turn the same way,
-    ``L`` steps back, then the same with turns the other way, and so on until ``steps``
-    actions. ``L`` is the whole number of 55 mm steps from the start to the facing wall of
-    the empty square (the robot's radius short of it): 48 in a 2750 mm room started at
-    (55, 55), so one lane and its turn take 55 actions and 1000 actions mow 18 lanes. The
-    list is blind (``rollout_actions`` replays it with no sensing): walls and obstacles
-    inside the room stop forward moves and shift every later lane, which is what the
-    reference shows.
+    of ``L`` steps, a quarter turn (3 x 30 degrees) towards the room, two steps forward (the
+    next lane, 110 mm over: lanes along zone boundaries, so under the ``footprint`` reading
+    the 55 mm body sweeps two zone rows per lane without overlap, and under ``centre`` every
+    forward step enters a new zone), a quarter turn the same way, ``L`` steps back, then the
+    same with turns the other way, and so on until ``steps`` actions. ``L`` is the whole
+    number of 55 mm steps from the start to the facing wall of the empty square (the robot's
+    radius short of it): 48 in a 2750 mm room started at (55, 55), so a lane and its turn take
+    56 actions and 1000 actions mow 17 lanes and most of an 18th (72 % of the empty room
+    under ``footprint``, 89.8 % under ``centre``). The list is blind (``rollout_actions``
+    replays it with no sensing): walls and obstacles inside the room stop forward moves and
+    shift every later lane, which is what the reference shows.
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ConfigError(f"boustrophedon steps: expected an integer >= 1, got {steps!r}")
@@ -126,7 +130,8 @@ def boustrophedon(room: _core.Room, steps: int = 1000) -> npt.NDArray[np.int8]:
     turn = _LEFT if free(x, y, -s, c) >= free(x, y, s, -c) else _RIGHT
     actions: list[int] = []
     while len(actions) < steps:
-        actions += [_FORWARD] * lane + [turn] * _QUARTER + [_FORWARD] + [turn] * _QUARTER
+        actions += [_FORWARD] * lane + [turn] * _QUARTER + [_FORWARD] * _LANE_STEPS
+        actions += [turn] * _QUARTER
         turn = _RIGHT if turn == _LEFT else _LEFT
     return np.array(actions[:steps], dtype=np.int8)
 
@@ -446,9 +451,9 @@ def ceiling_document(result: Ceiling, *, command: str = "") -> str:
         "References: the paper's Table 1 (case 1: trained in rooms 1, 2, 3; case 2: room 1 "
         "only); the best scripted baseline per room (of "
         f"{', '.join(_core.BASELINES)}; its mean ± CI over the seeds, {c.test_trials} trials "
-        "each); an open-loop boustrophedon (`aemrs.ceiling.boustrophedon`: lanes 55 mm apart "
-        "along the start wall, quarter turns of 3 x 30°, blind to walls and obstacles; one "
-        "noise-free episode).",
+        "each); an open-loop boustrophedon (`aemrs.ceiling.boustrophedon`: lanes 110 mm "
+        "apart along the start wall, quarter turns of 3 x 30°, blind to walls and obstacles; "
+        "one noise-free episode).",
         "",
         f"{len(result.rows) * len(result.seeds)} runs ({result.trained} optimised now, the "
         f"others reused), {result.seconds:.0f} s; aemrs {_core.__version__}, model version "

@@ -809,9 +809,10 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
     except KeyboardInterrupt:
         _resumable_interrupt(ctx)
     click.echo(result.table, nl=False)
+    what = "at each budget" if o["growth"] is not None else "(one optimiser, one budget)"
     click.echo(
-        f"A lower bound on the ceiling (one optimiser, one budget); {result.trained} run(s) "
-        f"optimised now; saved in {o['out']}",
+        f"A lower bound on the ceiling {what}; {result.trained} run(s) optimised now; "
+        f"saved in {o['out']}",
         err=True,
     )
 
