@@ -53,7 +53,7 @@ from aemrs.config import (
     paper_pct,
     room_label,
 )
-from aemrs.evaluation import test_baseline, test_genome
+from aemrs.evaluation import Column, TableRow, render_table1, test_baseline, test_genome
 from aemrs.sweep import mean_ci
 
 __all__ = [
@@ -394,22 +394,29 @@ def format_matrix(result: Ceiling) -> str:
 
     A specialist's own room is bold; each cell is the mean ± 95 % CI half-width over seeds.
     """
-    head = ["trained on", *(f"test in {lb}" for lb in result.labels)]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    cells: dict[str, Callable[[str, str], str]] = {}
+    rows: list[TableRow] = []
     for row in result.rows:
-        cells = []
-        for spec, lb in zip(result.specs, result.labels, strict=True):
-            text = _fmt(row.scores[lb])
-            cells.append(f"**{text}**" if row.trained == (spec,) else text)
         name = f"{GENERALIST} (all {len(row.trained)})" if row.is_generalist else row.label
-        lines.append("| " + " | ".join([name, *cells]) + " |")
-    paper = [f"{_paper(1, s)} / {_paper(2, s)}" for s in result.specs]
-    lines.append("| " + " | ".join(["paper, case 1 / case 2", *paper]) + " |")
-    base = [f"{_fmt(result.baseline[lb][1])} ({result.baseline[lb][0]})" for lb in result.labels]
-    lines.append("| " + " | ".join(["best baseline", *base]) + " |")
-    mower = [f"{result.boustrophedon[lb]:.1f}" for lb in result.labels]
-    lines.append("| " + " | ".join(["open-loop boustrophedon", *mower]) + " |")
-    return "\n".join(lines) + "\n"
+
+        def cell(spec: str, lb: str, row: MatrixRow = row) -> str:
+            text = _fmt(row.scores[lb])
+            return f"**{text}**" if row.trained == (spec,) else text
+
+        cells[name] = cell
+        rows.append(TableRow(label=name, specs=row.trained, index=len(rows)))
+    cells["paper, case 1 / case 2"] = lambda spec, lb: f"{_paper(1, spec)} / {_paper(2, spec)}"
+    cells["best baseline"] = lambda spec, lb: (
+        f"{_fmt(result.baseline[lb][1])} ({result.baseline[lb][0]})"
+    )
+    cells["open-loop boustrophedon"] = lambda spec, lb: f"{result.boustrophedon[lb]:.1f}"
+    rows += [TableRow(label=name, specs=result.specs) for name in list(cells)[len(rows) :]]
+
+    def column(spec: str, lb: str) -> Column:
+        return Column(header=f"test in {lb}", cell=lambda r: cells[r.label](spec, lb))
+
+    columns = [column(s, lb) for s, lb in zip(result.specs, result.labels, strict=True)]
+    return render_table1(rows, columns, first="trained on")
 
 
 def _settings_text(config: cmaes.CmaConfig, seeds: int, budget: str = "") -> str:
@@ -551,14 +558,15 @@ def growth(
             for seed in seed_list
         ]
         scores[b] = [run.scores[label] for run in got]
-    lines = [
-        f"| budget (episodes) | generations | {label}, own room (mean ± 95 % CI) | per seed |",
-        "|---|---|---|---|",
-    ]
-    for b in budgets:
-        per = ", ".join(f"{v:.1f}" for v in scores[b])
-        lines.append(f"| {b} | {configs[b].generations} | {_fmt(scores[b])} | {per} |")
-    table = "\n".join(lines) + "\n"
+    columns = [
+        Column(header="generations", cell=lambda r: str(configs[int(r.label)].generations)),
+        Column(header=f"{label}, own room (mean ± 95 % CI)",
+               cell=lambda r: _fmt(scores[int(r.label)])),
+        Column(header="per seed",
+               cell=lambda r: ", ".join(f"{v:.1f}" for v in scores[int(r.label)])),
+    ]  # fmt: skip
+    rows = [TableRow(label=str(b), specs=(spec,), index=i) for i, b in enumerate(budgets)]
+    table = render_table1(rows, columns, first="budget (episodes)")
     result = Growth(
         spec=spec, budgets=budgets, scores=scores, configs=configs, trained=counter.trained,
         seconds=time.perf_counter() - t0, table=table, out_dir=out,

@@ -1,7 +1,7 @@
 """The ``aemrs`` command line (click): train, eval, rooms, reproduce, study, results, etc.
 
-The commands: train, eval, rooms, reproduce, sweep, study, ceiling, results (cli.py) and replay, figures
-(commands_viz.py). Bad input of any kind (options, room files, genome files, run
+The commands: train, eval, rooms, reproduce, sweep, study, ceiling, results (cli.py) and
+replay, figures (commands_viz.py). Bad input of any kind (options, room files, genome files, run
 directories) prints one line ``Error: ...`` and exits with status 2, without a traceback,
 before any file is written. Ctrl-C exits with status 130 in every command and phase; files
 are only ever replaced whole (``aemrs.runs.atomic_write_text``), so nothing is left

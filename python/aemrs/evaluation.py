@@ -241,9 +241,11 @@ def paper_column(case: int) -> Column:
     return Column(header=f"paper case {case}", cell=cell)
 
 
-def render_table1(rows: Sequence[TableRow], columns: Sequence[Column], *, title: str = "") -> str:
-    """The one Markdown renderer of Table 1: a ``room`` column, then ``columns``."""
-    head = ["room", *(c.header for c in columns)]
+def render_table1(
+    rows: Sequence[TableRow], columns: Sequence[Column], *, title: str = "", first: str = "room"
+) -> str:
+    """The one Markdown renderer of Table 1: the room column (header ``first``), ``columns``."""
+    head = [first, *(c.header for c in columns)]
     lines = [f"**{title}**", ""] if title else []
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in rows:
