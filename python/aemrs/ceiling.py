@@ -462,13 +462,24 @@ def ceiling_document(result: Ceiling, *, command: str = "") -> str:
         "apart along the start wall, quarter turns of 3 x 30°, blind to walls and obstacles; "
         "one noise-free episode).",
         "",
-        f"{len(result.rows) * len(result.seeds)} runs ({result.trained} optimised now, the "
-        f"others reused), {result.seconds:.0f} s; aemrs {_core.__version__}, model version "
-        f"{_core.MODEL_VERSION}.",
+        f"Per-seed values: `{CEILING_CSV}`. {len(result.rows) * len(result.seeds)} runs "
+        f"({result.trained} optimised now, the others reused; their histories record "
+        f"{_history_seconds(result):.0f} s of optimisation), this command {result.seconds:.0f} "
+        f"s; aemrs {_core.__version__}, model version {_core.MODEL_VERSION}.",
     ]
     if command:
         lines += ["", f"Command: `{command}`"]
     return "\n".join(lines) + "\n"
+
+
+def _history_seconds(result: Ceiling) -> float:
+    """The optimisation time the runs' ``history.csv`` files record (0 without run folders)."""
+    total = 0.0
+    for row in result.rows:
+        for run in row.runs:
+            if run.out_dir is not None and (run.out_dir / runs.HISTORY).is_file():
+                total += sum(r["seconds"] for r in runs.read_history(run.out_dir / runs.HISTORY))
+    return total
 
 
 def ceiling_csv(result: Ceiling) -> str:
