@@ -1,6 +1,7 @@
 """``aemrs ceiling``: the transfer matrix, its reuse, the boustrophedon, the CLI."""
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -42,9 +43,10 @@ def test_matrix_rows_columns_and_own_room_cells(matrix):
         assert set(row.scores) == set(result.labels)
         assert all(len(v) == 2 for v in row.scores.values())
         assert [run.config.seed for run in row.runs] == [0, 1]
+        label_of = dict(zip(result.specs, result.labels, strict=True))
         for i, run in enumerate(row.runs):  # a run's own test is the matrix's cell
-            for label, pct in run.scores.items():
-                assert row.scores[label][i] == pct
+            for spec, pct in run.scores.items():
+                assert row.scores[label_of[spec]][i] == pct
     assert result.trained == 6
     lines = result.table.splitlines()
     assert lines[0] == "| trained on | test in Room 1 | test in Room 4 |"
@@ -224,3 +226,22 @@ def test_cli_prints_the_matrix_and_reuses(matrix):
 def test_cli_bad_options_one_line_exit_2(tmp_path, args, message):
     fails("ceiling", "--out", tmp_path / "o", *args, message=message)
     assert not (tmp_path / "o").exists()
+
+
+def test_cli_episode_options_reach_the_runs(tmp_path):
+    """--fitness, --noise/--no-noise, --test-trials and --threads: each run's settings."""
+    base = ("ceiling", "--rooms", "1", "--episodes", 24, "--seeds", 1, "--steps", 40, "--quiet")
+    for given, want in (
+        (("--fitness", "footprint", "--no-noise", "--test-trials", 2, "--threads", 1),
+         {"fitness": "footprint", "noise": False, "test_trials": 2}),
+        (("--noise", "--threads", 2), {"noise": True}),
+    ):  # fmt: skip
+        out = tmp_path / str(len(given))
+        res = invoke(*base, *given, "--out", out)
+        assert res.exit_code == 0, res.output
+        (settings,) = out.rglob("cmaes.json")
+        config = json.loads(settings.read_text())["config"]
+        assert {k: config[k] for k in want} == want
+    # threads change nothing: the same matrix with 1 and 2 threads
+    one = invoke(*base, "--threads", 1, "--out", tmp_path / "t1").stdout
+    assert one == invoke(*base, "--threads", 2, "--out", tmp_path / "t2").stdout

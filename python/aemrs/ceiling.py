@@ -568,7 +568,7 @@ def growth(
             counter.run(_config((spec,), seed, episodes=b, **kw), out, threads)
             for seed in seed_list
         ]
-        scores[b] = [run.scores[label] for run in got]
+        scores[b] = [run.scores[spec] for run in got]  # CmaRun.scores: test room spec -> %
     columns = [
         Column(header="generations", cell=lambda r: str(configs[int(r.label)].generations)),
         Column(header=f"{label}, own room (mean ± 95 % CI)",
