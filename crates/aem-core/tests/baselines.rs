@@ -1,0 +1,198 @@
+//! The scripted baselines decision by decision, on hand-made readings: each branch and
+//! each threshold of `baseline.rs` at and beside its edge.
+#![allow(clippy::unwrap_used)]
+
+use aem_core::rng::{Stream, StreamRng};
+use aem_core::{Action, Baseline, Controller, Error};
+
+const F: Action = Action::Forward;
+const L: Action = Action::Left;
+const R: Action = Action::Right;
+
+fn zeros() -> [f64; 8] {
+    [0.0; 8]
+}
+
+/// Readings with `(sensor, value)` set, the others 0.
+fn seeing(set: &[(usize, f64)]) -> [f64; 8] {
+    let mut s = zeros();
+    for &(i, v) in set {
+        s[i] = v;
+    }
+    s
+}
+
+fn rng() -> StreamRng {
+    StreamRng::new(3, 0, Stream::Controller)
+}
+
+#[test]
+fn names_select_the_baselines() {
+    assert!(matches!(Baseline::by_name("random"), Ok(Baseline::Random)));
+    assert!(matches!(
+        Baseline::by_name("bouncer"),
+        Ok(Baseline::Bouncer { pending: 0, .. })
+    ));
+    assert!(matches!(
+        Baseline::by_name("wall-follower"),
+        Ok(Baseline::WallFollower {
+            lost: None,
+            turned: false
+        })
+    ));
+    assert_eq!(
+        Baseline::by_name("roomba").unwrap_err(),
+        Error::Argument(
+            "unknown baseline \"roomba\"; expected one of random, bouncer, wall-follower".into()
+        )
+    );
+}
+
+#[test]
+fn random_draws_each_action_from_its_stream() {
+    let (mut b, mut r, mut copy) = (Baseline::by_name("random").unwrap(), rng(), rng());
+    for _ in 0..50 {
+        let want = Action::ALL[copy.below(4) as usize];
+        assert_eq!(b.act(&zeros(), &mut r), want);
+    }
+}
+
+#[test]
+fn the_bouncer_goes_straight_until_a_front_sensor_sees_then_turns_a_drawn_number_of_times() {
+    let mut b = Baseline::by_name("bouncer").unwrap();
+    let mut r = rng();
+    // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7): straight on,
+    // and no draws are made
+    for s in [zeros(), seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)])] {
+        assert_eq!(b.act(&s, &mut r), F);
+    }
+    let mut copy = r.clone();
+    let turns = 1 + copy.below(6);
+    let turn = if copy.below(2) == 0 { L } else { R };
+    // sensor 3 sees something: `turns` turns in the drawn direction, whatever is seen
+    // meanwhile, then straight on
+    let mut got = vec![b.act(&seeing(&[(3, 0.01)]), &mut r)];
+    for _ in 1..turns {
+        got.push(b.act(&seeing(&[(1, 1.0)]), &mut r));
+    }
+    got.push(b.act(&zeros(), &mut r));
+    let mut want = vec![turn; turns as usize];
+    want.push(F);
+    assert_eq!(got, want);
+    // the draws were exactly those two
+    assert_eq!(r.below(1000), copy.below(1000));
+}
+
+#[test]
+fn the_bouncers_turns_and_directions_follow_the_stream() {
+    // over many encounters every count 1..=6 and both directions occur, as drawn
+    let mut b = Baseline::by_name("bouncer").unwrap();
+    let (mut r, mut copy) = (rng(), rng());
+    let mut counts = [0; 7];
+    for _ in 0..200 {
+        let turns = 1 + copy.below(6);
+        let turn = if copy.below(2) == 0 { L } else { R };
+        for _ in 0..turns {
+            assert_eq!(b.act(&seeing(&[(2, 0.5)]), &mut r), turn);
+        }
+        assert_eq!(b.act(&zeros(), &mut r), F);
+        counts[turns as usize] += 1;
+    }
+    assert_eq!(counts[0], 0);
+    assert!(counts[1..].iter().all(|&c| c > 0), "{counts:?}");
+}
+
+fn follower() -> Baseline {
+    Baseline::by_name("wall-follower").unwrap()
+}
+
+fn acts(b: &mut Baseline, readings: &[[f64; 8]]) -> Vec<Action> {
+    let mut r = rng();
+    readings.iter().map(|s| b.act(s, &mut r)).collect()
+}
+
+#[test]
+fn the_wall_follower_turns_left_when_the_front_is_blocked() {
+    for front in 1..=3 {
+        // the threshold 0.2 itself does not block (and the right side sees nothing)
+        assert_eq!(acts(&mut follower(), &[seeing(&[(front, 0.2)])]), [F]);
+        assert_eq!(acts(&mut follower(), &[seeing(&[(front, 0.21)])]), [L]);
+    }
+    // sensors 0 and 6, 7 are not the front
+    let mut b = follower();
+    assert_eq!(acts(&mut b, &[seeing(&[(0, 1.0), (6, 1.0), (7, 1.0)])]), [F]);
+    assert!(matches!(b, Baseline::WallFollower { lost: None, .. }));
+}
+
+#[test]
+fn the_wall_follower_turns_left_when_the_right_wall_converges() {
+    // sensor 4 above 0.5 and at least sensor 5: converging
+    for (s4, s5, want) in [
+        (0.6, 0.6, L),
+        (0.6, 0.59, L),
+        (0.6, 0.61, F),
+        (0.5, 0.0, F),
+        (0.51, 0.0, L),
+        (0.3, 0.1, F),
+    ] {
+        let mut b = follower();
+        assert_eq!(acts(&mut b, &[seeing(&[(4, s4), (5, s5)])]), [want], "{s4}, {s5}");
+        assert!(matches!(b, Baseline::WallFollower { lost: Some(0), .. }));
+    }
+}
+
+#[test]
+fn the_wall_follower_goes_on_along_a_wall_and_searches_for_it_when_lost() {
+    // the right side (4 or 5) sees the wall: forward; then it is lost: right, forward,
+    // right, ... 12 times, then straight on for good
+    for side in [4, 5] {
+        let mut b = follower();
+        let mut readings = vec![seeing(&[(side, 0.1)])];
+        readings.extend(vec![zeros(); 30]);
+        let got = acts(&mut b, &readings);
+        let mut want = vec![F];
+        for _ in 0..12 {
+            want.extend([R, F]);
+        }
+        want.extend(vec![F; 30 - 24]);
+        assert_eq!(got, want, "side {side}");
+        assert!(matches!(
+            b,
+            Baseline::WallFollower {
+                lost: None,
+                turned: false
+            }
+        ));
+    }
+}
+
+#[test]
+fn the_wall_follower_counts_its_search_turns_and_starts_again_when_the_wall_returns() {
+    let mut b = follower();
+    let wall = seeing(&[(5, 0.3)]);
+    let got = acts(
+        &mut b,
+        &[wall, zeros(), zeros(), zeros(), zeros(), zeros()],
+    );
+    assert_eq!(got, [F, R, F, R, F, R]);
+    assert!(matches!(
+        b,
+        Baseline::WallFollower {
+            lost: Some(3),
+            turned: true
+        }
+    ));
+    // the wall is back: the count starts from 0 again
+    let got = acts(&mut b, &[wall, zeros(), zeros()]);
+    assert_eq!(got, [F, R, F]);
+    assert!(matches!(
+        b,
+        Baseline::WallFollower {
+            lost: Some(1),
+            turned: false
+        }
+    ));
+    // nothing seen from the start: straight on, no search
+    let mut fresh = follower();
+    assert_eq!(acts(&mut fresh, &vec![zeros(); 5]), [F; 5]);
+}
