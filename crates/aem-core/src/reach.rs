@@ -1112,3 +1112,260 @@ fn sub_arc_zones(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Hand-computed geometry of the private pieces (crossings, swept and arc zones), so
+    //! that a changed sign or operator in them shows.
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
+
+    fn v(x: f64, y: f64) -> Vector {
+        Vector::new(x, y)
+    }
+
+    fn sorted(mut t: Vec<f64>) -> Vec<f64> {
+        t.sort_by(f64::total_cmp);
+        t
+    }
+
+    fn close(got: &[f64], want: &[f64]) {
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{got:?} vs {want:?}");
+        }
+    }
+
+    fn line(curve: &Curve, p: Vector, e: Vector) -> Vec<f64> {
+        let mut out = Vec::new();
+        curve.line_crossings(p, e, &mut out);
+        sorted(out)
+    }
+
+    fn circle(curve: &Curve, o: Vector, rho: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        curve.circle_crossings(o, rho, &mut out);
+        sorted(out)
+    }
+
+    /// The segment from (1, 2) along (0.6, 0.8), 10 long.
+    fn seg() -> Curve {
+        Curve::Seg {
+            a: v(1.0, 2.0),
+            d: v(0.6, 0.8),
+            len: 10.0,
+        }
+    }
+
+    #[test]
+    fn a_segment_crosses_a_line_at_its_parameter() {
+        // x = 4: 1 + 0.6 t = 4 at t = 5; y = 10 (from the right): 2 + 0.8 t = 10 at t = 10
+        close(&line(&seg(), v(4.0, -7.0), v(0.0, 1.0)), &[5.0]);
+        close(&line(&seg(), v(9.0, 10.0), v(-1.0, 0.0)), &[10.0]);
+        // and a slanted line: through (1, 6) along (1, 0)·rotated, t = 5 (point (4, 6))
+        let e = v(0.8, -0.6);
+        close(&line(&seg(), v(4.0, 6.0) - e * 3.0, e), &[5.0]);
+        // parallel lines: none
+        assert!(line(&seg(), v(0.0, 0.0), v(0.6, 0.8)).is_empty());
+    }
+
+    #[test]
+    fn an_arc_crosses_a_line_at_the_angles_of_the_chord() {
+        let full = Curve::Arc {
+            c: v(1.0, 1.0),
+            r: 2.0,
+            t0: -PI,
+            t1: PI,
+        };
+        // y = 2: the chord from (1 - √3, 2) to (1 + √3, 2), angles π/6 and 5π/6, whichever
+        // way the line runs and wherever its point is
+        for (p, e) in [(v(0.0, 2.0), v(1.0, 0.0)), (v(7.0, 2.0), v(-1.0, 0.0))] {
+            close(&line(&full, p, e), &[FRAC_PI_6, 5.0 * FRAC_PI_6]);
+        }
+        // x = 2 (vertical): angles ±π/3
+        close(
+            &line(&full, v(2.0, -5.0), v(0.0, 1.0)),
+            &[-PI / 3.0, PI / 3.0],
+        );
+        // tangent y = 3: π/2 twice; y = 3.5 misses
+        close(
+            &line(&full, v(0.0, 3.0), v(1.0, 0.0)),
+            &[FRAC_PI_2, FRAC_PI_2],
+        );
+        assert!(line(&full, v(0.0, 3.5), v(1.0, 0.0)).is_empty());
+        // a half arc keeps the crossing in its range only
+        let half = Curve::Arc {
+            c: v(1.0, 1.0),
+            r: 2.0,
+            t0: -FRAC_PI_2,
+            t1: FRAC_PI_2,
+        };
+        close(&line(&half, v(0.0, 2.0), v(1.0, 0.0)), &[FRAC_PI_6]);
+    }
+
+    #[test]
+    fn a_segment_crosses_a_circle_at_both_ends_of_the_chord() {
+        let s = Curve::Seg {
+            a: v(-2.0, 1.0),
+            d: v(1.0, 0.0),
+            len: 20.0,
+        };
+        // centre (1, 5), radius 5: the line y = 1 is 4 away, half chord 3, foot at t = 3
+        close(&circle(&s, v(1.0, 5.0), 5.0), &[0.0, 6.0]);
+        close(&circle(&s, v(1.0, -3.0), 5.0), &[0.0, 6.0]);
+        close(&circle(&s, v(1.0, 5.0), 4.0), &[3.0, 3.0]);
+        assert!(circle(&s, v(1.0, 5.0), 3.9).is_empty());
+        // along a slanted segment: (1, 2) + t (0.6, 0.8), circle at (1, 2) + 5 (0.6, 0.8)
+        // shifted 4 sideways, radius 5: t = 5 ∓ 3
+        let o = v(1.0, 2.0) + v(0.6, 0.8) * 5.0 + v(-0.8, 0.6) * 4.0;
+        close(&circle(&seg(), o, 5.0), &[2.0, 8.0]);
+    }
+
+    #[test]
+    fn an_arc_crosses_a_circle_at_the_angles_of_the_common_chord() {
+        let arc = |t0: f64, t1: f64| Curve::Arc {
+            c: v(2.0, -1.0),
+            r: 5.0,
+            t0,
+            t1,
+        };
+        let alpha = 0.6f64.acos(); // 3-4-5: the circles meet at (2, -1) + (3, ±4)
+        let c = v(2.0, -1.0);
+        close(
+            &circle(&arc(-PI, PI), c + v(6.0, 0.0), 5.0),
+            &[-alpha, alpha],
+        );
+        // the other circle above: angles π/2 ∓ α
+        close(
+            &circle(&arc(-PI, PI), c + v(0.0, 6.0), 5.0),
+            &[FRAC_PI_2 - alpha, FRAC_PI_2 + alpha],
+        );
+        // in range only
+        close(
+            &circle(&arc(0.0, FRAC_PI_2), c + v(6.0, 0.0), 5.0),
+            &[alpha],
+        );
+        // touching from outside (distance r + rho) and inside (|r - rho|): once each way
+        close(&circle(&arc(-PI, PI), c + v(7.0, 0.0), 2.0), &[0.0, 0.0]);
+        close(&circle(&arc(-PI, PI), c + v(3.0, 0.0), 2.0), &[0.0, 0.0]);
+        // too far, nested, or concentric: none
+        assert!(circle(&arc(-PI, PI), c + v(7.1, 0.0), 2.0).is_empty());
+        assert!(circle(&arc(-PI, PI), c + v(2.9, 0.0), 2.0).is_empty());
+        assert!(circle(&arc(-PI, PI), c, 5.0).is_empty());
+    }
+
+    /// A small deterministic generator for the sampled checks.
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn swept(grid: &ZoneGrid, p0: Vector, p1: Vector, r: f64) -> Vec<usize> {
+        let mut out = Vec::new();
+        grid.for_each_swept(p0, p1, r, |z| out.push(z));
+        out.sort_unstable();
+        out
+    }
+
+    fn marked(grid: &ZoneGrid, p0: Vector, p1: Vector, r: f64) -> Vec<usize> {
+        let mut marks = Marks::new(grid.n);
+        marks.segment(grid, p0, p1, r);
+        let mut map = vec![UNREACHABLE; grid.n * grid.n];
+        marks.fill(&mut map);
+        (0..map.len()).filter(|&z| map[z] == UNVISITED).collect()
+    }
+
+    #[test]
+    fn marks_of_a_swept_disc_are_the_zones_for_each_swept_calls() {
+        // hand-made: along a row, a column, a diagonal, a point, an edge of the room
+        let grid = ZoneGrid::new(550.0, 10);
+        let r = 27.5;
+        for (p0, p1) in [
+            (v(82.5, 82.5), v(412.5, 82.5)),
+            (v(82.5, 82.5), v(82.5, 300.0)),
+            (v(60.0, 70.0), v(480.0, 400.0)),
+            (v(480.0, 60.0), v(70.0, 500.0)),
+            (v(275.0, 275.0), v(275.0, 275.0)),
+            (v(27.5, 27.5), v(522.5, 27.5)),
+            (v(110.0, 110.0), v(164.9, 110.0)),
+        ] {
+            for (a, b) in [(p0, p1), (p1, p0)] {
+                assert_eq!(marked(&grid, a, b, r), swept(&grid, a, b, r), "{a} -> {b}");
+            }
+        }
+        // sampled: steps of up to 3 zones in any direction, radii up to 2 zones
+        let mut rng = Lcg(7);
+        for _ in 0..3000 {
+            let p0 = v(rng.next() * 550.0, rng.next() * 550.0);
+            let (len, angle) = (rng.next() * 165.0, rng.next() * TAU);
+            let p1 = p0 + v(angle.cos(), angle.sin()) * len;
+            let r = 1.0 + rng.next() * 109.0;
+            assert_eq!(
+                marked(&grid, p0, p1, r),
+                swept(&grid, p0, p1, r),
+                "{p0} -> {p1}, {r}"
+            );
+        }
+    }
+
+    /// The zones whose reach (`r − ε`) a sample of points on the arc meets.
+    fn sampled_arc(grid: &ZoneGrid, c: Vector, rc: f64, t0: f64, t1: f64, r: f64) -> Vec<usize> {
+        let mut map = vec![UNREACHABLE; grid.n * grid.n];
+        let k = 4000;
+        for i in 0..=k {
+            let t = t0 + (t1 - t0) * i as f64 / k as f64;
+            let p = c + v(t.cos(), t.sin()) * rc;
+            grid.for_each_swept(p, p, r, |z| map[z] = UNVISITED);
+        }
+        (0..map.len()).filter(|&z| map[z] == UNVISITED).collect()
+    }
+
+    fn arc_marks(grid: &ZoneGrid, c: Vector, rc: f64, t0: f64, t1: f64, r: f64) -> Vec<usize> {
+        let mut map = vec![UNREACHABLE; grid.n * grid.n];
+        arc_zones(grid, c, rc, t0, t1, r, &mut map);
+        (0..map.len()).filter(|&z| map[z] == UNVISITED).collect()
+    }
+
+    #[test]
+    fn arc_zones_are_the_zones_the_swept_arc_reaches() {
+        // between the zones a fine sample of the arc reaches with r and with r + 0.5 mm
+        let grid = ZoneGrid::new(550.0, 10);
+        let mut rng = Lcg(11);
+        for _ in 0..300 {
+            let c = v(100.0 + rng.next() * 350.0, 100.0 + rng.next() * 350.0);
+            let rc = 5.0 + rng.next() * 150.0;
+            let t0 = (rng.next() - 0.5) * TAU;
+            let t1 = t0 + rng.next() * TAU;
+            let r = 5.0 + rng.next() * 40.0;
+            let got = arc_marks(&grid, c, rc, t0, t1, r);
+            let inner = sampled_arc(&grid, c, rc, t0, t1, r);
+            let outer = sampled_arc(&grid, c, rc, t0, t1, r + 0.5);
+            let what = format!("arc at {c}, radius {rc}, [{t0}, {t1}], disc {r}");
+            assert!(
+                inner.iter().all(|z| got.contains(z)),
+                "{what}: misses a zone"
+            );
+            assert!(
+                got.iter().all(|z| outer.contains(z)),
+                "{what}: marks too much"
+            );
+        }
+        // by hand: a quarter arc of radius 110 about the zone corner (275, 275), disc 27.5:
+        // it stays within 110 ± 27.5 of the corner, so the four zones at the corner
+        // (0 to 55 mm away) are not reached, and the zone it passes through is
+        let got = arc_marks(&grid, v(275.0, 275.0), 110.0, 0.0, FRAC_PI_2, 27.5);
+        let zone = |ix: usize, iy: usize| iy * 10 + ix;
+        for z in [zone(4, 4), zone(5, 4), zone(4, 5), zone(5, 5)] {
+            assert!(!got.contains(&z), "{got:?}");
+        }
+        // the arc's middle (275 + 77.8, 275 + 77.8) lies in zone (6, 6)
+        assert!(got.contains(&zone(6, 6)), "{got:?}");
+    }
+}
