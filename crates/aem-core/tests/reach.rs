@@ -278,3 +278,34 @@ proptest! {
         }
     }
 }
+
+/// Counted by hand: scan lines every 2.5 mm; a disc of 27.5 mm fits (contact included) at
+/// x, y from 27.5 to 2722.5, lines 11 to 1089 (1079 per axis). A wall down the middle
+/// (x = 1375) leaves lines 11..=539 left of it and 561..=1089 right of it, the start's
+/// side reachable: its 25 columns of zones.
+#[test]
+fn lattice_counts_of_an_empty_and_a_halved_room_are_the_hand_counted_ones() {
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let r = room.reachability();
+    assert_eq!(r.spacing, 2.5);
+    assert_eq!(
+        (r.free_points, r.reachable_points),
+        (1079 * 1079, 1079 * 1079)
+    );
+    assert_eq!((r.max_zones, r.centre_zones), (2500, 2500));
+    let halved = RoomSpec {
+        walls: vec![[1375.0, 0.0, 1375.0, 2750.0]],
+        ..RoomSpec::default()
+    };
+    let room = Room::new(halved, "halved").unwrap();
+    let r = room.reachability();
+    assert_eq!(r.free_points, 2 * 529 * 1079);
+    assert_eq!(r.reachable_points, 529 * 1079);
+    assert_eq!((r.max_zones, r.centre_zones), (25 * 50, 25 * 50));
+    for iy in 0..50 {
+        for ix in 0..50 {
+            let want = if ix < 25 { UNVISITED } else { UNREACHABLE };
+            assert_eq!(r.base_map[iy * 50 + ix], want, "zone ({ix}, {iy})");
+        }
+    }
+}
