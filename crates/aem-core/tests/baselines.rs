@@ -120,7 +120,10 @@ fn the_wall_follower_turns_left_when_the_front_is_blocked() {
     }
     // sensors 0 and 6, 7 are not the front
     let mut b = follower();
-    assert_eq!(acts(&mut b, &[seeing(&[(0, 1.0), (6, 1.0), (7, 1.0)])]), [F]);
+    assert_eq!(
+        acts(&mut b, &[seeing(&[(0, 1.0), (6, 1.0), (7, 1.0)])]),
+        [F]
+    );
     assert!(matches!(b, Baseline::WallFollower { lost: None, .. }));
 }
 
@@ -136,7 +139,11 @@ fn the_wall_follower_turns_left_when_the_right_wall_converges() {
         (0.3, 0.1, F),
     ] {
         let mut b = follower();
-        assert_eq!(acts(&mut b, &[seeing(&[(4, s4), (5, s5)])]), [want], "{s4}, {s5}");
+        assert_eq!(
+            acts(&mut b, &[seeing(&[(4, s4), (5, s5)])]),
+            [want],
+            "{s4}, {s5}"
+        );
         assert!(matches!(b, Baseline::WallFollower { lost: Some(0), .. }));
     }
 }
@@ -170,10 +177,7 @@ fn the_wall_follower_goes_on_along_a_wall_and_searches_for_it_when_lost() {
 fn the_wall_follower_counts_its_search_turns_and_starts_again_when_the_wall_returns() {
     let mut b = follower();
     let wall = seeing(&[(5, 0.3)]);
-    let got = acts(
-        &mut b,
-        &[wall, zeros(), zeros(), zeros(), zeros(), zeros()],
-    );
+    let got = acts(&mut b, &[wall, zeros(), zeros(), zeros(), zeros(), zeros()]);
     assert_eq!(got, [F, R, F, R, F, R]);
     assert!(matches!(
         b,
