@@ -23,8 +23,8 @@ py-test: ## the Python tests (slow ones deselected; add -m slow to run them)
 lint: ## formatters, linters, the stub check (mypy.stubtest) and mypy, as CI runs them
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	ruff check python tests bench
-	ruff format --check python tests bench
+	ruff check python tests bench scripts
+	ruff format --check python tests bench scripts
 	$(PY) -m mypy.stubtest aemrs._core
 	$(PY) -m mypy
 
@@ -36,8 +36,9 @@ bench: install ## criterion bench of evaluate and the Python bench scripts
 	$(PY) bench/bench_evaluate.py
 	$(PY) bench/bench_ga.py
 
-fidelity: install ## the fidelity study of Table 1: writes docs/fidelity.md and docs/img/fidelity.png
+fidelity: install ## the fidelity study of Table 1 on both room sets: docs/fidelity.md, docs/fidelity-paper.md and their figures
 	aemrs study
+	aemrs study --set paper --out runs/study-paper --doc docs/fidelity-paper.md --figure docs/img/fidelity-paper.png
 
 .PHONY: results
 results: install ## the README's Results and Speed: docs/results.md (aemrs reproduce --seeds 10), docs/speed.md (bench scripts)
