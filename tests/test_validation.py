@@ -203,3 +203,21 @@ def test_reproduce_does_not_reuse_a_run_of_another_world(tmp_path):
     error = one_error(invoke(*args))
     assert str(run_dir) in error and f"model version {_core.MODEL_VERSION - 1}" in error
     assert snapshot(tmp_path) == before  # not even reproduce.json is rewritten
+
+
+def test_a_run_saved_with_plain_room_numbers_resumes_as_the_structured_set(tmp_path):
+    # runs written before room sets recorded "1" (config and room keys) for structured:1
+    from aemrs.train import check_resume
+
+    cfg = build_config(case=2, generations=1, ga={"population": 12, "elites": 2, "partners": 3},
+                       steps=60, test_rooms="1,3", test_trials=1, room_set="structured")  # fmt: skip
+    train(cfg, out_dir=tmp_path / "run")
+    path = tmp_path / "run" / runs.CONFIG
+    doc = json.loads(path.read_text())
+    plain = {"structured:1": "1", "structured:3": "3"}
+    doc["config"]["schedule"][0]["room"] = "1"
+    doc["config"]["test_rooms"] = ["1", "3"]
+    doc["rooms"] = {r: {plain[k]: v for k, v in keys.items()} for r, keys in doc["rooms"].items()}
+    path.write_text(json.dumps(doc))
+    saved, rooms = check_resume(tmp_path / "run")
+    assert saved == cfg and list(rooms) == ["structured:1", "structured:3"]

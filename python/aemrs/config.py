@@ -58,6 +58,7 @@ __all__ = [
     "parse_schedule",
     "preset",
     "room_label",
+    "saved_room_keys",
 ]
 
 BUNDLED_ROOMS: int = _core.BUNDLED_ROOMS
@@ -493,6 +494,17 @@ def _legacy(spec: Any) -> Any:
     if isinstance(spec, str):
         return canonical_spec(spec, default_set=LEGACY_ROOM_SET)
     return spec
+
+
+def saved_room_keys(recorded: Any) -> Any:
+    """A saved ``{spec: room key}`` map with its specs as a config reads them (``_legacy``).
+
+    A run saved before room sets existed recorded ``{"1": key}``; its config now reads
+    ``structured:1``, so the map is keyed the same way. Anything else is returned as is.
+    """
+    if not isinstance(recorded, Mapping):
+        return recorded
+    return {_legacy(k): v for k, v in recorded.items()}
 
 
 def check_room_set(room_set: str | None) -> str:

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import stats
 
 from aemrs import runs
-from aemrs.config import ConfigError, GAConfig, TrainConfig, build_config
+from aemrs.config import ConfigError, GAConfig, TrainConfig, build_config, saved_room_keys
 from aemrs.evaluation import Column, TableRow, render_table1, room_labels
 from aemrs.train import check_resume, read_run_config, train
 
@@ -399,7 +399,7 @@ def recorded_test_keys(run_dir: str | Path, specs: Sequence[str]) -> tuple[str, 
     path = Path(run_dir) / runs.CONFIG
     doc = runs.read_json(path)
     recorded = doc.get("rooms", {}).get("test") if isinstance(doc, dict) else None
-    recorded = recorded if isinstance(recorded, dict) else {}
+    recorded = saved_room_keys(recorded) if isinstance(recorded, dict) else {}
     missing = [s for s in specs if not isinstance(recorded.get(s), str)]
     if missing:
         raise ConfigError(f"{path}: field 'rooms.test': no content key of room {missing[0]}")

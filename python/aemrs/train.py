@@ -35,7 +35,7 @@ import numpy.typing as npt
 
 from aemrs import _core, ga, runs, seeding
 from aemrs.callbacks import GenerationRecord, TrainCallback
-from aemrs.config import ConfigError, TrainConfig, load_room
+from aemrs.config import ConfigError, TrainConfig, load_room, saved_room_keys
 from aemrs.evaluation import RoomTest, room_labels, test_genome, write_tables
 
 if TYPE_CHECKING:
@@ -188,6 +188,8 @@ def check_resume(out_dir: str | Path) -> tuple[TrainConfig, dict[str, _core.Room
     path, doc, config = _read_doc(out_dir)
     made_by = f"aemrs {doc.get('aemrs_version', '(unknown version)')}"
     recorded = doc.get("rooms")
+    if isinstance(recorded, dict):
+        recorded = {role: saved_room_keys(keys) for role, keys in recorded.items()}
     version = doc.get("model_version")
     if "model_version" not in doc or not isinstance(recorded, dict):
         raise ConfigError(
