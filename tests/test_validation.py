@@ -209,8 +209,9 @@ def test_a_run_saved_with_plain_room_numbers_resumes_as_the_structured_set(tmp_p
     # runs written before room sets recorded "1" (config and room keys) for structured:1
     from aemrs.train import check_resume
 
-    cfg = build_config(case=2, generations=1, ga={"population": 12, "elites": 2, "partners": 3},
-                       steps=60, test_rooms="1,3", test_trials=1, room_set="structured")  # fmt: skip
+    ga = {"population": 12, "elites": 2, "partners": 3}
+    cfg = build_config(case=2, generations=1, ga=ga, steps=60, test_rooms="1,3", test_trials=1,
+                       room_set="structured")  # fmt: skip
     train(cfg, out_dir=tmp_path / "run")
     path = tmp_path / "run" / runs.CONFIG
     doc = json.loads(path.read_text())
