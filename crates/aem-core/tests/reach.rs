@@ -309,3 +309,19 @@ fn lattice_counts_of_an_empty_and_a_halved_room_are_the_hand_counted_ones() {
         }
     }
 }
+
+/// A wall 0.5 mm above the bottom wall, from x = 100 to 2000: the discs of the first free
+/// row (y = 27.5) come within 27 mm of it between x = 94.78 and 2005.22 (where
+/// dx² + 27² < 27.5²), lattice points 38..=802 of that row, 765 points; the rows above
+/// are clear.
+#[test]
+fn a_wall_just_above_the_bottom_blocks_the_hand_counted_points_of_the_first_row() {
+    let spec = RoomSpec {
+        walls: vec![[100.0, 0.5, 2000.0, 0.5]],
+        ..RoomSpec::default()
+    };
+    let room = Room::new(spec, "low wall").unwrap();
+    let r = room.reachability();
+    assert_eq!(r.free_points, 1079 * 1079 - 765);
+    assert_eq!(r.reachable_points, r.free_points);
+}
