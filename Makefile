@@ -1,7 +1,7 @@
 # aemrs: `make help` lists the targets. The README's two commands are `make train` and `make test`.
 PY ?= python3
 
-.PHONY: help install train test rust-test py-test lint package-smoke bench fidelity
+.PHONY: help install train test rust-test py-test lint package-smoke bench fidelity mutants
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
@@ -30,6 +30,15 @@ lint: ## formatters, linters, the stub check (mypy.stubtest) and mypy, as CI run
 
 package-smoke: ## cargo package aem-core; build the sdist and the abi3 wheel, pip install each in a fresh venv and run aemrs
 	PY=$(PY) scripts/package-smoke.sh
+
+# Mutation testing (`cargo install --locked cargo-mutants`): config in .cargo/mutants.toml,
+# results in docs/mutants.md. A full run of aem-core is long (about 1670 mutants, each an
+# incremental build and the cargo tests): MUTANTS_ARGS narrows it, e.g.
+#   make mutants MUTANTS_ARGS='-f crates/aem-core/src/baseline.rs -- --test baselines'
+MUTANTS_ARGS ?=
+mutants: ## cargo-mutants over aem-core with its cargo tests (long; MUTANTS_ARGS narrows it)
+	command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants
+	cargo mutants --package aem-core -j 1 $(MUTANTS_ARGS)
 
 bench: install ## criterion bench of evaluate and the Python bench scripts
 	cargo bench -p aem-core --bench evaluate
