@@ -1300,13 +1300,18 @@ mod tests {
                 assert_eq!(marked(&grid, a, b, r), swept(&grid, a, b, r), "{a} -> {b}");
             }
         }
-        // sampled: steps of up to 3 zones in any direction, radii up to 2 zones
+        // sampled: steps of up to 3 zones in any direction, radii up to 2 zones; and long
+        // sweeps of thin discs across many rows and columns
         let mut rng = Lcg(7);
-        for _ in 0..3000 {
+        for k in 0..4000 {
             let p0 = v(rng.next() * 550.0, rng.next() * 550.0);
             let (len, angle) = (rng.next() * 165.0, rng.next() * TAU);
+            let (len, r) = if k < 3000 {
+                (len, 1.0 + rng.next() * 109.0)
+            } else {
+                (len * 3.0, 1.0 + rng.next() * 20.0)
+            };
             let p1 = p0 + v(angle.cos(), angle.sin()) * len;
-            let r = 1.0 + rng.next() * 109.0;
             assert_eq!(
                 marked(&grid, p0, p1, r),
                 swept(&grid, p0, p1, r),
