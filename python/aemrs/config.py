@@ -59,6 +59,7 @@ __all__ = [
     "preset",
     "room_label",
     "saved_room_keys",
+    "saved_spec",
 ]
 
 BUNDLED_ROOMS: int = _core.BUNDLED_ROOMS
@@ -470,7 +471,7 @@ class TrainConfig:
             if not isinstance(sched, list):
                 raise ConfigError("schedule: expected a list of {room, generations}")
             data["schedule"] = tuple(
-                Stage(room=_legacy(e["room"]), generations=e["generations"]) for e in sched
+                Stage(room=saved_spec(e["room"]), generations=e["generations"]) for e in sched
             )
             ga = data.get("ga", {})
             if not isinstance(ga, Mapping):
@@ -483,13 +484,13 @@ class TrainConfig:
             if "test_rooms" in data:
                 if not isinstance(data["test_rooms"], list):
                     raise ConfigError("test_rooms: expected a list of room specs")
-                data["test_rooms"] = tuple(_legacy(s) for s in data["test_rooms"])
+                data["test_rooms"] = tuple(saved_spec(s) for s in data["test_rooms"])
             return cls(**data)
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"config: malformed field ({exc})") from None
 
 
-def _legacy(spec: Any) -> Any:
+def saved_spec(spec: Any) -> Any:
     """A saved room spec: a plain number is a ``structured`` room (see LEGACY_ROOM_SET)."""
     if isinstance(spec, str):
         return canonical_spec(spec, default_set=LEGACY_ROOM_SET)
@@ -497,14 +498,14 @@ def _legacy(spec: Any) -> Any:
 
 
 def saved_room_keys(recorded: Any) -> Any:
-    """A saved ``{spec: room key}`` map with its specs as a config reads them (``_legacy``).
+    """A saved ``{spec: room key}`` map with its specs as a config reads them (``saved_spec``).
 
     A run saved before room sets existed recorded ``{"1": key}``; its config now reads
     ``structured:1``, so the map is keyed the same way. Anything else is returned as is.
     """
     if not isinstance(recorded, Mapping):
         return recorded
-    return {_legacy(k): v for k, v in recorded.items()}
+    return {saved_spec(k): v for k, v in recorded.items()}
 
 
 def check_room_set(room_set: str | None) -> str:

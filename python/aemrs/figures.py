@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 import aemrs
 from aemrs import seeding
-from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, saved_spec
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
@@ -446,7 +446,11 @@ def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
     with path.open(encoding="utf-8", newline="") as fh:
         try:
             return {
-                row["spec"]: (float(row["mean_pct"]), float(row["std_pct"]), int(row["trials"]))
+                saved_spec(row["spec"]): (
+                    float(row["mean_pct"]),
+                    float(row["std_pct"]),
+                    int(row["trials"]),
+                )
                 for row in csv.DictReader(fh)
             }
         except (KeyError, TypeError, ValueError) as exc:

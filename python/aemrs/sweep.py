@@ -34,7 +34,14 @@ import numpy as np
 from scipy import stats
 
 from aemrs import runs
-from aemrs.config import ConfigError, GAConfig, TrainConfig, build_config, saved_room_keys
+from aemrs.config import (
+    ConfigError,
+    GAConfig,
+    TrainConfig,
+    build_config,
+    saved_room_keys,
+    saved_spec,
+)
 from aemrs.evaluation import Column, TableRow, render_table1, room_labels
 from aemrs.train import check_resume, read_run_config, train
 
@@ -373,13 +380,14 @@ def finished_scores(
                 raise ConfigError(f"{path}: malformed: line {i} has no {name!r} field")
         try:
             trials.add(int(r["trials"]))
-            scores[r["spec"]] = float(r["mean_pct"])
+            spec = saved_spec(r["spec"])  # a plain number in an older table: structured:N
+            scores[spec] = float(r["mean_pct"])
         except ValueError:
             raise ConfigError(
                 f"{path}: malformed: line {i}: expected a number in 'trials' and 'mean_pct', "
                 f"got {r['trials']!r}, {r['mean_pct']!r}"
             ) from None
-        specs.append(r["spec"])
+        specs.append(spec)
     if tuple(specs) != tuple(test_rooms) or trials != {test_trials}:
         raise ConfigError(
             f"{path}: holds rooms {', '.join(specs) or '(none)'} with trials "
