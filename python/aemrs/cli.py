@@ -717,9 +717,8 @@ def study_command(ctx: click.Context, **o: Any) -> None:
         if name not in ("threads", "quiet")
         and ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
     ]
-    command = " ".join(
-        ["aemrs study"] + [f"--{name.replace('_', '-')} {ctx.params[name]}" for name in given]
-    )
+    flag = {p.name: p.opts[0] for p in ctx.command.params}  # room_set is --set
+    command = " ".join(["aemrs study"] + [f"{flag[name]} {ctx.params[name]}" for name in given])
 
     def callbacks(row: str, fitness: str, case: int, seed: int) -> list[Any]:
         if o["quiet"]:
