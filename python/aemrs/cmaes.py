@@ -41,9 +41,11 @@ from aemrs.config import (
     FITNESS_RULES,
     NOISE_MODELS,
     ConfigError,
+    canonical_spec,
     default_test_rooms,
     load_room,
     room_label,
+    saved_spec,
 )
 from aemrs.evaluation import test_genome, write_tables
 
@@ -91,6 +93,9 @@ class CmaConfig:
             value = getattr(self, name)
             if not isinstance(value, tuple) or not value:
                 raise ConfigError(f"cma {name}: expected at least one room")
+            if not all(isinstance(s, str) and s for s in value):
+                raise ConfigError(f"cma {name}: expected room specs")
+            object.__setattr__(self, name, tuple(canonical_spec(s) for s in value))
         _positive_int("cma popsize", self.popsize, 2, _core.MAX_POPULATION)
         _positive_int("cma steps", self.steps)
         _positive_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
@@ -150,7 +155,7 @@ class CmaConfig:
             if name in d:
                 if not isinstance(d[name], list):
                     raise ConfigError(f"cma {name}: expected a list of room specs")
-                d[name] = tuple(d[name])
+                d[name] = tuple(saved_spec(s) for s in d[name])
         try:
             return cls(**d)
         except TypeError as exc:
