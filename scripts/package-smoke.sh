@@ -136,7 +136,8 @@ smoke() {
         echo "$version"
         [[ $version == *"${BASE#aemrs-}"* ]] || fail "$kind: aemrs --version is not ${BASE#aemrs-}"
         aemrs rooms list | tee rooms.txt
-        [[ $(grep -cE '^[1-6] ' rooms.txt) == 6 ]] || fail "$kind: aemrs rooms list lacks the 6 rooms"
+        [[ $(grep -cE '^(structured|paper):[1-6] ' rooms.txt) == 12 ]] ||
+            fail "$kind: aemrs rooms list lacks the 12 rooms of the two sets"
         step "$kind: aemrs train (2 generations) --rerun out.rrd"
         aemrs train --case 2 --generations 2 --population 20 --elites 2 --partners 3 \
             --steps 100 --test-trials 2 --quiet --out run --rerun out.rrd
