@@ -45,9 +45,8 @@ bench: install ## criterion bench of evaluate and the Python bench scripts
 	$(PY) bench/bench_evaluate.py
 	$(PY) bench/bench_ga.py
 
-fidelity: install ## the fidelity study of Table 1 on both room sets: docs/fidelity.md, docs/fidelity-paper.md and their figures
+fidelity: install ## the fidelity study of Table 1 on both room sets: docs/fidelity.md and its figures
 	aemrs study
-	aemrs study --set paper --out runs/study-paper --doc docs/fidelity-paper.md --figure docs/img/fidelity-paper.png
 
 .PHONY: results
 results: install ## the README's Results and Speed: docs/results.md (aemrs reproduce --seeds 10), docs/speed.md (bench scripts)

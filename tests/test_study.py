@@ -16,8 +16,10 @@ from clirun import fails, invoke
 
 TINY = [
     "--seeds", "2", "--confirm-seeds", "3", *TINY_RUN,
-    "--cma-episodes", "144", "--cma-popsize", "8", "--quiet",
+    "--cma-episodes", "144", "--cma-popsize", "8", "--ceiling-episodes", "24",
+    "--ceiling-seeds", "1", "--quiet",
 ]  # fmt: skip
+SETS = ("structured", "paper")
 
 
 @pytest.fixture(scope="module")
@@ -32,15 +34,22 @@ def made(tmp_path_factory):
     return paths, args, res
 
 
-def _row(doc, title):
-    line = next(ln for ln in doc.splitlines() if ln.startswith(f"| {title} "))
-    return [c.strip() for c in line.strip("|").split("|")]
+def _row(doc, title, n=0):
+    """The cells of the ``n``-th table row titled ``title`` (one per set: structured first)."""
+    lines = [ln for ln in doc.splitlines() if ln.startswith(f"| {title} ")]
+    return [c.strip() for c in lines[n].strip("|").split("|")]
+
+
+def _bases(doc):
+    pattern = r"### The (\w+) set\n\nEvery row at .*?; base reading \*\*(\w+)\*\*"
+    return dict(re.findall(pattern, doc))
 
 
 def _table_means(run_dir, rooms=range(1, 7)):
     with (run_dir / runs.TABLE_CSV).open() as fh:
-        by_room = {r["room"]: float(r["mean_pct"]) for r in csv.DictReader(fh)}
-    return float(np.mean([by_room[f"Room {n}"] for n in rooms]))
+        # "Room 3" (structured) or "Room 3 (paper)"
+        by_room = {int(r["room"].split()[1]): float(r["mean_pct"]) for r in csv.DictReader(fh)}
+    return float(np.mean([by_room[n] for n in rooms]))
 
 
 def _ci(values):
@@ -48,68 +57,109 @@ def _ci(values):
     return f"{mean:.1f} ± {half:.1f}"
 
 
-def test_study_writes_the_doc_and_the_figure(made):
+def test_study_writes_the_doc_and_the_figures(made):
     paths, _, res = made
     doc = paths["doc"].read_text()
-    base = re.search(r"here \*\*(\w+)\*\*", doc).group(1)
-    assert base in aemrs.FITNESS_RULES
+    bases = _bases(doc)
+    assert list(bases) == list(SETS) and set(bases.values()) <= set(aemrs.FITNESS_RULES)
     for title in ("fitness footprint", "fitness centre", "noise multiplicative", "noise additive",
                   "crossover one-point",
                   "scheme literal", "trials 3", "select best-ever",
                   "CMA-ES generalist (reference)", "paper (one run per case)"):  # fmt: skip
-        assert doc.count(f"| {title}") == 1, title
-    assert f"| fitness {base} (base) |" in doc
-    assert "76.5" in doc and "61.7" in doc
-    assert "![" in doc and "(img/fidelity.png)" in doc
-    assert f"## Confirmation: case 1 against case 2, {base} reading, 3 seeds" in doc
+        assert doc.count(f"| {title}") == 2, title  # one table per set
+    for room_set, base in bases.items():
+        assert f"### The {room_set} set: case 1 against case 2, {base} reading, 3 seeds" in doc
+        assert f"### The {room_set} set ({base} reading)\n\n| trained on |" in doc  # ceiling
+        assert f"(img/fidelity-{room_set}.png)" in doc
+    assert "| cause | change from the base | structured set | paper set |" in doc
+    assert "| rooms | the other room set (its base row) |" in doc
+    assert doc.count("Seeds whose six-room average reaches the paper's: case 1 ") == 2
+    assert "76.5" in doc and "61.7" in doc and "(img/fidelity.png)" in doc
     assert "## Conclusion" in doc and res.stdout and res.stdout.strip() in doc
     assert f"aemrs {aemrs.__version__}" in doc and "aemrs study --seeds 2" in doc
-    assert "of wall time" in doc
-    png = paths["figure"].read_bytes()
-    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+    assert "of wall time" in doc and "{{" not in doc and "{%" not in doc
     import matplotlib.image
 
-    image = matplotlib.image.imread(paths["figure"])
-    assert image.shape[0] > 400 and image.shape[1] > 700 and image.std() > 0.05
+    figure = paths["figure"]
+    for png in (figure, *(figure.with_name(f"fidelity-{s}.png") for s in SETS)):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+        image = matplotlib.image.imread(png)
+        assert image.shape[0] > 400 and image.shape[1] > 700 and image.std() > 0.05, png
 
 
 def test_doc_numbers_are_the_run_dirs_tables(made):
     paths, _, _ = made
     doc = paths["doc"].read_text()
-    out = paths["out"]
-    base = re.search(r"here \*\*(\w+)\*\*", doc).group(1)
-    for title, root in (
-        ("fitness footprint", out / "footprint"),
-        ("scheme literal", out / "scheme-literal" / base),
-    ):
-        cells = _row(doc, title)
-        per_case = {}
-        for case in (1, 2):
-            per_case[case] = [_table_means(root / f"case{case}-s{s}") for s in (0, 1)]
-            assert cells[1 + case] == _ci(per_case[case]), (title, case)
-        p = stats.ttest_rel(per_case[1], per_case[2], alternative="greater").pvalue
-        assert cells[6] == aemrs.reproduce.fmt_p(p)
-        unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
-                  for c in (1, 2)}  # fmt: skip
-        p = stats.ttest_rel(unseen[1], unseen[2], alternative="greater").pvalue
-        assert cells[7] == aemrs.reproduce.fmt_p(p)
-        assert cells[8] == "2"
-    # the CMA-ES row: its six-room average over the seeds' table.csv files
-    cma = [_table_means(out / "cmaes" / base / f"s{s}") for s in (0, 1)]
-    assert _row(doc, "CMA-ES generalist (reference)")[2] == _ci(cma)
+    for n, (room_set, base) in enumerate(_bases(doc).items()):
+        out = paths["out"] / room_set
+        for title, root in (
+            ("fitness footprint", out / "footprint"),
+            ("scheme literal", out / "scheme-literal" / base),
+        ):
+            cells = _row(doc, title, n)
+            per_case = {}
+            for case in (1, 2):
+                per_case[case] = [_table_means(root / f"case{case}-s{s}") for s in (0, 1)]
+                assert cells[1 + case] == _ci(per_case[case]), (title, case)
+            p = stats.ttest_rel(per_case[1], per_case[2], alternative="greater").pvalue
+            assert cells[6] == aemrs.reproduce.fmt_p(p)
+            unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
+                      for c in (1, 2)}  # fmt: skip
+            p = stats.ttest_rel(unseen[1], unseen[2], alternative="greater").pvalue
+            assert cells[7] == aemrs.reproduce.fmt_p(p)
+            assert cells[8] == "2"
+        # the CMA-ES row: its six-room average over the seeds' table.csv files
+        cma = [_table_means(out / "cmaes" / base / f"s{s}") for s in (0, 1)]
+        assert _row(doc, "CMA-ES generalist (reference)", n)[2] == _ci(cma)
+        # the ceiling: one specialist per room, trained and tested in the set's rooms
+        settings = sorted((out / "ceiling").rglob("cmaes.json"))
+        assert len(settings) == 6
+        trained = {json.loads(p.read_text())["config"]["rooms"][0] for p in settings}
+        assert trained == {f"{room_set}:{k}" for k in range(1, 7)}
+        for config in out.rglob("config.json"):
+            cfg = json.loads(config.read_text())["config"]
+            assert cfg["test_rooms"] == [f"{room_set}:{k}" for k in range(1, 7)], config
+
+
+def test_the_causes_table_is_the_rows_distances(made):
+    paths, _, _ = made
+    doc = paths["doc"].read_text()
+    bases = _bases(doc)
+
+    def both(n, title):  # mean of a row's two distance columns
+        cells = _row(doc, title, n)
+        return (float(cells[4]) + float(cells[5])) / 2
+
+    for n, base in enumerate(bases.values()):
+        other = next(f for f in aemrs.FITNESS_RULES if f != base)
+        col = 2 + n
+        reading = _row(doc, "reading")[col]
+        assert float(reading) == pytest.approx(
+            both(n, f"fitness {other}") - both(n, f"fitness {base} (base)"), abs=0.06
+        )
+        noise = _row(doc, "noise", 0)[col]
+        assert float(noise) == pytest.approx(
+            both(n, "noise multiplicative") - both(n, f"fitness {base} (base)"), abs=0.06
+        )
+        left = _row(doc, "left")[col]
+        assert float(left) == pytest.approx(both(n, f"fitness {base} (base)"), abs=0.06)
+    rooms = [float(v) for v in _row(doc, "rooms")[2:]]
+    assert rooms[0] == pytest.approx(-rooms[1], abs=0.01)
 
 
 def test_rerunning_the_study_trains_nothing(made):
     paths, args, _ = made
     files = sorted(paths["out"].rglob(runs.HISTORY)) + sorted(paths["out"].rglob(runs.BEST))
-    assert len(files) == 2 * (8 * 4 + 2 + 2)  # 8 rows x 4 runs, 2 more confirmation runs, 2 CMA
+    # per set: 8 rows x 4 runs, 2 more confirmation runs, 2 CMA-ES generalists, 6 specialists
+    assert len(files) == 2 * 2 * (8 * 4 + 2 + 2 + 6)
     before = {p: p.stat().st_mtime_ns for p in files}
     old = paths["doc"].read_text()
     res = invoke(*args)
     assert res.exit_code == 0, res.output
     assert {p: p.stat().st_mtime_ns for p in files} == before
     new = paths["doc"].read_text()
-    assert "it trained 0 of the 34 GA runs and 0 of the 2 CMA-ES runs" in new
+    for room_set in SETS:
+        assert f"in the {room_set} set it trained 0 of the 34 GA runs and 0 of the 8 CMA" in new
     strip = re.compile(r"This invocation took .*")  # the wall time and the work done differ
     assert strip.sub("", new) == strip.sub("", old)
 
@@ -124,6 +174,9 @@ def test_study_bad_options_exit_2(tmp_path):
     fails("study", *out, "--cma-episodes", "10", message="cma episodes")
     fails("study", *out, "--doc", tmp_path, message="directory")
     fails("study", *out, "--seeds", "0", message="--seeds")
+    fails("study", *out, "--ceiling-episodes", "10", message="cma episodes")
+    fails("study", *out, "--ceiling-seeds", "0", message="--ceiling-seeds")
+    fails("study", *out, "--set", "nope", message="--set")
     assert not (tmp_path / "r").exists()  # nothing ran
 
 
@@ -224,16 +277,19 @@ def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
         cmaes.run(config, out_dir=out)
 
 
-def test_the_study_in_another_room_set_trains_and_tests_there(tmp_path):
+def test_the_study_of_one_set_trains_and_tests_there_only(tmp_path):
     paths = {"out": tmp_path / "runs", "doc": tmp_path / "f.md", "figure": tmp_path / "f.png"}
     res = invoke("study", *TINY, "--set", "paper", "--confirm-seeds", "2",
                  *(x for k, p in paths.items() for x in (f"--{k}", p)))  # fmt: skip
     assert res.exit_code == 0, res.output
     doc = paths["doc"].read_text()
-    assert "the paper room set" in doc and "--set paper" in doc
+    assert list(_bases(doc)) == ["paper"] and "--set paper" in doc and "aemrs study" in doc
+    assert "| cause | change from the base | paper set |" in doc
+    assert _row(doc, "rooms")[2] == "—"  # no other set to compare with
+    assert [p.name for p in paths["out"].iterdir()] == ["paper"]
     for config in paths["out"].rglob("config.json"):
         cfg = json.loads(config.read_text())["config"]
         assert cfg["schedule"][0]["room"] == "paper:1", config
         assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
     for settings in paths["out"].rglob("cmaes.json"):
-        assert json.loads(settings.read_text())["config"]["rooms"][0] == "paper:1"
+        assert json.loads(settings.read_text())["config"]["rooms"][0].startswith("paper:")

@@ -692,12 +692,17 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
               help="CMA-ES episodes per seed [population x case 1 generations].")  # fmt: skip
 @click.option(
     "--set",
-    "room_set",
+    "sets",
     type=click.Choice(ROOM_SETS),
-    help=f"The bundled room set every row trains and tests in [{DEFAULT_ROOM_SET}].",
+    multiple=True,
+    help=f"A bundled room set to study (repeat for several) [all: {', '.join(ROOM_SETS)}].",
 )
 @click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
               help="CMA-ES candidates per generation.")  # fmt: skip
+@click.option("--ceiling-episodes", type=click.IntRange(min=1), default=72_000,
+              show_default=True, help="The ceiling's budget per specialist.")  # fmt: skip
+@click.option("--ceiling-seeds", type=click.IntRange(min=1), default=2, show_default=True,
+              help="The ceiling's seeds per room.")  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @click.pass_context
@@ -717,8 +722,16 @@ def study_command(ctx: click.Context, **o: Any) -> None:
         if name not in ("threads", "quiet")
         and ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
     ]
-    flag = {p.name: p.opts[0] for p in ctx.command.params}  # room_set is --set
-    command = " ".join(["aemrs study"] + [f"{flag[name]} {ctx.params[name]}" for name in given])
+    flag = {p.name: p.opts[0] for p in ctx.command.params}  # sets is --set
+    command = " ".join(
+        ["aemrs study"]
+        + [
+            " ".join(f"{flag[name]} {v}" for v in value) if isinstance(value, tuple)
+            else f"{flag[name]} {value}"
+            for name in given
+            for value in [ctx.params[name]]
+        ]
+    )  # fmt: skip
 
     def callbacks(row: str, fitness: str, case: int, seed: int) -> list[Any]:
         if o["quiet"]:
@@ -735,12 +748,15 @@ def study_command(ctx: click.Context, **o: Any) -> None:
             seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],
             doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
-            callbacks=callbacks, log=log, threads=o["threads"], command=command, **fields,
+            ceiling_episodes=o["ceiling_episodes"], ceiling_seeds=o["ceiling_seeds"],
+            sets=o["sets"] or None, callbacks=callbacks, log=log, threads=o["threads"],
+            command=command, **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
         _resumable_interrupt(ctx)
     click.echo(result.conclusion, nl=False)
-    click.echo(f"Wrote {o['doc']} and {o['figure']} (runs in {o['out']})", err=True)
+    click.echo(f"Wrote {o['doc']} and its figures, {o['figure']} first (runs in {o['out']})",
+               err=True)  # fmt: skip
 
 
 # --------------------------------------------------------------------------- ceiling

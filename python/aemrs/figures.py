@@ -10,6 +10,7 @@ atomically (temporary file in the same folder, then ``os.replace``).
   schedule stage, stage (room) changes marked (Figures 11-14).
 * :func:`rooms_gallery` - the bundled rooms.
 * :func:`fidelity_figure` - the fidelity study: six-room averages per row, CIs, the paper.
+* :func:`fidelity_rooms_figure` - the fidelity study: Table 1 per room, ours beside the paper.
 * :func:`sweep_figure` - a sweep's summary: per grid cell the mean per test room with CIs.
 * :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
 """
@@ -36,6 +37,7 @@ if TYPE_CHECKING:
 __all__ = [
     "draw_room",
     "fidelity_figure",
+    "fidelity_rooms_figure",
     "fitness_figure",
     "paths_figure",
     "rooms_gallery",
@@ -360,6 +362,64 @@ def fidelity_figure(
     ax.grid(axis="y", alpha=0.3)
     fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
     ax.set_title(title, fontsize=11)
+    return _save(fig, Path(path))
+
+
+def fidelity_rooms_figure(
+    panels: Sequence[
+        tuple[
+            str,
+            Sequence[str],
+            Mapping[int, Sequence[tuple[float, float]]],
+            Mapping[int, Sequence[float | None]],
+        ]
+    ],
+    path: str | Path,
+    *,
+    title: str = "",
+) -> Path:
+    """Plot Table 1 per room, one panel per room set: ours (mean ± 95 % CI) beside the paper.
+
+    Args:
+        panels: ``(title, room labels, {case: [(mean, CI half-width) per room]},
+            {case: [the paper's value per room, or None]})`` per panel; a NaN half-width
+            (one seed) draws no error bar.
+        path: Output PNG.
+        title: The figure's title.
+
+    Returns:
+        The PNG's path.
+
+    """
+    if not panels:
+        raise aemrs.AemrsError(f"{path}: no panels to plot")
+    fig = _new_figure(6.2 * len(panels), 5.0)
+    axes = fig.subplots(1, len(panels), sharey=True, squeeze=False)[0]
+    colors = ("tab:blue", "tab:orange")
+    for ax, (name, labels, ours, paper) in zip(axes, panels, strict=True):
+        x = np.arange(len(labels), dtype=float)
+        for case, (color, offset) in enumerate(zip(colors, (-0.16, 0.16), strict=True), 1):
+            means = np.array([m for m, _ in ours[case]])
+            halves = np.nan_to_num(np.array([h for _, h in ours[case]]), nan=0.0)
+            label = f"case {case}: ours ± 95 % CI"
+            ax.errorbar(x + offset, means, yerr=halves, fmt="o", color=color, capsize=4,
+                        markersize=7, linewidth=1.6, label=label)  # fmt: skip
+            known = [
+                (xi, v) for xi, v in zip(x + offset, paper[case], strict=True) if v is not None
+            ]
+            if known:
+                ax.scatter([k[0] for k in known], [k[1] for k in known], marker="_", s=420,
+                           linewidths=2.4, color=color, label=f"case {case}: paper")  # fmt: skip
+        ax.set_xticks(x, labels, rotation=20, ha="right", fontsize=9)
+        ax.set_xlim(-0.6, len(labels) - 0.4)
+        ax.set_ylim(0, 100)
+        ax.grid(axis="y", alpha=0.3)
+        ax.set_title(name, fontsize=11)
+    axes[0].set_ylabel("exploration of the room, %")
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncols=4, fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=11)
     return _save(fig, Path(path))
 
 

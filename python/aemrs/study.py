@@ -1,20 +1,24 @@
 """``aemrs study``: a measured study of Table 1's fidelity, written to ``docs/fidelity.md``.
 
-The paper leaves several choices open; each row of the study runs case 1 and case 2 over
+The paper leaves several choices open. For every bundled room set (``structured`` and
+``paper`` by default; runs in ``OUT/<set>``) each row of the study runs case 1 and case 2 over
 seeds ``0..N-1`` under one of them, everything else at the paper's settings:
 
 1. fitness ``footprint`` and 2. fitness ``centre`` (the two readings of Z_v / Z_max); these
-   are exactly ``aemrs reproduce --fitness both --out OUT`` (runs ``OUT/<reading>/...``);
-3.-7. from the BASE reading (the one of rows 1-2 whose mean absolute difference to the
-   paper, averaged over both cases, is smaller): additive noise, one-point crossover, the
-   literal scheme, 3 trials, best-ever selection, one change each (``aemrs reproduce
-   --fitness BASE --<option> --out OUT/<row>``).
+   are exactly ``aemrs reproduce --set SET --fitness both --out OUT/SET``;
+3.-8. from the BASE reading (the one of rows 1-2 whose mean absolute difference to the
+   paper, averaged over both cases, is smaller): the other two noise models, one-point
+   crossover, the literal scheme, 3 trials, best-ever selection, one change each
+   (``aemrs reproduce --set SET --fitness BASE --<option> --out OUT/SET/<row>``).
 
-A reference row optimises one generalist controller with CMA-ES on all six rooms with a
-paper run's episode budget (``aemrs.cmaes``, runs ``OUT/cmaes/<reading>/s{seed}``), and a
-confirmation runs case 1 against case 2 under the BASE reading over seeds ``0..M-1``
-(reusing the rows' first N runs). Every number in the doc comes from the run directories;
-re-running the command reuses every finished run and rewrites the doc and the figure.
+Per set, a reference row optimises one generalist controller with CMA-ES on the set's six
+rooms with a paper run's episode budget (``aemrs.cmaes``, runs ``OUT/SET/cmaes/<reading>``),
+the ceiling (``aemrs.ceiling``: a CMA-ES specialist per room, runs ``OUT/SET/ceiling``)
+measures what the controller class reaches in each room alone, and a confirmation runs case
+1 against case 2 under the BASE reading over seeds ``0..M-1`` (reusing the rows' first N
+runs). Every number in the doc comes from the run directories; the doc's prose is the
+template ``aemrs/templates/fidelity.md.j2``, fed by the numbers computed here. Re-running the
+command reuses every finished run and rewrites the doc and the figures.
 """
 
 from __future__ import annotations
@@ -27,19 +31,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import jinja2
 import numpy as np
 
 from aemrs import _core, cmaes, runs
+from aemrs.ceiling import Ceiling, ceiling, format_matrix
 from aemrs.cmaes import CmaRun
 from aemrs.config import (
     FITNESS_RULES,
+    ROOM_SETS,
     ConfigError,
     GAConfig,
     TrainConfig,
-    bundled_ref,
     default_test_rooms,
     paper_average,
     paper_pct,
+    room_label,
 )
 from aemrs.reproduce import (
     AVERAGE,
@@ -58,6 +65,7 @@ __all__ = [
     "VARIANT_ROWS",
     "Row",
     "RowResult",
+    "SetResult",
     "StudyResult",
     "study",
 ]
@@ -138,7 +146,12 @@ VARIANT_ROWS = (
 )
 _VARIED_GA = {"crossover", "scheme"}
 _VARIED_FIELDS = {"noise_model", "trials", "select", "fitness"}
-_ALLOWED_FIELDS = {"steps", "test_trials", "room_set"}
+_ALLOWED_FIELDS = {"steps", "test_trials"}
+
+CEILING_EPISODES = 72_000
+"""The study's ceiling budget per specialist (``aemrs ceiling``'s default)."""
+CEILING_SEEDS = 2
+"""The study's ceiling seeds per room (``aemrs ceiling`` defaults to 3)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -152,16 +165,43 @@ class RowResult:
 
 
 @dataclass(frozen=True, kw_only=True)
+class SetResult:
+    """What the study measured in one room set."""
+
+    room_set: str
+    base: str
+    """The reading closer to the paper in this set (the variant rows' reading)."""
+    mean_distance: dict[str, float]
+    """Reading -> mean over rooms and both cases of ``|ours - paper|`` (points)."""
+    rows: tuple[RowResult, ...]
+    cma: tuple[CmaRun, ...]
+    """The CMA-ES generalist of each seed."""
+    confirmation: ReadingResult
+    ceiling: Ceiling
+    out_dir: Path
+    figure: Path
+    """The set's rows figure (six-room averages per row)."""
+    flags: str
+    """The ``aemrs reproduce`` options every row of the set shares."""
+
+    def row(self, title: str) -> RowResult:
+        """The row titled ``title`` (``"fitness centre"``, ``"trials 3"``, ...)."""
+        return next(r for r in self.rows if r.row.title == title)
+
+    @property
+    def base_row(self) -> RowResult:
+        """The row of the base reading."""
+        return next(r for r in self.rows if r.row.fitness == self.base)
+
+
+@dataclass(frozen=True, kw_only=True)
 class StudyResult:
     """What ``study`` measured and wrote."""
 
-    base: str
-    rows: tuple[RowResult, ...]
-    cma: tuple[CmaRun, ...]
-    """The CMA-ES reference run of each seed."""
-    confirmation: ReadingResult
+    sets: tuple[SetResult, ...]
     doc: Path
     figure: Path
+    """The per-room figure (every set's panels)."""
     text: str
     """The doc's Markdown."""
     conclusion: str
@@ -169,7 +209,37 @@ class StudyResult:
 
 
 StudyCallbacks = Callable[[str, str, int, int], Sequence[Any]]
-"""``(row slug, reading, case, seed) -> observers`` of one training run."""
+"""``(row slug, reading, case, seed) -> observers`` of one training run (the slug is
+``SET/row``)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Plan:
+    """Everything a study call runs, checked before anything runs."""
+
+    sets: tuple[str, ...]
+    seeds: int
+    confirm_seeds: int
+    out: Path
+    doc: Path
+    figure: Path
+    ga: dict[str, Any]
+    generations: int | None
+    fields: dict[str, Any]
+    cma_episodes: int
+    cma_popsize: int
+    cma_sigma0: float
+    ceiling_episodes: int
+    ceiling_seeds: int
+    threads: int | None
+
+    def set_figure(self, room_set: str) -> Path:
+        """The rows figure of one set: ``<figure stem>-<set>.png`` beside the figure."""
+        return self.figure.with_name(f"{self.figure.stem}-{room_set}{self.figure.suffix}")
+
+    def set_fields(self, room_set: str) -> dict[str, Any]:
+        """The run fields of one set's rows."""
+        return self.fields | {"room_set": room_set}
 
 
 def _cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[str, Any]) -> str:
@@ -183,11 +253,11 @@ def _cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[s
     if generations is not None:
         flags.append(f"--generations {generations}")
     for key, value in fields.items():
-        if getattr(defaults, key, None) != value:
+        if key == "room_set":
+            flags.append(f"--set {value}")
+        elif getattr(defaults, key, None) != value:
             if key == "noise":
                 flags.append("--noise" if value else "--no-noise")
-            elif key == "room_set":
-                flags.append(f"--set {value}")
             else:
                 flags.append(f"--{key.replace('_', '-')} {value}")
     return " ".join(flags)
@@ -198,6 +268,16 @@ def _template(**kwargs: Any) -> TrainConfig:
     from aemrs.config import build_config
 
     return build_config(case=1, seed=0, **kwargs)
+
+
+def _check_sets(sets: Sequence[str] | None) -> tuple[str, ...]:
+    chosen = tuple(dict.fromkeys(ROOM_SETS if sets is None else sets))
+    if not chosen or isinstance(sets, str):
+        raise ConfigError(f"study sets: expected one or more of {', '.join(ROOM_SETS)}")
+    for s in chosen:
+        if s not in ROOM_SETS:
+            raise ConfigError(f"study sets: expected one of {', '.join(ROOM_SETS)}, got {s!r}")
+    return chosen
 
 
 def _check(
@@ -218,15 +298,38 @@ def _check(
     varied = sorted((set(ga) & _VARIED_GA) | (set(fields) & _VARIED_FIELDS))
     if varied:
         raise ConfigError(f"study: {varied[0]!r} is what the rows vary; it cannot be set")
+    if "room_set" in fields:
+        raise ConfigError("study: the room set is chosen with sets= (--set), not a field")
     other = sorted(set(fields) - _ALLOWED_FIELDS)
     if other:
-        raise ConfigError(
-            f"study: {other[0]!r} cannot be set (only steps, test trials and the room set)"
-        )
+        raise ConfigError(f"study: {other[0]!r} cannot be set (only steps and test trials)")
+
+
+def _validate(plan: _Plan) -> None:
+    """Every row's settings, the CMA-ES budgets and every existing run directory, per set."""
+    for room_set in plan.sets:
+        fields = plan.set_fields(room_set)
+        for fitness in FITNESS_RULES:
+            for row in VARIANT_ROWS:
+                _template(
+                    ga=plan.ga | dict(row.ga), generations=plan.generations, fitness=fitness,
+                    **fields | dict(row.fields),
+                )  # fmt: skip
+        rooms = default_test_rooms(room_set)
+        cmaes.CmaConfig(
+            episodes=plan.cma_episodes, popsize=plan.cma_popsize, sigma0=plan.cma_sigma0,
+            rooms=rooms, test_rooms=rooms,
+        )  # fmt: skip
+        cmaes.CmaConfig(episodes=plan.ceiling_episodes, rooms=rooms[:1], test_rooms=rooms[:1])
+        _check_existing(
+            plan.out / room_set, plan.seeds, plan.confirm_seeds, plan.ga, plan.generations,
+            fields,
+        )  # fmt: skip
 
 
 def study(
     *,
+    sets: Sequence[str] | None = None,
     seeds: int = 10,
     confirm_seeds: int = 30,
     out_dir: str | Path = "runs/study",
@@ -237,28 +340,34 @@ def study(
     cma_episodes: int | None = None,
     cma_popsize: int = 24,
     cma_sigma0: float = 0.5,
+    ceiling_episodes: int = CEILING_EPISODES,
+    ceiling_seeds: int = CEILING_SEEDS,
     callbacks: StudyCallbacks = lambda row, fitness, case, seed: (),
     log: Callable[[str], None] = lambda line: None,
     threads: int | None = None,
     command: str | None = None,
     **fields: Any,
 ) -> StudyResult:
-    """Run (or reuse) every row, the CMA-ES reference and the confirmation; write the doc.
+    """Run (or reuse) every set's rows, references, ceiling and confirmation; write the doc.
 
     Args:
+        sets: the bundled room sets to study (default: all, ``ROOM_SETS``).
         seeds: N, the seeds ``0..N-1`` of each row and of the CMA-ES reference.
         confirm_seeds: M >= N, the seeds ``0..M-1`` of the confirmation.
-        out_dir: the run directories (see the module doc).
+        out_dir: the run directories, ``OUT/<set>/...`` (see the module doc).
         doc: the Markdown report to write.
-        figure: the PNG to write (linked from the doc).
+        figure: the per-room PNG to write; each set's rows figure goes beside it as
+            ``<stem>-<set>.png`` (all linked from the doc).
         ga: GAConfig fields for every row (a smaller study; default the paper's); the
             crossover and the scheme are what rows vary and cannot be given.
         generations: generations per room (default the paper's 60 and 180).
-        cma_episodes: the CMA-ES episode budget per seed (default: a case-1 run's,
-            population x generations = 36 000 at the paper's settings).
-        cma_popsize: CMA-ES candidates per generation.
-        cma_sigma0: CMA-ES initial step size.
-        callbacks: ``(row slug, reading, case, seed) -> observers`` of each training run.
+        cma_episodes: the CMA-ES generalist's episode budget per seed (default: a case-1
+            run's, population x generations = 36 000 at the paper's settings).
+        cma_popsize: the generalist's CMA-ES candidates per generation.
+        cma_sigma0: the generalist's CMA-ES initial step size.
+        ceiling_episodes: the episode budget of each ceiling specialist.
+        ceiling_seeds: the ceiling's seeds per room.
+        callbacks: ``(SET/row slug, reading, case, seed) -> observers`` of each training run.
         log: receives one line per step of the study.
         threads: evaluate's worker threads.
         command: the command line to state in the doc (default: ``aemrs study``).
@@ -272,53 +381,70 @@ def study(
 
     """
     t0 = time.perf_counter()
-    out, doc_path, fig_path = Path(out_dir), Path(doc), Path(figure)
-    ga = dict(ga or {})
+    doc_path, fig_path, ga = Path(doc), Path(figure), dict(ga or {})
     _check(seeds, confirm_seeds, doc_path, fig_path, ga, fields)
-    # Validate, then act: every row's settings, the CMA-ES budget and every run directory
-    # that exists already (same settings, same world) before any run starts.
-    for fitness in FITNESS_RULES:
-        for row in VARIANT_ROWS:
-            _template(
-                ga=ga | dict(row.ga), generations=generations, fitness=fitness,
-                **fields | dict(row.fields),
-            )  # fmt: skip
     template = _template(ga=ga, generations=generations, **fields)
-    budget = cma_episodes or template.ga.population * template.generations
-    cmaes.CmaConfig(episodes=budget, popsize=cma_popsize, sigma0=cma_sigma0)
-    _check_existing(out, seeds, confirm_seeds, ga, generations, fields)
+    plan = _Plan(
+        sets=_check_sets(sets), seeds=seeds, confirm_seeds=confirm_seeds, out=Path(out_dir),
+        doc=doc_path, figure=fig_path, ga=ga, generations=generations, fields=dict(fields),
+        cma_episodes=cma_episodes or template.ga.population * template.generations,
+        cma_popsize=cma_popsize, cma_sigma0=cma_sigma0, ceiling_episodes=ceiling_episodes,
+        ceiling_seeds=ceiling_seeds, threads=threads,
+    )  # fmt: skip
+    if isinstance(ceiling_seeds, bool) or not isinstance(ceiling_seeds, int) or ceiling_seeds < 1:
+        raise ConfigError(f"--ceiling-seeds: expected an integer >= 1, got {ceiling_seeds!r}")
+    _validate(plan)  # validate, then act: nothing runs before every set's settings are checked
+    results = tuple(_run_set(plan, s, callbacks, log) for s in plan.sets)
+    _draw(results, plan)
+    seconds = time.perf_counter() - t0
+    context = _context(results, plan, template, command or "aemrs study", seconds)
+    conclusion = _render("fidelity_conclusion.md.j2", context)
+    text = _render("fidelity.md.j2", context | {"conclusion": conclusion})
+    doc_path.parent.mkdir(parents=True, exist_ok=True)
+    runs.atomic_write_text(doc_path, text)
+    return StudyResult(
+        sets=results, doc=doc_path, figure=fig_path, text=text, conclusion=conclusion,
+        seconds=seconds,
+    )  # fmt: skip
 
-    seed_list = list(range(seeds))
-    flags = _cli_flags(ga, generations, fields)
+
+def _run_set(
+    plan: _Plan, room_set: str, callbacks: StudyCallbacks, log: Callable[[str], None]
+) -> SetResult:
+    """One set's rows, CMA-ES generalist, ceiling and confirmation (run or reused)."""
+    out, fields = plan.out / room_set, plan.set_fields(room_set)
+    seed_list = list(range(plan.seeds))
+    flags = _cli_flags(plan.ga, plan.generations, fields)
 
     def cbs(slug: str) -> Callable[[str, int, int], Sequence[Any]]:
-        return lambda fitness, case, seed: callbacks(slug, fitness, case, seed)
+        return lambda fitness, case, seed: callbacks(f"{room_set}/{slug}", fitness, case, seed)
 
-    log(f"rows 1-2: fitness footprint and centre, {seeds} seeds -> {out}")
+    common: dict[str, Any] = {"ga": plan.ga, "generations": plan.generations,
+                              "threads": plan.threads}  # fmt: skip
+    log(f"[{room_set}] rows 1-2: fitness footprint and centre, {plan.seeds} seeds -> {out}")
     both = reproduce(
-        seed_list, out_dir=out, fitness=FITNESS_RULES, ga=ga, generations=generations,
-        callbacks=cbs("reading"), threads=threads, **fields,
+        seed_list, out_dir=out, fitness=FITNESS_RULES, callbacks=cbs("reading"),
+        **common, **fields,
     )  # fmt: skip
     results = [
         RowResult(
             row=row,
             reading=both.readings[row.fitness or ""],
             out_dir=out,
-            command=_command(out, seeds, "both", "", flags),
+            command=_command(out, plan.seeds, "both", "", flags),
         )
         for row in READING_ROWS
     ]
     mean_distance = {
-        r.row.fitness: float(np.mean(list(r.reading.distance.values()))) for r in results
+        r.row.fitness or "": float(np.mean(list(r.reading.distance.values()))) for r in results
     }
     base = min(FITNESS_RULES, key=lambda f: mean_distance[f])
     for i, row in enumerate(VARIANT_ROWS, 3):
         row_dir = out / row.slug
-        log(f"row {i}: {row.title} (from the {base} reading), {seeds} seeds -> {row_dir}")
-        row_ga, row_fields = ga | dict(row.ga), fields | dict(row.fields)
+        log(f"[{room_set}] row {i}: {row.title} (from the {base} reading) -> {row_dir}")
         got = reproduce(
-            seed_list, out_dir=row_dir, fitness=(base,), ga=row_ga, generations=generations,
-            callbacks=cbs(row.slug), threads=threads, **row_fields,
+            seed_list, out_dir=row_dir, fitness=(base,), callbacks=cbs(row.slug),
+            **common | {"ga": plan.ga | dict(row.ga)}, **fields | dict(row.fields),
         )  # fmt: skip
         change = _cli_flags(dict(row.ga), None, dict(row.fields))
         results.append(
@@ -326,85 +452,71 @@ def study(
                 row=row,
                 reading=got.readings[base],
                 out_dir=row_dir,
-                command=_command(row_dir, seeds, base, change, flags),
+                command=_command(row_dir, plan.seeds, base, change, flags),
             )
         )
-
-    log(f"CMA-ES reference ({base} reading, {budget} episodes per seed), {seeds} seeds")
-    cma_runs = []
-    for seed in seed_list:
-        config = cmaes.CmaConfig(
-            seed=seed,
-            episodes=budget,
-            popsize=cma_popsize,
-            sigma0=cma_sigma0,
-            steps=template.steps,
-            noise=template.noise,
-            noise_model=template.noise_model,
-            fitness=base,
-            rooms=template.test_rooms,
-            test_rooms=template.test_rooms,
-            test_trials=template.test_trials,
-        )
-        cma_runs.append(
-            cmaes.run(config, out_dir=out / "cmaes" / base / f"s{seed}", threads=threads)
-        )
-
-    log(f"confirmation: {base} reading, {confirm_seeds} seeds -> {out / base}")
+    template = _template(ga=plan.ga, generations=plan.generations, **fields)
+    cma_runs = _generalists(plan, template, base, out, log)
+    log(f"[{room_set}] ceiling: a specialist per room, {plan.ceiling_episodes} episodes each")
+    reach = ceiling(
+        template.test_rooms, episodes=plan.ceiling_episodes, seeds=plan.ceiling_seeds,
+        fitness=base, noise=template.noise, noise_model=template.noise_model,
+        steps=template.steps, test_trials=template.test_trials, out_dir=out / "ceiling",
+        threads=plan.threads, log=log, command=f"aemrs study ({room_set} set)",
+    )  # fmt: skip
+    log(f"[{room_set}] confirmation: {base} reading, {plan.confirm_seeds} seeds -> {out / base}")
     confirmation = run_reading(
-        list(range(confirm_seeds)), out_dir=out, fitness=base, ga=ga,
-        generations=generations, callbacks=cbs("confirmation"), threads=threads, **fields,
+        list(range(plan.confirm_seeds)), out_dir=out, fitness=base,
+        callbacks=cbs("confirmation"), **common, **fields,
+    )  # fmt: skip
+    return SetResult(
+        room_set=room_set, base=base, mean_distance=mean_distance, rows=tuple(results),
+        cma=cma_runs, confirmation=confirmation, ceiling=reach, out_dir=out,
+        figure=plan.set_figure(room_set), flags=flags,
     )  # fmt: skip
 
-    seconds = time.perf_counter() - t0
-    work = _work(results, cma_runs, confirmation)
-    base_index = [r.row.fitness for r in results].index(base)
-    cma_avg = _cma_average(cma_runs)
-    from aemrs.figures import fidelity_figure
 
-    fidelity_figure(
-        [(r.row.title, r.reading.summary("case1"), r.reading.summary("case2")) for r in results],
-        fig_path,
-        paper=(PAPER_AVERAGE[1], PAPER_AVERAGE[2]),
-        reference=("CMA-ES generalist", mean_ci(cma_avg)),
-        base=base_index,
-        title=f"Table 1's six-room average under each setting ({seeds} seeds per row)",
-    )
-    conclusion = _conclusion(
-        results, base, mean_distance, cma_avg, cma_runs[0].config.episodes_used, confirmation
-    )
-    text = _document(
-        results=results,
-        base=base,
-        mean_distance=mean_distance,
-        cma_runs=cma_runs,
-        cma_avg=cma_avg,
-        confirmation=confirmation,
-        conclusion=conclusion,
-        template=template,
-        seeds=seeds,
-        confirm_seeds=confirm_seeds,
-        out=out,
-        doc=doc_path,
-        figure=fig_path,
-        command=command or "aemrs study",
-        flags=flags,
-        seconds=seconds,
-        work=work,
-    )
-    doc_path.parent.mkdir(parents=True, exist_ok=True)
-    runs.atomic_write_text(doc_path, text)
-    return StudyResult(
-        base=base,
-        rows=tuple(results),
-        cma=tuple(cma_runs),
-        confirmation=confirmation,
-        doc=doc_path,
-        figure=fig_path,
-        text=text,
-        conclusion=conclusion,
-        seconds=seconds,
-    )
+def _generalists(
+    plan: _Plan, template: TrainConfig, base: str, out: Path, log: Callable[[str], None]
+) -> tuple[CmaRun, ...]:
+    """The CMA-ES generalist of each seed, on the set's rooms, under the base reading."""
+    log(f"CMA-ES generalist ({base} reading, {plan.cma_episodes} episodes per seed)")
+    got = []
+    for seed in range(plan.seeds):
+        config = cmaes.CmaConfig(
+            seed=seed, episodes=plan.cma_episodes, popsize=plan.cma_popsize,
+            sigma0=plan.cma_sigma0, steps=template.steps, noise=template.noise,
+            noise_model=template.noise_model, fitness=base, rooms=template.test_rooms,
+            test_rooms=template.test_rooms, test_trials=template.test_trials,
+        )  # fmt: skip
+        where = out / "cmaes" / base / f"s{seed}"
+        got.append(cmaes.run(config, out_dir=where, threads=plan.threads))
+    return tuple(got)
+
+
+def _draw(results: Sequence[SetResult], plan: _Plan) -> None:
+    """Each set's rows figure and the per-room figure of every set."""
+    from aemrs.figures import fidelity_figure, fidelity_rooms_figure
+
+    for sr in results:
+        rows = [(r.row.title, r.reading.summary("case1"), r.reading.summary("case2"))
+                for r in sr.rows]  # fmt: skip
+        fidelity_figure(
+            rows, sr.figure, paper=(PAPER_AVERAGE[1], PAPER_AVERAGE[2]),
+            reference=("CMA-ES generalist", mean_ci(_cma_average(sr.cma))),
+            base=[r.row.fitness for r in sr.rows].index(sr.base),
+            title=f"The {sr.room_set} set: Table 1's six-room average under each setting "
+            f"({plan.seeds} seeds per row)",
+        )  # fmt: skip
+    panels = []
+    for sr in results:
+        c = sr.confirmation
+        labels = [room_label(s).replace(" (paper)", "") for s in c.specs]
+        ours = {k: [mean_ci(c.scores[f"case{k}"][room]) for room in c.rooms] for k in (1, 2)}
+        paper = {k: [paper_pct(k, s) for s in c.specs] for k in (1, 2)}
+        title = f"the {sr.room_set} set ({sr.base} reading, {len(c.seeds)} seeds)"
+        panels.append((title, labels, ours, paper))
+    fidelity_rooms_figure(panels, plan.figure, title="Table 1 per room: ours beside the paper's")
 
 
 def _check_existing(
@@ -450,27 +562,23 @@ def _cma_average(cma_runs: Sequence[CmaRun]) -> list[float]:
     return [float(np.mean(list(r.scores.values()))) for r in cma_runs]
 
 
-def _work(
-    results: Sequence[RowResult], cma_runs: Sequence[CmaRun], confirmation: ReadingResult
-) -> dict[str, Any]:
-    """What this call trained and how long all the runs' histories say training took."""
+def _work(sr: SetResult) -> dict[str, Any]:
+    """What this call trained in one set and how long all its runs' histories say it took."""
     dirs: set[Path] = set()
-    for r in results:
-        for per_case in r.reading.run_dirs.values():
+    for reading in [*(r.reading for r in sr.rows), sr.confirmation]:
+        for per_case in reading.run_dirs.values():
             dirs.update(per_case)
-    for per_case in confirmation.run_dirs.values():
-        dirs.update(per_case)
-    trained = sum(r.reading.trained for r in results) + confirmation.trained
+    cma = [*sr.cma, *(run for row in sr.ceiling.rows for run in row.runs)]
     history = 0.0
-    for d in [*dirs, *(r.out_dir for r in cma_runs if r.out_dir is not None)]:
+    for d in [*dirs, *(r.out_dir for r in cma if r.out_dir is not None)]:
         path = Path(d) / runs.HISTORY
         if path.is_file():
             history += sum(row["seconds"] for row in runs.read_history(path))
     return {
         "ga_runs": len(dirs),
-        "ga_trained": trained,
-        "cma_runs": len(cma_runs),
-        "cma_trained": sum(r.trained for r in cma_runs),
+        "ga_trained": sum(r.reading.trained for r in sr.rows) + sr.confirmation.trained,
+        "cma_runs": len(cma),
+        "cma_trained": sum(r.trained for r in cma),
         "history_seconds": history,
     }
 
@@ -489,72 +597,37 @@ def _distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -
     return float(np.mean([abs(values[s] - (paper_pct(case, s) or 0.0)) for s in specs]))
 
 
-def _table(
-    results: Sequence[RowResult], base: str, cma_runs: Sequence[CmaRun], cma_avg: list[float]
-) -> list[str]:
-    head = [
-        "row",
-        "what changes",
-        "case 1 (six-room avg)",
-        "case 2 (six-room avg)",
-        "distance to paper, case 1",
-        "distance to paper, case 2",
-        "p case 1 > case 2 (six rooms)",
-        "p (rooms 4-6)",
-        "seeds",
-    ]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in results:
-        rd = r.reading
-        title = r.row.title + (" (base)" if r.row.fitness == base else "")
-        change = r.row.change if r.row.fitness else f"{r.row.change} ({base} reading)"
-        cells = [
-            title,
-            change,
-            fmt_ci(rd.averages[AVERAGE]["case1"]),
-            fmt_ci(rd.averages[AVERAGE]["case2"]),
-            f"{rd.distance[1]:.1f}",
-            f"{rd.distance[2]:.1f}",
-            fmt_p(rd.tests[AVERAGE][1]),
-            fmt_p(rd.tests[UNSEEN][1]),
-            str(len(rd.seeds)),
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    cfg = cma_runs[0].config
-    specs = cfg.test_rooms
-    per_room = {lb: float(np.mean([r.scores[lb] for r in cma_runs])) for lb in cma_runs[0].scores}
-    lines.append(
-        "| "
-        + " | ".join(
-            [
-                "CMA-ES generalist (reference)",
-                f"one controller optimised on rooms {', '.join(cfg.rooms)} at once, "
-                f"{cfg.episodes_used} episodes "
-                f"({base} reading); shown in the case 1 columns",
-                fmt_ci(cma_avg),
-                "—",
-                f"{_distance_to(per_room, 1, specs):.1f}",
-                "—",
-                "—",
-                "—",
-                str(len(cma_runs)),
-            ]
-        )
-        + " |"
-    )
-    lines.append(
-        f"| paper (one run per case) | Navarro et al., Table 1 | {PAPER_AVERAGE[1]:.1f} "
-        f"| {PAPER_AVERAGE[2]:.1f} | 0 | 0 | — | — | 1 |"
-    )
-    return lines
+# --------------------------------------------------------------------------- the doc's numbers
 
 
-def _moves(results: Sequence[RowResult], base: str) -> tuple[list[str], list[str], bool]:
+def _row_cells(r: RowResult, base: str) -> list[str]:
+    rd = r.reading
+    title = r.row.title + (" (base)" if r.row.fitness == base else "")
+    change = r.row.change if r.row.fitness else f"{r.row.change} ({base} reading)"
+    return [
+        title, change, fmt_ci(rd.averages[AVERAGE]["case1"]), fmt_ci(rd.averages[AVERAGE]["case2"]),
+        f"{rd.distance[1]:.1f}", f"{rd.distance[2]:.1f}", fmt_p(rd.tests[AVERAGE][1]),
+        fmt_p(rd.tests[UNSEEN][1]), str(len(rd.seeds)),
+    ]  # fmt: skip
+
+
+def _cma_cells(sr: SetResult) -> list[str]:
+    cfg = sr.cma[0].config
+    per_room = {s: float(np.mean([r.scores[s] for r in sr.cma])) for s in cfg.test_rooms}
+    return [
+        "CMA-ES generalist (reference)",
+        f"one controller optimised on the set's six rooms at once, {cfg.episodes_used} "
+        f"episodes ({sr.base} reading); shown in the case 1 columns",
+        fmt_ci(_cma_average(sr.cma)), "—", f"{_distance_to(per_room, 1, cfg.test_rooms):.1f}",
+        "—", "—", "—", str(len(sr.cma)),
+    ]  # fmt: skip
+
+
+def _moves(sr: SetResult) -> tuple[list[dict[str, Any]], list[str], bool]:
     """Variant rows whose average leaves the base row's CI, per case; the others."""
-    base_row = next(r for r in results if r.row.fitness == base)
-    moved, stayed = [], []
-    no_ci = False
-    for r in results:
+    base_row = sr.base_row
+    moved, stayed, no_ci = [], [], False
+    for r in sr.rows:
         if r.row.fitness is not None:
             continue
         left = []
@@ -563,239 +636,214 @@ def _moves(results: Sequence[RowResult], base: str) -> tuple[list[str], list[str
             m_r, _ = r.reading.summary(f"case{case}")
             if math.isnan(h_b):
                 no_ci = True
-                continue
-            if abs(m_r - m_b) > h_b:
+            elif abs(m_r - m_b) > h_b:
                 d_b, d_r = base_row.reading.distance[case], r.reading.distance[case]
-                closer = "closer to" if d_r < d_b else "further from"
-                left.append(
-                    f"{'raises' if m_r > m_b else 'lowers'} case {case}'s average from "
-                    f"{m_b:.1f} to {m_r:.1f} % ({m_r - m_b:+.1f} points; the base CI is "
-                    f"± {h_b:.1f}), {closer} the paper (|ours - paper| {d_b:.1f} → {d_r:.1f})"
-                )
+                left.append({"case": case, "m_b": m_b, "m_r": m_r, "h_b": h_b,
+                             "d_b": d_b, "d_r": d_r})  # fmt: skip
         if left:
-            moved.append(f"*{r.row.title}* " + "; it ".join(left) + ".")
+            moved.append({"title": r.row.title, "cases": left})
         else:
-            stayed.append(f"*{r.row.title}*")
+            stayed.append(r.row.title)
     return moved, stayed, no_ci
 
 
-def _significance(reading: ReadingResult, key: str) -> str:
+def _test(reading: ReadingResult, key: str) -> dict[str, Any]:
+    """Case 1 > case 2 on ``key`` (``AVERAGE`` or ``UNSEEN``): the numbers a verdict needs."""
     _, one, _ = reading.tests[key]
-    c1 = fmt_ci(reading.averages[key]["case1"])
-    c2 = fmt_ci(reading.averages[key]["case2"])
-    where = "the six-room average" if key == AVERAGE else "rooms 4-6, which neither case trains in"
-    if math.isnan(one):
-        return f"on {where} there is no test (one seed): case 1 {c1} %, case 2 {c2} %"
-    verdict = "is significant" if one < 0.05 else "is not significant"
-    return (
-        f"on {where}, case 1 > case 2 {verdict} at 5 % (one-sided paired t-test, "
-        f"p = {fmt_p(one)}; case 1 {c1} %, case 2 {c2} %)"
-    )
+    return {
+        "where": "the six-room average" if key == AVERAGE else
+        "rooms 4-6, which neither case trains in",
+        "p": fmt_p(one), "none": math.isnan(one), "significant": one < 0.05,
+        "c1": fmt_ci(reading.averages[key]["case1"]), "c2": fmt_ci(reading.averages[key]["case2"]),
+    }  # fmt: skip
 
 
-def _conclusion(
-    results: Sequence[RowResult],
-    base: str,
-    mean_distance: Mapping[str | None, float],
-    cma_avg: list[float],
-    cma_episodes: int,
-    confirmation: ReadingResult,
-) -> str:
-    other = next(f for f in FITNESS_RULES if f != base)
-    by_reading = {r.row.fitness: r.reading for r in results if r.row.fitness}
-    d_b, d_o = mean_distance[base], mean_distance[other]
-    b, o = by_reading[base], by_reading[other]
-    lines = []
-    if d_b == d_o:
-        lines.append(
-            f"- The two readings are equally far from the paper ({d_b:.1f} points on "
-            "average); the study takes footprint as its base."
-        )
-    else:
-        lines.append(
-            f"- The **{base}** reading comes closer to the paper's Table 1: its per-room means "
-            f"are {d_b:.1f} percentage points from the paper's on average (case 1 "
-            f"{b.distance[1]:.1f}, case 2 {b.distance[2]:.1f}), against {d_o:.1f} under the "
-            f"{other} reading (case 1 {o.distance[1]:.1f}, case 2 {o.distance[2]:.1f}): "
-            f"{d_o - d_b:.1f} points closer."
-        )
-    moved, stayed, no_ci = _moves(results, base)
-    if no_ci:
-        lines.append(
-            "- With one seed per row there is no confidence interval, so no single setting "
-            "change can be judged against the base row."
-        )
-    else:
-        if moved:
-            lines.append(
-                "- Single changes from the base row whose six-room average falls outside "
-                "the base row's 95 % CI (a descriptive rule, not a test of the difference):"
-            )
-            lines += [f"  - {m}" for m in moved]
-        else:
-            lines.append(
-                "- No single setting change moves a six-room average outside the base row's "
-                "95 % CI."
-            )
-        if stayed:
-            lines.append(
-                f"- Within the base row's CI in both cases: {', '.join(stayed)}; with these "
-                "seeds the study cannot tell their effect from noise."
-            )
-    m_c = float(np.mean(cma_avg))
-    m_1, h_1 = by_reading[base].summary("case1")
-    if math.isnan(h_1):
-        where = "(no CI with one seed)"
-    elif m_c > m_1 + h_1:
-        where = "above the base row's case-1 CI"
-    elif m_c < m_1 - h_1:
-        where = "below the base row's case-1 CI"
-    else:
-        where = "inside the base row's case-1 CI"
-    lines.append(
-        f"- The CMA-ES generalist, optimised on all six rooms ({cma_episodes} episodes per "
-        f"seed), averages {fmt_ci(cma_avg)} % over the six rooms, {where} "
-        f"({m_1:.1f} %); the paper's case 1: {PAPER_AVERAGE[1]:.1f} %."
-    )
-    top = {
-        1: max(results, key=lambda r: r.reading.summary("case1")[0]),
-        2: max(results, key=lambda r: r.reading.summary("case2")[0]),
-    }
-    lines.append(
-        "- The highest six-room averages of any row: case 1 "
-        f"{top[1].reading.summary('case1')[0]:.1f} % (*{top[1].row.title}*), case 2 "
-        f"{top[2].reading.summary('case2')[0]:.1f} % (*{top[2].row.title}*); the paper's: "
-        f"{PAPER_AVERAGE[1]:.1f} and {PAPER_AVERAGE[2]:.1f} %."
-    )
-    n = len(confirmation.seeds)
-    lines.append(
-        f"- Confirmation with {n} seeds under the {base} reading: "
-        f"{_significance(confirmation, AVERAGE)}; {_significance(confirmation, UNSEEN)}."
-    )
-    return "\n".join(lines) + "\n"
+def _share(reading: ReadingResult) -> dict[int, dict[str, Any]]:
+    """Per case: how many seeds' six-room averages reach the paper's, and the best seed's."""
+    got = {}
+    for case in (1, 2):
+        values = reading.averages[AVERAGE][f"case{case}"]
+        got[case] = {
+            "reached": sum(v >= PAPER_AVERAGE[case] for v in values), "of": len(values),
+            "best": max(values), "paper": PAPER_AVERAGE[case],
+        }  # fmt: skip
+    return got
 
 
-def _settings(template: TrainConfig) -> str:
+def _specialists(sr: SetResult) -> dict[str, Any]:
+    """The ceiling's diagonal: each room's specialist in its own room, beside the paper's."""
+    c = sr.ceiling
+    own = {row.trained[0]: float(np.mean(row.scores[room_label(row.trained[0])]))
+           for row in c.rows if not row.is_generalist}  # fmt: skip
+    below = [(room_label(s), own[s], paper_pct(1, s) or 0.0) for s in c.specs
+             if own[s] < (paper_pct(1, s) or 0.0)]  # fmt: skip
+    return {
+        "mean": float(np.mean(list(own.values()))), "paper": PAPER_AVERAGE[1],
+        "below": [{"room": r, "own": o, "paper": p, "short": p - o} for r, o, p in below],
+    }  # fmt: skip
+
+
+def _top(rows: Sequence[RowResult], case: int) -> RowResult:
+    """The row with the highest six-room average of ``case``."""
+    return max(rows, key=lambda r: r.reading.summary(f"case{case}")[0])
+
+
+def _set_context(sr: SetResult, plan: _Plan, template: TrainConfig) -> dict[str, Any]:
+    other = next(f for f in FITNESS_RULES if f != sr.base)
+    rd = {r.row.fitness: r.reading for r in sr.rows if r.row.fitness}
+    moved, stayed, no_ci = _moves(sr)
+    cfg = sr.cma[0].config
+    top = {k: _top(sr.rows, k) for k in (1, 2)}
+    return {
+        "name": sr.room_set, "base": sr.base, "other": other,
+        "d_base": sr.mean_distance[sr.base], "d_other": sr.mean_distance[other],
+        "by_reading": {f: {"d1": r.distance[1], "d2": r.distance[2]} for f, r in rd.items()},
+        "rows": [_row_cells(r, sr.base) for r in sr.rows], "cma_cells": _cma_cells(sr),
+        "cma": {"avg": fmt_ci(_cma_average(sr.cma)), "mean": float(np.mean(_cma_average(sr.cma))),
+                "episodes": cfg.episodes_used, "generations": cfg.generations,
+                "popsize": cfg.popsize, "sigma0": cfg.sigma0,
+                "same_budget": cfg.episodes == template.ga.population * template.generations},
+        "base_case1": sr.base_row.reading.summary("case1"),
+        "moved": moved, "stayed": stayed, "no_ci": no_ci,
+        "top": {k: {"value": top[k].reading.summary(f"case{k}")[0], "title": top[k].row.title}
+                for k in (1, 2)},
+        "figure": _link(sr.figure, plan.doc),
+        "confirmation": [ln for ln in sr.confirmation.table.splitlines()
+                         if not ln.startswith("## ")][1:],
+        "confirm": {"n": len(sr.confirmation.seeds), "distance": sr.confirmation.distance,
+                    "average": _test(sr.confirmation, AVERAGE),
+                    "unseen": _test(sr.confirmation, UNSEEN)},
+        "share": _share(sr.confirmation),
+        "ceiling": format_matrix(sr.ceiling), "ceiling_seeds": len(sr.ceiling.seeds),
+        "ceiling_config": sr.ceiling.config, "specialists": _specialists(sr),
+        "commands": [(r.row.title, r.command) for r in sr.rows]
+        + [("confirmation", _command(sr.out_dir, plan.confirm_seeds, sr.base, "", sr.flags))],
+        "out": sr.out_dir, "work": _work(sr), "settings": _settings(template, sr.room_set),
+        "ceiling_command": _ceiling_command(sr, plan, template),
+    }  # fmt: skip
+
+
+def _ceiling_command(sr: SetResult, plan: _Plan, template: TrainConfig) -> str:
+    """The ``aemrs ceiling`` command that is the set's ceiling."""
+    c = sr.ceiling.config
+    parts = [f"aemrs ceiling --set {sr.room_set} --fitness {sr.base}",
+             f"--seeds {plan.ceiling_seeds} --episodes {plan.ceiling_episodes}"]  # fmt: skip
+    if c.noise_model != cmaes.CmaConfig().noise_model:
+        parts.append(f"--noise-model {c.noise_model}")
+    if not c.noise:
+        parts.append("--no-noise")
+    if template.steps != 1000:
+        parts.append(f"--steps {template.steps}")
+    if template.test_trials != 10:
+        parts.append(f"--test-trials {template.test_trials}")
+    return " ".join([*parts, f"--out {sr.out_dir / 'ceiling'}"])
+
+
+def _causes(sets: Mapping[str, SetResult]) -> list[dict[str, Any]]:
+    """Which part of the gap each cause carries: one change from each set's base, in points.
+
+    Each value is how much farther from the paper (mean over rooms and both cases of
+    ``|ours - paper|``, 10-seed rows) the change puts Table 1; negative: closer.
+    """
+
+    def both(reading: ReadingResult) -> float:
+        return (reading.distance[1] + reading.distance[2]) / 2
+
+    def per_set(fn: Callable[[SetResult], float | None]) -> dict[str, str]:
+        got = {}
+        for name, sr in sets.items():
+            v = fn(sr)
+            got[name] = "—" if v is None else f"{v:+.1f}"
+        return got
+
+    def noise(model: str) -> Callable[[SetResult], float]:
+        return lambda sr: both(sr.row(f"noise {model}").reading) - both(sr.base_row.reading)
+
+    def other_set(sr: SetResult) -> float | None:
+        others = [o for o in sets.values() if o is not sr]
+        return both(others[0].base_row.reading) - both(sr.base_row.reading) if others else None
+
+    def cma(sr: SetResult) -> float:
+        cfg = sr.cma[0].config
+        per_room = {s: float(np.mean([r.scores[s] for r in sr.cma])) for s in cfg.test_rooms}
+        return _distance_to(per_room, 1, cfg.test_rooms) - sr.base_row.reading.distance[1]
+
+    def ceiling_gap(sr: SetResult) -> float:
+        own = _specialists(sr)["mean"]
+        return PAPER_AVERAGE[1] - own
+
+    return [
+        {"cause": "reading", "change": "the other reading of Z_v / Z_max",
+         "values": per_set(lambda sr: both(next(
+             r for r in sr.rows if r.row.fitness not in (None, sr.base)).reading)
+             - both(sr.base_row.reading))},
+        {"cause": "noise", "change": "multiplicative noise (a zero reading spared)",
+         "values": per_set(noise("multiplicative"))},
+        {"cause": "noise", "change": "additive noise on non-zero readings only",
+         "values": per_set(noise("additive"))},
+        {"cause": "rooms", "change": "the other room set (its base row)",
+         "values": per_set(other_set)},
+        {"cause": "optimiser", "change": "CMA-ES generalist instead of the GA (case 1 only, "
+         "the same episode budget)", "values": per_set(cma)},
+        {"cause": "left", "change": "the base row's own distance to the paper",
+         "values": {n: f"{both(sr.base_row.reading):.1f}" for n, sr in sets.items()}},
+        {"cause": "ceiling", "change": "paper case-1 average minus the mean of each room's "
+         "specialist in its own room (> 0: even specialists fall short)",
+         "values": per_set(ceiling_gap)},
+    ]  # fmt: skip
+
+
+def _link(path: Path, doc: Path) -> str:
+    return Path(os.path.relpath(path.resolve(), doc.resolve().parent)).as_posix()
+
+
+def _settings(template: TrainConfig, room_set: str) -> str:
     g = template.ga
     per_room = template.schedule[0].generations
-    default = _template()
-    same_rooms = {"schedule": default.schedule, "test_rooms": default.test_rooms}
-    paper = template.replace(fitness=default.fitness, **same_rooms) == default
-    ref = bundled_ref(template.schedule[0].room)
-    room_set = f"the {ref[0]} room set, " if ref else ""
+    default = _template(room_set=room_set)
+    paper = template.replace(fitness=default.fitness) == default
     text = (
-        f"{room_set}"
         f"population {g.population}, {g.elites} elites x {g.partners} partners, mutation rate "
         f"{g.mutation_rate:g}, {g.crossover} crossover, the {g.scheme} scheme, "
         f"{template.trials} trial{'s' if template.trials > 1 else ''} per individual, "
-        f"select {template.select}, "
-        f"{template.steps} steps, {template.noise_model} noise, case 1: rooms 1, 2, 3 x "
-        f"{per_room} generations, case 2: room 1 x {3 * per_room}; "
+        f"select {template.select}, {template.steps} steps, {template.noise_model} noise, "
+        f"case 1: rooms 1, 2, 3 x {per_room} generations, case 2: room 1 x {3 * per_room}; "
         f"{template.test_trials} test trials per room"
     )
-    if paper:
-        return f"the paper's settings ({text})"
-    return f"**smaller than the paper's** ({text})"
+    return f"the paper's settings ({text})" if paper else f"**smaller than the paper's** ({text})"
 
 
-def _document(
-    *,
-    results: Sequence[RowResult],
-    base: str,
-    mean_distance: Mapping[str | None, float],
-    cma_runs: Sequence[CmaRun],
-    cma_avg: list[float],
-    confirmation: ReadingResult,
-    conclusion: str,
-    template: TrainConfig,
-    seeds: int,
-    confirm_seeds: int,
-    out: Path,
-    doc: Path,
-    figure: Path,
-    command: str,
-    flags: str,
-    seconds: float,
-    work: Mapping[str, Any],
-) -> str:
-    other = next(f for f in FITNESS_RULES if f != base)
-    fig_link = Path(os.path.relpath(figure.resolve(), doc.resolve().parent)).as_posix()
-    cfg = cma_runs[0].config
-    same = cfg.episodes == template.ga.population * template.generations
-    budget_text = (
-        f"the episode budget of one GA run ({template.ga.population} individuals x "
-        f"{template.generations} generations = {cfg.episodes_used} episodes, "
-        f"{cfg.generations} CMA generations of {cfg.popsize})"
-        if same
-        else f"a budget set by hand ({cfg.episodes_used} episodes, {cfg.generations} CMA "
-        f"generations of {cfg.popsize})"
-    )
-    lines = [
-        "# Fidelity: a measured study of Table 1",
-        "",
-        f"<!-- Generated by `{command}` (aemrs {_core.__version__}); do not edit by hand. -->",
-        "",
-        "Navarro et al. give Table 1 from one run per case and leave open several details "
-        "that decide its numbers (see docs/domain.md, sections 3 and 4): how the fitness "
-        "f = Z_v / Z_max counts visited zones and Z_max, how the ±5 % sensor noise enters a "
-        'reading, what their "random crossover" is, whether the 10 elites are kept beside '
-        "the 100 children, how many episodes score an individual, and which individual is "
-        "handed on. Each row below runs the paper's case 1 and case 2 under one choice, "
-        f"over seeds 0-{seeds - 1}, with {_settings(template)} otherwise, and tests the "
-        "chosen individual in the six rooms as Table 1 does.",
-        "",
-        "- *fitness footprint* and *fitness centre*: the two readings of Z_v / Z_max, "
-        "everything else as in the paper.",
-        f"- The other rows change one setting each from the **base reading**, the one of the "
-        f"first two rows whose per-room means are closer to the paper's (the mean over the "
-        f"six rooms and both cases of |ours - paper|): here **{base}** "
-        f"({mean_distance[base]:.1f} points, against {mean_distance[other]:.1f} for "
-        f"{other}).",
-        f"- The reference row is one generalist controller optimised with CMA-ES "
-        f"(`cma`, population {cfg.popsize}, sigma0 = {cfg.sigma0:g}, a seeded uniform start "
-        f"point) on all six rooms at once, a candidate's fitness being the mean of one "
-        f"episode per room, with {budget_text}, under the {base} reading; the "
-        "best candidate of its last generation is tested like a trained individual.",
-        "",
-        "Each cell is the six-room average of Table 1 (per seed the mean over the six rooms "
-        "of the mean over the test trials), as the mean across seeds ± the half-width of "
-        "the 95 % Student-t confidence interval. |ours - paper| is the mean over the six "
-        "rooms of |mean across seeds - the paper's value|, in percentage points. The "
-        "p-values are one-sided paired t-tests across seeds (H1: case 1 explores more "
-        "than case 2) on the per-seed six-room average and on the per-seed average of "
-        "rooms 4-6, the rooms neither case trains in.",
-        "",
-        *_table(results, base, cma_runs, cma_avg),
-        "",
-        f"The paper's six-room averages: case 1 {PAPER_AVERAGE[1]:.1f} %, case 2 "
-        f"{PAPER_AVERAGE[2]:.1f} %.",
-        "",
-        f"![Six-room averages per row, with the paper's and the CMA-ES reference]({fig_link})",
-        "",
-        f"## Confirmation: case 1 against case 2, {base} reading, {confirm_seeds} seeds",
-        "",
-        *[ln for ln in confirmation.table.splitlines() if not ln.startswith("## ")][1:],
-        "",
-        "## Conclusion",
-        "",
-        conclusion.rstrip("\n"),
-        "",
-        "## How this was made",
-        "",
-        f"Generated by `{command}` with aemrs {_core.__version__} (`make fidelity` runs "
-        "the default). Its runs are kept in "
-        f"`{out}` and reused when the command runs again; each row is also an "
-        "`aemrs reproduce` run:",
-        "",
-        *[f"- {r.row.title}: `{r.command}`" for r in results],
-        f"- confirmation: `{_command(out, confirm_seeds, base, '', flags)}`",
-        f"- CMA-ES: `{out}/cmaes/{base}/s<seed>` (`best.json`, `table.csv`, `history.csv`; "
-        "`aemrs replay .../best.json` replays it)",
-        "",
-        f"This invocation took {_duration(seconds)} of wall time: it trained "
-        f"{work['ga_trained']} of the {work['ga_runs']} GA runs and {work['cma_trained']} "
-        f"of the {work['cma_runs']} CMA-ES runs, the others were reused. The runs' "
-        f"history files record {_duration(work['history_seconds'])} of training in total.",
-        "",
-    ]
-    return "\n".join(lines)
+def _context(
+    results: Sequence[SetResult], plan: _Plan, template: TrainConfig, command: str, seconds: float
+) -> dict[str, Any]:
+    by_set = {sr.room_set: sr for sr in results}
+    sets = {
+        sr.room_set: _set_context(sr, plan, _template(ga=plan.ga, generations=plan.generations,
+                                                      **plan.set_fields(sr.room_set)))
+        for sr in results
+    }  # fmt: skip
+    return {
+        "command": command, "version": _core.__version__, "sets": sets, "seeds": plan.seeds,
+        "confirm_seeds": plan.confirm_seeds, "paper": PAPER_AVERAGE,
+        "figure": _link(plan.figure, plan.doc), "causes": _causes(by_set),
+        "duration": _duration(seconds),
+        "history": _duration(sum(s["work"]["history_seconds"] for s in sets.values())),
+        "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
+        "steps": template.steps, "test_trials": template.test_trials,
+    }  # fmt: skip
+
+
+_ENV = jinja2.Environment(
+    loader=jinja2.PackageLoader("aemrs", "templates"),
+    undefined=jinja2.StrictUndefined,
+    keep_trailing_newline=True,
+    trim_blocks=True,
+    lstrip_blocks=True,
+    autoescape=False,  # Markdown, not HTML
+)
+_ENV.filters["format_set"] = lambda name: f"{name} set"
+
+
+def _render(name: str, context: Mapping[str, Any]) -> str:
+    """Render the template ``aemrs/templates/<name>`` with ``context``."""
+    return _ENV.get_template(name).render(**context)
