@@ -229,12 +229,13 @@ def test_cli_bad_options_one_line_exit_2(tmp_path, args, message):
 
 
 def test_cli_episode_options_reach_the_runs(tmp_path):
-    """--fitness, --noise/--no-noise, --test-trials and --threads: each run's settings."""
+    """--fitness, --noise/--no-noise, --test-trials, --trials, --threads: each run's settings."""
     base = ("ceiling", "--rooms", "1", "--episodes", 24, "--seeds", 1, "--steps", 40, "--quiet")
     for given, want in (
         (("--fitness", "footprint", "--no-noise", "--test-trials", 2, "--threads", 1),
          {"fitness": "footprint", "noise": False, "test_trials": 2}),
         (("--noise", "--threads", 2), {"noise": True}),
+        (("--trials", 2, "--episodes", 48), {"trials": 2}),
     ):  # fmt: skip
         out = tmp_path / str(len(given))
         res = invoke(*base, *given, "--out", out)

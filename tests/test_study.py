@@ -237,6 +237,35 @@ def test_cmaes_candidates_are_scored_with_one_evaluate_per_room(monkeypatch):
     assert calls == [(8, aemrs.GENOME_SIZE)] * 12  # 2 generations x 6 rooms
 
 
+def test_cmaes_trials_average_streams_and_trial_0_is_the_one_trial_stream(monkeypatch):
+    seeds = []
+    real = aemrs._core.evaluate
+
+    def spy(genomes, room, **kw):
+        seeds.append(kw["seed"])
+        return real(genomes, room, **kw)
+
+    monkeypatch.setattr(aemrs._core, "evaluate", spy)
+    two = cmaes.CmaConfig(episodes=2 * 8 * 2 * 2, popsize=8, steps=30, trials=2,
+                          rooms=("structured:1", "structured:2"))  # fmt: skip
+    assert two.generations == 2 and two.episodes_used == 64
+    cmaes.optimise(two)
+    derive = aemrs.seeding.derive
+    assert seeds == [derive(0, aemrs.seeding.CMAES, 2, g, r, *([t] if t else []))
+                     for g in range(2) for r in range(2) for t in range(2)]  # fmt: skip
+    assert len(set(seeds)) == 8
+    seeds.clear()
+    one = dataclasses.replace(two, trials=1, episodes=2 * 8 * 2)
+    cmaes.optimise(one)
+    assert seeds == [derive(0, aemrs.seeding.CMAES, 2, g, r) for g in range(2) for r in range(2)]
+    # a saved config from before trials existed reads as one trial
+    saved = one.to_dict()
+    del saved["trials"]
+    assert cmaes.CmaConfig.from_dict(saved) == one
+    with pytest.raises(aemrs.ConfigError, match="2 rooms x 2 trials = 32 episodes"):
+        dataclasses.replace(two, episodes=31)
+
+
 @pytest.mark.parametrize(
     ("command", "target"),
     [("study", "aemrs.study.study"), ("reproduce", "aemrs.reproduce.reproduce")],

@@ -154,8 +154,9 @@ def _generalist_dir(specs: Sequence[str]) -> str:
 
 def _settings_dir(config: cmaes.CmaConfig) -> str:
     noise = config.noise_model if config.noise else f"{config.noise_model}-off"
+    streams = f"-x{config.trials}" if config.trials > 1 else ""  # one trial: the old folder
     return (
-        f"e{config.episodes}-{config.fitness}-{noise}-{config.steps}steps-"
+        f"e{config.episodes}{streams}-{config.fitness}-{noise}-{config.steps}steps-"
         f"{config.test_trials}trials"
     )
 
@@ -176,12 +177,14 @@ def _config(
     noise_model: str,
     steps: int,
     test_trials: int,
+    trials: int = 1,
 ) -> cmaes.CmaConfig:
     # The run tests in its training rooms only, so its settings (and folder) do not depend
     # on the other rooms of a matrix: a specialist is reused by every matrix that holds it.
     return cmaes.CmaConfig(
         seed=seed, rooms=rooms, test_rooms=rooms, episodes=episodes, fitness=fitness,
         noise=noise, noise_model=noise_model, steps=steps, test_trials=test_trials,
+        trials=trials,
     )  # fmt: skip
 
 
@@ -263,6 +266,7 @@ def ceiling(
     noise_model: str = DEFAULT_NOISE_MODEL,
     steps: int = 1000,
     test_trials: int = 10,
+    trials: int = 1,
     out_dir: str | Path | None = "runs/ceiling",
     threads: int | None = None,
     log: Callable[[str], None] | None = None,
@@ -281,6 +285,8 @@ def ceiling(
         noise_model: how the noise enters a reading (``aemrs.NOISE_MODELS``).
         steps: steps per episode.
         test_trials: test episodes per room and seed (and per baseline).
+        trials: training episodes (noise streams) per candidate and room; a candidate's
+            fitness is their mean, and each counts against ``episodes``.
         out_dir: where runs are kept and reused and ``ceiling.md`` / ``ceiling.csv`` are
             written; ``None``: nothing is kept.
         threads: worker threads (results do not depend on it).
@@ -297,7 +303,7 @@ def ceiling(
     seed_list = _check_seeds(seeds)
     kw: dict[str, Any] = {
         "episodes": episodes, "fitness": fitness, "noise": noise, "noise_model": noise_model,
-        "steps": steps, "test_trials": test_trials,
+        "steps": steps, "test_trials": test_trials, "trials": trials,
     }  # fmt: skip
     groups: list[tuple[str, tuple[str, ...]]] = [(room_label(s), (s,)) for s in specs]
     if generalist:
@@ -426,6 +432,7 @@ def _settings_text(config: cmaes.CmaConfig, seeds: int, budget: str = "") -> str
         f"CMA-ES (population {config.popsize}, sigma0 {config.sigma0}, start uniform in "
         f"±{config.init_range:g}), {budget}, seeds "
         f"0..{seeds - 1}; fitness reading {config.fitness}, {noise}, {config.steps} steps, "
+        f"a candidate's fitness the mean of {config.trials} episode(s) per training room, "
         f"{config.test_trials} test trials per room and seed"
     )
 
@@ -539,6 +546,7 @@ def growth(
     noise_model: str = DEFAULT_NOISE_MODEL,
     steps: int = 1000,
     test_trials: int = 10,
+    trials: int = 1,
     out_dir: str | Path | None = "runs/ceiling",
     threads: int | None = None,
     log: Callable[[str], None] | None = None,
@@ -557,7 +565,7 @@ def growth(
         raise ConfigError("ceiling budgets: expected at least one budget")
     kw: dict[str, Any] = {
         "fitness": fitness, "noise": noise, "noise_model": noise_model, "steps": steps,
-        "test_trials": test_trials,
+        "test_trials": test_trials, "trials": trials,
     }  # fmt: skip
     configs = {b: _config((spec,), 0, episodes=b, **kw) for b in budgets}  # checks each budget
     out = Path(out_dir) if out_dir is not None else None

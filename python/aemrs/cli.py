@@ -783,6 +783,8 @@ def study_command(ctx: click.Context, **o: Any) -> None:
               show_default=True, help=_NOISE_MODEL_HELP)  # fmt: skip
 @click.option("--steps", type=_STEPS, default=1000, show_default=True)
 @click.option("--test-trials", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Training episodes (noise streams) per candidate and room.")  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
@@ -829,7 +831,8 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
         else:
             words.append(f"{flag} {value}")
     settings = {
-        k: o[k] for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials")
+        k: o[k]
+        for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials", "trials")
     }
     log = None if o["quiet"] else (lambda line: click.echo(line, err=True))
     try:

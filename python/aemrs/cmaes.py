@@ -83,6 +83,8 @@ class CmaConfig:
     fitness: str = DEFAULT_FITNESS
     test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
     test_trials: int = 10
+    trials: int = 1
+    """Episodes (noise streams) per candidate and training room; its fitness is their mean."""
 
     def __post_init__(self) -> None:
         try:
@@ -100,6 +102,7 @@ class CmaConfig:
         _positive_int("cma steps", self.steps)
         _positive_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
         _positive_int("cma episodes", self.episodes)
+        _positive_int("cma trials", self.trials, 1, _core.MAX_TEST_TRIALS)
         for name in ("sigma0", "init_range"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < np.inf:
@@ -109,21 +112,26 @@ class CmaConfig:
         if self.fitness not in FITNESS_RULES:
             raise ConfigError(f"cma fitness: expected one of {FITNESS_RULES}")
         if self.generations < 1:
-            per = self.popsize * len(self.rooms)
+            trials = f" x {self.trials} trials" if self.trials > 1 else ""
             raise ConfigError(
                 f"cma episodes: {self.episodes} is less than one CMA generation "
-                f"({self.popsize} candidates x {len(self.rooms)} rooms = {per} episodes)"
+                f"({self.popsize} candidates x {len(self.rooms)} rooms{trials} = "
+                f"{self._per_generation} episodes)"
             )
+
+    @property
+    def _per_generation(self) -> int:
+        return self.popsize * len(self.rooms) * self.trials
 
     @property
     def generations(self) -> int:
         """CMA generations the budget pays for."""
-        return self.episodes // (self.popsize * len(self.rooms))
+        return self.episodes // self._per_generation
 
     @property
     def episodes_used(self) -> int:
         """Episodes actually run (the budget rounded down to whole generations)."""
-        return self.generations * self.popsize * len(self.rooms)
+        return self.generations * self._per_generation
 
     @property
     def episode_kwargs(self) -> dict[str, Any]:
@@ -239,14 +247,15 @@ def _optimise(
         candidates = np.ascontiguousarray(es.ask(), dtype=np.float64)
         fit = np.zeros(len(candidates))
         for r, room in enumerate(rooms):
-            fit += _core.evaluate(
-                candidates,
-                room,
-                seed=seeding.derive(config.seed, seeding.CMAES, 2, g, r),
-                threads=threads,
-                **config.episode_kwargs,
-            )
-        fit /= len(rooms)
+            for t in range(config.trials):  # trial 0's stream is the one-trial run's
+                fit += _core.evaluate(
+                    candidates,
+                    room,
+                    seed=seeding.derive(config.seed, seeding.CMAES, 2, g, r, *([t] if t else [])),
+                    threads=threads,
+                    **config.episode_kwargs,
+                )
+        fit /= len(rooms) * config.trials
         es.tell(list(candidates), [-float(f) for f in fit])  # cma minimises
         b = int(np.argmax(fit))
         best = (candidates[b].copy(), float(fit[b]), g)
