@@ -739,22 +739,29 @@ def _ceiling_command(sr: SetResult, plan: _Plan, template: TrainConfig) -> str:
     return " ".join([*parts, f"--out {sr.out_dir / 'ceiling'}"])
 
 
-def _causes(sets: Mapping[str, SetResult]) -> list[dict[str, Any]]:
+def _span(values: Sequence[float]) -> str:
+    """``"a"`` or ``"a to b"`` (one decimal) over ``values``; ``"—"`` when there are none."""
+    if not values:
+        return "—"
+    lo, hi = min(values), max(values)
+    return f"{lo:.1f}" if f"{lo:.1f}" == f"{hi:.1f}" else f"{lo:.1f} to {hi:.1f}"
+
+
+def _causes(sets: Mapping[str, SetResult]) -> dict[str, dict[str, Any]]:
     """Which part of the gap each cause carries: one change from each set's base, in points.
 
     Each value is how much farther from the paper (mean over rooms and both cases of
-    ``|ours - paper|``, 10-seed rows) the change puts Table 1; negative: closer.
+    ``|ours - paper|``, 10-seed rows) the change puts Table 1; negative: closer. Keyed by
+    cause; each entry: ``cause``, ``change`` (what differs), ``numbers`` (set -> points or
+    None) and ``values`` (set -> the cell text).
     """
 
     def both(reading: ReadingResult) -> float:
         return (reading.distance[1] + reading.distance[2]) / 2
 
-    def per_set(fn: Callable[[SetResult], float | None]) -> dict[str, str]:
-        got = {}
-        for name, sr in sets.items():
-            v = fn(sr)
-            got[name] = "—" if v is None else f"{v:+.1f}"
-        return got
+    def reading(sr: SetResult) -> float:
+        other = next(r for r in sr.rows if r.row.fitness not in (None, sr.base))
+        return both(other.reading) - both(sr.base_row.reading)
 
     def noise(model: str) -> Callable[[SetResult], float]:
         return lambda sr: both(sr.row(f"noise {model}").reading) - both(sr.base_row.reading)
@@ -768,29 +775,32 @@ def _causes(sets: Mapping[str, SetResult]) -> list[dict[str, Any]]:
         per_room = {s: float(np.mean([r.scores[s] for r in sr.cma])) for s in cfg.test_rooms}
         return _distance_to(per_room, 1, cfg.test_rooms) - sr.base_row.reading.distance[1]
 
-    def ceiling_gap(sr: SetResult) -> float:
-        own = _specialists(sr)["mean"]
-        return PAPER_AVERAGE[1] - own
-
-    return [
-        {"cause": "reading", "change": "the other reading of Z_v / Z_max",
-         "values": per_set(lambda sr: both(next(
-             r for r in sr.rows if r.row.fitness not in (None, sr.base)).reading)
-             - both(sr.base_row.reading))},
-        {"cause": "noise", "change": "multiplicative noise (a zero reading spared)",
-         "values": per_set(noise("multiplicative"))},
-        {"cause": "noise", "change": "additive noise on non-zero readings only",
-         "values": per_set(noise("additive"))},
-        {"cause": "rooms", "change": "the other room set (its base row)",
-         "values": per_set(other_set)},
-        {"cause": "optimiser", "change": "CMA-ES generalist instead of the GA (case 1 only, "
-         "the same episode budget)", "values": per_set(cma)},
-        {"cause": "left", "change": "the base row's own distance to the paper",
-         "values": {n: f"{both(sr.base_row.reading):.1f}" for n, sr in sets.items()}},
-        {"cause": "ceiling", "change": "paper case-1 average minus the mean of each room's "
+    rows: list[tuple[str, str, str, Callable[[SetResult], float | None], bool]] = [
+        ("reading", "reading", "the other reading of Z_v / Z_max", reading, True),
+        ("noise-multiplicative", "noise", "multiplicative noise (a zero reading spared)",
+         noise("multiplicative"), True),
+        ("noise-additive", "noise", "additive noise on non-zero readings only",
+         noise("additive"), True),
+        ("rooms", "rooms", "the other room set (its base row)", other_set, True),
+        ("optimiser", "optimiser", "CMA-ES generalist instead of the GA (case 1 only, the "
+         "same episode budget)", cma, True),
+        ("left", "left", "the base row's own distance to the paper",
+         lambda sr: both(sr.base_row.reading), False),
+        ("ceiling", "ceiling", "paper case-1 average minus the mean of each room's "
          "specialist in its own room (> 0: even specialists fall short)",
-         "values": per_set(ceiling_gap)},
+         lambda sr: PAPER_AVERAGE[1] - _specialists(sr)["mean"], True),
     ]  # fmt: skip
+    got = {}
+    for key, cause, change, fn, signed in rows:
+        numbers = {name: fn(sr) for name, sr in sets.items()}
+        values = {
+            name: "—" if v is None else (f"{v:+.1f}" if signed else f"{v:.1f}")
+            for name, v in numbers.items()
+        }
+        known = [abs(v) if key == "rooms" else v for v in numbers.values() if v is not None]
+        got[key] = {"cause": cause, "change": change, "numbers": numbers, "values": values,
+                    "span": _span(known), "positive": all(v > 0 for v in known)}  # fmt: skip
+    return got
 
 
 def _link(path: Path, doc: Path) -> str:
