@@ -18,8 +18,6 @@ pub mod rng;
 pub mod robot;
 pub mod rollout;
 pub mod room;
-pub mod room_file;
-pub mod room_set;
 pub mod sensor;
 pub mod zones;
 
@@ -35,6 +33,6 @@ pub use robot::{Action, Model, Robot, RobotSpec};
 pub use rollout::{
     Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,
 };
-pub use room::{Clearance, Room, RoomSpec};
-pub use room_set::{BUNDLED_ROOMS, DEFAULT_ROOM_SET, ROOM_SETS, RoomSet};
+pub use room::sets::{BUNDLED_ROOMS, DEFAULT_ROOM_SET, ROOM_SETS, RoomSet};
+pub use room::{Clearance, Room, RoomSpec, file as room_file, sets as room_set};
 pub use sensor::{NoiseModel, SensorArray, SensorModel, SensorSpec};

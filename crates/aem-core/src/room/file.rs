@@ -24,8 +24,8 @@
 //! (`d.to_radians()`, the degrees given in a file or the nearest that does) or, for a
 //! heading that no degree value gives (rooms built in code), as `heading_rad`.
 
+use super::spec::{MAX_OBSTACLES, MAX_WALLS, RoomSpec, check_zones};
 use crate::error::{Error, Result};
-use crate::room::{MAX_OBSTACLES, MAX_WALLS, MAX_ZONES, RoomSpec};
 use toml::{Table, Value};
 
 /// Largest room file accepted, bytes.
@@ -33,30 +33,7 @@ pub const MAX_FILE_BYTES: usize = 1 << 20;
 
 /// Parses room TOML `text`; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
-    if text.len() > MAX_FILE_BYTES {
-        return Err(Error::room(
-            source,
-            "",
-            format!(
-                "file is {} bytes, more than the {MAX_FILE_BYTES} bytes a room file may have",
-                text.len()
-            ),
-        ));
-    }
-    let table: Table = text.parse().map_err(|e: toml::de::Error| {
-        let at = e
-            .span()
-            .map(|s| {
-                let (line, col) = line_col(text, s.start);
-                format!(" at line {line}, column {col}")
-            })
-            .unwrap_or_default();
-        Error::room(
-            source,
-            "",
-            format!("invalid TOML{at}: {}", e.message().trim()),
-        )
-    })?;
+    let table = parse_table(text, source)?;
     let t = Fields::new(&table, "", source);
     t.only(&[
         "schema",
@@ -76,32 +53,72 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
     let size = t.opt_number("size")?.unwrap_or(default.size);
     let zones = match t.opt_integer("zones")? {
         None => default.zones,
-        Some(z) if (1..=MAX_ZONES as i64).contains(&z) => z as usize,
-        Some(z) => {
-            return Err(t.err(
-                "zones",
-                format!("expected 1..={MAX_ZONES} zones per side, got {z}"),
+        Some(z) => check_zones(z, source)?,
+    };
+    let start = match table.get("start") {
+        None => default.start,
+        Some(v) => parse_start(&Fields::table(v, "start", source)?, default.start)?,
+    };
+    Ok(RoomSpec {
+        name,
+        size,
+        zones,
+        start,
+        walls: parse_walls(&t, source)?,
+        obstacles: parse_obstacles(&t, source)?,
+    })
+}
+
+/// The TOML table of `text`, at most [`MAX_FILE_BYTES`] long; syntax errors name the line
+/// and column.
+fn parse_table(text: &str, source: &str) -> Result<Table> {
+    if text.len() > MAX_FILE_BYTES {
+        return Err(Error::room(
+            source,
+            "",
+            format!(
+                "file is {} bytes, more than the {MAX_FILE_BYTES} bytes a room file may have",
+                text.len()
+            ),
+        ));
+    }
+    text.parse().map_err(|e: toml::de::Error| {
+        let at = e
+            .span()
+            .map(|s| {
+                let (line, col) = line_col(text, s.start);
+                format!(" at line {line}, column {col}")
+            })
+            .unwrap_or_default();
+        Error::room(
+            source,
+            "",
+            format!("invalid TOML{at}: {}", e.message().trim()),
+        )
+    })
+}
+
+/// The `[start]` table over the `default` start; the heading in degrees or radians.
+fn parse_start(s: &Fields<'_>, default: [f64; 3]) -> Result<[f64; 3]> {
+    s.only(&["x", "y", "heading_deg", "heading_rad"])?;
+    let x = s.opt_number("x")?.unwrap_or(default[0]);
+    let y = s.opt_number("y")?.unwrap_or(default[1]);
+    let heading = match (s.opt_number("heading_deg")?, s.opt_number("heading_rad")?) {
+        (Some(_), Some(_)) => {
+            return Err(s.err(
+                "heading_rad",
+                "give heading_deg or heading_rad, not both".to_owned(),
             ));
         }
+        (Some(deg), None) => deg.to_radians(),
+        (None, Some(rad)) => rad,
+        (None, None) => 0.0,
     };
-    let mut start = default.start;
-    if let Some(v) = table.get("start") {
-        let s = Fields::table(v, "start", source)?;
-        s.only(&["x", "y", "heading_deg", "heading_rad"])?;
-        start[0] = s.opt_number("x")?.unwrap_or(start[0]);
-        start[1] = s.opt_number("y")?.unwrap_or(start[1]);
-        start[2] = match (s.opt_number("heading_deg")?, s.opt_number("heading_rad")?) {
-            (Some(_), Some(_)) => {
-                return Err(s.err(
-                    "heading_rad",
-                    "give heading_deg or heading_rad, not both".to_owned(),
-                ));
-            }
-            (Some(deg), None) => deg.to_radians(),
-            (None, Some(rad)) => rad,
-            (None, None) => 0.0,
-        };
-    }
+    Ok([x, y, heading])
+}
+
+/// The `[[walls]]` array as `[x0, y0, x1, y1]`.
+fn parse_walls(t: &Fields<'_>, source: &str) -> Result<Vec<[f64; 4]>> {
     let mut walls = Vec::new();
     for (i, w) in t.array("walls", MAX_WALLS)?.iter().enumerate() {
         let w = Fields::table(w, &format!("walls[{i}]"), source)?;
@@ -110,6 +127,11 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
         let [x1, y1] = w.point("to")?;
         walls.push([x0, y0, x1, y1]);
     }
+    Ok(walls)
+}
+
+/// The `[[obstacles]]` array as `[x, y, radius]`.
+fn parse_obstacles(t: &Fields<'_>, source: &str) -> Result<Vec<[f64; 3]>> {
     let mut obstacles = Vec::new();
     for (i, o) in t.array("obstacles", MAX_OBSTACLES)?.iter().enumerate() {
         let o = Fields::table(o, &format!("obstacles[{i}]"), source)?;
@@ -117,14 +139,7 @@ pub fn parse(text: &str, source: &str) -> Result<RoomSpec> {
         let [x, y] = o.point("center")?;
         obstacles.push([x, y, o.number("radius")?]);
     }
-    Ok(RoomSpec {
-        name,
-        size,
-        zones,
-        start,
-        walls,
-        obstacles,
-    })
+    Ok(obstacles)
 }
 
 /// Writes `spec` as room TOML (schema 1) that [`parse`] reads back to the same spec.

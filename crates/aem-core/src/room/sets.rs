@@ -2,8 +2,8 @@
 //! `paper` (six rooms designed from the paper's text and calibrated on its case-2 column,
 //! see docs/rooms.md). Compiled in, so that [`Room::bundled_in`] works in any install.
 
+use super::prepared::Room;
 use crate::error::{Error, Result};
-use crate::room::Room;
 
 /// Rooms per bundled set, numbered 1 to `BUNDLED_ROOMS`.
 pub const BUNDLED_ROOMS: usize = 6;
@@ -29,12 +29,12 @@ pub const ROOM_SETS: [RoomSet; 2] = [
         about: "partitions, offices and a maze with narrow doors, from an open hall (1) to a \
                 maze (6)",
         texts: [
-            include_str!("../rooms/room1.toml"),
-            include_str!("../rooms/room2.toml"),
-            include_str!("../rooms/room3.toml"),
-            include_str!("../rooms/room4.toml"),
-            include_str!("../rooms/room5.toml"),
-            include_str!("../rooms/room6.toml"),
+            include_str!("../../rooms/room1.toml"),
+            include_str!("../../rooms/room2.toml"),
+            include_str!("../../rooms/room3.toml"),
+            include_str!("../../rooms/room4.toml"),
+            include_str!("../../rooms/room5.toml"),
+            include_str!("../../rooms/room6.toml"),
         ],
     },
     RoomSet {
@@ -42,12 +42,12 @@ pub const ROOM_SETS: [RoomSet; 2] = [
         about: "walls and circular obstacles designed from the paper's text, calibrated on its \
                 case-2 column",
         texts: [
-            include_str!("../rooms/paper/room1.toml"),
-            include_str!("../rooms/paper/room2.toml"),
-            include_str!("../rooms/paper/room3.toml"),
-            include_str!("../rooms/paper/room4.toml"),
-            include_str!("../rooms/paper/room5.toml"),
-            include_str!("../rooms/paper/room6.toml"),
+            include_str!("../../rooms/paper/room1.toml"),
+            include_str!("../../rooms/paper/room2.toml"),
+            include_str!("../../rooms/paper/room3.toml"),
+            include_str!("../../rooms/paper/room4.toml"),
+            include_str!("../../rooms/paper/room5.toml"),
+            include_str!("../../rooms/paper/room6.toml"),
         ],
     },
 ];
