@@ -2,7 +2,7 @@
 //! stream), advanced together by one call per step — the core of the Gymnasium vector
 //! environment (`aemrs.gym`), for controllers that live outside the simulator.
 //!
-//! Each robot runs the step path of [`crate::rollout::simulate`] itself (its
+//! Each robot runs the step path of [`crate::episode::simulate`] itself (its
 //! `EpisodeState`), so stepping robot `i` with a rollout's actions gives that rollout's
 //! poses and zones bit for bit, and choosing its actions with the episode's own readings
 //! and the 8-5-2 network gives [`crate::rollout()`]'s episode (same seed and index). Its
@@ -18,11 +18,11 @@
 //! add up to its fitness. An episode is *truncated* after `steps` steps and *terminated*
 //! once it has visited all Z_max zones (its fitness is 1 and cannot grow).
 
+use crate::episode::{EpisodeState, Outcome, RolloutOptions};
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
 use crate::parallel::{self, check_threads};
 use crate::robot::Action;
-use crate::rollout::{EpisodeState, Outcome, RolloutOptions};
 use crate::room::Room;
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;

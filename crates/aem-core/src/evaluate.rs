@@ -1,9 +1,9 @@
 //! Populations: every individual's episode in parallel, results in population order.
 
 use crate::controller::{GENOME_SIZE, Network};
+use crate::episode::{RolloutOptions, simulate};
 use crate::error::{Error, Result};
 use crate::parallel::{check_threads, pool};
-use crate::rollout::{RolloutOptions, simulate};
 use crate::room::Room;
 use std::ops::Deref;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};

@@ -8,6 +8,7 @@
 pub mod baseline;
 pub mod batch;
 pub mod controller;
+pub mod episode;
 pub mod error;
 pub mod evaluate;
 pub mod fitness;
@@ -16,23 +17,23 @@ pub mod parallel;
 pub mod reach;
 pub mod rng;
 pub mod robot;
-pub mod rollout;
 pub mod room;
 pub mod sensor;
 pub mod zones;
 
-pub use baseline::{BASELINES, Baseline};
 pub use batch::{Batch, EnvOutput, EnvSpec, MAX_ENVS, Reset};
+pub use baseline::{BASELINES, Baseline};
 pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
+pub use episode as rollout;
+pub use episode::{
+    Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,
+};
 pub use error::{Error, Result};
 pub use evaluate::{
     Evaluation, MAX_POPULATION, MAX_THREADS, MAX_TRIALS, POLL, evaluate, evaluate_interruptible,
 };
 pub use fitness::FitnessRule;
 pub use robot::{Action, Model, Robot, RobotSpec};
-pub use rollout::{
-    Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,
-};
 pub use room::sets::{BUNDLED_ROOMS, DEFAULT_ROOM_SET, ROOM_SETS, RoomSet};
 pub use room::{Clearance, Room, RoomSpec, file as room_file, sets as room_set};
 pub use sensor::{NoiseModel, SensorArray, SensorModel, SensorSpec};

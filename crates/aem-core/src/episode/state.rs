@@ -1,194 +1,20 @@
-//! Episodes: each step reads the sensors, asks the controller, acts and marks zones.
+//! One episode in progress ([`EpisodeState`]): the one step path of every episode.
 
+use super::options::{RolloutOptions, check};
+use super::pose_cache::{Decision, Entry, PoseCache};
+use super::trace::Outcome;
 use crate::controller::Controller;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::fitness::FitnessRule;
 use crate::rng::{Stream, StreamRng};
-use crate::robot::{Action, HEADINGS, Robot};
-use crate::room::{Clearance, Room};
+use crate::robot::{Action, Robot};
+use crate::room::Room;
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
 use parry2d_f64::math::Vector;
 
-/// Longest episode accepted, steps.
-pub const MAX_STEPS: usize = 1_000_000;
-
-/// Version of the simulated model: raised whenever a change makes the same seed give other
-/// results (1: the first release; 2: contacts decided by one tolerance; 3: Z_max from the
-/// exact free set, so that it counts the zones reachable only at contact). A run records
-/// it; resuming a run made under another model version is refused.
-pub const MODEL_VERSION: u32 = 3;
-
-/// How to run an episode.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RolloutOptions {
-    /// Steps (actions) in the episode.
-    pub steps: usize,
-    /// Run seed; with `index` it keys the episode's random streams.
-    pub seed: u64,
-    /// Individual index within the population.
-    pub index: u64,
-    /// Whether the sensors are noisy.
-    pub noise: bool,
-    /// How the noise enters a reading (when `noise` is on).
-    pub noise_model: NoiseModel,
-    /// Which zones count as visited and what Z_max is.
-    pub fitness: FitnessRule,
-}
-
-impl Default for RolloutOptions {
-    fn default() -> Self {
-        RolloutOptions {
-            steps: 1000,
-            seed: 0,
-            index: 0,
-            noise: true,
-            noise_model: NoiseModel::default(),
-            fitness: FitnessRule::default(),
-        }
-    }
-}
-
-/// How well an episode explored: fitness `f = Z_v / Z_max` under `rule`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome {
-    /// The fitness rule the zones were counted by.
-    pub rule: FitnessRule,
-    /// Z_v, visited zones.
-    pub visited: usize,
-    /// Z_max under the rule for the episode's length.
-    pub max_zones: usize,
-    /// `visited / max_zones`.
-    pub fitness: f64,
-}
-
-/// What happened in each step of a recorded episode.
-#[derive(Debug, Clone, Default)]
-pub struct Trace {
-    /// `[x, y, heading]` before each step and after the last (steps + 1 rows).
-    pub poses: Vec<[f64; 3]>,
-    /// The action of each step (0..=3).
-    pub actions: Vec<u8>,
-    /// The readings each action was chosen from.
-    pub sensors: Vec<[f64; SENSORS]>,
-}
-
-/// A recorded episode.
-#[derive(Debug, Clone)]
-pub struct Episode {
-    /// Per-step record.
-    pub trace: Trace,
-    /// Final zone map and first-visit steps.
-    pub zones: ZoneState,
-    /// The score.
-    pub outcome: Outcome,
-}
-
-/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, and a
-/// given `start` clear of every shape ([`Room::check_pose`]).
-fn check(room: &Room, opts: &RolloutOptions, start: Option<[f64; 3]>) -> Result<[f64; 3]> {
-    if opts.steps == 0 || opts.steps > MAX_STEPS {
-        return Err(Error::argument(format!(
-            "steps must be from 1 to {MAX_STEPS}, got {}",
-            opts.steps
-        )));
-    }
-    match start {
-        None => Ok(room.spec().start),
-        Some(s) => room.check_pose("start", s, Clearance::Start),
-    }
-}
-
-/// What the rollout knows about the robot's current position, per lattice heading: a robot
-/// that is blocked or turning in place (most steps of evolved controllers) re-uses it.
-///
-/// - the noise-free readings ([`SensorArray::raw`]) and how many noise draws they take;
-/// - whether the controller's action is the same for every noise draw
-///   ([`Controller::act_in_box`] over [`SensorArray::bounds`]), worked out on the first
-///   re-use: then a step that records nothing skips the readings and the controller, and
-///   only advances the noise stream by the draws (the results are the same bit for bit);
-/// - the forward move's travel ([`Geometry::sweep`] depends on the pose alone).
-///
-/// [`SensorArray::raw`]: crate::sensor::SensorArray::raw
-/// [`SensorArray::bounds`]: crate::sensor::SensorArray::bounds
-/// [`Geometry::sweep`]: crate::geometry::Geometry::sweep
-#[derive(Debug, Clone)]
-struct PoseCache {
-    at: Vector,
-    /// Bit `k`: heading `k`'s entry holds this position's readings.
-    valid: u16,
-    entries: [Entry; HEADINGS],
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Entry {
-    raw: [f64; SENSORS],
-    draws: u64,
-    decision: Decision,
-    /// The forward travel, mm; NaN until a forward move from here is swept.
-    travel: f64,
-}
-
-/// What is known of the controller's action over every noise draw at one pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Decision {
-    /// The readings were used once: not worked out yet.
-    Unknown,
-    /// The action may depend on the draws.
-    Open,
-    /// The action for every draw.
-    Fixed(Action),
-}
-
-impl PoseCache {
-    fn new(at: Vector) -> Self {
-        let empty = Entry {
-            raw: [0.0; SENSORS],
-            draws: 0,
-            decision: Decision::Unknown,
-            travel: f64::NAN,
-        };
-        PoseCache {
-            at,
-            valid: 0,
-            entries: [empty; HEADINGS],
-        }
-    }
-
-    /// The entry of the robot's pose; `fresh` when its readings were just computed.
-    #[inline]
-    fn get(
-        &mut self,
-        robot: &Robot,
-        compute: impl FnOnce(&mut [f64; SENSORS]),
-    ) -> (&mut Entry, bool) {
-        let c = robot.centre();
-        if c != self.at {
-            self.at = c;
-            self.valid = 0;
-        }
-        let k = robot.heading_index();
-        let e = &mut self.entries[k];
-        let fresh = self.valid & (1 << k) == 0;
-        if fresh {
-            compute(&mut e.raw);
-            e.decision = Decision::Unknown;
-            e.travel = f64::NAN;
-            self.valid |= 1 << k;
-        }
-        (e, fresh)
-    }
-
-    /// The entry of the robot's pose, which [`PoseCache::get`] filled for this step.
-    #[inline(always)]
-    fn current(&mut self, robot: &Robot) -> &mut Entry {
-        debug_assert!(self.at == robot.centre() && self.valid & (1 << robot.heading_index()) != 0);
-        &mut self.entries[robot.heading_index()]
-    }
-}
-
 /// One episode in progress — the robot, its zones, its two random streams and the pose
-/// cache — advanced one step at a time: the one step path of [`simulate`] and of the
+/// cache — advanced one step at a time: the one step path of [`simulate`](super::simulate) and of the
 /// batched stepper ([`crate::batch`]).
 ///
 /// A step is [`EpisodeState::step`] (a controller inside the simulator: readings, action,
@@ -370,6 +196,11 @@ impl EpisodeState {
         self.body.steps
     }
 
+    /// The zone map, the episode over.
+    pub(crate) fn into_zones(self) -> ZoneState {
+        self.body.zones
+    }
+
     /// The score after `steps` steps: Z_v so far over the Z_max of an episode of `steps`.
     pub(crate) fn outcome(&self, room: &Room, steps: usize) -> Outcome {
         let (rule, visited) = (self.body.rule, self.body.zones.visited);
@@ -381,35 +212,6 @@ impl EpisodeState {
             fitness: visited as f64 / max_zones.max(1) as f64,
         }
     }
-}
-
-/// Runs an episode of `controller` in `room`; records it when `trace` is given.
-pub fn simulate<C: Controller>(
-    room: &Room,
-    controller: &mut C,
-    opts: &RolloutOptions,
-    start: Option<[f64; 3]>,
-    mut trace: Option<&mut Trace>,
-) -> Result<(Outcome, ZoneState)> {
-    let mut ep = EpisodeState::new(room, opts, start)?;
-    if let Some(t) = trace.as_deref_mut() {
-        t.poses.reserve(opts.steps + 1);
-        t.actions.reserve(opts.steps);
-        t.sensors.reserve(opts.steps);
-        t.poses.push(ep.robot().state());
-    }
-    let shortcut = trace.is_none();
-    let mut readings = [0.0; SENSORS];
-    for _ in 0..opts.steps {
-        let action = ep.step(room, controller, shortcut, &mut readings);
-        if let Some(t) = trace.as_deref_mut() {
-            t.actions.push(action as u8);
-            t.sensors.push(readings);
-            t.poses.push(ep.robot().state());
-        }
-    }
-    let outcome = ep.outcome(room, opts.steps);
-    Ok((outcome, ep.body.zones))
 }
 
 /// Debug builds, episodes from the room's start: every zone the robot's body overlaps on
@@ -435,39 +237,4 @@ fn assert_reachable(room: &Room, rule: FitnessRule, p0: Vector, p1: Vector, step
         }
         FitnessRule::Centre => check(grid.zone_of(p1)),
     }
-}
-
-/// Runs and records an episode.
-pub fn rollout<C: Controller>(
-    room: &Room,
-    controller: &mut C,
-    opts: &RolloutOptions,
-    start: Option<[f64; 3]>,
-) -> Result<Episode> {
-    let mut trace = Trace::default();
-    let (outcome, zones) = simulate(room, controller, opts, start, Some(&mut trace))?;
-    Ok(Episode {
-        trace,
-        zones,
-        outcome,
-    })
-}
-
-/// The readings of the sensors of a robot at `pose` (`[x, y, heading]`), a pose the robot
-/// can take: in the room, overlapping no shape by more than the contact tolerance (else an
-/// [`Error::Argument`] naming the pose); with
-/// `noise = Some((seed, model))`, noisy with the `(seed, index 0)` sensor stream (the stream
-/// of the first step of individual 0's episode) under `model`.
-pub fn sense(
-    room: &Room,
-    pose: [f64; 3],
-    noise: Option<(u64, NoiseModel)>,
-) -> Result<[f64; SENSORS]> {
-    let pose = room.check_pose("pose", pose, Clearance::Contact)?;
-    let iso = nalgebra::Isometry2::new(nalgebra::Vector2::new(pose[0], pose[1]), pose[2]);
-    let mut rng = noise.map(|(seed, model)| (StreamRng::new(seed, 0, Stream::SensorNoise), model));
-    let noise = rng.as_mut().map(|(r, model)| (r, *model));
-    let mut out = [0.0; SENSORS];
-    room.sensors().read(room.geometry(), &iso, noise, &mut out);
-    Ok(out)
 }

@@ -1,0 +1,12 @@
+//! Episodes: each step reads the sensors, asks the controller, acts and marks zones.
+
+mod options;
+mod pose_cache;
+mod run;
+mod state;
+mod trace;
+
+pub use options::{MAX_STEPS, MODEL_VERSION, RolloutOptions};
+pub use run::{rollout, sense, simulate};
+pub(crate) use state::EpisodeState;
+pub use trace::{Episode, Outcome, Trace};

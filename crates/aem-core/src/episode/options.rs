@@ -1,0 +1,64 @@
+//! How to run an episode ([`RolloutOptions`]), its limits, and the check of its start.
+
+use crate::error::{Error, Result};
+use crate::fitness::FitnessRule;
+use crate::room::{Clearance, Room};
+use crate::sensor::NoiseModel;
+
+/// Longest episode accepted, steps.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// Version of the simulated model: raised whenever a change makes the same seed give other
+/// results (1: the first release; 2: contacts decided by one tolerance; 3: Z_max from the
+/// exact free set, so that it counts the zones reachable only at contact). A run records
+/// it; resuming a run made under another model version is refused.
+pub const MODEL_VERSION: u32 = 3;
+
+/// How to run an episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RolloutOptions {
+    /// Steps (actions) in the episode.
+    pub steps: usize,
+    /// Run seed; with `index` it keys the episode's random streams.
+    pub seed: u64,
+    /// Individual index within the population.
+    pub index: u64,
+    /// Whether the sensors are noisy.
+    pub noise: bool,
+    /// How the noise enters a reading (when `noise` is on).
+    pub noise_model: NoiseModel,
+    /// Which zones count as visited and what Z_max is.
+    pub fitness: FitnessRule,
+}
+
+impl Default for RolloutOptions {
+    fn default() -> Self {
+        RolloutOptions {
+            steps: 1000,
+            seed: 0,
+            index: 0,
+            noise: true,
+            noise_model: NoiseModel::default(),
+            fitness: FitnessRule::default(),
+        }
+    }
+}
+
+/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, and a
+/// given `start` clear of every shape ([`Room::check_pose`]).
+pub(super) fn check(
+    room: &Room,
+    opts: &RolloutOptions,
+    start: Option<[f64; 3]>,
+) -> Result<[f64; 3]> {
+    if opts.steps == 0 || opts.steps > MAX_STEPS {
+        return Err(Error::argument(format!(
+            "steps must be from 1 to {MAX_STEPS}, got {}",
+            opts.steps
+        )));
+    }
+    match start {
+        None => Ok(room.spec().start),
+        Some(s) => room.check_pose("start", s, Clearance::Start),
+    }
+}
