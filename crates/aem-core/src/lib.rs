@@ -5,7 +5,6 @@
 //! Units: millimetres and radians (CCW from +x), origin at the room's lower-left corner.
 #![warn(missing_docs)]
 
-pub mod baseline;
 pub mod batch;
 pub mod controller;
 pub mod episode;
@@ -22,8 +21,7 @@ pub mod sensor;
 pub mod zones;
 
 pub use batch::{Batch, EnvOutput, EnvSpec, MAX_ENVS, Reset};
-pub use baseline::{BASELINES, Baseline};
-pub use controller::{ActionList, Controller, GENOME_SIZE, Network};
+pub use controller::{ActionList, BASELINES, Baseline, Controller, GENOME_SIZE, Network, baseline};
 pub use episode as rollout;
 pub use episode::{
     Episode, MAX_STEPS, MODEL_VERSION, Outcome, RolloutOptions, Trace, rollout, sense, simulate,

@@ -1,6 +1,6 @@
 //! Scripted baseline controllers, scored with the same sensors and actions as the network.
 
-use crate::controller::Controller;
+use super::Controller;
 use crate::error::{Error, Result};
 use crate::rng::StreamRng;
 use crate::robot::Action;

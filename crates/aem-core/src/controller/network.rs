@@ -1,6 +1,6 @@
-//! Controllers: what picks the next action from the sensor readings. The evolved 8-5-2
-//! network is one; scripted baselines and replayed action lists plug in the same way.
+//! The evolved 8-5-2 [`Network`]: its genome layout and the interval proof of its action.
 
+use super::Controller;
 use crate::error::{Error, Result};
 use crate::rng::StreamRng;
 use crate::robot::Action;
@@ -14,21 +14,6 @@ pub const HIDDEN: usize = 5;
 pub const OUTPUTS: usize = 2;
 /// Genome length: W1 (5 × 8), b1 (5), W2 (2 × 5), b2 (2).
 pub const GENOME_SIZE: usize = HIDDEN * INPUTS + HIDDEN + OUTPUTS * HIDDEN + OUTPUTS;
-
-/// Picks one action per step.
-pub trait Controller {
-    /// The action for the readings `inputs` (values in [0, 1]); `rng` is the controller's
-    /// own random stream.
-    fn act(&mut self, inputs: &[f64; SENSORS], rng: &mut StreamRng) -> Action;
-
-    /// The action [`Controller::act`] takes for *every* reading between `lo` and `hi`
-    /// (per input) without drawing from its stream or changing state, if the controller
-    /// can prove one; `None` (the default) when it cannot. A rollout that records no
-    /// readings uses it to skip the readings of a robot standing still ([`mod@crate::rollout`]).
-    fn act_in_box(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> Option<Action> {
-        None
-    }
-}
 
 /// Slack, absolute, on the hidden units' bounds in [`Network::act_in_box`]: the computed
 /// tanh need not be monotone to the last bit (it is within 2.5e-16 of the true one).
@@ -215,52 +200,6 @@ pub fn tanh(z: f64) -> f64 {
     }
     let e = (2.0 * z).exp();
     (e - 1.0) / (e + 1.0)
-}
-
-/// Replays a fixed list of actions (then keeps turning left if asked for more).
-#[derive(Debug, Clone)]
-pub struct ActionList {
-    actions: Vec<Action>,
-    next: usize,
-}
-
-impl ActionList {
-    /// From action indices 0..=3 (at least one).
-    pub fn new(indices: &[u8]) -> Result<ActionList> {
-        if indices.is_empty() {
-            return Err(Error::genome(
-                "actions must hold at least one action (0 to 3)",
-            ));
-        }
-        let actions = indices
-            .iter()
-            .enumerate()
-            .map(|(i, &a)| {
-                Action::from_index(a).ok_or_else(|| {
-                    Error::genome(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(ActionList { actions, next: 0 })
-    }
-
-    /// Number of actions.
-    pub fn len(&self) -> usize {
-        self.actions.len()
-    }
-
-    /// Whether the list is empty.
-    pub fn is_empty(&self) -> bool {
-        self.actions.is_empty()
-    }
-}
-
-impl Controller for ActionList {
-    fn act(&mut self, _inputs: &[f64; SENSORS], _rng: &mut StreamRng) -> Action {
-        let a = self.actions.get(self.next).copied().unwrap_or(Action::Left);
-        self.next += 1;
-        a
-    }
 }
 
 #[cfg(test)]
