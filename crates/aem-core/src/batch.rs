@@ -22,7 +22,7 @@ use crate::episode::{EpisodeState, Outcome, RolloutOptions};
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
 use crate::parallel::{self, check_threads};
-use crate::robot::Action;
+use crate::robot::{Action, ActionIndex};
 use crate::room::Room;
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
@@ -39,7 +39,7 @@ const PER_TASK: usize = 32;
 /// How one robot of a batch runs its episodes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnvSpec {
-    /// Index of the robot's room in the batch's rooms.
+    /// Index of the robot's room in the batch's rooms (`room_index[i]` in messages).
     pub room: usize,
     /// Steps after which an episode is truncated (1..=[`crate::MAX_STEPS`]); Z_max is that
     /// of an episode of this length.
@@ -207,7 +207,8 @@ impl Batch {
             .map(|(i, spec)| {
                 let room = rooms.get(spec.room).ok_or_else(|| {
                     Error::argument(format!(
-                        "environment {i}: room index {} is out of range for {} rooms",
+                        "environment {i}: room index {} is out of range for {} rooms \
+                         (room_index[{i}])",
                         spec.room,
                         rooms.len()
                     ))
@@ -280,7 +281,7 @@ impl Batch {
     /// [`Action`]), except the robots of `resets`, which start a new episode instead (their
     /// action is ignored). Every other robot's episode must be running: reset at least once
     /// and not ended. Nothing changes when an argument is refused.
-    pub fn step(&mut self, actions: &[i64], resets: &[Reset]) -> Result<()> {
+    pub fn step<A: ActionIndex>(&mut self, actions: &[A], resets: &[Reset]) -> Result<()> {
         if actions.len() != self.len() {
             return Err(Error::argument(format!(
                 "actions must hold one action per environment ({}), got {}",
@@ -294,12 +295,9 @@ impl Batch {
             if c.is_some() {
                 continue;
             }
-            let action = u8::try_from(a)
-                .ok()
-                .and_then(Action::from_index)
-                .ok_or_else(|| {
-                    Error::argument(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
-                })?;
+            let action = a.action().ok_or_else(|| {
+                Error::argument(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
+            })?;
             let slot = &self.slots[i];
             if !self.started(i) {
                 return Err(Error::argument(format!(

@@ -116,6 +116,34 @@ impl Action {
     }
 }
 
+/// An action index as a caller gives it, an integer or a float: the action when it is a whole
+/// number from 0 to 3 ([`Action::from_index`]); [`Display`](std::fmt::Display) shows it in
+/// the message that refuses it.
+pub trait ActionIndex: Copy + std::fmt::Display {
+    /// The action of this index, if it is one.
+    fn action(self) -> Option<Action>;
+}
+
+macro_rules! integer_action_index {
+    ($($t:ty),*) => {$(
+        impl ActionIndex for $t {
+            fn action(self) -> Option<Action> {
+                u8::try_from(self).ok().and_then(Action::from_index)
+            }
+        }
+    )*};
+}
+
+integer_action_index!(u8, i32, i64, u64, i128, usize);
+
+impl ActionIndex for f64 {
+    fn action(self) -> Option<Action> {
+        (self == self.trunc() && (0.0..=3.0).contains(&self))
+            .then(|| Action::from_index(self as u8))
+            .flatten()
+    }
+}
+
 /// Wraps an angle to (-π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     let w = a.rem_euclid(TAU);

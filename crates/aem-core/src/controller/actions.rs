@@ -3,7 +3,7 @@
 use super::Controller;
 use crate::error::{Error, Result};
 use crate::rng::StreamRng;
-use crate::robot::Action;
+use crate::robot::{Action, ActionIndex};
 use crate::sensor::SENSORS;
 
 /// Replays a fixed list of actions (then keeps turning left if asked for more).
@@ -14,8 +14,8 @@ pub struct ActionList {
 }
 
 impl ActionList {
-    /// From action indices 0..=3 (at least one).
-    pub fn new(indices: &[u8]) -> Result<ActionList> {
+    /// From action indices 0..=3 (at least one; integers, or floats that are whole numbers).
+    pub fn new<A: ActionIndex>(indices: &[A]) -> Result<ActionList> {
         if indices.is_empty() {
             return Err(Error::genome(
                 "actions must hold at least one action (0 to 3)",
@@ -25,7 +25,7 @@ impl ActionList {
             .iter()
             .enumerate()
             .map(|(i, &a)| {
-                Action::from_index(a).ok_or_else(|| {
+                a.action().ok_or_else(|| {
                     Error::genome(format!("actions[{i}] is {a}, expected 0, 1, 2 or 3"))
                 })
             })
