@@ -277,8 +277,9 @@ def test_the_core_batch_refuses_bad_setups():
         b.step([0, 0])
     with pytest.raises(aemrs.ArgumentError, match="cannot reset environment -1"):
         b.reset([(-1, 0, 0)])
-    obs, reward, *_ = b.reset([(0, 1, 0), (1, 1, 0)])
-    assert obs.shape == (2, 8) and obs.dtype == np.float32 and (reward == 0).all()
+    r = b.reset([(0, 1, 0), (1, 1, 0)])
+    assert r.observations.shape == (2, 8) and r.observations.dtype == np.float32
+    assert (r.rewards == 0).all()
 
 
 def test_render_draws_room_zones_path_and_robot():

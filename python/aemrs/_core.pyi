@@ -2,7 +2,7 @@
 
 from collections.abc import Sequence
 from os import PathLike
-from typing import TypeAlias, final
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
@@ -31,6 +31,7 @@ __all__ = [
     "AemrsError",
     "ArgumentError",
     "Batch",
+    "BatchStep",
     "Episode",
     "Evaluation",
     "GenomeError",
@@ -257,18 +258,31 @@ def evaluate(
     raises ``KeyboardInterrupt``.
     """
 
-_StepArrays: TypeAlias = tuple[
-    npt.NDArray[np.float32],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.bool_],
-    npt.NDArray[np.bool_],
-    npt.NDArray[np.int64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.int64],
-]
-"""What ``Batch.reset`` and ``Batch.step`` return, one row per environment: observations
-(N, 8) float32, rewards (N,), terminated (N,), truncated (N,), new zones (N,), poses (N, 3)
-(NaN before an environment's first reset) and visited zones Z_v (N,)."""
+@final
+class BatchStep:
+    """What ``Batch.reset`` and ``Batch.step`` return, one row per environment."""
+
+    @property
+    def observations(self) -> npt.NDArray[np.float32]:
+        """(N, 8): the readings at each robot's pose."""
+    @property
+    def rewards(self) -> npt.NDArray[np.float64]:
+        """(N,): the zones first counted in the step over Z_max."""
+    @property
+    def terminated(self) -> npt.NDArray[np.bool_]:
+        """(N,): the episode has visited all Z_max zones."""
+    @property
+    def truncated(self) -> npt.NDArray[np.bool_]:
+        """(N,): the episode has taken all its steps."""
+    @property
+    def new_zones(self) -> npt.NDArray[np.int64]:
+        """(N,): the zones first counted in the step."""
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """(N, 3): each robot's pose (NaN before its first reset)."""
+    @property
+    def visited(self) -> npt.NDArray[np.int64]:
+        """(N,): the zones visited so far, Z_v."""
 
 @final
 class Evaluation:
@@ -327,11 +341,11 @@ class Batch:
     @property
     def max_zones(self) -> npt.NDArray[np.int64]:
         """(N,): Z_max of each environment's episodes."""
-    def reset(self, resets: Sequence[tuple[int, int, int]]) -> _StepArrays:
+    def reset(self, resets: Sequence[tuple[int, int, int]]) -> BatchStep:
         """(Re)start the episodes of ``(env, seed, index)``; the others are left alone."""
     def step(
         self, actions: npt.ArrayLike, resets: Sequence[tuple[int, int, int]] | None = None
-    ) -> _StepArrays:
+    ) -> BatchStep:
         """One step of every environment, in one call.
 
         Environment ``i`` performs ``actions[i]`` (an integer 0..3), except those in

@@ -168,9 +168,9 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
             self._np_random = seeding.generator(fresh, seeding.GYM)
             self._np_random_seed = fresh
         self._key = _episode_key(self.np_random, options)
-        obs, _, _, _, _, poses, visited = self._batch.reset([(0, *self._key)])
-        self._path = [poses[0]] if self.render_mode else []
-        return obs[0], self._info(poses[0], int(visited[0]))
+        r = self._batch.reset([(0, *self._key)])
+        self._path = [r.poses[0]] if self.render_mode else []
+        return r.observations[0], self._info(r.poses[0], int(r.visited[0]))
 
     def step(
         self, action: Any
@@ -179,11 +179,17 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
         a = np.asarray(action)
         if a.shape not in ((), (1,)) or a.dtype.kind not in "iuf" or a.item() not in (0, 1, 2, 3):
             raise ArgumentError(f"action must be one integer 0 to 3, got {action!r}")
-        obs, reward, terminated, truncated, _, poses, visited = self._batch.step(a.reshape(1))
+        r = self._batch.step(a.reshape(1))
         if self.render_mode:
-            self._path.append(poses[0])
-        info = self._info(poses[0], int(visited[0]))
-        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+            self._path.append(r.poses[0])
+        info = self._info(r.poses[0], int(r.visited[0]))
+        return (
+            r.observations[0],
+            float(r.rewards[0]),
+            bool(r.terminated[0]),
+            bool(r.truncated[0]),
+            info,
+        )
 
     def _info(self, pose: npt.NDArray[np.float64], visited: int) -> dict[str, Any]:
         return {
@@ -289,9 +295,9 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
             if mask.dtype != np.bool_ or mask.shape != (n,):
                 raise ArgumentError(f"options['reset_mask'] must be a ({n},) bool array")
         resets = [self._key(i, seeds[i]) for i in np.flatnonzero(mask).tolist()]
-        obs, _, _, _, _, poses, visited = self._batch.reset(resets)
+        r = self._batch.reset(resets)
         self._autoreset[mask] = False
-        return obs, self._info(poses, visited)
+        return r.observations, self._info(r.poses, r.visited)
 
     def step(
         self, actions: npt.ArrayLike
@@ -306,9 +312,9 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
         resets = None
         if self._autoreset.any():
             resets = [self._key(i, None) for i in np.flatnonzero(self._autoreset).tolist()]
-        obs, reward, terminated, truncated, _, poses, visited = self._batch.step(actions, resets)
-        self._autoreset = terminated | truncated
-        return obs, reward, terminated, truncated, self._info(poses, visited)
+        r = self._batch.step(actions, resets)
+        self._autoreset = r.terminated | r.truncated
+        return r.observations, r.rewards, r.terminated, r.truncated, self._info(r.poses, r.visited)
 
     def _info(
         self, poses: npt.NDArray[np.float64], visited: npt.NDArray[np.int64]
