@@ -39,7 +39,7 @@ fn a_valid_room_loads_with_defaults() {
 }
 
 #[test]
-#[allow(clippy::too_many_lines, reason = "a table of one case per validation rule")]
+#[allow(clippy::too_many_lines, reason = "one case per rule")]
 fn every_validation_rule_names_the_field() {
     assert_err(
         "schema = 1\nname = \"x\"\nwals = []\n",

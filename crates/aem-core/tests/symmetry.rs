@@ -523,7 +523,7 @@ fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 /// centre on the surface of the wall grown by R may, as rounding falls, miss it or report
 /// its far side; these scripts (found by the symmetry property) hit both.
 #[test]
-#[allow(clippy::too_many_lines, reason = "a table of the contact scripts the symmetry property found")]
+#[allow(clippy::too_many_lines, reason = "a table of scripts")]
 fn a_disc_touching_a_wall_stays_put_when_driven_into_it() {
     let room = |size: f64, start: [f64; 3], walls: Vec<[f64; 4]>| RoomSpec {
         name: "contact".into(),
