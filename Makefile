@@ -34,7 +34,7 @@ package-smoke: ## cargo package aem-core; build the sdist and the abi3 manylinux
 # Mutation testing (`cargo install --locked cargo-mutants`): config in .cargo/mutants.toml,
 # results in docs/mutants.md. A full run of aem-core is long (about 1670 mutants, each an
 # incremental build and the cargo tests): MUTANTS_ARGS narrows it, e.g.
-#   make mutants MUTANTS_ARGS='-f crates/aem-core/src/baseline.rs -- --test baselines'
+#   make mutants MUTANTS_ARGS='-f crates/aem-core/src/controller/baseline.rs -- --test baselines'
 MUTANTS_ARGS ?=
 mutants: ## cargo-mutants over aem-core with its cargo tests (long; MUTANTS_ARGS narrows it)
 	command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants

@@ -103,10 +103,10 @@ def test_the_core_crate_owns_the_rooms_it_embeds():
     crate = ROOT / "crates" / "aem-core"
     link = crate / "rooms"
     assert link.is_symlink() and link.resolve() == (ROOT / "rooms").resolve()
-    room_rs = (crate / "src" / "room_set.rs").read_text()
+    room_rs = (crate / "src" / "room" / "sets.rs").read_text()
     # paths inside the crate only: `cargo package` leaves out anything above it
     embedded = re.findall(r'include_str!\("([^"]+)"\)', room_rs)
-    assert embedded == [f"../rooms/{f}" for f in files]
+    assert embedded == [f"../../rooms/{f}" for f in files]
     include = tomllib.loads((crate / "Cargo.toml").read_text())["package"].get("include")
     assert include is None or {"/rooms/*.toml", "/rooms/paper/*.toml"} <= set(include)
 
