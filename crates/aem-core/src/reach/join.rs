@@ -3,7 +3,7 @@
 
 use super::SAME_POINT;
 use super::curve::{Curve, cross};
-use super::free_set::FreeSet;
+use super::free_set::{FreeSet, SplitCurve};
 use super::spans::Blocker;
 use super::union_find::UnionFind;
 use crate::geometry::Shape;
@@ -111,16 +111,7 @@ fn facing(shape: &Shape, p: Vector) -> usize {
 pub(super) fn line_ends(free: &FreeSet<'_>, portions: &mut Portions<'_>, sets: &mut UnionFind) {
     let mut joins = Vec::new();
     for line in free.lines() {
-        for (s, span) in line.spans.iter().enumerate() {
-            let node = line.first + s as u32;
-            for (t, who) in [(span.t0, span.lo), (span.t1, span.hi)] {
-                if let Some(Blocker::Shape(k)) = who {
-                    if let Some(p) = portions.at(line.curve.at(t), k) {
-                        joins.push((node, p));
-                    }
-                }
-            }
-        }
+        join_ends(line, portions, &mut joins);
     }
     for (a, b) in joins {
         sets.union(a, b);
@@ -134,16 +125,7 @@ pub(super) fn corners(free: &FreeSet<'_>, portions: &mut Portions<'_>, sets: &mu
     for (k, shape) in free.shapes.iter().enumerate() {
         let (c0, c1) = (free.first_curve[k], free.first_curve[k + 1]);
         for piece in &free.pieces[c0..c1] {
-            for (s, span) in piece.spans.iter().enumerate() {
-                let node = piece.first + s as u32;
-                for (t, who) in [(span.t0, span.lo), (span.t1, span.hi)] {
-                    if let Some(Blocker::Shape(j)) = who {
-                        if let Some(p) = portions.at(piece.curve.at(t), j) {
-                            joins.push((node, p));
-                        }
-                    }
-                }
-            }
+            join_ends(piece, portions, &mut joins);
         }
         for &((ca, la), (cb, lb)) in same_points(shape) {
             if let (Some(x), Some(y)) = (end_node(free, c0 + ca, la), end_node(free, c0 + cb, lb)) {
@@ -153,6 +135,21 @@ pub(super) fn corners(free: &FreeSet<'_>, portions: &mut Portions<'_>, sets: &mu
     }
     for (a, b) in joins {
         sets.union(a, b);
+    }
+}
+
+/// Each span of `split` that ends on a shape, joined (pushed to `joins`) to that shape's
+/// contact portion there.
+fn join_ends(split: &SplitCurve, portions: &mut Portions<'_>, joins: &mut Vec<(u32, u32)>) {
+    for (s, span) in split.spans.iter().enumerate() {
+        let node = split.first + s as u32;
+        for (t, who) in [(span.t0, span.lo), (span.t1, span.hi)] {
+            if let Some(Blocker::Shape(k)) = who {
+                if let Some(p) = portions.at(split.curve.at(t), k) {
+                    joins.push((node, p));
+                }
+            }
+        }
     }
 }
 
