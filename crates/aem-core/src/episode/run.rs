@@ -57,7 +57,7 @@ pub fn rollout<C: Controller>(
 
 /// The readings of the sensors of a robot at `pose` (`[x, y, heading]`), a pose the robot
 /// can take: in the room, overlapping no shape by more than the contact tolerance (else an
-/// [`Error::Argument`] naming the pose); with
+/// [`Error::Argument`](crate::Error::Argument) naming the pose); with
 /// `noise = Some((seed, model))`, noisy with the `(seed, index 0)` sensor stream (the stream
 /// of the first step of individual 0's episode) under `model`.
 pub fn sense(
