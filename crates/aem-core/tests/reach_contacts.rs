@@ -1,0 +1,85 @@
+//! Z_max where only the contact curves decide it: an obstacle whose grown circle runs into
+//! a wall's grown band (the circle's free part ends on the band's side line), and a start
+//! in a pocket that no scan line crosses (the start reaches the rest of the free set only
+//! through the contacts it slides to). Counted by hand; 275 mm rooms of 5 × 5 zones of
+//! 55 mm, scan lines every 2.5 mm, robot radius 27.5 mm.
+#![allow(clippy::unwrap_used)]
+
+use aem_core::zones::{UNREACHABLE, UNVISITED};
+use aem_core::{FitnessRule, Room, RoomSpec};
+
+const R: f64 = 27.5;
+
+fn room(start: [f64; 2], walls: Vec<[f64; 4]>, obstacles: Vec<[f64; 3]>) -> Room {
+    let spec = RoomSpec {
+        name: "contacts".into(),
+        size: 275.0,
+        zones: 5,
+        start: [start[0], start[1], 0.0],
+        walls,
+        obstacles,
+    };
+    Room::new(spec, "contacts").unwrap()
+}
+
+/// A wall across the room at y = 110 (a zone boundary) shuts the start in the bottom two
+/// zone rows, centres at y from 27.5 to 82.5: the discs at contact only touch row 2. An
+/// obstacle of radius 10 at (137.5, 70) grows to a circle of radius 37.5 from y = 32.5 (a
+/// 5 mm passage below it) to y = 107.5, into the wall's grown band (below y = 137.5, above
+/// y = 82.5): that part of the circle is not free, else discs centred up to y = 107.5 would
+/// overlap row 2 by 25 mm. Footprint: the 10 zones of rows 0 and 1. Centre: 9, as every
+/// centre in zone (2, 1) (x 110..165, y 55..82.5) is within 37.5 mm of the obstacle. The
+/// circle meets only the band's lower side line, so the wall's two directions (the line is
+/// its `−n` side one way, its `+n` side the other) must give the same, hand-counted maps.
+#[test]
+fn an_obstacle_circle_entering_a_walls_grown_side_is_cut_at_that_side_line() {
+    for wall in [[0.0, 110.0, 275.0, 110.0], [275.0, 110.0, 0.0, 110.0]] {
+        let room = room([55.0, 30.0], vec![wall], vec![[137.5, 70.0, 10.0]]);
+        let r = room.reachability();
+        assert_eq!((r.max_zones, r.centre_zones), (10, 9), "wall {wall:?}");
+        for z in 0..25 {
+            let want = if z < 10 { UNVISITED } else { UNREACHABLE };
+            assert_eq!(r.base_map[z], want, "wall {wall:?}, zone {z}");
+            let centre = if z == 7 { UNREACHABLE } else { want };
+            assert_eq!(r.centre_map[z], centre, "wall {wall:?}, zone {z}");
+        }
+        assert_eq!(room.max_zones_for(FitnessRule::Footprint, 1000), 10);
+    }
+}
+
+/// A box of four walls 55.5 mm square, from 62.62 to 118.12 on both axes: the robot's centre
+/// fits in the 0.5 mm square [90.12, 90.62]², which holds no scan line (90 and 92.5 lie
+/// outside), so the start at its centre slides to a contact on every side and the free set
+/// is known only through the four contact portions bounding the square. The zone corner
+/// (110, 110) is 19.38·√2 = 27.408 mm from the square's far corner (90.62, 90.62), within
+/// the radius: the disc there overlaps zone (2, 2); from the start's own slides (the cross
+/// through (90.37, 90.37)) it is at least √(19.38² + 19.63²) = 27.585 mm away. So Z_max is
+/// the four zones (1, 1), (2, 1), (1, 2), (2, 2) only if the start is joined to the contact
+/// portions it slides to; the centre stays in zone (1, 1).
+#[test]
+fn a_start_in_a_pocket_between_scan_lines_reaches_its_contact_portions() {
+    let (lo, hi) = (62.62, 118.12);
+    let walls = vec![
+        [lo, lo, hi, lo],
+        [hi, lo, hi, hi],
+        [hi, hi, lo, hi],
+        [lo, hi, lo, lo],
+    ];
+    // the pocket, as the numbers above say
+    let (p0, p1) = (lo + R, hi - R);
+    assert!((p0 - 90.12).abs() < 1e-9 && (p1 - 90.62).abs() < 1e-9);
+    let room = room([90.37, 90.37], walls, vec![]);
+    let r = room.reachability();
+    assert!(r.free_points > 0, "lattice points outside the box");
+    assert_eq!(r.reachable_points, 0, "no lattice point fits in the pocket");
+    let zone = |ix: usize, iy: usize| iy * 5 + ix;
+    let reached: Vec<usize> = (0..25).filter(|&z| r.base_map[z] == UNVISITED).collect();
+    assert_eq!(
+        reached,
+        vec![zone(1, 1), zone(2, 1), zone(1, 2), zone(2, 2)],
+        "footprint"
+    );
+    assert_eq!(r.max_zones, 4);
+    assert_eq!(r.centre_zones, 1);
+    assert_eq!(r.centre_map[zone(1, 1)], UNVISITED);
+}
