@@ -2,11 +2,25 @@
 //! a wall's grown band (the circle's free part ends on the band's side line), and a start
 //! in a pocket that no scan line crosses (the start reaches the rest of the free set only
 //! through the contacts it slides to). Counted by hand; 275 mm rooms of 5 × 5 zones of
-//! 55 mm, scan lines every 2.5 mm, robot radius 27.5 mm.
+//! 55 mm, scan lines every 2.5 mm, robot radius 27.5 mm. And in random rooms: the maps are
+//! the same from every pose the robot reaches (most of them off the lattice, many pressed
+//! on a wall) as from the room's start.
 #![allow(clippy::unwrap_used)]
 
+#[path = "support/episodes.rs"]
+mod episodes;
+#[path = "support/random_rooms.rs"]
+mod random_rooms;
+
+use aem_core::reach::reachability;
 use aem_core::zones::{UNREACHABLE, UNVISITED};
 use aem_core::{FitnessRule, Room, RoomSpec};
+use episodes::run;
+use parry2d_f64::math::Vector;
+use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
+use random_rooms::{grid_wall, random_circle, random_wall, stub, turns_and_runs};
+use std::f64::consts::TAU;
 
 const R: f64 = 27.5;
 
@@ -82,4 +96,70 @@ fn a_start_in_a_pocket_between_scan_lines_reaches_its_contact_portions() {
     assert_eq!(r.max_zones, 4);
     assert_eq!(r.centre_zones, 1);
     assert_eq!(r.centre_map[zone(1, 1)], UNVISITED);
+}
+
+/// 550 mm rooms of 10 × 10 zones with random walls, stubs and obstacles and a random start.
+fn arb_small_room() -> impl Strategy<Value = RoomSpec> {
+    let (size, n) = (550.0, 10);
+    let wall = prop_oneof![
+        random_wall(size, 0.05..0.6),
+        grid_wall(size, n),
+        stub(
+            size,
+            (0.05..0.95f64).prop_map(move |c| c * size),
+            (0.05..0.6f64).prop_map(move |l| l * size)
+        ),
+    ];
+    let circle = random_circle(size, 0.0..1.0, 2.0..80.0);
+    let start = (R + 1.0..size - R - 1.0, R + 1.0..size - R - 1.0, 0.0..TAU)
+        .prop_map(|(x, y, h)| [x, y, h]);
+    (
+        prop::collection::vec(wall, 0..6),
+        prop::collection::vec(circle, 0..4),
+        start,
+    )
+        .prop_map(move |(walls, obstacles, start)| RoomSpec {
+            name: "random".into(),
+            size,
+            zones: n,
+            start,
+            walls,
+            obstacles,
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 32,
+        max_global_rejects: 4096,
+        rng_seed: RngSeed::Fixed(18),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Off)),
+        ..ProptestConfig::default()
+    })]
+
+    /// The robot's poses lie in the free set connected to the start, so the free set (and
+    /// so both maps) computed from any of them is the one computed from the start: the
+    /// slides of a start off the lattice, or at a contact, find the same set.
+    #[test]
+    fn the_maps_from_any_reached_pose_are_the_maps_from_the_start(
+        spec in arb_small_room(),
+        actions in turns_and_runs(vec![1, 1, 2, 2, 3], 25, 1..30),
+    ) {
+        let room = Room::new(spec, "random");
+        prop_assume!(room.is_ok()); // the start touches something: not a valid room
+        let room = room.unwrap();
+        let from_start = room.reachability();
+        let ep = run(&room, &actions, None, FitnessRule::Footprint);
+        let (size, radius) = (room.spec().size, room.model().robot.radius);
+        let every = (ep.trace.poses.len() / 10).max(1);
+        for (k, pose) in ep.trace.poses.iter().enumerate().step_by(every) {
+            let p = Vector::new(pose[0], pose[1]);
+            let r = reachability(room.geometry(), room.grid(), size, p, radius, from_start.spacing);
+            prop_assert_eq!(r.max_zones, from_start.max_zones, "step {} at {:?}", k, p);
+            prop_assert_eq!(r.centre_zones, from_start.centre_zones, "step {} at {:?}", k, p);
+            prop_assert!(r.base_map == from_start.base_map, "step {} at {:?}", k, p);
+            prop_assert!(r.centre_map == from_start.centre_map, "step {} at {:?}", k, p);
+            prop_assert_eq!(r.reachable_points, from_start.reachable_points, "step {}", k);
+        }
+    }
 }
