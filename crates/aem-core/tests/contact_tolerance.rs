@@ -1,0 +1,27 @@
+//! The one contact tolerance at its boundary: a disc whose gap to a wall is exactly the
+//! tolerance is at contact, not free ([`Geometry::disc_is_free`]: gap > tolerance).
+#![allow(clippy::unwrap_used)]
+
+use aem_core::geometry::CONTACT_TOLERANCE;
+use aem_core::{Room, RoomSpec};
+use parry2d_f64::math::Vector;
+
+#[test]
+fn a_disc_exactly_the_tolerance_from_a_wall_is_not_free() {
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let g = room.geometry();
+    let r = room.model().robot.radius + CONTACT_TOLERANCE;
+    // above the middle of the bottom wall, the distance to it is the height, exactly
+    let at = |y: f64| Vector::new(1375.0, y);
+    let nearest = |p: Vector| {
+        g.shapes()
+            .iter()
+            .map(|s| s.distance(p))
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert_eq!(nearest(at(r)), r, "the tie is exact");
+    assert!(!g.disc_is_free(at(r)), "a gap of exactly the tolerance");
+    assert!(g.disc_is_free(at(r.next_up())), "a gap just above it");
+    assert!(!g.disc_is_free(at(27.5)), "exact contact");
+    assert!(g.disc_is_free(at(1375.0)), "the middle of the room");
+}
