@@ -14,7 +14,7 @@ mod random_rooms;
 
 use aem_core::reach::reachability;
 use aem_core::zones::{UNREACHABLE, UNVISITED};
-use aem_core::{FitnessRule, Room, RoomSpec};
+use aem_core::{FitnessRule, Model, RobotSpec, Room, RoomSpec};
 use episodes::run;
 use parry2d_f64::math::Vector;
 use proptest::prelude::*;
@@ -96,6 +96,37 @@ fn a_start_in_a_pocket_between_scan_lines_reaches_its_contact_portions() {
     assert_eq!(r.max_zones, 4);
     assert_eq!(r.centre_zones, 1);
     assert_eq!(r.centre_map[zone(1, 1)], UNVISITED);
+}
+
+/// A robot of radius 1 mm in a 110 mm room of 11 × 11 zones of 10 mm (scan lines every
+/// 1 mm), a wall across it at y = 9.5: centres from y = 10.5 (pressed on the wall) up, so
+/// the discs pressed on the wall overlap the top 0.5 mm of zone row 0, and only they (a disc
+/// centred at y ≥ 11 only touches it). Footprint: all 121 zones; centre: rows 1 to 10, 110.
+#[test]
+fn a_small_disc_pressed_on_a_wall_overlaps_the_zone_row_beyond_it() {
+    let spec = RoomSpec {
+        name: "small robot".into(),
+        size: 110.0,
+        zones: 11,
+        start: [55.0, 55.0, 0.0],
+        walls: vec![[0.0, 9.5, 110.0, 9.5]],
+        obstacles: vec![],
+    };
+    let model = Model {
+        robot: RobotSpec {
+            radius: 1.0,
+            step: 5.0,
+        },
+        ..Model::default()
+    };
+    let room = Room::with_model(spec, "small robot", model).unwrap();
+    let r = room.reachability();
+    assert_eq!(r.spacing, 1.0);
+    assert_eq!((r.max_zones, r.centre_zones), (121, 110));
+    for z in 0..121 {
+        let centre = if z < 11 { UNREACHABLE } else { UNVISITED };
+        assert_eq!(r.centre_map[z], centre, "zone {z}");
+    }
 }
 
 /// 550 mm rooms of 10 × 10 zones with random walls, stubs and obstacles and a random start.
