@@ -25,3 +25,18 @@ fn a_disc_exactly_the_tolerance_from_a_wall_is_not_free() {
     assert!(!g.disc_is_free(at(27.5)), "exact contact");
     assert!(g.disc_is_free(at(1375.0)), "the middle of the room");
 }
+
+/// A disc already overlapping a wall by more than the tolerance (1 mm, as no room start or
+/// move leaves it) may move away from it or along it, but not deeper into it.
+#[test]
+fn a_disc_overlapping_a_wall_may_leave_it_but_not_go_deeper() {
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let g = room.geometry();
+    let deep = Vector::new(1375.0, 26.5);
+    assert!(!g.disc_is_free(deep));
+    assert_eq!(g.sweep(deep, Vector::new(0.0, 1.0), 55.0), 55.0, "away");
+    assert_eq!(g.sweep(deep, Vector::new(1.0, 0.0), 55.0), 55.0, "along");
+    assert_eq!(g.sweep(deep, Vector::new(0.0, -1.0), 55.0), 0.0, "deeper");
+    let up_right = Vector::new(1.0, 1.0).normalize();
+    assert_eq!(g.sweep(deep, up_right, 55.0), 55.0, "away and along");
+}
