@@ -162,7 +162,7 @@ def write() -> None:
 def case2_robots(seeds: range, fitness: str, noise_model: str, cache: Path) -> np.ndarray:
     """The paper's case-2 individual (room 1 x 180, the GA) of each seed, cached in ``cache``."""
     import aemrs
-    from aemrs.config import build_config
+    from aemrs.evolve.options import build_config
 
     room1 = str(OUT / "room1.toml")
     genomes = []
@@ -186,7 +186,7 @@ def case2_robots(seeds: range, fitness: str, noise_model: str, cache: Path) -> n
 
 def scores(genomes: np.ndarray, room: str, seeds: range, fitness: str, noise_model: str) -> list:
     """Each robot's exploration % in ``room`` (10 test trials, its seed's test streams)."""
-    from aemrs.evaluation import test_genome
+    from aemrs.scoring.trials import test_genome
 
     return [
         test_genome(g, [room], trials=10, seed=s, fitness=fitness, noise_model=noise_model)[

@@ -86,7 +86,7 @@ def _training(m):
 
 
 def _testing(m):
-    train_module = sys.modules["aemrs.train"]  # `aemrs.train` is the function
+    train_module = sys.modules["aemrs.training.loop"]
     m.setattr(train_module, "test_genome", fail_on(1)(train_module.test_genome))
 
 

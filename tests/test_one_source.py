@@ -7,6 +7,7 @@ import pytest
 
 import aemrs
 from aemrs import _core, config, evaluation, ga, reproduce
+from aemrs.scoring import table as table_module
 from clirun import TINY_GA, ok, options
 
 PACKAGE = Path(aemrs.__file__).resolve().parent
@@ -25,7 +26,12 @@ def _hits(pattern, *, allowed=()):
 
 def test_the_sources_are_found():
     names = {p.relative_to(PACKAGE).as_posix() for p in SOURCES}
-    assert {"config.py", "cli.py", "reproduce.py", "recording/train.py"} <= names
+    assert {
+        "sim/rooms.py",
+        "cli/main.py",
+        "experiments/reproduce.py",
+        "viz/recording/generations.py",
+    } <= names
 
 
 @pytest.mark.parametrize(
@@ -43,7 +49,7 @@ def test_no_module_hard_codes(fact, pattern):
     if "default test rooms" in fact:  # its one definition
         allowed = {
             (
-                "config.py",
+                "sim/rooms.py",
                 "return tuple(bundled_spec(n, room_set) for n in range(1, BUNDLED_ROOMS + 1))",
             )
         }
@@ -67,12 +73,14 @@ def test_the_single_definitions():
 def test_test_streams_are_derived_in_seeding_only():
     # the stream keys TEST / BASELINE are used by seeding.test_seed / baseline_seed alone
     hits = _hits(r"\b(seeding\.)?(TEST|BASELINE)\b")
-    assert [h for h in hits if not h.startswith("seeding.py:")] == []
+    assert [h for h in hits if not h.startswith("sim/seeding.py:")] == []
 
 
 def test_one_table_1_renderer():
     builders = _hits(r'"\|" \+ "---\|" \* len')  # a Markdown table's separator row
-    assert {h.split(":")[0] for h in builders} <= {"evaluation.py", "study.py"}, builders
+    assert {h.split(":")[0] for h in builders} <= {"scoring/table.py", "experiments/study.py"}, (
+        builders
+    )
     # the paper's values come from config.paper_pct / paper_average in both
     assert config.paper_pct(2, "6") == config.PAPER_TABLE[2][6]
     assert config.paper_pct(None, "6") is None and config.paper_pct(1, "my.toml") is None
@@ -90,7 +98,7 @@ def test_the_two_tables_show_the_same_things_alike(tmp_path, monkeypatch):
         rendered.append(real(*args, **kwargs))
         return rendered[-1]
 
-    for module in (evaluation, reproduce):
+    for module in (table_module, reproduce):
         monkeypatch.setattr(module, "render_table1", spy)
     out = tmp_path / "rep"
     settings = options(**TINY_GA, generations=1, steps=40, test_trials=1)

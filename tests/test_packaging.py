@@ -72,7 +72,7 @@ def _imports(path):
 
 # modules that exist for an extra and import it at module level: `import aemrs.gym` needs
 # `aemrs[gym]` and says so; `import aemrs` never imports them
-EXTRA_MODULES = {"python/aemrs/gym.py": {"gymnasium"}}
+EXTRA_MODULES = {"python/aemrs/envs/explore.py": {"gymnasium"}}
 
 
 def test_every_import_is_a_declared_dependency():

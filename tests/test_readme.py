@@ -42,8 +42,8 @@ def test_the_readme_says_which_run_files_are_atomic_and_which_are_appended(tmp_p
         appended.add(Path(path).name)
         append(path, rows)
 
-    monkeypatch.setattr(runs, "atomic_write_bytes", spy_write)
-    monkeypatch.setattr(runs, "append_history", spy_append)
+    monkeypatch.setattr(runs.files, "atomic_write_bytes", spy_write)
+    monkeypatch.setattr(runs.files, "append_history", spy_append)
     config = build_config(room="1", generations=3, ga={"population": 12, "elites": 2,
                           "partners": 3}, steps=50, test_rooms="1", test_trials=1)  # fmt: skip
     train(config, out_dir=tmp_path / "run", checkpoint_seconds=0)

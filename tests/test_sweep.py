@@ -153,7 +153,7 @@ def test_plan_order_and_configs():
 
 def test_rerunning_a_finished_sweep_does_no_work(reference, monkeypatch):
     out, res = reference
-    import aemrs.sweep as sweep_module
+    import aemrs.experiments.planned as sweep_module  # run_one trains
 
     def no_training(*args, **kwargs):
         raise AssertionError("a finished run was trained again")
@@ -168,7 +168,7 @@ def test_rerunning_a_finished_sweep_does_no_work(reference, monkeypatch):
 
 def test_an_interrupted_sweep_resumes_to_the_same_result(reference, tmp_path, monkeypatch):
     out, _ = reference
-    train_module = sys.modules["aemrs.train"]  # `aemrs.train` is the function
+    train_module = sys.modules["aemrs.training.loop"]
     real, tests = train_module.test_genome, []
 
     def test_genome(*args, **kwargs):
@@ -407,7 +407,7 @@ def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_local, tmp_path
 
 def test_ray_resumes_an_interrupted_local_sweep(reference, ray_local, tmp_path, monkeypatch):
     out, _ = reference
-    train_module = sys.modules["aemrs.train"]
+    train_module = sys.modules["aemrs.training.loop"]
     real_evolve, started = train_module._evolve, []
 
     def evolve(*args, **kwargs):  # each run's evaluations are counted from 0
@@ -435,7 +435,7 @@ def test_ctrl_c_on_ray_exits_130_and_the_same_command_continues(
     reference, ray_local, tmp_path, monkeypatch
 ):
     out, _ = reference
-    import aemrs.executors as executors
+    import aemrs.experiments.executors.ray as executors
 
     real = executors.write_files
     written = []
@@ -469,7 +469,7 @@ def test_a_dead_workers_task_folder_is_removed(tmp_path, monkeypatch):
     import subprocess
     import tempfile
 
-    from aemrs import executors
+    from aemrs.experiments.executors import ray as executors
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     dead = subprocess.Popen([sys.executable, "-c", "pass"])

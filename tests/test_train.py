@@ -361,7 +361,7 @@ def test_a_checkpoint_that_cannot_be_written_fails_the_run(tmp_path, monkeypatch
             raise OSError("disk full")
         return real(*args)
 
-    monkeypatch.setattr(runs, failing, second_fails)
+    monkeypatch.setattr(runs.files, failing, second_fails)
     with pytest.raises(OSError, match="disk full"):
         train(tiny(), out_dir=tmp_path / "run")
     state, _ = runs.load_checkpoint(tmp_path / "run" / runs.CHECKPOINT)

@@ -4,6 +4,9 @@ The simulator is compiled Rust (``aemrs._core``, private); this package re-expor
 small typed API and adds the genetic algorithm, experiments, recordings and the CLI.
 """
 
+import sys
+
+from aemrs import _moved
 from aemrs._core import (
     BASELINES,
     CONTACT_TOLERANCE,
@@ -30,12 +33,16 @@ from aemrs._core import (
     rollout_baseline,
     sense,
 )
-
-# -- training API (python/aemrs/config.py, train.py, evaluation.py) is re-exported below --
-from aemrs.config import ConfigError, GAConfig, Stage, TrainConfig, parse_schedule, preset
-from aemrs.evaluation import RoomTest, test_genome
+from aemrs.evolve.config import GAConfig, Stage, TrainConfig, parse_schedule, preset
 from aemrs.runs import load_genome
-from aemrs.train import TrainInterrupted, TrainResult, train
+from aemrs.scoring.trials import RoomTest, test_genome
+from aemrs.sim.errors import ConfigError
+from aemrs.training.loop import TrainInterrupted, TrainResult, train
+
+_moved.install()  # the module paths of aemrs before its layers: ARCHITECTURE.md
+# `aemrs.train` is the function; the old module path of that name is made now, so that a
+# later `import aemrs.train` finds it and does not bind the module over the function
+sys.modules.setdefault("aemrs.train", _moved.split_module("aemrs.train"))
 
 __all__ = [
     "BASELINES",

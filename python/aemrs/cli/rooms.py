@@ -1,0 +1,83 @@
+"""``aemrs rooms list | show | validate``."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import click
+import numpy as np
+
+from aemrs import _core
+from aemrs.cli.errors import Group, user_error
+from aemrs.sim.rooms import (
+    ROOM_SETS,
+    default_test_rooms,
+    load_room,
+)
+
+__all__ = ["rooms_group"]
+
+
+@click.group("rooms", cls=Group)
+def rooms_group() -> None:
+    """List, show and validate rooms."""
+
+
+@rooms_group.command("list")
+@click.option("--set", "room_sets", type=click.Choice(ROOM_SETS), multiple=True,
+              help="Only this bundled set (repeatable) [default: every set].")  # fmt: skip
+def rooms_list(room_sets: tuple[str, ...]) -> None:
+    """List the bundled rooms, set by set (SET:N names a room wherever a room is taken)."""
+    specs = [s for rs in room_sets or ROOM_SETS for s in default_test_rooms(rs)]
+    with ThreadPoolExecutor(os.cpu_count()) as pool:  # preparing a room releases the GIL
+        rooms = list(pool.map(load_room, specs))
+    width = max(len(r.name) for r in rooms)
+    key = max(len(s) for s in specs)
+    click.echo(f"{'room':<{key}} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
+    for n, r in zip(specs, rooms, strict=True):
+        walls = len(r.walls) - 4
+        click.echo(
+            f"{n:<{key}} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}"
+            f"  {r.centre_zones:>12}"
+        )
+
+
+@rooms_group.command("show")
+@click.argument("room", metavar="N|SET:N|FILE")
+@click.option("--toml", "as_toml", is_flag=True, help="Print the room as TOML.")
+def rooms_show(room: str, as_toml: bool) -> None:
+    """Show a room's summary and its zone map (# unreachable, . reachable)."""
+    r = load_room(room)
+    if as_toml:
+        click.echo(r.to_toml(), nl=False)
+        return
+    x, y, heading = r.start
+    click.echo(f"{r.name}  ({r.source})")
+    click.echo(
+        f"size {r.size:g} mm, {r.zones}x{r.zones} zones, Z_max {r.max_zones} (footprint), "
+        f"{r.centre_zones} zones a centre can reach (centre: Z_max = min(steps + 1, that))"
+    )
+    click.echo(f"{len(r.walls) - 4} inner walls, {len(r.obstacles)} obstacles")
+    click.echo(f"start x={x:g} y={y:g} heading={np.degrees(heading):g} deg")
+    grid = r.zone_map()
+    for row in grid[::-1]:
+        click.echo("".join("#" if v < 0 else "." for v in row))
+
+
+@rooms_group.command("validate")
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.pass_context
+def rooms_validate(ctx: click.Context, files: tuple[str, ...]) -> None:
+    """Check room TOML files; exit status 2 if any is invalid."""
+    bad = 0
+    for f in files:
+        try:
+            r = _core.Room.load(f)
+        except (_core.AemrsError, OSError) as exc:
+            bad += 1
+            click.echo(f"Error: {user_error(exc).message}", err=True)
+        else:
+            click.echo(f"ok: {f}: {r.name}, Z_max {r.max_zones}")
+    if bad:
+        ctx.exit(2)

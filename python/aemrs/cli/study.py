@@ -1,0 +1,204 @@
+"""``aemrs study`` and ``aemrs ceiling``: the fidelity study and the controller class's reach."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from aemrs.cli.errors import UserError
+from aemrs.cli.options import (
+    FITNESS_HELP,
+    NOISE_MODEL_HELP,
+    ROOMS,
+    STEPS,
+    ga_options,
+    need_matplotlib,
+    reproduce_fields,
+    resumable_interrupt,
+)
+from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
+from aemrs.experiments.study import study
+from aemrs.sim.buildinfo import warn_if_debug_build
+from aemrs.sim.model import (
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    FITNESS_RULES,
+    NOISE_MODELS,
+)
+from aemrs.sim.rooms import (
+    DEFAULT_ROOM_SET,
+    ROOM_SETS,
+    default_test_rooms,
+    parse_rooms,
+)
+from aemrs.viz.progress import ProgressBar
+
+__all__ = ["ceiling_command", "study_command"]
+
+
+# --------------------------------------------------------------------------- study
+
+
+@click.command("study")
+@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
+              help="Seeds 0..N-1 per row.")  # fmt: skip
+@click.option("--confirm-seeds", type=click.IntRange(min=1), default=30, show_default=True,
+              help="Seeds 0..M-1 of the confirmation, closer reading (M >= N).")  # fmt: skip
+@click.option("--out", type=click.Path(file_okay=False), default="runs/study",
+              show_default=True, help="Run directories (reused when re-run).")  # fmt: skip
+@click.option("--doc", type=click.Path(dir_okay=False), default="docs/fidelity.md",
+              show_default=True, help="The Markdown report to write.")  # fmt: skip
+@click.option("--figure", type=click.Path(dir_okay=False), default="docs/img/fidelity.png",
+              show_default=True, help="The PNG figure to write.")  # fmt: skip
+@ga_options
+@click.option("--cma-episodes", type=click.IntRange(min=1),
+              help="CMA-ES episodes per seed [population x case 1 generations].")  # fmt: skip
+@click.option(
+    "--set",
+    "room_set",
+    type=click.Choice(ROOM_SETS),
+    help=f"The bundled room set every row trains and tests in [{DEFAULT_ROOM_SET}].",
+)
+@click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
+              help="CMA-ES candidates per generation.")  # fmt: skip
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--quiet", is_flag=True, help="No progress bars.")
+@click.pass_context
+def study_command(ctx: click.Context, **o: Any) -> None:
+    """The fidelity study of Table 1: write docs/fidelity.md and its figure."""
+    try:
+        import cma  # noqa: F401  (an optional dependency: checked before any run starts)
+    except ImportError as exc:
+        raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    need_matplotlib("study")
+
+    ga, fields = reproduce_fields(o)
+    given = [
+        name
+        for name in ctx.params
+        if name not in ("threads", "quiet")
+        and ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+    ]
+    flag = {p.name: p.opts[0] for p in ctx.command.params}  # room_set is --set
+    command = " ".join(["aemrs study"] + [f"{flag[name]} {ctx.params[name]}" for name in given])
+
+    def callbacks(row: str, fitness: str, case: int, seed: int) -> list[Any]:
+        if o["quiet"]:
+            return []
+        return [ProgressBar(prefix=f"{row}: {fitness} case {case} seed {seed}")]
+
+    def log(line: str) -> None:
+        if not o["quiet"]:
+            click.echo(line, err=True)
+
+    warn_if_debug_build()
+    try:
+        result = study(
+            seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],
+            doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
+            cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
+            callbacks=callbacks, log=log, threads=o["threads"], command=command, **fields,
+        )  # fmt: skip
+    except KeyboardInterrupt:
+        resumable_interrupt(ctx)
+    click.echo(result.conclusion, nl=False)
+    click.echo(f"Wrote {o['doc']} and {o['figure']} (runs in {o['out']})", err=True)
+
+
+# --------------------------------------------------------------------------- ceiling
+
+
+@click.command("ceiling")
+@click.option("--rooms", help=f"Rooms, e.g. structured:1,structured:4,my.toml [every room of "
+              f"--set] ({ROOMS}).")  # fmt: skip
+@click.option("--set", "room_set", type=click.Choice(ROOM_SETS), default=DEFAULT_ROOM_SET,
+              show_default=True, help="Set of the default rooms and plain numbers.")  # fmt: skip
+@click.option("--episodes", type=click.IntRange(min=1), default=72_000, show_default=True,
+              help="CMA-ES episode budget of each run.")  # fmt: skip
+@click.option("--seeds", type=click.IntRange(min=1), default=3, show_default=True,
+              help="Runs per row, seeds 0..N-1.")  # fmt: skip
+@click.option("--generalist", is_flag=True, help="Also optimise one controller on all the rooms.")
+@click.option("--growth", metavar="ROOM",
+              help="Instead: ROOM's specialist at each of --budgets.")  # fmt: skip
+@click.option("--budgets", metavar="E1,E2,...",
+              help="Budgets of --growth [18000,72000,288000].")  # fmt: skip
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
+              show_default=True, help=FITNESS_HELP)  # fmt: skip
+@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
+              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
+@click.option("--steps", type=STEPS, default=1000, show_default=True)
+@click.option("--test-trials", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
+              show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
+@click.option("--quiet", is_flag=True, help="No progress lines.")
+@click.pass_context
+def ceiling_command(ctx: click.Context, **o: Any) -> None:
+    """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
+
+    A lower bound on the class's ceiling (what one optimiser found with that budget), beside
+    the paper's values, the best scripted baseline and an open-loop boustrophedon.
+    """
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+    if o["growth"] is not None:
+        dropped = [f"--{n}" for n in ("rooms", "episodes", "generalist") if given(n)]
+        if dropped:
+            raise UserError(
+                f"--growth runs one room at each of --budgets; drop {', '.join(dropped)}"
+            )
+    elif o["budgets"] is not None:
+        raise UserError("--budgets: only with --growth ROOM")
+    budgets = DEFAULT_BUDGETS
+    if o["budgets"] is not None:
+        parts = [p.strip() for p in o["budgets"].split(",")]
+        if not all(p.isdigit() and int(p) >= 1 for p in parts):
+            raise UserError(f"--budgets {o['budgets']}: expected episode counts, e.g. 18000,72000")
+        budgets = tuple(int(p) for p in parts)
+    try:
+        import cma  # noqa: F401  (an optional dependency: checked before any run starts)
+    except ImportError as exc:
+        raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    words = ["aemrs ceiling"]
+    for name in ctx.params:
+        if name in ("threads", "quiet") or not given(name):
+            continue
+        value = ctx.params[name]
+        flag = "--" + ("set" if name == "room_set" else name.replace("_", "-"))
+        if isinstance(value, bool):
+            words.append(flag if value else f"--no-{name}")
+        else:
+            words.append(f"{flag} {value}")
+    settings = {
+        k: o[k] for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials")
+    }
+    log = None if o["quiet"] else (lambda line: click.echo(line, err=True))
+    try:
+        if o["growth"] is not None:
+            (room,) = parse_rooms(o["growth"], where="--growth", default_set=o["room_set"])
+            result: Any = growth(
+                room, budgets=budgets, out_dir=o["out"], threads=o["threads"], log=log,
+                command=" ".join(words), **settings,
+            )  # fmt: skip
+        else:
+            if o["rooms"] is not None:
+                specs = parse_rooms(o["rooms"], where="--rooms", default_set=o["room_set"])
+            else:
+                specs = default_test_rooms(o["room_set"])
+            result = ceiling(
+                specs, episodes=o["episodes"], generalist=o["generalist"], out_dir=o["out"],
+                threads=o["threads"], log=log, command=" ".join(words), **settings,
+            )  # fmt: skip
+    except KeyboardInterrupt:
+        resumable_interrupt(ctx)
+    click.echo(result.table, nl=False)
+    what = "at each budget" if o["growth"] is not None else "(one optimiser, one budget)"
+    click.echo(
+        f"A lower bound on the ceiling {what}; {result.trained} run(s) optimised now; "
+        f"saved in {o['out']}",
+        err=True,
+    )

@@ -1,0 +1,266 @@
+"""``aemrs train`` and ``aemrs eval``: train a controller, test a saved genome."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from aemrs import _core, runs
+from aemrs.cli.errors import INTERRUPTED, UserError
+from aemrs.cli.options import (
+    CONFIG_OPTIONS,
+    FITNESS_HELP,
+    NOISE_MODEL_HELP,
+    ROOMS,
+    STEPS,
+    need_matplotlib,
+    rerun_options,
+    rerun_recorder,
+)
+from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
+from aemrs.evolve.options import build_config
+from aemrs.runs.files import write_json
+from aemrs.runs.genome import load_genome
+from aemrs.runs.run_dir import check_resume, check_start
+from aemrs.scoring.table import format_table, write_tables
+from aemrs.scoring.trials import test_genome
+from aemrs.sim.buildinfo import warn_if_debug_build
+from aemrs.sim.model import (
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    FITNESS_RULES,
+    LEGACY_FITNESS,
+    LEGACY_NOISE_MODEL,
+    NOISE_MODELS,
+)
+from aemrs.sim.rooms import (
+    DEFAULT_ROOM_SET,
+    ROOM_SETS,
+    default_test_rooms,
+    parse_rooms,
+)
+from aemrs.training.loop import TrainInterrupted, train
+from aemrs.viz.figures import write_run_figures
+from aemrs.viz.progress import ProgressBar
+
+__all__ = ["eval_command", "train_command"]
+
+
+def _default_out(config: Any) -> Path:
+    name = f"case{config.case}" if config.case else "run"
+    base = Path("runs") / f"{name}-s{config.seed}"
+    out, n = base, 1
+    while (out / "config.json").exists():
+        n += 1
+        out = base.with_name(f"{base.name}-{n}")
+    return out
+
+
+@click.command("train")
+@click.option("--case", type=click.Choice(["1", "2"]), help="The paper's experiment [1].")
+@click.option("--schedule", help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.")
+@click.option("--room", help=f"Single training room: {ROOMS} or a room TOML file.")
+@click.option("--generations", type=int, help="Generations per room [case 1: 60, else 180].")
+@click.option("--population", type=int, default=200, show_default=True)
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True)
+@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
+@click.option("--test-trials", type=int, default=10, show_default=True)
+@click.option("--test-rooms", help=f"Rooms to test in, e.g. 1,2,my.toml [{ROOMS}].")
+@click.option("--set", "room_set", type=click.Choice(ROOM_SETS),
+              help="Bundled room set of the case's rooms, of plain room numbers and of the "
+              f"default test rooms [{DEFAULT_ROOM_SET}].")  # fmt: skip
+@click.option("--steps", type=STEPS, default=1000, show_default=True)
+@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
+              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
+              show_default=True, help=FITNESS_HELP)  # fmt: skip
+@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
+@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True,
+              help="paper: 10 elites kept + 100 children + 90 random; "
+              "literal: 100 children + 100 random.")  # fmt: skip
+@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True,
+              help="Hand on the best of the last generation or the best ever seen.")  # fmt: skip
+@click.option("--elites", type=int, default=10, show_default=True)
+@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
+@click.option("--mutation-rate", type=float, default=0.01, show_default=True)
+@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
+@click.option("--resume", type=click.Path(exists=True, file_okay=False),
+              help="Continue the run in this dir from its last checkpoint.")  # fmt: skip
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@rerun_options
+@click.option("--figures", is_flag=True, help="Write PNG figures into the run dir at the end.")
+@click.pass_context
+def train_command(ctx: click.Context, **o: Any) -> None:
+    """Evolve a controller (the paper's case 1 by default) and test it in the bundled rooms.
+
+    Everything is checked (options, rooms, the run directory) before anything is written.
+    """
+    if o["resume"]:
+        given = [
+            "--" + name.replace("_", "-")
+            for name in (*CONFIG_OPTIONS, "out")
+            if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+        ]
+        if given:
+            raise click.UsageError(
+                f"--resume continues with the run's saved settings; drop {', '.join(given)}"
+            )
+        out, config = Path(o["resume"]), None
+        label = f"resuming {out}"
+        check_resume(out)
+    else:
+        config = build_config(
+            case=int(o["case"]) if o["case"] else None,
+            schedule=o["schedule"],
+            room=o["room"],
+            generations=o["generations"],
+            test_rooms=o["test_rooms"],
+            room_set=o["room_set"],
+            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
+            | {"mutation_rate": o["mutation_rate"]},
+            seed=o["seed"],
+            trials=o["trials"],
+            test_trials=o["test_trials"],
+            steps=o["steps"],
+            noise=o["noise"],
+            noise_model=o["noise_model"],
+            fitness=o["fitness"],
+            select=o["select"],
+        )
+        out = Path(o["out"]) if o["out"] else _default_out(config)
+        check_start(config, out)
+        what = f"case {config.case}" if config.case else "custom schedule"
+        label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
+    if o["figures"]:
+        need_matplotlib("--figures")
+    warn_if_debug_build()
+    if not o["quiet"]:
+        click.echo(label, err=True)
+    bar = None if o["quiet"] else ProgressBar()
+    callbacks: list[Any] = [bar] if bar else []
+    recorder = None
+    if o["rerun_path"] or o["rerun_spawn"] or o["rerun_connect"]:
+        recorder = rerun_recorder(o["rerun_path"], o["rerun_spawn"], o["rerun_connect"])
+        callbacks.append(recorder)
+    try:
+        result = train(
+            config, out_dir=out, callbacks=callbacks, resume=bool(o["resume"]),
+            threads=o["threads"],
+        )  # fmt: skip
+    except TrainInterrupted as exc:
+        if bar:
+            bar.close()
+        click.echo(
+            f"Interrupted: {exc.completed} generation(s) saved in {out}. "
+            f"Resume with: aemrs train --resume {out}",
+            err=True,
+        )
+        ctx.exit(INTERRUPTED)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    _print_tests(result.tests, case=result.config.case)
+    cfg = result.config
+    noise = f"{cfg.noise_model} sensor noise" if cfg.noise else "no sensor noise"
+    click.echo(
+        f"Fitness reading {cfg.fitness}, {noise}. Why these numbers differ from the paper's "
+        "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
+        err=True,
+    )
+    click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
+    if o["figures"]:
+        for path in write_run_figures(out):
+            click.echo(f"Figure: {path}", err=True)
+    if o["rerun_path"]:
+        click.echo(
+            f"Recording: {o['rerun_path']} (look at it with: rerun {o['rerun_path']})", err=True
+        )
+
+
+def _print_tests(tests: Any, *, case: int | None) -> None:
+
+    click.echo(format_table(tests, case=case), nl=False)
+
+
+# --------------------------------------------------------------------------- eval
+
+
+@click.command("eval")
+@click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
+@click.option("--rooms", multiple=True,
+              help=f"Rooms to test in: {ROOMS} or TOML files [the run's test rooms].")  # fmt: skip
+@click.option("--trials", type=click.IntRange(min=1), help="Trials per room [the run's].")
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Run seed [the genome's].")
+@click.option("--steps", type=STEPS, help="Steps per episode [the genome's].")
+@click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
+@click.option("--noise-model", type=click.Choice(NOISE_MODELS),
+              help="Sensor noise model [the genome's].")  # fmt: skip
+@click.option("--fitness", type=click.Choice(FITNESS_RULES), help="Fitness reading [the genome's].")
+@click.option("--threads", type=click.IntRange(min=1))
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False),
+    help="Write table.csv, table.md, eval.json (settings) here.",
+)
+def eval_command(genome_file: str, **o: Any) -> None:
+    """Test a saved genome (a run's best.json) in rooms: exploration % per room.
+
+    With no options it scores the run's own test (its rooms, trials, steps, noise, fitness
+    reading and seed) and prints exactly the run's table.md; a subset of rooms gives the
+    same rows (each room's test stream depends on the room alone).
+    """
+    genome, doc = load_genome(genome_file)
+    saved = runs.genome_config(doc)
+    if o["out"] and any((Path(o["out"]) / f).exists() for f in (runs.CONFIG, runs.BEST)):
+        raise UserError(
+            f"--out {o['out']}: holds a run; eval never overwrites a run's files, "
+            "choose another folder"
+        )
+    if o["rooms"]:
+        specs = parse_rooms(",".join(o["rooms"]), where="--rooms")
+    else:
+        rooms = saved.get("test_rooms") or list(default_test_rooms())
+        if not isinstance(rooms, list) or not all(isinstance(r, str) for r in rooms):
+            raise UserError(f"{genome_file}: field 'config.test_rooms': expected room specs")
+        specs = parse_rooms(",".join(rooms), where=f"{genome_file}: config.test_rooms")
+    trials = o["trials"] or saved.get("test_trials", 10)
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise UserError(f"{genome_file}: field 'config.test_trials': expected an integer >= 1")
+    seed = o["seed"] if o["seed"] is not None else doc.get("seed", 0)
+    steps = o["steps"] or saved.get("steps", 1000)
+    noise = o["noise"] if o["noise"] is not None else saved.get("noise", True)
+    noise_model = o["noise_model"] or saved.get("noise_model", LEGACY_NOISE_MODEL)
+    fitness = o["fitness"] or saved.get("fitness", LEGACY_FITNESS)
+    if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
+        raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
+    case = saved.get("case")
+    tests = test_genome(
+        genome, specs, trials=trials, seed=seed, steps=steps, noise=noise,
+        noise_model=noise_model, fitness=fitness, case=case if case in (1, 2) else None,
+        threads=o["threads"],
+    )  # fmt: skip
+    _print_tests(tests, case=case)
+    if o["out"]:
+        Path(o["out"]).mkdir(parents=True, exist_ok=True)
+        write_tables(o["out"], tests, case=case)
+        write_json(
+            Path(o["out"]) / "eval.json",
+            {
+                "format": "aemrs-eval",
+                "version": 1,
+                "aemrs_version": _core.__version__,
+                "genome_file": str(Path(genome_file).resolve()),
+                "genome": genome.tolist(),
+                "rooms": list(specs),
+                "trials": trials,
+                "seed": seed,
+                "steps": steps,
+                "noise": noise,
+                "noise_model": noise_model,
+                "fitness": fitness,
+            },
+        )

@@ -1,0 +1,172 @@
+"""``aemrs replay`` and ``aemrs figures``: a step-by-step recording, a run's PNG figures.
+
+rerun and matplotlib are imported only when these run (by ``aemrs.viz``); both turn aemrs'
+input errors and unreadable files into the one-line ``Error: ...`` of every other command
+(exit status 2), also when a command runs alone.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from aemrs import _core
+from aemrs.cli.errors import user_errors
+from aemrs.cli.options import rerun_options
+from aemrs.runs.genome import genome_config, load_genome
+from aemrs.sim import seeding
+from aemrs.sim.model import LEGACY_FITNESS, LEGACY_NOISE_MODEL
+from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
+from aemrs.viz import figures as fig
+from aemrs.viz.recording import record_replay
+
+__all__ = ["figures", "replay"]
+
+
+def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
+    """Return the run's test seed for ``room`` (as ``aemrs eval`` scores it), else 0."""
+    config = genome_config(doc)
+    seed = doc.get("seed", config.get("seed"))
+    if isinstance(seed, int) and not isinstance(seed, bool):
+        return seeding.test_seed(seed, room), f"the run's test seed for the room (run seed {seed})"
+    return 0, "seed 0 (the genome file names no run seed)"
+
+
+@click.command("replay")
+@click.argument("best", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option(
+    "--room",
+    "room_spec",
+    default="1",
+    show_default=True,
+    help=f"Bundled room number {bundled_rooms_text()} or a room TOML file.",
+)
+@click.option(
+    "--trial",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Test trial j: the noise stream index.",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(0, 2**64 - 1),
+    default=None,
+    help="Simulator seed [default: the run's test seed for this room].",
+)
+@click.option(
+    "--steps",
+    type=click.IntRange(1, _core.MAX_STEPS),
+    default=None,
+    help="Steps [default: the run's].",
+)
+@click.option("--noise/--no-noise", default=None, help="Sensor noise [default: the run's].")
+@click.option(
+    "--noise-model",
+    type=click.Choice(_core.NOISE_MODELS),
+    default=None,
+    help="Sensor noise model [default: the run's].",
+)
+@click.option(
+    "--fitness",
+    type=click.Choice(_core.FITNESS_RULES),
+    default=None,
+    help="Fitness reading; the zones drawn are the ones it counts [default: the run's].",
+)
+@rerun_options
+def replay(
+    best: Path,
+    room_spec: str,
+    trial: int,
+    seed: int | None,
+    steps: int | None,
+    noise: bool | None,
+    noise_model: str | None,
+    fitness: str | None,
+    rerun_path: Path | None,
+    rerun_spawn: bool,
+    rerun_connect: str | None,
+) -> None:
+    """Replay one episode of the genome in BEST.json step by step into a rerun recording.
+
+    By default it is test trial 0 in the room, exactly as scored in the run's table.csv.
+    Shows the robot, its heading, its eight sensors' rays and readings, the chosen action
+    and the zones filling in.
+    """
+    if rerun_path is None and not rerun_spawn and rerun_connect is None:
+        raise click.UsageError(
+            "replay needs --rerun FILE.rrd, --rerun-spawn or --rerun-connect URL"
+        )
+    with user_errors(str(best)):
+        genome, doc = load_genome(best)
+        spec = parse_rooms(room_spec, where="--room")[0]
+        room = load_room(spec)
+        config = genome_config(doc)
+        steps = steps if steps is not None else int(config.get("steps", 1000))
+        noise = noise if noise is not None else bool(config.get("noise", True))
+        noise_model = noise_model or str(config.get("noise_model", LEGACY_NOISE_MODEL))
+        fitness = fitness or str(config.get("fitness", LEGACY_FITNESS))
+        where = "--seed"
+        if seed is None:
+            seed, where = _default_seed(doc, room)
+        episode = _core.rollout(
+            genome, room, seed=seed, index=trial, steps=steps, noise=noise,
+            noise_model=noise_model, fitness=fitness,
+        )  # fmt: skip
+        label = room_label(spec)
+        key = room_id(room)[:12]  # the room by content: two rooms of one file name differ
+        record_replay(
+            episode,
+            room,
+            path=rerun_path,
+            spawn=rerun_spawn,
+            connect=rerun_connect,
+            recording_id=f"replay-{label}-{key}-{seed}-{trial}".replace(" ", "-"),
+            title=f"aemrs replay: {best.name} in {label}, trial {trial}",
+        )
+    click.echo(
+        f"{label}, trial {trial}, {where}: {100 * episode.fitness:.1f} % explored "
+        f"({episode.visited} of {episode.max_zones} zones in {steps} steps)"
+    )
+    if rerun_path is not None:
+        click.echo(f"wrote {rerun_path} (open it with: rerun {rerun_path})")
+
+
+@click.command("figures")
+@click.argument(
+    "run_dir",
+    required=False,
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+)
+@click.option(
+    "--gallery",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also draw the bundled rooms into this PNG.",
+)
+@click.option(
+    "--set",
+    "room_set",
+    type=click.Choice(_core.ROOM_SETS),
+    default=None,
+    help="The bundled set --gallery draws [the default set].",
+)
+def figures(run_dir: Path | None, gallery: Path | None, room_set: str | None) -> None:
+    """Write PNG figures of a finished run into RUN_DIR/figures.
+
+    paths.png: the chosen individual's test trial 0 in each test room (zones shaded, walls
+    and circles, start marked); fitness.png: best / mean / worst per generation with the
+    room changes marked. Needs matplotlib (pip install 'aemrs[figures]').
+    """
+    if run_dir is None and gallery is None:
+        raise click.UsageError("give a RUN_DIR, --gallery FILE.png, or both")
+    with user_errors(str(run_dir or gallery)):
+        written = []
+        if run_dir is not None:
+            written += fig.write_run_figures(run_dir)
+        if gallery is not None:
+            written.append(fig.rooms_gallery(gallery, room_set=room_set))
+    for path in written:
+        click.echo(f"wrote {path}")

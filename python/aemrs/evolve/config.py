@@ -1,0 +1,305 @@
+"""Training configuration: frozen keyword-only dataclasses, the paper's presets, schedules.
+
+A run is fixed by a :class:`TrainConfig` (which includes its seed): the schedule of
+training rooms, the GA settings (:class:`GAConfig`), the trials per individual, which
+individual is handed on, and how it is tested. ``preset("case1")`` and ``preset("case2")``
+are the paper's two experiments; :func:`parse_schedule` reads ``"4:60,5:60,6:60"`` where a
+room is a room spec (``aemrs.sim.rooms``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from aemrs import _core
+from aemrs.sim.errors import ConfigError, check_choice, check_int
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
+from aemrs.sim.rooms import (
+    bundled_spec,
+    canonical_spec,
+    check_room_set,
+    default_test_rooms,
+    load_rooms,
+    room_label,
+    room_spec,
+    saved_spec,
+)
+from aemrs.sim.seeding import check_seed
+
+__all__ = [
+    "CROSSOVERS",
+    "SCHEMES",
+    "SELECTIONS",
+    "GAConfig",
+    "Stage",
+    "TrainConfig",
+    "parse_schedule",
+    "preset",
+]
+
+CROSSOVERS = ("uniform", "one-point")
+SCHEMES = ("paper", "literal")
+"""``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
+rest random, elites not kept."""
+SELECTIONS = ("last", "best-ever")
+"""``last``: the best of the last generation (the paper); ``best-ever``: the best seen in the
+last schedule stage (fitness is compared within one stage's room only)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Stage:
+    """One schedule entry: train in ``room`` (a spec) for ``generations`` generations."""
+
+    room: str
+    generations: int
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.room, str) or not self.room:
+            raise ConfigError(f"schedule room: expected a room spec, got {self.room!r}")
+        object.__setattr__(self, "room", canonical_spec(self.room))
+        check_int("schedule generations", self.generations, 1)
+
+    @property
+    def label(self) -> str:
+        """``"Room N"`` or the room file's name."""
+        return room_label(self.room)
+
+
+def parse_schedule(text: str, *, default_set: str | None = None) -> tuple[Stage, ...]:
+    """Parse ``"ROOM:GENERATIONS,..."``, e.g. ``"4:60,paper:5:60"`` or ``"my.toml:100"``.
+
+    A plain room number is room N of ``default_set`` (DEFAULT_ROOM_SET unless given).
+    """
+    stages = []
+    for i, part in enumerate(text.split(",")):
+        room, sep, gens = part.strip().rpartition(":")
+        where = f"schedule entry {i + 1} ({part.strip()!r})"
+        if not sep or not gens.strip().isdigit():
+            raise ConfigError(f"{where}: expected ROOM:GENERATIONS, e.g. 1:60")
+        if int(gens) < 1:
+            raise ConfigError(f"{where}: generations must be >= 1")
+        spec = room_spec(room, where=where, default_set=default_set)
+        stages.append(Stage(room=spec, generations=int(gens)))
+    return tuple(stages)
+
+
+@dataclass(frozen=True, kw_only=True)
+class GAConfig:
+    """The genetic algorithm's settings (defaults: the paper's, see docs/domain.md §4)."""
+
+    population: int = 200
+    elites: int = 10
+    partners: int = 10
+    """Mates per elite, drawn without replacement from the non-elite rest."""
+    crossover: str = "uniform"
+    scheme: str = "paper"
+    mutation_rate: float = 0.01
+    init_range: float = 1.0
+    """Genes are drawn uniformly in [-init_range, init_range] (initial and random ones)."""
+
+    def __post_init__(self) -> None:
+        check_int("population", self.population, 2, _core.MAX_POPULATION)
+        check_int("elites", self.elites, 1)
+        check_int("partners", self.partners, 0)
+        check_choice("crossover", self.crossover, CROSSOVERS)
+        check_choice("scheme", self.scheme, SCHEMES)
+        rate = self.mutation_rate
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 <= rate <= 1:
+            raise ConfigError(f"mutation_rate: expected a number in [0, 1], got {rate!r}")
+        r = self.init_range
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not 0 < r < math.inf:
+            raise ConfigError(f"init_range: expected a positive number, got {r!r}")
+        if self.elites >= self.population:
+            raise ConfigError(
+                f"elites: expected fewer than the population ({self.population}), got {self.elites}"
+            )
+        if self.partners > self.population - self.elites:
+            raise ConfigError(
+                f"partners: expected at most population - elites "
+                f"({self.population - self.elites}), got {self.partners}"
+            )
+        if self.n_random < 0:
+            kept = self.elites if self.scheme == "paper" else 0
+            raise ConfigError(
+                f"population: {self.population} is too small for {self.elites} elites x "
+                f"{self.partners} partners ({self.n_children} children + {kept} elites)"
+            )
+
+    @property
+    def n_children(self) -> int:
+        """Children per generation: elites x partners."""
+        return self.elites * self.partners
+
+    @property
+    def n_kept(self) -> int:
+        """Individuals passed on unchanged (the elites, or none in the literal scheme)."""
+        return self.elites if self.scheme == "paper" else 0
+
+    @property
+    def n_random(self) -> int:
+        """New random individuals per generation."""
+        return self.population - self.n_kept - self.n_children
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrainConfig:
+    """Everything that fixes a training run, its seed included.
+
+    ``case`` is 1 or 2 when the run is one of the paper's experiments (it selects the
+    paper's column of Table 1 for comparison), else ``None``.
+    """
+
+    schedule: tuple[Stage, ...]
+    ga: GAConfig = field(default_factory=GAConfig)
+    seed: int = 0
+    trials: int = 1
+    """Episodes per individual per generation (noise streams); fitness is their mean."""
+    select: str = "last"
+    steps: int = 1000
+    noise: bool = True
+    noise_model: str = DEFAULT_NOISE_MODEL
+    """How sensor noise enters a reading (``NOISE_MODELS``), when ``noise`` is on."""
+    fitness: str = DEFAULT_FITNESS
+    """The fitness reading (``FITNESS_RULES``), in training and in the test."""
+    test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
+    test_trials: int = 10
+    case: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.schedule, tuple) or not self.schedule:
+            raise ConfigError("schedule: expected at least one ROOM:GENERATIONS entry")
+        if not all(isinstance(s, Stage) for s in self.schedule):
+            raise ConfigError("schedule: expected Stage entries")
+        if not isinstance(self.ga, GAConfig):
+            raise ConfigError("ga: expected a GAConfig")
+        try:
+            check_seed(self.seed)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        check_int("trials", self.trials, 1, _core.MAX_TRIALS)
+        check_choice("select", self.select, SELECTIONS)
+        check_int("steps", self.steps, 1)
+        if self.steps > _core.MAX_STEPS:
+            raise ConfigError(
+                f"steps: expected an integer in 1..{_core.MAX_STEPS} (the simulator's longest "
+                f"episode), got {self.steps}"
+            )
+        if not isinstance(self.noise, bool):
+            raise ConfigError(f"noise: expected true or false, got {self.noise!r}")
+        check_choice("noise_model", self.noise_model, NOISE_MODELS)
+        check_choice("fitness", self.fitness, FITNESS_RULES)
+        if not isinstance(self.test_rooms, tuple) or not self.test_rooms:
+            raise ConfigError("test_rooms: expected at least one room")
+        if not all(isinstance(s, str) and s for s in self.test_rooms):
+            raise ConfigError("test_rooms: expected room specs")
+        object.__setattr__(self, "test_rooms", tuple(canonical_spec(s) for s in self.test_rooms))
+        check_int("test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
+        if self.case not in (None, 1, 2):
+            raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
+
+    @property
+    def episode_kwargs(self) -> dict[str, Any]:
+        """The episode settings as ``aemrs.rollout`` / ``evaluate`` keyword arguments."""
+        return {
+            "steps": self.steps,
+            "noise": self.noise,
+            "noise_model": self.noise_model,
+            "fitness": self.fitness,
+        }
+
+    @property
+    def training_rooms(self) -> tuple[str, ...]:
+        """The schedule's room specs, each once, in order."""
+        return tuple(dict.fromkeys(s.room for s in self.schedule))
+
+    def load_rooms(self) -> dict[str, _core.Room]:
+        """Load every training and test room (spec -> Room); raises naming a bad room."""
+        return load_rooms((*self.training_rooms, *self.test_rooms))
+
+    @property
+    def generations(self) -> int:
+        """Total generations over the schedule."""
+        return sum(s.generations for s in self.schedule)
+
+    def stage_of(self, generation: int) -> int:
+        """Index of the schedule entry that ``generation`` (0-based) belongs to."""
+        end = 0
+        for i, stage in enumerate(self.schedule):
+            end += stage.generations
+            if generation < end:
+                return i
+        raise IndexError(f"generation {generation} is past the schedule ({end})")
+
+    def stage_start(self, stage: int) -> int:
+        """First generation of schedule entry ``stage``."""
+        return sum(s.generations for s in self.schedule[:stage])
+
+    def replace(self, **changes: Any) -> TrainConfig:
+        """Return a copy with ``changes`` applied (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-ready dict (``from_dict`` reads it back)."""
+        d = dataclasses.asdict(self)
+        d["schedule"] = [{"room": s.room, "generations": s.generations} for s in self.schedule]
+        d["test_rooms"] = list(self.test_rooms)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: object) -> TrainConfig:
+        """Rebuild a config from ``to_dict`` output; unknown or bad fields raise ConfigError."""
+        if not isinstance(data, Mapping):
+            raise ConfigError("config: expected a JSON object")
+        data = dict(data)
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ConfigError(f"config: unknown field {unknown[0]!r}")
+        try:
+            sched = data.get("schedule")
+            if not isinstance(sched, list):
+                raise ConfigError("schedule: expected a list of {room, generations}")
+            data["schedule"] = tuple(
+                Stage(room=saved_spec(e["room"]), generations=e["generations"]) for e in sched
+            )
+            ga = data.get("ga", {})
+            if not isinstance(ga, Mapping):
+                raise ConfigError("ga: expected an object")
+            ga_names = {f.name for f in dataclasses.fields(GAConfig)}
+            bad = sorted(set(ga) - ga_names)
+            if bad:
+                raise ConfigError(f"ga: unknown field {bad[0]!r}")
+            data["ga"] = GAConfig(**ga)
+            if "test_rooms" in data:
+                if not isinstance(data["test_rooms"], list):
+                    raise ConfigError("test_rooms: expected a list of room specs")
+                data["test_rooms"] = tuple(saved_spec(s) for s in data["test_rooms"])
+            return cls(**data)
+        except (KeyError, TypeError) as exc:
+            raise ConfigError(f"config: malformed field ({exc})") from None
+
+
+def preset(name: str, *, room_set: str | None = None, **overrides: Any) -> TrainConfig:
+    """Return one of the paper's experiments: ``"case1"`` (rooms 1, 2, 3 x 60) or ``"case2"``.
+
+    The rooms are those of the bundled set ``room_set`` (default: DEFAULT_ROOM_SET), and so
+    are the test rooms unless ``overrides`` give them; ``overrides`` are TrainConfig fields
+    (e.g. ``seed=3``).
+    """
+    unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(TrainConfig)})
+    if unknown:
+        raise ConfigError(f"preset {name!r}: unknown TrainConfig field {unknown[0]!r}")
+    room_set = check_room_set(room_set)
+    overrides.setdefault("test_rooms", default_test_rooms(room_set))
+    key = name.replace(" ", "").replace("_", "").lower()
+    if key in ("case1", "1"):
+        schedule = tuple(Stage(room=bundled_spec(n, room_set), generations=60) for n in (1, 2, 3))
+        return TrainConfig(schedule=schedule, case=1, **overrides)
+    if key in ("case2", "2"):
+        stage = Stage(room=bundled_spec(1, room_set), generations=180)
+        return TrainConfig(schedule=(stage,), case=2, **overrides)
+    raise ConfigError(f"preset {name!r}: expected case1 or case2")

@@ -1,0 +1,257 @@
+"""A run directory as a whole: its ``config.json`` document and the checks before a run.
+
+``config.json`` records the run's format, seed, aemrs version, resolved config and its
+world (the model version and every room's content key, :func:`run_world`);
+:func:`check_start` and :func:`check_resume` check, touching nothing, that a run can start
+in a folder or continue in the world it was made in.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from aemrs import _core
+from aemrs.evolve.config import TrainConfig
+from aemrs.runs import files
+from aemrs.sim.errors import ConfigError, one_line
+from aemrs.sim.rooms import load_room, room_id, saved_room_keys, saved_spec
+
+__all__ = [
+    "RUN_FORMAT",
+    "check_resume",
+    "check_run",
+    "check_start",
+    "finished_scores",
+    "is_finished",
+    "read_run_config",
+    "recorded_test_keys",
+    "run_document",
+    "run_world",
+]
+
+RUN_FORMAT = "aemrs-run"
+
+
+def run_world(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
+    """What ``config.json`` records of the run's world: model version and room keys."""
+    return {
+        "model_version": _core.MODEL_VERSION,
+        "rooms": {
+            "train": {spec: room_id(rooms[spec]) for spec in config.training_rooms},
+            "test": {spec: room_id(rooms[spec]) for spec in config.test_rooms},
+        },
+    }
+
+
+def run_document(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
+    """The ``config.json`` document of a run: format, versions, seed, world, config."""
+    return {
+        "format": RUN_FORMAT,
+        "version": 1,
+        "aemrs_version": _core.__version__,
+        "seed": config.seed,
+        **run_world(config, rooms),
+        "config": config.to_dict(),
+    }
+
+
+def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], TrainConfig]:
+    path = Path(out_dir) / files.CONFIG
+    if not path.is_file():
+        raise ConfigError(f"{out_dir}: not an aemrs run directory (no {files.CONFIG})")
+    doc = files.read_json(path)
+    if not isinstance(doc, dict) or doc.get("format") != RUN_FORMAT:
+        raise ConfigError(f"{path}: field 'format': expected {RUN_FORMAT!r}")
+    try:
+        return path, doc, TrainConfig.from_dict(doc.get("config"))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def read_run_config(out_dir: str | Path) -> TrainConfig:
+    """Read the config saved in a run directory's ``config.json``."""
+    return _read_doc(out_dir)[2]
+
+
+def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _core.Room]:
+    """Check that a fresh run can start, touching nothing: return its rooms (spec -> Room).
+
+    Raises:
+        ConfigError: not a config, a room that cannot be loaded, or ``out_dir`` already
+            holds a run.
+        RoomError / OSError: a room file is invalid or unreadable.
+
+    """
+    if not isinstance(config, TrainConfig):
+        hint = " (None only with resume=True and the run's out_dir)" if config is None else ""
+        raise ConfigError(f"config: expected a TrainConfig{hint}, got {type(config).__name__}")
+    rooms = config.load_rooms()
+    if out_dir is not None:
+        out = Path(out_dir)
+        if out.exists() and not out.is_dir():
+            raise ConfigError(f"{out}: exists and is not a directory")
+        if (out / files.CONFIG).exists() or (out / files.CHECKPOINT).exists():
+            raise ConfigError(
+                f"{out}: already holds a run; resume it (aemrs train --resume {out}) "
+                "or choose another --out"
+            )
+    return rooms
+
+
+_ROLES = (("train", "training"), ("test", "test"))
+
+
+def check_resume(out_dir: str | Path) -> tuple[TrainConfig, dict[str, _core.Room]]:
+    """Check that the run in ``out_dir`` continues in its own world, touching nothing.
+
+    The run's ``config.json`` must record the model version and every training and test
+    room's content key, and they must match this aemrs and the rooms as they are now.
+    A ``config.json`` without them (written by an older aemrs, which did not record them)
+    is refused: nothing can show that the run would continue in the world it was made in.
+
+    Returns:
+        The saved config and its rooms (spec -> Room, as loaded and checked).
+
+    Raises:
+        ConfigError: not a run directory, a run from an older aemrs, another model
+            version, or a room that changed or can no longer be loaded (named).
+
+    """
+    path, doc, config = _read_doc(out_dir)
+    made_by = f"aemrs {doc.get('aemrs_version', '(unknown version)')}"
+    recorded = doc.get("rooms")
+    if isinstance(recorded, dict):
+        recorded = {role: saved_room_keys(keys) for role, keys in recorded.items()}
+    version = doc.get("model_version")
+    if "model_version" not in doc or not isinstance(recorded, dict):
+        raise ConfigError(
+            f"{path}: the run was made by an older aemrs ({made_by}), which did not record "
+            "the model version and the rooms' contents; it cannot be checked to continue in "
+            "the same world, so it cannot be resumed: start it afresh with another --out"
+        )
+    if version != _core.MODEL_VERSION:
+        raise ConfigError(
+            f"{path}: the run was made with model version {version!r} ({made_by}); this "
+            f"aemrs {_core.__version__} simulates model version {_core.MODEL_VERSION}, which "
+            "gives other results for the same seed: resume it with the aemrs that made it, "
+            "or start afresh with another --out"
+        )
+    roles = {"train": config.training_rooms, "test": config.test_rooms}
+    if any(
+        not isinstance(recorded.get(r), dict) or set(recorded[r]) != set(specs)
+        for r, specs in roles.items()
+    ):
+        raise ConfigError(
+            f"{path}: field 'rooms': expected the content key of every training and test "
+            "room of the config"
+        )
+    rooms: dict[str, _core.Room] = {}
+    changed = []
+    for spec in dict.fromkeys((*config.training_rooms, *config.test_rooms)):
+        role = " and ".join(n for r, n in _ROLES if spec in roles[r])
+        what = f"{role} room {spec}"
+        try:
+            rooms[spec] = load_room(spec)
+        except (_core.AemrsError, OSError) as exc:
+            changed.append(f"{what} can no longer be loaded ({one_line(exc)})")
+            continue
+        now = room_id(rooms[spec])
+        was = {recorded[r][spec] for r in roles if spec in roles[r]}
+        if was != {now}:
+            changed.append(
+                f"{what} has changed since the run started (content key "
+                f"{', '.join(sorted(was))}, now {now})"
+            )
+    if changed:
+        raise ConfigError(
+            f"{path}: resuming would continue in another world: {'; '.join(changed)}; "
+            "restore the room or start afresh with another --out"
+        )
+    return config, rooms
+
+
+def finished_scores(
+    run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
+) -> dict[str, float] | None:
+    """Room spec -> mean exploration % of a finished run's ``table.csv``, else ``None``.
+
+    A run is finished when its ``best.json`` and ``table.csv`` exist (both are written after
+    the last generation, each atomically); ``None`` means not finished.
+
+    Raises:
+        ConfigError: ``table.csv`` is malformed (named, with what is wrong), or it does not
+            hold the rooms ``test_rooms`` (specs, in order) with ``test_trials`` trials each.
+
+    """
+    run = Path(run_dir)
+    path = run / files.TABLE_CSV
+    if not (run / files.BEST).is_file() or not path.is_file():
+        return None
+    try:
+        with path.open(encoding="utf-8", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ConfigError(f"{path}: malformed ({exc})") from None
+    specs, trials, scores = [], set(), {}
+    for i, r in enumerate(rows, 2):
+        for name in ("spec", "trials", "mean_pct"):
+            value = r.get(name)
+            if value is None:
+                raise ConfigError(f"{path}: malformed: line {i} has no {name!r} field")
+        try:
+            trials.add(int(r["trials"]))
+            spec = saved_spec(r["spec"])  # a plain number in an older table: structured:N
+            scores[spec] = float(r["mean_pct"])
+        except ValueError:
+            raise ConfigError(
+                f"{path}: malformed: line {i}: expected a number in 'trials' and 'mean_pct', "
+                f"got {r['trials']!r}, {r['mean_pct']!r}"
+            ) from None
+        specs.append(spec)
+    if tuple(specs) != tuple(test_rooms) or trials != {test_trials}:
+        raise ConfigError(
+            f"{path}: holds rooms {', '.join(specs) or '(none)'} with trials "
+            f"{sorted(trials)}; expected rooms {', '.join(test_rooms)} with {test_trials} "
+            "trials each (the run's config): restore the file or remove the run"
+        )
+    return scores
+
+
+def recorded_test_keys(run_dir: str | Path, specs: Sequence[str]) -> tuple[str, ...]:
+    """The content keys (``room_id``) that ``config.json`` records for test rooms ``specs``.
+
+    Raises:
+        ConfigError: ``config.json`` records no key for one of them.
+
+    """
+    path = Path(run_dir) / files.CONFIG
+    doc = files.read_json(path)
+    recorded = doc.get("rooms", {}).get("test") if isinstance(doc, dict) else None
+    recorded = saved_room_keys(recorded) if isinstance(recorded, dict) else {}
+    missing = [s for s in specs if not isinstance(recorded.get(s), str)]
+    if missing:
+        raise ConfigError(f"{path}: field 'rooms.test': no content key of room {missing[0]}")
+    return tuple(recorded[s] for s in specs)
+
+
+def check_run(run_dir: str | Path, config: TrainConfig) -> None:
+    """An existing run must have ``config`` and its world (model version, rooms).
+
+    Raises:
+        ConfigError: the run has other settings, another model version, or changed rooms.
+
+    """
+    if read_run_config(run_dir) != config:
+        raise ConfigError(
+            f"{run_dir}: holds a run with other settings; use another --out or remove it"
+        )
+    check_resume(run_dir)  # a finished run of another world is not reused either
+
+
+def is_finished(run_dir: Path, config: TrainConfig) -> bool:
+    """Whether ``run_dir`` holds the finished, tested run of ``config``."""
+    done = finished_scores(run_dir, test_rooms=config.test_rooms, test_trials=config.test_trials)
+    return done is not None

@@ -1,0 +1,36 @@
+"""The simulated model's named choices: fitness readings and sensor noise models.
+
+The core's names (``FITNESS_RULES``, ``NOISE_MODELS``), the defaults of a run
+(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``) and what a file saved without them was made
+with (``LEGACY_FITNESS``, ``LEGACY_NOISE_MODEL``).
+"""
+
+from __future__ import annotations
+
+from aemrs import _core
+
+__all__ = [
+    "DEFAULT_FITNESS",
+    "DEFAULT_NOISE_MODEL",
+    "FITNESS_RULES",
+    "LEGACY_FITNESS",
+    "LEGACY_NOISE_MODEL",
+    "NOISE_MODELS",
+]
+
+DEFAULT_FITNESS = "centre"
+"""The fitness reading of a run unless told otherwise: the one the fidelity study
+(docs/fidelity.md) finds closer to the paper's Table 1. The core's functions keep
+``footprint`` as their own default."""
+DEFAULT_NOISE_MODEL = "additive-all"
+"""The sensor noise model of a run unless told otherwise: the one the fidelity study finds
+closer to the paper's Table 1. The core's functions keep ``multiplicative``."""
+LEGACY_FITNESS = "footprint"
+LEGACY_NOISE_MODEL = "multiplicative"
+"""What a saved genome or run without these fields was made with (older aemrs)."""
+FITNESS_RULES: tuple[str, ...] = _core.FITNESS_RULES
+"""``footprint``: zones the swept body overlaps, Z_max = zones the body can reach;
+``centre``: the centre's zone after each step, Z_max = min(steps + 1, reachable centre zones)."""
+NOISE_MODELS: tuple[str, ...] = _core.NOISE_MODELS
+"""``multiplicative``: v * (1 + u) and ``additive``: v + u on the non-zero readings;
+``additive-all``: v + u on every reading, zero included; u ~ U[-0.05, 0.05)."""
