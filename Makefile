@@ -20,11 +20,12 @@ rust-test: ## the Rust tests of aem-core
 py-test: ## the Python tests (slow ones deselected; add -m slow to run them)
 	$(PY) -m pytest -q
 
-lint: ## formatters, linters, the stub check (mypy.stubtest) and mypy, as CI runs them
+lint: ## formatters, linters, the import contract (lint-imports), the stub check (mypy.stubtest) and mypy, as CI runs them
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	ruff check python tests bench scripts
 	ruff format --check python tests bench scripts
+	lint-imports --no-cache
 	$(PY) -m mypy.stubtest aemrs._core
 	$(PY) -m mypy
 

@@ -560,7 +560,7 @@ def test_recording_test_views_are_named_per_room_not_per_label(tmp_path):
 def test_train_rerun_with_a_broken_install_says_rerun_is_required(monkeypatch, tmp_path):
     from clirun import fails
 
-    monkeypatch.setitem(sys.modules, "aemrs.recording", None)
+    monkeypatch.setitem(sys.modules, "rerun", None)  # rerun-sdk missing: a broken install
     result = fails("train", "--generations", "1", "--out", tmp_path / "r", "--rerun",
                    tmp_path / "x.rrd", message="required dependency")  # fmt: skip
     assert "extra" not in result.stderr

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
+from aemrs import _core
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 
 if TYPE_CHECKING:
@@ -56,9 +57,7 @@ class GenerationRecord:
 
     def replay(self) -> Episode:
         """Re-run trial 0 of the generation's best: the path that earned its fitness."""
-        from aemrs._core import rollout
-
-        return rollout(
+        return _core.rollout(
             self.best_genome,
             self.room,
             seed=self.eval_seeds[0],

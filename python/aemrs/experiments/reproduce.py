@@ -37,6 +37,7 @@ import numpy as np
 from aemrs import _core, runs
 from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
+from aemrs.experiments.executors import LocalExecutor
 from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, paired_t_test
 from aemrs.experiments.sweep import SweepSpec, execute, plan
@@ -243,8 +244,6 @@ def run_reading(
     those of :func:`reproduce`, with one reading.
     """
     if executor is None:
-        from aemrs.experiments.executors import LocalExecutor
-
         executor = LocalExecutor(threads=threads)
     seeds = _check_seeds(seeds)
     fitness = parse_fitness(fitness)[0]

@@ -1,4 +1,8 @@
-"""Statistics across seeds: the 95 % confidence interval, a paired t-test, their text."""
+"""Statistics across seeds: the 95 % confidence interval, a paired t-test, their text.
+
+scipy is imported by the two functions that need it, so that commands that compute no
+statistics (``aemrs rooms list``, ``aemrs train``) start without it.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,6 @@ import warnings
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import stats
 
 __all__ = ["fmt_ci", "fmt_mean_ci", "fmt_p", "mean_ci", "paired_t_test"]
 
@@ -17,6 +20,8 @@ def mean_ci(values: Sequence[float]) -> tuple[float, float]:
     v = np.asarray(values, dtype=np.float64)
     if v.size < 2:
         return float(v.mean()), math.nan
+    from scipy import stats  # 0.3-2 s to import: not at the start of every command
+
     half = float(stats.t.ppf(0.975, v.size - 1)) * float(v.std(ddof=1)) / math.sqrt(v.size)
     return float(v.mean()), half
 
@@ -55,6 +60,8 @@ def paired_t_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float,
         if mean == 0.0:
             return 0.0, 0.5, 1.0
         return math.copysign(math.inf, mean), (0.0 if mean > 0 else 1.0), 0.0
+    from scipy import stats  # 0.3-2 s to import: not at the start of every command
+
     with warnings.catch_warnings():  # nearly equal differences: scipy warns, the value holds
         warnings.simplefilter("ignore", RuntimeWarning)
         one = stats.ttest_rel(x, y, alternative="greater")

@@ -42,6 +42,7 @@ from aemrs.runs.run_dir import check_run, finished_scores, is_finished, recorded
 from aemrs.scoring.table import AVERAGE, Column, TableRow, render_table1
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
+from aemrs.viz.figures import sweep_figure
 
 if TYPE_CHECKING:
     from aemrs.evolve.callbacks import TrainCallback
@@ -591,8 +592,6 @@ def sweep(
         except ImportError:
             pass
         else:
-            from aemrs.viz.figures import sweep_figure
-
             sweep_figure(out / SUMMARY_PNG, cells)
     return SweepResult(
         spec=spec, runs=tuple(planned), trained=trained, cells=cells, table=table, out_dir=out

@@ -35,12 +35,20 @@ from typing import Any
 import numpy as np
 
 from aemrs import _core, runs
+from aemrs.runs.run_dir import finished_scores
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import test_genome
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
-from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_room, room_label, saved_spec
+from aemrs.sim.rooms import (
+    canonical_spec,
+    default_test_rooms,
+    load_room,
+    room_id,
+    room_label,
+    saved_spec,
+)
 
 __all__ = ["CMAES_FORMAT", "SETTINGS", "CmaConfig", "CmaRun", "optimise", "run"]
 
@@ -277,8 +285,6 @@ def _read_settings(path: Path) -> CmaConfig:
 
 def _world(config: CmaConfig) -> dict[str, dict[str, str]]:
     """Each training and test room's content key (``train.room_id``), as ``cmaes.json`` keeps it."""
-    from aemrs.sim.rooms import room_id
-
     return {
         "train": {spec: room_id(load_room(spec)) for spec in config.rooms},
         "test": {spec: room_id(load_room(spec)) for spec in config.test_rooms},
@@ -324,8 +330,6 @@ def run(
             version, or whose rooms have changed since (the room named).
 
     """
-    from aemrs.experiments.reproduce import finished_scores
-
     out = Path(out_dir) if out_dir is not None else None
     if out is not None and (out / SETTINGS).exists():
         if _read_settings(out / SETTINGS) != config:

@@ -25,10 +25,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from aemrs import _core
+from aemrs import _core, runs
+from aemrs.runs.files import atomic_write_bytes
+from aemrs.runs.run_dir import read_run_config
+from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
+from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
-from aemrs.sim.rooms import saved_spec
+from aemrs.sim.rooms import default_test_rooms, load_room, room_label, saved_spec
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
@@ -66,8 +70,6 @@ def _new_figure(width: float, height: float) -> Any:
 
 def _save(fig: Any, path: Path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    from aemrs.runs import atomic_write_bytes
 
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
@@ -369,7 +371,7 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
 
     Args:
         path: Output PNG.
-        cells: ``aemrs.experiments.sweep.CellSummary`` entries (``name``, ``scores`` keyed by room key,
+        cells: ``experiments.sweep.CellSummary`` entries (``name``, ``scores`` keyed by room key,
             ``label``, ``ci``).
         title: Axes title (default: the number of cells and seeds).
 
@@ -421,8 +423,6 @@ def rooms_gallery(
 
     """
     if rooms is None:
-        from aemrs.sim.rooms import default_test_rooms, load_room, room_label
-
         rooms = [(room_label(spec), load_room(spec)) for spec in default_test_rooms(room_set)]
     rows, cols = _grid(len(rooms))
     fig = _new_figure(4.0 * cols, 4.3 * rows)
@@ -442,7 +442,6 @@ def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
     """A run's ``table.csv``: room spec -> (mean %, sd %, trials); ``{}`` if there is none."""
     if not path.is_file():
         return {}
-    from aemrs.sim.errors import ConfigError
 
     with path.open(encoding="utf-8", newline="") as fh:
         try:
@@ -463,9 +462,6 @@ def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
 
     The labels are display names, distinct for distinct rooms (``evaluation.room_labels``).
     """
-    from aemrs.scoring.trials import room_labels
-    from aemrs.sim.rooms import load_room
-
     labels = room_labels(config.test_rooms)
     rooms = [(labels[spec], load_room(spec)) for spec in config.test_rooms]
     return [(label, room, seeding.test_seed(config.seed, room)) for label, room in rooms]
@@ -490,10 +486,6 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
         aemrs.AemrsError: Not a run directory, or a file in it is missing or invalid.
 
     """
-    from aemrs import runs
-    from aemrs.runs.run_dir import read_run_config
-    from aemrs.sim.errors import ConfigError
-
     run = Path(run_dir)
     config = read_run_config(run)
     for name in (runs.HISTORY, runs.BEST):

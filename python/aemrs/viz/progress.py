@@ -71,7 +71,7 @@ class ProgressBar:
         self.first = resumed_from
         self.t0 = self._last_line = time.perf_counter()
         if self.tty:
-            from tqdm import tqdm
+            from tqdm import tqdm  # only when a bar is drawn: `aemrs rooms list` starts faster
 
             self._bar = tqdm(
                 total=self.total,
@@ -164,7 +164,7 @@ class SweepProgress:
         self.total, self.done, self.first = total, done, done
         self.t0 = self._last_line = time.perf_counter()
         if self.tty:
-            from tqdm import tqdm
+            from tqdm import tqdm  # only when a bar is drawn: `aemrs rooms list` starts faster
 
             self._bar = tqdm(
                 total=total, initial=done, desc="sweep", unit="run", file=self.stream,

@@ -1,0 +1,140 @@
+"""The package's layers (ARCHITECTURE.md) as the code has them; `lint-imports` checks the rest.
+
+`make lint` runs the import-linter contract (pyproject.toml: each layer imports only the
+layers below it, no two siblings import each other). These tests hold what it cannot see:
+imports inside functions, imports of the package's face, the old module paths.
+"""
+
+import ast
+import importlib
+from pathlib import Path
+
+import pytest
+
+import aemrs
+from aemrs import _moved
+
+PACKAGE = Path(aemrs.__file__).resolve().parent
+ROOT = PACKAGE.parents[1]
+SOURCES = sorted(PACKAGE.rglob("*.py"))
+FACE = {"__init__.py", "_moved.py"}
+"""The package's face and the old paths' aliases: outside the layers."""
+
+OPTIONAL = {"cma", "gymnasium", "matplotlib", "ray", "rerun", "threadpoolctl"}
+"""Optional dependencies (or, rerun, a heavy one): imported where they are used."""
+LEAD_REFACTOR = {"experiments/study.py", "experiments/ceiling.py"}
+"""Moved as they were while their own refactor is under way (their imports inside functions
+stay until then)."""
+
+
+def _rel(path):
+    return path.relative_to(PACKAGE).as_posix()
+
+
+def _imports(path):
+    """(line, module names, inside a function?) of every import of ``path``."""
+    tree = ast.parse(path.read_text())
+    out = []
+
+    def visit(node, inside):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.Import):
+                out.append((child.lineno, [a.name for a in child.names], inside))
+            elif isinstance(child, ast.ImportFrom) and child.level == 0 and child.module:
+                names = [f"{child.module}.{a.name}" for a in child.names]
+                out.append((child.lineno, [child.module, *names], inside))
+            deeper = inside or isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef)
+            visit(child, deeper)
+
+    visit(tree, False)
+    return out
+
+
+def _is_module(name):
+    rel = Path(*name.split(".")[1:])
+    return (PACKAGE / rel).with_suffix(".py").is_file() or (PACKAGE / rel).is_dir()
+
+
+def test_the_sources_are_found():
+    assert {"sim/rooms.py", "training/loop.py", "cli/main.py"} <= {_rel(p) for p in SOURCES}
+
+
+def test_no_import_inside_a_function_but_optional_ones_and_documented_savings():
+    # an import inside a function hides a dependency from the contract's reader: only an
+    # optional dependency's, or one with a comment saying what it saves at start-up
+    bad = []
+    for path in SOURCES:
+        if _rel(path) in LEAD_REFACTOR:
+            continue
+        lines = path.read_text().splitlines()
+        for lineno, names, inside in _imports(path):
+            if not inside or names[0].split(".")[0] in OPTIONAL or "#" in lines[lineno - 1]:
+                continue
+            bad.append(f"{_rel(path)}:{lineno}: {lines[lineno - 1].strip()}")
+    assert bad == []
+
+
+def test_no_layer_imports_the_face_or_an_old_path():
+    old = set(_moved.MOVED) | set(_moved.SPLIT)
+    bad = []
+    for path in SOURCES:
+        if _rel(path) in FACE:
+            continue
+        for lineno, names, _ in _imports(path):
+            # `import aemrs` or `from aemrs import NAME` with NAME no module of it (a face name)
+            face = names == ["aemrs"] or (
+                names[0] == "aemrs"
+                and not all(n == "aemrs._core" or _is_module(n) for n in names[1:])
+            )
+            if face or any(n in old or n.rsplit(".", 1)[0] in old for n in names):
+                bad.append(f"{_rel(path)}:{lineno}: {', '.join(names)}")
+    assert bad == []
+
+
+def test_the_ready_layers_hold_no_upward_import():
+    # the contract's order, held here too for a reader without import-linter at hand
+    order = ["sim", "evolve", "runs", "scoring", "training", "viz", "experiments", "envs", "cli"]
+    rank = {layer: i for i, layer in enumerate(order)}
+    rank["envs"] = rank["experiments"]  # independent of each other, beside each other
+    bad = []
+    for path in SOURCES:
+        if _rel(path) in FACE:
+            continue
+        mine = _rel(path).split("/")[0]
+        for lineno, names, _ in _imports(path):
+            for n in names:
+                parts = n.split(".")
+                if parts[0] == "aemrs" and len(parts) > 1 and parts[1] in rank:
+                    if rank[parts[1]] > rank[mine] or (
+                        parts[1] != mine and rank[parts[1]] == rank[mine]
+                    ):
+                        bad.append(f"{_rel(path)}:{lineno}: {n}")
+    assert bad == []
+
+
+@pytest.mark.parametrize(("old", "new"), sorted(_moved.MOVED.items()))
+def test_an_old_module_path_is_the_new_module(old, new):
+    assert importlib.import_module(old) is importlib.import_module(new)
+
+
+@pytest.mark.parametrize("old", sorted(_moved.SPLIT))
+def test_an_old_split_path_hands_on_every_name_of_its_parts(old):
+    module = importlib.import_module(old)
+    for part in map(importlib.import_module, _moved.SPLIT[old]):
+        for name in part.__all__:
+            assert getattr(module, name) is getattr(part, name), (old, name)
+    for name, where in _moved.RENAMED.get(old, {}).items():
+        mod, _, attr = where.partition(":")
+        assert getattr(module, name) is getattr(importlib.import_module(mod), attr)
+    with pytest.raises(AttributeError, match=r"ARCHITECTURE\.md"):
+        module.no_such_name  # noqa: B018
+
+
+def test_aemrs_train_stays_the_function_after_the_old_module_path_is_imported():
+    from aemrs.train import TrainInterrupted  # the old module path
+
+    assert (
+        callable(aemrs.train)
+        and aemrs.train is importlib.import_module("aemrs.training.loop").train
+    )
+    assert TrainInterrupted is aemrs.TrainInterrupted
