@@ -138,3 +138,26 @@ def test_aemrs_train_stays_the_function_after_the_old_module_path_is_imported():
         and aemrs.train is importlib.import_module("aemrs.training.loop").train
     )
     assert TrainInterrupted is aemrs.TrainInterrupted
+
+
+LONG_OK = {"viz/figures.py:fidelity_figure"}
+"""Functions allowed over the length: the study's figure (lead: study/ceiling refactor)."""
+
+
+def test_no_function_over_80_lines():
+    # ruff's C901 and PLR0915 (pyproject.toml) bound branches and statements; this bounds
+    # lines, docstrings not counted
+    long = []
+    for path in SOURCES:
+        if _rel(path) in LEAD_REFACTOR:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            doc = ast.get_docstring(node, clean=False)
+            first = node.body[0]
+            skip = first.end_lineno - first.lineno + 1 if doc is not None else 0
+            lines = node.end_lineno - node.lineno + 1 - skip
+            if lines > 80 and f"{_rel(path)}:{node.name}" not in LONG_OK:
+                long.append(f"{_rel(path)}:{node.lineno} {node.name}: {lines} lines")
+    assert long == []

@@ -187,7 +187,7 @@ def test_checkpoints_are_written_by_time_and_at_stage_ends(tmp_path, monkeypatch
     the history is appended, and the run's files are those of a run that saved every time."""
     saves = []
     real = runs.save_checkpoint
-    monkeypatch.setattr(runs, "save_checkpoint", lambda *a: (saves.append(a[1]), real(*a)))
+    monkeypatch.setattr(runs.files, "save_checkpoint", lambda *a: (saves.append(a[1]), real(*a)))
     config = build_config(**ARGS)
     t = time.monotonic()
     result = train(config, out_dir=tmp_path / "timed")

@@ -135,7 +135,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 @click.pass_context
-def ceiling_command(ctx: click.Context, **o: Any) -> None:
+def ceiling_command(ctx: click.Context, **o: Any) -> None:  # noqa: C901, PLR0915  (lead: study/ceiling refactor)
     """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
 
     A lower bound on the class's ceiling (what one optimiser found with that budget), beside

@@ -22,7 +22,7 @@ from aemrs.cli.options import (
 from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
 from aemrs.evolve.options import build_config
 from aemrs.runs.files import write_json
-from aemrs.runs.genome import load_genome
+from aemrs.runs.genome import genome_settings, load_genome
 from aemrs.runs.run_dir import check_resume, check_start
 from aemrs.scoring.table import format_table, write_tables
 from aemrs.scoring.trials import test_genome
@@ -31,8 +31,6 @@ from aemrs.sim.model import (
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
-    LEGACY_FITNESS,
-    LEGACY_NOISE_MODEL,
     NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
@@ -56,6 +54,47 @@ def _default_out(config: Any) -> Path:
         n += 1
         out = base.with_name(f"{base.name}-{n}")
     return out
+
+
+def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, str]:
+    """``(run dir, config or None to resume, what to say)`` of train's options, all checked."""
+    if o["resume"]:
+        given = [
+            "--" + name.replace("_", "-")
+            for name in (*CONFIG_OPTIONS, "out")
+            if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+        ]
+        if given:
+            raise click.UsageError(
+                f"--resume continues with the run's saved settings; drop {', '.join(given)}"
+            )
+        out, config = Path(o["resume"]), None
+        label = f"resuming {out}"
+        check_resume(out)
+    else:
+        config = build_config(
+            case=int(o["case"]) if o["case"] else None,
+            schedule=o["schedule"],
+            room=o["room"],
+            generations=o["generations"],
+            test_rooms=o["test_rooms"],
+            room_set=o["room_set"],
+            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
+            | {"mutation_rate": o["mutation_rate"]},
+            seed=o["seed"],
+            trials=o["trials"],
+            test_trials=o["test_trials"],
+            steps=o["steps"],
+            noise=o["noise"],
+            noise_model=o["noise_model"],
+            fitness=o["fitness"],
+            select=o["select"],
+        )
+        out = Path(o["out"]) if o["out"] else _default_out(config)
+        check_start(config, out)
+        what = f"case {config.case}" if config.case else "custom schedule"
+        label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
+    return out, config, label
 
 
 @click.command("train")
@@ -99,42 +138,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
 
     Everything is checked (options, rooms, the run directory) before anything is written.
     """
-    if o["resume"]:
-        given = [
-            "--" + name.replace("_", "-")
-            for name in (*CONFIG_OPTIONS, "out")
-            if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
-        ]
-        if given:
-            raise click.UsageError(
-                f"--resume continues with the run's saved settings; drop {', '.join(given)}"
-            )
-        out, config = Path(o["resume"]), None
-        label = f"resuming {out}"
-        check_resume(out)
-    else:
-        config = build_config(
-            case=int(o["case"]) if o["case"] else None,
-            schedule=o["schedule"],
-            room=o["room"],
-            generations=o["generations"],
-            test_rooms=o["test_rooms"],
-            room_set=o["room_set"],
-            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
-            | {"mutation_rate": o["mutation_rate"]},
-            seed=o["seed"],
-            trials=o["trials"],
-            test_trials=o["test_trials"],
-            steps=o["steps"],
-            noise=o["noise"],
-            noise_model=o["noise_model"],
-            fitness=o["fitness"],
-            select=o["select"],
-        )
-        out = Path(o["out"]) if o["out"] else _default_out(config)
-        check_start(config, out)
-        what = f"case {config.case}" if config.case else "custom schedule"
-        label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
+    out, config, label = _what_to_train(ctx, o)
     if o["figures"]:
         need_matplotlib("--figures")
     warn_if_debug_build()
@@ -231,10 +235,8 @@ def eval_command(genome_file: str, **o: Any) -> None:
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise UserError(f"{genome_file}: field 'config.test_trials': expected an integer >= 1")
     seed = o["seed"] if o["seed"] is not None else doc.get("seed", 0)
-    steps = o["steps"] or saved.get("steps", 1000)
-    noise = o["noise"] if o["noise"] is not None else saved.get("noise", True)
-    noise_model = o["noise_model"] or saved.get("noise_model", LEGACY_NOISE_MODEL)
-    fitness = o["fitness"] or saved.get("fitness", LEGACY_FITNESS)
+    made = genome_settings(doc, **{k: o[k] for k in ("steps", "noise", "noise_model", "fitness")})
+    steps, noise, noise_model, fitness = (made[k] for k in made)
     if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
         raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
     case = saved.get("case")

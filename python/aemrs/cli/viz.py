@@ -15,9 +15,8 @@ import click
 from aemrs import _core
 from aemrs.cli.errors import user_errors
 from aemrs.cli.options import rerun_options
-from aemrs.runs.genome import genome_config, load_genome
+from aemrs.runs.genome import genome_config, genome_settings, load_genome
 from aemrs.sim import seeding
-from aemrs.sim.model import LEGACY_FITNESS, LEGACY_NOISE_MODEL
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
 from aemrs.viz import figures as fig
 from aemrs.viz.recording import record_replay
@@ -103,11 +102,11 @@ def replay(
         genome, doc = load_genome(best)
         spec = parse_rooms(room_spec, where="--room")[0]
         room = load_room(spec)
-        config = genome_config(doc)
-        steps = steps if steps is not None else int(config.get("steps", 1000))
-        noise = noise if noise is not None else bool(config.get("noise", True))
-        noise_model = noise_model or str(config.get("noise_model", LEGACY_NOISE_MODEL))
-        fitness = fitness or str(config.get("fitness", LEGACY_FITNESS))
+        made = genome_settings(
+            doc, steps=steps, noise=noise, noise_model=noise_model, fitness=fitness
+        )
+        steps, noise = int(made["steps"]), bool(made["noise"])
+        noise_model, fitness = str(made["noise_model"]), str(made["fitness"])
         where = "--seed"
         if seed is None:
             seed, where = _default_seed(doc, room)

@@ -543,6 +543,22 @@ def _csv(results: Mapping[str, ReadingResult]) -> str:
     return buf.getvalue()
 
 
+def _read_scores(path: Path) -> tuple[dict[tuple[str, str, str], dict[int, float]], bool]:
+    """``reproduce.csv``: (reading, controller, room) -> seed -> %, and rooms by key?"""
+    found: dict[tuple[str, str, str], dict[int, float]] = {}
+    with path.open(encoding="utf-8", newline="") as fh:
+        reader = csv.DictReader(fh)
+        by_key = "room_key" in (reader.fieldnames or ())  # older files: rooms by label only
+        try:
+            for row in reader:
+                room = row["room_key"] if by_key else row["room"]
+                key = (row["fitness"], row["controller"], room)
+                found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{path}: malformed ({exc})") from None
+    return found, by_key
+
+
 def load_results(out_dir: str | Path) -> ReproduceResult:
     """Rebuild a finished ``reproduce`` from its folder: ``reproduce.json`` + ``reproduce.csv``.
 
@@ -573,17 +589,7 @@ def load_results(out_dir: str | Path) -> ReproduceResult:
     if not (out / SCORES).is_file():
         raise ConfigError(f"{out}: no {SCORES} (has `aemrs reproduce` finished?)")
     names = (*CASES, *_core.BASELINES)
-    found: dict[tuple[str, str, str], dict[int, float]] = {}
-    with (out / SCORES).open(encoding="utf-8", newline="") as fh:
-        reader = csv.DictReader(fh)
-        by_key = "room_key" in (reader.fieldnames or ())  # older files: rooms by label only
-        try:
-            for row in reader:
-                room = row["room_key"] if by_key else row["room"]
-                key = (row["fitness"], row["controller"], room)
-                found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{out / SCORES}: malformed ({exc})") from None
+    found, by_key = _read_scores(out / SCORES)
     results = {}
     for f in readings:
         specs = configs[f][1].test_rooms

@@ -137,6 +137,11 @@ class SweepSpec:
                           key=lambda kv: SETTINGS.index(kv[0]))  # fmt: skip
         object.__setattr__(self, "settings", tuple(settings))
         object.__setattr__(self, "grid", tuple((key_name(k), tuple(vs)) for k, vs in self.grid))
+        self._check_experiments(names)
+        self._check_grid(names)
+        self._check_seeds()
+
+    def _check_experiments(self, names: list[str]) -> None:
         for name in names:
             if name in ("case", "schedule"):
                 raise ConfigError(f"setting {name!r}: give it as an experiment (cases/schedules)")
@@ -147,6 +152,8 @@ class SweepSpec:
             raise ConfigError("case: a case is given twice")
         if len(set(self.schedules)) != len(self.schedules):
             raise ConfigError("schedule: a schedule is given twice")
+
+    def _check_grid(self, names: list[str]) -> None:
         seen: set[str] = set()
         for key, values in self.grid:
             name = check_key(key, where="grid", grid=True)
@@ -159,6 +166,8 @@ class SweepSpec:
                 raise ConfigError(f"grid {name}: expected at least one value")
             if len({json.dumps(v) for v in values}) != len(values):
                 raise ConfigError(f"grid {name}: a value is given twice")
+
+    def _check_seeds(self) -> None:
         checks = [("first_seed", self.first_seed, 0)]
         if isinstance(self.seeds, tuple):
             if not self.seeds or len(set(self.seeds)) != len(self.seeds):

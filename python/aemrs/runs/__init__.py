@@ -29,6 +29,7 @@ from aemrs.runs.genome import (
     GENOME_LAYOUT,
     genome_config,
     genome_document,
+    genome_settings,
     load_genome,
 )
 from aemrs.runs.run_dir import (
@@ -59,6 +60,7 @@ __all__ = [
     "check_start",
     "genome_config",
     "genome_document",
+    "genome_settings",
     "load_checkpoint",
     "load_genome",
     "read_history",

@@ -13,8 +13,16 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
+from aemrs.sim.model import LEGACY_FITNESS, LEGACY_NOISE_MODEL
 
-__all__ = ["GENOME_FORMAT", "GENOME_LAYOUT", "genome_config", "genome_document", "load_genome"]
+__all__ = [
+    "GENOME_FORMAT",
+    "GENOME_LAYOUT",
+    "genome_config",
+    "genome_document",
+    "genome_settings",
+    "load_genome",
+]
 
 GENOME_FORMAT = "aemrs-genome"
 GENOME_LAYOUT = (
@@ -50,6 +58,27 @@ def genome_config(doc: Mapping[str, Any]) -> dict[str, Any]:
     """The run config a genome document (``load_genome``) carries, or ``{}`` if none."""
     config = doc.get("config")
     return config if isinstance(config, dict) else {}
+
+
+def genome_settings(doc: Mapping[str, Any], **given: Any) -> dict[str, Any]:
+    """The episode settings to run a saved genome with: steps, noise, noise model, fitness.
+
+    Each of ``steps``, ``noise``, ``noise_model`` and ``fitness`` is the one ``given`` (not
+    ``None``), else the run's (``genome_config``), else what an older aemrs that saved none
+    of them ran with (1000 steps, noise on, ``LEGACY_NOISE_MODEL``, ``LEGACY_FITNESS``). The
+    values are not checked here.
+    """
+    config = genome_config(doc)
+    defaults = {
+        "steps": 1000,
+        "noise": True,
+        "noise_model": LEGACY_NOISE_MODEL,
+        "fitness": LEGACY_FITNESS,
+    }
+    return {
+        k: given[k] if given.get(k) is not None else config.get(k, default)
+        for k, default in defaults.items()
+    }
 
 
 def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any]]:

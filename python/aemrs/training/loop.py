@@ -431,14 +431,7 @@ def _evolve(
         fit = evaluation()
         if draws is not None:
             ahead.begin(g + 1, draws.randoms)  # the pool's work while this thread breeds
-        # one ranking for the statistics and the GA step; order[0] is argmax's (first) best
-        order = ga.rank(fit)
-        b = int(order[0])
-        best = float(fit[b])
-        best_genome = state.population[b].copy()
-        if best > state.best_ever[0]:
-            state.best_ever = (best, g, best_genome)
-        state.last_best = (best, g, best_genome)
+        order, b, best, best_genome = _rank(state, g, fit)
         evaluated = state.population
         if draws is not None:
             state.population = ga.breed(evaluated, order, draws, config.ga)
@@ -460,28 +453,55 @@ def _evolve(
         if out is not None and (stage_end or time.monotonic() - last_save >= checkpoint_seconds):
             state.save(out, writer=writer)
             last_save = time.monotonic()
-        if not cbs:
-            continue
-        record = GenerationRecord(
-            generation=g,
-            stage=stage,
-            room=room,
-            room_label=labels[spec.room],
-            best=best,
-            mean=mean,
-            worst=worst,
-            best_so_far=state.best_ever[0],
-            seconds=seconds,
-            best_genome=best_genome,
-            best_index=b,
-            eval_seeds=seeds,
-            steps=config.steps,
-            noise=config.noise,
-            noise_model=config.noise_model,
-            fitness=config.fitness,
-        )
-        for cb in cbs:
-            cb.on_generation(record)
+        if cbs:
+            record = _record(config, row, stage, room, best_genome, b, seeds)
+            for cb in cbs:
+                cb.on_generation(record)
+
+
+def _rank(state: _State, g: int, fit: np.ndarray) -> tuple[np.ndarray, int, float, np.ndarray]:
+    """Rank generation ``g``'s fitness: (ranking, best index, best, its genome); the best kept.
+
+    One ranking serves the statistics and the GA step; ``order[0]`` is argmax's (first) best.
+    """
+    order = ga.rank(fit)
+    b = int(order[0])
+    best = float(fit[b])
+    best_genome = state.population[b].copy()
+    if best > state.best_ever[0]:
+        state.best_ever = (best, g, best_genome)
+    state.last_best = (best, g, best_genome)
+    return order, b, best, best_genome
+
+
+def _record(
+    config: TrainConfig,
+    row: dict[str, Any],
+    stage: int,
+    room: _core.Room,
+    best_genome: np.ndarray,
+    best_index: int,
+    seeds: tuple[int, ...],
+) -> GenerationRecord:
+    """What the callbacks see of generation ``row["generation"]`` (its history row and more)."""
+    return GenerationRecord(
+        generation=row["generation"],
+        stage=stage,
+        room=room,
+        room_label=row["room"],
+        best=row["best"],
+        mean=row["mean"],
+        worst=row["worst"],
+        best_so_far=row["best_so_far"],
+        seconds=row["seconds"],
+        best_genome=best_genome,
+        best_index=best_index,
+        eval_seeds=seeds,
+        steps=config.steps,
+        noise=config.noise,
+        noise_model=config.noise_model,
+        fitness=config.fitness,
+    )
 
 
 class _Ahead:

@@ -128,85 +128,12 @@ def record_replay(
         poses = np.asarray(episode.poses, dtype=np.float64)
         sensors = np.asarray(episode.sensors, dtype=np.float64)
         actions = np.asarray(episode.actions, dtype=np.int64)
-        n = len(actions)
-        rec.log(
-            f"{world}/trail",
-            rr.LineStrips2D([poses[:, :2]], radii=_TRAIL, colors=(120, 140, 215), draw_order=10.0),
-            static=True,
-        )
-        rec.log(f"{world}/robot", rr.Points2D.from_fields(draw_order=25.0), static=True)
-        rec.log(f"{world}/heading", rr.Arrows2D.from_fields(draw_order=30.0), static=True)
-        rec.log(f"{world}/rays", rr.LineStrips2D.from_fields(draw_order=35.0), static=True)
-        steps_all = rr.TimeColumn(STEP, sequence=np.arange(n + 1))
-        steps_act = rr.TimeColumn(STEP, sequence=np.arange(n))
-        rec.send_columns(
-            f"{world}/robot",
-            indexes=[steps_all],
-            columns=rr.Points2D.columns(
-                positions=poses[:, :2],
-                radii=np.full(n + 1, float(_core.ROBOT_RADIUS)),
-                colors=np.tile(np.array(_ROBOT_COLOR, dtype=np.uint8), (n + 1, 1)),
-            ),
-        )
-        heading = 2.2 * float(_core.ROBOT_RADIUS)
-        rec.send_columns(
-            f"{world}/heading",
-            indexes=[steps_all],
-            columns=rr.Arrows2D.columns(
-                origins=poses[:, :2],
-                vectors=heading * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1),
-                radii=np.full(n + 1, _MARK),
-                colors=np.tile(np.array((20, 20, 20, 255), dtype=np.uint8), (n + 1, 1)),
-            ),
-        )
-        # The close-up view's frame: follows the robot (translation only), y up.
-        rec.send_columns(
-            f"{world}/{_FOLLOW}",
-            indexes=[steps_all],
-            columns=rr.Transform3D.columns(
-                translation=np.column_stack([poses[:, :2], np.zeros(n + 1)])
-            ),
-        )
-        rec.log(f"{world}/{_FOLLOW}/eye", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
-        # Readings exist for steps 0..n-1; step n (the final pose) gets no rays, so the last
-        # readings are not drawn away from the robot.
-        rays, colors = _rays(poses[:n], sensors)
-        k = 8 * n
-        rec.send_columns(
-            f"{world}/rays",
-            indexes=[steps_all],
-            columns=rr.LineStrips2D.columns(
-                strips=rays.reshape(-1, 2, 2), colors=colors.reshape(-1, 4), radii=np.full(k, _PATH)
-            ).partition(np.append(np.full(n, 8), 0)),
-        )
-        zone_steps, frames = _zone_frames(episode)
-        side = frames.shape[1]
-        fmt = rr.components.ImageFormat(width=side, height=side, channel_datatype="U8")
-        rec.log(f"{world}/zones", rr.SegmentationImage.from_fields(format=fmt), static=True)
-        rec.send_columns(
-            f"{world}/zones",
-            indexes=[rr.TimeColumn(STEP, sequence=zone_steps)],
-            columns=rr.SegmentationImage.columns(buffer=frames.reshape(len(zone_steps), -1)),
-        )
-        rec.log(
-            "replay/sensors",
-            rr.SeriesLines(names=[f"s{i}" for i in range(sensors.shape[1])]),
-            static=True,
-        )
-        rec.send_columns(
-            "replay/sensors", indexes=[steps_act], columns=rr.Scalars.columns(scalars=sensors)
-        )
-        first = np.asarray(episode.first_visit)
-        counts = np.bincount(first[first >= 0], minlength=n + 1)[: n + 1]
-        coverage = np.cumsum(counts) / float(episode.max_zones)
-        rec.log("replay/coverage", rr.SeriesLines(names="explored"), static=True)
-        rec.send_columns(
-            "replay/coverage", indexes=[steps_all], columns=rr.Scalars.columns(scalars=coverage)
-        )
-        text = [f"step {t}: {ACTION_NAMES[a]}" for t, a in enumerate(actions)]
-        rec.send_columns(
-            "replay/actions", indexes=[steps_act], columns=rr.TextLog.columns(text=text)
-        )
+        steps_all = rr.TimeColumn(STEP, sequence=np.arange(len(actions) + 1))
+        steps_act = rr.TimeColumn(STEP, sequence=np.arange(len(actions)))
+        _log_robot(rec, rr, world, poses, steps_all)
+        _log_rays(rec, rr, world, poses, sensors, steps_all)
+        _log_zones(rec, rr, world, episode)
+        _log_plots(rec, rr, episode, sensors, actions, steps_all, steps_act)
         title = f"{room.name}: {100 * episode.fitness:.1f} %"
         rec.send_blueprint(_replay_blueprint(rrb, base, title, float(room.size)))
         rec.flush()
@@ -214,3 +141,106 @@ def record_replay(
         raise _core.AemrsError(f"rerun recording: {exc}") from None
     finally:
         rec.disconnect()
+
+
+def _log_robot(rec: Any, rr: ModuleType, world: str, poses: np.ndarray, steps: Any) -> None:
+    """The path (static, faint), the robot disc, its heading and the frame that follows it."""
+    n = len(poses) - 1
+    rec.log(
+        f"{world}/trail",
+        rr.LineStrips2D([poses[:, :2]], radii=_TRAIL, colors=(120, 140, 215), draw_order=10.0),
+        static=True,
+    )
+    rec.log(f"{world}/robot", rr.Points2D.from_fields(draw_order=25.0), static=True)
+    rec.log(f"{world}/heading", rr.Arrows2D.from_fields(draw_order=30.0), static=True)
+    rec.send_columns(
+        f"{world}/robot",
+        indexes=[steps],
+        columns=rr.Points2D.columns(
+            positions=poses[:, :2],
+            radii=np.full(n + 1, float(_core.ROBOT_RADIUS)),
+            colors=np.tile(np.array(_ROBOT_COLOR, dtype=np.uint8), (n + 1, 1)),
+        ),
+    )
+    heading = 2.2 * float(_core.ROBOT_RADIUS)
+    rec.send_columns(
+        f"{world}/heading",
+        indexes=[steps],
+        columns=rr.Arrows2D.columns(
+            origins=poses[:, :2],
+            vectors=heading * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1),
+            radii=np.full(n + 1, _MARK),
+            colors=np.tile(np.array((20, 20, 20, 255), dtype=np.uint8), (n + 1, 1)),
+        ),
+    )
+    # The close-up view's frame: follows the robot (translation only), y up.
+    rec.send_columns(
+        f"{world}/{_FOLLOW}",
+        indexes=[steps],
+        columns=rr.Transform3D.columns(
+            translation=np.column_stack([poses[:, :2], np.zeros(n + 1)])
+        ),
+    )
+    rec.log(f"{world}/{_FOLLOW}/eye", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+
+
+def _log_rays(
+    rec: Any, rr: ModuleType, world: str, poses: np.ndarray, sensors: np.ndarray, steps: Any
+) -> None:
+    """The eight sensors' rays at every step, coloured by their reading."""
+    rec.log(f"{world}/rays", rr.LineStrips2D.from_fields(draw_order=35.0), static=True)
+    # Readings exist for steps 0..n-1; step n (the final pose) gets no rays, so the last
+    # readings are not drawn away from the robot.
+    n = len(sensors)
+    rays, colors = _rays(poses[:n], sensors)
+    k = 8 * n
+    rec.send_columns(
+        f"{world}/rays",
+        indexes=[steps],
+        columns=rr.LineStrips2D.columns(
+            strips=rays.reshape(-1, 2, 2), colors=colors.reshape(-1, 4), radii=np.full(k, _PATH)
+        ).partition(np.append(np.full(n, 8), 0)),
+    )
+
+
+def _log_zones(rec: Any, rr: ModuleType, world: str, episode: Episode) -> None:
+    """The zones filling in, one image per step that visits a new zone."""
+    zone_steps, frames = _zone_frames(episode)
+    side = frames.shape[1]
+    fmt = rr.components.ImageFormat(width=side, height=side, channel_datatype="U8")
+    rec.log(f"{world}/zones", rr.SegmentationImage.from_fields(format=fmt), static=True)
+    rec.send_columns(
+        f"{world}/zones",
+        indexes=[rr.TimeColumn(STEP, sequence=zone_steps)],
+        columns=rr.SegmentationImage.columns(buffer=frames.reshape(len(zone_steps), -1)),
+    )
+
+
+def _log_plots(
+    rec: Any,
+    rr: ModuleType,
+    episode: Episode,
+    sensors: np.ndarray,
+    actions: np.ndarray,
+    steps_all: Any,
+    steps_act: Any,
+) -> None:
+    """The readings and the coverage as plots, the chosen actions as text lines."""
+    n = len(actions)
+    rec.log(
+        "replay/sensors",
+        rr.SeriesLines(names=[f"s{i}" for i in range(sensors.shape[1])]),
+        static=True,
+    )
+    rec.send_columns(
+        "replay/sensors", indexes=[steps_act], columns=rr.Scalars.columns(scalars=sensors)
+    )
+    first = np.asarray(episode.first_visit)
+    counts = np.bincount(first[first >= 0], minlength=n + 1)[: n + 1]
+    coverage = np.cumsum(counts) / float(episode.max_zones)
+    rec.log("replay/coverage", rr.SeriesLines(names="explored"), static=True)
+    rec.send_columns(
+        "replay/coverage", indexes=[steps_all], columns=rr.Scalars.columns(scalars=coverage)
+    )
+    text = [f"step {t}: {ACTION_NAMES[a]}" for t, a in enumerate(actions)]
+    rec.send_columns("replay/actions", indexes=[steps_act], columns=rr.TextLog.columns(text=text))
