@@ -5,6 +5,7 @@ small typed API and adds the genetic algorithm, experiments, recordings and the 
 """
 
 import sys
+from typing import Any
 
 from aemrs import _moved
 from aemrs._core import (
@@ -43,6 +44,12 @@ _moved.install()  # the module paths of aemrs before its layers: ARCHITECTURE.md
 # `aemrs.train` is the function; the old module path of that name is made now, so that a
 # later `import aemrs.train` finds it and does not bind the module over the function
 sys.modules.setdefault("aemrs.train", _moved.split_module("aemrs.train"))
+
+
+def __getattr__(name: str) -> Any:
+    """``aemrs.reproduce`` and the other old module paths as attributes, imported when read."""
+    return _moved.attribute(name)
+
 
 __all__ = [
     "BASELINES",

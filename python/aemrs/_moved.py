@@ -23,7 +23,7 @@ import types
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-__all__ = ["MOVED", "RENAMED", "SPLIT", "install", "split_module"]
+__all__ = ["MOVED", "RENAMED", "SPLIT", "attribute", "install", "split_module"]
 
 MOVED: Mapping[str, str] = {
     "aemrs.seeding": "aemrs.sim.seeding",
@@ -99,13 +99,19 @@ class _Alias(importlib.abc.Loader):
     def __init__(self, name: str) -> None:
         self.name = name
 
+        self.spec: importlib.machinery.ModuleSpec | None = None
+
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> types.ModuleType:
         if self.name in SPLIT:
             return split_module(self.name)
-        return importlib.import_module(MOVED[self.name])
+        module = importlib.import_module(MOVED[self.name])
+        self.spec = module.__spec__
+        return module
 
     def exec_module(self, module: types.ModuleType) -> None:
-        pass
+        # the import system gave the module the alias's spec: the module keeps its own
+        if self.spec is not None:
+            module.__spec__ = self.spec
 
 
 class _Finder(importlib.abc.MetaPathFinder):
@@ -122,3 +128,10 @@ def install() -> None:
     if not any(isinstance(f, _Finder) for f in sys.meta_path):
         sys.meta_path.insert(0, _Finder())  # before the path finder: an alias of a package
         # (aemrs.recording) must not load its submodules a second time under the old name
+
+
+def attribute(name: str) -> types.ModuleType:
+    """``aemrs.NAME`` for an old module path ``aemrs.NAME`` (imported now), else AttributeError."""
+    if f"aemrs.{name}" in MOVED or f"aemrs.{name}" in SPLIT:
+        return importlib.import_module(f"aemrs.{name}")
+    raise AttributeError(f"module 'aemrs' has no attribute {name!r}")

@@ -37,6 +37,7 @@ from aemrs.runs.run_dir import (
     check_resume,
     check_start,
     read_run_config,
+    room_keys,
     run_document,
     run_world,
 )
@@ -66,6 +67,7 @@ __all__ = [
     "read_history",
     "read_json",
     "read_run_config",
+    "room_keys",
     "run_document",
     "run_world",
     "save_checkpoint",

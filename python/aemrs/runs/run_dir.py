@@ -9,7 +9,7 @@ in a folder or continue in the world it was made in.
 from __future__ import annotations
 
 import csv
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +28,7 @@ __all__ = [
     "is_finished",
     "read_run_config",
     "recorded_test_keys",
+    "room_keys",
     "run_document",
     "run_world",
 ]
@@ -35,14 +36,25 @@ __all__ = [
 RUN_FORMAT = "aemrs-run"
 
 
+def room_keys(
+    train: Sequence[str], test: Sequence[str], rooms: Mapping[str, _core.Room] | None = None
+) -> dict[str, dict[str, str]]:
+    """``{"train": {spec: room_id}, "test": {...}}``: the content keys a run records.
+
+    ``rooms`` holds the rooms already loaded (spec -> Room); any other is loaded by spec.
+    """
+
+    def key(spec: str) -> str:
+        return room_id(rooms[spec] if rooms is not None and spec in rooms else load_room(spec))
+
+    return {"train": {s: key(s) for s in train}, "test": {s: key(s) for s in test}}
+
+
 def run_world(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
     """What ``config.json`` records of the run's world: model version and room keys."""
     return {
         "model_version": _core.MODEL_VERSION,
-        "rooms": {
-            "train": {spec: room_id(rooms[spec]) for spec in config.training_rooms},
-            "test": {spec: room_id(rooms[spec]) for spec in config.test_rooms},
-        },
+        "rooms": room_keys(config.training_rooms, config.test_rooms, rooms),
     }
 
 

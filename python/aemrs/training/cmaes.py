@@ -35,17 +35,16 @@ from typing import Any
 import numpy as np
 
 from aemrs import _core, runs
-from aemrs.runs.run_dir import finished_scores
+from aemrs.runs.run_dir import finished_scores, room_keys
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import test_genome
 from aemrs.sim import seeding
-from aemrs.sim.errors import ConfigError
+from aemrs.sim.errors import ConfigError, check_int
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
 from aemrs.sim.rooms import (
     canonical_spec,
     default_test_rooms,
     load_room,
-    room_id,
     room_label,
     saved_spec,
 )
@@ -54,16 +53,6 @@ __all__ = ["CMAES_FORMAT", "SETTINGS", "CmaConfig", "CmaRun", "optimise", "run"]
 
 CMAES_FORMAT = "aemrs-cmaes"
 SETTINGS = "cmaes.json"
-
-
-def _positive_int(name: str, value: object, minimum: int = 1, maximum: int | None = None) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(f"{name}: expected an integer >= {minimum}, got {value!r}")
-    if maximum is not None and value > maximum:
-        raise ConfigError(
-            f"{name}: expected an integer in {minimum}..{maximum} (the simulator's limit, "
-            f"docs/limits.md), got {value!r}"
-        )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -97,10 +86,10 @@ class CmaConfig:
             if not all(isinstance(s, str) and s for s in value):
                 raise ConfigError(f"cma {name}: expected room specs")
             object.__setattr__(self, name, tuple(canonical_spec(s) for s in value))
-        _positive_int("cma popsize", self.popsize, 2, _core.MAX_POPULATION)
-        _positive_int("cma steps", self.steps)
-        _positive_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
-        _positive_int("cma episodes", self.episodes)
+        check_int("cma popsize", self.popsize, 2, _core.MAX_POPULATION)
+        check_int("cma steps", self.steps, 1)
+        check_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
+        check_int("cma episodes", self.episodes, 1)
         for name in ("sigma0", "init_range"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < np.inf:
@@ -284,11 +273,8 @@ def _read_settings(path: Path) -> CmaConfig:
 
 
 def _world(config: CmaConfig) -> dict[str, dict[str, str]]:
-    """Each training and test room's content key (``train.room_id``), as ``cmaes.json`` keeps it."""
-    return {
-        "train": {spec: room_id(load_room(spec)) for spec in config.rooms},
-        "test": {spec: room_id(load_room(spec)) for spec in config.test_rooms},
-    }
+    """Each training and test room's content key, as ``cmaes.json`` keeps it."""
+    return room_keys(config.rooms, config.test_rooms)
 
 
 def _check_rooms(path: Path, config: CmaConfig) -> None:

@@ -410,7 +410,7 @@ def _evolve(
     streams = _Streams(config.seed, config.trials)
     current_stage = -1
     total = config.generations
-    ahead = _Ahead(config, rooms, streams, threads)
+    ahead = _EvaluationAhead(config, rooms, streams, threads)
     labels = room_labels(config.training_rooms)  # display names, distinct per room
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
@@ -504,7 +504,7 @@ def _record(
     )
 
 
-class _Ahead:
+class _EvaluationAhead:
     """A generation's evaluation begun before its population is whole.
 
     The GA's new random individuals need no fitness, so the pool's threads evaluate them
