@@ -7,6 +7,7 @@ imports inside functions, imports of the package's face, the old module paths.
 
 import ast
 import importlib
+import re
 from pathlib import Path
 
 import pytest
@@ -115,6 +116,7 @@ def test_the_ready_layers_hold_no_upward_import():
 @pytest.mark.parametrize(("old", "new"), sorted(_moved.MOVED.items()))
 def test_an_old_module_path_is_the_new_module(old, new):
     assert importlib.import_module(old) is importlib.import_module(new)
+    assert importlib.import_module(new).__spec__.name == new  # its own spec, not the alias's
 
 
 @pytest.mark.parametrize("old", sorted(_moved.SPLIT))
@@ -161,3 +163,9 @@ def test_no_function_over_80_lines():
             if lines > 80 and f"{_rel(path)}:{node.name}" not in LONG_OK:
                 long.append(f"{_rel(path)}:{node.lineno} {node.name}: {lines} lines")
     assert long == []
+def test_architecture_md_names_every_module_and_old_path():
+    text = (ROOT / "ARCHITECTURE.md").read_text()
+    named = set(re.findall(r"`([\w/]+\.py)`", text))
+    missing = [r for r in map(_rel, SOURCES) if r not in named and Path(r).name not in named]
+    assert missing == []
+    assert [o for o in (*_moved.MOVED, *_moved.SPLIT) if f"`{o}`" not in text] == []
