@@ -163,6 +163,8 @@ def test_no_function_over_80_lines():
             if lines > 80 and f"{_rel(path)}:{node.name}" not in LONG_OK:
                 long.append(f"{_rel(path)}:{node.lineno} {node.name}: {lines} lines")
     assert long == []
+
+
 def test_architecture_md_names_every_module_and_old_path():
     text = (ROOT / "ARCHITECTURE.md").read_text()
     named = set(re.findall(r"`([\w/]+\.py)`", text))
