@@ -33,9 +33,9 @@ import time
 import numpy as np
 
 import aemrs
-from aemrs import config as aconfig
+from aemrs.evolve import config as aconfig
 
-train_module = importlib.import_module("aemrs.train")
+train_module = importlib.import_module("aemrs.training.loop")  # its globals are patched below
 
 
 def cpu_name() -> str:
@@ -54,7 +54,7 @@ class Timers:
 
     def __init__(self) -> None:
         self.reset()
-        ga, runs, ahead = train_module.ga, train_module.runs, train_module._Ahead
+        ga, files, ahead = train_module.ga, train_module.files, train_module._EvaluationAhead
         wall, cpu = time.perf_counter, time.thread_time  # cpu: the writer thread's, not disk's
         # the modules train uses, with timed stand-ins for what is measured
         draw, breed = self._timed(ga.draw, wall, "draws"), self._timed(ga.breed, wall, "breeds")
@@ -63,7 +63,7 @@ class Timers:
         for cls, name in ((train_module._State, "save"), (train_module._Writer, "wait")):
             setattr(cls, name, self._timed(getattr(cls, name), wall, "waits"))
         for name in ("append_history", "save_checkpoint"):
-            setattr(runs, name, self._timed(getattr(runs, name), cpu, "writer_cpu"))
+            setattr(files, name, self._timed(getattr(files, name), cpu, "writer_cpu"))
         real_rest, real_finish = ahead.rest, train_module._finish
 
         def rest(this, g, population, room, seeds):  # each generation's whole population

@@ -1,4 +1,4 @@
-"""Env-steps per second of ``aemrs.gym``'s vector environment, and a single env's overhead.
+"""Env-steps per second of ``aemrs.envs``' vector environment, and a single env's overhead.
 
 * The vector env (``make_vec(..., vectorization_mode="vector_entry_point")``), N = 256,
   uniformly random actions from a numpy array, room 3, noise on, 1000-step episodes: 1000
@@ -25,13 +25,13 @@ import numpy as np
 from reference import numpy_reference
 
 import aemrs
-import aemrs.gym
+import aemrs.envs
 from aemrs._core import Batch
 
 
 def vector_rate(n: int, threads: int, room: int, steps: int, repeat: int) -> float:
     envs = gymnasium.make_vec(
-        aemrs.gym.ENV_ID,
+        aemrs.envs.ENV_ID,
         num_envs=n,
         vectorization_mode="vector_entry_point",
         room=room,
@@ -72,7 +72,7 @@ def single_env(room: int, steps: int, repeat: int) -> dict[str, float]:
             repeat,
         )
     }
-    wrapped = gymnasium.make(aemrs.gym.ENV_ID, room=room)
+    wrapped = gymnasium.make(aemrs.envs.ENV_ID, room=room)
     for name, env in (("env.unwrapped.step", wrapped.unwrapped), ("gymnasium.make env", wrapped)):
         out[name] = per_step_us(env.step, actions, lambda r, e=env: e.reset(seed=r), repeat)
     return out
