@@ -17,8 +17,8 @@ from aemrs.cli.options import (
     reproduce_fields,
     resumable_interrupt,
 )
+from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
-from aemrs.experiments.study import study
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.model import (
     DEFAULT_FITNESS,
@@ -94,7 +94,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
 
     warn_if_debug_build()
     try:
-        result = study(
+        result = study_module.study(  # looked up when run: a test patches it
             seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],
             doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
