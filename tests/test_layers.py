@@ -23,9 +23,8 @@ FACE = {"__init__.py", "_moved.py"}
 
 OPTIONAL = {"cma", "gymnasium", "matplotlib", "ray", "rerun", "threadpoolctl"}
 """Optional dependencies (or, rerun, a heavy one): imported where they are used."""
-LEAD_REFACTOR = {"experiments/study.py", "experiments/ceiling.py"}
-"""Moved as they were while their own refactor is under way (their imports inside functions
-stay until then)."""
+LEAD_REFACTOR: set[str] = set()
+"""Files exempt from the size and import rules (none)."""
 
 
 def _rel(path):
@@ -142,8 +141,8 @@ def test_aemrs_train_stays_the_function_after_the_old_module_path_is_imported():
     assert TrainInterrupted is aemrs.TrainInterrupted
 
 
-LONG_OK = {"viz/figures.py:fidelity_figure"}
-"""Functions allowed over the length: the study's figure (lead: study/ceiling refactor)."""
+LONG_OK: set[str] = set()
+"""Functions allowed over the length, each with its reason in its doc (none)."""
 
 
 def test_no_function_over_80_lines():

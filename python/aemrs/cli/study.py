@@ -79,22 +79,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     need_matplotlib("study")
 
     ga, fields = reproduce_fields(o)
-    given = [
-        name
-        for name in ctx.params
-        if name not in ("threads", "quiet")
-        and ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
-    ]
-    flag = {p.name: p.opts[0] for p in ctx.command.params}  # sets is --set
-    command = " ".join(
-        ["aemrs study"]
-        + [
-            " ".join(f"{flag[name]} {v}" for v in value) if isinstance(value, tuple)
-            else f"{flag[name]} {value}"
-            for name in given
-            for value in [ctx.params[name]]
-        ]
-    )  # fmt: skip
+    command = " ".join(_words(ctx, "aemrs study"))
 
     def callbacks(row: str, fitness: str, case: int, seed: int) -> list[Any]:
         if o["quiet"]:
@@ -125,6 +110,45 @@ def study_command(ctx: click.Context, **o: Any) -> None:
 # --------------------------------------------------------------------------- ceiling
 
 
+def _given(ctx: click.Context, name: str) -> bool:
+    return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+
+def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
+    """The budgets of ``--growth`` (checked), or the default; the options ``--growth`` drops."""
+    if o["growth"] is not None:
+        dropped = [f"--{n}" for n in ("rooms", "episodes", "generalist") if _given(ctx, n)]
+        if dropped:
+            raise UserError(
+                f"--growth runs one room at each of --budgets; drop {', '.join(dropped)}"
+            )
+    elif o["budgets"] is not None:
+        raise UserError("--budgets: only with --growth ROOM")
+    if o["budgets"] is None:
+        return DEFAULT_BUDGETS
+    parts = [p.strip() for p in o["budgets"].split(",")]
+    if not all(p.isdigit() and int(p) >= 1 for p in parts):
+        raise UserError(f"--budgets {o['budgets']}: expected episode counts, e.g. 18000,72000")
+    return tuple(int(p) for p in parts)
+
+
+def _words(ctx: click.Context, command: str) -> list[str]:
+    """The command line as given: options left at their defaults, threads and quiet left out."""
+    words = [command]
+    for param in ctx.command.params:
+        name, value = param.name or "", ctx.params.get(param.name or "")
+        if name in ("threads", "quiet") or not _given(ctx, name):
+            continue
+        if isinstance(value, bool):
+            if value or param.secondary_opts:
+                words.append(param.opts[0] if value else param.secondary_opts[0])
+        elif isinstance(value, tuple):
+            words += [f"{param.opts[0]} {v}" for v in value]
+        else:
+            words.append(f"{param.opts[0]} {value}")
+    return words
+
+
 @click.command("ceiling")
 @click.option("--rooms", help=f"Rooms, e.g. structured:1,structured:4,my.toml [every room of "
               f"--set] ({ROOMS}).")  # fmt: skip
@@ -153,44 +177,18 @@ def study_command(ctx: click.Context, **o: Any) -> None:
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 @click.pass_context
-def ceiling_command(ctx: click.Context, **o: Any) -> None:  # noqa: C901, PLR0915  (lead: study/ceiling refactor)
+def ceiling_command(ctx: click.Context, **o: Any) -> None:
     """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
 
     A lower bound on the class's ceiling (what one optimiser found with that budget), beside
     the paper's values, the best scripted baseline and an open-loop boustrophedon.
     """
-
-    def given(name: str) -> bool:
-        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
-
-    if o["growth"] is not None:
-        dropped = [f"--{n}" for n in ("rooms", "episodes", "generalist") if given(n)]
-        if dropped:
-            raise UserError(
-                f"--growth runs one room at each of --budgets; drop {', '.join(dropped)}"
-            )
-    elif o["budgets"] is not None:
-        raise UserError("--budgets: only with --growth ROOM")
-    budgets = DEFAULT_BUDGETS
-    if o["budgets"] is not None:
-        parts = [p.strip() for p in o["budgets"].split(",")]
-        if not all(p.isdigit() and int(p) >= 1 for p in parts):
-            raise UserError(f"--budgets {o['budgets']}: expected episode counts, e.g. 18000,72000")
-        budgets = tuple(int(p) for p in parts)
+    budgets = _ceiling_budgets(ctx, o)
     try:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
-    words = ["aemrs ceiling"]
-    for name in ctx.params:
-        if name in ("threads", "quiet") or not given(name):
-            continue
-        value = ctx.params[name]
-        flag = "--" + ("set" if name == "room_set" else name.replace("_", "-"))
-        if isinstance(value, bool):
-            words.append(flag if value else f"--no-{name}")
-        else:
-            words.append(f"{flag} {value}")
+    words = _words(ctx, "aemrs ceiling")
     settings = {
         k: o[k]
         for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials", "trials")

@@ -36,6 +36,7 @@ import numpy as np
 
 from aemrs import _core, runs
 from aemrs.evolve.config import GAConfig, TrainConfig
+from aemrs.evolve.options import build_config
 from aemrs.experiments.ceiling import Ceiling, ceiling, format_matrix
 from aemrs.experiments.reproduce import UNSEEN, ReadingResult, check_runs, reproduce, run_reading
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci
@@ -46,6 +47,7 @@ from aemrs.sim.model import FITNESS_RULES
 from aemrs.sim.rooms import ROOM_SETS, default_test_rooms, room_label
 from aemrs.training import cmaes
 from aemrs.training.cmaes import CmaRun
+from aemrs.viz.figures import fidelity_figure, fidelity_rooms_figure
 
 __all__ = [
     "READING_ROWS",
@@ -252,8 +254,6 @@ def _cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[s
 
 def _template(**kwargs: Any) -> TrainConfig:
     """Case 1's config, seed 0, with ``kwargs`` as ``build_config`` arguments."""
-    from aemrs.evolve.options import build_config
-
     return build_config(case=1, seed=0, **kwargs)
 
 
@@ -483,8 +483,6 @@ def _generalists(
 
 def _draw(results: Sequence[SetResult], plan: _Plan) -> None:
     """Each set's rows figure and the per-room figure of every set."""
-    from aemrs.viz.figures import fidelity_figure, fidelity_rooms_figure
-
     for sr in results:
         rows = [(r.row.title, r.reading.summary("case1"), r.reading.summary("case2"))
                 for r in sr.rows]  # fmt: skip
@@ -515,8 +513,6 @@ def _check_existing(
     fields: Mapping[str, Any],
 ) -> None:
     """Check the run directories a study would reuse, for either BASE reading."""
-    from aemrs.evolve.options import build_config
-
     def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
         return {
             (case, seed): build_config(

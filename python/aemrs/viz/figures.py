@@ -255,6 +255,32 @@ def fitness_figure(
     return _save(fig, Path(path))
 
 
+def _case_points(
+    ax: Any, per_row: Sequence[tuple[float, float]], case: int, color: str, offset: float
+) -> None:
+    """One case's means ± CI per row, each labelled with its value."""
+    x = np.arange(len(per_row), dtype=float) + offset
+    means = np.array([m for m, _ in per_row])
+    halves = np.nan_to_num(np.array([h for _, h in per_row]), nan=0.0)
+    ax.errorbar(x, means, yerr=halves, fmt="o", color=color, capsize=4, markersize=7,
+                linewidth=1.6, label=f"case {case}, mean ± 95 % CI")  # fmt: skip
+    for xi, m in zip(x, means, strict=True):
+        ax.annotate(f"{m:.1f}", (xi, m), xytext=(5 if case == 2 else -5, 0),
+                    textcoords="offset points", ha="left" if case == 2 else "right",
+                    va="center", fontsize=8, color=color)  # fmt: skip
+
+
+def _reference_point(ax: Any, reference: tuple[str, tuple[float, float]], xr: float) -> None:
+    """The reference controller's mean ± CI as a diamond right of a dotted line."""
+    label, (m, h) = reference
+    ax.axvline(xr - 0.5, color="0.5", linestyle=":", linewidth=1.0)
+    ax.errorbar([xr], [m], yerr=[0.0 if np.isnan(h) else h], fmt="D", color="tab:green",
+                capsize=4, markersize=8, linewidth=1.6,
+                label=f"{label}, mean ± 95 % CI")  # fmt: skip
+    ax.annotate(f"{m:.1f}", (xr, m), xytext=(7, 0), textcoords="offset points", va="center",
+                fontsize=8, color="tab:green")  # fmt: skip
+
+
 def fidelity_figure(
     rows: Sequence[tuple[str, tuple[float, float], tuple[float, float]]],
     path: str | Path,
@@ -285,77 +311,20 @@ def fidelity_figure(
     n = len(rows) + (reference is not None)
     fig = _new_figure(max(8.0, 1.25 * n + 2.5), 5.6)
     ax = fig.subplots()
-    x = np.arange(len(rows), dtype=float)
     colors = ("tab:blue", "tab:orange")
     for case, (color, offset) in enumerate(zip(colors, (-0.13, 0.13), strict=True), 1):
         per_row = [(r[1], r[2])[case - 1] for r in rows]
-        means = np.array([m for m, _ in per_row])
-        halves = np.nan_to_num(np.array([h for _, h in per_row]), nan=0.0)
-        ax.errorbar(
-            x + offset,
-            means,
-            yerr=halves,
-            fmt="o",
-            color=color,
-            capsize=4,
-            markersize=7,
-            linewidth=1.6,
-            label=f"case {case}, mean ± 95 % CI",
-        )
-        for xi, m in zip(x + offset, means, strict=True):
-            ax.annotate(
-                f"{m:.1f}",
-                (xi, m),
-                xytext=(5 if case == 2 else -5, 0),
-                textcoords="offset points",
-                ha="left" if case == 2 else "right",
-                va="center",
-                fontsize=8,
-                color=color,
-            )
-        ax.axhline(
-            paper[case - 1],
-            color=color,
-            linestyle="--",
-            linewidth=1.3,
-            label=f"paper case {case}: {paper[case - 1]:.1f} %",
-        )
-        m, h = (rows[base][1], rows[base][2])[case - 1] if base is not None else (0.0, np.nan)
+        _case_points(ax, per_row, case, color, offset)
+        ax.axhline(paper[case - 1], color=color, linestyle="--", linewidth=1.3,
+                   label=f"paper case {case}: {paper[case - 1]:.1f} %")  # fmt: skip
+        m, h = per_row[base] if base is not None else (0.0, np.nan)
         if not np.isnan(h):
-            ax.axhspan(
-                m - h,
-                m + h,
-                color=color,
-                alpha=0.12,
-                linewidth=0,
-                label=f"base row's case {case} CI",
-            )
+            ax.axhspan(m - h, m + h, color=color, alpha=0.12, linewidth=0,
+                       label=f"base row's case {case} CI")  # fmt: skip
     labels = [r[0] for r in rows]
     if reference is not None:
-        label, (m, h) = reference
-        xr = float(len(rows))
-        ax.axvline(xr - 0.5, color="0.5", linestyle=":", linewidth=1.0)
-        ax.errorbar(
-            [xr],
-            [m],
-            yerr=[0.0 if np.isnan(h) else h],
-            fmt="D",
-            color="tab:green",
-            capsize=4,
-            markersize=8,
-            linewidth=1.6,
-            label=f"{label}, mean ± 95 % CI",
-        )
-        ax.annotate(
-            f"{m:.1f}",
-            (xr, m),
-            xytext=(7, 0),
-            textcoords="offset points",
-            va="center",
-            fontsize=8,
-            color="tab:green",
-        )
-        labels.append(label)
+        _reference_point(ax, reference, float(len(rows)))
+        labels.append(reference[0])
     if base is not None:
         labels[base] += "\n(base)"
     ax.set_xticks(np.arange(len(labels)), labels, rotation=25, ha="right", fontsize=9)
