@@ -513,6 +513,7 @@ def _check_existing(
     fields: Mapping[str, Any],
 ) -> None:
     """Check the run directories a study would reuse, for either BASE reading."""
+
     def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
         return {
             (case, seed): build_config(
