@@ -28,7 +28,8 @@ def test_plain_maturin_develop_and_editable_installs_build_at_release_speed():
 
 STUDY = ["study", "--seeds", "1", "--confirm-seeds", "2",
          *options(**TINY_GA, generations=1, steps=40, test_trials=1),
-         "--cma-episodes", "96", "--cma-popsize", "8"]  # fmt: skip
+         "--cma-episodes", "96", "--cma-popsize", "8", "--ceiling-episodes", "24",
+         "--ceiling-seeds", "1", "--set", "structured"]  # fmt: skip
 LONG_RUNS = {
     "train": ["train", "--case", "2", *TINY],
     "reproduce": ["reproduce", "--seeds", "1", "--fitness", "centre", *TINY],

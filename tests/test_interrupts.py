@@ -139,7 +139,8 @@ def test_ctrl_c_outside_any_run_also_exits_130(tmp_path, monkeypatch):
 STUDY = [
     "study", "--seeds", "1", "--confirm-seeds", "2",
     *options(**TINY_GA, generations=1, steps=40, test_trials=1),
-    "--cma-episodes", "96", "--cma-popsize", "8", "--quiet",
+    "--cma-episodes", "96", "--cma-popsize", "8", "--ceiling-episodes", "48",
+    "--ceiling-seeds", "1", "--set", "structured", "--quiet",
 ]  # fmt: skip
 
 
@@ -173,22 +174,36 @@ def _study_cmaes(m):
     m.setattr(cma.CMAEvolutionStrategy, "tell", fail_on(1)(cma.CMAEvolutionStrategy.tell))
 
 
-def _study_confirmation(m):
-    import aemrs.study
+def _study_ceiling(m):
+    import cma
 
-    real = aemrs.study.run_reading
+    from aemrs.experiments import study
+
+    real = study.ceiling
+
+    def ceiling(*a, **kw):  # the first CMA generation of the first specialist
+        m.setattr(cma.CMAEvolutionStrategy, "tell", fail_on(0)(cma.CMAEvolutionStrategy.tell))
+        return real(*a, **kw)
+
+    m.setattr(study, "ceiling", ceiling)
+
+
+def _study_confirmation(m):
+    from aemrs.experiments import study
+
+    real = study.run_reading
 
     def run_reading(*a, **kw):
         interrupt_at(m, 0)  # its first new run
         return real(*a, **kw)
 
-    m.setattr(aemrs.study, "run_reading", run_reading)
+    m.setattr(study, "run_reading", run_reading)
 
 
 def _study_figure(m):
-    import aemrs.figures
+    from aemrs.experiments import study
 
-    m.setattr(aemrs.figures, "fidelity_figure", fail_on(0)(aemrs.figures.fidelity_figure))
+    m.setattr(study, "fidelity_figure", fail_on(0)(study.fidelity_figure))
 
 
 def _study_doc(m):
@@ -197,8 +212,8 @@ def _study_doc(m):
 
 @pytest.mark.parametrize(
     "phase",
-    [_study_training, _study_baselines, _study_cmaes, _study_confirmation, _study_figure,
-     _study_doc],
+    [_study_training, _study_baselines, _study_cmaes, _study_ceiling, _study_confirmation,
+     _study_figure, _study_doc],
     ids=lambda f: f.__name__.removeprefix("_study_"),
 )  # fmt: skip
 def test_ctrl_c_in_study_exits_130_in_every_phase(tmp_path, study_reference, phase):
