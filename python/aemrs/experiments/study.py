@@ -268,9 +268,16 @@ def _check_sets(sets: Sequence[str] | None) -> tuple[str, ...]:
 
 
 def _check(
-    seeds: int, confirm_seeds: int, doc: Path, figure: Path, ga: Mapping, fields: Mapping
+    seeds: int,
+    confirm_seeds: int,
+    ceiling_seeds: int,
+    doc: Path,
+    figure: Path,
+    ga: Mapping,
+    fields: Mapping,
 ) -> None:
-    for name, value in (("--seeds", seeds), ("--confirm-seeds", confirm_seeds)):
+    for name, value in (("--seeds", seeds), ("--confirm-seeds", confirm_seeds),
+                        ("--ceiling-seeds", ceiling_seeds)):  # fmt: skip
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ConfigError(f"{name}: expected an integer >= 1, got {value!r}")
     if confirm_seeds < seeds:
@@ -369,7 +376,7 @@ def study(
     """
     t0 = time.perf_counter()
     doc_path, fig_path, ga = Path(doc), Path(figure), dict(ga or {})
-    _check(seeds, confirm_seeds, doc_path, fig_path, ga, fields)
+    _check(seeds, confirm_seeds, ceiling_seeds, doc_path, fig_path, ga, fields)
     template = _template(ga=ga, generations=generations, **fields)
     plan = _Plan(
         sets=_check_sets(sets), seeds=seeds, confirm_seeds=confirm_seeds, out=Path(out_dir),
@@ -378,8 +385,6 @@ def study(
         cma_popsize=cma_popsize, cma_sigma0=cma_sigma0, ceiling_episodes=ceiling_episodes,
         ceiling_seeds=ceiling_seeds, threads=threads,
     )  # fmt: skip
-    if isinstance(ceiling_seeds, bool) or not isinstance(ceiling_seeds, int) or ceiling_seeds < 1:
-        raise ConfigError(f"--ceiling-seeds: expected an integer >= 1, got {ceiling_seeds!r}")
     _validate(plan)  # validate, then act: nothing runs before every set's settings are checked
     results = tuple(_run_set(plan, s, callbacks, log) for s in plan.sets)
     _draw(results, plan)
