@@ -50,7 +50,8 @@ __all__ = ["ceiling_command", "study_command"]
 @click.option("--doc", type=click.Path(dir_okay=False), default="docs/fidelity.md",
               show_default=True, help="The Markdown report to write.")  # fmt: skip
 @click.option("--figure", type=click.Path(dir_okay=False), default="docs/img/fidelity.png",
-              show_default=True, help="The PNG figure to write.")  # fmt: skip
+              show_default=True,
+              help="The per-room PNG (each set's rows figure: <stem>-<set>.png).")  # fmt: skip
 @ga_options
 @click.option("--cma-episodes", type=click.IntRange(min=1),
               help="CMA-ES episodes per seed [population x case 1 generations].")  # fmt: skip
