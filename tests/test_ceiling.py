@@ -138,7 +138,7 @@ def test_boustrophedon_covers_the_empty_room_as_counted(tmp_path):
     assert ep.visited == 1 + 17 * 50 + 48
     assert ep.poses[-1].tolist() == [55.0, 55.0 + 17 * 110.0, np.pi]
     # under footprint two zone rows per lane, no overlap (tests/test_core.py's lawn-mower)
-    assert aemrs.rollout_actions(actions, room).fitness == 0.72
+    assert aemrs.rollout_actions(actions, room, fitness="footprint").fitness == 0.72
 
 
 def test_boustrophedon_cell_is_rollout_actions(matrix):

@@ -47,7 +47,7 @@ def test_bundled_rooms_match_their_files(n: int):
         [2750, 2750, 0, 2750],
         [0, 2750, 0, 0],
     ]
-    zmap = room.zone_map()
+    zmap = room.zone_map("footprint")  # max_zones is the footprint reading's
     assert zmap.shape == (50, 50) and zmap.dtype == np.int8
     assert set(np.unique(zmap)) <= {-1, 0}
     assert room.max_zones == int((zmap == 0).sum())
@@ -86,14 +86,16 @@ def test_sense_reads_a_wall_ahead_and_nothing_in_the_open():
     s = aemrs.sense(room, (2750 - 27.5 - 20, 1375, 0))
     assert s.shape == (8,) and s.dtype == np.float64
     assert s[2] == s[3] > 0.5 and s[0] == s[5] == s[6] == s[7] == 0
-    noisy = aemrs.sense(room, (2750 - 27.5 - 20, 1375, 0), noise=True, seed=3)
+    # ±5 % of the reading: the multiplicative model (the default, additive-all, is tested below)
+    kw = {"noise": True, "seed": 3, "noise_model": "multiplicative"}
+    noisy = aemrs.sense(room, (2750 - 27.5 - 20, 1375, 0), **kw)
     assert np.all(np.abs(noisy - s) <= 0.05 * s + 1 / 1023)
-    assert noisy.tolist() == aemrs.sense(room, (2722.5 - 20, 1375, 0), noise=True, seed=3).tolist()
+    assert noisy.tolist() == aemrs.sense(room, (2722.5 - 20, 1375, 0), **kw).tolist()
 
 
 def test_rollout_episode_shapes_and_consistency(population: np.ndarray):
     room = aemrs.Room.bundled(2)
-    ep = aemrs.rollout(population[0], room, steps=300, seed=4)
+    ep = aemrs.rollout(population[0], room, steps=300, seed=4, fitness="footprint")
     assert ep.steps == 300
     assert ep.poses.shape == (301, 3) and ep.actions.shape == (300,)
     assert ep.actions.dtype == np.int8 and set(np.unique(ep.actions)) <= {0, 1, 2, 3}
@@ -104,7 +106,7 @@ def test_rollout_episode_shapes_and_consistency(population: np.ndarray):
     assert ep.visited == int((zmap == 1).sum())
     assert ep.max_zones == room.max_zones
     assert ep.fitness == ep.visited / room.max_zones
-    assert ((zmap == -1) == (room.zone_map() == -1)).all()
+    assert ((zmap == -1) == (room.zone_map("footprint") == -1)).all()
     first = ep.first_visit
     assert ((first >= 0) == (zmap == 1)).all() and first.max() <= 300
     # the network acts on what it sensed: replaying its actions noise-free may differ,
@@ -118,7 +120,7 @@ def test_rollout_episode_shapes_and_consistency(population: np.ndarray):
 
 def test_rollout_actions_straight_run_and_custom_start():
     room = aemrs.Room.from_toml("schema = 1\n")
-    ep = aemrs.rollout_actions([0] * 10, room)
+    ep = aemrs.rollout_actions([0] * 10, room, fitness="footprint")  # two rows swept
     assert ep.visited == 24 and ep.poses[-1].tolist() == [605.0, 55.0, 0.0]
     ep = aemrs.rollout_actions(np.array([1, 1, 1, 0]), room, start=(1000, 1000, 0))
     assert ep.poses[-1] == pytest.approx([1000, 1055, math.pi / 2])
@@ -198,8 +200,10 @@ def test_bad_arguments_are_clear_errors():
 @pytest.mark.parametrize("name", ["random", "bouncer", "wall-follower"])
 def test_baselines_are_seeded_and_explore(name: str):
     room = aemrs.Room.bundled(1)
-    a = aemrs.rollout_baseline(name, room, seed=5)
-    b = aemrs.rollout_baseline(name, room, seed=5)
+    # under additive-all noise the bouncer reads noise as obstacles and turns on the spot
+    kw = {"seed": 5, "noise_model": "multiplicative", "fitness": "footprint"}
+    a = aemrs.rollout_baseline(name, room, **kw)
+    b = aemrs.rollout_baseline(name, room, **kw)
     np.testing.assert_array_equal(a.poses, b.poses)
     assert a.fitness > 0.03
 
@@ -275,7 +279,7 @@ def test_boustrophedon_covers_two_rows_per_lane():
         turn = 1 if lane % 2 == 0 else 2
         actions += [0] * 48 + [turn] * 3 + [0, 0] + [turn] * 3
         lane += 1
-    ep = aemrs.rollout_actions(actions[:1000], room)
+    ep = aemrs.rollout_actions(actions[:1000], room, fitness="footprint")
     assert ep.visited == 1800 and ep.fitness == 0.72
     assert (ep.zone_map[:36] == 1).all() and (ep.zone_map[36:] == 0).all()
 
@@ -291,7 +295,7 @@ def test_centre_reading_counts_the_centres_zone_per_step():
     assert ep.zone_map[1, 1:12].tolist() == [1] * 11  # (55, 55) belongs to zone (1, 1)
     assert ep.first_visit[1, 1:12].tolist() == list(range(11))
     # the same moves under the footprint rule sweep two rows
-    fp = aemrs.rollout_actions(np.zeros(10), room)
+    fp = aemrs.rollout_actions(np.zeros(10), room, fitness="footprint")
     assert fp.fitness_rule == "footprint" and fp.visited == 2 * 12
     assert fp.max_zones == room.max_zones
     # turning in place adds nothing
@@ -300,7 +304,9 @@ def test_centre_reading_counts_the_centres_zone_per_step():
 
 def test_room_exposes_both_z_max():
     room = aemrs.Room.bundled(6)
-    assert room.max_zones_for() == room.max_zones == int((room.zone_map() == 0).sum())
+    assert room.max_zones_for("footprint") == room.max_zones
+    assert room.max_zones == int((room.zone_map("footprint") == 0).sum())
+    assert room.max_zones_for() == room.max_zones_for(aemrs.DEFAULT_FITNESS, 1000)
     centre = room.zone_map(fitness="centre")
     assert room.centre_zones == int((centre == 0).sum())
     assert room.max_zones_for("centre", 1000) == min(1001, room.centre_zones)
@@ -325,7 +331,7 @@ def test_fitness_and_noise_model_options_through_evaluate(population: np.ndarray
     # additive noise changes readings near walls: the sensors of the same episode differ
     g = population[0]
     a = aemrs.rollout(g, room, seed=3, steps=300, noise_model="additive").sensors
-    m = aemrs.rollout(g, room, seed=3, steps=300).sensors
+    m = aemrs.rollout(g, room, seed=3, steps=300, noise_model="multiplicative").sensors
     assert not np.array_equal(a, m)
     with pytest.raises(aemrs.ArgumentError, match="noise_model must be"):
         aemrs.evaluate(population[:2], room, noise_model="gaussian")

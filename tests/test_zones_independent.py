@@ -37,9 +37,9 @@ def test_visited_zones_match_dense_sampling():
         room = aemrs.Room.bundled(n)
         rng = np.random.default_rng(n)
         actions = rng.choice(4, size=600, p=[0.7, 0.12, 0.12, 0.06])
-        ep = aemrs.rollout_actions(actions, room)
+        ep = aemrs.rollout_actions(actions, room, fitness="footprint")  # the swept disc
         exact = ep.zone_map == 1
-        sampled = sampled_cover(ep, room) & (room.zone_map() == 0)
+        sampled = sampled_cover(ep, room) & (room.zone_map("footprint") == 0)
         assert not (sampled & ~exact).any(), "a sampled zone the core missed"
         # the exact sweep may add zones grazed between samples, never many
         assert (exact & ~sampled).sum() <= max(2, exact.sum() // 100)
