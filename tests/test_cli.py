@@ -171,12 +171,20 @@ def test_rooms_commands(tmp_path):
     assert shown[0].startswith(aemrs.Room.bundled(2, "paper").name) and "(paper:2)" in shown[0]
     # regression: long room names pushed the number columns out of line
     assert len({len(line) for line in listed.splitlines()}) == 1, listed
-    assert str(aemrs.Room.bundled(4).max_zones) in listed
+    # Z_max under the default reading (1000 steps) first, the other reading's beside it
+    header, row4 = listed.splitlines()[0].split(), listed.splitlines()[4].split()
+    four = aemrs.Room.bundled(4)
+    assert header[-6:] == ["Z_max", "centre", "Z_max", "footprint", "centre", "zones"]
+    assert aemrs.DEFAULT_FITNESS == "centre"  # the column order above
+    assert row4[-3:] == [str(n) for n in (four.max_zones_for(), four.max_zones, four.centre_zones)]
     shown = ok("rooms", "show", "2").stdout.splitlines()
-    assert aemrs.Room.bundled(2).name in shown[0]
+    two = aemrs.Room.bundled(2)
+    assert two.name in shown[0]
+    assert shown[2].startswith(f"Z_max {two.max_zones_for()} under centre (1000 steps")
+    assert f"; {two.max_zones} under footprint" in shown[2]
     grid = shown[-50:]
     assert all(len(line) == 50 for line in grid)
-    assert sum(line.count(".") for line in grid) >= aemrs.Room.bundled(2).max_zones
+    assert sum(line.count(".") for line in grid) == two.centre_zones  # the centre reading's map
     toml = ok("rooms", "show", "3", "--toml").stdout
     good = tmp_path / "good.toml"
     good.write_text(toml)

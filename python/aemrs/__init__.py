@@ -11,6 +11,8 @@ from aemrs import _moved
 from aemrs._core import (
     BASELINES,
     CONTACT_TOLERANCE,
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
     DEFAULT_ROOM_SET,
     FITNESS_RULES,
     GENOME_SIZE,
@@ -54,6 +56,8 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "BASELINES",
     "CONTACT_TOLERANCE",
+    "DEFAULT_FITNESS",
+    "DEFAULT_NOISE_MODEL",
     "DEFAULT_ROOM_SET",
     "FITNESS_RULES",
     "GENOME_SIZE",

@@ -12,6 +12,8 @@ __all__ = [
     "BUNDLED_ROOMS",
     "CONTACT_TOLERANCE",
     "DEBUG_BUILD",
+    "DEFAULT_FITNESS",
+    "DEFAULT_NOISE_MODEL",
     "DEFAULT_ROOM_SET",
     "FITNESS_RULES",
     "GENOME_SIZE",
@@ -85,13 +87,20 @@ SENSOR_LAYOUT: npt.NDArray[np.float64]
 BASELINES: tuple[str, ...]
 """Names of the scripted baseline controllers: "random", "bouncer", "wall-follower"."""
 FITNESS_RULES: tuple[str, ...]
-"""The fitness readings, default first: "footprint" (zones the swept body overlaps; Z_max =
-zones the body can reach) and "centre" (the centre's zone after each step; Z_max =
-min(steps + 1, zones holding a reachable centre position))."""
+"""The fitness readings: "footprint" (zones the swept body overlaps; Z_max = zones the body
+can reach) and "centre" (the centre's zone after each step; Z_max = min(steps + 1, zones
+holding a reachable centre position)); the default is DEFAULT_FITNESS."""
 NOISE_MODELS: tuple[str, ...]
 """How sensor noise u ~ U[-0.05, 0.05) enters a reading v, clipped to [0, 1]:
 "multiplicative" (v * (1 + u), non-zero readings only), "additive" (v + u, non-zero
-readings only) and "additive-all" (v + u on every reading, zero included)."""
+readings only) and "additive-all" (v + u on every reading, zero included); the default is
+DEFAULT_NOISE_MODEL."""
+DEFAULT_FITNESS: str
+"""The fitness reading every function, ``Batch``, a run and the gym env use unless given
+one: "centre" (the core's ``aem_core::DEFAULT_FITNESS``, the one place it is set)."""
+DEFAULT_NOISE_MODEL: str
+"""The noise model every function, ``Batch``, a run and the gym env use unless given one:
+"additive-all" (the core's ``aem_core::DEFAULT_NOISE_MODEL``)."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -140,13 +149,13 @@ class Room:
         """Start pose: x, y (mm), heading (rad, CCW from +x)."""
     @property
     def max_zones(self) -> int:
-        """Z_max of the footprint rule: zones the robot's body can reach from the start."""
+        """Z_max of the footprint rule: zones the body can reach (the default: max_zones_for())."""
     @property
     def centre_zones(self) -> int:
         """Zones that hold a collision-free centre position reachable from the start."""
-    def max_zones_for(self, fitness: str = "footprint", steps: int = 1000) -> int:
+    def max_zones_for(self, fitness: str = "centre", steps: int = 1000) -> int:
         """Z_max of an episode of ``steps`` steps under ``fitness`` (see FITNESS_RULES)."""
-    def zone_map(self, fitness: str = "footprint") -> npt.NDArray[np.int8]:
+    def zone_map(self, fitness: str = "centre") -> npt.NDArray[np.int8]:
         """(zones, zones), row = y index from the bottom: -1 where ``fitness`` counts no visit."""
     def to_toml(self) -> str:
         """The room as TOML text (schema 1), loadable by ``from_toml``."""
@@ -191,7 +200,7 @@ def sense(
     *,
     noise: bool = False,
     seed: int = 0,
-    noise_model: str = "multiplicative",
+    noise_model: str = "additive-all",
 ) -> npt.NDArray[np.float64]:
     """(8,) readings in [0, 1] at ``pose`` = (x, y, heading).
 
@@ -208,8 +217,8 @@ def rollout(
     seed: int = 0,
     index: int = 0,
     noise: bool = True,
-    noise_model: str = "multiplicative",
-    fitness: str = "footprint",
+    noise_model: str = "additive-all",
+    fitness: str = "centre",
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -218,7 +227,7 @@ def rollout_actions(
     room: Room,
     *,
     start: tuple[float, float, float] | None = None,
-    fitness: str = "footprint",
+    fitness: str = "centre",
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors.
 
@@ -234,8 +243,8 @@ def rollout_baseline(
     seed: int = 0,
     index: int = 0,
     noise: bool = True,
-    noise_model: str = "multiplicative",
-    fitness: str = "footprint",
+    noise_model: str = "additive-all",
+    fitness: str = "centre",
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -247,8 +256,8 @@ def evaluate(
     seed: int = 0,
     noise: bool = True,
     threads: int | None = None,
-    noise_model: str = "multiplicative",
-    fitness: str = "footprint",
+    noise_model: str = "additive-all",
+    fitness: str = "centre",
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
@@ -305,8 +314,8 @@ class Evaluation:
         steps: int = 1000,
         noise: bool = True,
         threads: int | None = None,
-        noise_model: str = "multiplicative",
-        fitness: str = "footprint",
+        noise_model: str = "additive-all",
+        fitness: str = "centre",
     ) -> Evaluation: ...
     def join(self) -> npt.NDArray[np.float64]:
         """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""
@@ -333,8 +342,8 @@ class Batch:
         *,
         steps: int = 1000,
         noise: bool = True,
-        noise_model: str = "multiplicative",
-        fitness: str | Sequence[str] = "footprint",
+        noise_model: str = "additive-all",
+        fitness: str | Sequence[str] = "centre",
         threads: int | None = None,
     ) -> Batch: ...
     def __len__(self) -> int: ...

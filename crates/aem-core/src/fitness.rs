@@ -3,12 +3,13 @@
 //! The paper's fitness is `f = Z_v / Z_max`, "Z_max: maximum number of possible visited
 //! zones". It can be read two ways, and an episode is scored under one of them:
 //!
-//! - [`FitnessRule::Footprint`] (the coverage reading, default): a move from `p0` to `p1`
+//! - [`FitnessRule::Footprint`] (the coverage reading): a move from `p0` to `p1`
 //!   visits every zone whose interior the disc swept along it overlaps by more than the
 //!   contact tolerance ε: `dist([p0, p1], zone) < R − ε`; the start disc counts. Z_max =
 //!   the zones the body can overlap at some collision-free centre position connected to
 //!   the start ([`crate::reach`]).
-//! - [`FitnessRule::Centre`] (the per-step reading): the zone holding the centre at the
+//! - [`FitnessRule::Centre`] (the per-step reading, the default:
+//!   [`crate::DEFAULT_FITNESS`]): the zone holding the centre at the
 //!   start and after each step is visited. A point on a zone edge belongs to the zone
 //!   above / right (a centre within ε below an edge counts as on it), clamped inside the
 //!   room. Z_max = `min(steps + 1, C)`, C = the zones that hold a collision-free centre
@@ -20,21 +21,20 @@ use parry2d_f64::math::Vector;
 use std::fmt;
 
 /// How an episode's visited zones and Z_max are counted (see the module doc).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FitnessRule {
     /// Zones overlapped by the swept body; Z_max = zones the body can reach.
-    #[default]
     Footprint,
     /// The zone of the centre after each step; Z_max = min(steps + 1, reachable centre zones).
     Centre,
 }
 
 impl FitnessRule {
-    /// Both rules, the default first.
+    /// Both rules, in the order the names are listed (`FITNESS_RULES`).
     pub const ALL: [FitnessRule; 2] = [FitnessRule::Footprint, FitnessRule::Centre];
 
     /// The rule's name: `"footprint"` or `"centre"`.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             FitnessRule::Footprint => "footprint",
             FitnessRule::Centre => "centre",

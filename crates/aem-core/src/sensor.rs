@@ -12,19 +12,20 @@ pub const SENSORS: usize = 8;
 /// noise" does not say which). Under `Multiplicative` and `Additive` a zero reading (nothing
 /// seen) takes no draw and stays 0; under `AdditiveAll` every reading takes one, so a robot
 /// in the open reads small random values, as a real IR sensor does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+/// A run's default is [`crate::DEFAULT_NOISE_MODEL`] (`AdditiveAll`), the one place it is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum NoiseModel {
-    /// `v ← clip(v · (1 + u), 0, 1)`: ±5 % of the reading (the default).
-    #[default]
+    /// `v ← clip(v · (1 + u), 0, 1)`: ±5 % of the reading.
     Multiplicative,
     /// `v ← clip(v + u, 0, 1)` for `v > 0`: ±5 % of full scale.
     Additive,
-    /// `v ← clip(v + u, 0, 1)` for every reading, zero included: ±5 % of full scale.
+    /// `v ← clip(v + u, 0, 1)` for every reading, zero included: ±5 % of full scale (the
+    /// default, [`crate::DEFAULT_NOISE_MODEL`]).
     AdditiveAll,
 }
 
 impl NoiseModel {
-    /// Every model, the default first.
+    /// Every model, in the order the names are listed (`NOISE_MODELS`).
     pub const ALL: [NoiseModel; 3] = [
         NoiseModel::Multiplicative,
         NoiseModel::Additive,
@@ -32,7 +33,7 @@ impl NoiseModel {
     ];
 
     /// The model's name: `"multiplicative"`, `"additive"` or `"additive-all"`.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             NoiseModel::Multiplicative => "multiplicative",
             NoiseModel::Additive => "additive",

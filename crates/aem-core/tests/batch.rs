@@ -7,8 +7,8 @@ mod episodes;
 
 use aem_core::rng::{Stream, StreamRng};
 use aem_core::{
-    Batch, Controller, EnvSpec, Error, FitnessRule, GENOME_SIZE, Network, NoiseModel, Reset,
-    RolloutOptions, Room, rollout,
+    Batch, Controller, DEFAULT_NOISE_MODEL, EnvSpec, Error, FitnessRule, GENOME_SIZE, Network,
+    Reset, RolloutOptions, Room, rollout,
 };
 use std::sync::Arc;
 
@@ -23,7 +23,7 @@ fn spec(room: usize, steps: usize, noise: bool, fitness: FitnessRule) -> EnvSpec
         room,
         steps,
         noise,
-        noise_model: NoiseModel::default(),
+        noise_model: DEFAULT_NOISE_MODEL,
         fitness,
     }
 }

@@ -106,9 +106,15 @@ fn a_centre_on_or_just_below_an_edge_belongs_to_the_zone_above_right() {
 }
 
 #[test]
-fn footprint_stays_the_default_rule() {
+fn a_runs_defaults_are_the_options_defaults() {
+    // the one definition of the defaults (the fidelity study's): centre, additive-all
     let opts = RolloutOptions::default();
-    assert_eq!(opts.fitness, FitnessRule::Footprint);
+    assert_eq!(opts.fitness, FitnessRule::Centre);
+    assert_eq!(opts.fitness, aem_core::DEFAULT_FITNESS);
+    assert_eq!(opts.noise_model, aem_core::NoiseModel::AdditiveAll);
+    assert_eq!(opts.noise_model, aem_core::DEFAULT_NOISE_MODEL);
+    assert!(opts.noise);
+    assert_eq!(opts.steps, 1000);
     let room = empty();
     assert_eq!(
         room.max_zones_for(FitnessRule::Footprint, 10),

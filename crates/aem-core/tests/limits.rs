@@ -7,8 +7,8 @@ use aem_core::robot::{MAX_LATTICE, MAX_RADIUS, MAX_STEP, MIN_RADIUS};
 use aem_core::room::{MAX_OBSTACLES, MAX_SIZE, MAX_WALLS, MAX_ZONES, MIN_SIZE, MIN_ZONE_SIDE};
 use aem_core::room_file::{self, MAX_FILE_BYTES};
 use aem_core::{
-    Batch, EnvSpec, Error, Evaluation, FitnessRule, GENOME_SIZE, MAX_ENVS, MAX_POPULATION,
-    MAX_STEPS, MAX_THREADS, MAX_TRIALS, Model, NoiseModel, RolloutOptions, Room, RoomSpec,
+    Batch, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, EnvSpec, Error, Evaluation, GENOME_SIZE, MAX_ENVS,
+    MAX_POPULATION, MAX_STEPS, MAX_THREADS, MAX_TRIALS, Model, RolloutOptions, Room, RoomSpec,
     evaluate, evaluate_interruptible,
 };
 use std::sync::Arc;
@@ -57,8 +57,8 @@ fn env(steps: usize) -> EnvSpec {
         room: 0,
         steps,
         noise: false,
-        noise_model: NoiseModel::default(),
-        fitness: FitnessRule::default(),
+        noise_model: DEFAULT_NOISE_MODEL,
+        fitness: DEFAULT_FITNESS,
     }
 }
 

@@ -1,7 +1,8 @@
 //! `Batch`: N robots stepped together (the core of `aemrs.gym`), and what each call returns.
 
 use crate::convert::{
-    Env, Index, RoomIndex, Seed, Steps, Threads, f64_array, float_array, zone_array,
+    DEFAULT_NOISE_MODEL, Env, Index, RoomIndex, Seed, Steps, Threads, f64_array, float_array,
+    zone_array,
 };
 use crate::errors::{argument_error, to_py};
 use crate::room::PyRoom;
@@ -172,7 +173,7 @@ impl PyBatch {
 #[pymethods]
 impl PyBatch {
     #[new]
-    #[pyo3(signature = (rooms, room_index, *, steps = Steps(1000), noise = true, noise_model = "multiplicative", fitness = None, threads = None), text_signature = "(rooms, room_index, *, steps=1000, noise=True, noise_model='multiplicative', fitness='footprint', threads=None)")]
+    #[pyo3(signature = (rooms, room_index, *, steps = Steps(1000), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = None, threads = None), text_signature = "(rooms, room_index, *, steps=1000, noise=True, noise_model='additive-all', fitness='centre', threads=None)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -187,7 +188,7 @@ impl PyBatch {
         let n = room_index.len();
         let rules = match fitness {
             Some(f) => fitness_arg(f, n)?,
-            None => vec![core::FitnessRule::default(); n],
+            None => vec![core::DEFAULT_FITNESS; n],
         };
         let noise_model = core::NoiseModel::by_name(noise_model).map_err(to_py)?;
         let envs: Vec<core::EnvSpec> = room_index

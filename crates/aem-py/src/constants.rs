@@ -42,5 +42,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FITNESS_RULES", PyTuple::new(py, rules)?)?;
     let noise = core::NoiseModel::ALL.map(core::NoiseModel::name);
     m.add("NOISE_MODELS", PyTuple::new(py, noise)?)?;
+    m.add("DEFAULT_FITNESS", core::DEFAULT_FITNESS.name())?;
+    m.add("DEFAULT_NOISE_MODEL", core::DEFAULT_NOISE_MODEL.name())?;
     Ok(())
 }

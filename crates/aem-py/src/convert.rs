@@ -129,6 +129,11 @@ int_argument! {
     RoomIndex(usize) = "room_index";
 }
 
+/// The core's default fitness reading by name: every signature's `fitness` default.
+pub(crate) const DEFAULT_FITNESS: &str = core::DEFAULT_FITNESS.name();
+/// The core's default noise model by name: every signature's `noise_model` default.
+pub(crate) const DEFAULT_NOISE_MODEL: &str = core::DEFAULT_NOISE_MODEL.name();
+
 /// The episode settings every rollout entry point takes, as Python passes them.
 pub(crate) struct Settings<'a> {
     pub(crate) steps: Steps,

@@ -1,6 +1,9 @@
 //! A population's fitness: `evaluate`, and `Evaluation` (started now, joined later).
 
-use crate::convert::{Index, Seed, Settings, Steps, Threads, genome_rows, options};
+use crate::convert::{
+    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps, Threads, genome_rows,
+    options,
+};
 use crate::errors::{argument_error, to_py};
 use crate::room::PyRoom;
 use aem_core as core;
@@ -9,7 +12,7 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='multiplicative', fitness='footprint')")]
+#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
@@ -70,7 +73,7 @@ pub(crate) struct PyEvaluation {
 #[pymethods]
 impl PyEvaluation {
     #[new]
-    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='multiplicative', fitness='footprint')")]
+    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre')")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,

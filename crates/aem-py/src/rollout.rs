@@ -1,6 +1,9 @@
 //! One episode from Python: `sense`, `rollout`, `rollout_actions`, `rollout_baseline`.
 
-use crate::convert::{Index, Seed, Settings, Steps, float_array, genome_rows, options, pose3};
+use crate::convert::{
+    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps, float_array, genome_rows,
+    options, pose3,
+};
 use crate::episode::{PyEpisode, episode};
 use crate::errors::{genome_error, to_py};
 use crate::room::PyRoom;
@@ -10,7 +13,7 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 
 #[pyfunction]
-#[pyo3(signature = (room, pose, *, noise = false, seed = Seed(0), noise_model = "multiplicative"), text_signature = "(room, pose, *, noise=False, seed=0, noise_model='multiplicative')")]
+#[pyo3(signature = (room, pose, *, noise = false, seed = Seed(0), noise_model = DEFAULT_NOISE_MODEL), text_signature = "(room, pose, *, noise=False, seed=0, noise_model='additive-all')")]
 pub(crate) fn sense<'py>(
     py: Python<'py>,
     room: &PyRoom,
@@ -30,7 +33,7 @@ pub(crate) fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
+#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout(
     py: Python<'_>,
@@ -58,7 +61,7 @@ pub(crate) fn rollout(
 }
 
 #[pyfunction]
-#[pyo3(signature = (actions, room, *, start = None, fitness = "footprint"), text_signature = "(actions, room, *, start=None, fitness='footprint')")]
+#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS), text_signature = "(actions, room, *, start=None, fitness='centre')")]
 pub(crate) fn rollout_actions(
     py: Python<'_>,
     actions: &Bound<'_, PyAny>,
@@ -74,7 +77,7 @@ pub(crate) fn rollout_actions(
         seed: Seed(0),
         index: Index(0),
         noise: false,
-        noise_model: "multiplicative",
+        noise_model: DEFAULT_NOISE_MODEL,
         fitness,
     })?;
     episode(py, room, move |r| {
@@ -83,7 +86,7 @@ pub(crate) fn rollout_actions(
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = "multiplicative", fitness = "footprint"), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='multiplicative', fitness='footprint')")]
+#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_baseline(
     py: Python<'_>,

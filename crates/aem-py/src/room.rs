@@ -1,6 +1,6 @@
 //! `Room`: a validated room, loaded from a file, TOML text or the bundled sets.
 
-use crate::convert::{Steps, f64_array, zone_array};
+use crate::convert::{DEFAULT_FITNESS, Steps, f64_array, zone_array};
 use crate::errors::to_py;
 use aem_core as core;
 use pyo3::prelude::*;
@@ -92,13 +92,13 @@ impl PyRoom {
         self.inner.reachability().centre_zones
     }
 
-    #[pyo3(signature = (fitness = "footprint", steps = Steps(1000)), text_signature = "(self, fitness='footprint', steps=1000)")]
+    #[pyo3(signature = (fitness = DEFAULT_FITNESS, steps = Steps(1000)), text_signature = "(self, fitness='centre', steps=1000)")]
     fn max_zones_for(&self, fitness: &str, steps: Steps) -> PyResult<usize> {
         let rule = core::FitnessRule::by_name(fitness).map_err(to_py)?;
         Ok(self.inner.max_zones_for(rule, steps.0))
     }
 
-    #[pyo3(signature = (fitness = "footprint"), text_signature = "(self, fitness='footprint')")]
+    #[pyo3(signature = (fitness = DEFAULT_FITNESS), text_signature = "(self, fitness='centre')")]
     fn zone_map<'py>(&self, py: Python<'py>, fitness: &str) -> PyResult<Bound<'py, PyAny>> {
         let rule = core::FitnessRule::by_name(fitness).map_err(to_py)?;
         let map = self.inner.base_map(rule).to_vec();

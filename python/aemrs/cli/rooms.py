@@ -10,6 +10,7 @@ import numpy as np
 
 from aemrs import _core
 from aemrs.cli.errors import Group, user_error
+from aemrs.sim.model import DEFAULT_FITNESS, FITNESS_RULES
 from aemrs.sim.rooms import (
     ROOM_SETS,
     default_test_rooms,
@@ -17,6 +18,34 @@ from aemrs.sim.rooms import (
 )
 
 __all__ = ["rooms_group"]
+
+STEPS = 1000
+"""The episode length the centre reading's Z_max is shown for (a run's default)."""
+OTHER_FITNESS = next(f for f in FITNESS_RULES if f != DEFAULT_FITNESS)
+"""The reading shown beside the default one."""
+
+
+def _z_max(room: _core.Room) -> tuple[int, int]:
+    """Z_max under the default reading (episodes of ``STEPS`` steps), then the other one."""
+    return room.max_zones_for(DEFAULT_FITNESS, STEPS), room.max_zones_for(OTHER_FITNESS, STEPS)
+
+
+def _reading(room: _core.Room, fitness: str) -> str:
+    """``N under READING (what N counts)``."""
+    n = room.max_zones_for(fitness, STEPS)
+    if fitness == "centre":
+        what = f"{STEPS} steps: min(steps + 1, {room.centre_zones} zones a centre can reach)"
+    else:
+        what = "zones the body can reach"
+    return f"{n} under {fitness} ({what})"
+
+
+def _z_max_text(room: _core.Room) -> str:
+    """Z_max under the default reading, then the other one: what ``show`` and ``validate`` say."""
+    return (
+        f"Z_max {_reading(room, DEFAULT_FITNESS)}, the default reading; "
+        f"{_reading(room, OTHER_FITNESS)}"
+    )
 
 
 @click.group("rooms", cls=Group)
@@ -28,18 +57,25 @@ def rooms_group() -> None:
 @click.option("--set", "room_sets", type=click.Choice(ROOM_SETS), multiple=True,
               help="Only this bundled set (repeatable) [default: every set].")  # fmt: skip
 def rooms_list(room_sets: tuple[str, ...]) -> None:
-    """List the bundled rooms, set by set (SET:N names a room wherever a room is taken)."""
+    """List the bundled rooms, set by set (SET:N names a room wherever a room is taken).
+
+    Z_max under a run's default reading (1000 steps) first, the other reading's beside it.
+    """
     specs = [s for rs in room_sets or ROOM_SETS for s in default_test_rooms(rs)]
     with ThreadPoolExecutor(os.cpu_count()) as pool:  # preparing a room releases the GIL
         rooms = list(pool.map(load_room, specs))
     width = max(len(r.name) for r in rooms)
     key = max(len(s) for s in specs)
-    click.echo(f"{'room':<{key}} {'name':<{width}}  walls  obstacles  Z_max  centre zones")
+    first, other = f"Z_max {DEFAULT_FITNESS}", f"Z_max {OTHER_FITNESS}"
+    click.echo(
+        f"{'room':<{key}} {'name':<{width}}  walls  obstacles  {first}  {other}  centre zones"
+    )
     for n, r in zip(specs, rooms, strict=True):
         walls = len(r.walls) - 4
+        z_first, z_other = _z_max(r)
         click.echo(
-            f"{n:<{key}} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}  {r.max_zones:>5}"
-            f"  {r.centre_zones:>12}"
+            f"{n:<{key}} {r.name:<{width}}  {walls:>5}  {len(r.obstacles):>9}"
+            f"  {z_first:>{len(first)}}  {z_other:>{len(other)}}  {r.centre_zones:>12}"
         )
 
 
@@ -47,20 +83,19 @@ def rooms_list(room_sets: tuple[str, ...]) -> None:
 @click.argument("room", metavar="N|SET:N|FILE")
 @click.option("--toml", "as_toml", is_flag=True, help="Print the room as TOML.")
 def rooms_show(room: str, as_toml: bool) -> None:
-    """Show a room's summary and its zone map (# unreachable, . reachable)."""
+    """Show a room's summary and its zone map (# unreachable, . reachable, default reading)."""
     r = load_room(room)
     if as_toml:
         click.echo(r.to_toml(), nl=False)
         return
     x, y, heading = r.start
     click.echo(f"{r.name}  ({r.source})")
-    click.echo(
-        f"size {r.size:g} mm, {r.zones}x{r.zones} zones, Z_max {r.max_zones} (footprint), "
-        f"{r.centre_zones} zones a centre can reach (centre: Z_max = min(steps + 1, that))"
-    )
+    click.echo(f"size {r.size:g} mm, {r.zones}x{r.zones} zones")
+    click.echo(_z_max_text(r))
     click.echo(f"{len(r.walls) - 4} inner walls, {len(r.obstacles)} obstacles")
     click.echo(f"start x={x:g} y={y:g} heading={np.degrees(heading):g} deg")
-    grid = r.zone_map()
+    click.echo(f"zone map under {DEFAULT_FITNESS}:")
+    grid = r.zone_map(DEFAULT_FITNESS)
     for row in grid[::-1]:
         click.echo("".join("#" if v < 0 else "." for v in row))
 
@@ -78,6 +113,6 @@ def rooms_validate(ctx: click.Context, files: tuple[str, ...]) -> None:
             bad += 1
             click.echo(f"Error: {user_error(exc).message}", err=True)
         else:
-            click.echo(f"ok: {f}: {r.name}, Z_max {r.max_zones}")
+            click.echo(f"ok: {f}: {r.name}, {_z_max_text(r)}")
     if bad:
         ctx.exit(2)

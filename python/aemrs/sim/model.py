@@ -18,13 +18,13 @@ __all__ = [
     "NOISE_MODELS",
 ]
 
-DEFAULT_FITNESS = "centre"
-"""The fitness reading of a run unless told otherwise: the one the fidelity study
-(docs/fidelity.md) finds closer to the paper's Table 1. The core's functions keep
-``footprint`` as their own default."""
-DEFAULT_NOISE_MODEL = "additive-all"
-"""The sensor noise model of a run unless told otherwise: the one the fidelity study finds
-closer to the paper's Table 1. The core's functions keep ``multiplicative``."""
+DEFAULT_FITNESS: str = _core.DEFAULT_FITNESS
+"""The fitness reading of a run unless told otherwise, ``centre``: the one the fidelity study
+(docs/fidelity.md) finds closer to the paper's Table 1. Set once, in the core: the core's
+functions (``evaluate``, ``rollout``, ``Batch``, ...) default to it too."""
+DEFAULT_NOISE_MODEL: str = _core.DEFAULT_NOISE_MODEL
+"""The sensor noise model of a run unless told otherwise, ``additive-all``: the one the
+fidelity study finds closer to the paper's Table 1. Set once, in the core, as above."""
 LEGACY_FITNESS = "footprint"
 LEGACY_NOISE_MODEL = "multiplicative"
 """What a saved genome or run without these fields was made with (older aemrs)."""

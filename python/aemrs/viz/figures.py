@@ -94,7 +94,8 @@ def draw_room(ax: Any, room: Room, episode: Episode | None = None, *, title: str
     from matplotlib.patches import Circle
 
     size = float(room.size)
-    zones = np.asarray(episode.zone_map if episode is not None else room.zone_map())
+    # without an episode, the zones the body can reach (the gallery's Z_max is that count)
+    zones = np.asarray(episode.zone_map if episode is not None else room.zone_map("footprint"))
     rgba = np.zeros((*zones.shape, 4))
     rgba[zones < 0] = _UNREACHABLE
     rgba[zones > 0] = _VISITED

@@ -6,7 +6,7 @@ mod run;
 mod state;
 mod trace;
 
-pub use options::{MAX_STEPS, MODEL_VERSION, RolloutOptions};
+pub use options::{DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, MAX_STEPS, MODEL_VERSION, RolloutOptions};
 pub use run::{rollout, sense, simulate};
 pub(crate) use state::EpisodeState;
 pub use trace::{Episode, Outcome, Trace};

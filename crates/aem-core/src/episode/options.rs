@@ -14,6 +14,16 @@ pub const MAX_STEPS: usize = 1_000_000;
 /// it; resuming a run made under another model version is refused.
 pub const MODEL_VERSION: u32 = 3;
 
+/// The fitness reading of an episode unless one is given: `centre`, the reading the fidelity
+/// study (docs/fidelity.md) finds closer to the paper's Table 1. The one place this default
+/// is set: [`RolloutOptions::default`], the bindings, `aemrs train` and the gym env read it.
+pub const DEFAULT_FITNESS: FitnessRule = FitnessRule::Centre;
+
+/// The sensor noise model of an episode unless one is given: `additive-all` (every reading
+/// takes a draw), for the same reason and read by the same entry points as
+/// [`DEFAULT_FITNESS`].
+pub const DEFAULT_NOISE_MODEL: NoiseModel = NoiseModel::AdditiveAll;
+
 /// How to run an episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RolloutOptions {
@@ -32,14 +42,15 @@ pub struct RolloutOptions {
 }
 
 impl Default for RolloutOptions {
+    /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`].
     fn default() -> Self {
         RolloutOptions {
             steps: 1000,
             seed: 0,
             index: 0,
             noise: true,
-            noise_model: NoiseModel::default(),
-            fitness: FitnessRule::default(),
+            noise_model: DEFAULT_NOISE_MODEL,
+            fitness: DEFAULT_FITNESS,
         }
     }
 }
