@@ -26,6 +26,7 @@ __all__ = [
     "executor_from",
     "executor_options",
     "ga_options",
+    "jobs_option",
     "need_matplotlib",
     "reproduce_fields",
     "rerun_options",
@@ -111,8 +112,17 @@ def ga_options(f: Any) -> Any:
     return f
 
 
+JOBS_HELP = "Runs at once in this process [as many as keep the cores busy]."
+
+
+def jobs_option(f: Any) -> Any:
+    """``--jobs N``: how many runs the local executor trains at once (default: automatic)."""
+    return click.option("--jobs", type=click.IntRange(min=1), help=JOBS_HELP)(f)
+
+
 def executor_options(f: Any) -> Any:
-    """``--executor local|ray`` and ``--ray-address`` (sweep and reproduce)."""
+    """``--executor local|ray``, ``--ray-address`` and ``--jobs`` (sweep and reproduce)."""
+    f = jobs_option(f)
     f = click.option("--ray-address", metavar="auto|HOST:PORT",
                      help="A running Ray cluster [start a local Ray instance].")(f)  # fmt: skip
     return click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
@@ -121,12 +131,14 @@ def executor_options(f: Any) -> Any:
 
 
 def executor_from(o: dict[str, Any]) -> Any:
-    """The executor of ``--executor`` / ``--ray-address`` / ``--threads``."""
+    """The executor of ``--executor`` / ``--ray-address`` / ``--threads`` / ``--jobs``."""
     if o["ray_address"] and o["executor"] != "ray":
         raise click.UsageError("--ray-address needs --executor ray")
     if o["executor"] == "ray":
+        if o["jobs"] is not None:
+            raise click.UsageError("--jobs is for --executor local (Ray runs a task per CPU)")
         return RayExecutor(address=o["ray_address"], threads=o["threads"])
-    return LocalExecutor(threads=o["threads"])
+    return LocalExecutor(threads=o["threads"], jobs=o["jobs"])
 
 
 def reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -13,6 +13,7 @@ from aemrs.cli.options import (
     ROOMS,
     STEPS,
     ga_options,
+    jobs_option,
     need_matplotlib,
     reproduce_fields,
     resumable_interrupt,
@@ -69,6 +70,7 @@ __all__ = ["ceiling_command", "study_command"]
 @click.option("--ceiling-seeds", type=click.IntRange(min=1), default=2, show_default=True,
               help="The ceiling's seeds per room.")  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@jobs_option
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @click.pass_context
 def study_command(ctx: click.Context, **o: Any) -> None:
@@ -99,7 +101,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
             ceiling_episodes=o["ceiling_episodes"], ceiling_seeds=o["ceiling_seeds"],
             sets=o["sets"] or None, callbacks=callbacks, log=log, threads=o["threads"],
-            command=command, **fields,
+            jobs=o["jobs"], command=command, **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
@@ -134,11 +136,11 @@ def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
 
 
 def _words(ctx: click.Context, command: str) -> list[str]:
-    """The command line as given: options left at their defaults, threads and quiet left out."""
+    """The command line as given, without its defaults, threads, jobs and quiet (no result)."""
     words = [command]
     for param in ctx.command.params:
         name, value = param.name or "", ctx.params.get(param.name or "")
-        if name in ("threads", "quiet") or not _given(ctx, name):
+        if name in ("threads", "jobs", "quiet") or not _given(ctx, name):
             continue
         if isinstance(value, bool):
             if value or param.secondary_opts:

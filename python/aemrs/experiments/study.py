@@ -38,6 +38,7 @@ from aemrs import _core, runs
 from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.ceiling import Ceiling, ceiling, format_matrix
+from aemrs.experiments.executors import LocalExecutor
 from aemrs.experiments.reproduce import UNSEEN, ReadingResult, check_runs, reproduce, run_reading
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci
 from aemrs.scoring.paper import paper_average, paper_pct
@@ -221,6 +222,7 @@ class _Plan:
     ceiling_episodes: int
     ceiling_seeds: int
     threads: int | None
+    jobs: int | None = None
 
     def set_figure(self, room_set: str) -> Path:
         """The rows figure of one set: ``<figure stem>-<set>.png`` beside the figure."""
@@ -339,6 +341,7 @@ def study(
     callbacks: StudyCallbacks = lambda row, fitness, case, seed: (),
     log: Callable[[str], None] = lambda line: None,
     threads: int | None = None,
+    jobs: int | None = None,
     command: str | None = None,
     **fields: Any,
 ) -> StudyResult:
@@ -363,7 +366,8 @@ def study(
         ceiling_seeds: the ceiling's seeds per room.
         callbacks: ``(SET/row slug, reading, case, seed) -> observers`` of each training run.
         log: receives one line per step of the study.
-        threads: evaluate's worker threads.
+        threads: evaluate's worker threads (per run; default the run's share of the cores).
+        jobs: GA runs trained at once (``LocalExecutor``; default: as many as fill the cores).
         command: the command line to state in the doc (default: ``aemrs study``).
         **fields: ``steps`` and ``test_trials`` for every row.
 
@@ -377,13 +381,14 @@ def study(
     t0 = time.perf_counter()
     doc_path, fig_path, ga = Path(doc), Path(figure), dict(ga or {})
     _check(seeds, confirm_seeds, ceiling_seeds, doc_path, fig_path, ga, fields)
+    LocalExecutor(threads=threads, jobs=jobs)  # checks jobs before anything runs
     template = _template(ga=ga, generations=generations, **fields)
     plan = _Plan(
         sets=_check_sets(sets), seeds=seeds, confirm_seeds=confirm_seeds, out=Path(out_dir),
         doc=doc_path, figure=fig_path, ga=ga, generations=generations, fields=dict(fields),
         cma_episodes=cma_episodes or template.ga.population * template.generations,
         cma_popsize=cma_popsize, cma_sigma0=cma_sigma0, ceiling_episodes=ceiling_episodes,
-        ceiling_seeds=ceiling_seeds, threads=threads,
+        ceiling_seeds=ceiling_seeds, threads=threads, jobs=jobs,
     )  # fmt: skip
     _validate(plan)  # validate, then act: nothing runs before every set's settings are checked
     results = tuple(_run_set(plan, s, callbacks, log) for s in plan.sets)
@@ -411,12 +416,13 @@ def _run_set(
     def cbs(slug: str) -> Callable[[str, int, int], Sequence[Any]]:
         return lambda fitness, case, seed: callbacks(f"{room_set}/{slug}", fitness, case, seed)
 
+    executor = LocalExecutor(threads=plan.threads, jobs=plan.jobs)  # GA runs, many at once
     common: dict[str, Any] = {"ga": plan.ga, "generations": plan.generations,
                               "threads": plan.threads}  # fmt: skip
     log(f"[{room_set}] rows 1-2: fitness footprint and centre, {plan.seeds} seeds -> {out}")
     both = reproduce(
         seed_list, out_dir=out, fitness=FITNESS_RULES, callbacks=cbs("reading"),
-        **common, **fields,
+        executor=executor, **common, **fields,
     )  # fmt: skip
     results = [
         RowResult(
@@ -434,9 +440,10 @@ def _run_set(
     for i, row in enumerate(VARIANT_ROWS, 3):
         row_dir = out / row.slug
         log(f"[{room_set}] row {i}: {row.title} (from the {base} reading) -> {row_dir}")
+        row_common: dict[str, Any] = {**common, "ga": plan.ga | dict(row.ga)}
         got = reproduce(
             seed_list, out_dir=row_dir, fitness=(base,), callbacks=cbs(row.slug),
-            **common | {"ga": plan.ga | dict(row.ga)}, **fields | dict(row.fields),
+            executor=executor, **row_common, **fields | dict(row.fields),
         )  # fmt: skip
         change = _cli_flags(dict(row.ga), None, dict(row.fields))
         results.append(
@@ -459,7 +466,7 @@ def _run_set(
     log(f"[{room_set}] confirmation: {base} reading, {plan.confirm_seeds} seeds -> {out / base}")
     confirmation = run_reading(
         list(range(plan.confirm_seeds)), out_dir=out, fitness=base,
-        callbacks=cbs("confirmation"), **common, **fields,
+        callbacks=cbs("confirmation"), executor=executor, **common, **fields,
     )  # fmt: skip
     return SetResult(
         room_set=room_set, base=base, mean_distance=mean_distance, rows=tuple(results),
