@@ -5,7 +5,6 @@ A run's GA step is Python on one core; the executor fills the others with more r
 files are those of one run at a time (the wall times in ``history.csv`` aside).
 """
 
-import os
 import signal
 import subprocess
 import sys
@@ -166,7 +165,10 @@ def _generations(root: Path) -> list[int]:
 def test_a_real_ctrl_c_stops_the_runs_under_way_and_the_sweep_resumes(tmp_path):
     out = tmp_path / "s"
     cmd = [sys.executable, "-m", "aemrs.cli", "sweep", *SIGNAL, "--out", str(out), "--jobs", "2"]
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=os.environ | {})
+    proc = subprocess.Popen(  # SIGINT handled even when this test runs in the background
+        cmd, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )  # fmt: skip
     deadline = time.monotonic() + 120
     while sum(g > 1 for g in _generations(out)) < 2:  # both runs under way
         assert proc.poll() is None and time.monotonic() < deadline
