@@ -341,3 +341,189 @@ def test_reset_calls_gymnasiums_reset_with_the_seed(monkeypatch):
     assert env.np_random_seed == 5
     # the episode streams are still aemrs' own: generator(seed, GYM), its first draw
     assert info["sim_seed"] == seeding.draw_seed(seeding.generator(5, seeding.GYM))
+
+
+# -- Gymnasium's own machinery: its vector envs, make_vec in every mode, its wrappers --------
+
+VEC_N, VEC_STEPS, VEC_HORIZON = 4, 9, 40
+"""Four robots, episodes of 9 steps, 40 steps: four whole episodes per robot in each mode."""
+VEC_SEEDS = range(12)
+VEC_ACTS = actions(VEC_N * VEC_HORIZON, seed=21).reshape(VEC_N, VEC_HORIZON)
+"""Robot i's k-th action (k counts the actions it performs, not the steps it is called)."""
+
+
+def single_factory(**kwargs):
+    return lambda: gymnasium.make(ENV, room=3, max_steps=VEC_STEPS, **kwargs)
+
+
+def vectorised(kind, mode=AutoresetMode.NEXT_STEP):
+    """The env vectorised by ``kind``: Gymnasium's vector classes or ``make_vec``'s modes."""
+    if kind == "SyncVectorEnv":
+        return gymnasium.vector.SyncVectorEnv([single_factory()] * VEC_N, autoreset_mode=mode)
+    if kind == "AsyncVectorEnv":
+        return gymnasium.vector.AsyncVectorEnv([single_factory()] * VEC_N, autoreset_mode=mode)
+    kwargs = {} if kind == "vector_entry_point" else {"vector_kwargs": {"autoreset_mode": mode}}
+    return gymnasium.make_vec(
+        ENV, num_envs=VEC_N, vectorization_mode=kind, room=3, max_steps=VEC_STEPS, **kwargs
+    )
+
+
+def episodes(envs, mode, seed):
+    """Each robot's episodes, each a list of (observation, reward, terminated, truncated),
+    the first entry the reset's; driven by ``VEC_ACTS`` and read back the same in every
+    autoreset mode (like with like):
+
+    - next-step: the step after an episode ends resets the robot, ignores its action and
+      returns the next episode's first observation (reward 0, no flags): it is that
+      episode's first entry, and the robot's action count does not advance;
+    - same-step: the step that ends an episode returns the next one's first observation
+      and the last one in ``info["final_obs"]``;
+    - disabled: ended robots are reset by ``reset(options={"reset_mask": ...})``, which
+      draws their next episodes from their streams as an autoreset does.
+    """
+    obs, _ = envs.reset(seed=seed)
+    eps = [[[(obs[i], 0.0, False, False)]] for i in range(VEC_N)]
+    done_count, ended = [0] * VEC_N, [False] * VEC_N
+    for _ in range(VEC_HORIZON):
+        acts = np.array([VEC_ACTS[i, done_count[i]] for i in range(VEC_N)])
+        obs, reward, terminated, truncated, info = envs.step(acts)
+        for i in range(VEC_N):
+            if mode == AutoresetMode.NEXT_STEP and ended[i]:
+                assert (reward[i], terminated[i], truncated[i]) == (0.0, False, False)
+                eps[i].append([(obs[i], 0.0, False, False)])
+                ended[i] = False
+                continue
+            done_count[i] += 1
+            ended[i] = bool(terminated[i] or truncated[i])
+            last = info["final_obs"][i] if mode == AutoresetMode.SAME_STEP and ended[i] else obs[i]
+            eps[i][-1].append((last, reward[i], terminated[i], truncated[i]))
+            if mode == AutoresetMode.SAME_STEP and ended[i]:
+                eps[i].append([(obs[i], 0.0, False, False)])
+                ended[i] = False
+        if mode == AutoresetMode.DISABLED and any(ended):
+            obs, _ = envs.reset(options={"reset_mask": np.array(ended)})
+            for i in np.flatnonzero(ended):
+                eps[i].append([(obs[i], 0.0, False, False)])
+            ended = [False] * VEC_N
+    return [[e for e in robot if len(e) == VEC_STEPS + 1] for robot in eps]
+
+
+def same_episodes(got, want):
+    assert [len(robot) for robot in got] == [len(robot) for robot in want] == [4] * VEC_N
+    for robot_got, robot_want in zip(got, want, strict=True):
+        for e_got, e_want in zip(robot_got, robot_want, strict=True):
+            for (o1, r1, te1, tr1), (o2, r2, te2, tr2) in zip(e_got, e_want, strict=True):
+                assert np.array_equal(o1, o2) and r1 == r2 and (te1, tr1) == (te2, tr2)
+            assert [s[3] for s in e_got] == [False] * VEC_STEPS + [True]  # the budget
+            assert not any(s[2] for s in e_got)
+
+
+VEC_KINDS = ["SyncVectorEnv", "AsyncVectorEnv", "sync", "async"]
+"""Gymnasium's vector envs and ``make_vec``'s modes that wrap single envs."""
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """``vector_entry_point``'s episodes (next-step autoreset), per seed, and its step infos."""
+    envs = vectorised("vector_entry_point")
+    return {seed: episodes(envs, AutoresetMode.NEXT_STEP, seed) for seed in VEC_SEEDS}
+
+
+@pytest.mark.parametrize("kind", VEC_KINDS)
+@pytest.mark.parametrize(
+    "mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED], ids=str
+)
+def test_gymnasiums_vector_envs_give_the_vector_entry_points_episodes(kind, mode, reference):
+    envs = vectorised(kind, mode)
+    try:
+        assert envs.metadata["autoreset_mode"] == mode
+        for seed in VEC_SEEDS:
+            same_episodes(episodes(envs, mode, seed), reference[seed])
+    finally:
+        envs.close(terminate=True)  # a plain close waits for a failed call: for ever
+
+
+@pytest.mark.parametrize("kind", VEC_KINDS)
+def test_next_step_vector_envs_equal_the_vector_entry_point_step_by_step(kind):
+    # next-step autoreset in both: the same steps, flags and infos, the batched uint64 seeds
+    # included (a seed of 2**63 or more overflowed Gymnasium's int64 info arrays)
+    ours, theirs = vectorised("vector_entry_point"), vectorised(kind)
+    big = 0
+    try:
+        for seed in VEC_SEEDS:
+            a, ia = ours.reset(seed=seed)
+            b, ib = theirs.reset(seed=seed)
+            outs = [((a, ia), (b, ib))]
+            for t in range(VEC_HORIZON):
+                outs.append((ours.step(VEC_ACTS[:, t]), theirs.step(VEC_ACTS[:, t])))
+            for x, y in outs:
+                for u, v in zip(x[:-1], y[:-1], strict=True):
+                    assert np.array_equal(u, v)
+                ix, iy = x[-1], y[-1]
+                assert set(iy) == set(ix)
+                for key in ("pose", "visited", "max_zones", "fitness", "sim_seed", "index"):
+                    assert iy[key].dtype == ix[key].dtype, key
+                    assert np.array_equal(iy[key], ix[key]) and iy[f"_{key}"].all(), key
+                assert ix["sim_seed"].dtype == np.uint64
+                big += int((ix["sim_seed"] >= 2**63).sum())
+    finally:
+        theirs.close(terminate=True)
+    assert big > 0  # seeds above int64's range were met, about half of them
+
+
+def test_record_episode_statistics_returns_are_the_fitness():
+    # the single-env wrapper inside a Gymnasium vector env, and the vector wrapper around the
+    # vector entry point, report the same episodes: length the budget, return the fitness
+    wrapped = gymnasium.vector.SyncVectorEnv(
+        [lambda: gymnasium.wrappers.RecordEpisodeStatistics(single_factory()())] * VEC_N
+    )
+    vec = gymnasium.wrappers.vector.RecordEpisodeStatistics(vectorised("vector_entry_point"))
+    seen = 0
+    for seed in VEC_SEEDS:
+        wrapped.reset(seed=seed)
+        vec.reset(seed=seed)
+        for t in range(VEC_HORIZON):
+            *_, truncated, wi = wrapped.step(VEC_ACTS[:, t])
+            *_, vi = vec.step(VEC_ACTS[:, t])
+            assert ("episode" in wi) == ("episode" in vi) == truncated.any()
+            if not truncated.any():
+                continue
+            ends = vi["_episode"]
+            assert np.array_equal(wi["_episode"], ends)
+            assert (wi["episode"]["l"][ends] == VEC_STEPS).all()
+            assert (vi["episode"]["l"][ends] == VEC_STEPS).all()
+            np.testing.assert_allclose(wi["episode"]["r"][ends], vi["fitness"][ends], atol=1e-12)
+            np.testing.assert_allclose(vi["episode"]["r"][ends], vi["fitness"][ends], atol=1e-12)
+            seen += int(ends.sum())
+    assert seen == 4 * VEC_N * len(VEC_SEEDS)
+
+
+@pytest.mark.parametrize("steps", [1, 2, 5, 120])
+def test_the_step_budget_truncates_and_never_terminates(steps):
+    # going straight in room 3 visits a new centre zone every step, so in 1, 2 or 5 steps it
+    # visits all of Z_max (steps + 1) on the last step: the budget still ends the episode,
+    # truncated, not terminated (Gymnasium's time limit); the return is the fitness
+    env = make(room=3, max_steps=steps)
+    out = run(env, [0] * steps, seed=0)
+    assert [o[3] for o in out] == [False] * steps + [True]
+    assert not any(o[2] for o in out)
+    info = out[-1][4]
+    assert (info["visited"] == info["max_zones"]) == (steps <= 5)
+    assert sum(o[1] for o in out) == pytest.approx(info["fitness"], abs=1e-12)
+    envs = make_vec(2, room=3, max_steps=steps)
+    envs.reset(seed=0)
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = envs.step(np.zeros(2, dtype=np.int64))
+    assert truncated.all() and not terminated.any()
+
+
+def test_visiting_all_of_z_max_before_the_budget_terminates():
+    # a 275 mm room of 3 x 3 zones: this forward-heavy walk visits all nine in 141 steps;
+    # that step is terminated, not truncated, and the fitness is 1
+    tiny = aemrs.Room.from_toml("schema = 1\nsize = 275.0\nzones = 3\n")
+    env = make(room=tiny, max_steps=400)
+    out = run(env, actions(400, seed=0), seed=0)
+    assert len(out) == 142 and out[-1][2] and not out[-1][3]
+    assert not any(o[2] or o[3] for o in out[:-1])
+    assert out[-1][4]["fitness"] == 1.0
+    assert sum(o[1] for o in out) == pytest.approx(1.0, abs=1e-12)

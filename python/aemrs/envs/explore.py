@@ -82,6 +82,17 @@ def _check_max_steps(max_steps: object) -> None:
         raise ArgumentError(f"max_steps must be an integer 1..{MAX_STEPS}, got {max_steps}")
 
 
+def _terminated(
+    terminated: npt.NDArray[np.bool_], truncated: npt.NDArray[np.bool_]
+) -> npt.NDArray[np.bool_]:
+    """Gymnasium's ``terminated`` from the core's flags.
+
+    The core's (all Z_max zones visited), unless the step budget ended the episode in that
+    step: that is a time limit, so ``truncated`` alone, as ``TimeLimit`` has it.
+    """
+    return terminated & ~truncated
+
+
 def _fresh_seed() -> int:
     """A random 64-bit seed from the operating system, for an environment never seeded."""
     return int(np.random.SeedSequence().generate_state(1, np.uint64)[0])
@@ -104,9 +115,11 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
     float64). Action: ``Discrete(4)``, the AEM actions (0 forward 55 mm, 1 left 30°, 2 right
     30°, 3 turn 180°). Reward: zones first visited in the step over Z_max (the first step
     also counts the start pose's zones), so an episode's return is its fitness. Truncated
-    after ``max_steps`` steps; terminated once all Z_max zones are visited. ``info``:
-    ``pose`` (x, y mm, heading rad), ``visited`` (Z_v), ``max_zones`` (Z_max), ``fitness``,
-    and the episode's simulator streams ``sim_seed`` and ``index``.
+    after ``max_steps`` steps, with ``terminated`` false (a time limit, as ``TimeLimit``
+    has it); terminated once all Z_max zones are visited before that. ``info``: ``pose``
+    (x, y mm, heading rad), ``visited`` (Z_v), ``max_zones`` (Z_max), ``fitness``, and the
+    episode's simulator streams ``sim_seed`` and ``index`` as ``numpy.uint64`` (exact, and
+    batched by Gymnasium's vector envs into uint64 arrays).
 
     Args:
         room: a bundled room (a number 1 to ``BUNDLED_ROOMS`` of the default set, or
@@ -187,7 +200,7 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
         return (
             r.observations[0],
             float(r.rewards[0]),
-            bool(r.terminated[0]),
+            bool(_terminated(r.terminated, r.truncated)[0]),
             bool(r.truncated[0]),
             info,
         )
@@ -198,8 +211,8 @@ class ExploreEnv(gym.Env[npt.NDArray[np.float32], np.int64]):
             "visited": visited,
             "max_zones": self.max_zones,
             "fitness": visited / max(self.max_zones, 1),
-            "sim_seed": self._key[0],
-            "index": self._key[1],
+            "sim_seed": np.uint64(self._key[0]),
+            "index": np.uint64(self._key[1]),
         }
 
     def zone_map(self) -> npt.NDArray[np.int8]:
@@ -222,8 +235,9 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
     ``seed + i`` (Gymnasium's convention; a list gives each its own); autoreset is next-step
     (``metadata["autoreset_mode"]``): the step after an episode ends resets that robot,
     ignores its action and returns its first observation with reward 0 and both flags
-    false. ``info`` holds ``pose`` (N, 3), ``visited`` (N,) and ``max_zones`` (N,), each
-    with Gymnasium's ``_key`` mask. ``reset(options={"reset_mask": mask})`` resets only the
+    false. ``info`` holds what a single environment's does, batched: ``pose`` (N, 3),
+    ``visited``, ``max_zones``, ``fitness``, ``sim_seed`` and ``index`` (N,), each with
+    Gymnasium's ``_key`` mask. ``reset(options={"reset_mask": mask})`` resets only the
     masked robots. ``threads``: ``None`` steps on all cores, else on that many threads.
     """
 
@@ -266,6 +280,7 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)
         self._all = np.ones(num_envs, dtype=np.bool_)
+        self._keys = np.zeros((num_envs, 2), dtype=np.uint64)
 
     def _key(self, i: int, seed: int | None) -> tuple[int, int, int]:
         rng = self._rngs[i]
@@ -297,6 +312,7 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
                 raise ArgumentError(f"options['reset_mask'] must be a ({n},) bool array")
         resets = [self._key(i, seeds[i]) for i in np.flatnonzero(mask).tolist()]
         r = self._batch.reset(resets)
+        self._note(resets)
         self._autoreset[mask] = False
         return r.observations, self._info(r.poses, r.visited)
 
@@ -314,21 +330,30 @@ class ExploreVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.int64],
         if self._autoreset.any():
             resets = [self._key(i, None) for i in np.flatnonzero(self._autoreset).tolist()]
         r = self._batch.step(actions, resets)
+        self._note(resets or [])
         self._autoreset = r.terminated | r.truncated
-        return r.observations, r.rewards, r.terminated, r.truncated, self._info(r.poses, r.visited)
+        terminated = _terminated(r.terminated, r.truncated)
+        return r.observations, r.rewards, terminated, r.truncated, self._info(r.poses, r.visited)
+
+    def _note(self, resets: list[tuple[int, int, int]]) -> None:
+        """Records the simulator streams of the episodes just (re)started."""
+        for i, seed, index in resets:
+            self._keys[i] = (seed, index)
 
     def _info(
         self, poses: npt.NDArray[np.float64], visited: npt.NDArray[np.int64]
     ) -> dict[str, Any]:
-        every = self._all.copy()
-        return {
+        info: dict[str, Any] = {
             "pose": poses,
-            "_pose": every,
             "visited": visited,
-            "_visited": every,
             "max_zones": self._max_zones.copy(),
-            "_max_zones": every,
+            "fitness": visited / np.maximum(self._max_zones, 1),
+            "sim_seed": self._keys[:, 0].copy(),
+            "index": self._keys[:, 1].copy(),
         }
+        for key in list(info):
+            info[f"_{key}"] = self._all.copy()
+        return info
 
     def zone_map(self, env: int) -> npt.NDArray[np.int8]:
         """(zones, zones) map of robot ``env``'s current episode."""
