@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use aem_core::geometry::CONTACT_TOLERANCE;
-use aem_core::{Room, RoomSpec};
+use aem_core::{Clearance, Room, RoomSpec};
 use parry2d_f64::math::Vector;
 
 #[test]
@@ -39,4 +39,33 @@ fn a_disc_overlapping_a_wall_may_leave_it_but_not_go_deeper() {
     assert_eq!(g.sweep(deep, Vector::new(0.0, -1.0), 55.0), 0.0, "deeper");
     let up_right = Vector::new(1.0, 1.0).normalize();
     assert_eq!(g.sweep(deep, up_right, 55.0), 55.0, "away and along");
+}
+
+/// A pose at contact with an outer wall, up to the tolerance into it, is one the robot can
+/// take (`Clearance::Contact`, what `sense` checks), though not a start; beyond the
+/// tolerance it leaves the room. On each of the four outer walls.
+#[test]
+fn a_pose_within_the_tolerance_of_an_outer_wall_is_at_contact() {
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let (r, size) = (room.model().robot.radius, room.spec().size);
+    let mid = size / 2.0;
+    let half = CONTACT_TOLERANCE / 2.0;
+    let (low, high) = (r, size - r);
+    for (d, contact) in [(0.0, true), (half, true), (2.0 * CONTACT_TOLERANCE, false)] {
+        for pose in [
+            [low - d, mid, 0.0],
+            [mid, low - d, 0.0],
+            [high + d, mid, 0.0],
+            [mid, high + d, 0.0],
+        ] {
+            let got = room.check_pose("pose", pose, Clearance::Contact);
+            assert_eq!(got.is_ok(), contact, "{pose:?}: {got:?}");
+            if !contact {
+                let e = got.unwrap_err().to_string();
+                assert!(e.contains("leaves the room"), "{e}");
+            }
+            let start = room.check_pose("start", pose, Clearance::Start);
+            assert!(start.is_err(), "{pose:?} is no start: {start:?}");
+        }
+    }
 }

@@ -85,11 +85,12 @@ fn bad_genomes_and_options_are_errors_not_panics() {
     assert!(evaluate(&room, &[0.0; GENOME_SIZE], &opts, Some(0)).is_err());
     let zero = RolloutOptions { steps: 0, ..opts };
     assert!(evaluate(&room, &[0.0; GENOME_SIZE], &zero, None).is_err());
-    let huge = RolloutOptions {
-        steps: usize::MAX,
-        ..opts
-    };
-    assert!(evaluate(&room, &[0.0; GENOME_SIZE], &huge, None).is_err());
+    // one step over the limit first: a mutant of the check that lets it through runs a
+    // million steps (seconds) and fails here, before `usize::MAX` could run for ever
+    for steps in [MAX_STEPS + 1, usize::MAX] {
+        let huge = RolloutOptions { steps, ..opts };
+        assert!(evaluate(&room, &[0.0; GENOME_SIZE], &huge, None).is_err());
+    }
 }
 
 #[test]
