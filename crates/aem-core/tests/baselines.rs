@@ -2,8 +2,12 @@
 //! each threshold of `baseline.rs` at and beside its edge.
 #![allow(clippy::unwrap_used)]
 
+use aem_core::baseline::BOUNCER_SEES;
 use aem_core::rng::{Stream, StreamRng};
-use aem_core::{Action, Baseline, Controller, Error};
+use aem_core::{
+    Action, Baseline, Controller, Error, NoiseModel, RolloutOptions, Room, RoomSpec, SensorModel,
+    rollout,
+};
 
 const F: Action = Action::Forward;
 const L: Action = Action::Left;
@@ -61,17 +65,24 @@ fn random_draws_each_action_from_its_stream() {
 fn the_bouncer_goes_straight_until_a_front_sensor_sees_then_turns_a_drawn_number_of_times() {
     let mut b = Baseline::by_name("bouncer").unwrap();
     let mut r = rng();
-    // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7): straight on,
-    // and no draws are made
-    for s in [zeros(), seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)])] {
+    // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7), or the front
+    // sensors at most `BOUNCER_SEES` (noise: the highest a clean zero reads, 51/1023, and the
+    // threshold itself): straight on, and no draws are made
+    let noise_top = 51.0 / 1023.0;
+    for s in [
+        zeros(),
+        seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)]),
+        seeing(&[(1, noise_top), (2, noise_top), (3, noise_top), (4, noise_top)]),
+        seeing(&[(1, BOUNCER_SEES), (2, BOUNCER_SEES), (3, BOUNCER_SEES), (4, BOUNCER_SEES)]),
+    ] {
         assert_eq!(b.act(&s, &mut r), F);
     }
     let mut copy = r.clone();
     let turns = 1 + copy.below(6);
     let turn = if copy.below(2) == 0 { L } else { R };
-    // sensor 3 sees something: `turns` turns in the drawn direction, whatever is seen
-    // meanwhile, then straight on
-    let mut got = vec![b.act(&seeing(&[(3, 0.01)]), &mut r)];
+    // sensor 3 reads the next level above the threshold: `turns` turns in the drawn
+    // direction, whatever is seen meanwhile, then straight on
+    let mut got = vec![b.act(&seeing(&[(3, 52.0 / 1023.0)]), &mut r)];
     for _ in 1..turns {
         got.push(b.act(&seeing(&[(1, 1.0)]), &mut r));
     }
@@ -199,4 +210,47 @@ fn the_wall_follower_counts_its_search_turns_and_starts_again_when_the_wall_retu
     // nothing seen from the start: straight on, no search
     let mut fresh = follower();
     assert_eq!(acts(&mut fresh, &vec![zeros(); 5]), [F; 5]);
+}
+
+#[test]
+fn the_bouncers_threshold_is_above_all_that_noise_makes_of_nothing() {
+    // a clean zero under each noise model, at the extreme draws: never above the threshold;
+    // a clean reading of 0.11: above under every model, whatever the draw
+    let sensors = SensorModel::default().prepare();
+    for model in NoiseModel::ALL {
+        let (_, hi, _) = sensors.bounds(&[0.0; 8], Some(model));
+        assert!(hi.iter().all(|&v| v <= BOUNCER_SEES), "{model:?}: {hi:?}");
+        let (lo, _, _) = sensors.bounds(&[0.11; 8], Some(model));
+        assert!(lo.iter().all(|&v| v > BOUNCER_SEES), "{model:?}: {lo:?}");
+    }
+    assert_eq!(SensorModel::default().noise, BOUNCER_SEES);
+}
+
+#[test]
+fn the_bouncer_crosses_an_empty_room_before_it_turns_under_every_noise_model() {
+    // from (55, 55) heading along the bottom wall of an empty 2750 mm room: forward until the
+    // right wall is near (47 steps of 55 mm leave 30 mm to it), then turns; the same with
+    // noise off and under each noise model, for several seeds (the old rule, "any reading
+    // above zero", turned at once: a side ray of sensor 4 sees the bottom wall faintly)
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let mut runs = vec![(false, NoiseModel::default())];
+    runs.extend(NoiseModel::ALL.map(|m| (true, m)));
+    for (noise, noise_model) in runs {
+        for seed in 0..4 {
+            let opts = RolloutOptions {
+                steps: 60,
+                seed,
+                noise,
+                noise_model,
+                ..RolloutOptions::default()
+            };
+            let mut b = Baseline::by_name("bouncer").unwrap();
+            let actions = rollout(&room, &mut b, &opts, None).unwrap().trace.actions;
+            let first_turn = actions.iter().position(|&a| a != F as u8);
+            assert!(
+                matches!(first_turn, Some(46..=48)),
+                "{noise} {noise_model:?} seed {seed}: {actions:?}"
+            );
+        }
+    }
 }

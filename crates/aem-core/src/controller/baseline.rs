@@ -9,6 +9,14 @@ use crate::sensor::SENSORS;
 /// Names of the baselines, as accepted by [`Baseline::by_name`].
 pub const BASELINES: [&str; 3] = ["random", "bouncer", "wall-follower"];
 
+/// Reading above which the bouncer takes a front sensor to see an obstacle: the half-width
+/// of the sensor noise (`SensorModel::default().noise`, ±0.05 of full scale). Noise alone
+/// never gets there: under `additive-all` a clean zero reads at most q(0.05) = 51/1023,
+/// under the other models it stays zero, and a noise draw moves a reading by less than
+/// 0.05; so under every noise model a reading above it means an obstacle within the 50 mm
+/// range, and a clean reading of 0.11 or more (a wall about 33 mm or nearer straight ahead)
+/// is above it whatever the draw. Noise-free it is a wall about 37 mm or nearer ahead.
+pub const BOUNCER_SEES: f64 = 0.05;
 /// Reading above which the wall follower treats the wall ahead as blocking.
 const FRONT_BLOCKED: f64 = 0.2;
 /// Right-diagonal reading (sensor 4) above which, when it exceeds the right side's (5),
@@ -22,8 +30,9 @@ const GIVE_UP: u32 = 12;
 pub enum Baseline {
     /// Each step one of the four actions, uniformly at random.
     Random,
-    /// Roomba-style: straight on until a front sensor (1–4) sees something, then a random
-    /// number (1–6) of 30° turns in a random direction, then straight on again.
+    /// Roomba-style: straight on until a front sensor (1–4) sees an obstacle (a reading
+    /// above [`BOUNCER_SEES`], above the noise), then a random number (1–6) of 30° turns in
+    /// a random direction, then straight on again.
     Bouncer {
         /// Turns still to make.
         pending: u32,
@@ -68,7 +77,7 @@ impl Controller for Baseline {
         match self {
             Baseline::Random => Action::ALL[rng.below(4) as usize],
             Baseline::Bouncer { pending, turn } => {
-                if *pending == 0 && s[1..=4].iter().any(|&v| v > 0.0) {
+                if *pending == 0 && s[1..=4].iter().any(|&v| v > BOUNCER_SEES) {
                     *pending = 1 + rng.below(6);
                     *turn = if rng.below(2) == 0 {
                         Action::Left
