@@ -1,6 +1,6 @@
 """A training callback for the tests: Ctrl-C at a chosen generation."""
 
-from aemrs.callbacks import TrainCallback
+from aemrs.evolve.callbacks import TrainCallback
 
 
 class StopAt(TrainCallback):

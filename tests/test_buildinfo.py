@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from aemrs import _core, buildinfo
+from aemrs import _core
+from aemrs.sim import buildinfo
 from clirun import TINY, TINY_GA, ok, options
 
 ROOT = Path(__file__).resolve().parent.parent

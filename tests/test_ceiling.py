@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import aemrs
-from aemrs import ceiling as ceil
-from aemrs.config import ConfigError, load_room
+from aemrs.experiments import ceiling as ceil
+from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import load_room
 from clirun import fails, invoke
 
 pytest.importorskip("cma")
@@ -151,7 +152,7 @@ def test_boustrophedon_cell_is_rollout_actions(matrix):
 
 def test_best_baseline_is_the_best_of_the_baselines(matrix):
     _, result = matrix
-    from aemrs.evaluation import test_baseline
+    from aemrs.scoring.trials import test_baseline
 
     for spec, label in zip(result.specs, result.labels, strict=True):
         means = {
@@ -230,11 +231,11 @@ def test_cli_bad_options_one_line_exit_2(tmp_path, args, message):
 
 def test_cli_episode_options_reach_the_runs(tmp_path):
     """--fitness, --noise/--no-noise, --test-trials, --trials, --threads: each run's settings."""
-    base = ("ceiling", "--rooms", "1", "--episodes", 24, "--seeds", 1, "--steps", 40, "--quiet")
+    base = ("ceiling", "--rooms", "1", "--seeds", 1, "--steps", 40, "--quiet")
     for given, want in (
-        (("--fitness", "footprint", "--no-noise", "--test-trials", 2, "--threads", 1),
-         {"fitness": "footprint", "noise": False, "test_trials": 2}),
-        (("--noise", "--threads", 2), {"noise": True}),
+        (("--fitness", "footprint", "--no-noise", "--test-trials", 2, "--threads", 1,
+          "--episodes", 24), {"fitness": "footprint", "noise": False, "test_trials": 2}),
+        (("--noise", "--threads", 2, "--episodes", 24), {"noise": True}),
         (("--trials", 2, "--episodes", 48), {"trials": 2}),
     ):  # fmt: skip
         out = tmp_path / str(len(given))
@@ -244,5 +245,5 @@ def test_cli_episode_options_reach_the_runs(tmp_path):
         config = json.loads(settings.read_text())["config"]
         assert {k: config[k] for k in want} == want
     # threads change nothing: the same matrix with 1 and 2 threads
-    one = invoke(*base, "--threads", 1, "--out", tmp_path / "t1").stdout
-    assert one == invoke(*base, "--threads", 2, "--out", tmp_path / "t2").stdout
+    one = invoke(*base, "--episodes", 24, "--threads", 1, "--out", tmp_path / "t1").stdout
+    assert one == invoke(*base, "--episodes", 24, "--threads", 2, "--out", tmp_path / "t2").stdout

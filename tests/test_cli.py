@@ -7,8 +7,11 @@ import pytest
 
 import aemrs
 from aemrs import runs
-from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, build_config, bundled_spec
-from aemrs.evaluation import format_table, test_genome
+from aemrs.evolve.options import build_config
+from aemrs.scoring.table import format_table
+from aemrs.scoring.trials import test_genome
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.sim.rooms import bundled_spec
 from clirun import SMALL_GA, fails, invoke, ok, options
 from test_cli_coverage import commands, flags
 
@@ -147,7 +150,7 @@ def test_train_errors(tmp_path):
     fails("train", "--case", "3", *o, message="--case")
     fails("train", "--case", "1", "--room", "2", *o, message="--schedule instead")
     fails("train", *o, "--population", "1", message="population")
-    fails("train", *o, "--mutation-rate", "2", message="mutation_rate")
+    fails("train", *o, "--mutation-rate", "2", message="--mutation-rate: expected")
     fails("train", *o, "--seed", "-1", message="--seed")
     fails("train", *o, "--threads", "0", message="--threads")
     fails("train", "--resume", tmp_path / "none", message="--resume")

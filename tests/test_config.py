@@ -5,22 +5,11 @@ import json
 
 import pytest
 
-from aemrs.config import (
-    DEFAULT_ROOM_SET,
-    PAPER_TABLE,
-    ROOM_SETS,
-    ConfigError,
-    GAConfig,
-    Stage,
-    TrainConfig,
-    build_config,
-    bundled_spec,
-    paper_pct,
-    parse_rooms,
-    parse_schedule,
-    preset,
-    room_label,
-)
+from aemrs.evolve.config import GAConfig, Stage, TrainConfig, parse_schedule, preset
+from aemrs.evolve.options import build_config
+from aemrs.scoring.paper import PAPER_TABLE, paper_pct
+from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import DEFAULT_ROOM_SET, ROOM_SETS, bundled_spec, parse_rooms, room_label
 
 
 def b(n: int) -> str:
@@ -119,7 +108,7 @@ def test_room_sets_are_named_set_colon_number_wherever_a_room_is_taken():
     c2 = build_config(case=2, room_set=other)
     assert c2.schedule[0].room == f"{other}:1" and c2.case == 2
     assert build_config(room="4", room_set=other).schedule[0].room == f"{other}:4"
-    with pytest.raises(ConfigError, match="room set: expected one of"):
+    with pytest.raises(ConfigError, match="--set: expected one of"):
         build_config(room_set="nope")
     with pytest.raises(ConfigError, match="bundled rooms are"):
         parse_rooms(f"{other}:7")
@@ -129,15 +118,7 @@ def test_room_sets_are_named_set_colon_number_wherever_a_room_is_taken():
     assert paper_pct(1, f"{other}:2") == paper_pct(1, b(2)) == 82.5
 
 
-def test_a_saved_config_with_plain_room_numbers_means_the_structured_set():
-    # configs written before room sets stored "3" for what is now structured:3
-    legacy = preset("case2").to_dict()
-    legacy["schedule"] = [{"room": "1", "generations": 180}]
-    legacy["test_rooms"] = ["1", "6"]
-    back = TrainConfig.from_dict(legacy)
-    assert back.schedule[0].room == "structured:1"
-    assert back.test_rooms == ("structured:1", "structured:6")
-    # a new config round-trips as written
+def test_a_saved_config_round_trips():
     cfg = preset("case1", room_set="paper")
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
 
@@ -151,11 +132,11 @@ def test_a_saved_config_with_plain_room_numbers_means_the_structured_set():
         ({"case": 3}, "--case"),
         ({"generations": 0}, "--generations"),
         ({"room": "9"}, "--room"),
-        ({"trials": 0}, "trials"),
-        ({"select": "first"}, "select"),
+        ({"trials": 0}, "--trials: expected"),
+        ({"select": "first"}, "--select: expected"),
         ({"seed": -1}, "seed"),
-        ({"steps": 0}, "steps"),
-        ({"test_trials": 0}, "test_trials"),
+        ({"steps": 0}, "--steps: expected"),
+        ({"test_trials": 0}, "--test-trials: expected"),
         ({"ga": {"population": 50}}, "population"),
     ],
 )

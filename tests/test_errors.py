@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 
 import aemrs
-import aemrs.gym
-from aemrs import seeding, sweep
-from aemrs.evaluation import test_baseline
+import aemrs.envs.explore
+from aemrs.experiments import sweep
+from aemrs.scoring.trials import test_baseline
+from aemrs.sim import seeding
 from clirun import fails, invoke
 
 ROOM = aemrs.Room.bundled(1)
@@ -142,22 +143,46 @@ CALLS: list[tuple[str, Callable[[Path], Any], str]] = [
     # seeding, the gym environments, a sweep spec
     ("check_seed", lambda t: seeding.check_seed(-1), "seed"),
     ("derive", lambda t: seeding.derive(0, -3), "stream key"),
-    ("ExploreEnv room", lambda t: aemrs.gym.ExploreEnv(room=7), "bundled"),
-    ("ExploreEnv fitness", lambda t: aemrs.gym.ExploreEnv(fitness="x"), "fitness"),
-    ("ExploreEnv max_steps", lambda t: aemrs.gym.ExploreEnv(max_steps=0), "max_steps"),
-    ("ExploreEnv noise_model", lambda t: aemrs.gym.ExploreEnv(noise_model="x"), "noise_model"),
-    ("ExploreEnv render_mode", lambda t: aemrs.gym.ExploreEnv(render_mode="human"), "render_mode"),
-    ("ExploreEnv.reset seed", lambda t: aemrs.gym.ExploreEnv().reset(seed=-1), "seed"),
+    ("ExploreEnv room", lambda t: aemrs.envs.explore.ExploreEnv(room=7), "bundled"),
+    ("ExploreEnv fitness", lambda t: aemrs.envs.explore.ExploreEnv(fitness="x"), "fitness"),
+    ("ExploreEnv max_steps", lambda t: aemrs.envs.explore.ExploreEnv(max_steps=0), "max_steps"),
+    (
+        "ExploreEnv noise_model",
+        lambda t: aemrs.envs.explore.ExploreEnv(noise_model="x"),
+        "noise_model",
+    ),
+    (
+        "ExploreEnv render_mode",
+        lambda t: aemrs.envs.explore.ExploreEnv(render_mode="human"),
+        "render_mode",
+    ),
+    ("ExploreEnv.reset seed", lambda t: aemrs.envs.explore.ExploreEnv().reset(seed=-1), "seed"),
     (
         "ExploreEnv.reset sim_seed",
-        lambda t: aemrs.gym.ExploreEnv().reset(options={"sim_seed": -1}),
+        lambda t: aemrs.envs.explore.ExploreEnv().reset(options={"sim_seed": -1}),
         "sim_seed",
     ),
-    ("ExploreEnv.step action", lambda t: _reset(aemrs.gym.ExploreEnv()).step(7), "action"),
-    ("ExploreVectorEnv num_envs", lambda t: aemrs.gym.ExploreVectorEnv(num_envs=0), "num_envs"),
-    ("ExploreVectorEnv max_steps", lambda t: aemrs.gym.ExploreVectorEnv(max_steps=0), "max_steps"),
-    ("ExploreVectorEnv threads", lambda t: aemrs.gym.ExploreVectorEnv(threads=0), "threads"),
-    ("ExploreVectorEnv.reset seed", lambda t: aemrs.gym.ExploreVectorEnv().reset(seed=-1), "seed"),
+    ("ExploreEnv.step action", lambda t: _reset(aemrs.envs.explore.ExploreEnv()).step(7), "action"),
+    (
+        "ExploreVectorEnv num_envs",
+        lambda t: aemrs.envs.explore.ExploreVectorEnv(num_envs=0),
+        "num_envs",
+    ),
+    (
+        "ExploreVectorEnv max_steps",
+        lambda t: aemrs.envs.explore.ExploreVectorEnv(max_steps=0),
+        "max_steps",
+    ),
+    (
+        "ExploreVectorEnv threads",
+        lambda t: aemrs.envs.explore.ExploreVectorEnv(threads=0),
+        "threads",
+    ),
+    (
+        "ExploreVectorEnv.reset seed",
+        lambda t: aemrs.envs.explore.ExploreVectorEnv().reset(seed=-1),
+        "seed",
+    ),
     ("SweepSpec seeds", lambda t: sweep.SweepSpec(seeds=0), "seeds"),
     ("SweepSpec setting", lambda t: sweep.SweepSpec(settings=(("bogus", 1),)), "bogus"),
     ("SweepSpec grid", lambda t: sweep.SweepSpec(grid=(("population", ()),)), "population"),
@@ -165,7 +190,7 @@ CALLS: list[tuple[str, Callable[[Path], Any], str]] = [
     (
         "sweep value",
         lambda t: sweep.plan(sweep.SweepSpec(settings=(("mutation_rate", 2.0),))),
-        "mutation_rate",
+        "--mutation-rate: expected",
     ),
 ]
 
@@ -197,7 +222,7 @@ def test_check_seed_raises_an_aemrs_error_that_is_a_value_error():
 
 def test_explore_env_reset_with_a_negative_seed_raises_an_aemrs_error():
     with pytest.raises(aemrs.AemrsError, match="seed"):
-        aemrs.gym.ExploreEnv().reset(seed=-1)
+        aemrs.envs.explore.ExploreEnv().reset(seed=-1)
 
 
 def test_train_none_without_resume_is_a_clear_config_error(tmp_path):
@@ -248,7 +273,7 @@ def test_replay_and_figures_give_the_one_line_error_of_the_other_commands(tmp_pa
         (["rooms", "show", "9"], "room 9"),
         (["reproduce", "--seeds", "1", "--population", "1", "--out", "{t}/r"], "population"),
         (["sweep", "--grid", "bogus=1", "--out", "{t}/r"], "bogus"),
-        (["sweep", "--mutation-rate", "2", "--out", "{t}/r"], "mutation_rate"),
+        (["sweep", "--mutation-rate", "2", "--out", "{t}/r"], "--mutation-rate: expected"),
         (["results", "{t}"], "reproduce.json"),
         (["study", "--population", "1", "--out", "{t}/r", "--doc", "{t}/d.md"], "population"),
     ],

@@ -13,11 +13,12 @@ from click.testing import CliRunner
 from matplotlib.image import imread
 
 import aemrs
-from aemrs import figures
-from aemrs.commands_viz import figures as figures_cmd
-from aemrs.commands_viz import replay as replay_cmd
-from aemrs.config import GAConfig, Stage, TrainConfig
-from aemrs.train import room_id, train
+from aemrs.cli.viz import figures as figures_cmd
+from aemrs.cli.viz import replay as replay_cmd
+from aemrs.evolve.config import GAConfig, Stage, TrainConfig
+from aemrs.sim.rooms import room_id
+from aemrs.training.loop import train
+from aemrs.viz import figures
 from clirun import TINY_GA, ok, options
 
 
@@ -68,7 +69,7 @@ def test_run_figures(run_dir):
 
 
 def test_paths_are_the_tables_test_trials(run_dir, tmp_path):
-    from aemrs.train import read_run_config
+    from aemrs.runs.run_dir import read_run_config
 
     panels = figures.test_panels(read_run_config(run_dir))
     with (run_dir / "table.csv").open() as fh:
@@ -139,7 +140,7 @@ def test_replay_command(run_dir, tmp_path):
     with (run_dir / "table.csv").open() as fh:
         table = {row["room"]: row for row in csv.DictReader(fh)}
     seed = int(table["Room 3"]["test_seed"])
-    assert seed == aemrs.seeding.test_seed(doc["seed"], aemrs.Room.bundled(3))
+    assert seed == aemrs.sim.seeding.test_seed(doc["seed"], aemrs.Room.bundled(3))
     ep = aemrs.rollout(
         genome, aemrs.Room.bundled(3), seed=seed, index=0, steps=400,
         fitness=doc["config"]["fitness"], noise_model=doc["config"]["noise_model"],

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from aemrs import ga
-from aemrs.config import ConfigError, GAConfig
+from aemrs.evolve import ga
+from aemrs.evolve.config import GAConfig
+from aemrs.sim.errors import ConfigError
 
 PAPER = GAConfig()
 

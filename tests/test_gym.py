@@ -1,4 +1,4 @@
-"""aemrs.gym: Gymnasium's checker, seeding, exactness against rollouts, the vector env
+"""aemrs.envs.explore: Gymnasium's checker, seeding, exactness against rollouts, the vector env
 (identical to single envs, next-step autoreset), bad actions, rendering, the docs."""
 
 from __future__ import annotations
@@ -14,16 +14,16 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 import aemrs
-import aemrs.gym
-from aemrs import seeding
+import aemrs.envs.explore
 from aemrs._core import Batch
-from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.sim import seeding
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 
 RUN_DEFAULTS = {"fitness": DEFAULT_FITNESS, "noise_model": DEFAULT_NOISE_MODEL}
 """The env's defaults (a run's), which the core's functions do not share."""
 
 ROOT = Path(__file__).resolve().parents[1]
-ENV = aemrs.gym.ENV_ID
+ENV = aemrs.envs.explore.ENV_ID
 
 
 def make(**kwargs):
@@ -56,7 +56,7 @@ def test_room_takes_a_number_a_path_or_a_room():
         env = make(room=room)
         _, info = env.reset(seed=0)
         assert env.unwrapped.room.to_toml() == three.to_toml()
-        assert info["max_zones"] == three.max_zones_for(aemrs.config.DEFAULT_FITNESS)
+        assert info["max_zones"] == three.max_zones_for(aemrs.sim.model.DEFAULT_FITNESS)
     assert make(room="paper:3").unwrapped.room.to_toml() == aemrs.Room.bundled(3, "paper").to_toml()
     assert make(room=three).unwrapped.room is three
     with pytest.raises(aemrs.RoomError):
@@ -152,7 +152,9 @@ def test_a_genome_through_the_env_is_its_rollout():
 def test_the_vector_env_is_n_single_envs_with_next_step_autoreset():
     n, steps, horizon = 5, 25, 70  # two resets per robot, at steps 26 and 52
     envs = make_vec(n, room=6, max_steps=steps)
-    assert isinstance(envs, VectorEnv) and isinstance(envs.unwrapped, aemrs.gym.ExploreVectorEnv)
+    assert isinstance(envs, VectorEnv) and isinstance(
+        envs.unwrapped, aemrs.envs.explore.ExploreVectorEnv
+    )
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     assert envs.single_observation_space == gymnasium.spaces.Box(0, 1, (8,), np.float32)
     assert envs.action_space == gymnasium.spaces.MultiDiscrete([4] * n)
@@ -292,11 +294,16 @@ def test_render_draws_room_zones_path_and_robot():
     frame = env.render()
     assert frame.shape == (400, 400, 3) and frame.dtype == np.uint8
     colours = {tuple(c) for c in frame.reshape(-1, 3)}
-    for colour in (aemrs.gym._VISITED, aemrs.gym._WALL, aemrs.gym._PATH, aemrs.gym._ROBOT):
+    for colour in (
+        aemrs.envs.explore._VISITED,
+        aemrs.envs.explore._WALL,
+        aemrs.envs.explore._PATH,
+        aemrs.envs.explore._ROBOT,
+    ):
         assert colour in colours
     # the visited area in the frame matches the zone map's share of visited zones
     visited = (env.unwrapped.zone_map() == 1).mean()
-    blue = (frame == aemrs.gym._VISITED).all(axis=2).mean()
+    blue = (frame == aemrs.envs.explore._VISITED).all(axis=2).mean()
     assert 0.5 * visited < blue <= visited
     assert make(room=6).unwrapped.render() is None
 
@@ -334,7 +341,7 @@ def test_reset_calls_gymnasiums_reset_with_the_seed(monkeypatch):
         return real(self, seed=seed, options=options)
 
     monkeypatch.setattr(gymnasium.Env, "reset", spy)
-    env = aemrs.gym.ExploreEnv(room=3, max_steps=20)
+    env = aemrs.envs.explore.ExploreEnv(room=3, max_steps=20)
     _, info = env.reset(seed=5)
     env.reset()
     assert seen == [5, None]

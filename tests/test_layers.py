@@ -2,7 +2,7 @@
 
 `make lint` runs the import-linter contract (pyproject.toml: each layer imports only the
 layers below it, no two siblings import each other). These tests hold what it cannot see:
-imports inside functions, imports of the package's face, the old module paths.
+imports inside functions, imports of the package's face, the size of modules and functions.
 """
 
 import ast
@@ -13,13 +13,12 @@ from pathlib import Path
 import pytest
 
 import aemrs
-from aemrs import _moved
 
 PACKAGE = Path(aemrs.__file__).resolve().parent
 ROOT = PACKAGE.parents[1]
 SOURCES = sorted(PACKAGE.rglob("*.py"))
-FACE = {"__init__.py", "_moved.py"}
-"""The package's face and the old paths' aliases: outside the layers."""
+FACE = {"__init__.py"}
+"""The package's face: outside the layers."""
 
 OPTIONAL = {"cma", "gymnasium", "matplotlib", "ray", "rerun", "threadpoolctl"}
 """Optional dependencies (or, rerun, a heavy one): imported where they are used."""
@@ -74,8 +73,7 @@ def test_no_import_inside_a_function_but_optional_ones_and_documented_savings():
     assert bad == []
 
 
-def test_no_layer_imports_the_face_or_an_old_path():
-    old = set(_moved.MOVED) | set(_moved.SPLIT)
+def test_no_layer_imports_the_face():
     bad = []
     for path in SOURCES:
         if _rel(path) in FACE:
@@ -86,7 +84,7 @@ def test_no_layer_imports_the_face_or_an_old_path():
                 names[0] == "aemrs"
                 and not all(n == "aemrs._core" or _is_module(n) for n in names[1:])
             )
-            if face or any(n in old or n.rsplit(".", 1)[0] in old for n in names):
+            if face:
                 bad.append(f"{_rel(path)}:{lineno}: {', '.join(names)}")
     assert bad == []
 
@@ -112,33 +110,18 @@ def test_the_ready_layers_hold_no_upward_import():
     assert bad == []
 
 
-@pytest.mark.parametrize(("old", "new"), sorted(_moved.MOVED.items()))
-def test_an_old_module_path_is_the_new_module(old, new):
-    assert importlib.import_module(old) is importlib.import_module(new)
-    assert importlib.import_module(new).__spec__.name == new  # its own spec, not the alias's
+OLD_PATHS = ("aemrs.config", "aemrs.gym", "aemrs.sweep", "aemrs.evaluation", "aemrs.cmaes")
+"""Some module paths of aemrs before its layers: gone, nothing keeps them importable."""
 
 
-@pytest.mark.parametrize("old", sorted(_moved.SPLIT))
-def test_an_old_split_path_hands_on_every_name_of_its_parts(old):
-    module = importlib.import_module(old)
-    for part in map(importlib.import_module, _moved.SPLIT[old]):
-        for name in part.__all__:
-            assert getattr(module, name) is getattr(part, name), (old, name)
-    for name, where in _moved.RENAMED.get(old, {}).items():
-        mod, _, attr = where.partition(":")
-        assert getattr(module, name) is getattr(importlib.import_module(mod), attr)
-    with pytest.raises(AttributeError, match=r"ARCHITECTURE\.md"):
-        module.no_such_name  # noqa: B018
+@pytest.mark.parametrize("old", OLD_PATHS)
+def test_an_old_module_path_is_gone(old):
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module(old)
 
 
-def test_aemrs_train_stays_the_function_after_the_old_module_path_is_imported():
-    from aemrs.train import TrainInterrupted  # the old module path
-
-    assert (
-        callable(aemrs.train)
-        and aemrs.train is importlib.import_module("aemrs.training.loop").train
-    )
-    assert TrainInterrupted is aemrs.TrainInterrupted
+def test_aemrs_train_is_the_function():
+    assert aemrs.train is importlib.import_module("aemrs.training.loop").train
 
 
 LONG_OK: set[str] = set()
@@ -164,9 +147,8 @@ def test_no_function_over_80_lines():
     assert long == []
 
 
-def test_architecture_md_names_every_module_and_old_path():
+def test_architecture_md_names_every_module():
     text = (ROOT / "ARCHITECTURE.md").read_text()
     named = set(re.findall(r"`([\w/]+\.py)`", text))
     missing = [r for r in map(_rel, SOURCES) if r not in named and Path(r).name not in named]
     assert missing == []
-    assert [o for o in (*_moved.MOVED, *_moved.SPLIT) if f"`{o}`" not in text] == []

@@ -5,8 +5,9 @@ import pytest
 
 import aemrs
 from aemrs import _core
-from aemrs.cmaes import CmaConfig
-from aemrs.config import ConfigError, GAConfig, Stage, TrainConfig
+from aemrs.evolve.config import GAConfig, Stage, TrainConfig
+from aemrs.sim.errors import ConfigError
+from aemrs.training.cmaes import CmaConfig
 
 SCHEDULE = (Stage(room="1", generations=1),)
 

@@ -6,8 +6,12 @@ from pathlib import Path
 import pytest
 
 import aemrs
-from aemrs import _core, config, evaluation, ga, reproduce
+from aemrs import _core
+from aemrs.evolve import config, ga
+from aemrs.experiments import reproduce
+from aemrs.scoring import paper
 from aemrs.scoring import table as table_module
+from aemrs.sim import rooms
 from clirun import TINY_GA, ok, options
 
 PACKAGE = Path(aemrs.__file__).resolve().parent
@@ -38,9 +42,9 @@ def test_the_sources_are_found():
     ("fact", "pattern"),
     [
         ("the genome size (use _core.GENOME_SIZE)", r"(?<![\w.])57(?![\w.])"),
-        ("the bundled room numbers (use config.BUNDLED_ROOMS)", r"1\.\.6|1 to 6|\b1-6\b"),
+        ("the bundled room numbers (use rooms.BUNDLED_ROOMS)", r"1\.\.6|1 to 6|\b1-6\b"),
         ("the bundled room range", r"range\(1,\s*7\)"),
-        ("the default test rooms (use config.default_test_rooms)",
+        ("the default test rooms (use rooms.default_test_rooms)",
          r"range\(1,\s*BUNDLED_ROOMS\s*\+\s*1\)"),
     ],
 )  # fmt: skip
@@ -57,17 +61,17 @@ def test_no_module_hard_codes(fact, pattern):
 
 
 def test_the_single_definitions():
-    assert config.BUNDLED_ROOMS == _core.BUNDLED_ROOMS
+    assert rooms.BUNDLED_ROOMS == _core.BUNDLED_ROOMS
     assert ga.GENOME_SIZE == aemrs.GENOME_SIZE == _core.GENOME_SIZE
-    assert config.default_test_rooms() == tuple(
+    assert rooms.default_test_rooms() == tuple(
         f"{_core.DEFAULT_ROOM_SET}:{n}" for n in range(1, _core.BUNDLED_ROOMS + 1)
     )
     assert config.TrainConfig(schedule=config.preset("case1").schedule).test_rooms == (
-        config.default_test_rooms()
+        rooms.default_test_rooms()
     )
-    from aemrs.cmaes import CmaConfig
+    from aemrs.training.cmaes import CmaConfig
 
-    assert CmaConfig().rooms == CmaConfig().test_rooms == config.default_test_rooms()
+    assert CmaConfig().rooms == CmaConfig().test_rooms == rooms.default_test_rooms()
 
 
 def test_test_streams_are_derived_in_seeding_only():
@@ -81,18 +85,18 @@ def test_one_table_1_renderer():
     assert {h.split(":")[0] for h in builders} <= {"scoring/table.py", "experiments/study.py"}, (
         builders
     )
-    # the paper's values come from config.paper_pct / paper_average in both
-    assert config.paper_pct(2, "6") == config.PAPER_TABLE[2][6]
-    assert config.paper_pct(None, "6") is None and config.paper_pct(1, "my.toml") is None
-    assert config.paper_average(1, config.default_test_rooms()) == pytest.approx(76.483333)
-    assert config.paper_average(1, ("1", "x.toml")) is None
+    # the paper's values come from paper.paper_pct / paper_average in both
+    assert paper.paper_pct(2, "6") == paper.PAPER_TABLE[2][6]
+    assert paper.paper_pct(None, "6") is None and paper.paper_pct(1, "my.toml") is None
+    assert paper.paper_average(1, rooms.default_test_rooms()) == pytest.approx(76.483333)
+    assert paper.paper_average(1, ("1", "x.toml")) is None
 
 
 def test_the_two_tables_show_the_same_things_alike(tmp_path, monkeypatch):
     """Room labels, the paper's columns and the average row read the same in both tables."""
-    # a run's table and reproduce's table are both rendered by evaluation.render_table1:
+    # a run's table and reproduce's table are both rendered by table.render_table1:
     # a spy in its place (in every module that uses it) sees every table that is written
-    real, rendered = evaluation.render_table1, []
+    real, rendered = table_module.render_table1, []
 
     def spy(*args, **kwargs):
         rendered.append(real(*args, **kwargs))

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import aemrs
-from aemrs.config import BUNDLED_ROOMS
+from aemrs.sim.rooms import BUNDLED_ROOMS
 
 ROOT = Path(__file__).resolve().parent.parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
@@ -70,7 +70,7 @@ def _imports(path):
     return top, nested
 
 
-# modules that exist for an extra and import it at module level: `import aemrs.gym` needs
+# modules that exist for an extra and import it at module level: `import aemrs.envs.explore` needs
 # `aemrs[gym]` and says so; `import aemrs` never imports them
 EXTRA_MODULES = {"python/aemrs/envs/explore.py": {"gymnasium"}}
 
@@ -145,9 +145,9 @@ def test_an_extra_module_names_its_extra_and_aemrs_never_imports_it():
     code = (
         "import sys; sys.modules['gymnasium'] = None\n"
         "import aemrs\n"
-        "assert 'aemrs.gym' not in sys.modules\n"
+        "assert 'aemrs.envs.explore' not in sys.modules\n"
         "try:\n"
-        "    import aemrs.gym\n"
+        "    import aemrs.envs.explore\n"
         "except ImportError as e:\n"
         "    print(e)\n"
     )

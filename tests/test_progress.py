@@ -4,9 +4,9 @@ import io
 
 import pytest
 
-from aemrs.config import build_config
-from aemrs.progress import ProgressBar
-from aemrs.train import TrainInterrupted, train
+from aemrs.evolve.options import build_config
+from aemrs.training.loop import TrainInterrupted, train
+from aemrs.viz.progress import ProgressBar
 from clirun import SMALL_GA, ok, options
 
 SMALL = options(**SMALL_GA, steps=80, test_rooms="1", test_trials=2)

@@ -28,8 +28,8 @@ def test_the_readme_says_which_run_files_are_atomic_and_which_are_appended(tmp_p
     """Every run file the README calls atomic goes through atomic_write_bytes; the appended
     ones are exactly those it names after "except"."""
     from aemrs import runs
-    from aemrs.config import build_config
-    from aemrs.train import train
+    from aemrs.evolve.options import build_config
+    from aemrs.training.loop import train
 
     atomic, appended = set(), set()
     write, append = runs.atomic_write_bytes, runs.append_history

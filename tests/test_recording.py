@@ -17,11 +17,12 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 import aemrs
-from aemrs.callbacks import GenerationRecord
-from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, GAConfig, Stage, TrainConfig
-from aemrs.recording import RerunRecorder, record_replay
+from aemrs.evolve.callbacks import GenerationRecord
+from aemrs.evolve.config import GAConfig, Stage, TrainConfig
 from aemrs.runs import read_history
-from aemrs.train import train
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.training.loop import train
+from aemrs.viz.recording import RerunRecorder, record_replay
 from clirun import TINY_GA, ok, options
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -299,7 +300,7 @@ def test_layout_keeps_rooms_large_and_folds_side_panels(trained):
 
 @pytest.mark.parametrize(("n", "columns"), [(1, 1), (2, 2), (3, 2), (4, 2), (6, 3)])
 def test_room_grid_columns(n, columns):
-    from aemrs.recording import _grid
+    from aemrs.viz.recording import _grid
 
     views = [rrb.Spatial2DView(origin=f"v{i}") for i in range(n)]
     assert _grid(rrb, views, "rooms").grid_columns == columns
@@ -370,9 +371,9 @@ def test_size_per_generation_is_small(tmp_path, strict):
 KILLED = textwrap.dedent(
     """
     import sys
-    from aemrs.config import GAConfig, Stage, TrainConfig
-    from aemrs.recording import RerunRecorder
-    from aemrs.train import train
+    from aemrs.evolve.config import GAConfig, Stage, TrainConfig
+    from aemrs.viz.recording import RerunRecorder
+    from aemrs.training.loop import train
 
     class Tell:
         def on_start(self, config, *, resumed_from): pass

@@ -9,10 +9,11 @@ import pytest
 from scipy import stats
 
 import aemrs
-from aemrs import reproduce as rp
-from aemrs import runs, seeding
-from aemrs.config import DEFAULT_NOISE_MODEL
-from aemrs.train import room_id
+from aemrs import runs
+from aemrs.experiments import reproduce as rp
+from aemrs.sim import seeding
+from aemrs.sim.model import DEFAULT_NOISE_MODEL
+from aemrs.sim.rooms import room_id
 from clirun import TINY as TINY_RUN
 from clirun import TINY_GA, fails, ok
 
@@ -108,7 +109,7 @@ def test_reproduce_small(tmp_path):
         _, one, two = r.tests[key]
         assert 0 <= one <= 1 and 0 <= two <= 1
     # the distance to the paper: mean over the rooms of |mean across seeds - paper|
-    paper = aemrs.config.PAPER_TABLE
+    paper = aemrs.scoring.paper.PAPER_TABLE
     want = np.mean(
         [abs(np.mean(r.scores["case2"][r.rooms[n - 1]]) - paper[2][n]) for n in range(1, 7)]
     )

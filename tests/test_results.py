@@ -9,8 +9,8 @@ import pytest
 
 import aemrs
 from aemrs import _core
-from aemrs import reproduce as rp
-from aemrs.train import room_id
+from aemrs.experiments import reproduce as rp
+from aemrs.sim.rooms import room_id
 from clirun import TINY_GA, fails, invoke, options
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,7 +116,7 @@ def test_results_errors(made, tmp_path):
 
 
 def test_reproduce_command_round_trips():
-    config = aemrs.config.build_config(case=1, seed=0, fitness="footprint")
+    config = aemrs.evolve.options.build_config(case=1, seed=0, fitness="footprint")
     fake = rp.ReproduceResult(
         seeds=tuple(range(10)),
         fitness=aemrs.FITNESS_RULES,

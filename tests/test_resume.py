@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from aemrs import runs
-from aemrs.config import build_config
-from aemrs.train import TrainInterrupted, train
+from aemrs.evolve.options import build_config
+from aemrs.training.loop import TrainInterrupted, train
 from clirun import SMALL_GA
 from stops import StopAt
 
@@ -29,8 +29,8 @@ ARGS = {
 CHILD = textwrap.dedent(
     """
     import sys, time
-    from aemrs.config import build_config
-    from aemrs.train import train
+    from aemrs.evolve.options import build_config
+    from aemrs.training.loop import train
 
     class Slow:
         def on_start(self, config, *, resumed_from): pass

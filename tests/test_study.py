@@ -10,7 +10,8 @@ import pytest
 from scipy import stats
 
 import aemrs
-from aemrs import cmaes, runs
+from aemrs import runs
+from aemrs.training import cmaes
 from clirun import TINY as TINY_RUN
 from clirun import fails, invoke
 
@@ -102,11 +103,11 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
                 per_case[case] = [_table_means(root / f"case{case}-s{s}") for s in (0, 1)]
                 assert cells[1 + case] == _ci(per_case[case]), (title, case)
             p = stats.ttest_rel(per_case[1], per_case[2], alternative="greater").pvalue
-            assert cells[6] == aemrs.reproduce.fmt_p(p)
+            assert cells[6] == aemrs.experiments.reproduce.fmt_p(p)
             unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
                       for c in (1, 2)}  # fmt: skip
             p = stats.ttest_rel(unseen[1], unseen[2], alternative="greater").pvalue
-            assert cells[7] == aemrs.reproduce.fmt_p(p)
+            assert cells[7] == aemrs.experiments.reproduce.fmt_p(p)
             assert cells[8] == "2"
         # the CMA-ES row: its six-room average over the seeds' table.csv files
         cma = [_table_means(out / "cmaes" / base / f"s{s}") for s in (0, 1)]
@@ -170,9 +171,9 @@ def test_study_bad_options_exit_2(tmp_path):
     fails("study", *TINY, "--out", tmp_path / "r", "--doc", tmp_path / "f.md",
           "--figure", tmp_path / "f.jpg", message=".png")  # fmt: skip
     fails("study", *out, "--population", "1", message="population")
-    fails("study", *out, "--mutation-rate", "2", message="mutation_rate")
+    fails("study", *out, "--mutation-rate", "2", message="--mutation-rate: expected")
     fails("study", *out, "--cma-episodes", "10", message="cma episodes")
-    fails("study", *out, "--doc", tmp_path, message="directory")
+    fails("study", *out[:2], *out[4:], "--doc", tmp_path, message="directory")
     fails("study", *out, "--seeds", "0", message="--seeds")
     fails("study", *out, "--ceiling-episodes", "10", message="cma episodes")
     fails("study", *out, "--ceiling-seeds", "0", message="--ceiling-seeds")
@@ -250,14 +251,16 @@ def test_cmaes_trials_average_streams_and_trial_0_is_the_one_trial_stream(monkey
                           rooms=("structured:1", "structured:2"))  # fmt: skip
     assert two.generations == 2 and two.episodes_used == 64
     cmaes.optimise(two)
-    derive = aemrs.seeding.derive
-    assert seeds == [derive(0, aemrs.seeding.CMAES, 2, g, r, *([t] if t else []))
+    derive = aemrs.sim.seeding.derive
+    assert seeds == [derive(0, aemrs.sim.seeding.CMAES, 2, g, r, *([t] if t else []))
                      for g in range(2) for r in range(2) for t in range(2)]  # fmt: skip
     assert len(set(seeds)) == 8
     seeds.clear()
     one = dataclasses.replace(two, trials=1, episodes=2 * 8 * 2)
     cmaes.optimise(one)
-    assert seeds == [derive(0, aemrs.seeding.CMAES, 2, g, r) for g in range(2) for r in range(2)]
+    assert seeds == [
+        derive(0, aemrs.sim.seeding.CMAES, 2, g, r) for g in range(2) for r in range(2)
+    ]
     # a saved config from before trials existed reads as one trial
     saved = one.to_dict()
     del saved["trials"]
@@ -268,7 +271,10 @@ def test_cmaes_trials_average_streams_and_trial_0_is_the_one_trial_stream(monkey
 
 @pytest.mark.parametrize(
     ("command", "target"),
-    [("study", "aemrs.study.study"), ("reproduce", "aemrs.reproduce.reproduce")],
+    [
+        ("study", "aemrs.experiments.study.study"),
+        ("reproduce", "aemrs.experiments.reproduce.reproduce"),
+    ],
 )
 def test_ctrl_c_exits_130(command, target, monkeypatch, tmp_path):
     def interrupted(*args, **kwargs):
@@ -290,7 +296,7 @@ def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
     out = tmp_path / "cma"
     first = cmaes.run(config, out_dir=out)
     settings = json.loads((out / cmaes.SETTINGS).read_text())
-    from aemrs.train import room_id
+    from aemrs.sim.rooms import room_id
 
     kind = "train" if role == "rooms" else "test"
     assert settings["rooms"][kind] == {str(room): room_id(aemrs.Room.bundled(1))}
@@ -308,7 +314,8 @@ def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
 
 def test_the_study_of_one_set_trains_and_tests_there_only(tmp_path):
     paths = {"out": tmp_path / "runs", "doc": tmp_path / "f.md", "figure": tmp_path / "f.png"}
-    res = invoke("study", *TINY, "--set", "paper", "--confirm-seeds", "2",
+    two = [a if TINY[i - 1] != "--confirm-seeds" else "2" for i, a in enumerate(TINY)]
+    res = invoke("study", *two, "--set", "paper",
                  *(x for k, p in paths.items() for x in (f"--{k}", p)))  # fmt: skip
     assert res.exit_code == 0, res.output
     doc = paths["doc"].read_text()

@@ -17,9 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aemrs import runs, sweep
-from aemrs.config import build_config, bundled_spec
-from aemrs.executors import LocalExecutor
+from aemrs import runs
+from aemrs.evolve.options import SETTINGS, build_config
+from aemrs.experiments import sweep
+from aemrs.experiments.executors import LocalExecutor
+from aemrs.sim.rooms import bundled_spec
 from clirun import TINY, TINY_GA, fails, invoke, ok, options
 from seams import on_evaluations
 
@@ -124,7 +126,7 @@ def test_sweep_has_every_train_setting_option():
     not_settings = {"seed", "out", "resume", "quiet", "threads", "rerun_path", "rerun_spawn",
                     "rerun_connect", "figures", "case", "schedule"}  # fmt: skip
     assert train - not_settings <= swept
-    assert train - not_settings == set(sweep.SETTINGS) - {"case", "schedule", "init_range"}
+    assert train - not_settings == {s.name for s in SETTINGS if s.sweep}
     assert {"cases", "schedules", "grid", "seeds", "first_seed", "executor", "ray_address"} <= swept
     out = invoke("sweep", "--help").output
     assert "--grid KEY=V1,V2,..." in out and "--ray-address" in out
@@ -226,7 +228,7 @@ def test_the_spec_file_may_name_the_folder(tmp_path, monkeypatch):
 def test_the_sweep_progress_lines_off_a_terminal():
     import io
 
-    from aemrs.progress import SweepProgress
+    from aemrs.viz.progress import SweepProgress
 
     buf = io.StringIO()
     bar = SweepProgress(buf, interval=0.0)
@@ -245,7 +247,7 @@ def test_the_sweep_progress_lines_off_a_terminal():
     [
         (["--grid", "popsize=10,20"], "popsize"),
         (["--grid", "population=12,abc"], "population"),
-        (["--grid", "mutation-rate=0.1,2"], "mutation_rate=2"),
+        (["--grid", "mutation-rate=0.1,2"], "mutation-rate=2.0: --mutation-rate: expected"),
         (["--grid", "seed=1,2"], "'seed'"),
         (["--grid", "case=1,2"], "'case'"),
         (["--grid", "crossover=uniform,uniform"], "crossover"),
@@ -273,7 +275,8 @@ def test_a_bad_spec_file_names_the_field(tmp_path):
 def test_another_sweep_in_the_folder_is_refused(reference, tmp_path):
     out, _ = reference
     before = snapshot(out)
-    fails("sweep", *GRID, *TINY, "--seeds", "3", "--out", out, message="another sweep")
+    three = [a if a != "2" or GRID[i - 1] != "--seeds" else "3" for i, a in enumerate(GRID)]
+    fails("sweep", *three, *TINY, "--out", out, message="another sweep")
     assert snapshot(out) == before
 
 
@@ -374,7 +377,7 @@ SLOW = ["--case", "2", "--seeds", "3", "--population", "40", "--elites", "4", "-
 
 @pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs /proc")
 def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_local, tmp_path):
-    from aemrs.executors import RayExecutor
+    from aemrs.experiments.executors import RayExecutor
 
     spec = sweep.SweepSpec(
         settings=(("population", 40), ("elites", 4), ("partners", 5), ("generations", 60),
@@ -519,7 +522,7 @@ def test_sweep_summary_keys_rooms_by_content_not_by_label(tmp_path):
     (cell,) = result.cells
     per_seed = [table_scores(tmp_path / "out" / r.key) for r in result.runs]
     assert per_seed[0][a] != per_seed[0][b]  # different rooms, different scores
-    from aemrs.train import room_id
+    from aemrs.sim.rooms import room_id
 
     ka, kb = room_id(aemrs_room(1)), room_id(aemrs_room(2))
     assert cell.keys == (ka, kb)
@@ -556,7 +559,7 @@ def test_a_malformed_table_csv_is_reported_as_malformed_not_as_unfinished(tmp_pa
 
 
 def test_room_labels_are_distinct_stable_and_for_display_only():
-    from aemrs.evaluation import room_labels
+    from aemrs.scoring.trials import room_labels
 
     specs = ["/r/a/x.toml", "/r/b/x.toml", "1", "/s/a/x.toml", "/r/y.toml"]
     labels = room_labels(specs)
@@ -576,7 +579,7 @@ def test_a_runs_table_names_two_rooms_with_one_file_name_apart(tmp_path):
     config = build_config(
         room="1", generations=1, ga=ga, steps=60, test_trials=2, test_rooms=f"{a},{b}"
     )
-    from aemrs.train import train
+    from aemrs.training.loop import train
 
     result = train(config, out_dir=tmp_path / "run")
     assert [t.label for t in result.tests] == ["a/x.toml", "b/x.toml"]
@@ -594,8 +597,8 @@ def test_a_schedule_of_two_rooms_with_one_file_name_names_them_apart(tmp_path):
         schedule=f"{a}:1,{b}:1", ga={"population": 12, "elites": 2, "partners": 3},
         steps=60, test_trials=1, test_rooms="1",
     )  # fmt: skip
-    from aemrs.callbacks import TrainCallback
-    from aemrs.train import train
+    from aemrs.evolve.callbacks import TrainCallback
+    from aemrs.training.loop import train
 
     seen = []
 

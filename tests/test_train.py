@@ -7,9 +7,14 @@ import numpy as np
 import pytest
 
 import aemrs
-from aemrs import evaluation, ga, runs, seeding
-from aemrs.config import ConfigError, build_config, load_room
-from aemrs.train import TrainInterrupted, train
+from aemrs import runs
+from aemrs.evolve import ga
+from aemrs.evolve.options import build_config
+from aemrs.scoring import trials
+from aemrs.sim import seeding
+from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import load_room
+from aemrs.training.loop import TrainInterrupted, train
 from clirun import SMALL_GA
 from seams import fake_simulator
 
@@ -243,7 +248,7 @@ def test_run_dir_files(tmp_path):
     assert [float(r["mean_pct"]) for r in rows] == [t.mean_pct for t in result.tests]
     assert "| Room 3 |" in (out / "table.md").read_text()
     # the saved genome re-tested with the run's seed gives the same table
-    again = evaluation.test_genome(genome, result.config.test_rooms, trials=3, seed=3, steps=150)
+    again = trials.test_genome(genome, result.config.test_rooms, trials=3, seed=3, steps=150)
     assert [t.fitness.tolist() for t in again] == [t.fitness.tolist() for t in result.tests]
     with pytest.raises(ConfigError, match="already holds a run"):
         train(small(seed=3), out_dir=out)
@@ -310,26 +315,38 @@ def test_training_beats_random_genomes():
     assert result.history[-1]["mean"] > result.history[0]["mean"]
 
 
-def test_checkpoint_with_best_so_far_across_stages_is_refused(monkeypatch, tmp_path):
-    """A checkpoint of an aemrs before per-stage best-ever cannot continue this run exactly."""
+def test_a_checkpoint_of_another_version_is_refused(tmp_path):
+    cfg = tiny(seed=3)
+    out = tmp_path / "old"
+    with pytest.raises(TrainInterrupted):
+        train(cfg, out_dir=out, callbacks=[StopAt(4)])
+    state, arrays = runs.load_checkpoint(out / runs.CHECKPOINT)
+    state["history"] = runs.read_history(out / runs.HISTORY)  # as version 1 held it
+    del state["checkpoint_version"]
+    runs.save_checkpoint(out / runs.CHECKPOINT, state | {"checkpoint_version": 1}, arrays)
+    with pytest.raises(ConfigError, match="checkpoint_version: expected 2, got 1: re-run it"):
+        train(None, out_dir=out, resume=True)
+
+
+def test_a_checkpoint_with_best_so_far_across_stages_is_refused(monkeypatch, tmp_path):
+    """A history whose best so far spans stages cannot continue this run exactly."""
     easy_room_1(monkeypatch)
     cfg = tiny(seed=3, select="best-ever")
     out = tmp_path / "old"
     with pytest.raises(TrainInterrupted):
         train(cfg, out_dir=out, callbacks=[StopAt(4)])
     state, arrays = runs.load_checkpoint(out / runs.CHECKPOINT)
-    # a version-1 checkpoint held the history, as an older aemrs wrote it: the best across stages
-    state["history"] = runs.read_history(out / runs.HISTORY)
+    history = runs.read_history(out / runs.HISTORY)
     top, where = -np.inf, -1
-    for row in state["history"]:
+    for row in history:
         if row["best"] > top:
             top, where = row["best"], row["generation"]
         row["best_so_far"] = top
     assert where < 3  # room 1's best beats room 2's
+    runs.write_history(out / runs.HISTORY, history)
     state["best_ever"] = [top, where]
-    del state["checkpoint_version"]
     runs.save_checkpoint(out / runs.CHECKPOINT, state, arrays)
-    with pytest.raises(ConfigError, match="older aemrs"):
+    with pytest.raises(ConfigError, match="not the best of its stage"):
         train(None, out_dir=out, resume=True)
 
 
@@ -338,7 +355,7 @@ def test_a_rooms_test_stream_depends_on_the_room_not_its_position():
     cfg = small(seed=5)
     result = train(cfg)
     full = {t.label: t for t in result.tests}
-    (only,) = evaluation.test_genome(result.best_genome, ["3"], trials=3, seed=5, steps=150)
+    (only,) = trials.test_genome(result.best_genome, ["3"], trials=3, seed=5, steps=150)
     assert only.test_seed == full["Room 3"].test_seed
     np.testing.assert_array_equal(only.fitness, full["Room 3"].fitness)
     # the key is the room's content: a copy of bundled room 3 in a file is the same room

@@ -7,8 +7,10 @@ import pytest
 
 import aemrs
 from aemrs import _core, runs
-from aemrs.config import ConfigError, build_config, bundled_spec
-from aemrs.train import TrainInterrupted, room_id, train
+from aemrs.evolve.options import build_config
+from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import bundled_spec, room_id
+from aemrs.training.loop import TrainInterrupted, train
 from clirun import SMALL_GA, invoke
 from stops import StopAt
 
@@ -180,15 +182,29 @@ def test_resume_of_another_model_version_exits_2_naming_both(killed):
     assert snapshot(out) == before
 
 
-def test_resume_of_a_run_from_an_older_aemrs_is_refused(killed):
+@pytest.mark.parametrize("command", ["resume", "figures"])
+def test_a_run_folder_of_an_older_format_is_refused_with_its_version(killed, command):
     out, _, _ = killed
     doc = json.loads((out / runs.CONFIG).read_text())
+    assert doc["version"] == runs.RUN_VERSION == 2
     old = {k: v for k, v in doc.items() if k not in ("model_version", "rooms")}
-    runs.write_json(out / runs.CONFIG, old)
+    runs.write_json(out / runs.CONFIG, old | {"version": 1, "aemrs_version": "0.0.9"})
     before = snapshot(out)
-    error = one_error(invoke("train", "--resume", out, "--quiet"))
-    assert "made by an older aemrs" in error and "cannot be resumed" in error
+    args = {
+        "resume": ("train", "--resume", out, "--quiet"),
+        "figures": ("figures", out),
+    }[command]
+    error = one_error(invoke(*args))
+    assert "format version 1 (aemrs 0.0.9)" in error and "re-run it" in error, error
     assert snapshot(out) == before
+
+
+def test_a_run_without_its_world_is_refused(killed):
+    out, _, _ = killed
+    doc = json.loads((out / runs.CONFIG).read_text())
+    runs.write_json(out / runs.CONFIG, {k: v for k, v in doc.items() if k != "rooms"})
+    error = one_error(invoke("train", "--resume", out, "--quiet"))
+    assert "'model_version' and 'rooms'" in error and "re-run it" in error
 
 
 def test_reproduce_does_not_reuse_a_run_of_another_world(tmp_path):
@@ -203,22 +219,3 @@ def test_reproduce_does_not_reuse_a_run_of_another_world(tmp_path):
     error = one_error(invoke(*args))
     assert str(run_dir) in error and f"model version {_core.MODEL_VERSION - 1}" in error
     assert snapshot(tmp_path) == before  # not even reproduce.json is rewritten
-
-
-def test_a_run_saved_with_plain_room_numbers_resumes_as_the_structured_set(tmp_path):
-    # runs written before room sets recorded "1" (config and room keys) for structured:1
-    from aemrs.train import check_resume
-
-    ga = {"population": 12, "elites": 2, "partners": 3}
-    cfg = build_config(case=2, generations=1, ga=ga, steps=60, test_rooms="1,3", test_trials=1,
-                       room_set="structured")  # fmt: skip
-    train(cfg, out_dir=tmp_path / "run")
-    path = tmp_path / "run" / runs.CONFIG
-    doc = json.loads(path.read_text())
-    plain = {"structured:1": "1", "structured:3": "3"}
-    doc["config"]["schedule"][0]["room"] = "1"
-    doc["config"]["test_rooms"] = ["1", "3"]
-    doc["rooms"] = {r: {plain[k]: v for k, v in keys.items()} for r, keys in doc["rooms"].items()}
-    path.write_text(json.dumps(doc))
-    saved, rooms = check_resume(tmp_path / "run")
-    assert saved == cfg and list(rooms) == ["structured:1", "structured:3"]

@@ -4,10 +4,6 @@ The simulator is compiled Rust (``aemrs._core``, private); this package re-expor
 small typed API and adds the genetic algorithm, experiments, recordings and the CLI.
 """
 
-import sys
-from typing import Any
-
-from aemrs import _moved
 from aemrs._core import (
     BASELINES,
     CONTACT_TOLERANCE,
@@ -39,17 +35,6 @@ from aemrs.runs import load_genome
 from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
 from aemrs.training.loop import TrainInterrupted, TrainResult, train
-
-_moved.install()  # the module paths of aemrs before its layers: ARCHITECTURE.md
-# `aemrs.train` is the function; the old module path of that name is made now, so that a
-# later `import aemrs.train` finds it and does not bind the module over the function
-sys.modules.setdefault("aemrs.train", _moved.split_module("aemrs.train"))
-
-
-def __getattr__(name: str) -> Any:
-    """``aemrs.reproduce`` and the other old module paths as attributes, imported when read."""
-    return _moved.attribute(name)
-
 
 __all__ = [
     "BASELINES",

@@ -11,16 +11,17 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
-    NOISE_MODEL_HELP,
     READINGS_HELP,
     executor_from,
     executor_options,
     ga_options,
     reproduce_fields,
     resumable_interrupt,
+    setting_option,
+    setting_options,
 )
 from aemrs.cli.training import train_command
-from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
+from aemrs.evolve.options import SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
 from aemrs.experiments.sweep import (
     SUMMARY_CSV,
@@ -33,13 +34,10 @@ from aemrs.experiments.sweep import (
 from aemrs.runs.files import atomic_write_text
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.model import (
-    DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
-    NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
-    ROOM_SETS,
 )
 from aemrs.viz.progress import ProgressBar, SweepProgress
 
@@ -54,19 +52,9 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
               show_default=True, help="Runs in OUT/<reading>/case{1,2}-s{seed}.")  # fmt: skip
 @ga_options
-@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
-@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True)
-@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True)
-@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
-@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
-              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
-@click.option(
-    "--set",
-    "room_set",
-    type=click.Choice(ROOM_SETS),
-    help=f"Bundled room set of both cases and the test rooms [{DEFAULT_ROOM_SET}].",
-)
+@setting_options("crossover", "scheme", "select", "trials", "noise", "noise_model", "room_set",
+                 room_set={"help": f"Bundled room set of both cases and the test rooms "
+                           f"[{DEFAULT_ROOM_SET}]."})  # fmt: skip
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @executor_options
@@ -106,11 +94,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
 
 # --------------------------------------------------------------------------- sweep
 
-_SWEEP_FIXED = (
-    "room", "generations", "population", "trials", "test_trials", "test_rooms", "room_set", "steps",
-    "noise", "noise_model", "fitness", "crossover", "scheme", "select", "elites", "partners",
-    "mutation_rate",
-)  # fmt: skip
+_SWEEP_FIXED = tuple(s.name for s in SETTINGS if s.sweep)
 """``aemrs train`` options a sweep takes as fixed settings (the same click options)."""
 _TRAIN_PARAMS = {p.name: p for p in train_command.params}
 
@@ -145,15 +129,14 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
 @click.command("sweep")
 @click.argument("spec_file", metavar="[SPEC.toml]", required=False,
                 type=click.Path(exists=True, dir_okay=False))  # fmt: skip
-@click.option("--case", "cases", type=click.Choice(["1", "2"]), multiple=True,
-              help="A paper experiment (repeatable: --case 1 --case 2).")  # fmt: skip
-@click.option("--schedule", "schedules", multiple=True,
-              help="A schedule ROOM:GENERATIONS,... (repeatable).")  # fmt: skip
+@setting_option("case", multiple=True, help="A paper experiment (repeatable: --case 1 --case 2).")
+@setting_option("schedule", multiple=True, help="A schedule ROOM:GENERATIONS,... (repeatable).")
 @click.option("--seeds", type=click.IntRange(min=1), default=1, show_default=True,
               help="Seeds per grid cell and experiment.")  # fmt: skip
 @click.option("--first-seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True)
 @click.option("--grid", "grid", multiple=True, metavar="KEY=V1,V2,...",
-              help="Vary a train option (repeatable): crossover=uniform,one-point.")  # fmt: skip
+              help="Vary a train option by its name (repeatable): crossover=uniform,one-point, "
+              "set=structured,paper.")  # fmt: skip
 @_with_train_options
 @click.option("--out", type=click.Path(file_okay=False),
               help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip

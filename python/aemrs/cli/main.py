@@ -18,6 +18,7 @@ import click
 from aemrs import _core
 from aemrs.cli.errors import Group
 from aemrs.cli.experiments import reproduce_command, results_command, sweep_command
+from aemrs.cli.options import once_only
 from aemrs.cli.rooms import rooms_group
 from aemrs.cli.study import ceiling_command, study_command
 from aemrs.cli.training import eval_command, train_command
@@ -49,6 +50,7 @@ for _command in (
     replay,
     figures,
 ):
+    once_only(_command)  # a single-valued option given twice is refused, in every command
     cli.add_command(_command)
 
 

@@ -10,27 +10,31 @@ import click
 
 from aemrs import _core
 from aemrs.cli.errors import INTERRUPTED, UserError
+from aemrs.evolve.config import FITNESS_HELP
+from aemrs.evolve.options import SETTINGS, setting
+from aemrs.evolve.schema import Setting
 from aemrs.experiments.executors import LocalExecutor, RayExecutor
-from aemrs.sim.rooms import (
-    bundled_rooms_text,
-)
+from aemrs.sim.rooms import bundled_rooms_text
 from aemrs.viz.recording import RerunRecorder
 
 __all__ = [
     "CONFIG_OPTIONS",
-    "FITNESS_HELP",
-    "NOISE_MODEL_HELP",
     "READINGS_HELP",
     "ROOMS",
     "STEPS",
+    "Once",
+    "click_type",
     "executor_from",
     "executor_options",
     "ga_options",
     "need_matplotlib",
+    "once_only",
     "reproduce_fields",
     "rerun_options",
     "rerun_recorder",
     "resumable_interrupt",
+    "setting_option",
+    "setting_options",
 ]
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -62,21 +66,91 @@ def rerun_options(f: F) -> F:
     return f
 
 
-CONFIG_OPTIONS = (
-    "case", "schedule", "room", "generations", "population", "seed", "trials", "test_trials",
-    "test_rooms", "steps", "noise", "noise_model", "fitness", "crossover", "scheme", "select",
-    "elites", "partners", "mutation_rate",
-)  # fmt: skip
+CONFIG_OPTIONS = tuple(s.name for s in SETTINGS)
+"""The click parameter names of a run's settings (``train``'s, in its order)."""
 
-FITNESS_HELP = (
-    "Fitness reading: footprint = zones the swept body covers / zones it can reach; "
-    "centre = the centre's zone after each step / min(steps + 1, zones it can reach)."
-)
 READINGS_HELP = "The reading(s) to run; " + FITNESS_HELP.removeprefix("Fitness reading: ")
-NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of full scale."
 ROOMS = bundled_rooms_text()
 STEPS = click.IntRange(1, _core.MAX_STEPS)
 """Steps per episode: the core's limit, checked before anything runs."""
+
+
+def click_type(s: Setting) -> Any:
+    """The click type of a setting: its choices, the seed's range, the steps' range, or plain."""
+    if s.kind == "choice":
+        return click.Choice([str(c) for c in s.choices])
+    if s.kind == "seed":
+        return click.IntRange(0, 2**64 - 1)
+    if s.name == "steps":
+        return STEPS
+    return {"int": int, "float": float, "text": str, "bool": bool}[s.kind]
+
+
+def setting_option(name: str, *, multiple: bool = False, **override: Any) -> Callable[[F], F]:
+    """The click option of run setting ``name`` (``evolve/options.py``), as declared there.
+
+    ``override`` changes what the declaration says (``help``, ``default``) for one command;
+    ``multiple`` makes a repeatable option (``sweep --case``), whose parameter is ``name + "s"``.
+    """
+    s = setting(name)
+    flag = s.flag or ""
+    decls = [f"{flag}/{s.secondary}" if s.secondary else flag, s.name + ("s" if multiple else "")]
+    kwargs: dict[str, Any] = {"type": click_type(s), "help": s.help}
+    if s.kind == "bool":
+        kwargs.pop("type")
+    if multiple:
+        kwargs["multiple"] = True
+    elif (s.default is not None and s.kind != "choice") or s.name in _SHOWN_CHOICES:
+        kwargs |= {"default": s.default, "show_default": True}
+    kwargs |= override
+    return click.option(*decls, **kwargs)
+
+
+_SHOWN_CHOICES = {"crossover", "scheme", "select", "noise_model", "fitness"}
+"""Choices whose default is a value (``--case`` has none: it is worked out)."""
+
+
+def setting_options(*names: str, **overrides: dict[str, Any]) -> Callable[[F], F]:
+    """The options of run settings ``names``, in that order (``overrides``: name -> changes)."""
+
+    def add(f: F) -> F:
+        for name in reversed(names):
+            f = setting_option(name, **overrides.get(name, {}))(f)
+        return f
+
+    return add
+
+
+class Once(click.Option):
+    """A single-valued option: given twice (``--case 1 --case 2``), refused, not overwritten."""
+
+    def add_to_parser(self, parser: Any, ctx: click.Context) -> None:
+        """Collect every occurrence (the parser keeps a list), so repeats can be counted."""
+        self.multiple = True
+        try:
+            super().add_to_parser(parser, ctx)
+        finally:
+            self.multiple = False
+
+    def handle_parse_result(self, ctx: click.Context, opts: Any, args: list[str]) -> Any:
+        """Refuse a repeat with one usage error naming the option; else the one value."""
+        given = opts.get(self.name) if self.name else None
+        if isinstance(given, list):
+            if len(given) > 1:
+                raise click.UsageError(
+                    f"{self.opts[0]} is given {len(given)} times: give it once", ctx
+                )
+            opts = {**opts, self.name: given[0]}
+        return super().handle_parse_result(ctx, opts, args)
+
+
+def once_only(command: click.Command) -> None:
+    """Make every single-valued option of ``command`` (and its subcommands) a :class:`Once`."""
+    for param in command.params:
+        if type(param) is click.Option and not param.multiple and not param.count:
+            param.__class__ = Once
+    for sub in getattr(command, "commands", {}).values():
+        once_only(sub)
 
 
 def need_matplotlib(what: str) -> None:
@@ -92,23 +166,15 @@ def rerun_recorder(path: str | Path | None, spawn: bool, connect: str | None) ->
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 
 
+EQUAL_BUDGET = "Generations per room [60 and 180]."
+
+
 def ga_options(f: Any) -> Any:
     """The GA and episode options ``reproduce`` and ``study`` share with ``train``."""
-    for opt in reversed(
-        [
-            click.option("--population", type=int, default=200, show_default=True),
-            click.option("--elites", type=int, default=10, show_default=True),
-            click.option(
-                "--partners", type=int, default=10, show_default=True, help="Mates per elite."
-            ),
-            click.option("--generations", type=int, help="Generations per room [60 and 180]."),
-            click.option("--mutation-rate", type=float, default=0.01, show_default=True),
-            click.option("--test-trials", type=int, default=10, show_default=True),
-            click.option("--steps", type=STEPS, default=1000, show_default=True),
-        ]
-    ):
-        f = opt(f)
-    return f
+    return setting_options(
+        "population", "elites", "partners", "generations", "mutation_rate", "test_trials",
+        "steps", generations={"help": EQUAL_BUDGET},
+    )(f)  # fmt: skip
 
 
 def executor_options(f: Any) -> Any:
@@ -131,14 +197,13 @@ def executor_from(o: dict[str, Any]) -> Any:
 
 def reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """(GAConfig changes, other TrainConfig fields) from the shared options."""
-    ga = {k: o[k] for k in ("population", "elites", "partners", "mutation_rate")}
-    for k in ("crossover", "scheme"):
-        if k in o:
-            ga[k] = o[k]
-    fields = {"test_trials": o["test_trials"], "steps": o["steps"]}
-    for k in ("trials", "noise", "noise_model", "select", "room_set"):
-        if k in o:
-            fields[k] = o[k]
+    ga = {s.name: o[s.name] for s in SETTINGS if s.target == "ga" and s.name in o}
+    fields = {
+        s.name: o[s.name]
+        for s in SETTINGS
+        if s.name in o and (s.target == "field" or s.name == "room_set")
+        and s.name not in ("case", "seed", "fitness")
+    }  # fmt: skip
     return ga, fields
 
 

@@ -8,24 +8,16 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
-    FITNESS_HELP,
-    NOISE_MODEL_HELP,
     ROOMS,
-    STEPS,
     ga_options,
     need_matplotlib,
     reproduce_fields,
     resumable_interrupt,
+    setting_options,
 )
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
 from aemrs.sim.buildinfo import warn_if_debug_build
-from aemrs.sim.model import (
-    DEFAULT_FITNESS,
-    DEFAULT_NOISE_MODEL,
-    FITNESS_RULES,
-    NOISE_MODELS,
-)
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
     ROOM_SETS,
@@ -164,15 +156,15 @@ def _words(ctx: click.Context, command: str) -> list[str]:
               help="Instead: ROOM's specialist at each of --budgets.")  # fmt: skip
 @click.option("--budgets", metavar="E1,E2,...",
               help="Budgets of --growth [18000,72000,288000].")  # fmt: skip
-@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
-              show_default=True, help=FITNESS_HELP)  # fmt: skip
-@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
-              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
-@click.option("--steps", type=STEPS, default=1000, show_default=True)
-@click.option("--test-trials", type=click.IntRange(min=1), default=10, show_default=True)
-@click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Training episodes (noise streams) per candidate and room.")  # fmt: skip
+@setting_options(
+    "fitness",
+    "noise",
+    "noise_model",
+    "steps",
+    "test_trials",
+    "trials",
+    trials={"help": "Training episodes (noise streams) per candidate and room."},
+)
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip

@@ -11,16 +11,14 @@ from aemrs import _core, runs
 from aemrs.cli.errors import INTERRUPTED, UserError
 from aemrs.cli.options import (
     CONFIG_OPTIONS,
-    FITNESS_HELP,
-    NOISE_MODEL_HELP,
     ROOMS,
     STEPS,
     need_matplotlib,
     rerun_options,
     rerun_recorder,
+    setting_options,
 )
-from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
-from aemrs.evolve.options import build_config
+from aemrs.evolve.options import config_from_settings
 from aemrs.runs.files import write_json
 from aemrs.runs.genome import genome_settings, load_genome
 from aemrs.runs.run_dir import check_resume, check_start
@@ -28,14 +26,10 @@ from aemrs.scoring.table import format_table, write_tables
 from aemrs.scoring.trials import test_genome
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.model import (
-    DEFAULT_FITNESS,
-    DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
     NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
-    DEFAULT_ROOM_SET,
-    ROOM_SETS,
     default_test_rooms,
     parse_rooms,
 )
@@ -72,24 +66,7 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
         label = f"resuming {out}"
         check_resume(out)
     else:
-        config = build_config(
-            case=int(o["case"]) if o["case"] else None,
-            schedule=o["schedule"],
-            room=o["room"],
-            generations=o["generations"],
-            test_rooms=o["test_rooms"],
-            room_set=o["room_set"],
-            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
-            | {"mutation_rate": o["mutation_rate"]},
-            seed=o["seed"],
-            trials=o["trials"],
-            test_trials=o["test_trials"],
-            steps=o["steps"],
-            noise=o["noise"],
-            noise_model=o["noise_model"],
-            fitness=o["fitness"],
-            select=o["select"],
-        )
+        config = config_from_settings({n: o[n] for n in CONFIG_OPTIONS})
         out = Path(o["out"]) if o["out"] else _default_out(config)
         check_start(config, out)
         what = f"case {config.case}" if config.case else "custom schedule"
@@ -98,33 +75,7 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
 
 
 @click.command("train")
-@click.option("--case", type=click.Choice(["1", "2"]), help="The paper's experiment [1].")
-@click.option("--schedule", help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.")
-@click.option("--room", help=f"Single training room: {ROOMS} or a room TOML file.")
-@click.option("--generations", type=int, help="Generations per room [case 1: 60, else 180].")
-@click.option("--population", type=int, default=200, show_default=True)
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True)
-@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
-@click.option("--test-trials", type=int, default=10, show_default=True)
-@click.option("--test-rooms", help=f"Rooms to test in, e.g. 1,2,my.toml [{ROOMS}].")
-@click.option("--set", "room_set", type=click.Choice(ROOM_SETS),
-              help="Bundled room set of the case's rooms, of plain room numbers and of the "
-              f"default test rooms [{DEFAULT_ROOM_SET}].")  # fmt: skip
-@click.option("--steps", type=STEPS, default=1000, show_default=True)
-@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
-              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
-@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
-              show_default=True, help=FITNESS_HELP)  # fmt: skip
-@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
-@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True,
-              help="paper: 10 elites kept + 100 children + 90 random; "
-              "literal: 100 children + 100 random.")  # fmt: skip
-@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True,
-              help="Hand on the best of the last generation or the best ever seen.")  # fmt: skip
-@click.option("--elites", type=int, default=10, show_default=True)
-@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
-@click.option("--mutation-rate", type=float, default=0.01, show_default=True)
+@setting_options(*CONFIG_OPTIONS)
 @click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
 @click.option("--resume", type=click.Path(exists=True, file_okay=False),

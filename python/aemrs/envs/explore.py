@@ -3,7 +3,7 @@
 Importing this module registers ``aemrs/Explore-v0`` (needs ``pip install 'aemrs[gym]'``)::
 
     import gymnasium
-    import aemrs.envs  # (the old path, aemrs.gym, works too)
+    import aemrs.envs
 
     env = gymnasium.make("aemrs/Explore-v0", room=3, fitness="footprint", max_steps=1000)
     envs = gymnasium.make_vec("aemrs/Explore-v0", num_envs=256,

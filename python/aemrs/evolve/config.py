@@ -16,9 +16,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from aemrs import _core
-from aemrs.sim.errors import ConfigError, check_choice, check_int
+from aemrs.evolve.schema import declare, field_settings
+from aemrs.sim.errors import ConfigError, check_int
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
 from aemrs.sim.rooms import (
+    bundled_rooms_text,
     bundled_spec,
     canonical_spec,
     check_room_set,
@@ -26,12 +28,13 @@ from aemrs.sim.rooms import (
     load_rooms,
     room_label,
     room_spec,
-    saved_spec,
 )
 from aemrs.sim.seeding import check_seed
 
 __all__ = [
     "CROSSOVERS",
+    "FITNESS_HELP",
+    "NOISE_MODEL_HELP",
     "SCHEMES",
     "SELECTIONS",
     "GAConfig",
@@ -41,6 +44,11 @@ __all__ = [
     "preset",
 ]
 
+FITNESS_HELP = (
+    "Fitness reading: footprint = zones the swept body covers / zones it can reach; "
+    "centre = the centre's zone after each step / min(steps + 1, zones it can reach)."
+)
+NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of full scale."
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
@@ -91,25 +99,53 @@ def parse_schedule(text: str, *, default_set: str | None = None) -> tuple[Stage,
 class GAConfig:
     """The genetic algorithm's settings (defaults: the paper's, see docs/domain.md §4)."""
 
-    population: int = 200
-    elites: int = 10
-    partners: int = 10
+    population: int = declare(
+        200,
+        flag="--population",
+        kind="int",
+        low=2,
+        high=_core.MAX_POPULATION,
+        help="Individuals per generation.",
+    )
+    elites: int = declare(
+        10,
+        flag="--elites",
+        kind="int",
+        low=1,
+        help="The best individuals, each mated with --partners others.",
+    )
+    partners: int = declare(10, flag="--partners", kind="int", low=0, help="Mates per elite.")
     """Mates per elite, drawn without replacement from the non-elite rest."""
-    crossover: str = "uniform"
-    scheme: str = "paper"
-    mutation_rate: float = 0.01
+    crossover: str = declare(
+        "uniform",
+        flag="--crossover",
+        kind="choice",
+        choices=CROSSOVERS,
+        help="How two parents' genes mix.",
+    )
+    scheme: str = declare(
+        "paper",
+        flag="--scheme",
+        kind="choice",
+        choices=SCHEMES,
+        help="paper: 10 elites kept + 100 children + 90 random; "
+        "literal: 100 children + 100 random.",
+    )
+    mutation_rate: float = declare(
+        0.01,
+        flag="--mutation-rate",
+        kind="float",
+        low=0,
+        high=1,
+        help="Chance that a gene is mutated.",
+    )
     init_range: float = 1.0
-    """Genes are drawn uniformly in [-init_range, init_range] (initial and random ones)."""
+    """Genes are drawn uniformly in [-init_range, init_range] (initial and random ones); the
+    API's only, no option."""  # fmt: skip
 
     def __post_init__(self) -> None:
-        check_int("population", self.population, 2, _core.MAX_POPULATION)
-        check_int("elites", self.elites, 1)
-        check_int("partners", self.partners, 0)
-        check_choice("crossover", self.crossover, CROSSOVERS)
-        check_choice("scheme", self.scheme, SCHEMES)
-        rate = self.mutation_rate
-        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 <= rate <= 1:
-            raise ConfigError(f"mutation_rate: expected a number in [0, 1], got {rate!r}")
+        for setting in field_settings(GAConfig, "ga"):
+            setting.check(getattr(self, setting.name))
         r = self.init_range
         if isinstance(r, bool) or not isinstance(r, (int, float)) or not 0 < r < math.inf:
             raise ConfigError(f"init_range: expected a positive number, got {r!r}")
@@ -153,21 +189,53 @@ class TrainConfig:
     paper's column of Table 1 for comparison), else ``None``.
     """
 
-    schedule: tuple[Stage, ...]
+    schedule: tuple[Stage, ...] = declare(
+        flag="--schedule", kind="text", target="build", sweep=False,
+        help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.",
+    )  # fmt: skip
     ga: GAConfig = field(default_factory=GAConfig)
-    seed: int = 0
-    trials: int = 1
+    seed: int = declare(0, flag="--seed", kind="seed", sweep=False, help="The run's one seed.")
+    trials: int = declare(1, flag="--trials", kind="int", low=1, high=_core.MAX_TRIALS,
+                          help="Episodes/individual.")  # fmt: skip
     """Episodes per individual per generation (noise streams); fitness is their mean."""
-    select: str = "last"
-    steps: int = 1000
-    noise: bool = True
-    noise_model: str = DEFAULT_NOISE_MODEL
+    select: str = declare(
+        "last",
+        flag="--select",
+        kind="choice",
+        choices=SELECTIONS,
+        help="Hand on the best of the last generation or the best ever seen.",
+    )
+    steps: int = declare(1000, flag="--steps", kind="int", low=1, high=_core.MAX_STEPS,
+                         help="Steps per episode.")  # fmt: skip
+    noise: bool = declare(True, flag="--noise", secondary="--no-noise", kind="bool",
+                          help="Sensor noise.")  # fmt: skip
+    noise_model: str = declare(DEFAULT_NOISE_MODEL, flag="--noise-model", kind="choice",
+                               choices=NOISE_MODELS, help=NOISE_MODEL_HELP)  # fmt: skip
     """How sensor noise enters a reading (``NOISE_MODELS``), when ``noise`` is on."""
-    fitness: str = DEFAULT_FITNESS
+    fitness: str = declare(DEFAULT_FITNESS, flag="--fitness", kind="choice",
+                           choices=FITNESS_RULES, help=FITNESS_HELP)  # fmt: skip
     """The fitness reading (``FITNESS_RULES``), in training and in the test."""
-    test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
-    test_trials: int = 10
-    case: int | None = None
+    test_rooms: tuple[str, ...] = declare(
+        default_test_rooms, flag="--test-rooms", kind="text", target="build",
+        help=f"Rooms to test in, e.g. 1,2,my.toml [{bundled_rooms_text()}].",
+    )  # fmt: skip
+    test_trials: int = declare(
+        10,
+        flag="--test-trials",
+        kind="int",
+        low=1,
+        high=_core.MAX_TEST_TRIALS,
+        help="Episodes per test room.",
+    )
+    case: int | None = declare(
+        None,
+        flag="--case",
+        kind="choice",
+        choices=(1, 2),
+        target="build",
+        sweep=False,
+        help="The paper's experiment [1].",
+    )
 
     def __post_init__(self) -> None:
         if not isinstance(self.schedule, tuple) or not self.schedule:
@@ -180,24 +248,14 @@ class TrainConfig:
             check_seed(self.seed)
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
-        check_int("trials", self.trials, 1, _core.MAX_TRIALS)
-        check_choice("select", self.select, SELECTIONS)
-        check_int("steps", self.steps, 1)
-        if self.steps > _core.MAX_STEPS:
-            raise ConfigError(
-                f"steps: expected an integer in 1..{_core.MAX_STEPS} (the simulator's longest "
-                f"episode), got {self.steps}"
-            )
-        if not isinstance(self.noise, bool):
-            raise ConfigError(f"noise: expected true or false, got {self.noise!r}")
-        check_choice("noise_model", self.noise_model, NOISE_MODELS)
-        check_choice("fitness", self.fitness, FITNESS_RULES)
+        for setting in field_settings(TrainConfig, "field"):
+            if setting.kind not in ("text", "seed") and setting.name != "case":
+                setting.check(getattr(self, setting.name))
         if not isinstance(self.test_rooms, tuple) or not self.test_rooms:
             raise ConfigError("test_rooms: expected at least one room")
         if not all(isinstance(s, str) and s for s in self.test_rooms):
             raise ConfigError("test_rooms: expected room specs")
         object.__setattr__(self, "test_rooms", tuple(canonical_spec(s) for s in self.test_rooms))
-        check_int("test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
 
@@ -264,7 +322,7 @@ class TrainConfig:
             if not isinstance(sched, list):
                 raise ConfigError("schedule: expected a list of {room, generations}")
             data["schedule"] = tuple(
-                Stage(room=saved_spec(e["room"]), generations=e["generations"]) for e in sched
+                Stage(room=e["room"], generations=e["generations"]) for e in sched
             )
             ga = data.get("ga", {})
             if not isinstance(ga, Mapping):
@@ -277,7 +335,7 @@ class TrainConfig:
             if "test_rooms" in data:
                 if not isinstance(data["test_rooms"], list):
                     raise ConfigError("test_rooms: expected a list of room specs")
-                data["test_rooms"] = tuple(saved_spec(s) for s in data["test_rooms"])
+                data["test_rooms"] = tuple(data["test_rooms"])
             return cls(**data)
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"config: malformed field ({exc})") from None

@@ -543,20 +543,17 @@ def _csv(results: Mapping[str, ReadingResult]) -> str:
     return buf.getvalue()
 
 
-def _read_scores(path: Path) -> tuple[dict[tuple[str, str, str], dict[int, float]], bool]:
-    """``reproduce.csv``: (reading, controller, room) -> seed -> %, and rooms by key?"""
+def _read_scores(path: Path) -> dict[tuple[str, str, str], dict[int, float]]:
+    """``reproduce.csv``: (reading, controller, room key) -> seed -> %."""
     found: dict[tuple[str, str, str], dict[int, float]] = {}
     with path.open(encoding="utf-8", newline="") as fh:
-        reader = csv.DictReader(fh)
-        by_key = "room_key" in (reader.fieldnames or ())  # older files: rooms by label only
         try:
-            for row in reader:
-                room = row["room_key"] if by_key else row["room"]
-                key = (row["fitness"], row["controller"], room)
+            for row in csv.DictReader(fh):
+                key = (row["fitness"], row["controller"], row["room_key"])
                 found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"{path}: malformed ({exc})") from None
-    return found, by_key
+    return found
 
 
 def load_results(out_dir: str | Path) -> ReproduceResult:
@@ -589,7 +586,7 @@ def load_results(out_dir: str | Path) -> ReproduceResult:
     if not (out / SCORES).is_file():
         raise ConfigError(f"{out}: no {SCORES} (has `aemrs reproduce` finished?)")
     names = (*CASES, *_core.BASELINES)
-    found, by_key = _read_scores(out / SCORES)
+    found = _read_scores(out / SCORES)
     results = {}
     for f in readings:
         specs = configs[f][1].test_rooms
@@ -599,7 +596,7 @@ def load_results(out_dir: str | Path) -> ReproduceResult:
         for n in names:
             scores[n] = {}
             for spec in specs:
-                per_seed = found.get((f, n, key_of[spec] if by_key else labels[spec]), {})
+                per_seed = found.get((f, n, key_of[spec]), {})
                 if set(per_seed) != set(seeds):
                     raise ConfigError(
                         f"{out / SCORES}: no score of {n} in {labels[spec]} (content key "

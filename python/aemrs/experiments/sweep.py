@@ -19,7 +19,6 @@ changes a result. :func:`sweep` adds ``sweep.toml`` (the spec), ``summary.csv``,
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
 import json
 import math
@@ -33,8 +32,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aemrs import runs
-from aemrs.evolve.config import GAConfig, TrainConfig
-from aemrs.evolve.options import build_config
+from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.options import SETTINGS, config_from_settings, settings_by_key
 from aemrs.experiments.executors import Executor, LocalExecutor
 from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.stats import fmt_mean_ci, mean_ci
@@ -64,19 +63,18 @@ __all__ = [
     "sweep",
 ]
 
+_ORDER = tuple(s.name for s in SETTINGS)
 SPEC = "sweep.toml"
 SUMMARY_CSV = "summary.csv"
 SUMMARY_MD = "summary.md"
 SUMMARY_PNG = "summary.png"
 """Label of a cell's average over its test rooms (per seed, then across seeds)."""
 
-_GA_KEYS = tuple(f.name for f in dataclasses.fields(GAConfig))
-_BUILD_KEYS = ("case", "schedule", "room", "generations", "test_rooms", "room_set")
-_FIELD_KEYS = ("trials", "test_trials", "steps", "noise", "noise_model", "fitness", "select")
-SETTINGS = (*_BUILD_KEYS, *_GA_KEYS, *_FIELD_KEYS)
-"""Every train setting a sweep may fix (``aemrs train``'s options, plus ``init_range``)."""
-GRID_KEYS = tuple(k for k in SETTINGS if k not in ("case", "schedule"))
-"""The settings a grid may vary (cases and schedules are listed with ``case``/``schedule``)."""
+GRID_KEYS = tuple(s.key for s in SETTINGS if s.sweep)
+"""The grid keys, each a train option's name (``set``, ``mutation-rate``): the settings a
+sweep may fix or vary (cases and schedules are its experiments, the seeds its own)."""
+_NAMES = tuple(s.name for s in SETTINGS if s.sweep)
+_BY_KEY = {**{s.name: s for s in SETTINGS}, **settings_by_key()}
 _NOT_SETTINGS = {
     "seed": "the seeds are given by seeds / first_seed (--seeds, --first-seed)",
     "out": "--out names the sweep folder",
@@ -85,26 +83,26 @@ _NOT_SETTINGS = {
 }
 
 
-def key_name(key: str) -> str:
-    """A setting's name with ``-`` as ``_`` (``mutation-rate`` -> ``mutation_rate``)."""
-    return key.strip().replace("-", "_")
-
-
 def check_key(key: str, *, where: str, grid: bool = False) -> str:
-    """Return the setting name of ``key``, or raise ConfigError naming it and the choices."""
-    name = key_name(key)
-    allowed = GRID_KEYS if grid else SETTINGS
+    """The setting name of ``key`` (an option's name, ``set``; or its field's, ``room_set``).
+
+    Raises:
+        ConfigError: naming ``key`` and the grid keys, for a key that is no sweep setting.
+
+    """
+    k = key.strip()
+    setting = _BY_KEY.get(k) or _BY_KEY.get(k.replace("_", "-")) or _BY_KEY.get(k.replace("-", "_"))
+    name = setting.name if setting else k.replace("-", "_")
     if name in _NOT_SETTINGS:
         raise ConfigError(f"{where}: {key!r} is not a sweep setting ({_NOT_SETTINGS[name]})")
-    if grid and name in ("case", "schedule"):
+    if name in ("case", "schedule") and (grid or setting is None):
         raise ConfigError(
             f"{where}: {key!r}: give several experiments with --case / --schedule "
             "(repeatable; in a spec file: case = [1, 2], schedule = [...]) rather than a grid"
         )
-    if name not in allowed:
+    if setting is None or not (setting.sweep or name in ("case", "schedule")):
         raise ConfigError(
-            f"{where}: unknown train setting {key!r} (expected one of "
-            f"{', '.join(k.replace('_', '-') for k in allowed)})"
+            f"{where}: unknown train setting {key!r} (expected one of {', '.join(GRID_KEYS)})"
         )
     return name
 
@@ -134,9 +132,10 @@ class SweepSpec:
         # canonical form: setting names with "_", fixed settings in SETTINGS order (their
         # order means nothing; the grid's order names the cells and stays as given)
         settings = sorted(zip(names, (v for _, v in self.settings), strict=True),
-                          key=lambda kv: SETTINGS.index(kv[0]))  # fmt: skip
+                          key=lambda kv: _ORDER.index(kv[0]))  # fmt: skip
         object.__setattr__(self, "settings", tuple(settings))
-        object.__setattr__(self, "grid", tuple((key_name(k), tuple(vs)) for k, vs in self.grid))
+        grid = tuple((check_key(k, where="grid", grid=True), tuple(vs)) for k, vs in self.grid)
+        object.__setattr__(self, "grid", grid)
         self._check_experiments(names)
         self._check_grid(names)
         self._check_seeds()
@@ -198,11 +197,11 @@ class SweepSpec:
             lines.append(f"case = {_toml_value(list(self.cases))}")
         if self.schedules:
             lines.append(f"schedule = {_toml_value(list(self.schedules))}")
-        for key, value in self.settings:
-            lines.append(f"{key} = {_toml_value(value)}")
+        for name, value in self.settings:
+            lines.append(f"{_BY_KEY[name].key} = {_toml_value(value)}")
         if self.grid:
             lines += ["", "[grid]"]
-            lines += [f"{key} = {_toml_value(list(values))}" for key, values in self.grid]
+            lines += [f"{_BY_KEY[n].key} = {_toml_value(list(vs))}" for n, vs in self.grid]
         return "\n".join(lines) + "\n"
 
     @classmethod
@@ -276,15 +275,7 @@ def cell_name(cell: Sequence[tuple[str, Any]]) -> str:
 
 
 def _config(settings: Mapping[str, Any], *, seed: int) -> TrainConfig:
-    build = {k: settings[k] for k in _BUILD_KEYS if k in settings}
-    if "case" in build:
-        build["case"] = int(build["case"])
-    ga = {k: settings[k] for k in _GA_KEYS if k in settings}
-    fields = {k: settings[k] for k in _FIELD_KEYS if k in settings}
-    try:
-        return build_config(**build, ga=ga, seed=seed, **fields)
-    except TypeError as exc:  # e.g. a string where a number goes, before a check names it
-        raise ConfigError(f"malformed setting ({exc})") from None
+    return config_from_settings(settings, seed=seed)
 
 
 def plan(spec: SweepSpec) -> list[PlannedRun]:
@@ -312,8 +303,10 @@ def plan(spec: SweepSpec) -> list[PlannedRun]:
                 try:
                     config = _config(settings, seed=seed)
                 except ConfigError as exc:
-                    where = ", ".join(f"{k}={_fmt(v)}" for k, v in (*exp.items(), *cell))
-                    raise ConfigError(f"{where or 'settings'}: {exc}") from None
+                    where = ", ".join(
+                        f"{_BY_KEY[k].key}={_fmt(v)}" for k, v in (*exp.items(), *cell)
+                    )
+                    raise (ConfigError(f"{where}: {exc}") if where else exc) from None
                 exp_name = name or (f"case{config.case}" if config.case else "run")
                 rel = f"{exp_name}-s{seed}"
                 key = f"{cell_name(cell)}/{rel}" if cell else rel
@@ -499,7 +492,16 @@ def summary_csv(cells: Sequence[CellSummary], grid_keys: Sequence[str]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(
-        ["cell", *grid_keys, "experiment", "room", "room_key", "seeds", "mean_pct", "ci95_pct"]
+        [
+            "cell",
+            *(_BY_KEY[k].key for k in grid_keys),
+            "experiment",
+            "room",
+            "room_key",
+            "seeds",
+            "mean_pct",
+            "ci95_pct",
+        ]
     )
     for c in cells:
         values = dict(c.cell)
@@ -535,8 +537,8 @@ def summary_markdown(spec: SweepSpec, cells: Sequence[CellSummary]) -> str:
         return Column(header=c.name, cell=cell)
 
     seeds = spec.seed_list
-    grid = "; ".join(f"{k} = {', '.join(_fmt(v) for v in vs)}" for k, vs in spec.grid)
-    fixed = ", ".join(f"{k} = {_fmt(v)}" for k, v in spec.settings)
+    grid = "; ".join(f"{_BY_KEY[k].key} = {', '.join(_fmt(v) for v in vs)}" for k, vs in spec.grid)
+    fixed = ", ".join(f"{_BY_KEY[k].key} = {_fmt(v)}" for k, v in spec.settings)
     lines = [
         f"# Sweep: {len(cells)} cell(s) x {len(seeds)} seed(s)",
         "",

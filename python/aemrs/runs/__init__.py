@@ -34,6 +34,7 @@ from aemrs.runs.genome import (
 )
 from aemrs.runs.run_dir import (
     RUN_FORMAT,
+    RUN_VERSION,
     check_resume,
     check_start,
     read_run_config,
@@ -52,6 +53,7 @@ __all__ = [
     "HISTORY",
     "HISTORY_FIELDS",
     "RUN_FORMAT",
+    "RUN_VERSION",
     "TABLE_CSV",
     "TABLE_MD",
     "append_history",

@@ -52,9 +52,7 @@ TABLE_MD = "table.md"
 CHECKPOINT = "checkpoint.npz"
 HISTORY_FIELDS = ("generation", "room", "best", "mean", "worst", "best_so_far", "seconds")
 CHECKPOINT_VERSION = 2
-"""Version of ``checkpoint.npz``: 2 keeps the history in ``history.csv`` (appended), not in
-the checkpoint; version 1 checkpoints (history inside) are still read."""
-_READABLE_CHECKPOINTS = (1, CHECKPOINT_VERSION)
+"""Version of ``checkpoint.npz`` (its history is in ``history.csv``); no other is read."""
 
 
 def _umask() -> int:
@@ -169,9 +167,9 @@ def load_checkpoint(
             arrays = {k: npz[k] for k in npz.files if k != "state"}
     except (ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise ConfigError(f"{path}: not a valid aemrs checkpoint ({exc})") from None
-    if state.get("checkpoint_version") not in _READABLE_CHECKPOINTS:
+    if state.get("checkpoint_version") != CHECKPOINT_VERSION:
         raise ConfigError(
-            f"{path}: checkpoint_version: expected one of {_READABLE_CHECKPOINTS}, "
-            f"got {state.get('checkpoint_version')!r}"
+            f"{path}: checkpoint_version: expected {CHECKPOINT_VERSION}, "
+            f"got {state.get('checkpoint_version')!r}: re-run it"
         )
     return state, arrays

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
-from aemrs.sim.model import LEGACY_FITNESS, LEGACY_NOISE_MODEL
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 
 __all__ = [
     "GENOME_FORMAT",
@@ -64,16 +64,16 @@ def genome_settings(doc: Mapping[str, Any], **given: Any) -> dict[str, Any]:
     """The episode settings to run a saved genome with: steps, noise, noise model, fitness.
 
     Each of ``steps``, ``noise``, ``noise_model`` and ``fitness`` is the one ``given`` (not
-    ``None``), else the run's (``genome_config``), else what an older aemrs that saved none
-    of them ran with (1000 steps, noise on, ``LEGACY_NOISE_MODEL``, ``LEGACY_FITNESS``). The
-    values are not checked here.
+    ``None``), else the run's (``genome_config``: aemrs records every one), else a run's
+    default (1000 steps, noise on, ``DEFAULT_NOISE_MODEL``, ``DEFAULT_FITNESS``: a genome
+    file written by hand may record none). The values are not checked here.
     """
     config = genome_config(doc)
     defaults = {
         "steps": 1000,
         "noise": True,
-        "noise_model": LEGACY_NOISE_MODEL,
-        "fitness": LEGACY_FITNESS,
+        "noise_model": DEFAULT_NOISE_MODEL,
+        "fitness": DEFAULT_FITNESS,
     }
     return {
         k: given[k] if given.get(k) is not None else config.get(k, default)

@@ -17,10 +17,11 @@ from aemrs import _core
 from aemrs.evolve.config import TrainConfig
 from aemrs.runs import files
 from aemrs.sim.errors import ConfigError, one_line
-from aemrs.sim.rooms import load_room, room_id, saved_room_keys, saved_spec
+from aemrs.sim.rooms import load_room, room_id
 
 __all__ = [
     "RUN_FORMAT",
+    "RUN_VERSION",
     "check_resume",
     "check_run",
     "check_start",
@@ -34,6 +35,8 @@ __all__ = [
 ]
 
 RUN_FORMAT = "aemrs-run"
+RUN_VERSION = 2
+"""The run-folder format this aemrs writes and reads; a folder of another is refused."""
 
 
 def room_keys(
@@ -62,7 +65,7 @@ def run_document(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str,
     """The ``config.json`` document of a run: format, versions, seed, world, config."""
     return {
         "format": RUN_FORMAT,
-        "version": 1,
+        "version": RUN_VERSION,
         "aemrs_version": _core.__version__,
         "seed": config.seed,
         **run_world(config, rooms),
@@ -77,6 +80,13 @@ def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], TrainConfig]:
     doc = files.read_json(path)
     if not isinstance(doc, dict) or doc.get("format") != RUN_FORMAT:
         raise ConfigError(f"{path}: field 'format': expected {RUN_FORMAT!r}")
+    if doc.get("version") != RUN_VERSION:
+        made_by = f"aemrs {doc.get('aemrs_version', '(unknown version)')}"
+        raise ConfigError(
+            f"{path}: a run folder of format version {doc.get('version')!r} ({made_by}); this "
+            f"aemrs reads version {RUN_VERSION} only: re-run it (remove {Path(out_dir)} or "
+            "choose another --out)"
+        )
     try:
         return path, doc, TrainConfig.from_dict(doc.get("config"))
     except ConfigError as exc:
@@ -121,28 +131,25 @@ def check_resume(out_dir: str | Path) -> tuple[TrainConfig, dict[str, _core.Room
 
     The run's ``config.json`` must record the model version and every training and test
     room's content key, and they must match this aemrs and the rooms as they are now.
-    A ``config.json`` without them (written by an older aemrs, which did not record them)
-    is refused: nothing can show that the run would continue in the world it was made in.
+    A folder of another format version (:data:`RUN_VERSION`) is refused: re-run it.
 
     Returns:
         The saved config and its rooms (spec -> Room, as loaded and checked).
 
     Raises:
-        ConfigError: not a run directory, a run from an older aemrs, another model
+        ConfigError: not a run directory, a run of another format version, another model
             version, or a room that changed or can no longer be loaded (named).
 
     """
     path, doc, config = _read_doc(out_dir)
     made_by = f"aemrs {doc.get('aemrs_version', '(unknown version)')}"
     recorded = doc.get("rooms")
-    if isinstance(recorded, dict):
-        recorded = {role: saved_room_keys(keys) for role, keys in recorded.items()}
     version = doc.get("model_version")
     if "model_version" not in doc or not isinstance(recorded, dict):
         raise ConfigError(
-            f"{path}: the run was made by an older aemrs ({made_by}), which did not record "
-            "the model version and the rooms' contents; it cannot be checked to continue in "
-            "the same world, so it cannot be resumed: start it afresh with another --out"
+            f"{path}: fields 'model_version' and 'rooms': expected the model version and "
+            "every room's content key; without them the run cannot be checked to continue "
+            "in the same world: re-run it with another --out"
         )
     if version != _core.MODEL_VERSION:
         raise ConfigError(
@@ -215,7 +222,7 @@ def finished_scores(
                 raise ConfigError(f"{path}: malformed: line {i} has no {name!r} field")
         try:
             trials.add(int(r["trials"]))
-            spec = saved_spec(r["spec"])  # a plain number in an older table: structured:N
+            spec = r["spec"]
             scores[spec] = float(r["mean_pct"])
         except ValueError:
             raise ConfigError(
@@ -242,7 +249,7 @@ def recorded_test_keys(run_dir: str | Path, specs: Sequence[str]) -> tuple[str, 
     path = Path(run_dir) / files.CONFIG
     doc = files.read_json(path)
     recorded = doc.get("rooms", {}).get("test") if isinstance(doc, dict) else None
-    recorded = saved_room_keys(recorded) if isinstance(recorded, dict) else {}
+    recorded = recorded if isinstance(recorded, dict) else {}
     missing = [s for s in specs if not isinstance(recorded.get(s), str)]
     if missing:
         raise ConfigError(f"{path}: field 'rooms.test': no content key of room {missing[0]}")

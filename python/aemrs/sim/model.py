@@ -1,8 +1,7 @@
 """The simulated model's named choices: fitness readings and sensor noise models.
 
-The core's names (``FITNESS_RULES``, ``NOISE_MODELS``), the defaults of a run
-(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``) and what a file saved without them was made
-with (``LEGACY_FITNESS``, ``LEGACY_NOISE_MODEL``).
+The core's names (``FITNESS_RULES``, ``NOISE_MODELS``) and the defaults of a run
+(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``).
 """
 
 from __future__ import annotations
@@ -13,8 +12,6 @@ __all__ = [
     "DEFAULT_FITNESS",
     "DEFAULT_NOISE_MODEL",
     "FITNESS_RULES",
-    "LEGACY_FITNESS",
-    "LEGACY_NOISE_MODEL",
     "NOISE_MODELS",
 ]
 
@@ -25,9 +22,6 @@ DEFAULT_FITNESS = "centre"
 DEFAULT_NOISE_MODEL = "additive-all"
 """The sensor noise model of a run unless told otherwise: the one the fidelity study finds
 closer to the paper's Table 1. The core's functions keep ``multiplicative``."""
-LEGACY_FITNESS = "footprint"
-LEGACY_NOISE_MODEL = "multiplicative"
-"""What a saved genome or run without these fields was made with (older aemrs)."""
 FITNESS_RULES: tuple[str, ...] = _core.FITNESS_RULES
 """``footprint``: zones the swept body overlaps, Z_max = zones the body can reach;
 ``centre``: the centre's zone after each step, Z_max = min(steps + 1, reachable centre zones)."""

@@ -4,16 +4,14 @@ A room spec is a bundled room (``N`` of the default set, or ``SET:N``, ``N`` in
 ``1..BUNDLED_ROOMS``) or a room TOML file. Every fact about the bundled rooms lives here
 once: the sets (``ROOM_SETS``, ``DEFAULT_ROOM_SET``) and their size (``BUNDLED_ROOMS``, the
 core's), the canonical spec (:func:`bundled_spec`, :func:`bundled_ref`), the default test
-rooms (:func:`default_test_rooms`), how a saved spec reads (:func:`saved_spec`) and a room's
-content key (:func:`room_id`).
+rooms (:func:`default_test_rooms`) and a room's content key (:func:`room_id`).
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 from aemrs import _core
 from aemrs.sim import seeding
@@ -22,7 +20,6 @@ from aemrs.sim.errors import ConfigError, check_choice
 __all__ = [
     "BUNDLED_ROOMS",
     "DEFAULT_ROOM_SET",
-    "LEGACY_ROOM_SET",
     "ROOM_SETS",
     "bundled_ref",
     "bundled_rooms_text",
@@ -36,8 +33,6 @@ __all__ = [
     "room_id",
     "room_label",
     "room_spec",
-    "saved_room_keys",
-    "saved_spec",
 ]
 
 BUNDLED_ROOMS: int = _core.BUNDLED_ROOMS
@@ -46,9 +41,6 @@ ROOM_SETS: tuple[str, ...] = _core.ROOM_SETS
 """The bundled room sets (the core's): ``structured`` and ``paper``."""
 DEFAULT_ROOM_SET: str = _core.DEFAULT_ROOM_SET
 """The set a plain room number (``"3"``) refers to."""
-LEGACY_ROOM_SET = "structured"
-"""The set a plain room number in a saved config means: configs written before room sets
-existed stored ``"3"`` for what is now ``structured:3``; new configs store ``SET:N``."""
 
 
 def bundled_rooms_text() -> str:
@@ -166,24 +158,6 @@ def parse_rooms(
     A plain number is room N of ``default_set`` (DEFAULT_ROOM_SET unless given).
     """
     return tuple(room_spec(p, where=where, default_set=default_set) for p in text.split(","))
-
-
-def saved_spec(spec: Any) -> Any:
-    """A saved room spec: a plain number is a ``structured`` room (see LEGACY_ROOM_SET)."""
-    if isinstance(spec, str):
-        return canonical_spec(spec, default_set=LEGACY_ROOM_SET)
-    return spec
-
-
-def saved_room_keys(recorded: Any) -> Any:
-    """A saved ``{spec: room key}`` map with its specs as a config reads them (``saved_spec``).
-
-    A run saved before room sets existed recorded ``{"1": key}``; its config now reads
-    ``structured:1``, so the map is keyed the same way. Anything else is returned as is.
-    """
-    if not isinstance(recorded, Mapping):
-        return recorded
-    return {saved_spec(k): v for k, v in recorded.items()}
 
 
 def check_room_set(room_set: str | None) -> str:

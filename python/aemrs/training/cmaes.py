@@ -46,7 +46,6 @@ from aemrs.sim.rooms import (
     default_test_rooms,
     load_room,
     room_label,
-    saved_spec,
 )
 
 __all__ = ["CMAES_FORMAT", "SETTINGS", "CmaConfig", "CmaRun", "optimise", "run"]
@@ -153,7 +152,7 @@ class CmaConfig:
             if name in d:
                 if not isinstance(d[name], list):
                     raise ConfigError(f"cma {name}: expected a list of room specs")
-                d[name] = tuple(saved_spec(s) for s in d[name])
+                d[name] = tuple(d[name])
         try:
             return cls(**d)
         except TypeError as exc:

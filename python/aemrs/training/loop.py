@@ -170,10 +170,7 @@ class _State:
             if pop.shape != (config.ga.population, _core.GENOME_SIZE):
                 raise ValueError(f"population shape {pop.shape}")
             nxt = int(state["next_generation"])
-            if "history" in state:  # checkpoint version 1 held the history
-                history = list(state["history"])
-            else:
-                history = files.read_history(out / files.HISTORY)[:nxt]
+            history = files.read_history(out / files.HISTORY)[:nxt]
             if not 1 <= nxt <= config.generations or len(history) != nxt:
                 raise ValueError(f"next_generation {nxt} with {len(history)} history rows")
             self.next_generation = nxt
@@ -195,8 +192,8 @@ def _check_stage_best(
 ) -> None:
     """Check that a loaded checkpoint keeps its best so far per stage, as ``_evolve`` does.
 
-    A checkpoint of an aemrs from before per-stage best-ever compared across stages; resuming
-    it would not continue the run this version makes, so it is refused (ValueError).
+    A history whose best so far compares across stages would not continue the run this
+    version makes, so it is refused (ValueError).
     """
     top = -np.inf
     for g, row in enumerate(history):
@@ -209,7 +206,7 @@ def _check_stage_best(
         if float(row["best_so_far"]) != top:
             raise ValueError(
                 f"best_so_far of generation {g} is not the best of its stage so far "
-                "(written by an older aemrs, which compared across stages? start the run afresh)"
+                "(across stages? re-run it)"
             )
     start = config.stage_start(config.stage_of(len(history) - 1))
     if best[0] != top or not start <= best[1] < len(history):

@@ -33,7 +33,7 @@ from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
-from aemrs.sim.rooms import default_test_rooms, load_room, room_label, saved_spec
+from aemrs.sim.rooms import default_test_rooms, load_room, room_label
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
@@ -475,7 +475,7 @@ def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
     with path.open(encoding="utf-8", newline="") as fh:
         try:
             return {
-                saved_spec(row["spec"]): (
+                row["spec"]: (
                     float(row["mean_pct"]),
                     float(row["std_pct"]),
                     int(row["trials"]),
