@@ -14,8 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from aemrs import runs, sweep
+from aemrs import runs
 from aemrs.evolve.callbacks import TrainCallback
+from aemrs.experiments import sweep
 from aemrs.experiments.executors import LocalExecutor
 from aemrs.experiments.executors.local import concurrency
 from aemrs.sim.errors import ConfigError
