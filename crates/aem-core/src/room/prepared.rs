@@ -138,7 +138,7 @@ impl Room {
         &self.reach
     }
 
-    /// Z_max of the footprint rule (the default).
+    /// Z_max of the footprint rule (`max_zones_for` gives either reading's).
     pub fn max_zones(&self) -> usize {
         self.reach.max_zones
     }
