@@ -49,12 +49,19 @@ bench: install ## criterion bench of evaluate and the Python bench scripts
 fidelity: install ## the fidelity study of Table 1 on both room sets: docs/fidelity.md and its figures
 	aemrs study
 
+# Every speed figure of the README (its Speed table and headline) and of docs/speed.md,
+# under the run defaults, each table naming its settings.
+BENCH_EVALUATE = bench/bench_evaluate.py --repeat 15 --end-to-end --reproduce --sweep --runs 7 --markdown docs/speed.md --markdown README.md
+BENCH_GA = bench/bench_ga.py --runs 21 --markdown docs/speed.md
+BENCH_GYM = bench/bench_gym.py --markdown docs/speed.md
+
 .PHONY: results
-results: install ## the README's Results and Speed: docs/results.md (aemrs reproduce --seeds 10), docs/speed.md (bench scripts)
+results: install ## the README's Results and Speed: docs/results.md (aemrs reproduce --seeds 10), docs/speed.md and the README's speed figures (bench scripts)
 	aemrs reproduce --seeds 10 --out runs/reproduce --quiet
 	aemrs results runs/reproduce --doc docs/results.md
-	$(PY) bench/bench_evaluate.py --markdown docs/speed.md
-	$(PY) bench/bench_ga.py --markdown docs/speed.md
+	$(PY) $(BENCH_EVALUATE)
+	$(PY) $(BENCH_GA)
+	$(PY) $(BENCH_GYM)
 
 # Fuzzing (cargo-fuzz, nightly; `cargo install cargo-fuzz`): crates/aem-core/fuzz, its own
 # workspace. Both targets check that every input loads or is refused with a room error

@@ -1,25 +1,31 @@
 """Robot-steps per second of ``aemrs.evaluate``, beside the numpy reference, in one run.
 
 Populations of P = 200: random genomes uniform in [-1, 1] (a first generation) and the
-evolved last populations of ``aemrs train --case 1`` and ``--case 2`` (seed 0, saved in
-``bench/data/``); rooms 1, 4 and 6; 1000 steps, noise on; 1 and 2 threads. Each figure is
-the median of ``--repeat`` timed calls (each with its own seed), with the spread (min-max).
-The numpy reference (``bench/yardstick.py``, a vectorised numpy step of a Khepera-like
-model, not the aemrs model) runs in the same process, and every figure is also given as a
-multiple of it.
+evolved last populations of ``aemrs train --case 1`` and ``--case 2`` (``bench/data/``);
+rooms 1, 4 and 6; 1000 steps, noise on; 1 and 2 threads; the run defaults, the core's
+(``aemrs.DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``: the ``centre`` reading, ``additive-all``
+noise), named in the table. Each figure is the median of ``--repeat`` timed calls (each
+with its own seed), with the spread (min-max). Beside them, labelled, the same populations
+under ``multiplicative`` noise (the noise model of the figures before the run defaults
+changed). The numpy reference (``bench/yardstick.py``, a vectorised numpy step of a
+Khepera-like model, not the aemrs model) runs in the same process, and every figure is also
+given as a multiple of it.
 
 ``--end-to-end`` also times, as a user runs them (subprocesses, median of ``--runs``),
-``aemrs train --case 1`` and ``aemrs rooms list``; ``--reproduce`` adds one
-``aemrs reproduce --seeds 10`` per fitness reading. ``--markdown FILE`` (repeatable) writes
-the figures as a Markdown table into FILE's ``bench_evaluate.py`` section (``bench/speedmd.py``):
-``docs/speed.md`` and the README's Speed table are made this way.
-
-Run: ``python bench/bench_evaluate.py --end-to-end --markdown docs/speed.md --markdown README.md``.
+``aemrs train --case 1`` (and, labelled, with ``--noise-model multiplicative``) and ``aemrs
+rooms list``; ``--reproduce`` adds ``aemrs reproduce --seeds 10`` (both readings, the runs
+at once as the local executor chooses); ``--sweep`` adds the small
+sweep the README's cluster section quotes, with ``--executor local`` and, when Ray is
+installed, ``--executor ray``. ``--markdown FILE`` (repeatable) writes the figures as a
+Markdown table into FILE's ``bench_evaluate.py`` section (``bench/speedmd.py``), and the
+paper run's time into FILE's ``train-case-1`` markers: ``docs/speed.md`` and the README's
+Speed table and headline are made this way, by ``make results``.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import platform
 import statistics
@@ -49,13 +55,23 @@ def populations(p: int) -> dict[str, np.ndarray]:
     return pops
 
 
-def rates(genomes: np.ndarray, room: aemrs.Room, threads: int, repeat: int) -> list[float]:
-    """Robot-steps/s of ``repeat`` timed calls (after one warm-up)."""
-    aemrs.evaluate(genomes, room, seed=0, threads=threads)
+OLD_NOISE = "multiplicative"
+"""The noise model of the labelled rows: what the figures before the run defaults ran."""
+SWEEP = ["sweep", "--case", "1", "--case", "2", "--seeds", "10", "--grid",
+         "fitness=footprint,centre", "--population", "150", "--generations", "20"]  # fmt: skip
+"""The README's small sweep: 40 runs."""
+
+
+def rates(
+    genomes: np.ndarray, room: aemrs.Room, threads: int, repeat: int, **settings: str
+) -> list[float]:
+    """Robot-steps/s of ``repeat`` timed calls (after one warm-up); ``settings`` are
+    ``evaluate``'s ``noise_model`` / ``fitness`` (default: the core's)."""
+    aemrs.evaluate(genomes, room, seed=0, threads=threads, **settings)
     out = []
     for r in range(repeat):
         t = time.perf_counter()
-        aemrs.evaluate(genomes, room, seed=r + 1, threads=threads)
+        aemrs.evaluate(genomes, room, seed=r + 1, threads=threads, **settings)
         out.append(genomes.shape[0] * STEPS / (time.perf_counter() - t))
     return out
 
@@ -79,6 +95,86 @@ def spread(values: list[float], scale: float, fmt: str) -> str:
     return f"{statistics.median(v):{fmt}} ({min(v):{fmt}}-{max(v):{fmt}})"
 
 
+def settings_text() -> str:
+    """The run defaults as the table's caption names them."""
+    fitness, noise = aemrs.DEFAULT_FITNESS, aemrs.DEFAULT_NOISE_MODEL
+    return f"`{fitness}` reading, `{noise}` noise (the run defaults)"
+
+
+def evaluate_rows(args: argparse.Namespace) -> list[tuple[str, str]]:
+    """The ``evaluate`` rows: each population, room and thread count under the run defaults,
+    the medians over rooms, and the labelled medians under ``OLD_NOISE``."""
+    measured, old = {}, {}
+    for name, genomes in populations(args.population).items():
+        for n in ROOMS:
+            room = aemrs.Room.bundled(n)
+            for threads in (1, 2):
+                measured[(name, n, threads)] = rates(genomes, room, threads, args.repeat)
+                old[(name, n, threads)] = rates(
+                    genomes, room, threads, args.repeat, noise_model=OLD_NOISE
+                )
+    # the reference last: numpy's BLAS threads may spin for a while after it, on our cores
+    ref = numpy_reference(args.population, 200, 3)
+    rows: list[tuple[str, str]] = []
+    for (name, n, threads), r in measured.items():
+        times = f", {statistics.median(r) / ref:,.0f}x numpy"
+        what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
+        figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
+        print(f"{what:<40} {figure}")
+        rows.append((f"`evaluate`, {what}", figure))
+    labelled = f", `{OLD_NOISE}` noise (labelled: not a run default)"
+    for label, runs in (("", measured), (labelled, old)):
+        for name in populations(args.population):
+            one, two = (
+                statistics.median(statistics.median(runs[(name, n, t)]) for n in ROOMS)
+                for t in (1, 2)
+            )
+            line = f"{one / 1e6:.1f} M / {two / 1e6:.1f} M robot-steps/s, {two / one:.2f}x"
+            print(f"{name}{label}: median over rooms 1 / 2 threads: {line}")
+            rows.append((f"`evaluate`, {name}, median over rooms, 1 / 2 threads{label}", line))
+    ref_text = f"{ref / 1e3:.0f} k robot-steps/s"
+    print(f"numpy reference ({LABEL}, N = {args.population}): {ref_text}")
+    rows.append((f"numpy reference ({LABEL}, N = {args.population}, float64)", ref_text))
+    return rows
+
+
+def command_rows(args: argparse.Namespace) -> tuple[list[tuple[str, str]], str | None]:
+    """The end-to-end rows (wall times of commands as a user runs them), and the paper
+    run's median time as the README's headline quotes it (``None`` without ``--end-to-end``)."""
+    exe = [sys.executable, "-m", "aemrs.cli"]
+    rows: list[tuple[str, str]] = []
+    headline = None
+    if args.end_to_end:
+        train = [*exe, "train", "--case", "1", "--quiet"]
+        for what, cmd in (
+            ("`aemrs train --case 1`, wall", train),
+            (f"`aemrs train --case 1 --noise-model {OLD_NOISE}` (labelled: not a run default), "
+             "wall", [*train, "--noise-model", OLD_NOISE]),
+            ("`aemrs rooms list`, wall", [*exe, "rooms", "list"]),
+        ):  # fmt: skip
+            times = wall(cmd, args.runs)
+            figure = f"{spread(times, 1.0, '.2f')} s"
+            if headline is None:
+                headline = f"{statistics.median(times):.2f}"
+            print(f"{what}: {figure}")
+            rows.append((f"{what} (median of {args.runs})", figure))
+    commands = []
+    if args.reproduce:
+        reproduce = [*exe, "reproduce", "--seeds", "10"]
+        commands.append(("`aemrs reproduce --seeds 10` (both readings), wall", reproduce))
+    if args.sweep:
+        sweep = " ".join(SWEEP[1:])
+        commands.append((f"`aemrs sweep {sweep}`, `--executor local`, wall", [*exe, *SWEEP]))
+        if importlib.util.find_spec("ray") is not None:
+            commands.append(("the same sweep, `--executor ray` (a private instance, start-up "
+                             "included), wall", [*exe, *SWEEP, "--executor", "ray"]))  # fmt: skip
+    for what, cmd in commands:
+        figure = f"{wall([*cmd, '--quiet'], 1, warm_up=False)[0]:.1f} s"
+        print(f"{what}: {figure}")
+        rows.append((what, figure))
+    return rows, headline
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=9, help="timed calls per figure")
@@ -87,62 +183,32 @@ def main() -> None:
                         help="also time aemrs train --case 1 and aemrs rooms list")  # fmt: skip
     parser.add_argument("--reproduce", action="store_true",
                         help="also time aemrs reproduce --seeds 10 (minutes)")  # fmt: skip
+    parser.add_argument("--sweep", action="store_true",
+                        help="also time the README's 40-run sweep, local and on Ray")  # fmt: skip
     parser.add_argument("--runs", type=int, default=5, help="runs of each end-to-end command")
     parser.add_argument("--markdown", metavar="FILE", action="append", default=[],
                         help="write the figures into FILE's bench_evaluate.py section")  # fmt: skip
     args = parser.parse_args()
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
     print(f"aemrs {aemrs.__version__}, model version {aemrs._core.MODEL_VERSION}, {machine}")
-    measured = {}
-    for name, genomes in populations(args.population).items():
-        for n in ROOMS:
-            room = aemrs.Room.bundled(n)
-            for threads in (1, 2):
-                measured[(name, n, threads)] = rates(genomes, room, threads, args.repeat)
-    # the reference last: numpy's BLAS threads may spin for a while after it, on our cores
-    ref = numpy_reference(args.population, 200, 3)
-    ref_text = f"{ref / 1e3:.0f} k robot-steps/s"
-    print(f"numpy reference ({LABEL}, N = {args.population}): {ref_text}")
-    rows: list[tuple[str, str]] = []
-    medians: dict[tuple[str, int], list[float]] = {}
-    for (name, n, threads), r in measured.items():
-        medians.setdefault((name, threads), []).append(statistics.median(r))
-        times = f", {statistics.median(r) / ref:,.0f}x numpy"
-        what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
-        figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
-        print(f"{what:<40} {figure}")
-        rows.append((f"`evaluate`, {what}", figure))
-    for name in populations(args.population):
-        one, two = (statistics.median(medians[(name, t)]) for t in (1, 2))
-        line = f"{one / 1e6:.1f} M / {two / 1e6:.1f} M robot-steps/s, {two / one:.2f}x"
-        print(f"{name}: median over rooms 1 / 2 threads: {line}")
-        rows.append((f"`evaluate`, {name}, median over rooms, 1 / 2 threads", line))
-    rows.append((f"numpy reference ({LABEL}, N = {args.population}, float64)", ref_text))
-    exe = [sys.executable, "-m", "aemrs.cli"]
-    if args.end_to_end:
-        for what, cmd in (
-            ("`aemrs train --case 1`, wall", [*exe, "train", "--case", "1", "--quiet"]),
-            ("`aemrs rooms list`, wall", [*exe, "rooms", "list"]),
-        ):
-            figure = f"{spread(wall(cmd, args.runs), 1.0, '.2f')} s"
-            print(f"{what}: {figure}")
-            rows.append((f"{what} (median of {args.runs})", figure))
-    if args.reproduce:
-        for reading in ("footprint", "centre"):
-            cmd = [*exe, "reproduce", "--seeds", "10", "--fitness", reading, "--quiet"]
-            figure = f"{wall(cmd, 1, warm_up=False)[0]:.1f} s"
-            print(f"`aemrs reproduce --seeds 10 --fitness {reading}`: {figure}")
-            rows.append((f"`aemrs reproduce --seeds 10 --fitness {reading}`, wall", figure))
-    for path in args.markdown:
-        sys.path.insert(0, str(HERE))
-        import speedmd
+    load = [os.getloadavg()[0]]
+    rows = evaluate_rows(args)
+    more, headline = command_rows(args)
+    rows += more
+    load.append(os.getloadavg()[0])
+    import speedmd  # beside this script
 
+    for path in args.markdown:
         body = (
             f"`{speedmd.command()}`: aemrs {aemrs.__version__} (model version "
             f"{aemrs._core.MODEL_VERSION}), {machine}; P = {args.population}, {STEPS} steps, noise "
-            f"on; median (min-max) of {args.repeat} calls.\n\n" + speedmd.table(rows)
+            f"on, {settings_text()} unless a row names another setting; median (min-max) of "
+            f"{args.repeat} calls; load average (1 min) {load[0]:.1f} at the start, "
+            f"{load[1]:.1f} at the end.\n\n" + speedmd.table(rows)
         )
         speedmd.write_section(path, "bench_evaluate.py", body)
+        if headline is not None:
+            speedmd.write_inline(path, "train-case-1", headline)
         print(f"wrote {path}")
 
 

@@ -186,7 +186,8 @@ def main() -> None:
         ]  # fmt: skip
         body = (
             f"### The GA's and Python's share of a training run\n\n"
-            f"`{speedmd.command()}`: {machine}.\n\n" + speedmd.table(rows)
+            f"`{speedmd.command()}`: {machine}; case {args.case}, `{cfg.fitness}` reading, "
+            f"`{cfg.noise_model}` noise (the run defaults).\n\n" + speedmd.table(rows)
         )
         speedmd.write_section(args.markdown, "bench_ga.py", body)
         print(f"wrote {args.markdown}")

@@ -9,7 +9,11 @@
 * The numpy reference step (``bench/yardstick.py``, a vectorised numpy simulator of a
   similar robot, not the aemrs model) in the same process, and the ratio.
 
-Run: ``python bench/bench_gym.py``.
+Episodes under the env's defaults, the core's (``centre`` reading, ``additive-all`` noise).
+``--markdown FILE`` writes the figures into FILE's ``bench_gym.py`` section
+(``bench/speedmd.py``), as ``make results`` does for ``docs/speed.md``.
+
+Run: ``python bench/bench_gym.py [--markdown docs/speed.md]``.
 """
 
 from __future__ import annotations
@@ -83,6 +87,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--envs", type=int, default=256)
     parser.add_argument("--room", type=int, default=3)
+    parser.add_argument("--markdown", metavar="FILE", help="write the figures into FILE")
     args = parser.parse_args()
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
@@ -108,6 +113,34 @@ def main() -> None:
         f"vector env with 2 threads / numpy: {rates[2] / ref:.1f}x"
     )
     print(f"load average after: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    if args.markdown:
+        write_markdown(args, machine, rates, single, ref)
+
+
+def write_markdown(args, machine, rates, single, ref) -> None:
+    """The figures as the ``bench_gym.py`` section of ``args.markdown``."""
+    import speedmd  # beside this script
+
+    n, core = args.envs, single["core (Batch of one)"]
+    rows = [
+        (f"vector env, N = {n}, room {args.room}, {t} thread{'s' if t > 1 else ''} (median of "
+         f"{args.repeat})", f"{rate / 1e6:.2f} M env-steps/s, {rate / ref:,.1f}x numpy")
+        for t, rate in rates.items()
+    ]  # fmt: skip
+    rows += [
+        (f"single env `step`, {name}", f"{us:.2f} µs" + ("" if us == core else
+                                                         f" ({us - core:.2f} µs over the core)"))
+        for name, us in single.items()
+    ]  # fmt: skip
+    body = (
+        "### The Gymnasium environments\n\n"
+        f"`{speedmd.command()}`: aemrs {aemrs.__version__}, gymnasium {gymnasium.__version__}, "
+        f"{machine}; random actions, noise on, `{aemrs.DEFAULT_FITNESS}` reading, "
+        f"`{aemrs.DEFAULT_NOISE_MODEL}` noise (the env's defaults, the core's), 1000-step "
+        "episodes.\n\n" + speedmd.table(rows)
+    )
+    speedmd.write_section(args.markdown, "bench_gym.py", body)
+    print(f"wrote {args.markdown}")
 
 
 if __name__ == "__main__":

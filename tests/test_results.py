@@ -139,6 +139,7 @@ def test_reproduce_command_round_trips():
     [
         ("bench_evaluate.py", ["--repeat", "1", "--population", "8"], "bench_evaluate.py"),
         ("bench_ga.py", ["--runs", "1"], "bench_ga.py"),
+        ("bench_gym.py", ["--repeat", "1", "--envs", "8"], "bench_gym.py"),
     ],
 )
 def test_bench_scripts_write_their_section_of_speed_md(tmp_path, script, args, section):
@@ -156,6 +157,9 @@ def test_bench_scripts_write_their_section_of_speed_md(tmp_path, script, args, s
     assert "hand-written intro" in text and "<!-- begin other.py -->\nx\n" in text
     body = text.split(f"<!-- begin {section} -->")[1].split(f"<!-- end {section} -->")[0]
     assert "| what | figure |" in body and f"python bench/{script}" in body
+    # the settings each table runs under are named: the run defaults, the core's
+    assert f"`{aemrs.DEFAULT_FITNESS}` reading, `{aemrs.DEFAULT_NOISE_MODEL}` noise" in body
     if script == "bench_evaluate.py":  # the yardstick is in the repository: always measured
         assert "| numpy reference (`bench/yardstick.py`, N = 8, float64) | " in body
         assert "x numpy |" in body
+        assert "1 / 2 threads, `multiplicative` noise (labelled: not a run default) |" in body
