@@ -18,6 +18,9 @@ def options(**settings: object) -> list[str]:
 
 TINY = options(**TINY_GA, generations=2, steps=60, test_trials=2)
 """A tiny run per case and seed (sweeps, reproduce): 2 generations of 60-step episodes."""
+TINY_CASE2 = options(**TINY_GA, generations=6, steps=60, test_trials=2)
+"""The ``aemrs train --case 2`` options of a sweep's case-2 run with TINY (which trains case 2
+for 3 x --generations, case 1's budget)."""
 
 
 def invoke(*args: object) -> Result:

@@ -287,7 +287,8 @@ def test_train_and_sweep_set_run_the_case_in_that_room_set(tmp_path):
     assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
     table = (tmp_path / "t" / runs.TABLE_MD).read_text()
     assert "| Room 6 (paper) |" in table and "| 29.0 |" in table  # the paper's room-6 value
-    # a sweep with --set makes the same run
+    # a sweep with --set makes the same run (its --generations N gives case 2 3N)
+    cfg["schedule"] = [{"room": "paper:1", "generations": 3}]
     ok("sweep", "--case", "2", "--set", "paper", "--seeds", "1", "--generations", "1", *small,
        "--quiet", "--out", tmp_path / "s")  # fmt: skip
     (run,) = [p.parent for p in (tmp_path / "s").rglob(runs.BEST)]

@@ -15,7 +15,7 @@ from aemrs.sim import seeding
 from aemrs.sim.model import DEFAULT_NOISE_MODEL
 from aemrs.sim.rooms import room_id
 from clirun import TINY as TINY_RUN
-from clirun import TINY_GA, fails, ok
+from clirun import TINY_GA, fails, ok, options
 
 TINY = [*TINY_RUN, "--quiet"]
 TINY_FIELDS = {"generations": 2, "steps": 60, "test_trials": 2}  # TINY's, for the API
@@ -246,3 +246,27 @@ def test_reproduce_passes_its_train_options_to_both_cases(tmp_path):
     train = ok("train", "--case", "1", "--seed", "0", "--fitness", "footprint", *TINY, *given,
                "--out", tmp_path / "t")  # fmt: skip
     assert (out / "footprint" / "case1-s0" / runs.TABLE_MD).read_text() == train.stdout
+
+
+def test_reproduce_gives_case_2_the_generations_of_case_1_in_total(tmp_path):
+    # the paper's equal budgets: case 1 is 3 rooms x N, case 2 one room x 3N
+    args = options(**TINY_GA, generations=3, steps=60, test_trials=2)
+    out = tmp_path / "rep"
+    ok("reproduce", "--seeds", "1", "--fitness", "centre", *args, "--quiet", "--out", out)
+    c1, c2 = (runs.read_run_config(out / "centre" / f"case{c}-s0") for c in (1, 2))
+    assert [s.generations for s in c1.schedule] == [3, 3, 3] and c1.generations == 9
+    assert [s.generations for s in c2.schedule] == [9] and c2.generations == 9
+    assert len(runs.read_history(out / "centre" / "case2-s0" / runs.HISTORY)) == 9
+    help_text = " ".join(ok("reproduce", "--help").output.split())
+    assert "case 2, in one room, trains 3 times as many, the same budget" in help_text
+
+
+def test_sweep_gives_a_case_2_run_three_times_the_generations(tmp_path):
+    settings = options(**TINY_GA, steps=40, test_trials=1, test_rooms="1")
+    ok("sweep", "--case", "1", "--case", "2", "--generations", "2", *settings, "--quiet",
+       "--out", tmp_path)  # fmt: skip
+    assert runs.read_run_config(tmp_path / "case1-s0").generations == 6
+    assert runs.read_run_config(tmp_path / "case2-s0").generations == 6
+    # a one-room run that is no case keeps its generations (as `aemrs train` does)
+    ok("sweep", "--room", "4", "--generations", "2", *settings, "--quiet", "--out", tmp_path / "r")
+    assert runs.read_run_config(tmp_path / "r" / "run-s0").generations == 2

@@ -136,11 +136,11 @@ def test_the_causes_table_is_the_rows_distances(made):
         col = 2 + n
         reading = _row(doc, "reading")[col]
         assert float(reading) == pytest.approx(
-            both(n, f"fitness {other}") - both(n, f"fitness {base} (base)"), abs=0.06
-        )
+            both(n, f"fitness {other}") - both(n, f"fitness {base} (base)"), abs=0.151
+        )  # each printed value is rounded to 0.1: 0.05 each side of the difference, 0.05 on it
         noise = _row(doc, "noise", 0)[col]
         assert float(noise) == pytest.approx(
-            both(n, "noise multiplicative") - both(n, f"fitness {base} (base)"), abs=0.06
+            both(n, "noise multiplicative") - both(n, f"fitness {base} (base)"), abs=0.151
         )
         left = _row(doc, "left")[col]
         assert float(left) == pytest.approx(both(n, f"fitness {base} (base)"), abs=0.06)

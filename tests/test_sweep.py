@@ -22,7 +22,7 @@ from aemrs.evolve.options import SETTINGS, build_config
 from aemrs.experiments import sweep
 from aemrs.experiments.executors import LocalExecutor
 from aemrs.sim.rooms import bundled_spec
-from clirun import TINY, TINY_GA, fails, invoke, ok, options
+from clirun import TINY, TINY_CASE2, TINY_GA, fails, invoke, ok, options
 from seams import on_evaluations
 
 GRID = ["--case", "1", "--case", "2", "--seeds", "2", "--grid", "crossover=uniform,one-point"]
@@ -99,7 +99,7 @@ def test_the_layout_and_the_summary(reference):
 
 def test_a_run_dir_is_what_train_writes(reference, tmp_path):
     out, _ = reference
-    ok("train", "--case", "2", "--seed", "1", "--crossover", "one-point", *TINY,
+    ok("train", "--case", "2", "--seed", "1", "--crossover", "one-point", *TINY_CASE2,
        "--out", tmp_path / "t", "--quiet")  # fmt: skip
     assert tree(tmp_path / "t") == tree(out / "one-point" / "case2-s1")
 
@@ -145,7 +145,7 @@ def test_plan_order_and_configs():
     ]
     run = planned[1]
     assert run.config == build_config(
-        case=2, generations=2, ga={"population": 12, "elites": 2, "partners": 3}, seed=3,
+        case=2, generations=6, ga={"population": 12, "elites": 2, "partners": 3}, seed=3,
         fitness="centre",
     )  # fmt: skip
     schedules = sweep.plan(sweep.SweepSpec(schedules=("4:2", "5:2,6:2"), seeds=1))
@@ -624,7 +624,7 @@ def test_first_seed_starts_the_seeds_there_and_each_run_is_the_train_run(tmp_pat
     made = sorted(p.parent.relative_to(tmp_path / "s").as_posix()
                   for p in (tmp_path / "s").rglob(runs.BEST))  # fmt: skip
     assert made == ["case2-s3", "case2-s4"]
-    ok("train", "--case", "2", "--seed", "4", *TINY, "--quiet", "--out", tmp_path / "t")
+    ok("train", "--case", "2", "--seed", "4", *TINY_CASE2, "--quiet", "--out", tmp_path / "t")
     assert tree(tmp_path / "s" / "case2-s4") == tree(tmp_path / "t")
 
 

@@ -11,6 +11,7 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
+    EQUAL_BUDGET,
     READINGS_HELP,
     executor_from,
     executor_options,
@@ -102,7 +103,10 @@ _TRAIN_PARAMS = {p.name: p for p in train_command.params}
 def _with_train_options(f: Any) -> Any:
     """Give a command ``aemrs train``'s setting options (copies of the same click options)."""
     for name in reversed(_SWEEP_FIXED):  # click lists decorated options bottom-up
-        f.__click_params__ = [*getattr(f, "__click_params__", []), copy.copy(_TRAIN_PARAMS[name])]
+        param = copy.copy(_TRAIN_PARAMS[name])
+        if name == "generations":
+            param.help = EQUAL_BUDGET.replace("case 2,", "a --case 2 run,")
+        f.__click_params__ = [*getattr(f, "__click_params__", []), param]
     return f
 
 

@@ -19,6 +19,7 @@ from aemrs.viz.recording import RerunRecorder
 
 __all__ = [
     "CONFIG_OPTIONS",
+    "EQUAL_BUDGET",
     "READINGS_HELP",
     "ROOMS",
     "STEPS",
@@ -166,7 +167,10 @@ def rerun_recorder(path: str | Path | None, spawn: bool, connect: str | None) ->
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 
 
-EQUAL_BUDGET = "Generations per room [60 and 180]."
+EQUAL_BUDGET = (
+    "Generations per room of case 1 [60]; case 2, in one room, trains 3 times as many, the "
+    "same budget (as the paper's 3 x 60 and 180)."
+)
 
 
 def ga_options(f: Any) -> Any:

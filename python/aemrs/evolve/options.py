@@ -26,7 +26,14 @@ from aemrs.sim.rooms import (
     room_spec,
 )
 
-__all__ = ["SETTINGS", "build_config", "config_from_settings", "setting", "settings_by_key"]
+__all__ = [
+    "CASE2_BUDGET",
+    "SETTINGS",
+    "build_config",
+    "config_from_settings",
+    "setting",
+    "settings_by_key",
+]
 
 _SHAPING = (
     Setting(name="room", flag="--room", kind="text", target="build",
@@ -37,6 +44,10 @@ _SHAPING = (
             help="Bundled room set of the case's rooms, of plain room numbers and of the "
             f"default test rooms [{DEFAULT_ROOM_SET}]."),
 )  # fmt: skip
+CASE2_BUDGET = 3
+"""In a sweep (and so reproduce and the study), ``--generations N`` is per room of case 1
+and a case-2 run trains ``CASE2_BUDGET x N``: the same budget, as the paper compares its
+3 x 60 with 180."""
 _ORDER = (
     "case", "schedule", "room", "generations", "population", "seed", "trials", "test_trials",
     "test_rooms", "room_set", "steps", "noise", "noise_model", "fitness", "crossover", "scheme",

@@ -68,6 +68,7 @@ __all__ = [
     "mean_ci",
     "paired_t_test",
     "parse_fitness",
+    "reading_configs",
     "reproduce",
     "reproduce_command",
     "results_document",
@@ -208,6 +209,17 @@ def _plan(
 def _configs(planned: Sequence[PlannedRun]) -> dict[tuple[int, int], TrainConfig]:
     """``(case, seed) -> config`` of a reading's planned runs."""
     return {(int(r.config.case or 0), r.seed): r.config for r in planned}
+
+
+def reading_configs(
+    fitness: str,
+    seeds: Sequence[int],
+    ga: Mapping[str, Any] | None,
+    generations: int | None,
+    fields: Mapping[str, Any],
+) -> dict[tuple[int, int], TrainConfig]:
+    """``(case, seed) -> config`` of one reading's runs, as :func:`reproduce` plans them."""
+    return _configs(_plan(fitness, seeds, ga, generations, fields))
 
 
 def unseen_rooms(specs: Sequence[str]) -> tuple[str, ...]:
@@ -389,7 +401,8 @@ def reproduce(
         fitness: the readings to run (``"both"``, one of ``aemrs.FITNESS_RULES`` or a
             sequence of them); default both.
         ga: GAConfig fields to change for both cases (e.g. a smaller population).
-        generations: generations per room (default: the paper's 60 and 180).
+        generations: generations per room of case 1 (default 60); case 2 trains 3 times as
+            many in its room (180), the same budget.
         callbacks: ``(reading, case, seed) -> observers`` for each training run.
         threads: evaluate's worker threads (the results do not depend on it).
         executor: where the runs run (``aemrs.experiments.executors``; default in this process, with

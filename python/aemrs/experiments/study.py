@@ -38,7 +38,14 @@ from aemrs import _core, runs
 from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.ceiling import Ceiling, ceiling, format_matrix
-from aemrs.experiments.reproduce import UNSEEN, ReadingResult, check_runs, reproduce, run_reading
+from aemrs.experiments.reproduce import (
+    UNSEEN,
+    ReadingResult,
+    check_runs,
+    reading_configs,
+    reproduce,
+    run_reading,
+)
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci
 from aemrs.scoring.paper import paper_average, paper_pct
 from aemrs.scoring.table import AVERAGE
@@ -354,7 +361,8 @@ def study(
             ``<stem>-<set>.png`` (all linked from the doc).
         ga: GAConfig fields for every row (a smaller study; default the paper's); the
             crossover and the scheme are what rows vary and cannot be given.
-        generations: generations per room (default the paper's 60 and 180).
+        generations: generations per room of case 1 (default 60); case 2 trains 3 times as
+            many in its room (180), the same budget.
         cma_episodes: the CMA-ES generalist's episode budget per seed (default: a case-1
             run's, population x generations = 36 000 at the paper's settings).
         cma_popsize: the generalist's CMA-ES candidates per generation.
@@ -520,18 +528,7 @@ def _check_existing(
     """Check the run directories a study would reuse, for either BASE reading."""
 
     def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
-        return {
-            (case, seed): build_config(
-                case=case,
-                seed=seed,
-                fitness=fitness,
-                ga=dict(row_ga),
-                generations=generations,
-                **row_fields,
-            )
-            for seed in range(n)
-            for case in (1, 2)
-        }
+        return reading_configs(fitness, range(n), row_ga, generations, row_fields)
 
     for fitness in FITNESS_RULES:
         check_runs(out, fitness, configs(fitness, confirm_seeds, ga, fields))

@@ -6,7 +6,8 @@ A :class:`SweepSpec` holds fixed train settings, the experiments (``--case`` and
 seed, then the experiment, each with its resolved ``TrainConfig`` and its directory below
 the sweep folder: ``<cell>/<experiment>-s<seed>``, where ``<cell>`` is the grid values
 joined by commas (no grid: no cell level). A run directory is exactly what ``aemrs train``
-writes for its config.
+writes for its config. One rule of equal budgets: ``generations`` is per room of case 1, and
+a case-2 experiment trains ``CASE2_BUDGET`` times as many in its one room.
 
 :func:`execute` checks every existing run (same settings, same world) before anything is
 written, skips finished ones and hands the rest to an executor (``aemrs.experiments.executors``:
@@ -33,7 +34,7 @@ import numpy as np
 
 from aemrs import runs
 from aemrs.evolve.config import TrainConfig
-from aemrs.evolve.options import SETTINGS, config_from_settings, settings_by_key
+from aemrs.evolve.options import CASE2_BUDGET, SETTINGS, config_from_settings, settings_by_key
 from aemrs.experiments.executors import Executor, LocalExecutor
 from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.stats import fmt_mean_ci, mean_ci
@@ -300,6 +301,8 @@ def plan(spec: SweepSpec) -> list[PlannedRun]:
         for seed in spec.seed_list:
             for name, exp in experiments:
                 settings = {**fixed, **dict(cell), **exp}
+                if exp.get("case") == 2 and settings.get("generations") is not None:
+                    settings["generations"] = CASE2_BUDGET * settings["generations"]
                 try:
                     config = _config(settings, seed=seed)
                 except ConfigError as exc:
