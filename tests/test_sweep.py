@@ -641,3 +641,19 @@ def test_a_sweeps_train_options_make_each_run_the_train_run(tmp_path):
         (run,) = [p.parent for p in (where / "s").rglob(runs.BEST)]
         ok("train", *experiment, "--seed", "0", *settings, "--quiet", "--out", where / "t")
         assert tree(run) == tree(where / "t"), experiment
+
+
+def test_a_new_user_sweeps_both_room_sets_by_the_option_name(tmp_path):
+    # issue 22: `--grid set=...` was refused ("unknown train setting 'set'")
+    res = ok("sweep", "--case", "2", "--seeds", "2", "--grid", "set=structured,paper",
+             "--generations", "1", *options(**TINY_GA, steps=40, test_trials=1), "--quiet",
+             "--out", tmp_path)  # fmt: skip
+    with (tmp_path / sweep.SUMMARY_CSV).open() as fh:
+        rows = list(csv.DictReader(fh))
+    rooms = {(r["set"], r["room"]) for r in rows}
+    assert {("structured", f"Room {n}") for n in range(1, 7)} <= rooms
+    assert {("paper", f"Room {n} (paper)") for n in range(1, 7)} <= rooms
+    assert "Grid: set = structured, paper." in res.stdout
+    for room_set in ("structured", "paper"):
+        config = runs.read_run_config(tmp_path / room_set / "case2-s1")
+        assert config.schedule[0].room == f"{room_set}:1" and config.generations == 3

@@ -44,7 +44,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core, runs
-from aemrs.experiments.stats import mean_ci
+from aemrs.experiments.stats import fmt_ci, mean_ci
 from aemrs.scoring.paper import paper_pct
 from aemrs.scoring.table import Column, TableRow, render_table1
 from aemrs.scoring.trials import test_baseline, test_genome
@@ -229,11 +229,6 @@ class Ceiling:
     out_dir: Path | None
 
 
-def _fmt(values: Sequence[float]) -> str:
-    mean, half = mean_ci(values)
-    return f"{mean:.1f}" if math.isnan(half) else f"{mean:.1f} ± {half:.1f}"
-
-
 def _check_rooms(rooms: Sequence[str]) -> tuple[tuple[str, ...], tuple[str, ...]]:
     specs = tuple(dict.fromkeys(rooms))
     if not specs:
@@ -248,9 +243,12 @@ def _check_rooms(rooms: Sequence[str]) -> tuple[tuple[str, ...], tuple[str, ...]
 
 
 def _check_seeds(seeds: int) -> tuple[int, ...]:
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+    if not isinstance(seeds, int) or isinstance(seeds, bool):
         raise ConfigError(f"ceiling seeds: expected an integer >= 1, got {seeds!r}")
-    return tuple(range(seeds))
+    try:
+        return seeding.check_seeds(seeds, name="ceiling seeds")
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 def ceiling(
@@ -404,14 +402,14 @@ def format_matrix(result: Ceiling) -> str:
         name = f"{GENERALIST} (all {len(row.trained)})" if row.is_generalist else row.label
 
         def cell(spec: str, lb: str, row: MatrixRow = row) -> str:
-            text = _fmt(row.scores[lb])
+            text = fmt_ci(row.scores[lb])
             return f"**{text}**" if row.trained == (spec,) else text
 
         cells[name] = cell
         rows.append(TableRow(label=name, specs=row.trained, index=len(rows)))
     cells["paper, case 1 / case 2"] = lambda spec, lb: f"{_paper(1, spec)} / {_paper(2, spec)}"
     cells["best baseline"] = lambda spec, lb: (
-        f"{_fmt(result.baseline[lb][1])} ({result.baseline[lb][0]})"
+        f"{fmt_ci(result.baseline[lb][1])} ({result.baseline[lb][0]})"
     )
     cells["open-loop boustrophedon"] = lambda spec, lb: f"{result.boustrophedon[lb]:.1f}"
     rows += [TableRow(label=name, specs=result.specs) for name in list(cells)[len(rows) :]]
@@ -479,12 +477,9 @@ def ceiling_document(result: Ceiling, *, command: str = "") -> str:
 
 def _history_seconds(result: Ceiling) -> float:
     """The optimisation time the runs' ``history.csv`` files record (0 without run folders)."""
-    total = 0.0
-    for row in result.rows:
-        for run in row.runs:
-            if run.out_dir is not None and (run.out_dir / runs.HISTORY).is_file():
-                total += sum(r["seconds"] for r in runs.read_history(run.out_dir / runs.HISTORY))
-    return total
+    return runs.history_seconds(
+        run.out_dir for row in result.rows for run in row.runs if run.out_dir is not None
+    )
 
 
 def ceiling_csv(result: Ceiling) -> str:
@@ -578,7 +573,7 @@ def growth(
     columns = [
         Column(header="generations", cell=lambda r: str(configs[int(r.label)].generations)),
         Column(header=f"{label}, own room (mean ± 95 % CI)",
-               cell=lambda r: _fmt(scores[int(r.label)])),
+               cell=lambda r: fmt_ci(scores[int(r.label)])),
         Column(header="per seed",
                cell=lambda r: ", ".join(f"{v:.1f}" for v in scores[int(r.label)])),
     ]  # fmt: skip

@@ -48,6 +48,8 @@ from aemrs.scoring.trials import room_labels, test_baseline
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, FITNESS_RULES
 from aemrs.sim.rooms import bundled_ref, load_room, room_id
+from aemrs.sim.seeding import check_seeds
+from aemrs.viz.progress import duration
 
 if TYPE_CHECKING:
     from aemrs.experiments.executors import Executor
@@ -228,12 +230,10 @@ def unseen_rooms(specs: Sequence[str]) -> tuple[str, ...]:
 
 
 def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
-    out = tuple(int(s) for s in seeds)
-    if not out:
-        raise ConfigError("seeds: expected at least one seed")
-    if len(set(out)) != len(out):
-        raise ConfigError("seeds: a seed is given twice")
-    return out
+    try:
+        return check_seeds(tuple(seeds) if not isinstance(seeds, (int, str)) else seeds)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 def run_reading(
@@ -662,19 +662,12 @@ def reproduce_command(result: ReproduceResult) -> str:
 
 
 def _training_seconds(result: ReproduceResult) -> float:
-    total = 0.0
-    for reading in result.readings.values():
-        for dirs in reading.run_dirs.values():
-            for d in dirs:
-                if (d / runs.HISTORY).is_file():
-                    total += sum(row["seconds"] for row in runs.read_history(d / runs.HISTORY))
-    return total
-
-
-def _duration(seconds: float) -> str:
-    m, s = divmod(round(seconds), 60)
-    h, m = divmod(m, 60)
-    return f"{h} h {m:02d} min" if h else (f"{m} min {s:02d} s" if m else f"{s} s")
+    return runs.history_seconds(
+        d
+        for reading in result.readings.values()
+        for dirs in reading.run_dirs.values()
+        for d in dirs
+    )
 
 
 def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
@@ -704,7 +697,7 @@ def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
         f"{_plural(result.fitness)}, {settings}, {config.test_trials} test trials per "
         "room, beside the paper's single runs and the scripted baselines "
         f"({', '.join(_core.BASELINES)}) with the same sensors and actions. The runs' "
-        f"histories record {_duration(_training_seconds(result))} of training.",
+        f"histories record {duration(_training_seconds(result))} of training.",
         "",
     ]
     for f in result.fitness:

@@ -55,6 +55,7 @@ from aemrs.sim.rooms import ROOM_SETS, default_test_rooms, room_label
 from aemrs.training import cmaes
 from aemrs.training.cmaes import CmaRun
 from aemrs.viz.figures import fidelity_figure, fidelity_rooms_figure
+from aemrs.viz.progress import duration
 
 __all__ = [
     "READING_ROWS",
@@ -555,11 +556,7 @@ def _work(sr: SetResult) -> dict[str, Any]:
         for per_case in reading.run_dirs.values():
             dirs.update(per_case)
     cma = [*sr.cma, *(run for row in sr.ceiling.rows for run in row.runs)]
-    history = 0.0
-    for d in [*dirs, *(r.out_dir for r in cma if r.out_dir is not None)]:
-        path = Path(d) / runs.HISTORY
-        if path.is_file():
-            history += sum(row["seconds"] for row in runs.read_history(path))
+    history = runs.history_seconds([*dirs, *(r.out_dir for r in cma if r.out_dir is not None)])
     return {
         "ga_runs": len(dirs),
         "ga_trained": sum(r.reading.trained for r in sr.rows) + sr.confirmation.trained,
@@ -567,15 +564,6 @@ def _work(sr: SetResult) -> dict[str, Any]:
         "cma_trained": sum(r.trained for r in cma),
         "history_seconds": history,
     }
-
-
-def _duration(seconds: float) -> str:
-    s = round(seconds)
-    h, rem = divmod(s, 3600)
-    m, s = divmod(rem, 60)
-    if h:
-        return f"{h} h {m:02d} min {s:02d} s"
-    return f"{m} min {s:02d} s" if m else f"{seconds:.1f} s"
 
 
 def _distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -> float:
@@ -822,8 +810,8 @@ def _context(
         "command": command, "version": _core.__version__, "sets": sets, "seeds": plan.seeds,
         "confirm_seeds": plan.confirm_seeds, "paper": PAPER_AVERAGE,
         "figure": _link(plan.figure, plan.doc), "causes": _causes(by_set),
-        "duration": _duration(seconds),
-        "history": _duration(sum(s["work"]["history_seconds"] for s in sets.values())),
+        "duration": duration(seconds),
+        "history": duration(sum(s["work"]["history_seconds"] for s in sets.values())),
         "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
         "steps": template.steps, "test_trials": template.test_trials,
     }  # fmt: skip

@@ -36,6 +36,7 @@ __all__ = [
     "append_history",
     "atomic_write_bytes",
     "atomic_write_text",
+    "history_seconds",
     "load_checkpoint",
     "read_history",
     "read_json",
@@ -144,6 +145,16 @@ def read_history(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
             d[k] = float(d[k])
         out.append(d)
     return out
+
+
+def history_seconds(run_dirs: Iterable[str | os.PathLike[str]]) -> float:
+    """The training time the ``history.csv`` of each of ``run_dirs`` records (0 without one)."""
+    total = 0.0
+    for d in run_dirs:
+        path = Path(d) / HISTORY
+        if path.is_file():
+            total += sum(row["seconds"] for row in read_history(path))
+    return total
 
 
 def save_checkpoint(

@@ -43,6 +43,7 @@ __all__ = [
     "TEST",
     "baseline_seed",
     "check_seed",
+    "check_seeds",
     "derive",
     "draw_seed",
     "generator",
@@ -72,6 +73,26 @@ def check_seed(seed: object, *, name: str = "seed") -> int:
     if not 0 <= value <= _MAX_SEED:
         raise ArgumentError(f"{name} must be an integer in [0, 2**64), got {value}")
     return value
+
+
+def check_seeds(seeds: object, *, name: str = "seeds") -> tuple[int, ...]:
+    """The run seeds of ``seeds``: a count N (seeds 0..N-1) or the seeds themselves.
+
+    Raises:
+        ArgumentError: naming ``name``: a count below 1, no seed, a seed given twice, or a
+            seed out of range.
+
+    """
+    if isinstance(seeds, bool) or isinstance(seeds, (int, np.integer)):
+        if seeds < 1:
+            raise ArgumentError(f"{name}: expected an integer >= 1, got {seeds!r}")
+        return tuple(range(int(seeds)))
+    if not isinstance(seeds, (list, tuple, range)) or not seeds:
+        raise ArgumentError(f"{name}: expected at least one seed, got {seeds!r}")
+    out = tuple(check_seed(s, name=name) for s in seeds)
+    if len(set(out)) != len(out):
+        raise ArgumentError(f"{name}: a seed is given twice ({list(out)})")
+    return out
 
 
 def _sequence(seed: int, key: tuple[int, ...]) -> np.random.SeedSequence:

@@ -21,14 +21,17 @@ from aemrs.evolve.callbacks import GenerationRecord
 if TYPE_CHECKING:  # tqdm is imported when a bar is drawn: `aemrs rooms list` starts faster
     from tqdm import tqdm
 
-__all__ = ["ProgressBar", "SweepProgress"]
+__all__ = ["ProgressBar", "SweepProgress", "duration"]
 
 
-def _duration(seconds: float) -> str:
-    seconds = max(0, round(seconds))
-    h, rem = divmod(seconds, 3600)
+def duration(seconds: float) -> str:
+    """A time span in words: ``1 h 02 min 03 s``, ``4 min 05 s``, ``6.0 s`` (also in docs)."""
+    s = max(0, round(seconds))
+    h, rem = divmod(s, 3600)
     m, s = divmod(rem, 60)
-    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+    if h:
+        return f"{h} h {m:02d} min {s:02d} s"
+    return f"{m} min {s:02d} s" if m else f"{max(0.0, seconds):.1f} s"
 
 
 class ProgressBar:
@@ -128,7 +131,7 @@ class ProgressBar:
         elapsed = time.perf_counter() - self.t0
         rate = (done - self.first) / elapsed if elapsed > 0 else 0.0
         left = (self.total - done) / rate if rate > 0 else 0.0
-        when = f"done in {_duration(elapsed)}" if final else f"{_duration(left)} left"
+        when = f"done in {duration(elapsed)}" if final else f"{duration(left)} left"
         return (
             f"gen {done}/{self.total} {record.room_label} best {record.best:.3f} "
             f"mean {record.mean:.3f}, {rate:.2f} gen/s, {when}"
@@ -186,9 +189,9 @@ class SweepProgress:
             rate = (self.done - self.first) / elapsed if elapsed > 0 else 0.0
             left = (self.total - self.done) / rate if rate > 0 else 0.0
             when = (
-                f"done in {_duration(elapsed)}"
+                f"done in {duration(elapsed)}"
                 if self.done == self.total
-                else (f"{_duration(left)} left")
+                else (f"{duration(left)} left")
             )
             self._line(f"{self.done}/{self.total} runs done (last: {key}), {when}")
 
