@@ -26,6 +26,11 @@ fn seeing(set: &[(usize, f64)]) -> [f64; 8] {
     s
 }
 
+/// Readings with the front sensors (1-4) at `v`, the others 0.
+fn front(v: f64) -> [f64; 8] {
+    seeing(&[(1, v), (2, v), (3, v), (4, v)])
+}
+
 fn rng() -> StreamRng {
     StreamRng::new(3, 0, Stream::Controller)
 }
@@ -66,23 +71,23 @@ fn the_bouncer_goes_straight_until_a_front_sensor_sees_then_turns_a_drawn_number
     let mut b = Baseline::by_name("bouncer").unwrap();
     let mut r = rng();
     // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7), or the front
-    // sensors at most `BOUNCER_SEES` (noise: the highest a clean zero reads, 51/1023, and the
-    // threshold itself): straight on, and no draws are made
+    // sensors at most `BOUNCER_SEES` (the highest a clean zero reads with noise, 51/1023,
+    // and the threshold itself): straight on, and no draws are made
     let noise_top = 51.0 / 1023.0;
     for s in [
         zeros(),
         seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)]),
-        seeing(&[(1, noise_top), (2, noise_top), (3, noise_top), (4, noise_top)]),
-        seeing(&[(1, BOUNCER_SEES), (2, BOUNCER_SEES), (3, BOUNCER_SEES), (4, BOUNCER_SEES)]),
+        front(noise_top),
+        front(BOUNCER_SEES),
     ] {
         assert_eq!(b.act(&s, &mut r), F);
     }
     let mut copy = r.clone();
     let turns = 1 + copy.below(6);
     let turn = if copy.below(2) == 0 { L } else { R };
-    // sensor 3 reads the next level above the threshold: `turns` turns in the drawn
-    // direction, whatever is seen meanwhile, then straight on
-    let mut got = vec![b.act(&seeing(&[(3, 52.0 / 1023.0)]), &mut r)];
+    // sensor 3 reads the next level above the threshold (0.1 = 102.3/1023): `turns` turns
+    // in the drawn direction, whatever is seen meanwhile, then straight on
+    let mut got = vec![b.act(&seeing(&[(3, 103.0 / 1023.0)]), &mut r)];
     for _ in 1..turns {
         got.push(b.act(&seeing(&[(1, 1.0)]), &mut r));
     }
@@ -213,25 +218,32 @@ fn the_wall_follower_counts_its_search_turns_and_starts_again_when_the_wall_retu
 }
 
 #[test]
-fn the_bouncers_threshold_is_above_all_that_noise_makes_of_nothing() {
-    // a clean zero under each noise model, at the extreme draws: never above the threshold;
-    // a clean reading of 0.11: above under every model, whatever the draw
+fn the_bouncers_threshold_is_above_all_that_noise_makes_of_a_faint_signal() {
+    // clean readings up to 0.05 (nothing, or a wall 37 mm or farther) at the extreme draws of
+    // each noise model: never above the threshold; a clean 0.16: above, whatever the draw
     let sensors = SensorModel::default().prepare();
     for model in NoiseModel::ALL {
-        let (_, hi, _) = sensors.bounds(&[0.0; 8], Some(model));
-        assert!(hi.iter().all(|&v| v <= BOUNCER_SEES), "{model:?}: {hi:?}");
-        let (lo, _, _) = sensors.bounds(&[0.11; 8], Some(model));
+        for clean in [0.0, 0.005, 0.02, 0.05] {
+            let (_, hi, _) = sensors.bounds(&[clean; 8], Some(model));
+            assert!(
+                hi.iter().all(|&v| v <= BOUNCER_SEES),
+                "{model:?} {clean}: {hi:?}"
+            );
+        }
+        let (lo, _, _) = sensors.bounds(&[0.16; 8], Some(model));
         assert!(lo.iter().all(|&v| v > BOUNCER_SEES), "{model:?}: {lo:?}");
     }
-    assert_eq!(SensorModel::default().noise, BOUNCER_SEES);
+    assert_eq!(2.0 * SensorModel::default().noise, BOUNCER_SEES);
 }
 
 #[test]
 fn the_bouncer_crosses_an_empty_room_before_it_turns_under_every_noise_model() {
-    // from (55, 55) heading along the bottom wall of an empty 2750 mm room: forward until the
-    // right wall is near (47 steps of 55 mm leave 30 mm to it), then turns; the same with
-    // noise off and under each noise model, for several seeds (the old rule, "any reading
-    // above zero", turned at once: a side ray of sensor 4 sees the bottom wall faintly)
+    // from (55, 55) heading along the bottom wall of an empty 2750 mm room: 48 steps forward,
+    // to x = 2695, where the front sensors are 30.5 mm from the right wall, then a turn; the
+    // same with noise off and under each noise model, for several seeds (the old rule, "any
+    // reading above zero", turned at once: a side ray of sensor 4 sees the bottom wall
+    // faintly, about 0.005; a threshold of the noise's half-width turned at that glimpse
+    // whenever an `additive` draw lifted it above 0.05)
     let room = Room::new(RoomSpec::default(), "empty").unwrap();
     let mut runs = vec![(false, NoiseModel::default())];
     runs.extend(NoiseModel::ALL.map(|m| (true, m)));
@@ -247,9 +259,10 @@ fn the_bouncer_crosses_an_empty_room_before_it_turns_under_every_noise_model() {
             let mut b = Baseline::by_name("bouncer").unwrap();
             let actions = rollout(&room, &mut b, &opts, None).unwrap().trace.actions;
             let first_turn = actions.iter().position(|&a| a != F as u8);
-            assert!(
-                matches!(first_turn, Some(46..=48)),
-                "{noise} {noise_model:?} seed {seed}: {actions:?}"
+            assert_eq!(
+                first_turn,
+                Some(48),
+                "{noise} {noise_model:?} {seed}: {actions:?}"
             );
         }
     }

@@ -5,8 +5,8 @@
 mod populations;
 
 use aem_core::{
-    Baseline, Error, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, evaluate_interruptible,
-    rollout,
+    Baseline, Error, GENOME_SIZE, MAX_STEPS, Network, RolloutOptions, Room, evaluate,
+    evaluate_interruptible, rollout,
 };
 
 #[test]

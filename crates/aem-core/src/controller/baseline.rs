@@ -9,14 +9,16 @@ use crate::sensor::SENSORS;
 /// Names of the baselines, as accepted by [`Baseline::by_name`].
 pub const BASELINES: [&str; 3] = ["random", "bouncer", "wall-follower"];
 
-/// Reading above which the bouncer takes a front sensor to see an obstacle: the half-width
-/// of the sensor noise (`SensorModel::default().noise`, ±0.05 of full scale). Noise alone
-/// never gets there: under `additive-all` a clean zero reads at most q(0.05) = 51/1023,
-/// under the other models it stays zero, and a noise draw moves a reading by less than
-/// 0.05; so under every noise model a reading above it means an obstacle within the 50 mm
-/// range, and a clean reading of 0.11 or more (a wall about 33 mm or nearer straight ahead)
-/// is above it whatever the draw. Noise-free it is a wall about 37 mm or nearer ahead.
-pub const BOUNCER_SEES: f64 = 0.05;
+/// Reading above which the bouncer takes a front sensor to see an obstacle: twice the
+/// half-width of the sensor noise (`SensorModel::default().noise`, ±0.05 of full scale), so
+/// that a reading above it has a clean signal above 0.05 under every noise model (additive
+/// noise moves a reading by less than 0.05, multiplicative by less than 5 %; a clean zero
+/// reads at most q(0.05) = 51/1023 under `additive-all`, zero under the others). Noise
+/// alone then never makes the bouncer turn, in the open or beside a wall it only glimpses:
+/// it turns whatever the draw at a clean reading above 0.15 (a wall about 31 mm or nearer
+/// straight ahead), never at one of 0.05 or less (37 mm or farther); noise-free at 0.1
+/// (about 34 mm).
+pub const BOUNCER_SEES: f64 = 0.1;
 /// Reading above which the wall follower treats the wall ahead as blocking.
 const FRONT_BLOCKED: f64 = 0.2;
 /// Right-diagonal reading (sensor 4) above which, when it exceeds the right side's (5),
