@@ -42,8 +42,9 @@ fn a_disc_overlapping_a_wall_may_leave_it_but_not_go_deeper() {
 }
 
 /// A pose at contact with an outer wall, up to the tolerance into it, is one the robot can
-/// take (`Clearance::Contact`, what `sense` checks), though not a start; beyond the
-/// tolerance it leaves the room. On each of the four outer walls.
+/// take (`Clearance::Contact`, what `sense` checks), though not a start (a start's disc
+/// must be inside the room by more than the tolerance); beyond the tolerance it leaves the
+/// room. On each of the four outer walls.
 #[test]
 fn a_pose_within_the_tolerance_of_an_outer_wall_is_at_contact() {
     let room = Room::new(RoomSpec::default(), "empty").unwrap();
@@ -64,8 +65,10 @@ fn a_pose_within_the_tolerance_of_an_outer_wall_is_at_contact() {
                 let e = got.unwrap_err().to_string();
                 assert!(e.contains("leaves the room"), "{e}");
             }
-            let start = room.check_pose("start", pose, Clearance::Start);
-            assert!(start.is_err(), "{pose:?} is no start: {start:?}");
+            let start = room
+                .check_pose("start", pose, Clearance::Start)
+                .unwrap_err();
+            assert!(start.to_string().contains("leaves the room"), "{start}");
         }
     }
 }
