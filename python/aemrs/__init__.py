@@ -7,6 +7,8 @@ small typed API and adds the genetic algorithm, experiments, recordings and the 
 from aemrs._core import (
     BASELINES,
     CONTACT_TOLERANCE,
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
     DEFAULT_ROOM_SET,
     FITNESS_RULES,
     GENOME_SIZE,
@@ -39,6 +41,8 @@ from aemrs.training.loop import TrainInterrupted, TrainResult, train
 __all__ = [
     "BASELINES",
     "CONTACT_TOLERANCE",
+    "DEFAULT_FITNESS",
+    "DEFAULT_NOISE_MODEL",
     "DEFAULT_ROOM_SET",
     "FITNESS_RULES",
     "GENOME_SIZE",
