@@ -33,11 +33,11 @@ def ok(*args: object) -> Result:
 
 
 def fails(*args: object, message: str) -> Result:
-    """A user error: exit 2, one ``Error:`` line naming the problem, no traceback."""
+    """A user error: exit 2, stderr one ``Error:`` line naming the problem, no traceback."""
     result = invoke(*args)
     assert result.exit_code == 2, result.output
     assert "Traceback" not in result.output
-    errors = [ln for ln in result.stderr.splitlines() if ln.startswith("Error:")]
-    assert len(errors) == 1, result.stderr
+    errors = result.stderr.splitlines()
+    assert len(errors) == 1 and errors[0].startswith("Error: "), result.stderr
     assert message in errors[0], errors[0]
     return result

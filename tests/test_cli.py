@@ -147,7 +147,7 @@ def test_train_errors(tmp_path):
     fails("train", "--case", "3", *o, message="--case")
     fails("train", "--case", "1", "--room", "2", *o, message="--schedule instead")
     fails("train", *o, "--population", "1", message="population")
-    fails("train", *o, "--mutation-rate", "2", message="mutation_rate")
+    fails("train", *o, "--mutation-rate", "2", message="--mutation-rate")
     fails("train", *o, "--seed", "-1", message="--seed")
     fails("train", *o, "--threads", "0", message="--threads")
     fails("train", "--resume", tmp_path / "none", message="--resume")

@@ -248,7 +248,7 @@ def test_replay_and_figures_give_the_one_line_error_of_the_other_commands(tmp_pa
         (["rooms", "show", "9"], "room 9"),
         (["reproduce", "--seeds", "1", "--population", "1", "--out", "{t}/r"], "population"),
         (["sweep", "--grid", "bogus=1", "--out", "{t}/r"], "bogus"),
-        (["sweep", "--mutation-rate", "2", "--out", "{t}/r"], "mutation_rate"),
+        (["sweep", "--mutation-rate", "2", "--out", "{t}/r"], "--mutation-rate"),
         (["results", "{t}"], "reproduce.json"),
         (["study", "--population", "1", "--out", "{t}/r", "--doc", "{t}/d.md"], "population"),
     ],

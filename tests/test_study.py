@@ -170,7 +170,7 @@ def test_study_bad_options_exit_2(tmp_path):
     fails("study", *TINY, "--out", tmp_path / "r", "--doc", tmp_path / "f.md",
           "--figure", tmp_path / "f.jpg", message=".png")  # fmt: skip
     fails("study", *out, "--population", "1", message="population")
-    fails("study", *out, "--mutation-rate", "2", message="mutation_rate")
+    fails("study", *out, "--mutation-rate", "2", message="'--mutation-rate'")
     fails("study", *out, "--cma-episodes", "10", message="cma episodes")
     fails("study", *out, "--doc", tmp_path, message="directory")
     fails("study", *out, "--seeds", "0", message="--seeds")

@@ -245,7 +245,7 @@ def test_the_sweep_progress_lines_off_a_terminal():
     [
         (["--grid", "popsize=10,20"], "popsize"),
         (["--grid", "population=12,abc"], "population"),
-        (["--grid", "mutation-rate=0.1,2"], "mutation_rate=2"),
+        (["--grid", "mutation-rate=0.1,2"], "--grid mutation-rate: '2': 2.0 is not in the range"),
         (["--grid", "seed=1,2"], "'seed'"),
         (["--grid", "case=1,2"], "'case'"),
         (["--grid", "crossover=uniform,uniform"], "crossover"),

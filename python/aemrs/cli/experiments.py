@@ -11,8 +11,13 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
+    FIRST_SEED,
     NOISE_MODEL_HELP,
     READINGS_HELP,
+    THREADS,
+    TRIALS,
+    check_ga,
+    check_seed_span,
     executor_from,
     executor_options,
     ga_options,
@@ -48,7 +53,7 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 
 @click.command("reproduce")
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
-@click.option("--first-seed", type=click.IntRange(0, 2**63), default=0, show_default=True)
+@click.option("--first-seed", type=FIRST_SEED, default=0, show_default=True)
 @click.option("--fitness", type=click.Choice([*FITNESS_RULES, "both"]), default="both",
               show_default=True, help=READINGS_HELP)  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
@@ -57,7 +62,7 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 @click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
 @click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True)
 @click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True)
-@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
+@click.option("--trials", type=TRIALS, default=1, show_default=True, help="Episodes/individual.")
 @click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
               show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
@@ -67,7 +72,7 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
     type=click.Choice(ROOM_SETS),
     help=f"Bundled room set of both cases and the test rooms [{DEFAULT_ROOM_SET}].",
 )
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @executor_options
 @click.pass_context
@@ -77,6 +82,8 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
     A preset of `aemrs sweep` (cases 1 and 2, a grid over the readings) with the paper's
     baselines and paired tests; --executor ray runs each run as a Ray task.
     """
+    check_seed_span(o["first_seed"], o["seeds"])
+    check_ga(o)
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
     ga, fields = reproduce_fields(o)
     executor = executor_from(o)
@@ -138,7 +145,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
         try:
             out.append(param.type.convert(v, param, ctx))
         except click.BadParameter as exc:
-            raise UserError(f"--grid {name}: {v!r}: {exc.message}") from None
+            raise UserError(f"--grid {key.strip()}: {v!r}: {exc.message}") from None
     return name, tuple(out)
 
 
@@ -151,14 +158,14 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
               help="A schedule ROOM:GENERATIONS,... (repeatable).")  # fmt: skip
 @click.option("--seeds", type=click.IntRange(min=1), default=1, show_default=True,
               help="Seeds per grid cell and experiment.")  # fmt: skip
-@click.option("--first-seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True)
+@click.option("--first-seed", type=FIRST_SEED, default=0, show_default=True)
 @click.option("--grid", "grid", multiple=True, metavar="KEY=V1,V2,...",
               help="Vary a train option (repeatable): crossover=uniform,one-point.")  # fmt: skip
 @_with_train_options
 @click.option("--out", type=click.Path(file_okay=False),
               help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip
 @executor_options
-@click.option("--threads", type=click.IntRange(min=1),
+@click.option("--threads", type=THREADS,
               help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.pass_context
@@ -187,6 +194,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
             raise UserError(f"{spec_file}: field 'out': expected a folder name (a string)")
         out = Path(o["out"] or doc_out or "runs/sweep")
     else:
+        check_seed_span(o["first_seed"], o["seeds"])
         grid = [_grid_values(g, ctx) for g in o["grid"]]
         fixed = [(n, o[n]) for n in _SWEEP_FIXED if given(n)]
         spec = SweepSpec(

@@ -9,7 +9,8 @@ from typing import Any, TypeVar
 import click
 
 from aemrs import _core
-from aemrs.cli.errors import INTERRUPTED, UserError
+from aemrs.cli.errors import INTERRUPTED, UserError, options_named
+from aemrs.evolve.config import GAConfig
 from aemrs.experiments.executors import LocalExecutor, RayExecutor
 from aemrs.sim.rooms import (
     bundled_rooms_text,
@@ -18,11 +19,24 @@ from aemrs.viz.recording import RerunRecorder
 
 __all__ = [
     "CONFIG_OPTIONS",
+    "ELITES",
+    "FIRST_SEED",
     "FITNESS_HELP",
+    "GENERATIONS",
+    "MAX_SEED_SPAN",
+    "MUTATION_RATE",
     "NOISE_MODEL_HELP",
+    "PARTNERS",
+    "POPULATION",
     "READINGS_HELP",
     "ROOMS",
+    "SEED",
     "STEPS",
+    "TEST_TRIALS",
+    "THREADS",
+    "TRIALS",
+    "check_ga",
+    "check_seed_span",
     "executor_from",
     "executor_options",
     "ga_options",
@@ -77,6 +91,22 @@ NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of fu
 ROOMS = bundled_rooms_text()
 STEPS = click.IntRange(1, _core.MAX_STEPS)
 """Steps per episode: the core's limit, checked before anything runs."""
+# The bounds of the other numeric settings, as the configuration checks them: click checks
+# them when it parses the line (its message names the option) and shows them in --help.
+POPULATION = click.IntRange(2, _core.MAX_POPULATION)
+ELITES = click.IntRange(min=1)
+PARTNERS = click.IntRange(min=0)
+GENERATIONS = click.IntRange(min=1)
+TRIALS = click.IntRange(1, _core.MAX_TRIALS)
+TEST_TRIALS = click.IntRange(1, _core.MAX_TEST_TRIALS)
+MUTATION_RATE = click.FloatRange(0.0, 1.0)
+THREADS = click.IntRange(1, _core.MAX_THREADS)
+SEED = click.IntRange(0, 2**64 - 1)
+"""A run seed: any unsigned 64-bit integer."""
+MAX_SEED_SPAN = 2**63 - 1
+"""The largest seed of a range of run seeds: a spec file stores seeds as TOML (i64) ints."""
+FIRST_SEED = click.IntRange(0, MAX_SEED_SPAN)
+"""The first of a range of run seeds (``--first-seed``)."""
 
 
 def need_matplotlib(what: str) -> None:
@@ -96,14 +126,16 @@ def ga_options(f: Any) -> Any:
     """The GA and episode options ``reproduce`` and ``study`` share with ``train``."""
     for opt in reversed(
         [
-            click.option("--population", type=int, default=200, show_default=True),
-            click.option("--elites", type=int, default=10, show_default=True),
+            click.option("--population", type=POPULATION, default=200, show_default=True),
+            click.option("--elites", type=ELITES, default=10, show_default=True),
             click.option(
-                "--partners", type=int, default=10, show_default=True, help="Mates per elite."
+                "--partners", type=PARTNERS, default=10, show_default=True, help="Mates per elite."
             ),
-            click.option("--generations", type=int, help="Generations per room [60 and 180]."),
-            click.option("--mutation-rate", type=float, default=0.01, show_default=True),
-            click.option("--test-trials", type=int, default=10, show_default=True),
+            click.option(
+                "--generations", type=GENERATIONS, help="Generations per room [60 and 180]."
+            ),
+            click.option("--mutation-rate", type=MUTATION_RATE, default=0.01, show_default=True),
+            click.option("--test-trials", type=TEST_TRIALS, default=10, show_default=True),
             click.option("--steps", type=STEPS, default=1000, show_default=True),
         ]
     ):
@@ -140,6 +172,23 @@ def reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]
         if k in o:
             fields[k] = o[k]
     return ga, fields
+
+
+def check_seed_span(first_seed: int, seeds: int) -> None:
+    """Refuse ``--first-seed`` + ``--seeds`` whose last seed passes 2^63 - 1, naming both."""
+    last = first_seed + seeds - 1
+    if last > MAX_SEED_SPAN:
+        raise UserError(
+            f"--first-seed {first_seed} --seeds {seeds}: expected first seed + seeds - 1 <= "
+            f"2^63 - 1 ({MAX_SEED_SPAN}), got {last}"
+        )
+
+
+def check_ga(o: dict[str, Any]) -> None:
+    """Check the GA options together (elites below the population, ...), naming the options."""
+    ga = {k: o[k] for k in ("population", "elites", "partners", "mutation_rate") if k in o}
+    with options_named():
+        GAConfig(**ga, **{k: o[k] for k in ("crossover", "scheme") if k in o})
 
 
 def resumable_interrupt(ctx: click.Context) -> None:

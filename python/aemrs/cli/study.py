@@ -10,8 +10,13 @@ from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
     FITNESS_HELP,
     NOISE_MODEL_HELP,
+    POPULATION,
     ROOMS,
     STEPS,
+    TEST_TRIALS,
+    THREADS,
+    TRIALS,
+    check_ga,
     ga_options,
     need_matplotlib,
     reproduce_fields,
@@ -62,13 +67,13 @@ __all__ = ["ceiling_command", "study_command"]
     multiple=True,
     help=f"A bundled room set to study (repeat for several) [all: {', '.join(ROOM_SETS)}].",
 )
-@click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
+@click.option("--cma-popsize", type=POPULATION, default=24, show_default=True,
               help="CMA-ES candidates per generation.")  # fmt: skip
 @click.option("--ceiling-episodes", type=click.IntRange(min=1), default=72_000,
               show_default=True, help="The ceiling's budget per specialist.")  # fmt: skip
 @click.option("--ceiling-seeds", type=click.IntRange(min=1), default=2, show_default=True,
               help="The ceiling's seeds per room.")  # fmt: skip
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @click.pass_context
 def study_command(ctx: click.Context, **o: Any) -> None:
@@ -78,6 +83,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     except ImportError as exc:
         raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
     need_matplotlib("study")
+    check_ga(o)
 
     ga, fields = reproduce_fields(o)
     command = " ".join(_words(ctx, "aemrs study"))
@@ -170,10 +176,10 @@ def _words(ctx: click.Context, command: str) -> list[str]:
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
               show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
 @click.option("--steps", type=STEPS, default=1000, show_default=True)
-@click.option("--test-trials", type=click.IntRange(min=1), default=10, show_default=True)
-@click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
+@click.option("--test-trials", type=TEST_TRIALS, default=10, show_default=True)
+@click.option("--trials", type=TRIALS, default=1, show_default=True,
               help="Training episodes (noise streams) per candidate and room.")  # fmt: skip
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress lines.")

@@ -8,13 +8,22 @@ from typing import Any
 import click
 
 from aemrs import _core, runs
-from aemrs.cli.errors import INTERRUPTED, UserError
+from aemrs.cli.errors import INTERRUPTED, UserError, options_named
 from aemrs.cli.options import (
     CONFIG_OPTIONS,
+    ELITES,
     FITNESS_HELP,
+    GENERATIONS,
+    MUTATION_RATE,
     NOISE_MODEL_HELP,
+    PARTNERS,
+    POPULATION,
     ROOMS,
+    SEED,
     STEPS,
+    TEST_TRIALS,
+    THREADS,
+    TRIALS,
     need_matplotlib,
     rerun_options,
     rerun_recorder,
@@ -72,24 +81,8 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
         label = f"resuming {out}"
         check_resume(out)
     else:
-        config = build_config(
-            case=int(o["case"]) if o["case"] else None,
-            schedule=o["schedule"],
-            room=o["room"],
-            generations=o["generations"],
-            test_rooms=o["test_rooms"],
-            room_set=o["room_set"],
-            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
-            | {"mutation_rate": o["mutation_rate"]},
-            seed=o["seed"],
-            trials=o["trials"],
-            test_trials=o["test_trials"],
-            steps=o["steps"],
-            noise=o["noise"],
-            noise_model=o["noise_model"],
-            fitness=o["fitness"],
-            select=o["select"],
-        )
+        with options_named(frozenset(CONFIG_OPTIONS) | {"room_set", "schedule generations"}):
+            config = _build_config(o)
         out = Path(o["out"]) if o["out"] else _default_out(config)
         check_start(config, out)
         what = f"case {config.case}" if config.case else "custom schedule"
@@ -97,15 +90,39 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
     return out, config, label
 
 
+def _build_config(o: dict[str, Any]) -> Any:
+    """The run's config of train's options."""
+    return build_config(
+        case=int(o["case"]) if o["case"] else None,
+        schedule=o["schedule"],
+        room=o["room"],
+        generations=o["generations"],
+        test_rooms=o["test_rooms"],
+        room_set=o["room_set"],
+        ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
+        | {"mutation_rate": o["mutation_rate"]},
+        seed=o["seed"],
+        trials=o["trials"],
+        test_trials=o["test_trials"],
+        steps=o["steps"],
+        noise=o["noise"],
+        noise_model=o["noise_model"],
+        fitness=o["fitness"],
+        select=o["select"],
+    )
+
+
 @click.command("train")
 @click.option("--case", type=click.Choice(["1", "2"]), help="The paper's experiment [1].")
 @click.option("--schedule", help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.")
 @click.option("--room", help=f"Single training room: {ROOMS} or a room TOML file.")
-@click.option("--generations", type=int, help="Generations per room [case 1: 60, else 180].")
-@click.option("--population", type=int, default=200, show_default=True)
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True)
-@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
-@click.option("--test-trials", type=int, default=10, show_default=True)
+@click.option(
+    "--generations", type=GENERATIONS, help="Generations per room [case 1: 60, else 180]."
+)
+@click.option("--population", type=POPULATION, default=200, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True)
+@click.option("--trials", type=TRIALS, default=1, show_default=True, help="Episodes/individual.")
+@click.option("--test-trials", type=TEST_TRIALS, default=10, show_default=True)
 @click.option("--test-rooms", help=f"Rooms to test in, e.g. 1,2,my.toml [{ROOMS}].")
 @click.option("--set", "room_set", type=click.Choice(ROOM_SETS),
               help="Bundled room set of the case's rooms, of plain room numbers and of the "
@@ -122,10 +139,10 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
               "literal: 100 children + 100 random.")  # fmt: skip
 @click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True,
               help="Hand on the best of the last generation or the best ever seen.")  # fmt: skip
-@click.option("--elites", type=int, default=10, show_default=True)
-@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
-@click.option("--mutation-rate", type=float, default=0.01, show_default=True)
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--elites", type=ELITES, default=10, show_default=True)
+@click.option("--partners", type=PARTNERS, default=10, show_default=True, help="Mates per elite.")
+@click.option("--mutation-rate", type=MUTATION_RATE, default=0.01, show_default=True)
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
 @click.option("--resume", type=click.Path(exists=True, file_okay=False),
               help="Continue the run in this dir from its last checkpoint.")  # fmt: skip
@@ -197,14 +214,14 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 @click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
 @click.option("--rooms", multiple=True,
               help=f"Rooms to test in: {ROOMS} or TOML files [the run's test rooms].")  # fmt: skip
-@click.option("--trials", type=click.IntRange(min=1), help="Trials per room [the run's].")
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Run seed [the genome's].")
+@click.option("--trials", type=TEST_TRIALS, help="Trials per room [the run's].")
+@click.option("--seed", type=SEED, help="Run seed [the genome's].")
 @click.option("--steps", type=STEPS, help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS),
               help="Sensor noise model [the genome's].")  # fmt: skip
 @click.option("--fitness", type=click.Choice(FITNESS_RULES), help="Fitness reading [the genome's].")
-@click.option("--threads", type=click.IntRange(min=1))
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option(
     "--out",
     type=click.Path(file_okay=False),

@@ -14,7 +14,7 @@ import click
 
 from aemrs import _core
 from aemrs.cli.errors import user_errors
-from aemrs.cli.options import rerun_options
+from aemrs.cli.options import SEED, STEPS, rerun_options
 from aemrs.runs.genome import genome_config, genome_settings, load_genome
 from aemrs.sim import seeding
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
@@ -51,13 +51,13 @@ def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
 )
 @click.option(
     "--seed",
-    type=click.IntRange(0, 2**64 - 1),
+    type=SEED,
     default=None,
     help="Simulator seed [default: the run's test seed for this room].",
 )
 @click.option(
     "--steps",
-    type=click.IntRange(1, _core.MAX_STEPS),
+    type=STEPS,
     default=None,
     help="Steps [default: the run's].",
 )
