@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Any
 
@@ -177,7 +178,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             bar.close()
         click.echo(
             f"Interrupted: {exc.completed} generation(s) saved in {out}. "
-            f"Resume with: aemrs train --resume {out}",
+            f"Resume with: aemrs train --resume {shlex.quote(str(out))}",
             err=True,
         )
         ctx.exit(INTERRUPTED)

@@ -9,6 +9,7 @@ in a folder or continue in the world it was made in.
 from __future__ import annotations
 
 import csv
+import shlex
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -107,8 +108,8 @@ def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _c
             raise ConfigError(f"{out}: exists and is not a directory")
         if (out / files.CONFIG).exists() or (out / files.CHECKPOINT).exists():
             raise ConfigError(
-                f"{out}: already holds a run; resume it (aemrs train --resume {out}) "
-                "or choose another --out"
+                f"{out}: already holds a run; resume it "
+                f"(aemrs train --resume {shlex.quote(str(out))}) or choose another --out"
             )
     return rooms
 
