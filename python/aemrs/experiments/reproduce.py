@@ -39,7 +39,7 @@ from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.executors import LocalExecutor
 from aemrs.experiments.planned import PlannedRun
-from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, paired_t_test
+from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, no_test, paired_t_test
 from aemrs.experiments.sweep import SweepSpec, execute, plan
 from aemrs.runs.run_dir import check_run, finished_scores
 from aemrs.scoring.paper import paper_pct
@@ -483,10 +483,18 @@ def verdict(result: ReadingResult, key: str) -> str:
         if key == AVERAGE
         else "the average over rooms 4-6 (trained on by neither case)"
     )
+    if (why := no_test(len(result.seeds))) is not None:
+        return f"Case 1 ({c1:.1f}%) against case 2 ({c2:.1f}%) on {where}: no test ({why})."
     return (
         f"Case 1 ({c1:.1f}%) {what} case 2 ({c2:.1f}%) on {where}: paired t = {t:.3g}, "
         f"one-sided p = {fmt_p(one)}, two-sided p = {fmt_p(two)} (n = {len(result.seeds)} seeds)."
     )
+
+
+def _no_stats(n: int) -> str:
+    """What the table's text adds when ``n`` seeds give no interval and no test."""
+    why = no_test(n)
+    return "" if why is None else f"; with {n} seed, means alone and no p ({why})"
 
 
 def _with_table(r: ReadingResult) -> ReadingResult:
@@ -516,7 +524,7 @@ def _with_table(r: ReadingResult) -> ReadingResult:
         f"Exploration % of the chosen individual, mean ± 95% CI across {len(r.seeds)} "
         f"seed(s) ({', '.join(map(str, r.seeds))}), {r.configs[1].test_trials} test trials "
         "per room and seed; p: one-sided paired t-test across seeds (H1: case 1 explores "
-        "more than case 2).",
+        f"more than case 2){_no_stats(len(r.seeds))}.",
         "",
         render_table1(rows, columns).rstrip("\n"),
         "",

@@ -1,6 +1,8 @@
-"""Statistics across seeds: the 95 % confidence interval, a paired t-test, their text.
+"""Statistics across seeds: the 95 % confidence interval, paired and Welch t-tests, their text.
 
-scipy is imported by the two functions that need it, so that commands that compute no
+With fewer than two seeds there is no interval and no test: the functions return NaN, and
+:func:`no_test` / :func:`ci_note` give the sentence a report prints instead of a number.
+scipy is imported by the functions that need it, so that commands that compute no
 statistics (``aemrs rooms list``, ``aemrs train``) start without it.
 """
 
@@ -12,7 +14,40 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["fmt_ci", "fmt_mean_ci", "fmt_p", "mean_ci", "paired_t_test"]
+__all__ = [
+    "MIN_SEEDS",
+    "ci_note",
+    "fmt_ci",
+    "fmt_mean_ci",
+    "fmt_p",
+    "mean_ci",
+    "no_test",
+    "paired_t_test",
+    "welch_t_test",
+]
+
+MIN_SEEDS = 2
+"""The fewest values per side for a confidence interval or a t-test (one degree of freedom)."""
+
+
+def no_test(*sizes: int) -> str | None:
+    """Why no t-test can be made on samples of ``sizes`` values, or ``None`` when one can.
+
+    Returns:
+        E.g. ``"a t-test needs at least 2 seeds per side, got 1"``.
+
+    """
+    if sizes and min(sizes) >= MIN_SEEDS:
+        return None
+    got = " and ".join(str(n) for n in sizes) or "none"
+    return f"a t-test needs at least {MIN_SEEDS} seeds per side, got {got}"
+
+
+def ci_note(n: int) -> str:
+    """The words a table of mean ± CI adds when ``n`` values give no interval ("" otherwise)."""
+    if n >= MIN_SEEDS:
+        return ""
+    return f" (with {n} seed, means alone: an interval needs at least {MIN_SEEDS} seeds)"
 
 
 def mean_ci(values: Sequence[float]) -> tuple[float, float]:
@@ -66,4 +101,29 @@ def paired_t_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float,
         warnings.simplefilter("ignore", RuntimeWarning)
         one = stats.ttest_rel(x, y, alternative="greater")
         two = stats.ttest_rel(x, y, alternative="two-sided")
+    return float(one.statistic), float(one.pvalue), float(two.pvalue)
+
+
+def welch_t_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
+    """Welch's t-test of ``a`` against ``b``: (t, one-sided p for a > b, two-sided p).
+
+    For two independent samples of any sizes (``scipy.stats.ttest_ind``, unequal
+    variances). With fewer than two values on a side everything is NaN; when both sides
+    are constant the statistic is degenerate as in :func:`paired_t_test`.
+    """
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    if min(x.size, y.size) < MIN_SEEDS:
+        return math.nan, math.nan, math.nan
+    if np.all(x == x[0]) and np.all(y == y[0]):
+        diff = float(x[0] - y[0])
+        if diff == 0.0:
+            return 0.0, 0.5, 1.0
+        return math.copysign(math.inf, diff), (0.0 if diff > 0 else 1.0), 0.0
+    from scipy import stats  # 0.3-2 s to import: not at the start of every command
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        one = stats.ttest_ind(x, y, equal_var=False, alternative="greater")
+        two = stats.ttest_ind(x, y, equal_var=False, alternative="two-sided")
     return float(one.statistic), float(one.pvalue), float(two.pvalue)

@@ -37,7 +37,7 @@ from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.executors import Executor, LocalExecutor
 from aemrs.experiments.planned import PlannedRun
-from aemrs.experiments.stats import fmt_mean_ci, mean_ci
+from aemrs.experiments.stats import ci_note, fmt_mean_ci, mean_ci
 from aemrs.runs.run_dir import check_run, finished_scores, is_finished, recorded_test_keys
 from aemrs.scoring.table import AVERAGE, Column, TableRow, render_table1
 from aemrs.scoring.trials import room_labels
@@ -541,8 +541,8 @@ def summary_markdown(spec: SweepSpec, cells: Sequence[CellSummary]) -> str:
         f"# Sweep: {len(cells)} cell(s) x {len(seeds)} seed(s)",
         "",
         f"Exploration % of each run's chosen individual, mean ± 95% CI (Student t) across "
-        f"seeds {seeds[0]}-{seeds[-1]}; the average row is each seed's mean over the cell's "
-        "test rooms.",
+        f"seeds {seeds[0]}-{seeds[-1]}{ci_note(len(seeds))}; the average row is each seed's "
+        "mean over the cell's test rooms.",
         "",
         f"Grid: {grid or 'none'}. Fixed settings: {fixed or 'the defaults of aemrs train'}.",
         "",
