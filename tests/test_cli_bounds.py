@@ -91,8 +91,11 @@ FREE_FORM = {
     (("results",), "--doc"): (["--doc", "{t}"], "'--doc'"),
     (("replay",), "--room"): (["--room", "9"], "--room: room 9"),
     (("figures",), "--gallery"): (["--gallery", "{t}"], "'--gallery'"),
-}
-NOT_YET = {"--rerun", "--rerun-connect"}  # test_cli_targets.py
+    (("train",), "--rerun"): (["--rerun", "{t}/no/x.rrd"], "--rerun {t}/no/x.rrd: folder"),
+    (("train",), "--rerun-connect"): (["--rerun-connect", "foo"], "--rerun-connect foo: expected"),
+    (("replay",), "--rerun"): (["--rerun", "{t}/no/x.rrd"], "--rerun {t}/no/x.rrd: folder"),
+    (("replay",), "--rerun-connect"): (["--rerun-connect", "foo"], "--rerun-connect foo"),
+}  # more of the places a command writes: test_cli_targets.py
 
 
 def _bad_values(param: click.Option) -> list[str]:
@@ -146,7 +149,7 @@ def test_every_option_that_takes_a_value_has_a_bad_value_here():
                 continue
             opt = param.opts[0]
             assert param.type not in (click.INT, click.FLOAT), f"{path} {opt}: no bounds"
-            if not _bad_values(param) and (path, opt) not in FREE_FORM and opt not in NOT_YET:
+            if not _bad_values(param) and (path, opt) not in FREE_FORM:
                 missing.append(f"{' '.join(path)} {opt}")
     assert not missing, missing
 
@@ -163,11 +166,11 @@ def test_an_out_of_range_value_is_one_error_line_naming_the_option(
     base = [str(a) for a in BASE.get(path, lambda t: [])(tmp_path)]
     given = [a.format(t=tmp_path, file=tmp_path / "file") for a in args]
     before = sorted(os.listdir(tmp_path))
-    result = invoke(*path, *given, *base)
+    result = invoke(*path, *base, *given)
     assert result.exit_code == 2, result.output
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("Error: "), result.stderr
-    assert message in lines[0], lines[0]
+    assert message.format(t=tmp_path) in lines[0], lines[0]
     assert lines[0].count("--help") <= 1
     assert sorted(os.listdir(tmp_path)) == before and not os.listdir(work)
     bound = re.search(r"in the range (\S+)\.", lines[0])

@@ -498,12 +498,11 @@ def test_missing_rerun_says_it_is_a_required_dependency_not_an_extra(monkeypatch
     assert "pip install 'rerun-sdk>=0.41,<0.42'" in str(info.value)
 
 
-@pytest.mark.slow  # waits for rerun's gRPC connect timeout (about 7 s)
-def test_unreachable_viewer_is_a_user_error(tmp_path):
+def test_unreachable_viewer_is_refused_when_the_recorder_is_made(tmp_path):
     url = "rerun+http://127.0.0.1:9/proxy"
-    with pytest.raises(aemrs.AemrsError, match="unable to connect"):
-        with RerunRecorder(path=tmp_path / "x.rrd", connect=url) as rec:
-            train(tiny_config(generations=1), callbacks=[rec])
+    with pytest.raises(aemrs.AemrsError, match=r"no rerun viewer at 127.0.0.1:9 within 2 s"):
+        RerunRecorder(path=tmp_path / "x.rrd", connect=url)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_train_streams_to_a_running_viewer(tmp_path, viewer_url):

@@ -24,6 +24,7 @@ from aemrs.cli.options import (
     reproduce_fields,
     resumable_interrupt,
 )
+from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.cli.training import train_command
 from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
 from aemrs.experiments import reproduce as reproduce_module
@@ -87,6 +88,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
     ga, fields = reproduce_fields(o)
     executor = executor_from(o)
+    check_out_dir(o["out"])
     warn_if_debug_build()
 
     def callbacks(fitness: str, case: int, seed: int) -> list[Any]:
@@ -207,6 +209,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
         )
         out = Path(o["out"] or "runs/sweep")
     executor = executor_from(o)
+    check_out_dir(out)
     warn_if_debug_build()
     progress = None if o["quiet"] else SweepProgress()
     try:
@@ -243,8 +246,7 @@ def results_command(reproduce_dir: str, doc: str) -> None:
     The tables are computed again from REPRODUCE_DIR's reproduce.csv and reproduce.json
     (default runs/reproduce), as `aemrs reproduce` prints them; nothing is pasted.
     """
-    if Path(doc).is_dir():
-        raise UserError(f"--doc {doc}: is a directory, expected a file name")
+    check_out_file(doc, "--doc")
     text = reproduce_module.results_document(
         reproduce_dir, command=f"aemrs results {reproduce_dir} --doc {doc}"
     )

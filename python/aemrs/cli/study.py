@@ -22,6 +22,7 @@ from aemrs.cli.options import (
     reproduce_fields,
     resumable_interrupt,
 )
+from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
 from aemrs.sim.buildinfo import warn_if_debug_build
@@ -84,6 +85,9 @@ def study_command(ctx: click.Context, **o: Any) -> None:
         raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
     need_matplotlib("study")
     check_ga(o)
+    check_out_dir(o["out"])
+    check_out_file(o["doc"], "--doc")
+    check_out_file(o["figure"], "--figure")
 
     ga, fields = reproduce_fields(o)
     command = " ".join(_words(ctx, "aemrs study"))
@@ -195,6 +199,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
     settings = {
         k: o[k]

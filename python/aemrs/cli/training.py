@@ -29,6 +29,7 @@ from aemrs.cli.options import (
     rerun_options,
     rerun_recorder,
 )
+from aemrs.cli.targets import check_out_dir, check_rerun
 from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
 from aemrs.evolve.options import build_config
 from aemrs.runs.files import write_json
@@ -159,6 +160,8 @@ def train_command(ctx: click.Context, **o: Any) -> None:
     out, config, label = _what_to_train(ctx, o)
     if o["figures"]:
         need_matplotlib("--figures")
+    check_rerun(o["rerun_path"], o["rerun_spawn"], o["rerun_connect"])
+    check_out_dir(out, "--resume" if o["resume"] else "--out")
     warn_if_debug_build()
     if not o["quiet"]:
         click.echo(label, err=True)
@@ -242,6 +245,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
             f"--out {o['out']}: holds a run; eval never overwrites a run's files, "
             "choose another folder"
         )
+    check_out_dir(o["out"])
     if o["rooms"]:
         specs = parse_rooms(",".join(o["rooms"]), where="--rooms")
     else:

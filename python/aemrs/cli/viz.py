@@ -15,6 +15,7 @@ import click
 from aemrs import _core
 from aemrs.cli.errors import user_errors
 from aemrs.cli.options import SEED, STEPS, rerun_options
+from aemrs.cli.targets import check_out_dir, check_out_file, check_rerun
 from aemrs.runs.genome import genome_config, genome_settings, load_genome
 from aemrs.sim import seeding
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
@@ -98,6 +99,7 @@ def replay(
         raise click.UsageError(
             "replay needs --rerun FILE.rrd, --rerun-spawn or --rerun-connect URL"
         )
+    check_rerun(rerun_path, rerun_spawn, rerun_connect)
     with user_errors(str(best)):
         genome, doc = load_genome(best)
         spec = parse_rooms(room_spec, where="--room")[0]
@@ -161,6 +163,9 @@ def figures(run_dir: Path | None, gallery: Path | None, room_set: str | None) ->
     """
     if run_dir is None and gallery is None:
         raise click.UsageError("give a RUN_DIR, --gallery FILE.png, or both")
+    check_out_file(gallery, "--gallery")
+    if run_dir is not None:
+        check_out_dir(run_dir / "figures", "RUN_DIR")
     with user_errors(str(run_dir or gallery)):
         written = []
         if run_dir is not None:

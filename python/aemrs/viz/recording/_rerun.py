@@ -1,6 +1,7 @@
 """The one module that imports rerun (lazily), and what both recorders share.
 
 Constants (application id, timeline names, the default viewer URL, zone classes, line widths),
+:func:`check_targets` (a recording's file and viewer, checked before anything runs),
 :func:`open_stream` (a deterministic recording stream and its sinks), :func:`log_room` (the room
 under a view's y-up flip transform), :func:`log_episode` (an episode's zones, path and heading)
 and the blueprint pieces used by both layouts. rerun is imported only when a function here runs,
@@ -9,7 +10,10 @@ so ``import aemrs`` and training without a recording never load it.
 
 from __future__ import annotations
 
+import http.client
 import math
+import os
+import urllib.parse
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
@@ -17,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aemrs import _core
+from aemrs.runs.targets import check_writable_file
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
@@ -24,6 +29,12 @@ if TYPE_CHECKING:
 APP_ID = "aemrs"
 GENERATION = "generation"
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
+CONNECT_TIMEOUT = 2.0
+"""Seconds a viewer's address has to accept a connection before the recording is refused."""
+_SCHEMES = {"rerun": 443, "rerun+https": 443, "rerun+http": 80}
+"""The URL schemes rerun's gRPC client takes, with the port each implies."""
+_WRITE_MESSAGES = "/rerun.sdk_comms.v1alpha1.MessageProxyService/WriteMessages"
+_GRPC_WEB = {"content-type": "application/grpc-web+proto", "x-grpc-web": "1"}
 STEP = "step"
 # Zone classes of the SegmentationImage: zone_map value + 1.
 _ZONE_CLASSES = (
@@ -50,6 +61,10 @@ def import_rerun() -> tuple[ModuleType, ModuleType]:
             install; the message says how to repair it.
 
     """
+    # rerun's Rust side logs coloured WARN / ERROR lines on stderr (e.g. while it retries a
+    # viewer that went away); aemrs reports a recording's failure as its one Error: line
+    # instead. RUST_LOG is read when rerun is first imported; a value the user set is kept.
+    os.environ.setdefault("RUST_LOG", "off")
     try:
         import rerun as rr
         import rerun.blueprint as rrb
@@ -60,6 +75,102 @@ def import_rerun() -> tuple[ModuleType, ModuleType]:
             "pip install 'rerun-sdk>=0.41,<0.42'"
         ) from exc
     return rr, rrb
+
+
+def viewer_address(url: str, *, where: str = "connect") -> tuple[str, int]:
+    """``(host, port)`` of a viewer URL as rerun takes it: ``rerun+http://HOST:PORT/proxy``.
+
+    Raises:
+        aemrs.AemrsError: ``url`` is not such a URL (the message starts with ``where``).
+
+    """
+    expected = (
+        f"expected a URL like {DEFAULT_URL} (scheme rerun://, rerun+http:// or "
+        "rerun+https://, path /proxy)"
+    )
+    try:
+        parts = urllib.parse.urlsplit(url)
+        port = parts.port
+    except ValueError as exc:
+        raise _core.AemrsError(f"{where} {url}: {exc}; {expected}") from None
+    if parts.scheme not in _SCHEMES or not parts.hostname or parts.path != "/proxy":
+        raise _core.AemrsError(f"{where} {url}: {expected}")
+    return parts.hostname, port if port is not None else _SCHEMES[parts.scheme]
+
+
+def check_viewer(url: str, *, where: str = "connect", timeout: float = CONNECT_TIMEOUT) -> None:
+    """Refuse a viewer URL that is malformed or where no rerun viewer answers in time.
+
+    The check is an empty stream of rerun's ``WriteMessages`` call (gRPC-web over HTTP/1.1,
+    which rerun's server takes, as its web viewer uses it): a viewer answers ``grpc-status
+    0`` and shows nothing. Anything else (nothing listening, no answer within ``timeout``
+    seconds, another server, a proxy) is refused; rerun itself would retry quietly for
+    several seconds and then fail in the middle of the run.
+
+    Raises:
+        aemrs.AemrsError: naming ``where``, the URL and the timeout.
+
+    """
+    host, port = viewer_address(url, where=where)
+    scheme = urllib.parse.urlsplit(url).scheme
+    kind = http.client.HTTPConnection if scheme == "rerun+http" else http.client.HTTPSConnection
+    conn = kind(host, port, timeout=timeout)
+    try:
+        conn.request("POST", _WRITE_MESSAGES, body=b"", headers=_GRPC_WEB)
+        reply = conn.getresponse()
+        body = reply.read(256)
+    except OSError as exc:  # refused, unreachable, timed out, TLS
+        why = "no answer" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise _core.AemrsError(
+            f"{where} {url}: no rerun viewer at {host}:{port} within {timeout:g} s ({why}); "
+            "start one with: rerun"
+        ) from None
+    except http.client.HTTPException as exc:
+        reply, body = None, repr(exc).encode()
+    finally:
+        conn.close()
+    ok = (
+        reply is not None
+        and reply.status == 200
+        and (reply.getheader("grpc-status") == "0" or b"grpc-status:0" in body)
+    )
+    if not ok:
+        what = f"HTTP {reply.status}" if reply is not None else body.decode(errors="replace")
+        raise _core.AemrsError(
+            f"{where} {url}: {host}:{port} answers, but not as a rerun viewer ({what})"
+        )
+
+
+def check_targets(
+    path: str | Path | None,
+    connect: str | None,
+    *,
+    spawn: bool = False,
+    where: tuple[str, str] = ("path", "connect"),
+    timeout: float = CONNECT_TIMEOUT,
+) -> None:
+    """Check a recording's file and viewer before anything runs (nothing is written).
+
+    Args:
+        path: The ``.rrd`` file: it must be creatable (or writable) in an existing folder.
+        connect: The viewer URL: well formed, and a viewer there within ``timeout`` seconds
+            (unless it is the default URL and ``spawn``: the spawned viewer will be there).
+        spawn: A viewer is spawned (on the default URL) when the recording opens.
+        where: The names of the two in messages (the CLI gives its options).
+        timeout: Seconds the viewer has to accept the connection.
+
+    Raises:
+        aemrs.AemrsError: rerun cannot be imported, or the first target that fails, as one
+            line.
+
+    """
+    if path is None and connect is None and not spawn:
+        return
+    import_rerun()  # a broken install is reported first
+    if path is not None:
+        check_writable_file(path, where[0])
+    if connect is not None and not (spawn and connect == DEFAULT_URL):
+        check_viewer(connect, where=where[1], timeout=timeout)
 
 
 def open_stream(
@@ -83,14 +194,13 @@ def open_stream(
         The recording stream (not the global one).
 
     Raises:
-        aemrs.AemrsError: No sink was given or ``path``'s folder does not exist.
+        aemrs.AemrsError: No sink was given, or a target fails :func:`check_targets`.
 
     """
     rr, _ = import_rerun()
     if path is None and not spawn and connect is None:
         raise _core.AemrsError("a recording needs a file path, spawn=True or a connect URL")
-    if path is not None and not Path(path).parent.is_dir():
-        raise _core.AemrsError(f"recording {path}: folder {Path(path).parent} does not exist")
+    check_targets(path, connect, spawn=spawn)
     rec = rr.RecordingStream(APP_ID, recording_id=recording_id, send_properties=False)
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)

@@ -29,6 +29,7 @@ from aemrs.viz.recording._rerun import (
     _grid,
     _panels,
     _room_view,
+    check_targets,
     import_rerun,
     log_episode,
     log_room,
@@ -86,6 +87,11 @@ class RerunRecorder:
         spawn: Start a rerun viewer and stream to it.
         connect: Stream to a running viewer at this URL instead of (or as well as) a file.
 
+    Raises:
+        aemrs.AemrsError: no target given, or one fails ``_rerun.check_targets`` (a file
+            that cannot be written, a malformed URL, no viewer answering within
+            ``CONNECT_TIMEOUT`` seconds): when the recorder is made, before any run starts.
+
     """
 
     def __init__(
@@ -94,8 +100,7 @@ class RerunRecorder:
         import_rerun()
         if path is None and not spawn and connect is None:
             raise _core.AemrsError("RerunRecorder needs path=, spawn=True or connect=")
-        if path is not None and not Path(path).parent.is_dir():
-            raise _core.AemrsError(f"recording {path}: folder {Path(path).parent} does not exist")
+        check_targets(path, connect, spawn=spawn)  # a bad file or no viewer: before the run
         self.path = None if path is None else Path(path)
         self.spawn = spawn
         self.connect = connect
