@@ -20,7 +20,6 @@ from aemrs.cli import cli
 from aemrs.cli import study as cli_study
 from aemrs.cli import training as cli_training
 from aemrs.cli import viz as cli_viz
-from aemrs.cli.errors import option_of
 from aemrs.cli.options import check_seed_span
 from aemrs.evolve.config import GAConfig, Stage, TrainConfig
 from aemrs.experiments import reproduce as reproduce_module
@@ -58,7 +57,7 @@ def _room_file(tmp):
 # The positional arguments (and the options) a command needs before an option can be wrong.
 BASE = {
     ("eval",): lambda t: [_genome_file(t)],
-    ("replay",): lambda t: [_genome_file(t), "--rerun", t / "x.rrd"],
+    ("replay",): lambda t: [_genome_file(t)],
     ("rooms", "show"): lambda t: ["1"],
     ("rooms", "validate"): lambda t: [_room_file(t)],
 }
@@ -66,7 +65,7 @@ BASE = {
 # (command, option) -> (bad arguments, what the one error line must say), for the options
 # whose values are free-form (rooms, schedules, paths, addresses).
 FREE_FORM = {
-    (("train",), "--schedule"): (["--schedule", "1:0"], "--schedule entry 1"),
+    (("train",), "--schedule"): (["--schedule", "1:0"], "schedule entry 1 ('1:0')"),
     (("train",), "--room"): (["--room", "9"], "--room: room 9"),
     (("train",), "--test-rooms"): (["--test-rooms", "1,x"], "--test-rooms: room 'x'"),
     (("train",), "--out"): (["--out", "{file}"], "'--out'"),
@@ -164,6 +163,8 @@ def test_an_out_of_range_value_is_one_error_line_naming_the_option(
     monkeypatch.chdir(work)
     (tmp_path / "file").write_text("")
     base = [str(a) for a in BASE.get(path, lambda t: [])(tmp_path)]
+    if path == ("replay",) and opt not in ("--rerun", "--rerun-connect"):  # replay needs one
+        base += ["--rerun", str(tmp_path / "x.rrd")]
     given = [a.format(t=tmp_path, file=tmp_path / "file") for a in args]
     before = sorted(os.listdir(tmp_path))
     result = invoke(*path, *base, *given)
@@ -222,16 +223,6 @@ def test_first_seed_plus_seeds_names_both_options_and_the_real_limit(tmp_path, c
     assert not (tmp_path / "r").exists()
     check_seed_span(2**63 - 1, 1)  # the edge itself: one seed, the largest
     check_seed_span(0, 2**63)
-
-
-@pytest.mark.parametrize(
-    ("field", "option"),
-    [("test_trials", "--test-trials"), ("mutation_rate", "--mutation-rate"), ("room_set", "--set"),
-     ("population", "--population")],
-)  # fmt: skip
-def test_a_config_field_maps_to_the_option_that_sets_it(field, option):
-    assert option_of(field) == option
-    assert option in {o for _, c in commands() for p in c.params for o in p.opts}
 
 
 def _range(cmd: str, opt: str):

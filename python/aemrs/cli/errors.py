@@ -2,16 +2,14 @@
 
 Every user error is one line on stderr. Click's own usage errors (an unknown option, a value
 out of an option's range, a missing argument) print a usage block and a help hint in click;
-here they become one ``Error: ... (see 'aemrs CMD --help')`` line too. Messages of the
-configuration name its fields (``test_trials: ...``); around the code that builds a run's
-settings from options, :func:`options_named` rewrites them to the options typed
-(``--test-trials: ...``), through the one map :func:`option_of`.
+here they become one ``Error: ... (see 'aemrs CMD --help')`` line too. (Messages name
+the options as typed: the settings schema, ``aemrs.evolve.schema``, maps a configuration
+field to its option.)
 """
 
 from __future__ import annotations
 
 import contextlib
-import re
 from collections.abc import Iterator
 from typing import Any
 
@@ -24,8 +22,6 @@ __all__ = [
     "INTERRUPTED",
     "Group",
     "UserError",
-    "option_of",
-    "options_named",
     "usage_line",
     "user_error",
     "user_errors",
@@ -110,36 +106,3 @@ def user_errors(what: str) -> Iterator[None]:
         if exc.filename is None:
             exc.filename = what
         raise user_error(exc) from None
-
-
-_OPTION_OF_FIELD = {"room_set": "--set", "schedule generations": "--generations"}
-"""Settings whose option is not ``--`` + the field's name with ``-`` for ``_``."""
-
-_FIELD = re.compile(r"^(schedule generations(?=: )|schedule(?= entry )|[a-z][a-z_]*[a-z](?=: ))")
-
-
-def option_of(field: str) -> str:
-    """The command-line option of a run setting: ``test_trials`` -> ``--test-trials``.
-
-    The one place a configuration field is mapped to the option that sets it.
-    """
-    return _OPTION_OF_FIELD.get(field, "--" + field.replace("_", "-"))
-
-
-@contextlib.contextmanager
-def options_named(fields: tuple[str, ...] | frozenset[str] | None = None) -> Iterator[None]:
-    """Rewrite a configuration error's field (``test_trials: ...``) to its option.
-
-    Wrap only the code that builds settings from options given on the command line (a
-    field named in a run folder's or a spec file's error is not an option). ``fields``:
-    the settings the command takes as options (default: any field).
-    """
-    try:
-        yield
-    except _core.AemrsError as exc:
-        text = one_line(exc)
-        match = _FIELD.match(text)
-        if match is None or (fields is not None and match.group(1) not in fields):
-            raise user_error(exc) from None
-        start, end = match.span(1)
-        raise UserError(text[:start] + option_of(match.group(1)) + text[end:]) from None
