@@ -133,10 +133,11 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
         err=True,
     )
-    click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
-    if o["figures"]:
-        for path in write_run_figures(out):
-            click.echo(f"Figure: {path}", err=True)
+    figures = write_run_figures(out) if o["figures"] else []
+    saved = sorted(p.name + ("/" if p.is_dir() else "") for p in out.iterdir())
+    click.echo(f"Saved in {out}: {', '.join(saved)}", err=True)
+    for path in figures:
+        click.echo(f"Figure: {path}", err=True)
     if o["rerun_path"]:
         click.echo(
             f"Recording: {o['rerun_path']} (look at it with: rerun {o['rerun_path']})", err=True

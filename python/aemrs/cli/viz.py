@@ -91,7 +91,8 @@ def replay(
 ) -> None:
     """Replay one episode of the genome in BEST.json step by step into a rerun recording.
 
-    By default it is test trial 0 in the room, exactly as scored in the run's table.csv.
+    Needs a recording target: --rerun FILE.rrd, --rerun-spawn or --rerun-connect URL. By
+    default it is test trial 0 in the room, exactly as scored in the run's table.csv.
     Shows the robot, its heading, its eight sensors' rays and readings, the chosen action
     and the zones filling in.
     """

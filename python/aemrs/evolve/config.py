@@ -48,7 +48,11 @@ FITNESS_HELP = (
     "Fitness reading: footprint = zones the swept body covers / zones it can reach; "
     "centre = the centre's zone after each step / min(steps + 1, zones it can reach)."
 )
-NOISE_MODEL_HELP = "Sensor noise: ±5 % of the reading (multiplicative) or of full scale."
+NOISE_MODEL_HELP = (
+    "How the ±5 % sensor noise enters a reading: additive-all: ±5 % of full scale added to "
+    "every reading, zero included; additive: the same, non-zero readings only; "
+    "multiplicative: ±5 % of the reading itself, non-zero readings only."
+)
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
@@ -203,7 +207,9 @@ class TrainConfig:
         flag="--select",
         kind="choice",
         choices=SELECTIONS,
-        help="Hand on the best of the last generation or the best ever seen.",
+        help="Hand on the best of the last generation (last), or the fittest of any "
+        "generation of the last schedule stage (best-ever; earlier stages, in other rooms, "
+        "are not compared).",
     )
     steps: int = declare(1000, flag="--steps", kind="int", low=1, high=_core.MAX_STEPS,
                          help="Steps per episode.")  # fmt: skip

@@ -19,7 +19,8 @@ budget.
 
 Runs are kept and reused: run ``(room, seed)`` lives in
 ``OUT/<set>-<n>-<key>/<settings>/s<seed>`` (``<key>``: the first 8 hex digits of the room's
-identity, the SHA-256 of its canonical TOML, so an edited room is a new folder; a room file
+content key, ``room_id``, i.e. of the SHA-256 of its canonical TOML as ``sha256sum`` prints
+it, so an edited room is a new folder; a room file
 gives ``<file stem>-<key>``; the generalist ``generalist-<key of the rooms>``; ``<settings>``
 the budget, reading, noise, steps and test trials, e.g. ``e72000-centre-additive-all-1000steps
 -10trials``), a ``aemrs.cmaes`` run directory (``cmaes.json`` with the model version, which
@@ -51,7 +52,7 @@ from aemrs.scoring.trials import test_baseline, test_genome
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
-from aemrs.sim.rooms import bundled_ref, load_room, room_label
+from aemrs.sim.rooms import bundled_ref, load_room, room_id, room_label
 from aemrs.training import cmaes
 
 __all__ = [
@@ -138,7 +139,7 @@ def boustrophedon(room: _core.Room, steps: int = 1000) -> npt.NDArray[np.int8]:
 
 
 def _room_dir(spec: str) -> str:
-    key = f"{seeding.room_key(load_room(spec))[0]:016x}"[:8]
+    key = room_id(load_room(spec))[:8]  # as config.json records it, and sha256sum prints it
     ref = bundled_ref(spec)
     name = f"{ref[0]}-{ref[1]}" if ref is not None else Path(spec).stem
     safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name) or "room"
