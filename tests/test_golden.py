@@ -49,10 +49,10 @@ GOLDEN = {
 
 
 def digests(run_dir) -> dict:
-    """What the test pins of a run directory (the wall times in history.csv left out)."""
+    """What the test pins of a run directory (history.csv's wall times and elite means left out)."""
     rows = list(csv.reader((run_dir / runs.HISTORY).open(newline="")))
-    cut = rows[0].index("seconds")
-    history = "".join(",".join(r[:cut] + r[cut + 1 :]) + "\n" for r in rows)
+    drop = {rows[0].index("seconds"), rows[0].index("elite_mean")}  # elite_mean: test_train.py
+    history = "".join(",".join(v for i, v in enumerate(r) if i not in drop) + "\n" for r in rows)
     doc = json.loads((run_dir / runs.BEST).read_text())
     table = list(csv.DictReader((run_dir / runs.TABLE_CSV).open(newline="")))
     return {

@@ -86,8 +86,8 @@ def _kill_after(proc, out, done, delay):
 def test_the_resume_helper_counts_rows_and_surfaces_a_broken_history(tmp_path):
     """0 before history.csv exists; a malformed or unreadable one is an error, not 0 done."""
     assert _generations_done(tmp_path) == 0
-    row = {"generation": 0, "room": "Room 1", "best": 0.5, "mean": 0.25, "worst": 0.0,
-           "best_so_far": 0.5, "seconds": 0.01}  # fmt: skip
+    row = {"generation": 0, "room": "Room 1", "best": 0.5, "elite_mean": 0.4, "mean": 0.25,
+           "worst": 0.0, "best_so_far": 0.5, "seconds": 0.01}  # fmt: skip
     runs.write_history(tmp_path / runs.HISTORY, [row])
     assert _generations_done(tmp_path) == 1
     with open(tmp_path / runs.HISTORY, "a") as fh:

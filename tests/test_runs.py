@@ -51,10 +51,10 @@ def test_checkpoint_round_trip_is_exact_and_pickle_free(tmp_path):
 
 def test_history_csv_round_trip(tmp_path):
     rows = [
-        {"generation": 0, "room": "Room 1", "best": 1 / 3, "mean": 0.1, "worst": 0.0,
-         "best_so_far": 1 / 3, "seconds": 0.25},
-        {"generation": 1, "room": "my, room.toml", "best": 0.5, "mean": 0.2, "worst": 0.01,
-         "best_so_far": 0.5, "seconds": 0.5},
+        {"generation": 0, "room": "Room 1", "best": 1 / 3, "elite_mean": 0.3, "mean": 0.1,
+         "worst": 0.0, "best_so_far": 1 / 3, "seconds": 0.25},
+        {"generation": 1, "room": "my, room.toml", "best": 0.5, "elite_mean": 0.4, "mean": 0.2,
+         "worst": 0.01, "best_so_far": 0.5, "seconds": 0.5},
     ]  # fmt: skip
     runs.write_history(tmp_path / "h.csv", rows)
     assert runs.read_history(tmp_path / "h.csv") == rows

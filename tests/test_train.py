@@ -234,7 +234,7 @@ def test_run_dir_files(tmp_path):
     assert names == {runs.CONFIG, runs.HISTORY, runs.BEST, runs.TABLE_CSV, runs.TABLE_MD,
                      runs.CHECKPOINT}  # fmt: skip
     header = (out / "history.csv").read_text().splitlines()[0]
-    assert header == "generation,room,best,mean,worst,best_so_far,seconds"
+    assert header == "generation,room,best,elite_mean,mean,worst,best_so_far,seconds"
     assert runs.read_history(out / "history.csv") == result.history
     doc = json.loads((out / "config.json").read_text())
     assert doc["seed"] == 3 and doc["aemrs_version"] == aemrs.__version__

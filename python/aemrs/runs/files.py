@@ -50,7 +50,11 @@ BEST = "best.json"
 TABLE_CSV = "table.csv"
 TABLE_MD = "table.md"
 CHECKPOINT = "checkpoint.npz"
-HISTORY_FIELDS = ("generation", "room", "best", "mean", "worst", "best_so_far", "seconds")
+HISTORY_FIELDS = (
+    "generation", "room", "best", "elite_mean", "mean", "worst", "best_so_far", "seconds",
+)  # fmt: skip
+"""``elite_mean``: the mean fitness of the generation's elites (the GA's ``elites`` best; CMA-ES:
+the better half), the progress a population mean diluted by new random individuals hides."""
 CHECKPOINT_VERSION = 2
 """Version of ``checkpoint.npz`` (its history is in ``history.csv``); no other is read."""
 
@@ -142,6 +146,7 @@ def read_history(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         d["generation"] = int(d["generation"])
         for k in ("best", "mean", "worst", "best_so_far", "seconds"):
             d[k] = float(d[k])
+        d["elite_mean"] = float(d.get("elite_mean") or "nan")  # NaN in a file from before it
         out.append(d)
     return out
 

@@ -253,6 +253,7 @@ def _optimise(
             "generation": g,
             "room": label,
             "best": float(fit[b]),
+            "elite_mean": float(np.mean(np.sort(fit)[len(fit) // 2 :])),  # CMA's parents (mu)
             "mean": float(np.mean(fit)),
             "worst": float(np.min(fit)),
             "best_so_far": top,

@@ -438,6 +438,7 @@ def _evolve(
             "generation": g,
             "room": labels[spec.room],
             "best": best,
+            "elite_mean": float(np.mean(fit[order[: config.ga.elites]])),
             "mean": mean,
             "worst": worst,
             "best_so_far": state.best_ever[0],
