@@ -12,7 +12,11 @@ import click
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
     EQUAL_BUDGET,
+    FIRST_SEED,
     READINGS_HELP,
+    THREADS,
+    check_ga,
+    check_seed_span,
     executor_from,
     executor_options,
     ga_options,
@@ -21,6 +25,7 @@ from aemrs.cli.options import (
     setting_option,
     setting_options,
 )
+from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.cli.training import train_command
 from aemrs.evolve.options import SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
@@ -47,7 +52,7 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 
 @click.command("reproduce")
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
-@click.option("--first-seed", type=click.IntRange(0, 2**63), default=0, show_default=True)
+@click.option("--first-seed", type=FIRST_SEED, default=0, show_default=True)
 @click.option("--fitness", type=click.Choice([*FITNESS_RULES, "both"]), default="both",
               show_default=True, help=READINGS_HELP)  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
@@ -56,7 +61,7 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 @setting_options("crossover", "scheme", "select", "trials", "noise", "noise_model", "room_set",
                  room_set={"help": f"Bundled room set of both cases and the test rooms "
                            f"[{DEFAULT_ROOM_SET}]."})  # fmt: skip
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @executor_options
 @click.pass_context
@@ -66,9 +71,12 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
     A preset of `aemrs sweep` (cases 1 and 2, a grid over the readings) with the paper's
     baselines and paired tests; --executor ray runs each run as a Ray task.
     """
+    check_seed_span(o["first_seed"], o["seeds"])
+    check_ga(o)
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
     ga, fields = reproduce_fields(o)
     executor = executor_from(o)
+    check_out_dir(o["out"])
     warn_if_debug_build()
 
     def callbacks(fitness: str, case: int, seed: int) -> list[Any]:
@@ -126,7 +134,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
         try:
             out.append(param.type.convert(v, param, ctx))
         except click.BadParameter as exc:
-            raise UserError(f"--grid {name}: {v!r}: {exc.message}") from None
+            raise UserError(f"--grid {key.strip()}: {v!r}: {exc.message}") from None
     return name, tuple(out)
 
 
@@ -137,7 +145,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
 @setting_option("schedule", multiple=True, help="A schedule ROOM:GENERATIONS,... (repeatable).")
 @click.option("--seeds", type=click.IntRange(min=1), default=1, show_default=True,
               help="Seeds per grid cell and experiment.")  # fmt: skip
-@click.option("--first-seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True)
+@click.option("--first-seed", type=FIRST_SEED, default=0, show_default=True)
 @click.option("--grid", "grid", multiple=True, metavar="KEY=V1,V2,...",
               help="Vary a train option by its name (repeatable): crossover=uniform,one-point, "
               "set=structured,paper.")  # fmt: skip
@@ -145,7 +153,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
 @click.option("--out", type=click.Path(file_okay=False),
               help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip
 @executor_options
-@click.option("--threads", type=click.IntRange(min=1),
+@click.option("--threads", type=THREADS,
               help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.pass_context
@@ -174,6 +182,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
             raise UserError(f"{spec_file}: field 'out': expected a folder name (a string)")
         out = Path(o["out"] or doc_out or "runs/sweep")
     else:
+        check_seed_span(o["first_seed"], o["seeds"])
         grid = [_grid_values(g, ctx) for g in o["grid"]]
         fixed = [(n, o[n]) for n in _SWEEP_FIXED if given(n)]
         spec = SweepSpec(
@@ -186,6 +195,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
         )
         out = Path(o["out"] or "runs/sweep")
     executor = executor_from(o)
+    check_out_dir(out)
     warn_if_debug_build()
     progress = None if o["quiet"] else SweepProgress()
     try:
@@ -222,8 +232,7 @@ def results_command(reproduce_dir: str, doc: str) -> None:
     The tables are computed again from REPRODUCE_DIR's reproduce.csv and reproduce.json
     (default runs/reproduce), as `aemrs reproduce` prints them; nothing is pasted.
     """
-    if Path(doc).is_dir():
-        raise UserError(f"--doc {doc}: is a directory, expected a file name")
+    check_out_file(doc, "--doc")
     text = reproduce_module.results_document(
         reproduce_dir, command=f"aemrs results {reproduce_dir} --doc {doc}"
     )

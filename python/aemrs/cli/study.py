@@ -8,7 +8,10 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
+    POPULATION,
     ROOMS,
+    THREADS,
+    check_ga,
     ga_options,
     jobs_option,
     need_matplotlib,
@@ -16,6 +19,7 @@ from aemrs.cli.options import (
     resumable_interrupt,
     setting_options,
 )
+from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
 from aemrs.sim.buildinfo import warn_if_debug_build
@@ -55,13 +59,13 @@ __all__ = ["ceiling_command", "study_command"]
     multiple=True,
     help=f"A bundled room set to study (repeat for several) [all: {', '.join(ROOM_SETS)}].",
 )
-@click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
+@click.option("--cma-popsize", type=POPULATION, default=24, show_default=True,
               help="CMA-ES candidates per generation.")  # fmt: skip
 @click.option("--ceiling-episodes", type=click.IntRange(min=1), default=72_000,
               show_default=True, help="The ceiling's budget per specialist.")  # fmt: skip
 @click.option("--ceiling-seeds", type=click.IntRange(min=1), default=2, show_default=True,
               help="The ceiling's seeds per room.")  # fmt: skip
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @jobs_option
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @click.pass_context
@@ -72,6 +76,10 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     except ImportError as exc:
         raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
     need_matplotlib("study")
+    check_ga(o)
+    check_out_dir(o["out"])
+    check_out_file(o["doc"], "--doc")
+    check_out_file(o["figure"], "--figure")
 
     ga, fields = reproduce_fields(o)
     command = " ".join(_words(ctx, "aemrs study"))
@@ -167,7 +175,7 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "trials",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress lines.")
@@ -183,6 +191,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
     settings = {
         k: o[k]
