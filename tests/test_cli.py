@@ -150,7 +150,7 @@ def test_train_errors(tmp_path):
     fails("train", "--case", "3", *o, message="--case")
     fails("train", "--case", "1", "--room", "2", *o, message="--schedule instead")
     fails("train", *o, "--population", "1", message="population")
-    fails("train", *o, "--mutation-rate", "2", message="--mutation-rate: expected")
+    fails("train", *o, "--mutation-rate", "2", message="'--mutation-rate'")
     fails("train", *o, "--seed", "-1", message="--seed")
     fails("train", *o, "--threads", "0", message="--threads")
     fails("train", "--resume", tmp_path / "none", message="--resume")
@@ -295,7 +295,8 @@ def test_train_and_sweep_set_run_the_case_in_that_room_set(tmp_path):
     assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
     table = (tmp_path / "t" / runs.TABLE_MD).read_text()
     assert "| Room 6 (paper) |" in table and "| 29.0 |" in table  # the paper's room-6 value
-    # a sweep with --set makes the same run
+    # a sweep with --set makes the same run (its --generations N gives case 2 3N)
+    cfg["schedule"] = [{"room": "paper:1", "generations": 3}]
     ok("sweep", "--case", "2", "--set", "paper", "--seeds", "1", "--generations", "1", *small,
        "--quiet", "--out", tmp_path / "s")  # fmt: skip
     (run,) = [p.parent for p in (tmp_path / "s").rglob(runs.BEST)]

@@ -135,7 +135,7 @@ def test_messages_name_the_option_as_typed():
         build_config(ga={"mutation_rate": 2.0})
     with pytest.raises(ConfigError, match=r"^test_trials: expected"):  # the API: the field
         preset("case1", test_trials=0)
-    fails("train", "--test-trials", "0", message="Error: --test-trials: expected an integer")
+    fails("train", "--test-trials", "0", message="'--test-trials': 0 is not in the range 1<=")
 
 
 def test_the_reproducing_command_line_is_made_from_the_schema():

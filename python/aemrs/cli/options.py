@@ -10,19 +10,30 @@ import click
 
 from aemrs import _core
 from aemrs.cli.errors import INTERRUPTED, UserError
-from aemrs.evolve.config import FITNESS_HELP
+from aemrs.evolve.config import FITNESS_HELP, GAConfig
 from aemrs.evolve.options import SETTINGS, setting
-from aemrs.evolve.schema import Setting
+from aemrs.evolve.schema import Setting, as_typed
 from aemrs.experiments.executors import LocalExecutor, RayExecutor
+from aemrs.sim.errors import ConfigError
 from aemrs.sim.rooms import bundled_rooms_text
 from aemrs.viz.recording import RerunRecorder
 
 __all__ = [
     "CONFIG_OPTIONS",
+    "EQUAL_BUDGET",
+    "FIRST_SEED",
+    "MAX_SEED_SPAN",
+    "POPULATION",
     "READINGS_HELP",
     "ROOMS",
+    "SEED",
     "STEPS",
+    "TEST_TRIALS",
+    "THREADS",
+    "TRIALS",
     "Once",
+    "check_ga",
+    "check_seed_span",
     "click_type",
     "executor_from",
     "executor_options",
@@ -74,17 +85,39 @@ READINGS_HELP = "The reading(s) to run; " + FITNESS_HELP.removeprefix("Fitness r
 ROOMS = bundled_rooms_text()
 STEPS = click.IntRange(1, _core.MAX_STEPS)
 """Steps per episode: the core's limit, checked before anything runs."""
+# Options that are no run setting, bounded as the core or the configuration checks them:
+# click checks a range when it parses the line (its message names the option) and shows it
+# in --help, so the help and the check say the same.
+TRIALS = click.IntRange(1, _core.MAX_TRIALS)
+TEST_TRIALS = click.IntRange(1, _core.MAX_TEST_TRIALS)
+POPULATION = click.IntRange(2, _core.MAX_POPULATION)
+THREADS = click.IntRange(1, _core.MAX_THREADS)
+SEED = click.IntRange(0, 2**64 - 1)
+"""A run seed: any unsigned 64-bit integer."""
+MAX_SEED_SPAN = 2**63 - 1
+"""The largest seed of a range of run seeds: a spec file stores seeds as TOML (i64) ints."""
+FIRST_SEED = click.IntRange(0, MAX_SEED_SPAN)
+"""The first of a range of run seeds (``--first-seed``)."""
 
 
 def click_type(s: Setting) -> Any:
-    """The click type of a setting: its choices, the seed's range, the steps' range, or plain."""
+    """The click type of a setting: its choices, the seed's range, a number's bounds, or text.
+
+    A number's declared bounds (``low``, ``high``) become a click range, which click checks
+    when it parses the line and shows in ``--help``: the help and the check agree.
+    """
     if s.kind == "choice":
         return click.Choice([str(c) for c in s.choices])
     if s.kind == "seed":
-        return click.IntRange(0, 2**64 - 1)
-    if s.name == "steps":
-        return STEPS
-    return {"int": int, "float": float, "text": str, "bool": bool}[s.kind]
+        return SEED
+    if s.kind == "int":
+        low, high = (None if b is None else int(b) for b in (s.low, s.high))
+        return click.IntRange(low, high) if (low, high) != (None, None) else int
+    if s.kind == "float":
+        if (s.low, s.high) == (None, None):
+            return float
+        return click.FloatRange(s.low, s.high)
+    return {"text": str, "bool": bool}[s.kind]
 
 
 def setting_option(name: str, *, multiple: bool = False, **override: Any) -> Callable[[F], F]:
@@ -167,7 +200,10 @@ def rerun_recorder(path: str | Path | None, spawn: bool, connect: str | None) ->
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 
 
-EQUAL_BUDGET = "Generations per room [60 and 180]."
+EQUAL_BUDGET = (
+    "Generations per room of case 1 [60]; case 2, in one room, trains 3 times as many, the "
+    "same budget (as the paper's 3 x 60 and 180)."
+)
 
 
 def ga_options(f: Any) -> Any:
@@ -217,6 +253,25 @@ def reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]
         and s.name not in ("case", "seed", "fitness")
     }  # fmt: skip
     return ga, fields
+
+
+def check_seed_span(first_seed: int, seeds: int) -> None:
+    """Refuse ``--first-seed`` + ``--seeds`` whose last seed passes 2^63 - 1, naming both."""
+    last = first_seed + seeds - 1
+    if last > MAX_SEED_SPAN:
+        raise UserError(
+            f"--first-seed {first_seed} --seeds {seeds}: expected first seed + seeds - 1 <= "
+            f"2^63 - 1 ({MAX_SEED_SPAN}), got {last}"
+        )
+
+
+def check_ga(o: dict[str, Any]) -> None:
+    """Check the GA options together (elites below the population, ...), naming the options."""
+    ga = {s.name: o[s.name] for s in SETTINGS if s.target == "ga" and s.name in o}
+    try:
+        GAConfig(**ga)
+    except ConfigError as exc:
+        raise as_typed(exc, SETTINGS) from None
 
 
 def resumable_interrupt(ctx: click.Context) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Any
 
@@ -12,12 +13,16 @@ from aemrs.cli.errors import INTERRUPTED, UserError
 from aemrs.cli.options import (
     CONFIG_OPTIONS,
     ROOMS,
+    SEED,
     STEPS,
+    TEST_TRIALS,
+    THREADS,
     need_matplotlib,
     rerun_options,
     rerun_recorder,
     setting_options,
 )
+from aemrs.cli.targets import check_out_dir, check_rerun
 from aemrs.evolve.options import config_from_settings
 from aemrs.runs.files import write_json
 from aemrs.runs.genome import genome_settings, load_genome
@@ -76,7 +81,7 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
 
 @click.command("train")
 @setting_options(*CONFIG_OPTIONS)
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
 @click.option("--resume", type=click.Path(exists=True, file_okay=False),
               help="Continue the run in this dir from its last checkpoint.")  # fmt: skip
@@ -92,6 +97,8 @@ def train_command(ctx: click.Context, **o: Any) -> None:
     out, config, label = _what_to_train(ctx, o)
     if o["figures"]:
         need_matplotlib("--figures")
+    check_rerun(o["rerun_path"], o["rerun_spawn"], o["rerun_connect"])
+    check_out_dir(out, "--resume" if o["resume"] else "--out")
     warn_if_debug_build()
     if not o["quiet"]:
         click.echo(label, err=True)
@@ -111,7 +118,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             bar.close()
         click.echo(
             f"Interrupted: {exc.completed} generation(s) saved in {out}. "
-            f"Resume with: aemrs train --resume {out}",
+            f"Resume with: aemrs train --resume {shlex.quote(str(out))}",
             err=True,
         )
         ctx.exit(INTERRUPTED)
@@ -126,10 +133,11 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
         err=True,
     )
-    click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
-    if o["figures"]:
-        for path in write_run_figures(out):
-            click.echo(f"Figure: {path}", err=True)
+    figures = write_run_figures(out) if o["figures"] else []
+    saved = sorted(p.name + ("/" if p.is_dir() else "") for p in out.iterdir())
+    click.echo(f"Saved in {out}: {', '.join(saved)}", err=True)
+    for path in figures:
+        click.echo(f"Figure: {path}", err=True)
     if o["rerun_path"]:
         click.echo(
             f"Recording: {o['rerun_path']} (look at it with: rerun {o['rerun_path']})", err=True
@@ -148,14 +156,14 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 @click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
 @click.option("--rooms", multiple=True,
               help=f"Rooms to test in: {ROOMS} or TOML files [the run's test rooms].")  # fmt: skip
-@click.option("--trials", type=click.IntRange(min=1), help="Trials per room [the run's].")
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Run seed [the genome's].")
+@click.option("--trials", type=TEST_TRIALS, help="Trials per room [the run's].")
+@click.option("--seed", type=SEED, help="Run seed [the genome's].")
 @click.option("--steps", type=STEPS, help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS),
               help="Sensor noise model [the genome's].")  # fmt: skip
 @click.option("--fitness", type=click.Choice(FITNESS_RULES), help="Fitness reading [the genome's].")
-@click.option("--threads", type=click.IntRange(min=1))
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option(
     "--out",
     type=click.Path(file_okay=False),
@@ -175,6 +183,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
             f"--out {o['out']}: holds a run; eval never overwrites a run's files, "
             "choose another folder"
         )
+    check_out_dir(o["out"])
     if o["rooms"]:
         specs = parse_rooms(",".join(o["rooms"]), where="--rooms")
     else:

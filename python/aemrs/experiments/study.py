@@ -39,7 +39,14 @@ from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.ceiling import Ceiling, ceiling, format_matrix
 from aemrs.experiments.executors import LocalExecutor
-from aemrs.experiments.reproduce import UNSEEN, ReadingResult, check_runs, reproduce, run_reading
+from aemrs.experiments.reproduce import (
+    UNSEEN,
+    ReadingResult,
+    check_runs,
+    reading_configs,
+    reproduce,
+    run_reading,
+)
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci
 from aemrs.scoring.paper import paper_average, paper_pct
 from aemrs.scoring.table import AVERAGE
@@ -49,6 +56,7 @@ from aemrs.sim.rooms import ROOM_SETS, default_test_rooms, room_label
 from aemrs.training import cmaes
 from aemrs.training.cmaes import CmaRun
 from aemrs.viz.figures import fidelity_figure, fidelity_rooms_figure
+from aemrs.viz.progress import duration
 
 __all__ = [
     "READING_ROWS",
@@ -357,7 +365,8 @@ def study(
             ``<stem>-<set>.png`` (all linked from the doc).
         ga: GAConfig fields for every row (a smaller study; default the paper's); the
             crossover and the scheme are what rows vary and cannot be given.
-        generations: generations per room (default the paper's 60 and 180).
+        generations: generations per room of case 1 (default 60); case 2 trains 3 times as
+            many in its room (180), the same budget.
         cma_episodes: the CMA-ES generalist's episode budget per seed (default: a case-1
             run's, population x generations = 36 000 at the paper's settings).
         cma_popsize: the generalist's CMA-ES candidates per generation.
@@ -527,18 +536,7 @@ def _check_existing(
     """Check the run directories a study would reuse, for either BASE reading."""
 
     def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
-        return {
-            (case, seed): build_config(
-                case=case,
-                seed=seed,
-                fitness=fitness,
-                ga=dict(row_ga),
-                generations=generations,
-                **row_fields,
-            )
-            for seed in range(n)
-            for case in (1, 2)
-        }
+        return reading_configs(fitness, range(n), row_ga, generations, row_fields)
 
     for fitness in FITNESS_RULES:
         check_runs(out, fitness, configs(fitness, confirm_seeds, ga, fields))
@@ -565,11 +563,7 @@ def _work(sr: SetResult) -> dict[str, Any]:
         for per_case in reading.run_dirs.values():
             dirs.update(per_case)
     cma = [*sr.cma, *(run for row in sr.ceiling.rows for run in row.runs)]
-    history = 0.0
-    for d in [*dirs, *(r.out_dir for r in cma if r.out_dir is not None)]:
-        path = Path(d) / runs.HISTORY
-        if path.is_file():
-            history += sum(row["seconds"] for row in runs.read_history(path))
+    history = runs.history_seconds([*dirs, *(r.out_dir for r in cma if r.out_dir is not None)])
     return {
         "ga_runs": len(dirs),
         "ga_trained": sum(r.reading.trained for r in sr.rows) + sr.confirmation.trained,
@@ -577,15 +571,6 @@ def _work(sr: SetResult) -> dict[str, Any]:
         "cma_trained": sum(r.trained for r in cma),
         "history_seconds": history,
     }
-
-
-def _duration(seconds: float) -> str:
-    s = round(seconds)
-    h, rem = divmod(s, 3600)
-    m, s = divmod(rem, 60)
-    if h:
-        return f"{h} h {m:02d} min {s:02d} s"
-    return f"{m} min {s:02d} s" if m else f"{seconds:.1f} s"
 
 
 def _distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -> float:
@@ -832,8 +817,8 @@ def _context(
         "command": command, "version": _core.__version__, "sets": sets, "seeds": plan.seeds,
         "confirm_seeds": plan.confirm_seeds, "paper": PAPER_AVERAGE,
         "figure": _link(plan.figure, plan.doc), "causes": _causes(by_set),
-        "duration": _duration(seconds),
-        "history": _duration(sum(s["work"]["history_seconds"] for s in sets.values())),
+        "duration": duration(seconds),
+        "history": duration(sum(s["work"]["history_seconds"] for s in sets.values())),
         "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
         "steps": template.steps, "test_trials": template.test_trials,
     }  # fmt: skip
