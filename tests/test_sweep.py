@@ -425,8 +425,8 @@ def test_ray_resumes_an_interrupted_local_sweep(reference, ray_local, tmp_path, 
 
     with monkeypatch.context() as m:
         m.setattr(train_module, "_evolve", evolve)
-        on_evaluations(m, hook)
-        res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet")
+        on_evaluations(m, hook)  # counts one run's evaluations: one run at a time
+        res = invoke("sweep", *GRID, *TINY, "--out", tmp_path, "--quiet", "--jobs", "1")
     assert res.exit_code == 130
     ckpt = tmp_path / "uniform" / "case2-s0" / runs.CHECKPOINT
     assert runs.load_checkpoint(ckpt)[0]["next_generation"] == 1  # unfinished, resumable
