@@ -139,7 +139,7 @@ smoke() {
         [[ $(grep -cE '^(structured|paper):[1-6] ' rooms.txt) == 12 ]] ||
             fail "$kind: aemrs rooms list lacks the 12 rooms of the two sets"
         # the study's prose ships as package data (Jinja2 templates), not only the .py files
-        python -c 'from aemrs.experiments import study as s; [s._ENV.get_template(t) for t in ("fidelity.md.j2", "fidelity_conclusion.md.j2")]' ||
+        python -c 'from aemrs.experiments import report as r; [r.ENV.get_template(t) for t in ("fidelity.md.j2", "fidelity_conclusion.md.j2", "growth.md.j2")]' ||
             fail "$kind: the fidelity templates are not installed"
         step "$kind: aemrs train (2 generations) --rerun out.rrd"
         aemrs train --case 2 --generations 2 --population 20 --elites 2 --partners 3 \

@@ -128,7 +128,7 @@ LONG_OK: set[str] = set()
 """Functions allowed over the length, each with its reason in its doc (none)."""
 
 
-def test_no_function_over_80_lines():
+def test_no_function_over_60_lines():
     # ruff's C901 and PLR0915 (pyproject.toml) bound branches and statements; this bounds
     # lines, docstrings not counted
     long = []
@@ -142,7 +142,7 @@ def test_no_function_over_80_lines():
             first = node.body[0]
             skip = first.end_lineno - first.lineno + 1 if doc is not None else 0
             lines = node.end_lineno - node.lineno + 1 - skip
-            if lines > 80 and f"{_rel(path)}:{node.name}" not in LONG_OK:
+            if lines > 60 and f"{_rel(path)}:{node.name}" not in LONG_OK:
                 long.append(f"{_rel(path)}:{node.lineno} {node.name}: {lines} lines")
     assert long == []
 

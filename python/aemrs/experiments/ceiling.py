@@ -44,6 +44,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core, runs
+from aemrs.experiments.report import render
 from aemrs.experiments.stats import fmt_ci, mean_ci
 from aemrs.scoring.paper import paper_pct
 from aemrs.scoring.table import Column, TableRow, render_table1
@@ -321,12 +322,7 @@ def ceiling(
                 scores[t.label].append(t.mean_pct)
         rows.append(MatrixRow(label=label, trained=group, scores=scores, runs=got))
     baseline = _best_baselines(specs, seed_list, test_trials, episode)
-    mower = {}
-    for s in specs:
-        room = load_room(s)
-        mower[room_label(s)] = (
-            100.0 * _core.rollout_actions(boustrophedon(room, steps), room, fitness=fitness).fitness
-        )
+    mower = _boustrophedons(specs, steps, fitness)
     result = Ceiling(
         specs=specs, labels=labels, seeds=seed_list, rows=tuple(rows), baseline=baseline,
         boustrophedon=mower, config=plan[0][0], trained=counter.trained,
@@ -338,6 +334,17 @@ def ceiling(
         runs.atomic_write_text(out / CEILING_MD, ceiling_document(result, command=command))
         runs.atomic_write_text(out / CEILING_CSV, ceiling_csv(result))
     return result
+
+
+def _boustrophedons(specs: Sequence[str], steps: int, fitness: str) -> dict[str, float]:
+    """Room label -> exploration % of the open-loop boustrophedon in that room."""
+    mower = {}
+    for s in specs:
+        room = load_room(s)
+        mower[room_label(s)] = (
+            100.0 * _core.rollout_actions(boustrophedon(room, steps), room, fitness=fitness).fitness
+        )
+    return mower
 
 
 @dataclass(kw_only=True)
@@ -585,30 +592,28 @@ def growth(
     )  # fmt: skip
     if out is not None:
         settings = _settings_text(configs[budgets[0]], len(seed_list), "each budget below")
-        name = f"growth-{_room_dir(spec)}"
-        out.mkdir(parents=True, exist_ok=True)
-        doc = [
-            f"# How the {label} specialist grows with the budget (`aemrs ceiling --growth`)",
-            "",
-            "Each budget is a lower bound on the class's ceiling in the room; the rise from one "
-            "budget to the next says how far from the ceiling the smaller budget stopped.",
-            "",
-            f"Settings: {settings}.",
-            "",
-            table,
-            f"{counter.total} runs ({counter.trained} optimised now), {result.seconds:.0f} s; "
-            f"aemrs {_core.__version__}, model version {_core.MODEL_VERSION}.",
-        ]
-        if command:
-            doc += ["", f"Command: `{command}`"]
-        runs.atomic_write_text(out / f"{name}.md", "\n".join(doc) + "\n")
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(("room", "spec", "budget", "generations", "mean_pct", "ci95_pct", "values"))
-        for b in budgets:
-            mean, half = mean_ci(scores[b])
-            w.writerow([label, spec, b, configs[b].generations, repr(mean),
-                        "" if math.isnan(half) else repr(half),
-                        ";".join(repr(v) for v in scores[b])])  # fmt: skip
-        runs.atomic_write_text(out / f"{name}.csv", buf.getvalue())
+        _write_growth(result, out, label, settings, counter.total, command)
     return result
+
+
+def _write_growth(
+    result: Growth, out: Path, label: str, settings: str, total: int, command: str
+) -> None:
+    """``OUT/growth-<room>.md`` (templates/growth.md.j2) and ``.csv``, atomically."""
+    name = f"growth-{_room_dir(result.spec)}"
+    out.mkdir(parents=True, exist_ok=True)
+    doc = render("growth.md.j2", {
+        "label": label, "settings": settings, "table": result.table, "total": total,
+        "trained": result.trained, "seconds": result.seconds, "version": _core.__version__,
+        "model_version": _core.MODEL_VERSION, "command": command,
+    })  # fmt: skip
+    runs.atomic_write_text(out / f"{name}.md", doc)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(("room", "spec", "budget", "generations", "mean_pct", "ci95_pct", "values"))
+    for b in result.budgets:
+        mean, half = mean_ci(result.scores[b])
+        w.writerow([label, result.spec, b, result.configs[b].generations, repr(mean),
+                    "" if math.isnan(half) else repr(half),
+                    ";".join(repr(v) for v in result.scores[b])])  # fmt: skip
+    runs.atomic_write_text(out / f"{name}.csv", buf.getvalue())

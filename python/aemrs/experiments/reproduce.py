@@ -285,20 +285,7 @@ def run_reading(
         dirs[run.experiment].append(run_dir)
         for spec in specs:
             scores[run.experiment][key_of[spec]].append(got[spec])
-    for seed in seeds:
-        for name in _core.BASELINES:
-            tests = test_baseline(
-                name,
-                specs,
-                trials=template.test_trials,
-                seed=seed,
-                steps=template.steps,
-                noise=template.noise,
-                noise_model=template.noise_model,
-                fitness=fitness,
-            )
-            for t in tests:
-                scores[name][key_of[t.spec]].append(t.mean_pct)
+    _score_baselines(template, seeds, key_of, scores)
     trained_runs = sum(trained.values())
     return _summarise(
         fitness=fitness,
@@ -309,6 +296,29 @@ def run_reading(
         run_dirs=dirs,
         trained=trained_runs,
     )
+
+
+def _score_baselines(
+    template: TrainConfig,
+    seeds: Sequence[int],
+    key_of: Mapping[str, str],
+    scores: dict[str, dict[str, list[float]]],
+) -> None:
+    """Append each baseline's score per seed and test room of ``template`` to ``scores``."""
+    for seed in seeds:
+        for name in _core.BASELINES:
+            tests = test_baseline(
+                name,
+                template.test_rooms,
+                trials=template.test_trials,
+                seed=seed,
+                steps=template.steps,
+                noise=template.noise,
+                noise_model=template.noise_model,
+                fitness=template.fitness,
+            )
+            for t in tests:
+                scores[name][key_of[t.spec]].append(t.mean_pct)
 
 
 def _summarise(

@@ -31,13 +31,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import jinja2
 import numpy as np
 
 from aemrs import _core, runs
 from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.ceiling import Ceiling, ceiling, format_matrix
+from aemrs.experiments.report import render
 from aemrs.experiments.reproduce import (
     UNSEEN,
     ReadingResult,
@@ -399,8 +399,8 @@ def study(
     _draw(results, plan)
     seconds = time.perf_counter() - t0
     context = _context(results, plan, template, command or "aemrs study", seconds)
-    conclusion = _render("fidelity_conclusion.md.j2", context)
-    text = _render("fidelity.md.j2", context | {"conclusion": conclusion})
+    conclusion = render("fidelity_conclusion.md.j2", context)
+    text = render("fidelity.md.j2", context | {"conclusion": conclusion})
     doc_path.parent.mkdir(parents=True, exist_ok=True)
     runs.atomic_write_text(doc_path, text)
     return StudyResult(
@@ -458,13 +458,7 @@ def _run_set(
         )
     template = _template(ga=plan.ga, generations=plan.generations, **fields)
     cma_runs = _generalists(plan, template, base, out, log)
-    log(f"[{room_set}] ceiling: a specialist per room, {plan.ceiling_episodes} episodes each")
-    reach = ceiling(
-        template.test_rooms, episodes=plan.ceiling_episodes, seeds=plan.ceiling_seeds,
-        fitness=base, noise=template.noise, noise_model=template.noise_model,
-        steps=template.steps, test_trials=template.test_trials, out_dir=out / "ceiling",
-        threads=plan.threads, log=log, command=f"aemrs study ({room_set} set)",
-    )  # fmt: skip
+    reach = _ceiling(plan, template, base, out, log)
     log(f"[{room_set}] confirmation: {base} reading, {plan.confirm_seeds} seeds -> {out / base}")
     confirmation = run_reading(
         list(range(plan.confirm_seeds)), out_dir=out, fitness=base,
@@ -474,6 +468,20 @@ def _run_set(
         room_set=room_set, base=base, mean_distance=mean_distance, rows=tuple(results),
         cma=cma_runs, confirmation=confirmation, ceiling=reach, out_dir=out,
         figure=plan.set_figure(room_set), flags=flags,
+    )  # fmt: skip
+
+
+def _ceiling(
+    plan: _Plan, template: TrainConfig, base: str, out: Path, log: Callable[[str], None]
+) -> Ceiling:
+    """The set's ceiling: a specialist per test room, under the base reading."""
+    room_set = out.name
+    log(f"[{room_set}] ceiling: a specialist per room, {plan.ceiling_episodes} episodes each")
+    return ceiling(
+        template.test_rooms, episodes=plan.ceiling_episodes, seeds=plan.ceiling_seeds,
+        fitness=base, noise=template.noise, noise_model=template.noise_model,
+        steps=template.steps, test_trials=template.test_trials, out_dir=out / "ceiling",
+        threads=plan.threads, log=log, command=f"aemrs study ({room_set} set)",
     )  # fmt: skip
 
 
@@ -815,19 +823,3 @@ def _context(
         "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
         "steps": template.steps, "test_trials": template.test_trials,
     }  # fmt: skip
-
-
-_ENV = jinja2.Environment(
-    loader=jinja2.PackageLoader("aemrs", "templates"),
-    undefined=jinja2.StrictUndefined,
-    keep_trailing_newline=True,
-    trim_blocks=True,
-    lstrip_blocks=True,
-    autoescape=False,  # Markdown, not HTML
-)
-_ENV.filters["format_set"] = lambda name: f"{name} set"
-
-
-def _render(name: str, context: Mapping[str, Any]) -> str:
-    """Render the template ``aemrs/templates/<name>`` with ``context``."""
-    return _ENV.get_template(name).render(**context)

@@ -307,6 +307,30 @@ def _check_rooms(path: Path, config: CmaConfig) -> None:
                 )
 
 
+def _reused(config: CmaConfig, out: Path | None) -> CmaRun | None:
+    """The finished run of ``config`` in ``out``, or None (ConfigError: another run there)."""
+    if out is None or not (out / SETTINGS).exists():
+        return None
+    if _read_settings(out / SETTINGS) != config:
+        raise ConfigError(
+            f"{out}: holds a CMA-ES run with other settings; use another --out or remove it"
+        )
+    done = finished_scores(out, test_rooms=config.test_rooms, test_trials=config.test_trials)
+    if done is None:
+        return None
+    _check_rooms(out / SETTINGS, config)
+    genome, doc = runs.load_genome(out / runs.BEST)
+    return CmaRun(
+        config=config,
+        genome=genome,
+        fitness=float(doc["fitness"]),
+        generation=int(doc["generation"]),
+        scores=done,
+        out_dir=out,
+        trained=False,
+    )
+
+
 def run(
     config: CmaConfig,
     *,
@@ -325,24 +349,9 @@ def run(
 
     """
     out = Path(out_dir) if out_dir is not None else None
-    if out is not None and (out / SETTINGS).exists():
-        if _read_settings(out / SETTINGS) != config:
-            raise ConfigError(
-                f"{out}: holds a CMA-ES run with other settings; use another --out or remove it"
-            )
-        done = finished_scores(out, test_rooms=config.test_rooms, test_trials=config.test_trials)
-        if done is not None:
-            _check_rooms(out / SETTINGS, config)
-            genome, doc = runs.load_genome(out / runs.BEST)
-            return CmaRun(
-                config=config,
-                genome=genome,
-                fitness=float(doc["fitness"]),
-                generation=int(doc["generation"]),
-                scores=done,
-                out_dir=out,
-                trained=False,
-            )
+    reused = _reused(config, out)
+    if reused is not None:
+        return reused
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         runs.write_json(

@@ -428,21 +428,12 @@ def _evolve(
         fit = evaluation()
         if draws is not None:
             ahead.begin(g + 1, draws.randoms)  # the pool's work while this thread breeds
-        order, b, best, best_genome = _rank(state, g, fit)
+        order, b, _, best_genome = _rank(state, g, fit)
         evaluated = state.population
         if draws is not None:
             state.population = ga.breed(evaluated, order, draws, config.ga)
         seconds = time.perf_counter() - t0
-        mean, worst = float(np.mean(fit)), float(fit[order[-1]])
-        row = {
-            "generation": g,
-            "room": labels[spec.room],
-            "best": best,
-            "mean": mean,
-            "worst": worst,
-            "best_so_far": state.best_ever[0],
-            "seconds": seconds,
-        }
+        row = _history_row(g, labels[spec.room], fit, order, state.best_ever[0], seconds)
         state.history.append(row)
         state.next_generation = g + 1
         state.commit()
@@ -454,6 +445,21 @@ def _evolve(
             record = _record(config, row, stage, room, best_genome, b, seeds)
             for cb in cbs:
                 cb.on_generation(record)
+
+
+def _history_row(
+    g: int, label: str, fit: np.ndarray, order: np.ndarray, best_so_far: float, seconds: float
+) -> dict[str, Any]:
+    """Generation ``g``'s ``history.csv`` row (``order``: its ranking, best first)."""
+    return {
+        "generation": g,
+        "room": label,
+        "best": float(fit[order[0]]),
+        "mean": float(np.mean(fit)),
+        "worst": float(fit[order[-1]]),
+        "best_so_far": best_so_far,
+        "seconds": seconds,
+    }
 
 
 def _rank(state: _State, g: int, fit: np.ndarray) -> tuple[np.ndarray, int, float, np.ndarray]:
