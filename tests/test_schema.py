@@ -11,7 +11,7 @@ from aemrs.cli import cli, train_command
 from aemrs.evolve.config import GAConfig, TrainConfig, preset
 from aemrs.evolve.options import SETTINGS, build_config, config_from_settings
 from aemrs.evolve.schema import command_line
-from aemrs.experiments import sweep
+from aemrs.experiments import spec, sweep
 from aemrs.sim.errors import ConfigError
 from clirun import TINY, TINY_GA, fails, invoke, ok, options
 
@@ -31,8 +31,8 @@ def test_each_setting_is_one_option_one_grid_key_one_config_key_and_its_help(s):
     assert (s.key in sweep.GRID_KEYS) == s.sweep
     # its grid key names it, and so does its field name (the API's)
     if s.sweep:
-        assert sweep.check_key(s.key, where="t", grid=True) == s.name
-        assert sweep.check_key(s.name, where="t", grid=True) == s.name
+        assert spec.check_key(s.key, where="t", grid=True) == s.name
+        assert spec.check_key(s.name, where="t", grid=True) == s.name
     doc = preset("case1").to_dict()
     if s.target == "ga":
         assert s.name in doc["ga"] and getattr(GAConfig(), s.name) == s.default

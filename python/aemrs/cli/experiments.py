@@ -24,12 +24,12 @@ from aemrs.cli.options import (
 from aemrs.cli.training import train_command
 from aemrs.evolve.options import SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
+from aemrs.experiments.spec import check_key
 from aemrs.experiments.sweep import (
     SUMMARY_CSV,
     SUMMARY_MD,
     SUMMARY_PNG,
     SweepSpec,
-    check_key,
     sweep,
 )
 from aemrs.runs.files import atomic_write_text

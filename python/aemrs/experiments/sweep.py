@@ -1,30 +1,21 @@
-"""``aemrs sweep``: a grid of training runs, run by an executor, and one summary.
+"""``aemrs sweep``: plan a spec (``experiments/spec.py``) into runs, execute them, summarise.
 
-A :class:`SweepSpec` holds fixed train settings, the experiments (``--case`` and
-``--schedule`` entries), a grid (``KEY -> values``, any train setting) and the seeds.
-:func:`plan` expands it into :class:`PlannedRun` entries, grid values outermost, then the
-seed, then the experiment, each with its resolved ``TrainConfig`` and its directory below
-the sweep folder: ``<cell>/<experiment>-s<seed>``, where ``<cell>`` is the grid values
-joined by commas (no grid: no cell level). A run directory is exactly what ``aemrs train``
-writes for its config. One rule of equal budgets: ``generations`` is per room of case 1, and
-a case-2 experiment trains ``CASE2_BUDGET`` times as many in its one room.
-
-:func:`execute` checks every existing run (same settings, same world) before anything is
-written, skips finished ones and hands the rest to an executor (``aemrs.experiments.executors``:
-in-process, or one Ray task per run); a run is deterministic, so the executor never
-changes a result. :func:`sweep` adds ``sweep.toml`` (the spec), ``summary.csv``,
-``summary.md`` (per grid cell and test room: mean ± 95 % Student-t CI over seeds) and
-``summary.png``. ``aemrs reproduce`` plans and executes its runs through this module.
+:func:`plan` expands a :class:`SweepSpec` into :class:`PlannedRun` entries (grid values
+outermost, then the seed, then the experiment), each with its ``TrainConfig`` and its folder
+``<cell>/<experiment>-s<seed>`` (``<cell>``: the grid values joined by commas), exactly what
+``aemrs train`` writes for its config; ``generations`` is per room of case 1, a case-2
+experiment trains ``CASE2_BUDGET`` times as many. :func:`execute` checks every existing run
+before anything is written, skips finished ones and hands the rest to an executor (local or
+Ray; results never depend on it). :func:`sweep` adds ``sweep.toml``, ``summary.csv``,
+``summary.md`` (mean ± 95 % CI per cell and room) and ``summary.png``.
 """
 
 from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import re
-import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,9 +25,10 @@ import numpy as np
 
 from aemrs import runs
 from aemrs.evolve.config import TrainConfig
-from aemrs.evolve.options import CASE2_BUDGET, SETTINGS, config_from_settings, settings_by_key
+from aemrs.evolve.options import CASE2_BUDGET, config_from_settings
 from aemrs.experiments.executors import Executor, LocalExecutor
 from aemrs.experiments.planned import PlannedRun
+from aemrs.experiments.spec import GRID_KEYS, SweepSpec, fmt_value, key_of
 from aemrs.experiments.stats import fmt_mean_ci, mean_ci
 from aemrs.runs.run_dir import check_run, finished_scores, is_finished, recorded_test_keys
 from aemrs.scoring.table import AVERAGE, Column, TableRow, render_table1
@@ -64,215 +56,16 @@ __all__ = [
     "sweep",
 ]
 
-_ORDER = tuple(s.name for s in SETTINGS)
 SPEC = "sweep.toml"
 SUMMARY_CSV = "summary.csv"
 SUMMARY_MD = "summary.md"
 SUMMARY_PNG = "summary.png"
 """Label of a cell's average over its test rooms (per seed, then across seeds)."""
 
-GRID_KEYS = tuple(s.key for s in SETTINGS if s.sweep)
-"""The grid keys, each a train option's name (``set``, ``mutation-rate``): the settings a
-sweep may fix or vary (cases and schedules are its experiments, the seeds its own)."""
-_NAMES = tuple(s.name for s in SETTINGS if s.sweep)
-_BY_KEY = {**{s.name: s for s in SETTINGS}, **settings_by_key()}
-_NOT_SETTINGS = {
-    "seed": "the seeds are given by seeds / first_seed (--seeds, --first-seed)",
-    "out": "--out names the sweep folder",
-    "resume": "a sweep resumes its unfinished runs by itself",
-    "threads": "threads change no result: give --threads to aemrs sweep",
-}
-
-
-def check_key(key: str, *, where: str, grid: bool = False) -> str:
-    """The setting name of ``key`` (an option's name, ``set``; or its field's, ``room_set``).
-
-    Raises:
-        ConfigError: naming ``key`` and the grid keys, for a key that is no sweep setting.
-
-    """
-    k = key.strip()
-    setting = _BY_KEY.get(k) or _BY_KEY.get(k.replace("_", "-")) or _BY_KEY.get(k.replace("-", "_"))
-    name = setting.name if setting else k.replace("-", "_")
-    if name in _NOT_SETTINGS:
-        raise ConfigError(f"{where}: {key!r} is not a sweep setting ({_NOT_SETTINGS[name]})")
-    if name in ("case", "schedule") and (grid or setting is None):
-        raise ConfigError(
-            f"{where}: {key!r}: give several experiments with --case / --schedule "
-            "(repeatable; in a spec file: case = [1, 2], schedule = [...]) rather than a grid"
-        )
-    if setting is None or not (setting.sweep or name in ("case", "schedule")):
-        raise ConfigError(
-            f"{where}: unknown train setting {key!r} (expected one of {', '.join(GRID_KEYS)})"
-        )
-    return name
-
-
-@dataclass(frozen=True, kw_only=True)
-class SweepSpec:
-    """A sweep: fixed settings, experiments, a grid and seeds (what ``sweep.toml`` holds).
-
-    ``settings`` and ``grid`` use the setting names of ``SETTINGS`` (``aemrs train``'s
-    options with ``_``); ``cases`` and ``schedules`` are the experiments (none: one
-    experiment made of the fixed settings alone, as ``aemrs train`` makes it); the seeds
-    are ``first_seed .. first_seed + seeds - 1``.
-    """
-
-    settings: tuple[tuple[str, Any], ...] = ()
-    cases: tuple[int, ...] = ()
-    schedules: tuple[str, ...] = ()
-    grid: tuple[tuple[str, tuple[Any, ...]], ...] = ()
-    seeds: int | tuple[int, ...] = 1
-    """How many seeds (from ``first_seed``), or the seeds themselves."""
-    first_seed: int = 0
-
-    def __post_init__(self) -> None:
-        names = [check_key(k, where="setting") for k, _ in self.settings]
-        if len(set(names)) != len(names):
-            raise ConfigError("settings: a setting is given twice")
-        # canonical form: setting names with "_", fixed settings in SETTINGS order (their
-        # order means nothing; the grid's order names the cells and stays as given)
-        settings = sorted(zip(names, (v for _, v in self.settings), strict=True),
-                          key=lambda kv: _ORDER.index(kv[0]))  # fmt: skip
-        object.__setattr__(self, "settings", tuple(settings))
-        grid = tuple((check_key(k, where="grid", grid=True), tuple(vs)) for k, vs in self.grid)
-        object.__setattr__(self, "grid", grid)
-        self._check_experiments(names)
-        self._check_grid(names)
-        self._check_seeds()
-
-    def _check_experiments(self, names: list[str]) -> None:
-        for name in names:
-            if name in ("case", "schedule"):
-                raise ConfigError(f"setting {name!r}: give it as an experiment (cases/schedules)")
-        for c in self.cases:
-            if c not in (1, 2) or isinstance(c, bool):
-                raise ConfigError(f"case: expected 1 or 2, got {c!r}")
-        if len(set(self.cases)) != len(self.cases):
-            raise ConfigError("case: a case is given twice")
-        if len(set(self.schedules)) != len(self.schedules):
-            raise ConfigError("schedule: a schedule is given twice")
-
-    def _check_grid(self, names: list[str]) -> None:
-        seen: set[str] = set()
-        for key, values in self.grid:
-            name = check_key(key, where="grid", grid=True)
-            if name in seen:
-                raise ConfigError(f"grid {name}: the key is given twice")
-            if name in names:
-                raise ConfigError(f"grid {name}: also given as a fixed setting; give it once")
-            seen.add(name)
-            if not values:
-                raise ConfigError(f"grid {name}: expected at least one value")
-            if len({json.dumps(v) for v in values}) != len(values):
-                raise ConfigError(f"grid {name}: a value is given twice")
-
-    def _check_seeds(self) -> None:
-        checks = [("first_seed", self.first_seed, 0)]
-        if isinstance(self.seeds, tuple):
-            if not self.seeds or len(set(self.seeds)) != len(self.seeds):
-                raise ConfigError(f"seeds: expected distinct seeds, got {list(self.seeds)}")
-            checks += [("seeds", s, 0) for s in self.seeds]
-        else:
-            checks.append(("seeds", self.seeds, 1))
-        for what, n, lo in checks:
-            if isinstance(n, bool) or not isinstance(n, int) or not lo <= n < 2**63:
-                raise ConfigError(f"{what}: expected an integer >= {lo}, got {n!r}")
-
-    @property
-    def seed_list(self) -> tuple[int, ...]:
-        """The run seeds, in order."""
-        if isinstance(self.seeds, tuple):
-            return self.seeds
-        return tuple(range(self.first_seed, self.first_seed + self.seeds))
-
-    def to_toml(self) -> str:
-        """The spec as TOML (``from_toml`` reads it back to an equal spec)."""
-        lines = ["# aemrs sweep spec: run it with `aemrs sweep THIS_FILE --out DIR`", ""]
-        if isinstance(self.seeds, tuple):
-            lines.append(f"seeds = {_toml_value(list(self.seeds))}")
-        else:
-            lines.append(f"seeds = {self.seeds}")
-            lines.append(f"first_seed = {self.first_seed}")
-        if self.cases:
-            lines.append(f"case = {_toml_value(list(self.cases))}")
-        if self.schedules:
-            lines.append(f"schedule = {_toml_value(list(self.schedules))}")
-        for name, value in self.settings:
-            lines.append(f"{_BY_KEY[name].key} = {_toml_value(value)}")
-        if self.grid:
-            lines += ["", "[grid]"]
-            lines += [f"{_BY_KEY[n].key} = {_toml_value(list(vs))}" for n, vs in self.grid]
-        return "\n".join(lines) + "\n"
-
-    @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], *, where: str) -> SweepSpec:
-        """Build a spec from a parsed TOML document; errors name ``where`` and the key."""
-        data = dict(data)
-        data.pop("out", None)  # the sweep folder: read by the CLI, not part of the spec
-        grid = data.pop("grid", {})
-        if not isinstance(grid, Mapping):
-            raise ConfigError(f"{where}: field 'grid': expected a table KEY = [values]")
-        cases = data.pop("case", [])
-        schedules = data.pop("schedule", [])
-        seeds = data.pop("seeds", 1)
-        seeds = tuple(seeds) if isinstance(seeds, list) else seeds
-        first = data.pop("first_seed", data.pop("first-seed", 0))
-        cases = [cases] if isinstance(cases, int) else cases
-        schedules = [schedules] if isinstance(schedules, str) else schedules
-        if not isinstance(cases, list) or not isinstance(schedules, list):
-            raise ConfigError(f"{where}: fields 'case', 'schedule': expected lists")
-        gridded = []
-        for key, values in grid.items():
-            if not isinstance(values, list):
-                raise ConfigError(f"{where}: grid {key}: expected a list of values")
-            gridded.append((check_key(key, where=f"{where}: grid", grid=True), tuple(values)))
-        settings = tuple((check_key(k, where=f"{where}: field {k!r}"), v) for k, v in data.items())
-        try:
-            return cls(
-                settings=settings,
-                cases=tuple(cases),
-                schedules=tuple(schedules),
-                grid=tuple(gridded),
-                seeds=seeds,
-                first_seed=first,
-            )
-        except ConfigError as exc:
-            raise ConfigError(f"{where}: {exc}") from None
-
-    @classmethod
-    def from_toml(cls, path: str | Path) -> SweepSpec:
-        """Read a spec file (``sweep.toml``); errors name the file and the field."""
-        try:
-            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-        return cls.from_mapping(data, where=str(path))
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise ConfigError(f"setting value {value!r}: expected a finite number")
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)  # a TOML basic string
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    raise ConfigError(f"setting value {value!r}: expected a number, string, boolean or list")
-
-
-def _fmt(value: Any) -> str:
-    return ("true" if value else "false") if isinstance(value, bool) else str(value)
-
 
 def cell_name(cell: Sequence[tuple[str, Any]]) -> str:
     """The folder of a grid cell: its values joined by commas (safe characters only)."""
-    return re.sub(r"[^A-Za-z0-9._,=:+-]", "_", ",".join(_fmt(v) for _, v in cell))
+    return re.sub(r"[^A-Za-z0-9._,=:+-]", "_", ",".join(fmt_value(v) for _, v in cell))
 
 
 def _config(settings: Mapping[str, Any], *, seed: int) -> TrainConfig:
@@ -307,7 +100,7 @@ def plan(spec: SweepSpec) -> list[PlannedRun]:
                     config = _config(settings, seed=seed)
                 except ConfigError as exc:
                     where = ", ".join(
-                        f"{_BY_KEY[k].key}={_fmt(v)}" for k, v in (*exp.items(), *cell)
+                        f"{key_of(k)}={fmt_value(v)}" for k, v in (*exp.items(), *cell)
                     )
                     raise (ConfigError(f"{where}: {exc}") if where else exc) from None
                 exp_name = name or (f"case{config.case}" if config.case else "run")
@@ -403,7 +196,7 @@ class CellSummary:
     @property
     def name(self) -> str:
         """``"<cell> <experiment>"``, e.g. ``"one-point,centre case1"``."""
-        values = ",".join(_fmt(v) for _, v in self.cell)
+        values = ",".join(fmt_value(v) for _, v in self.cell)
         return f"{values} {self.experiment}" if values else self.experiment
 
     def label(self, key: str) -> str:
@@ -494,18 +287,8 @@ def summary_csv(cells: Sequence[CellSummary], grid_keys: Sequence[str]) -> str:
     """
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(
-        [
-            "cell",
-            *(_BY_KEY[k].key for k in grid_keys),
-            "experiment",
-            "room",
-            "room_key",
-            "seeds",
-            "mean_pct",
-            "ci95_pct",
-        ]
-    )
+    head = ("experiment", "room", "room_key", "seeds", "mean_pct", "ci95_pct")
+    w.writerow(["cell", *(key_of(k) for k in grid_keys), *head])
     for c in cells:
         values = dict(c.cell)
         for key, per_seed in c.scores.items():
@@ -513,7 +296,7 @@ def summary_csv(cells: Sequence[CellSummary], grid_keys: Sequence[str]) -> str:
             w.writerow(
                 [
                     cell_name(c.cell),
-                    *(_fmt(values[k]) for k in grid_keys),
+                    *(fmt_value(values[k]) for k in grid_keys),
                     c.experiment,
                     c.label(key),
                     "" if key == AVERAGE else key,
@@ -540,8 +323,8 @@ def summary_markdown(spec: SweepSpec, cells: Sequence[CellSummary]) -> str:
         return Column(header=c.name, cell=cell)
 
     seeds = spec.seed_list
-    grid = "; ".join(f"{_BY_KEY[k].key} = {', '.join(_fmt(v) for v in vs)}" for k, vs in spec.grid)
-    fixed = ", ".join(f"{_BY_KEY[k].key} = {_fmt(v)}" for k, v in spec.settings)
+    grid = "; ".join(f"{key_of(k)} = {', '.join(fmt_value(v) for v in vs)}" for k, vs in spec.grid)
+    fixed = ", ".join(f"{key_of(k)} = {fmt_value(v)}" for k, v in spec.settings)
     lines = [
         f"# Sweep: {len(cells)} cell(s) x {len(seeds)} seed(s)",
         "",
