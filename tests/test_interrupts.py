@@ -124,13 +124,14 @@ def test_ctrl_c_in_reproduce_exits_130_in_every_phase(tmp_path, reference, phase
 
 def test_ctrl_c_outside_any_run_also_exits_130(tmp_path, monkeypatch):
     import aemrs.experiments.reproduce
+    import aemrs.experiments.results
 
     def boom(*a, **kw):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(aemrs.experiments.reproduce, "reproduce", boom)
     interrupted(invoke(*REPRODUCE, "--out", tmp_path))
-    monkeypatch.setattr(aemrs.experiments.reproduce, "results_document", boom)
+    monkeypatch.setattr(aemrs.experiments.results, "results_document", boom)
     interrupted(invoke("results", tmp_path, "--doc", tmp_path / "r.md"))
 
 

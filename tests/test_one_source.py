@@ -8,7 +8,7 @@ import pytest
 import aemrs
 from aemrs import _core
 from aemrs.evolve import config, ga
-from aemrs.experiments import reproduce
+from aemrs.experiments import readings
 from aemrs.scoring import paper
 from aemrs.scoring import table as table_module
 from aemrs.sim import rooms
@@ -102,7 +102,7 @@ def test_the_two_tables_show_the_same_things_alike(tmp_path, monkeypatch):
         rendered.append(real(*args, **kwargs))
         return rendered[-1]
 
-    for module in (table_module, reproduce):
+    for module in (table_module, readings):
         monkeypatch.setattr(module, "render_table1", spy)
     out = tmp_path / "rep"
     settings = options(**TINY_GA, generations=1, steps=40, test_trials=1)

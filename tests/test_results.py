@@ -10,6 +10,7 @@ import pytest
 import aemrs
 from aemrs import _core
 from aemrs.experiments import reproduce as rp
+from aemrs.experiments import results
 from aemrs.sim.rooms import room_id
 from clirun import TINY_GA, fails, invoke, options
 
@@ -60,10 +61,10 @@ def test_results_are_computed_from_the_csv(made, tmp_path):
         w = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
         w.writeheader()
         w.writerows(rows)
-    result = rp.load_results(copy)
+    result = results.load_results(copy)
     six = room_id(aemrs.Room.bundled(6))
     assert result.readings["centre"].scores["random"][six] == [99.0, 99.0]
-    assert "| 99.0 ± 0.0 |" in rp.results_document(copy).split("Fitness reading: centre")[1]
+    assert "| 99.0 ± 0.0 |" in results.results_document(copy).split("Fitness reading: centre")[1]
 
 
 def _copy_with(made, tmp_path, change):
@@ -85,7 +86,7 @@ def test_results_match_scores_by_room_content_not_by_label(made, tmp_path):
     rows = list(csv.DictReader((made / "reproduce.csv").open()))
     assert {r["room_key"] for r in rows if r["room"] == "Room 6"} == {six}
     relabelled = _copy_with(made, tmp_path / "a", lambda r: r | {"room": r["room"] + " (old)"})
-    again, first = rp.load_results(relabelled), rp.load_results(made)
+    again, first = results.load_results(relabelled), results.load_results(made)
     assert again.table == first.table
     assert {f: r.scores for f, r in again.readings.items()} == {
         f: r.scores for f, r in first.readings.items()
@@ -102,7 +103,7 @@ def test_results_of_rooms_that_changed_since_are_refused(made, tmp_path):
 
     copy = _copy_with(made, tmp_path, other_room)
     with pytest.raises(aemrs.ConfigError, match=r"reproduce\.csv: no score of .* in Room 6"):
-        rp.load_results(copy)
+        results.load_results(copy)
 
 
 def test_results_errors(made, tmp_path):
@@ -131,7 +132,7 @@ def test_reproduce_command_round_trips():
         table="",
         out_dir=None,
     )  # fmt: skip
-    assert rp.reproduce_command(fake) == "aemrs reproduce --seeds 10"
+    assert results.reproduce_command(fake) == "aemrs reproduce --seeds 10"
 
 
 @pytest.mark.parametrize(

@@ -24,6 +24,7 @@ from aemrs.cli.options import (
 from aemrs.cli.training import train_command
 from aemrs.evolve.options import SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
+from aemrs.experiments import results as results_module
 from aemrs.experiments.spec import check_key
 from aemrs.experiments.sweep import (
     SUMMARY_CSV,
@@ -224,7 +225,7 @@ def results_command(reproduce_dir: str, doc: str) -> None:
     """
     if Path(doc).is_dir():
         raise UserError(f"--doc {doc}: is a directory, expected a file name")
-    text = reproduce_module.results_document(
+    text = results_module.results_document(
         reproduce_dir, command=f"aemrs results {reproduce_dir} --doc {doc}"
     )
     Path(doc).parent.mkdir(parents=True, exist_ok=True)

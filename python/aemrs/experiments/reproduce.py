@@ -15,45 +15,45 @@ case trained on. The distance to the paper of a case is the mean over the six ro
 ``|mean across seeds - paper|``, in percentage points.
 
 Every existing run directory is checked (same settings, same world: model version and
-rooms) before anything is written. :func:`load_results` rebuilds the result from a
-finished output folder's ``reproduce.json`` and ``reproduce.csv`` and
-:func:`results_document` renders it as ``docs/results.md`` (``aemrs results``): the
-README's Results are generated, never pasted.
+rooms) before anything is written. ``experiments/results.py`` reads a
+finished folder back and renders ``docs/results.md`` (``aemrs results``).
 """
 
 from __future__ import annotations
 
-import csv
-import dataclasses
-import io
-import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from aemrs import _core, runs
-from aemrs.evolve.config import GAConfig, TrainConfig
-from aemrs.evolve.options import build_config
+from aemrs.evolve.config import TrainConfig
 from aemrs.experiments.executors import LocalExecutor
 from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, paired_t_test
 from aemrs.experiments.sweep import SweepSpec, execute, plan
 from aemrs.runs.run_dir import check_run, finished_scores
-from aemrs.scoring.paper import paper_pct
-from aemrs.scoring.table import AVERAGE, Column, TableRow, paper_column, render_table1, room_rows
-from aemrs.scoring.trials import room_labels, test_baseline
+from aemrs.scoring.table import AVERAGE
+from aemrs.scoring.trials import test_baseline
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, FITNESS_RULES
-from aemrs.sim.rooms import bundled_ref, load_room, room_id
 from aemrs.sim.seeding import check_seeds
-from aemrs.viz.progress import duration
 
 if TYPE_CHECKING:
     from aemrs.experiments.executors import Executor
     from aemrs.viz.progress import SweepProgress
+
+from aemrs.experiments.readings import (
+    CASES,
+    UNSEEN,
+    UNSEEN_ROOMS,
+    ReadingResult,
+    ReproduceResult,
+    _csv,
+    _room_keys,
+    _summarise,
+    _tables,
+    verdict,
+)
 
 __all__ = [
     "AVERAGE",
@@ -66,14 +66,11 @@ __all__ = [
     "finished_scores",
     "fmt_ci",
     "fmt_p",
-    "load_results",
     "mean_ci",
     "paired_t_test",
     "parse_fitness",
     "reading_configs",
     "reproduce",
-    "reproduce_command",
-    "results_document",
     "run_reading",
     "verdict",
 ]
@@ -83,11 +80,6 @@ SETTINGS = "reproduce.json"
 SCORES = "reproduce.csv"
 TABLES = "reproduce.md"
 
-CASES = ("case1", "case2")
-"""Key of the six-room average in ``ReadingResult.tests`` / ``averages``."""
-UNSEEN = "rooms 4-6"
-"""Key of the rooms 4-6 average (the rooms neither case trains in)."""
-UNSEEN_ROOMS = (4, 5, 6)
 
 CallbackFactory = Callable[[str, int, int], Sequence[Any]]
 """``(fitness reading, case, seed) -> observers`` of one training run."""
@@ -107,54 +99,6 @@ def parse_fitness(value: str | Sequence[str]) -> tuple[str, ...]:
     if len(set(items)) != len(items):
         raise ConfigError(f"fitness: a reading is given twice ({', '.join(items)})")
     return items
-
-
-@dataclass(frozen=True, kw_only=True)
-class ReadingResult:
-    """Table 1 under one fitness reading: per-seed scores and the tests.
-
-    ``scores[controller][room][i]`` is the exploration % for ``seeds[i]``; controllers are
-    ``"case1"``, ``"case2"`` and the baselines' names, a room is its content key
-    (``train.room_id``; ``rooms`` in the order of ``specs``, ``names`` their display labels,
-    ``"Room 3"``). ``averages[key][controller]`` is the per-seed average over the six rooms
-    (``key = AVERAGE``) or rooms 4-6 (``key = UNSEEN``). ``tests`` maps a room key,
-    ``AVERAGE`` or ``UNSEEN`` to (t, one-sided p case 1 > case 2, two-sided p);
-    ``distance[case]`` is the mean over the rooms of ``|mean across seeds - paper|``.
-    """
-
-    fitness: str
-    seeds: tuple[int, ...]
-    specs: tuple[str, ...]
-    rooms: tuple[str, ...]
-    scores: dict[str, dict[str, list[float]]]
-    averages: dict[str, dict[str, list[float]]]
-    tests: dict[str, tuple[float, float, float]]
-    distance: dict[int, float]
-    configs: dict[int, TrainConfig]
-    """Each case's config with the first seed (the template of every seed's run)."""
-    table: str
-    run_dirs: dict[str, list[Path]]
-    """``case -> run directory per seed``."""
-    trained: int
-    """How many of the runs trained (new or resumed) rather than being reused finished."""
-    names: dict[str, str] = dataclasses.field(default_factory=dict)
-    """Room key -> display label (``evaluation.room_labels`` of ``specs``)."""
-
-    def summary(self, controller: str, key: str = AVERAGE) -> tuple[float, float]:
-        """Mean across seeds and 95 % CI half-width of ``averages[key][controller]``."""
-        return mean_ci(self.averages[key][controller])
-
-
-@dataclass(frozen=True, kw_only=True)
-class ReproduceResult:
-    """``reproduce`` across readings: ``readings[fitness]`` in the order run."""
-
-    seeds: tuple[int, ...]
-    fitness: tuple[str, ...]
-    readings: dict[str, ReadingResult]
-    table: str
-    """``reproduce.md``: every reading's table and verdict lines."""
-    out_dir: Path | None
 
 
 def check_runs(
@@ -222,11 +166,6 @@ def reading_configs(
 ) -> dict[tuple[int, int], TrainConfig]:
     """``(case, seed) -> config`` of one reading's runs, as :func:`reproduce` plans them."""
     return _configs(_plan(fitness, seeds, ga, generations, fields))
-
-
-def unseen_rooms(specs: Sequence[str]) -> tuple[str, ...]:
-    """The test rooms of ``specs`` numbered 4-6 (any bundled set): neither case trains there."""
-    return tuple(s for s in specs if (ref := bundled_ref(s)) and ref[1] in UNSEEN_ROOMS)
 
 
 def _check_seeds(seeds: Sequence[int]) -> tuple[int, ...]:
@@ -321,73 +260,6 @@ def _score_baselines(
                 scores[name][key_of[t.spec]].append(t.mean_pct)
 
 
-def _summarise(
-    *,
-    fitness: str,
-    seeds: tuple[int, ...],
-    specs: tuple[str, ...],
-    scores: dict[str, dict[str, list[float]]],
-    configs: dict[int, TrainConfig],
-    run_dirs: dict[str, list[Path]],
-    trained: int,
-) -> ReadingResult:
-    """Averages, tests, distances and the table from the per-seed scores of one reading.
-
-    ``scores[controller]`` is keyed by room key (``_room_keys(specs)``).
-    """
-    names = (*CASES, *_core.BASELINES)
-    key_of = _room_keys((*specs, *unseen_rooms(specs)))
-    keys = tuple(dict.fromkeys(key_of[s] for s in specs))
-    unseen = tuple(key_of[s] for s in unseen_rooms(specs))
-    averages = {
-        AVERAGE: {n: _mean_over(scores[n], keys) for n in names},
-        UNSEEN: {n: _mean_over(scores[n], unseen) for n in names},
-    }
-    tests = {k: paired_t_test(scores["case1"][k], scores["case2"][k]) for k in keys}
-    for key in (AVERAGE, UNSEEN):
-        tests[key] = paired_t_test(averages[key]["case1"], averages[key]["case2"])
-    distance = {
-        case: float(
-            np.mean(
-                [abs(mean_ci(scores[f"case{case}"][key_of[s]])[0] - _paper(case, s)) for s in specs]
-            )
-        )
-        for case in (1, 2)
-    }
-    partial = ReadingResult(
-        fitness=fitness,
-        seeds=seeds,
-        specs=specs,
-        rooms=keys,
-        scores=scores,
-        averages=averages,
-        tests=tests,
-        distance=distance,
-        configs=configs,
-        table="",
-        run_dirs=run_dirs,
-        trained=trained,
-        names={key_of[s]: label for s, label in room_labels(specs).items()},
-    )
-    return _with_table(partial)
-
-
-def _room_keys(specs: Sequence[str]) -> dict[str, str]:
-    """Room spec -> its content key (``train.room_id``) as the room is now."""
-    return {s: room_id(load_room(s)) for s in dict.fromkeys(specs)}
-
-
-def _paper(case: int, spec: str) -> float:
-    value = paper_pct(case, spec)
-    if value is None:
-        raise ConfigError(f"room {spec}: the paper's Table 1 has no value for it")
-    return value
-
-
-def _mean_over(per_room: Mapping[str, list[float]], keys: Sequence[str]) -> list[float]:
-    return [float(x) for x in np.mean([per_room[k] for k in keys], axis=0)]
-
-
 def reproduce(
     seeds: Sequence[int],
     *,
@@ -473,243 +345,3 @@ def reproduce(
     return ReproduceResult(
         seeds=seeds, fitness=readings, readings=results, table=table, out_dir=out
     )
-
-
-def _tables(
-    seeds: Sequence[int], readings: Sequence[str], results: Mapping[str, ReadingResult]
-) -> str:
-    return "\n".join(
-        [f"# Table 1 across {len(seeds)} seed(s), {_plural(readings)}", ""]
-        + [results[f].table for f in readings]
-    )
-
-
-def _plural(readings: Sequence[str]) -> str:
-    if len(readings) == 1:
-        return f"fitness reading {readings[0]}"
-    return "fitness readings " + " and ".join(readings)
-
-
-def _display(name: str) -> str:
-    return f"case {name[-1]}" if name in CASES else name
-
-
-def verdict(result: ReadingResult, key: str) -> str:
-    """One line: does case 1 beat case 2 on ``key`` (``AVERAGE`` or ``UNSEEN``) at 5 %?"""
-    t, one, two = result.tests[key]
-    c1 = float(np.mean(result.averages[key]["case1"]))
-    c2 = float(np.mean(result.averages[key]["case2"]))
-    sig = not math.isnan(one) and one < 0.05
-    what = "beats" if sig else "does not significantly beat"
-    where = (
-        "the average over the six test rooms"
-        if key == AVERAGE
-        else "the average over rooms 4-6 (trained on by neither case)"
-    )
-    return (
-        f"Case 1 ({c1:.1f}%) {what} case 2 ({c2:.1f}%) on {where}: paired t = {t:.3g}, "
-        f"one-sided p = {fmt_p(one)}, two-sided p = {fmt_p(two)} (n = {len(result.seeds)} seeds)."
-    )
-
-
-def _with_table(r: ReadingResult) -> ReadingResult:
-    names = (*CASES, *_core.BASELINES)
-    rows = room_rows(r.specs, [(AVERAGE, r.specs), (UNSEEN, unseen_rooms(r.specs))])
-
-    def key(row: TableRow) -> str:  # a room row's room key, or the average's key
-        return row.label if row.is_average else r.rooms[row.index or 0]
-
-    def controller(name: str) -> Column:
-        def cell(row: TableRow) -> str:  # per-seed values: a room's scores or an average
-            if row.is_average:
-                return fmt_ci(r.averages[row.label][name])
-            return fmt_ci(r.scores[name][key(row)])
-
-        return Column(header=_display(name), cell=cell)
-
-    columns = [
-        *(controller(n) for n in names),
-        paper_column(1),
-        paper_column(2),
-        Column(header="p (case 1 > case 2)", cell=lambda row: fmt_p(r.tests[key(row)][1])),
-    ]
-    lines = [
-        f"## Fitness reading: {r.fitness}",
-        "",
-        f"Exploration % of the chosen individual, mean ± 95% CI across {len(r.seeds)} "
-        f"seed(s) ({', '.join(map(str, r.seeds))}), {r.configs[1].test_trials} test trials "
-        "per room and seed; p: one-sided paired t-test across seeds (H1: case 1 explores "
-        "more than case 2).",
-        "",
-        render_table1(rows, columns).rstrip("\n"),
-        "",
-        f"Mean |ours - paper| over the six rooms: case 1 {r.distance[1]:.1f}, "
-        f"case 2 {r.distance[2]:.1f} percentage points.",
-        "",
-        verdict(r, AVERAGE),
-        "",
-        verdict(r, UNSEEN),
-    ]
-    text = "\n".join(lines) + "\n"
-    return dataclasses.replace(r, table=text)
-
-
-def _csv(results: Mapping[str, ReadingResult]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["fitness", "controller", "room", "room_key", "seed", "exploration_pct"])
-    for f, r in results.items():
-        for n, per_room in r.scores.items():
-            for k in r.rooms:
-                for s, v in zip(r.seeds, per_room[k], strict=True):
-                    w.writerow([f, n, r.names[k], k, s, repr(v)])
-    return buf.getvalue()
-
-
-def _read_scores(path: Path) -> dict[tuple[str, str, str], dict[int, float]]:
-    """``reproduce.csv``: (reading, controller, room key) -> seed -> %."""
-    found: dict[tuple[str, str, str], dict[int, float]] = {}
-    with path.open(encoding="utf-8", newline="") as fh:
-        try:
-            for row in csv.DictReader(fh):
-                key = (row["fitness"], row["controller"], row["room_key"])
-                found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{path}: malformed ({exc})") from None
-    return found
-
-
-def load_results(out_dir: str | Path) -> ReproduceResult:
-    """Rebuild a finished ``reproduce`` from its folder: ``reproduce.json`` + ``reproduce.csv``.
-
-    The statistics are computed again from the per-seed scores (nothing is read from
-    ``reproduce.md``), with the same functions as ``reproduce``.
-
-    Raises:
-        ConfigError: not a reproduce folder, or its files are missing, malformed or
-            incomplete (an unfinished ``reproduce``: run it again).
-
-    """
-    out = Path(out_dir)
-    path = out / SETTINGS
-    if not path.is_file():
-        raise ConfigError(f"{out}: no {SETTINGS} (not an `aemrs reproduce` output folder)")
-    doc = runs.read_json(path)
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT or doc.get("version") != 2:
-        raise ConfigError(f"{path}: expected an {FORMAT!r} version 2 file")
-    try:
-        seeds = _check_seeds(doc["seeds"])
-        readings = parse_fitness(list(doc["fitness"]))
-        configs = {
-            f: {c: TrainConfig.from_dict(doc["readings"][f][f"case{c}"]) for c in (1, 2)}
-            for f in readings
-        }
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ConfigError(f"{path}: malformed ({exc})") from None
-    if not (out / SCORES).is_file():
-        raise ConfigError(f"{out}: no {SCORES} (has `aemrs reproduce` finished?)")
-    names = (*CASES, *_core.BASELINES)
-    found = _read_scores(out / SCORES)
-    results = {}
-    for f in readings:
-        specs = configs[f][1].test_rooms
-        key_of = _room_keys(specs)
-        labels = room_labels(specs)
-        scores: dict[str, dict[str, list[float]]] = {}
-        for n in names:
-            scores[n] = {}
-            for spec in specs:
-                per_seed = found.get((f, n, key_of[spec]), {})
-                if set(per_seed) != set(seeds):
-                    raise ConfigError(
-                        f"{out / SCORES}: no score of {n} in {labels[spec]} (content key "
-                        f"{key_of[spec]}) under the {f} reading for every seed (an unfinished "
-                        "reproduce, or a room that changed since? run it again)"
-                    )
-                scores[n][key_of[spec]] = [per_seed[s] for s in seeds]
-        results[f] = _summarise(
-            fitness=f,
-            seeds=seeds,
-            specs=specs,
-            scores=scores,
-            configs=configs[f],
-            run_dirs={f"case{c}": [out / f / f"case{c}-s{s}" for s in seeds] for c in (1, 2)},
-            trained=0,
-        )
-    return ReproduceResult(
-        seeds=seeds,
-        fitness=readings,
-        readings=results,
-        table=_tables(seeds, readings, results),
-        out_dir=out,
-    )
-
-
-def reproduce_command(result: ReproduceResult) -> str:
-    """The ``aemrs reproduce`` command line that makes ``result`` (``--out`` aside)."""
-    first = result.readings[result.fitness[0]].configs
-    seeds = result.seeds
-    flags = [f"--seeds {len(seeds)}"]
-    if seeds != tuple(range(seeds[0], seeds[0] + len(seeds))):
-        raise ConfigError(f"seeds {seeds}: not consecutive, no single command makes them")
-    if seeds[0]:
-        flags.append(f"--first-seed {seeds[0]}")
-    if len(result.fitness) == 1:
-        flags.append(f"--fitness {result.fitness[0]}")
-    config = first[1]
-    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
-    for key in ("population", "elites", "partners", "mutation_rate", "crossover", "scheme"):
-        if getattr(config.ga, key) != getattr(GAConfig(), key):
-            flags.append(f"--{key.replace('_', '-')} {getattr(config.ga, key)}")
-    if config.schedule[0].generations != paper.schedule[0].generations:
-        flags.append(f"--generations {config.schedule[0].generations}")
-    for key in ("trials", "select", "steps", "noise_model", "test_trials"):
-        if getattr(config, key) != getattr(paper, key):
-            flags.append(f"--{key.replace('_', '-')} {getattr(config, key)}")
-    if not config.noise:
-        flags.append("--no-noise")
-    return " ".join(["aemrs reproduce", *flags])
-
-
-def _training_seconds(result: ReproduceResult) -> float:
-    return runs.history_seconds(
-        d
-        for reading in result.readings.values()
-        for dirs in reading.run_dirs.values()
-        for d in dirs
-    )
-
-
-def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
-    """``docs/results.md``: the README's Results, generated from a ``reproduce`` folder.
-
-    Args:
-        out_dir: the folder of a finished ``aemrs reproduce`` (its ``reproduce.json`` and
-            ``reproduce.csv``).
-        command: the command line to state as the generator (default ``aemrs results``).
-
-    """
-    result = load_results(out_dir)
-    doc = runs.read_json(Path(out_dir) / SETTINGS)
-    made = reproduce_command(result)
-    config = result.readings[result.fitness[0]].configs[1]
-    seeds = result.seeds
-    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
-    settings = "the paper's settings" if config == paper else "**not the paper's settings**"
-    model = doc.get("model_version", "unrecorded")
-    lines = [
-        "<!-- Generated by `"
-        + (command or "aemrs results")
-        + "`; do not edit by hand (`make results` makes it again). -->",
-        "",
-        f"`{made}` (aemrs {doc.get('aemrs_version', '?')}, model version {model}): "
-        f"case 1 and case 2 for seeds {seeds[0]}-{seeds[-1]} under "
-        f"{_plural(result.fitness)}, {settings}, {config.test_trials} test trials per "
-        "room, beside the paper's single runs and the scripted baselines "
-        f"({', '.join(_core.BASELINES)}) with the same sensors and actions. The runs' "
-        f"histories record {duration(_training_seconds(result))} of training.",
-        "",
-    ]
-    for f in result.fitness:
-        lines.append(result.readings[f].table.replace("## Fitness reading", "### Fitness reading"))
-    return "\n".join(lines)

@@ -1,0 +1,182 @@
+"""``aemrs results``: a finished ``reproduce`` folder read back, and ``docs/results.md``.
+
+:func:`load_results` computes the statistics again from the per-seed scores, with the same
+functions as ``reproduce``; :func:`results_document` renders them as the README's Results;
+:func:`reproduce_command` is the command line that made the folder.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from aemrs import _core, runs
+from aemrs.evolve.config import GAConfig, TrainConfig
+from aemrs.evolve.options import build_config
+from aemrs.scoring.trials import room_labels
+from aemrs.sim.errors import ConfigError
+from aemrs.viz.progress import duration
+
+if TYPE_CHECKING:
+    pass
+from aemrs.experiments.readings import (
+    CASES,
+    ReproduceResult,
+    _plural,
+    _room_keys,
+    _summarise,
+    _tables,
+)
+from aemrs.experiments.reproduce import FORMAT, SCORES, SETTINGS, _check_seeds, parse_fitness
+
+__all__ = ["load_results", "reproduce_command", "results_document"]
+
+
+def _read_scores(path: Path) -> dict[tuple[str, str, str], dict[int, float]]:
+    """``reproduce.csv``: (reading, controller, room key) -> seed -> %."""
+    found: dict[tuple[str, str, str], dict[int, float]] = {}
+    with path.open(encoding="utf-8", newline="") as fh:
+        try:
+            for row in csv.DictReader(fh):
+                key = (row["fitness"], row["controller"], row["room_key"])
+                found.setdefault(key, {})[int(row["seed"])] = float(row["exploration_pct"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{path}: malformed ({exc})") from None
+    return found
+
+
+def load_results(out_dir: str | Path) -> ReproduceResult:
+    """Rebuild a finished ``reproduce`` from its folder: ``reproduce.json`` + ``reproduce.csv``.
+
+    The statistics are computed again from the per-seed scores (nothing is read from
+    ``reproduce.md``), with the same functions as ``reproduce``.
+
+    Raises:
+        ConfigError: not a reproduce folder, or its files are missing, malformed or
+            incomplete (an unfinished ``reproduce``: run it again).
+
+    """
+    out = Path(out_dir)
+    path = out / SETTINGS
+    if not path.is_file():
+        raise ConfigError(f"{out}: no {SETTINGS} (not an `aemrs reproduce` output folder)")
+    doc = runs.read_json(path)
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT or doc.get("version") != 2:
+        raise ConfigError(f"{path}: expected an {FORMAT!r} version 2 file")
+    try:
+        seeds = _check_seeds(doc["seeds"])
+        readings = parse_fitness(list(doc["fitness"]))
+        configs = {
+            f: {c: TrainConfig.from_dict(doc["readings"][f][f"case{c}"]) for c in (1, 2)}
+            for f in readings
+        }
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: malformed ({exc})") from None
+    if not (out / SCORES).is_file():
+        raise ConfigError(f"{out}: no {SCORES} (has `aemrs reproduce` finished?)")
+    names = (*CASES, *_core.BASELINES)
+    found = _read_scores(out / SCORES)
+    results = {}
+    for f in readings:
+        specs = configs[f][1].test_rooms
+        key_of = _room_keys(specs)
+        labels = room_labels(specs)
+        scores: dict[str, dict[str, list[float]]] = {}
+        for n in names:
+            scores[n] = {}
+            for spec in specs:
+                per_seed = found.get((f, n, key_of[spec]), {})
+                if set(per_seed) != set(seeds):
+                    raise ConfigError(
+                        f"{out / SCORES}: no score of {n} in {labels[spec]} (content key "
+                        f"{key_of[spec]}) under the {f} reading for every seed (an unfinished "
+                        "reproduce, or a room that changed since? run it again)"
+                    )
+                scores[n][key_of[spec]] = [per_seed[s] for s in seeds]
+        results[f] = _summarise(
+            fitness=f,
+            seeds=seeds,
+            specs=specs,
+            scores=scores,
+            configs=configs[f],
+            run_dirs={f"case{c}": [out / f / f"case{c}-s{s}" for s in seeds] for c in (1, 2)},
+            trained=0,
+        )
+    return ReproduceResult(
+        seeds=seeds,
+        fitness=readings,
+        readings=results,
+        table=_tables(seeds, readings, results),
+        out_dir=out,
+    )
+
+
+def reproduce_command(result: ReproduceResult) -> str:
+    """The ``aemrs reproduce`` command line that makes ``result`` (``--out`` aside)."""
+    first = result.readings[result.fitness[0]].configs
+    seeds = result.seeds
+    flags = [f"--seeds {len(seeds)}"]
+    if seeds != tuple(range(seeds[0], seeds[0] + len(seeds))):
+        raise ConfigError(f"seeds {seeds}: not consecutive, no single command makes them")
+    if seeds[0]:
+        flags.append(f"--first-seed {seeds[0]}")
+    if len(result.fitness) == 1:
+        flags.append(f"--fitness {result.fitness[0]}")
+    config = first[1]
+    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
+    for key in ("population", "elites", "partners", "mutation_rate", "crossover", "scheme"):
+        if getattr(config.ga, key) != getattr(GAConfig(), key):
+            flags.append(f"--{key.replace('_', '-')} {getattr(config.ga, key)}")
+    if config.schedule[0].generations != paper.schedule[0].generations:
+        flags.append(f"--generations {config.schedule[0].generations}")
+    for key in ("trials", "select", "steps", "noise_model", "test_trials"):
+        if getattr(config, key) != getattr(paper, key):
+            flags.append(f"--{key.replace('_', '-')} {getattr(config, key)}")
+    if not config.noise:
+        flags.append("--no-noise")
+    return " ".join(["aemrs reproduce", *flags])
+
+
+def _training_seconds(result: ReproduceResult) -> float:
+    return runs.history_seconds(
+        d
+        for reading in result.readings.values()
+        for dirs in reading.run_dirs.values()
+        for d in dirs
+    )
+
+
+def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
+    """``docs/results.md``: the README's Results, generated from a ``reproduce`` folder.
+
+    Args:
+        out_dir: the folder of a finished ``aemrs reproduce`` (its ``reproduce.json`` and
+            ``reproduce.csv``).
+        command: the command line to state as the generator (default ``aemrs results``).
+
+    """
+    result = load_results(out_dir)
+    doc = runs.read_json(Path(out_dir) / SETTINGS)
+    made = reproduce_command(result)
+    config = result.readings[result.fitness[0]].configs[1]
+    seeds = result.seeds
+    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
+    settings = "the paper's settings" if config == paper else "**not the paper's settings**"
+    model = doc.get("model_version", "unrecorded")
+    lines = [
+        "<!-- Generated by `"
+        + (command or "aemrs results")
+        + "`; do not edit by hand (`make results` makes it again). -->",
+        "",
+        f"`{made}` (aemrs {doc.get('aemrs_version', '?')}, model version {model}): "
+        f"case 1 and case 2 for seeds {seeds[0]}-{seeds[-1]} under "
+        f"{_plural(result.fitness)}, {settings}, {config.test_trials} test trials per "
+        "room, beside the paper's single runs and the scripted baselines "
+        f"({', '.join(_core.BASELINES)}) with the same sensors and actions. The runs' "
+        f"histories record {duration(_training_seconds(result))} of training.",
+        "",
+    ]
+    for f in result.fitness:
+        lines.append(result.readings[f].table.replace("## Fitness reading", "### Fitness reading"))
+    return "\n".join(lines)
