@@ -14,7 +14,8 @@ import click
 
 from aemrs import _core
 from aemrs.cli.errors import user_errors
-from aemrs.cli.options import rerun_options
+from aemrs.cli.options import SEED, STEPS, rerun_options
+from aemrs.cli.targets import check_out_dir, check_out_file, check_rerun
 from aemrs.runs.genome import genome_config, genome_settings, load_genome
 from aemrs.sim import seeding
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
@@ -51,13 +52,13 @@ def _default_seed(doc: dict[str, Any], room: Any) -> tuple[int, str]:
 )
 @click.option(
     "--seed",
-    type=click.IntRange(0, 2**64 - 1),
+    type=SEED,
     default=None,
     help="Simulator seed [default: the run's test seed for this room].",
 )
 @click.option(
     "--steps",
-    type=click.IntRange(1, _core.MAX_STEPS),
+    type=STEPS,
     default=None,
     help="Steps [default: the run's].",
 )
@@ -90,7 +91,8 @@ def replay(
 ) -> None:
     """Replay one episode of the genome in BEST.json step by step into a rerun recording.
 
-    By default it is test trial 0 in the room, exactly as scored in the run's table.csv.
+    Needs a recording target: --rerun FILE.rrd, --rerun-spawn or --rerun-connect URL. By
+    default it is test trial 0 in the room, exactly as scored in the run's table.csv.
     Shows the robot, its heading, its eight sensors' rays and readings, the chosen action
     and the zones filling in.
     """
@@ -98,6 +100,7 @@ def replay(
         raise click.UsageError(
             "replay needs --rerun FILE.rrd, --rerun-spawn or --rerun-connect URL"
         )
+    check_rerun(rerun_path, rerun_spawn, rerun_connect)
     with user_errors(str(best)):
         genome, doc = load_genome(best)
         spec = parse_rooms(room_spec, where="--room")[0]
@@ -161,6 +164,9 @@ def figures(run_dir: Path | None, gallery: Path | None, room_set: str | None) ->
     """
     if run_dir is None and gallery is None:
         raise click.UsageError("give a RUN_DIR, --gallery FILE.png, or both")
+    check_out_file(gallery, "--gallery")
+    if run_dir is not None:
+        check_out_dir(run_dir / "figures", "RUN_DIR")
     with user_errors(str(run_dir or gallery)):
         written = []
         if run_dir is not None:

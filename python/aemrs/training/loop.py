@@ -433,7 +433,7 @@ def _evolve(
         if draws is not None:
             state.population = ga.breed(evaluated, order, draws, config.ga)
         seconds = time.perf_counter() - t0
-        row = _history_row(g, labels[spec.room], fit, order, state.best_ever[0], seconds)
+        row = _history_row(g, labels[spec.room], fit, order, config.ga.elites, state, seconds)
         state.history.append(row)
         state.next_generation = g + 1
         state.commit()
@@ -448,13 +448,21 @@ def _evolve(
 
 
 def _history_row(
-    g: int, label: str, fit: np.ndarray, order: np.ndarray, best_so_far: float, seconds: float
+    g: int,
+    label: str,
+    fit: np.ndarray,
+    order: np.ndarray,
+    elites: int,
+    state: _State,
+    seconds: float,
 ) -> dict[str, Any]:
     """Generation ``g``'s ``history.csv`` row (``order``: its ranking, best first)."""
+    best_so_far = state.best_ever[0]
     return {
         "generation": g,
         "room": label,
         "best": float(fit[order[0]]),
+        "elite_mean": float(np.mean(fit[order[:elites]])),
         "mean": float(np.mean(fit)),
         "worst": float(fit[order[-1]]),
         "best_so_far": best_so_far,
