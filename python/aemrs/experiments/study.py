@@ -442,10 +442,7 @@ def _run_set(
         )
         for row in READING_ROWS
     ]
-    mean_distance = {
-        r.row.fitness or "": float(np.mean(list(r.reading.distance.values()))) for r in results
-    }
-    base = min(FITNESS_RULES, key=lambda f: mean_distance[f])
+    mean_distance, base = _base_reading(results)
     for i, row in enumerate(VARIANT_ROWS, 3):
         row_dir = out / row.slug
         log(f"[{room_set}] row {i}: {row.title} (from the {base} reading) -> {row_dir}")
@@ -476,6 +473,14 @@ def _run_set(
         cma=cma_runs, confirmation=confirmation, ceiling=reach, out_dir=out,
         figure=plan.set_figure(room_set), flags=flags,
     )  # fmt: skip
+
+
+def _base_reading(results: Sequence[RowResult]) -> tuple[dict[str, float], str]:
+    """Each reading's mean distance to the paper, and the closer one (the base reading)."""
+    mean_distance = {
+        r.row.fitness or "": float(np.mean(list(r.reading.distance.values()))) for r in results
+    }
+    return mean_distance, min(FITNESS_RULES, key=lambda f: mean_distance[f])
 
 
 def _ceiling(
