@@ -113,7 +113,7 @@ def _with_train_options(f: Any) -> Any:
     """Give a command ``aemrs train``'s setting options (copies of the same click options)."""
     for name in reversed(_SWEEP_FIXED):  # click lists decorated options bottom-up
         param = copy.copy(_TRAIN_PARAMS[name])
-        if name == "generations":
+        if name == "generations" and isinstance(param, click.Option):
             param.help = EQUAL_BUDGET.replace("case 2,", "a --case 2 run,")
         f.__click_params__ = [*getattr(f, "__click_params__", []), param]
     return f
