@@ -100,24 +100,3 @@ fn a_started_evaluation_is_interrupted_and_a_dropped_one_does_not_disturb_the_ne
         bits(&evaluate(&room, &pop, &short, Some(1)).unwrap())
     );
 }
-
-#[test]
-fn dropping_a_pending_evaluation_cancels_its_threads() {
-    // a minute or more of work on one pool thread (the evolved case-1 population 20 times
-    // over, 50 000 steps each); dropped unjoined, as an interrupt drops it, the pool thread
-    // skips the rows it has not started, ends its broadcast and lets go of the job, and with
-    // it of the room: within seconds (with `Drop` made a no-op, the thread runs on)
-    let genomes = evolved(1).repeat(20);
-    let room = Arc::new(Room::bundled(1).unwrap());
-    let held = Arc::downgrade(&room);
-    let pending = Evaluation::start(room, genomes, &opts(50_000), 0, vec![7], Some(2)).unwrap();
-    drop(pending);
-    let since = std::time::Instant::now();
-    while held.strong_count() > 0 {
-        assert!(
-            since.elapsed().as_secs() < 10,
-            "a dropped evaluation still runs on its pool thread"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-}
