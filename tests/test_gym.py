@@ -534,3 +534,14 @@ def test_visiting_all_of_z_max_before_the_budget_terminates():
     assert not any(o[2] or o[3] for o in out[:-1])
     assert out[-1][4]["fitness"] == 1.0
     assert sum(o[1] for o in out) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_the_info_seeds_are_uint64_and_replay_their_episode():
+    env = make(room=3, max_steps=30)
+    firsts = [env.reset(seed=s) for s in range(8)]
+    big = [(obs, info) for obs, info in firsts if info["sim_seed"] >= 2**63]
+    assert big, "no seed of 2**63 or more among eight draws"
+    for obs, info in firsts:
+        assert type(info["sim_seed"]) is np.uint64 and type(info["index"]) is np.uint64
+        again, same = env.reset(options={"sim_seed": info["sim_seed"], "index": info["index"]})
+        assert np.array_equal(again, obs) and same["sim_seed"] == info["sim_seed"]
