@@ -136,11 +136,11 @@ def test_the_causes_table_is_the_rows_distances(made):
         col = 2 + n
         reading = _row(doc, "reading")[col]
         assert float(reading) == pytest.approx(
-            both(n, f"fitness {other}") - both(n, f"fitness {base} (base)"), abs=0.06
-        )
+            both(n, f"fitness {other}") - both(n, f"fitness {base} (base)"), abs=0.151
+        )  # each printed value is rounded to 0.1: 0.05 each side of the difference, 0.05 on it
         noise = _row(doc, "noise", 0)[col]
         assert float(noise) == pytest.approx(
-            both(n, "noise multiplicative") - both(n, f"fitness {base} (base)"), abs=0.06
+            both(n, "noise multiplicative") - both(n, f"fitness {base} (base)"), abs=0.151
         )
         left = _row(doc, "left")[col]
         assert float(left) == pytest.approx(both(n, f"fitness {base} (base)"), abs=0.06)
@@ -171,7 +171,7 @@ def test_study_bad_options_exit_2(tmp_path):
     fails("study", *TINY, "--out", tmp_path / "r", "--doc", tmp_path / "f.md",
           "--figure", tmp_path / "f.jpg", message=".png")  # fmt: skip
     fails("study", *out, "--population", "1", message="population")
-    fails("study", *out, "--mutation-rate", "2", message="--mutation-rate: expected")
+    fails("study", *out, "--mutation-rate", "2", message="'--mutation-rate'")
     fails("study", *out, "--cma-episodes", "10", message="cma episodes")
     fails("study", *out[:2], *out[4:], "--doc", tmp_path, message="directory")
     fails("study", *out, "--seeds", "0", message="--seeds")

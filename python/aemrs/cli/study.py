@@ -8,13 +8,18 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
+    POPULATION,
     ROOMS,
+    THREADS,
+    check_ga,
     ga_options,
+    jobs_option,
     need_matplotlib,
     reproduce_fields,
     resumable_interrupt,
     setting_options,
 )
+from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
 from aemrs.sim.buildinfo import warn_if_debug_build
@@ -54,13 +59,14 @@ __all__ = ["ceiling_command", "study_command"]
     multiple=True,
     help=f"A bundled room set to study (repeat for several) [all: {', '.join(ROOM_SETS)}].",
 )
-@click.option("--cma-popsize", type=click.IntRange(min=2), default=24, show_default=True,
+@click.option("--cma-popsize", type=POPULATION, default=24, show_default=True,
               help="CMA-ES candidates per generation.")  # fmt: skip
 @click.option("--ceiling-episodes", type=click.IntRange(min=1), default=72_000,
               show_default=True, help="The ceiling's budget per specialist.")  # fmt: skip
 @click.option("--ceiling-seeds", type=click.IntRange(min=1), default=2, show_default=True,
               help="The ceiling's seeds per room.")  # fmt: skip
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
+@jobs_option
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @click.pass_context
 def study_command(ctx: click.Context, **o: Any) -> None:
@@ -70,6 +76,10 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     except ImportError as exc:
         raise UserError(f"study needs cma ({exc}): pip install 'aemrs[cma]'") from None
     need_matplotlib("study")
+    check_ga(o)
+    check_out_dir(o["out"])
+    check_out_file(o["doc"], "--doc")
+    check_out_file(o["figure"], "--figure")
 
     ga, fields = reproduce_fields(o)
     command = " ".join(_words(ctx, "aemrs study"))
@@ -91,7 +101,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
             ceiling_episodes=o["ceiling_episodes"], ceiling_seeds=o["ceiling_seeds"],
             sets=o["sets"] or None, callbacks=callbacks, log=log, threads=o["threads"],
-            command=command, **fields,
+            jobs=o["jobs"], command=command, **fields,
         )  # fmt: skip
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
@@ -126,11 +136,11 @@ def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
 
 
 def _words(ctx: click.Context, command: str) -> list[str]:
-    """The command line as given: options left at their defaults, threads and quiet left out."""
+    """The command line as given, without its defaults, threads, jobs and quiet (no result)."""
     words = [command]
     for param in ctx.command.params:
         name, value = param.name or "", ctx.params.get(param.name or "")
-        if name in ("threads", "quiet") or not _given(ctx, name):
+        if name in ("threads", "jobs", "quiet") or not _given(ctx, name):
             continue
         if isinstance(value, bool):
             if value or param.secondary_opts:
@@ -165,7 +175,7 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "trials",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress lines.")
@@ -181,6 +191,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
     settings = {
         k: o[k]
