@@ -5,8 +5,8 @@
 use aem_core::baseline::BOUNCER_SEES;
 use aem_core::rng::{Stream, StreamRng};
 use aem_core::{
-    Action, Baseline, Controller, Error, NoiseModel, RolloutOptions, Room, RoomSpec, SensorModel,
-    rollout,
+    Action, Baseline, Controller, DEFAULT_NOISE_MODEL, Error, NoiseModel, RolloutOptions, Room,
+    RoomSpec, SensorModel, rollout,
 };
 
 const F: Action = Action::Forward;
@@ -245,7 +245,7 @@ fn the_bouncer_crosses_an_empty_room_before_it_turns_under_every_noise_model() {
     // faintly, about 0.005; a threshold of the noise's half-width turned at that glimpse
     // whenever an `additive` draw lifted it above 0.05)
     let room = Room::new(RoomSpec::default(), "empty").unwrap();
-    let mut runs = vec![(false, NoiseModel::default())];
+    let mut runs = vec![(false, DEFAULT_NOISE_MODEL)];
     runs.extend(NoiseModel::ALL.map(|m| (true, m)));
     for (noise, noise_model) in runs {
         for seed in 0..4 {
