@@ -6,7 +6,7 @@ mod episodes;
 #[path = "support/random_rooms.rs"]
 mod random_rooms;
 
-use aem_core::{FitnessRule, Model, Room, RoomSpec};
+use aem_core::{Action, ActionIndex, FitnessRule, Model, Room, RoomSpec};
 use proptest::prelude::*;
 use random_rooms::{random_actions, random_circle, random_wall};
 
@@ -135,5 +135,21 @@ proptest! {
                 prop_assert!(d >= R - 1e-7, "circle {o:?} at {d} from move {a:?} -> {b:?}");
             }
         }
+    }
+}
+
+#[test]
+fn an_action_index_is_a_whole_number_from_0_to_3_of_any_type() {
+    for (i, want) in Action::ALL.into_iter().enumerate() {
+        assert_eq!((i as f64).action(), Some(want));
+        assert_eq!((i as u8).action(), Some(want));
+        assert_eq!((i as i64).action(), Some(want));
+    }
+    for bad in [0.5, 2.999, -1.0, 4.0, -0.5, f64::NAN, f64::INFINITY] {
+        assert_eq!(bad.action(), None, "{bad}");
+    }
+    assert_eq!((-0.0f64).action(), Some(Action::Forward));
+    for bad in [-1i64, 4, 256, i64::MAX] {
+        assert_eq!(bad.action(), None, "{bad}");
     }
 }
