@@ -90,6 +90,7 @@ FREE_FORM = {
     (("results",), "--doc"): (["--doc", "{t}"], "'--doc'"),
     (("replay",), "--room"): (["--room", "9"], "--room: room 9"),
     (("figures",), "--gallery"): (["--gallery", "{t}"], "'--gallery'"),
+    (("figures",), "--out"): (["--out", "{file}"], "'--out'"),
     (("train",), "--rerun"): (["--rerun", "{t}/no/x.rrd"], "--rerun {t}/no/x.rrd: folder"),
     (("train",), "--rerun-connect"): (["--rerun-connect", "foo"], "--rerun-connect foo: expected"),
     (("replay",), "--rerun"): (["--rerun", "{t}/no/x.rrd"], "--rerun {t}/no/x.rrd: folder"),

@@ -89,6 +89,8 @@ TRAIN = ["train", "--case", "2", "--generations", "2"]
         (["eval", "run/best.json", "--out", "run/best.json"], "'--out'"),
         (["replay", "run/best.json", "--rerun", "/proc/x.rrd"], "--rerun /proc/x.rrd"),
         (["figures", "--gallery", "/proc/x.png"], "--gallery /proc/x.png: cannot write"),
+        (["figures", "run", "--out", "/proc/x"], "--out /proc/x: cannot write there"),
+        (["figures", "run", "run", "--out", "/proc/x"], "run: named twice"),
         (["reproduce", "--out", "/proc/x"], "--out /proc/x: cannot write there"),
         (["sweep", "--out", "/proc/x"], "--out /proc/x: cannot write there"),
         (["ceiling", "--out", "/proc/x"], "--out /proc/x: cannot write there"),

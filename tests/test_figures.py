@@ -120,10 +120,10 @@ def test_figures_command(run_dir, tmp_path):
     assert (tmp_path / "p.png").read_bytes() == want.read_bytes()
     assert (tmp_path / "p.png").read_bytes() != (tmp_path / "g.png").read_bytes()
     res = runner.invoke(figures_cmd, [])
-    assert res.exit_code == 2 and "RUN_DIR" in res.output
+    assert res.exit_code == 2 and "give a RUN folder" in res.output
     res = runner.invoke(figures_cmd, [str(tmp_path)])
     assert res.exit_code == 2
-    assert "not an aemrs run directory" in res.output and "Traceback" not in res.output
+    assert "holds no run folder" in res.output and "Traceback" not in res.output
 
 
 def test_replay_command(run_dir, tmp_path):

@@ -5,6 +5,7 @@ every command are handed on here, as the one ``aemrs/cli.py`` had them, so ``aem
 and ``from aemrs.cli import cli, train_command`` keep working.
 """
 
+from aemrs.cli.compare import compare_command
 from aemrs.cli.errors import INTERRUPTED, UserError, user_error
 from aemrs.cli.experiments import reproduce_command, results_command, sweep_command
 from aemrs.cli.main import cli, main
@@ -18,6 +19,7 @@ __all__ = [
     "UserError",
     "ceiling_command",
     "cli",
+    "compare_command",
     "eval_command",
     "figures",
     "main",

@@ -2,13 +2,13 @@
 
 The group and its commands, one module per command group: ``training`` (train, eval),
 ``rooms``, ``experiments`` (reproduce, sweep, results), ``study`` (study, ceiling), ``viz``
-(replay, figures); their shared options are in ``options``, the one error mapping in
-``errors``. Bad input of any kind (options, room files, genome files, run
-directories) prints one line ``Error: ...`` and exits with status 2, without a traceback,
-before any file is written. Ctrl-C exits with status 130 in every command and phase; files
-are replaced whole (``aemrs.runs.atomic_write_text``) but for a run's appended
-``history.csv`` (whose partial last line is never read as a row), so nothing is left
-half-written.
+(replay, figures), ``compare``; their shared options are in ``options``, the checks of
+what they write in ``targets``, the one error mapping in ``errors``. Bad input of any kind
+(options, room files, genome files, run directories) prints one line ``Error: ...`` and
+exits with status 2, without a traceback, before any file is written. Ctrl-C exits with
+status 130 in every command and phase; files are replaced whole
+(``aemrs.runs.atomic_write_text``) but for a run's appended ``history.csv`` (whose partial
+last line is never read as a row), so nothing is left half-written.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from __future__ import annotations
 import click
 
 from aemrs import _core
+from aemrs.cli.compare import compare_command
 from aemrs.cli.errors import Group
 from aemrs.cli.experiments import reproduce_command, results_command, sweep_command
 from aemrs.cli.options import once_only
@@ -49,6 +50,7 @@ for _command in (
     results_command,
     replay,
     figures,
+    compare_command,
 ):
     once_only(_command)  # a single-valued option given twice is refused, in every command
     cli.add_command(_command)

@@ -153,7 +153,7 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 
 
 @click.command("eval")
-@click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
+@click.argument("genome_file", metavar="BEST.json|RUN")
 @click.option("--rooms", multiple=True,
               help=f"Rooms to test in: {ROOMS} or TOML files [the run's test rooms].")  # fmt: skip
 @click.option("--trials", type=TEST_TRIALS, help="Trials per room [the run's].")
@@ -170,12 +170,16 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
     help="Write table.csv, table.md, eval.json (settings) here.",
 )
 def eval_command(genome_file: str, **o: Any) -> None:
-    """Test a saved genome (a run's best.json) in rooms: exploration % per room.
+    """Test a saved genome (a run's best.json, or the run folder) in rooms: exploration % per room.
 
     With no options it scores the run's own test (its rooms, trials, steps, noise, fitness
     reading and seed) and prints exactly the run's table.md; a subset of rooms gives the
     same rows (each room's test stream depends on the room alone).
     """
+    if Path(genome_file).is_dir():  # a run folder: its best.json
+        if not (Path(genome_file) / runs.BEST).is_file():
+            raise UserError(f"{genome_file}: no {runs.BEST} (not a finished run folder)")
+        genome_file = str(Path(genome_file) / runs.BEST)
     genome, doc = load_genome(genome_file)
     saved = runs.genome_config(doc)
     if o["out"] and any((Path(o["out"]) / f).exists() for f in (runs.CONFIG, runs.BEST)):

@@ -12,11 +12,13 @@ from typing import Any
 
 import click
 
-from aemrs import _core
+from aemrs import _core, runs
 from aemrs.cli.errors import user_errors
-from aemrs.cli.options import SEED, STEPS, rerun_options
+from aemrs.cli.options import SEED, STEPS, need_matplotlib, rerun_options
 from aemrs.cli.targets import check_out_dir, check_out_file, check_rerun
+from aemrs.experiments.compare import write_compare_figures
 from aemrs.runs.genome import genome_config, genome_settings, load_genome
+from aemrs.scoring import collect
 from aemrs.sim import seeding
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
 from aemrs.viz import figures as fig
@@ -138,9 +140,17 @@ def replay(
 
 @click.command("figures")
 @click.argument(
-    "run_dir",
-    required=False,
+    "run_dirs",
+    metavar="[RUN ...]",
+    nargs=-1,
     type=click.Path(exists=True, file_okay=False, path_type=Path),
+)
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Where the PNGs go [one run: RUN/figures; one folder of runs: FOLDER/figures; "
+    "several: needed].",
 )
 @click.option(
     "--gallery",
@@ -155,22 +165,38 @@ def replay(
     default=None,
     help="The bundled set --gallery draws [the default set].",
 )
-def figures(run_dir: Path | None, gallery: Path | None, room_set: str | None) -> None:
-    """Write PNG figures of a finished run into RUN_DIR/figures.
+def figures(
+    run_dirs: tuple[Path, ...], out: Path | None, gallery: Path | None, room_set: str | None
+) -> None:
+    """Write PNG figures of one run, or overlay several runs (folders or a sweep folder).
 
-    paths.png: the chosen individual's test trial 0 in each test room (zones shaded, walls
-    and circles, start marked); fitness.png: best / mean / worst per generation with the
-    room changes marked. Needs matplotlib (pip install 'aemrs[figures]').
+    One run folder: paths.png (the chosen individual's test trial 0 in each test room) and
+    fitness.png (best, elite mean, mean and worst per generation, stages marked; an
+    interrupted run up to its last generation, without paths.png). Several runs, or a
+    folder holding runs: compare-fitness.png (each run's best and elite mean faint, each
+    group's mean across seeds with its 95 % band) and compare-rooms.png (the tests per
+    room, the groups side by side). Needs matplotlib (the figures extra).
     """
-    if run_dir is None and gallery is None:
-        raise click.UsageError("give a RUN_DIR, --gallery FILE.png, or both")
+    if not run_dirs and gallery is None:
+        raise click.UsageError("give a RUN folder (or several, or a folder of runs), --gallery "
+                               "FILE.png, or both")  # fmt: skip
+    need_matplotlib("figures")
+    single = len(run_dirs) == 1 and (run_dirs[0] / runs.CONFIG).is_file()
+    with user_errors(str(run_dirs[0] if run_dirs else gallery)):
+        records = None if single or not run_dirs else collect.read_runs(run_dirs)
+    target = out
+    if run_dirs and target is None:
+        if len(run_dirs) > 1:
+            raise click.UsageError("--out DIR: where the figures of several runs go")
+        target = run_dirs[0] / "figures"
     check_out_file(gallery, "--gallery")
-    if run_dir is not None:
-        check_out_dir(run_dir / "figures", "RUN_DIR")
-    with user_errors(str(run_dir or gallery)):
+    check_out_dir(target, "--out")
+    with user_errors(str(run_dirs[0] if run_dirs else gallery)):
         written = []
-        if run_dir is not None:
-            written += fig.write_run_figures(run_dir)
+        if single:
+            written += fig.write_run_figures(run_dirs[0], target)
+        elif records is not None and target is not None:
+            written += write_compare_figures(records, target)
         if gallery is not None:
             written.append(fig.rooms_gallery(gallery, room_set=room_set))
     for path in written:

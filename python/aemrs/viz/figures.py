@@ -29,6 +29,7 @@ import numpy.typing as npt
 from aemrs import _core, runs
 from aemrs.runs.files import atomic_write_bytes
 from aemrs.runs.run_dir import read_run_config
+from aemrs.scoring.table import AVERAGE
 from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
@@ -55,9 +56,10 @@ DPI = 100
 _UNREACHABLE = (0.55, 0.55, 0.55, 0.75)
 _VISITED = (0.35, 0.62, 1.0, 0.45)
 _FITNESS_STYLE = (
-    ("best", "tab:green", "-"),
-    ("mean", "tab:blue", "-"),
-    ("worst", "tab:red", "-"),
+    ("best", "tab:green", "-", "best"),
+    ("elite_mean", "tab:purple", "-", "mean of the elites"),
+    ("mean", "tab:blue", "-", "mean of the population (new random ones included)"),
+    ("worst", "tab:red", "-", "worst"),
 )
 _BEST_SO_FAR_STYLE = {"color": "0.35", "linestyle": ":", "linewidth": 1.8}
 
@@ -169,9 +171,33 @@ def paths_figure(
         draw_room(ax, room, ep, title=text)
     for ax in axes[len(rooms) :]:
         ax.set_axis_off()
+    fig.legend(*_paths_key(), loc="outside lower center", ncols=5, fontsize=10, frameon=False)
     if title:
         fig.suptitle(title, fontsize=13)
     return _save(fig, Path(path))
+
+
+def _paths_key() -> tuple[list[Any], list[str]]:
+    """The key of a paths figure: what each mark of :func:`draw_room` is."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    return (
+        [
+            Line2D([], [], color="red", marker="o", linestyle="none"),
+            Line2D([], [], color="navy", linewidth=0.8),
+            Line2D([], [], color="darkorange", marker="o", markersize=9, linestyle="none"),
+            Patch(color=_VISITED),
+            Patch(color=_UNREACHABLE),
+        ],
+        [
+            "start and heading",
+            "path of the robot's centre",
+            "the robot at the end (true size)",
+            "zones visited",
+            "zones the body cannot reach",
+        ],
+    )
 
 
 def _stage_rows(
@@ -202,20 +228,24 @@ def fitness_figure(
     *,
     title: str = "",
     stage_starts: Sequence[int] | None = None,
+    total: int | None = None,
 ) -> Path:
-    """Plot best / mean / worst fitness per generation and the best so far per stage.
+    """Plot best / elite mean / mean / worst fitness per generation and the best so far.
 
     The best so far restarts at each schedule stage (rooms differ in difficulty, so it is
     not compared across them): each stage's is drawn as its own step line between the
     dashed stage boundaries, labelled with the stage's room.
 
     Args:
-        history: Rows with ``generation``, ``room``, ``best``, ``mean``, ``worst``,
-            ``best_so_far`` (as in ``history.csv``).
+        history: Rows with ``generation``, ``room``, ``best``, ``elite_mean`` (the mean of
+            the elites; may be missing), ``mean``, ``worst``, ``best_so_far`` (as in
+            ``history.csv``).
         path: Output PNG.
         title: Axes title.
         stage_starts: First generation of each schedule stage
             (``config.stage_start(i)``); ``None`` infers them from the history.
+        total: The generations the run was to have; more than the history holds (an
+            interrupted run) draws the axis to there and marks where the run stopped.
 
     Returns:
         The PNG's path.
@@ -226,9 +256,10 @@ def fitness_figure(
     fig = _new_figure(9.0, 4.8)
     ax = fig.subplots()
     gens = np.array([int(r["generation"]) for r in history])
-    for key, color, style in _FITNESS_STYLE:
-        values = 100.0 * np.array([float(r[key]) for r in history])
-        ax.plot(gens, values, style, color=color, label=key, linewidth=1.6)
+    for key, color, style, name in _FITNESS_STYLE:
+        values = 100.0 * np.array([float(r.get(key, np.nan)) for r in history])
+        if np.isfinite(values).any():  # a history from before elite_mean has none
+            ax.plot(gens, values, style, color=color, label=name, linewidth=1.6)
     so_far = 100.0 * np.array([float(r["best_so_far"]) for r in history])
     top = float(so_far.max())
     starts = _stage_rows(history, stage_starts)
@@ -245,12 +276,18 @@ def fitness_figure(
             textcoords="offset points",
             fontsize=10,
         )
+    end = gens[-1] + 0.5
+    if total is not None and total > len(history):  # an interrupted run: the rest left blank
+        ax.axvline(end, color="tab:red", linestyle=":", linewidth=1.5)
+        ax.annotate(f"interrupted after generation {gens[-1]}", (end, top), xytext=(4, -14),
+                    textcoords="offset points", color="tab:red", fontsize=10)  # fmt: skip
+        end = total - 0.5
     ax.set_xlabel("generation")
     ax.set_ylabel("fitness: explored zones, %")
     ax.set_ylim(0, min(100.0, top * 1.15 + 2))
-    ax.set_xlim(gens[0] - 0.5, gens[-1] + 0.5)
+    ax.set_xlim(gens[0] - 0.5, end)
     ax.grid(alpha=0.3)
-    fig.legend(loc="outside upper right", ncols=4, frameon=False)
+    fig.legend(loc="outside upper right", ncols=3, frameon=False, fontsize=9)
     ax.set_title(title)
     return _save(fig, Path(path))
 
@@ -411,6 +448,7 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
     if not cells:
         raise _core.AemrsError(f"{path}: no cells to plot")
     keys = list(dict.fromkeys(k for c in cells for k in c.scores))
+    keys = [k for k in keys if k != AVERAGE] + [k for k in keys if k == AVERAGE]  # last
     names = {k: c.label(k) for c in cells for k in c.scores}
     labels = [names[k] for k in keys]
     fig = _new_figure(max(8.0, 0.9 * len(labels) + 0.25 * len(cells) * len(labels)), 5.0)
@@ -425,6 +463,8 @@ def sweep_figure(path: str | Path, cells: Sequence[Any], *, title: str = "") -> 
             x - 0.4 + width * (i + 0.5), means, yerr=halves, fmt="o", capsize=3,
             markersize=5, linewidth=1.2, label=c.name,
         )  # fmt: skip
+    if keys[-1] == AVERAGE and len(keys) > 1:  # the average over each cell's own rooms
+        ax.axvline(len(keys) - 1.5, color="0.5", linestyle=":", linewidth=1.0)
     ax.set_xticks(x, labels)
     ax.set_ylabel("exploration % (mean ± 95 % CI over seeds)")
     seeds = max(len(c.seeds) for c in cells)
@@ -499,14 +539,17 @@ def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
 test_panels.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
 
 
-def write_run_figures(run_dir: str | Path) -> list[Path]:
-    """Write ``figures/paths.png`` and ``figures/fitness.png`` for a finished run directory.
+def write_run_figures(run_dir: str | Path, out_dir: str | Path | None = None) -> list[Path]:
+    """Write ``figures/paths.png`` and ``figures/fitness.png`` for a run directory.
 
     The test paths are rebuilt from ``best.json`` and ``config.json``: test room ``r`` uses
-    ``seeding.test_seed(seed, room)``, trial 0, as in ``aemrs.scoring.trials``.
+    ``seeding.test_seed(seed, room)``, trial 0, as in ``aemrs.scoring.trials``. A run that
+    was interrupted (no ``best.json`` or ``table.csv`` yet) has no test: only its fitness
+    figure is drawn, up to its last generation, and its title says so.
 
     Args:
         run_dir: A run directory written by ``aemrs train``.
+        out_dir: Where the PNGs go (default: ``run_dir/figures``).
 
     Returns:
         The written PNG paths.
@@ -517,16 +560,24 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
     """
     run = Path(run_dir)
     config = read_run_config(run)
-    for name in (runs.HISTORY, runs.BEST):
-        if not (run / name).is_file():
-            raise ConfigError(f"{run}: no {name} (has the run finished?)")
-    genome, _ = runs.load_genome(run / runs.BEST)
+    if not (run / runs.HISTORY).is_file():
+        raise ConfigError(f"{run}: no {runs.HISTORY} (the run has not started)")
     history = runs.read_history(run / runs.HISTORY)
-    table = _read_table(run / runs.TABLE_CSV)
-    rooms = test_panels(config)
+    if not history:
+        raise ConfigError(f"{run / runs.HISTORY}: no generation yet")
     case = f"case {config.case}, " if config.case else ""
     name = f"{case}seed {config.seed}"
-    figures = run / "figures"
+    figures = Path(out_dir) if out_dir is not None else run / "figures"
+    stage_starts = [config.stage_start(i) for i in range(len(config.schedule))]
+    if not (run / runs.BEST).is_file() or not (run / runs.TABLE_CSV).is_file():
+        done = f"interrupted: {len(history)} of {config.generations} generations"
+        title = f"Fitness evolution ({name}; {done})"
+        path = figures / "fitness.png"
+        return [fitness_figure(history, path, stage_starts=stage_starts, title=title,
+                               total=config.generations)]  # fmt: skip
+    genome, _ = runs.load_genome(run / runs.BEST)
+    table = _read_table(run / runs.TABLE_CSV)
+    rooms = test_panels(config)
     out = [
         paths_figure(
             genome,
@@ -543,7 +594,7 @@ def write_run_figures(run_dir: str | Path) -> list[Path]:
             history,
             figures / "fitness.png",
             title=f"Fitness evolution ({name})",
-            stage_starts=[config.stage_start(i) for i in range(len(config.schedule))],
+            stage_starts=stage_starts,
         ),
     ]
     return out

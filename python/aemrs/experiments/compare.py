@@ -1,0 +1,223 @@
+"""Runs compared: the data of ``aemrs figures RUN [RUN ...]`` and the table of ``aemrs compare``.
+
+The runs come from ``aemrs.scoring.collect`` (folders read once); here they are grouped
+(the seeds of one experiment: a run's label without its ``-s<seed>``), their means and
+95 % intervals computed (``experiments.stats``), and handed to ``aemrs.viz.compare`` as
+arrays, or written as the Markdown table ``aemrs compare`` prints: per room both sides'
+tests, the difference and, with two or more seeds a side, a t-test (paired when both sides
+ran the same seeds, Welch's otherwise). Rooms are matched by content key.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, no_test, paired_t_test, welch_t_test
+from aemrs.scoring.collect import RunRecord, room_names
+from aemrs.sim.errors import ConfigError
+from aemrs.viz.compare import GroupBars, GroupCurves, RunCurve, overlay_figure, rooms_bars_figure
+
+__all__ = [
+    "COMPARE_FITNESS",
+    "COMPARE_ROOMS",
+    "compare_table",
+    "fitness_groups",
+    "group",
+    "room_bars",
+    "stages",
+    "write_compare_figures",
+]
+
+COMPARE_FITNESS = "compare-fitness.png"
+COMPARE_ROOMS = "compare-rooms.png"
+AVERAGE = "average"
+
+
+def group(records: Sequence[RunRecord]) -> dict[str, list[RunRecord]]:
+    """Group name -> its runs, in the order the groups first appear."""
+    out: dict[str, list[RunRecord]] = {}
+    for r in records:
+        out.setdefault(r.group, []).append(r)
+    return out
+
+
+def _curve(r: RunRecord) -> RunCurve:
+    h = r.history
+    return RunCurve(
+        label=r.label,
+        generation=np.array([int(row["generation"]) for row in h], dtype=np.int64),
+        best=np.array([float(row["best"]) for row in h]),
+        elite_mean=np.array([float(row["elite_mean"]) for row in h]),
+        interrupted=not r.finished,
+    )
+
+
+def _band(curves: Sequence[RunCurve], key: str, gens: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per generation: the mean over the runs that reached it and the CI half-width."""
+    means, halves = np.full(gens.size, np.nan), np.full(gens.size, np.nan)
+    for i, g in enumerate(gens):
+        values = [float(getattr(c, key)[g]) for c in curves if g < c.generation.size]
+        values = [v for v in values if np.isfinite(v)]
+        if values:
+            means[i], halves[i] = mean_ci(values)
+    return means, halves
+
+
+def fitness_groups(records: Sequence[RunRecord]) -> list[GroupCurves]:
+    """Each group's run curves and, per generation, their mean and 95 % band."""
+    out = []
+    for name, runs in group(records).items():
+        curves = [_curve(r) for r in runs]
+        gens = np.arange(max(c.generation.size for c in curves), dtype=np.int64)
+        mean, half = {}, {}
+        for key in ("best", "elite_mean"):
+            mean[key], half[key] = _band(curves, key, gens)
+        out.append(GroupCurves(name=name, runs=curves, generation=gens, mean=mean, half=half))
+    return out
+
+
+def stages(records: Sequence[RunRecord]) -> list[tuple[int, str]]:
+    """``(first generation, room)`` of each stage boundary of the runs' schedules.
+
+    The rooms are named when every run has the one schedule; else each distinct boundary is
+    marked without a name.
+    """
+    schedules = {tuple((s.room, s.generations) for s in r.config.schedule) for r in records}
+    if len(schedules) == 1:
+        r = records[0]
+        return [(r.config.stage_start(i), r.history[r.config.stage_start(i)]["room"])
+                for i in range(len(r.config.schedule))
+                if r.config.stage_start(i) < len(r.history)]  # fmt: skip
+    starts = sorted({s for r in records for s in r.stage_starts})
+    return [(s, "") for s in starts]
+
+
+def room_bars(records: Sequence[RunRecord]) -> tuple[list[str], list[GroupBars]]:
+    """The room labels (``average`` last) and each group's finished tests per room, in %."""
+    finished = [r for r in records if r.finished]
+    if not finished:
+        raise ConfigError("no finished run: no test to draw (the runs were interrupted)")
+    names = room_names(finished)
+    keys = list(names)
+    bars = []
+    for name, runs in group(finished).items():
+        values = np.array(
+            [[(r.scores or {}).get(k, np.nan) for k in keys] for r in runs], dtype=np.float64
+        )
+        values = np.column_stack([values, np.nanmean(values, axis=1)])
+        cis = [mean_ci(col[np.isfinite(col)]) if np.isfinite(col).any() else (np.nan, np.nan)
+               for col in values.T]  # fmt: skip
+        bars.append(GroupBars(name=name, values=values, mean=np.array([c[0] for c in cis]),
+                              half=np.array([c[1] for c in cis])))  # fmt: skip
+    return [names[k] for k in keys] + [AVERAGE], bars
+
+
+def write_compare_figures(records: Sequence[RunRecord], out: str | Path) -> list[Path]:
+    """Write ``compare-fitness.png`` (and ``compare-rooms.png`` if a run finished) in ``out``."""
+    out = Path(out)
+    n, groups = len(records), group(records)
+    cut = sum(not r.finished for r in records)
+    what = f"{n} run{'s' * (n != 1)} in {len(groups)} group{'s' * (len(groups) != 1)}"
+    note = f"; {cut} interrupted, drawn to their last generation" if cut else ""
+    title = f"Fitness per generation: {what}{note}"
+    curves = fitness_groups(records)
+    written = [overlay_figure(curves, out / COMPARE_FITNESS, stages=stages(records), title=title)]
+    if any(r.finished for r in records):
+        rooms, bars = room_bars(records)
+        written.append(rooms_bars_figure(rooms, bars, out / COMPARE_ROOMS))
+    return written
+
+
+# --------------------------------------------------------------------------- compare
+
+
+@dataclass(frozen=True)
+class _Side:
+    name: str
+    runs: list[RunRecord]
+
+    def values(self, key: str) -> list[tuple[int, float]]:
+        """(seed, the run's score in room ``key``, or its average over its rooms) per run."""
+        out = []
+        for r in self.runs:
+            scores = r.scores or {}
+            value = float(np.mean(list(scores.values()))) if key == AVERAGE else scores.get(key)
+            if value is not None:
+                out.append((r.config.seed, value))
+        return out
+
+    def describe(self) -> str:
+        seeds = ", ".join(str(r.config.seed) for r in self.runs)
+        n = len(self.runs)
+        return f"{n} finished run{'s' * (n != 1)} (seed{'s' * (n != 1)} {seeds})"
+
+
+def _cell(values: Sequence[tuple[int, float]]) -> str:
+    return fmt_ci([v for _, v in values]) if values else "—"
+
+
+def _test(a: Sequence[tuple[int, float]], b: Sequence[tuple[int, float]]) -> tuple[str, str]:
+    """(the test and its statistic, its two-sided p) of one row.
+
+    Paired across seeds when both sides hold the same seeds, each once; Welch's otherwise.
+    """
+    if (why := no_test(len(a), len(b))) is not None:
+        return f"no test ({why})", ""
+    da, db = dict(a), dict(b)
+    if len(da) == len(a) and len(db) == len(b) and set(da) == set(db):
+        seeds = sorted(da)
+        t, _, two = paired_t_test([da[s] for s in seeds], [db[s] for s in seeds])
+        return f"paired t = {t:.3g} (n = {len(seeds)} seeds)", fmt_p(two)
+    t, _, two = welch_t_test([v for _, v in a], [v for _, v in b])
+    return f"Welch t = {t:.3g} ({len(a)} and {len(b)} runs)", fmt_p(two)
+
+
+def compare_table(a: tuple[str, Sequence[RunRecord]], b: tuple[str, Sequence[RunRecord]]) -> str:
+    """The Markdown that ``aemrs compare A B`` prints: both sides per room, A - B, a test.
+
+    Args:
+        a: ``(name, runs)`` of side A; only its finished runs count.
+        b: The same of side B.
+
+    Raises:
+        ConfigError: a side has no finished run.
+
+    """
+    sides = []
+    for name, runs in (a, b):
+        done = [r for r in runs if r.finished]
+        if not done:
+            raise ConfigError(f"{name}: no finished run to compare (interrupted runs have no test)")
+        sides.append(_Side(name, done))
+    left, right = sides
+    names = room_names([*left.runs, *right.runs])
+    lines = [f"A: {left.name}: {left.describe()}", f"B: {right.name}: {right.describe()}"]
+    for (n, rs), side in zip((a, b), sides, strict=True):
+        if len(rs) > len(side.runs):
+            lines.append(f"{n}: {len(rs) - len(side.runs)} interrupted run(s) left out")
+    why = no_test(len(left.runs), len(right.runs))
+    head = "| room | A | B | A - B |" + ("" if why else " test | p (two-sided) |")
+    lines += ["", head, "|---" * head.count(" | ") + "|---|"]
+    for key in [*names, AVERAGE]:
+        va, vb = left.values(key), right.values(key)
+        diff = "—"
+        if va and vb:
+            diff = f"{np.mean([v for _, v in va]) - np.mean([v for _, v in vb]):+.1f}"
+        row = f"| {names.get(key, AVERAGE)} | {_cell(va)} | {_cell(vb)} | {diff} |"
+        if not why:
+            test, p = _test(va, vb) if va and vb else ("", "")
+            row += f" {test} | {p} |"
+        lines.append(row)
+    lines += [
+        "",
+        "Exploration % of each run's chosen individual in its test (the mean over its test "
+        "trials); a side of several runs: mean ± 95 % CI (Student t) across them; average: "
+        "each run's mean over its test rooms. "
+        + (f"No test: {why}." if why else "The test is paired across seeds when both sides "
+           "ran the same seeds, else Welch's."),
+    ]  # fmt: skip
+    return "\n".join(lines) + "\n"

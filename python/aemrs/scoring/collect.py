@@ -1,0 +1,136 @@
+"""Run folders read into data, in one place: what ``aemrs figures RUN ...`` and ``compare`` use.
+
+:func:`find_runs` turns the folders a user names into run folders: a run folder (it holds
+``config.json``) is itself, any other folder stands for every run folder below it (a sweep's,
+a reproduce's, a folder of seeds). :func:`read_runs` reads each into a :class:`RunRecord`:
+its config, its history (up to its last generation, for a run that was interrupted) and,
+for a finished run, its test scores per room, the room named by its content key (as
+``config.json`` records it), so runs are compared room by room whatever their room lists.
+Figures and statistics then take these records' numbers, never a folder.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from aemrs.evolve.config import TrainConfig
+from aemrs.runs import files
+from aemrs.runs.run_dir import finished_scores, read_run_config, recorded_test_keys
+from aemrs.scoring.trials import room_labels
+from aemrs.sim.errors import ConfigError
+
+__all__ = ["RunRecord", "find_runs", "read_runs", "room_names"]
+
+_SEED = re.compile(r"-s\d+$")
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run folder's data.
+
+    ``label`` is the folder as given (or found below a folder given); ``group`` the label
+    without its ``-s<seed>`` tail, so the seeds of one experiment form one group.
+    ``scores`` maps a test room's content key to the run's mean exploration % there
+    (``None``: the run has not finished); ``rooms`` maps the key to the room's label.
+    """
+
+    path: Path
+    label: str
+    group: str
+    config: TrainConfig
+    history: tuple[dict[str, Any], ...]
+    scores: dict[str, float] | None
+    rooms: dict[str, str]
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run ended and was tested (``best.json`` and ``table.csv`` written)."""
+        return self.scores is not None
+
+    @property
+    def stage_starts(self) -> tuple[int, ...]:
+        """The first generation of each schedule stage."""
+        return tuple(self.config.stage_start(i) for i in range(len(self.config.schedule)))
+
+    @property
+    def status(self) -> str:
+        """``""`` when finished, else e.g. ``interrupted at generation 7 of 180``."""
+        if self.finished:
+            return ""
+        return f"interrupted at generation {len(self.history)} of {self.config.generations}"
+
+
+def _is_run(path: Path) -> bool:
+    return (path / files.CONFIG).is_file()
+
+
+def find_runs(paths: Iterable[str | Path]) -> list[Path]:
+    """The run folders of ``paths``: a run folder itself, or every run folder below a folder.
+
+    Raises:
+        ConfigError: a path is no folder, or holds no run folder; a run is named twice.
+
+    """
+    out: list[Path] = []
+    for given in paths:
+        p = Path(given)
+        if not p.is_dir():
+            raise ConfigError(f"{given}: not a folder (expected a run folder or a folder of runs)")
+        found = [p] if _is_run(p) else sorted(c.parent for c in p.rglob(files.CONFIG))
+        if not found:
+            raise ConfigError(f"{given}: holds no run folder (no {files.CONFIG} below it)")
+        out += found
+    seen: set[Path] = set()
+    for run in out:
+        if run.resolve() in seen:
+            raise ConfigError(f"{run}: named twice")
+        seen.add(run.resolve())
+    return out
+
+
+def _read(run: Path) -> RunRecord:
+    config = read_run_config(run)
+    history_path = run / files.HISTORY
+    if not history_path.is_file():
+        raise ConfigError(f"{run}: no {files.HISTORY} (the run has not started)")
+    try:
+        history = tuple(files.read_history(history_path))
+    except (KeyError, ValueError) as exc:
+        raise ConfigError(f"{history_path}: malformed ({exc!r})") from None
+    if not history:
+        raise ConfigError(f"{history_path}: no generation yet")
+    keys = recorded_test_keys(run, config.test_rooms)
+    labels = room_labels(config.test_rooms)
+    rooms = {k: labels[s] for k, s in zip(keys, config.test_rooms, strict=True)}
+    got = finished_scores(run, test_rooms=config.test_rooms, test_trials=config.test_trials)
+    scores = None
+    if got is not None:
+        scores = {k: got[s] for k, s in zip(keys, config.test_rooms, strict=True)}
+    label = str(run)
+    return RunRecord(
+        path=run, label=label, group=_SEED.sub("", label), config=config,
+        history=history, scores=scores, rooms=rooms,
+    )  # fmt: skip
+
+
+def read_runs(paths: Iterable[str | Path]) -> list[RunRecord]:
+    """Every run of ``paths`` (see :func:`find_runs`), read; the first error names its file.
+
+    Raises:
+        ConfigError: as :func:`find_runs`, or a run folder that cannot be read.
+
+    """
+    return [_read(run) for run in find_runs(paths)]
+
+
+def room_names(records: Sequence[RunRecord]) -> dict[str, str]:
+    """Room key -> label over ``records``, in the order the runs list their rooms."""
+    out: dict[str, str] = {}
+    for r in records:
+        for key, label in r.rooms.items():
+            out.setdefault(key, label)
+    return out
