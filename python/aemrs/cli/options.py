@@ -20,6 +20,7 @@ from aemrs.viz.recording import RerunRecorder
 
 __all__ = [
     "CONFIG_OPTIONS",
+    "EQUAL_BUDGET",
     "FIRST_SEED",
     "MAX_SEED_SPAN",
     "POPULATION",
@@ -37,6 +38,7 @@ __all__ = [
     "executor_from",
     "executor_options",
     "ga_options",
+    "jobs_option",
     "need_matplotlib",
     "once_only",
     "reproduce_fields",
@@ -198,7 +200,10 @@ def rerun_recorder(path: str | Path | None, spawn: bool, connect: str | None) ->
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 
 
-EQUAL_BUDGET = "Generations per room [60 and 180]."
+EQUAL_BUDGET = (
+    "Generations per room of case 1 [60]; case 2, in one room, trains 3 times as many, the "
+    "same budget (as the paper's 3 x 60 and 180)."
+)
 
 
 def ga_options(f: Any) -> Any:
@@ -209,8 +214,17 @@ def ga_options(f: Any) -> Any:
     )(f)  # fmt: skip
 
 
+JOBS_HELP = "Runs at once in this process [as many as keep the cores busy]."
+
+
+def jobs_option(f: Any) -> Any:
+    """``--jobs N``: how many runs the local executor trains at once (default: automatic)."""
+    return click.option("--jobs", type=click.IntRange(min=1), help=JOBS_HELP)(f)
+
+
 def executor_options(f: Any) -> Any:
-    """``--executor local|ray`` and ``--ray-address`` (sweep and reproduce)."""
+    """``--executor local|ray``, ``--ray-address`` and ``--jobs`` (sweep and reproduce)."""
+    f = jobs_option(f)
     f = click.option("--ray-address", metavar="auto|HOST:PORT",
                      help="A running Ray cluster [start a local Ray instance].")(f)  # fmt: skip
     return click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
@@ -219,12 +233,14 @@ def executor_options(f: Any) -> Any:
 
 
 def executor_from(o: dict[str, Any]) -> Any:
-    """The executor of ``--executor`` / ``--ray-address`` / ``--threads``."""
+    """The executor of ``--executor`` / ``--ray-address`` / ``--threads`` / ``--jobs``."""
     if o["ray_address"] and o["executor"] != "ray":
         raise click.UsageError("--ray-address needs --executor ray")
     if o["executor"] == "ray":
+        if o["jobs"] is not None:
+            raise click.UsageError("--jobs is for --executor local (Ray runs a task per CPU)")
         return RayExecutor(address=o["ray_address"], threads=o["threads"])
-    return LocalExecutor(threads=o["threads"])
+    return LocalExecutor(threads=o["threads"], jobs=o["jobs"])
 
 
 def reproduce_fields(o: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
