@@ -283,3 +283,32 @@ fn reading_a_robot_that_was_never_reset_is_an_argument_error() {
     batch.reset(&only_one).unwrap();
     assert_eq!(batch.pose(0).unwrap(), batch.pose(1).unwrap());
 }
+
+#[test]
+fn more_threads_than_the_robots_fill_steps_as_one_thread() {
+    // 64 robots, two runs' worth (32 each): on 40 threads the batch still makes at most two
+    // runs, and every robot's steps are the one-thread steps bit for bit
+    let room = Arc::new(Room::bundled(3).unwrap());
+    let specs = vec![spec(0, 100, true, FitnessRule::Centre); 64];
+    let mut rng = StreamRng::new(5, 0, Stream::Controller);
+    let actions: Vec<Vec<u8>> = (0..40)
+        .map(|_| (0..64).map(|_| rng.below(4) as u8).collect())
+        .collect();
+    let mut outs = Vec::new();
+    for threads in [Some(1), Some(40)] {
+        let mut batch = Batch::new(vec![Arc::clone(&room)], &specs, threads).unwrap();
+        batch.reset(&resets(64, 9)).unwrap();
+        let mut got = Vec::new();
+        for a in &actions {
+            batch.step(a, &[]).unwrap();
+            got.extend(
+                batch
+                    .outputs()
+                    .unwrap()
+                    .map(|o| (o.observation, o.new_zones)),
+            );
+        }
+        outs.push(got);
+    }
+    assert_eq!(outs[0], outs[1]);
+}
