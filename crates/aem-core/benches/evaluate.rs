@@ -1,13 +1,15 @@
-//! Robot-steps per second of `evaluate`, P = 200, 1000 steps, noise on, 1 and 2 threads: a
-//! random population in room 6 and the evolved case-1 and case-2 populations of
-//! `bench/data/` in rooms 1, 4 and 6 (issue 8's targets: ≥ 13 M/s with 1 thread, ≥ 25 M/s
-//! with 2 on the evolved ones); and preparing room 6.
+//! Robot-steps per second of `evaluate` under the run defaults (the `centre` reading,
+//! `additive-all` noise, given explicitly), P = 200, 1000 steps, 1 and 2 threads: the
+//! populations evolved under those defaults in `bench/data/centre-additive-all/` (case 1
+//! and case 2, seeds 0 and 1) in rooms 1, 4 and 6 of the `structured` and `paper` sets, a
+//! random population in room 6; and preparing room 6. Issue 25's target: the median over
+//! the evolved populations and rooms ≥ 60 M robot-steps/s with 2 threads.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 #[path = "../tests/support/populations.rs"]
 mod populations;
 
-use aem_core::{RolloutOptions, Room, evaluate};
+use aem_core::{FitnessRule, NoiseModel, RolloutOptions, Room, evaluate};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -19,19 +21,31 @@ fn bench(c: &mut Criterion) {
         steps: STEPS,
         seed: 1,
         noise: true,
+        noise_model: NoiseModel::AdditiveAll,
+        fitness: FitnessRule::Centre,
         ..RolloutOptions::default()
     };
-    let workloads = [
-        ("random", populations::random(P, 2024), vec![6]),
-        ("case1", populations::evolved(1), vec![1, 4, 6]),
-        ("case2", populations::evolved(2), vec![1, 4, 6]),
-    ];
+    let mut workloads = vec![(
+        "random".to_string(),
+        populations::random(P, 2024),
+        vec![("structured", 6)],
+    )];
+    let rooms: Vec<(&str, i64)> = ["structured", "paper"]
+        .into_iter()
+        .flat_map(|s| [1, 4, 6].map(|n| (s, n)))
+        .collect();
+    for case in [1, 2] {
+        for seed in [0, 1] {
+            let name = format!("case{case}_seed{seed}");
+            workloads.push((name, populations::defaults(case, seed), rooms.clone()));
+        }
+    }
     for (name, genomes, rooms) in &workloads {
-        for &n in rooms {
-            let room = Room::bundled(n).unwrap();
-            let mut group = c.benchmark_group(format!("evaluate_{name}_room{n}_p200"));
+        for &(set, n) in rooms {
+            let room = Room::bundled_in(set, n).unwrap();
+            let mut group = c.benchmark_group(format!("evaluate_{name}_{set}{n}_p200"));
             group.throughput(Throughput::Elements((P * STEPS) as u64));
-            group.sample_size(20);
+            group.sample_size(10);
             for threads in [1usize, 2] {
                 group.bench_function(format!("threads_{threads}"), |b| {
                     b.iter(|| evaluate(&room, black_box(genomes), &opts, Some(threads)))

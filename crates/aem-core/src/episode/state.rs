@@ -11,6 +11,7 @@ use crate::robot::{Action, Robot};
 use crate::room::Room;
 use crate::sensor::{NoiseModel, SENSORS};
 use crate::zones::ZoneState;
+#[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
 
 /// One episode in progress — the robot, its zones, its two random streams and the pose

@@ -32,6 +32,14 @@ pub fn evolved(case: u8) -> Vec<f64> {
     npy(&format!("case{case}_seed0_population.npy"))
 }
 
+/// The last population of `aemrs train --case CASE --seed SEED --fitness centre
+/// --noise-model additive-all` (CASE = 1 or 2, SEED = 0 or 1), the run defaults.
+pub fn defaults(case: u8, seed: u8) -> Vec<f64> {
+    npy(&format!(
+        "centre-additive-all/case{case}_seed{seed}_population.npy"
+    ))
+}
+
 /// `p` genomes uniform in [-1, 1) from the controller stream of `seed`.
 pub fn random(p: usize, seed: u64) -> Vec<f64> {
     let mut rng = StreamRng::new(seed, 0, Stream::Controller);
