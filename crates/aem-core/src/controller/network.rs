@@ -15,9 +15,49 @@ pub const OUTPUTS: usize = 2;
 /// Genome length: W1 (5 × 8), b1 (5), W2 (2 × 5), b2 (2).
 pub const GENOME_SIZE: usize = HIDDEN * INPUTS + HIDDEN + OUTPUTS * HIDDEN + OUTPUTS;
 
-/// Slack, absolute, on the hidden units' bounds in [`Network::act_in_box`]: the computed
-/// tanh need not be monotone to the last bit (it is within 2.5e-16 of the true one).
-const TANH_SLACK: f64 = 1e-12;
+/// Points per unit of `z` of the table [`lerp_tanh`] interpolates (a power of two, so that
+/// every point `−TABLE_END + i / TABLE_DENSITY` is exact).
+const TABLE_DENSITY: f64 = 32.0;
+/// The table covers `z ∈ [−TABLE_END, TABLE_END]`; beyond it [`tanh`] is ±1.
+const TABLE_END: f64 = 20.0;
+/// Table points: `2 · TABLE_END · TABLE_DENSITY + 1`.
+const TABLE_LEN: usize = 1281;
+
+/// A bound on `|lerp_tanh(z) − tanh(z)|` (the computed [`tanh`]), every `z`: linear
+/// interpolation between points `h = 1/32` apart is within `h²/8 · max |tanh''|`
+/// (`max |tanh''| = 4 / (3√3) < 0.77`) of the true tanh, that is 9.4e-5; the table's points
+/// are the computed [`tanh`], within 2.5e-16 of the true one, and the interpolation's own
+/// rounding is below 1e-14.
+const LERP_ERROR: f64 = 1e-4;
+
+/// The widening of the hidden units' bounds in [`Network::act_in_box`]: [`LERP_ERROR`]
+/// plus the computed tanh's distance from the true one (2.5e-16), rounded up.
+const BOX_SLACK: f64 = 1.0001e-4;
+
+/// [`tanh`] at the table points `−TABLE_END + i / TABLE_DENSITY`.
+fn table() -> &'static [f64; TABLE_LEN] {
+    static TABLE: std::sync::OnceLock<[f64; TABLE_LEN]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = [0.0; TABLE_LEN];
+        for (i, v) in t.iter_mut().enumerate() {
+            *v = tanh(i as f64 / TABLE_DENSITY - TABLE_END);
+        }
+        t
+    })
+}
+
+/// `tanh(z)` within [`LERP_ERROR`] (NaN for a NaN `z`): linear interpolation in
+/// [`table`], no `exp`.
+#[inline(always)]
+fn lerp_tanh(table: &[f64; TABLE_LEN], z: f64) -> f64 {
+    if z.abs() >= TABLE_END {
+        return z.signum();
+    }
+    let s = (z + TABLE_END) * TABLE_DENSITY; // in [0, 1280): i + 1 is in the table
+    let i = s as usize;
+    let (a, b) = (table[i], table[(i + 1).min(TABLE_LEN - 1)]);
+    a + (s - i as f64) * (b - a)
+}
 
 /// The 8-5-2 network of the paper, with biases and tanh units.
 ///
@@ -25,7 +65,10 @@ const TANH_SLACK: f64 = 1e-12;
 /// output 1 the right, `o ≥ 0` meaning forward: (+,+) → A1, (−,+) → A2 (left),
 /// (+,−) → A3 (right), (−,−) → A4. Because tanh is odd and increasing, `o ≥ 0` exactly when
 /// its argument is ≥ 0, so the outputs' tanh is not evaluated. With all inputs 0 (nothing in
-/// range, the common case) the action is fixed per genome and computed once.
+/// range) the action is fixed per genome and computed once. Otherwise the hidden units'
+/// tanh is first taken from an interpolated table ([`LERP_ERROR`]): when each output's
+/// value is farther from 0 than that error can move it, its sign is the full evaluation's;
+/// else the network is evaluated in full.
 #[derive(Debug, Clone)]
 pub struct Network {
     w1: [[f64; INPUTS]; HIDDEN],
@@ -33,12 +76,11 @@ pub struct Network {
     w2: [[f64; HIDDEN]; OUTPUTS],
     b2: [f64; OUTPUTS],
     blind: Action,
-    /// Hidden units by decreasing influence `|w2[0][j]| + |w2[1][j]|`.
-    order: [usize; HIDDEN],
-    /// `rest[i][k]`: `Σ |w2[k][j]|` over the units after position `i` of `order`.
-    rest: [[f64; OUTPUTS]; HIDDEN + 1],
-    /// `margin[k]`: `1e-9 · (|b2[k]| + Σ_j |w2[k][j]|)`, far above any rounding error.
-    margin: [f64; OUTPUTS],
+    /// `settled[k]`: `LERP_ERROR · Σ_j |w2[k][j]|` plus `1e-9 · (|b2[k]| + Σ_j |w2[k][j]|)`
+    /// (far above any rounding error of the sums): how far the interpolated output may lie
+    /// from the computed one.
+    settled: [f64; OUTPUTS],
+    table: &'static [f64; TABLE_LEN],
 }
 
 impl Network {
@@ -64,25 +106,16 @@ impl Network {
             w2: [[0.0; HIDDEN]; OUTPUTS],
             b2: [0.0; OUTPUTS],
             blind: Action::Forward,
-            order: [0, 1, 2, 3, 4],
-            rest: [[0.0; OUTPUTS]; HIDDEN + 1],
-            margin: [0.0; OUTPUTS],
+            settled: [0.0; OUTPUTS],
+            table: table(),
         };
         net.w1.iter_mut().flatten().for_each(|w| *w = next());
         net.b1.iter_mut().for_each(|w| *w = next());
         net.w2.iter_mut().flatten().for_each(|w| *w = next());
         net.b2.iter_mut().for_each(|w| *w = next());
-        let influence = |j: usize| net.w2[0][j].abs() + net.w2[1][j].abs();
-        net.order
-            .sort_by(|&a, &b| influence(b).total_cmp(&influence(a)));
-        for i in (0..HIDDEN).rev() {
-            let j = net.order[i];
-            for k in 0..OUTPUTS {
-                net.rest[i][k] = net.rest[i + 1][k] + net.w2[k][j].abs();
-            }
-        }
         for k in 0..OUTPUTS {
-            net.margin[k] = 1e-9 * (net.b2[k].abs() + net.rest[0][k]);
+            let weights: f64 = net.w2[k].iter().map(|w| w.abs()).sum();
+            net.settled[k] = LERP_ERROR * weights + 1e-9 * (net.b2[k].abs() + weights);
         }
         net.blind = net.decide(&[0.0; INPUTS]);
         Ok(net)
@@ -102,30 +135,29 @@ impl Network {
         o
     }
 
-    /// The action for `inputs`: the signs of [`Network::outputs`], found lazily.
+    /// The action for `inputs`: the signs of [`Network::outputs`].
     ///
-    /// Hidden units are evaluated in decreasing influence; as soon as each output's partial
-    /// sum exceeds what the units left could add (`|tanh| ≤ 1`) by a margin far above
-    /// rounding error, its sign is settled. Otherwise the outputs are summed exactly as
-    /// [`Network::outputs`] does, so the action is always that of the full evaluation.
+    /// The hidden sums are [`Network::outputs`]'s; their tanh is interpolated
+    /// ([`lerp_tanh`]), and when each output sum is farther from 0 than `settled` (the
+    /// interpolation error through the output weights, plus a margin far above rounding
+    /// error) its sign is the full evaluation's. Otherwise (rarely: an output within about
+    /// 1e-4 of 0, or a NaN) the outputs are evaluated exactly as [`Network::outputs`] does,
+    /// so the action is always that of the full evaluation.
+    #[inline]
     fn decide(&self, inputs: &[f64; INPUTS]) -> Action {
-        let mut h = [0.0; HIDDEN];
-        let mut part = self.b2;
-        for (i, &j) in self.order.iter().enumerate() {
-            let settled = (0..OUTPUTS).all(|k| part[k].abs() > self.rest[i][k] + self.margin[k]);
-            if settled {
-                return Self::action(part);
-            }
-            let z = self.w1[j]
-                .iter()
-                .zip(inputs)
-                .fold(self.b1[j], |acc, (w, x)| acc + w * x);
-            h[j] = tanh(z);
-            for (p, row) in part.iter_mut().zip(&self.w2) {
-                *p += row[j] * h[j];
-            }
+        let mut z = [0.0; HIDDEN];
+        for (zj, (row, b)) in z.iter_mut().zip(self.w1.iter().zip(self.b1)) {
+            *zj = row.iter().zip(inputs).fold(b, |acc, (w, x)| acc + w * x);
         }
+        let h = z.map(|zj| lerp_tanh(self.table, zj));
         let mut o = [0.0; OUTPUTS];
+        for (ok, (row, b)) in o.iter_mut().zip(self.w2.iter().zip(self.b2)) {
+            *ok = row.iter().zip(&h).fold(b, |acc, (w, x)| acc + w * x);
+        }
+        if o[0].abs() > self.settled[0] && o[1].abs() > self.settled[1] {
+            return Self::action(o);
+        }
+        let h = z.map(tanh);
         for (ok, (row, b)) in o.iter_mut().zip(self.w2.iter().zip(self.b2)) {
             *ok = row.iter().zip(&h).fold(b, |acc, (w, x)| acc + w * x);
         }
@@ -160,7 +192,10 @@ impl Controller for Network {
     /// sums `outputs` computes: each term takes the box end that minimises (maximises) it
     /// for the weight's sign, and rounding is monotone in every operand, so the same sums
     /// in the same order bound the computed value at every point of the box. The hidden
-    /// units' bounds are widened by `TANH_SLACK`.
+    /// units' bounds are the interpolated tanh of the sums' bounds widened by [`BOX_SLACK`]:
+    /// the true tanh is increasing, the interpolation is within [`LERP_ERROR`] of the
+    /// computed tanh and that within 2.5e-16 of the true one, so the computed tanh at any
+    /// sum between the bounds lies between them.
     fn act_in_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> Option<Action> {
         let (mut hl, mut hh) = ([0.0; HIDDEN], [0.0; HIDDEN]);
         for j in 0..HIDDEN {
@@ -170,8 +205,8 @@ impl Controller for Network {
                 zl += w * a;
                 zh += w * b;
             }
-            hl[j] = tanh(zl) - TANH_SLACK;
-            hh[j] = tanh(zh) + TANH_SLACK;
+            hl[j] = lerp_tanh(self.table, zl) - BOX_SLACK;
+            hh[j] = lerp_tanh(self.table, zh) + BOX_SLACK;
         }
         let mut forward = [false; OUTPUTS];
         for (k, f) in forward.iter_mut().enumerate() {
@@ -213,9 +248,9 @@ mod tests {
     }
 
     #[test]
-    fn lazy_decisions_equal_the_full_evaluation() {
+    fn interpolated_decisions_equal_the_full_evaluation() {
         let mut rng = StreamRng::new(42, 0, Stream::Controller);
-        let (mut early, mut total) = (0usize, 0usize);
+        let (mut exact, mut total) = (0usize, 0usize);
         for g in 0..2000 {
             let scale = [0.01, 1.0, 5.0][g % 3];
             let genome: Vec<f64> = (0..GENOME_SIZE).map(|_| rng.symmetric(scale)).collect();
@@ -233,26 +268,45 @@ mod tests {
                 let want = full(&net, &x);
                 assert_eq!(net.decide(&x), want, "genome {g}, inputs {x:?}");
                 total += 1;
-                // count how often fewer than all hidden units were needed
-                let mut part = net.b2;
-                for (i, &j) in net.order.iter().enumerate() {
-                    if (0..OUTPUTS).all(|k| part[k].abs() > net.rest[i][k] + net.margin[k]) {
-                        early += 1;
-                        break;
-                    }
-                    let hj = tanh(
-                        net.w1[j]
-                            .iter()
-                            .zip(&x)
-                            .fold(net.b1[j], |a, (w, v)| a + w * v),
-                    );
-                    for (p, row) in part.iter_mut().zip(&net.w2) {
-                        *p += row[j] * hj;
-                    }
-                }
+                // count how often the interpolation could not settle an output
+                let o = net.outputs(&x);
+                exact += usize::from((0..OUTPUTS).any(|k| o[k].abs() <= net.settled[k] * 2.0));
             }
         }
-        assert!(early > total / 10, "{early} of {total} settled early");
+        // the fallback is exercised, and rare
+        assert!(exact > 0 && exact < total / 20, "{exact} of {total} near 0");
+    }
+
+    #[test]
+    fn the_interpolated_tanh_is_within_its_error_bound() {
+        let t = table();
+        let mut z = -25.0;
+        let mut worst = 0.0f64;
+        while z < 25.0 {
+            worst = worst.max((lerp_tanh(t, z) - tanh(z)).abs());
+            z += 0.000_37;
+        }
+        assert!(worst <= LERP_ERROR && worst > LERP_ERROR / 2.0, "{worst}");
+        assert!(lerp_tanh(t, f64::NAN).is_nan());
+        assert_eq!(lerp_tanh(t, f64::INFINITY), 1.0);
+    }
+
+    #[test]
+    fn outputs_within_the_interpolation_error_of_zero_are_evaluated_exactly() {
+        // b2[0] cancels the hidden contribution but for 1e-6, less than the interpolation
+        // error: the sign must be the full evaluation's, whichever side the error lies on
+        for delta in [-1e-6, -1e-9, 0.0, 1e-9, 1e-6] {
+            for z in [0.013, 0.5, 1.37, 3.0] {
+                let mut genome = vec![0.0; GENOME_SIZE];
+                genome[40] = z; // b1[0]
+                genome[45] = 1.0; // W2[0][0]
+                genome[55] = -tanh(z) + delta; // b2[0]
+                genome[56] = 0.5; // b2[1]
+                let net = Network::new(&genome).unwrap();
+                let x = [0.0; INPUTS];
+                assert_eq!(net.decide(&x), full(&net, &x), "z {z} delta {delta}");
+            }
+        }
     }
 
     #[test]
