@@ -18,6 +18,12 @@ fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The top 53 bits of `bits` as a number in [0, 1).
+#[inline]
+fn to_unit(bits: u64) -> f64 {
+    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
 /// The Weyl increment of the state per draw (SplitMix64's golden gamma).
 const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 
@@ -52,10 +58,25 @@ impl StreamRng {
         self.state = self.state.wrapping_add(GAMMA.wrapping_mul(draws));
     }
 
+    /// The `k`-th draw ahead (`k = 0`: the next) as [`StreamRng::symmetric`] would give it
+    /// after `k` draws, without advancing the stream: the stream is a counter, so a draw
+    /// costs the same wherever it is, and one never looked at costs nothing.
+    #[inline]
+    pub fn peek_symmetric(&self, k: u64, a: f64) -> f64 {
+        let bits = mix64(self.state.wrapping_add(GAMMA.wrapping_mul(k + 1)));
+        (2.0 * to_unit(bits) - 1.0) * a
+    }
+
+    /// The largest value [`StreamRng::symmetric`] draws for `a ≥ 0` (the smallest is `−a`).
+    #[inline]
+    pub fn symmetric_max(a: f64) -> f64 {
+        (2.0 * to_unit(u64::MAX) - 1.0) * a
+    }
+
     /// Uniform in [0, 1), 53 bits.
     #[inline]
     pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        to_unit(self.next_u64())
     }
 
     /// Uniform in [-a, a).
@@ -97,6 +118,16 @@ mod tests {
         }
         b.skip(5);
         assert_eq!(a.next_u64(), b.next_u64());
+    }
+
+    #[test]
+    fn a_peeked_draw_is_the_draw_and_the_largest_draw_is_symmetric_max() {
+        let mut a = StreamRng::new(9, 4, Stream::SensorNoise);
+        let ahead: Vec<f64> = (0..8).map(|k| a.peek_symmetric(k, 0.05)).collect();
+        let drawn: Vec<f64> = (0..8).map(|_| a.symmetric(0.05)).collect();
+        assert_eq!(ahead, drawn);
+        let top = StreamRng::symmetric_max(0.05);
+        assert!(top < 0.05 && top > 0.05 - 1e-15);
     }
 
     #[test]

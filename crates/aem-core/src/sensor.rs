@@ -207,6 +207,20 @@ pub struct SensorArray {
     levels: Vec<f64>,
 }
 
+/// The box of every noisy reading of a pose as quantisation levels
+/// ([`SensorArray::level_box`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LevelBox {
+    /// Lowest level of each reading.
+    pub(crate) lo: [u16; SENSORS],
+    /// Highest level of each reading.
+    pub(crate) hi: [u16; SENSORS],
+    /// Each reading's index among the step's draws (meaningful where it draws).
+    pub(crate) draw_at: [u8; SENSORS],
+    /// Draws the step takes.
+    pub(crate) draws: u64,
+}
+
 /// Most shapes considered at once before falling back to the whole culling list.
 const MAX_CANDIDATES: usize = 64;
 
@@ -329,6 +343,94 @@ impl SensorArray {
             };
         }
         (lo, hi, draws)
+    }
+
+    /// The box of [`SensorArray::bounds`] as quantisation levels `q` (a reading is
+    /// `q / levels`), exact at its ends: the levels of the smallest and the largest draw
+    /// ([`StreamRng::symmetric_max`]); with each reading's draw index (its place among the
+    /// step's draws) and the number of draws. `None` when the levels are not a whole
+    /// number up to 65 535 (no lookup table).
+    pub(crate) fn level_box(
+        &self,
+        raw: &[f64; SENSORS],
+        noise: Option<NoiseModel>,
+    ) -> Option<LevelBox> {
+        if self.levels.is_empty() {
+            return None;
+        }
+        let a = self.model.noise;
+        let ends = [-a, StreamRng::symmetric_max(a)];
+        let mut b = LevelBox {
+            lo: [0; SENSORS],
+            hi: [0; SENSORS],
+            draw_at: [0; SENSORS],
+            draws: 0,
+        };
+        for (i, &v) in raw.iter().enumerate() {
+            b.draw_at[i] = b.draws as u8;
+            (b.lo[i], b.hi[i]) = match noise {
+                Some(model) if model.draws(v) => {
+                    b.draws += 1;
+                    let [l, h] = ends.map(|u| self.level(model.apply(v, u)));
+                    (l.min(h), l.max(h))
+                }
+                _ => (self.level(v), self.level(v)),
+            };
+        }
+        Some(b)
+    }
+
+    /// The level of the reading `v` of sensor `i` with the step's noise (`rng` before the
+    /// step's first draw, `draw_at` its index among the step's draws), as
+    /// [`SensorArray::finish`] would make it, without advancing the stream.
+    #[inline]
+    pub(crate) fn noisy_level(
+        &self,
+        v: f64,
+        noise: Option<(&StreamRng, NoiseModel)>,
+        draw_at: u8,
+    ) -> u16 {
+        match noise {
+            Some((rng, model)) if model.draws(v) => {
+                let u = rng.peek_symmetric(u64::from(draw_at), self.model.noise);
+                self.level_at(v, model, u)
+            }
+            _ => self.level(v),
+        }
+    }
+
+    /// The level of the reading `v` with the draw `u` under `model`.
+    #[inline]
+    pub(crate) fn level_at(&self, v: f64, model: NoiseModel, u: f64) -> u16 {
+        self.level(model.apply(v, u))
+    }
+
+    /// A level that splits the reading `v`'s levels `lo..=hi` (`lo < hi`) under `model`
+    /// near the middle of the draws that give them (a guess, for the noise tree: any level
+    /// in `lo..hi` is correct): the draw halfway between the draws of `lo` and `hi` by the
+    /// model's inverse, ignoring the rounding.
+    pub(crate) fn split_level(&self, v: f64, model: NoiseModel, lo: u16, hi: u16) -> u16 {
+        let (a, levels) = (self.model.noise, self.model.levels);
+        let to_u = |q: f64| match model {
+            NoiseModel::Multiplicative if v > 0.0 => q / (levels * v) - 1.0,
+            _ => q / levels - v,
+        };
+        let u0 = to_u(f64::from(lo) - 0.5).max(-a);
+        let u1 = to_u(f64::from(hi) + 0.5).min(a);
+        let t = self.level_at(v, model, (u0 + u1) / 2.0);
+        t.clamp(lo, hi - 1)
+    }
+
+    /// The reading of level `q`: [`SensorArray::quantised`] of any `v` of that level.
+    #[inline]
+    pub(crate) fn value(&self, q: u16) -> f64 {
+        self.levels[usize::from(q)]
+    }
+
+    /// The level `⌊levels · v + ½⌋` of `v` in [0, 1] (a lookup table exists).
+    #[inline]
+    fn level(&self, v: f64) -> u16 {
+        (v * self.model.levels + 0.5) as u16
     }
 
     /// `v` (in [0, 1]) quantised: [`SensorModel::quantise`], by lookup.

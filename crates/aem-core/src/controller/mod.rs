@@ -25,4 +25,23 @@ pub trait Controller {
     fn act_in_box(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> Option<Action> {
         None
     }
+
+    /// [`Controller::act_in_box`], and when no action is proven, the input whose range
+    /// matters most for the proof (the one to split the box on), if the controller knows
+    /// one.
+    fn prove_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> BoxProof {
+        self.act_in_box(lo, hi)
+            .map_or(BoxProof::Open, BoxProof::Action)
+    }
+}
+
+/// What [`Controller::prove_box`] proves of a box of readings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoxProof {
+    /// The action for every reading in the box.
+    Action(Action),
+    /// No action proven; splitting the box on this input may prove one for each part.
+    Split(usize),
+    /// No action proven, and no input to split on.
+    Open,
 }

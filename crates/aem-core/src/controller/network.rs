@@ -1,6 +1,6 @@
 //! The evolved 8-5-2 [`Network`]: its genome layout and the interval proof of its action.
 
-use super::Controller;
+use super::{BoxProof, Controller};
 use crate::error::{Error, Result};
 use crate::rng::StreamRng;
 use crate::robot::Action;
@@ -80,6 +80,10 @@ pub struct Network {
     /// (far above any rounding error of the sums): how far the interpolated output may lie
     /// from the computed one.
     settled: [f64; OUTPUTS],
+    /// `centred[k]`: how far output `k`'s interpolated value at a point may lie from the
+    /// network's real-valued output there, rounding of the hidden sums passed on included
+    /// (for the mean-value bounds of [`Network::prove_box`]).
+    centred: [f64; OUTPUTS],
     table: &'static [f64; TABLE_LEN],
 }
 
@@ -107,6 +111,7 @@ impl Network {
             b2: [0.0; OUTPUTS],
             blind: Action::Forward,
             settled: [0.0; OUTPUTS],
+            centred: [0.0; OUTPUTS],
             table: table(),
         };
         net.w1.iter_mut().flatten().for_each(|w| *w = next());
@@ -116,6 +121,22 @@ impl Network {
         for k in 0..OUTPUTS {
             let weights: f64 = net.w2[k].iter().map(|w| w.abs()).sum();
             net.settled[k] = LERP_ERROR * weights + 1e-9 * (net.b2[k].abs() + weights);
+            let hidden: f64 = (0..HIDDEN)
+                .map(|j| {
+                    let scale =
+                        1.0 + net.b1[j].abs() + net.w1[j].iter().map(|w| w.abs()).sum::<f64>();
+                    net.w2[k][j].abs() * (BOX_SLACK + 1e-9 * scale)
+                })
+                .sum();
+            net.centred[k] = hidden + 1e-9 * (net.b2[k].abs() + weights);
+        }
+        // the widening of the hidden bounds covers the hidden sums' rounding, which the
+        // mean-value bounds need, for sums of magnitude below 1e6 (far beyond any evolved
+        // genome): larger ones get no mean-value bounds
+        let large = (0..HIDDEN)
+            .any(|j| net.b1[j].abs() + net.w1[j].iter().map(|w| w.abs()).sum::<f64>() >= 1e6);
+        if large {
+            net.centred = [f64::INFINITY; OUTPUTS];
         }
         net.blind = net.decide(&[0.0; INPUTS]);
         Ok(net)
@@ -164,6 +185,80 @@ impl Network {
         Self::action(o)
     }
 
+    /// Mean-value bounds on each output over the box `lo..=hi`, given the hidden units'
+    /// bounds `hl..=hh` (each a tanh of its sum's bounds, widened).
+    ///
+    /// With `c` the box's centre and `r` its half-widths, the real-valued output `F` obeys
+    /// `|F(x) − F(c)| ≤ Σ_i r_i · |∂F/∂x_i|` somewhere in the box, and
+    /// `∂F/∂x_i = Σ_j w2[k][j] · tanh'(z_j) · w1[j][i]`, with `tanh' = 1 − tanh²` between its
+    /// values at the ends of unit `j`'s range (largest at the end nearest 0, 1 if the range
+    /// holds 0). `F(c)` is taken with the interpolated tanh; `centred` bounds that error,
+    /// and the distance from the computed output at a reading to `F` there (rounding of the
+    /// sums, the computed tanh); the slopes are widened by 1e-9, the spread by a relative
+    /// 1e-9, far above their rounding. Unlike plain interval bounds these keep the hidden
+    /// units' correlation (terms of opposite sign cancel), so they are much tighter on
+    /// small boxes.
+    #[allow(clippy::needless_range_loop)] // matrix indices: clearer than zipped iterators
+    fn centred_bounds(
+        &self,
+        lo: &[f64; SENSORS],
+        hi: &[f64; SENSORS],
+        hl: &[f64; HIDDEN],
+        hh: &[f64; HIDDEN],
+    ) -> [(f64, f64); OUTPUTS] {
+        let mut c = [0.0; SENSORS];
+        let mut r = [0.0; SENSORS];
+        for i in 0..SENSORS {
+            c[i] = lo[i] + (hi[i] - lo[i]) / 2.0;
+            r[i] = (hi[i] - c[i]).max(c[i] - lo[i]) * (1.0 + 1e-12);
+        }
+        let mut slope = [(0.0, 0.0); HIDDEN];
+        let mut hc = [0.0; HIDDEN];
+        for j in 0..HIDDEN {
+            let z = self.w1[j]
+                .iter()
+                .zip(&c)
+                .fold(self.b1[j], |acc, (w, x)| acc + w * x);
+            hc[j] = lerp_tanh(self.table, z);
+            // |tanh| is smallest at the range's end nearest 0 (0 if it holds 0)
+            let (near, far) = if hl[j] <= 0.0 && hh[j] >= 0.0 {
+                (0.0, hl[j].abs().max(hh[j].abs()))
+            } else {
+                let (a, b) = (hl[j].abs(), hh[j].abs());
+                (a.min(b), a.max(b))
+            };
+            let far = far.min(1.0);
+            slope[j] = ((1.0 - far * far) - 1e-9, (1.0 - near * near) + 1e-9);
+        }
+        let mut out = [(f64::NEG_INFINITY, f64::INFINITY); OUTPUTS];
+        for (k, o) in out.iter_mut().enumerate() {
+            let mid = self.w2[k]
+                .iter()
+                .zip(&hc)
+                .fold(self.b2[k], |acc, (w, h)| acc + w * h);
+            let mut spread = 0.0;
+            for i in 0..SENSORS {
+                let (mut gl, mut gh) = (0.0, 0.0);
+                for j in 0..HIDDEN {
+                    let w = self.w2[k][j] * self.w1[j][i];
+                    let (a, b) = if w >= 0.0 {
+                        slope[j]
+                    } else {
+                        (slope[j].1, slope[j].0)
+                    };
+                    gl += w * a;
+                    gh += w * b;
+                }
+                spread += r[i] * gl.abs().max(gh.abs());
+            }
+            let spread = spread * (1.0 + 1e-9) + self.centred[k];
+            if spread.is_finite() && mid.is_finite() {
+                *o = (mid - spread, mid + spread);
+            }
+        }
+        out
+    }
+
     fn action([left, right]: [f64; OUTPUTS]) -> Action {
         match (left >= 0.0, right >= 0.0) {
             (true, true) => Action::Forward,
@@ -197,7 +292,21 @@ impl Controller for Network {
     /// computed tanh and that within 2.5e-16 of the true one, so the computed tanh at any
     /// sum between the bounds lies between them.
     fn act_in_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> Option<Action> {
+        match self.prove_box(lo, hi) {
+            BoxProof::Action(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    /// [`Network::act_in_box`]'s bounds; when an output's straddle 0, the input to split
+    /// on is the one whose range moves the undecided outputs most: its width times
+    /// `Σ_k Σ_j |w2[k][j]| · s_j · |w1[j][i]|` over the undecided outputs `k`, `s_j` the
+    /// slope of unit `j`'s bounds (`(hh − hl) / (zh − zl)`, how much of its range the tanh
+    /// passes on).
+    #[allow(clippy::needless_range_loop)] // matrix indices: clearer than zipped iterators
+    fn prove_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> BoxProof {
         let (mut hl, mut hh) = ([0.0; HIDDEN], [0.0; HIDDEN]);
+        let mut slope = [0.0; HIDDEN];
         for j in 0..HIDDEN {
             let (mut zl, mut zh) = (self.b1[j], self.b1[j]);
             for ((&w, &l), &u) in self.w1[j].iter().zip(lo).zip(hi) {
@@ -207,8 +316,13 @@ impl Controller for Network {
             }
             hl[j] = lerp_tanh(self.table, zl) - BOX_SLACK;
             hh[j] = lerp_tanh(self.table, zh) + BOX_SLACK;
+            if zh > zl {
+                slope[j] = (hh[j] - hl[j]) / (zh - zl);
+            }
         }
+        let centred = self.centred_bounds(lo, hi, &hl, &hh);
         let mut forward = [false; OUTPUTS];
+        let mut undecided = [false; OUTPUTS];
         for (k, f) in forward.iter_mut().enumerate() {
             let (mut ol, mut oh) = (self.b2[k], self.b2[k]);
             for ((&w, &l), &u) in self.w2[k].iter().zip(&hl).zip(&hh) {
@@ -216,13 +330,36 @@ impl Controller for Network {
                 ol += w * a;
                 oh += w * b;
             }
-            *f = match (ol >= 0.0, oh >= 0.0) {
-                (true, _) => true,
-                (false, false) => false,
-                (false, true) => return None,
-            };
+            // both bounds hold: the tighter of each
+            ol = ol.max(centred[k].0);
+            oh = oh.min(centred[k].1);
+            *f = ol >= 0.0;
+            // a NaN bound (sums overflowing) proves nothing
+            undecided[k] = !(ol >= 0.0 || oh < 0.0);
         }
-        Some(Self::action(forward.map(|f| if f { 1.0 } else { -1.0 })))
+        if !undecided.contains(&true) {
+            return BoxProof::Action(Self::action(forward.map(|f| if f { 1.0 } else { -1.0 })));
+        }
+        let mut best = (0.0, None);
+        for i in 0..SENSORS {
+            let width = hi[i] - lo[i];
+            if width <= 0.0 {
+                continue;
+            }
+            let mut pull = 0.0;
+            for j in 0..HIDDEN {
+                let out: f64 = (0..OUTPUTS)
+                    .filter(|&k| undecided[k])
+                    .map(|k| self.w2[k][j].abs())
+                    .sum();
+                pull += out * slope[j] * self.w1[j][i].abs();
+            }
+            let score = width * pull;
+            if score > best.0 || best.1.is_none() {
+                best = (score, Some(i));
+            }
+        }
+        best.1.map_or(BoxProof::Open, BoxProof::Split)
     }
 }
 

@@ -1,5 +1,6 @@
 //! Episodes: each step reads the sensors, asks the controller, acts and marks zones.
 
+mod noise_tree;
 mod options;
 mod pose_cache;
 mod run;

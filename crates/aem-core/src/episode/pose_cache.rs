@@ -1,5 +1,6 @@
 //! The pose cache: per position and heading, the readings, forward travel and proven action.
 
+use super::noise_tree::NoiseTree;
 use crate::robot::{Action, HEADINGS, Robot};
 use crate::sensor::SENSORS;
 use parry2d_f64::math::Vector;
@@ -12,6 +13,8 @@ use parry2d_f64::math::Vector;
 ///   ([`Controller::act_in_box`] over [`SensorArray::bounds`]), worked out on the first
 ///   re-use: then a step that records nothing skips the readings and the controller, and
 ///   only advances the noise stream by the draws (the results are the same bit for bit);
+///   when no action is proven for the whole box, a [`NoiseTree`] over it (the cache's
+///   `tree`, cleared when the robot moves) decides each step from the draws it needs;
 /// - the forward move's travel ([`Geometry::sweep`] depends on the pose alone).
 ///
 /// [`Controller::act_in_box`]: crate::controller::Controller::act_in_box
@@ -24,12 +27,16 @@ pub(super) struct PoseCache {
     /// Bit `k`: heading `k`'s entry holds this position's readings.
     valid: u16,
     entries: [Entry; HEADINGS],
+    /// The noise trees of this position's entries.
+    pub(super) tree: NoiseTree,
 }
 
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Entry {
     pub(super) raw: [f64; SENSORS],
     pub(super) draws: u64,
+    /// Each reading's index among the step's draws (set with `draws`).
+    pub(super) draw_at: [u8; SENSORS],
     pub(super) decision: Decision,
     /// The forward travel, mm; NaN until a forward move from here is swept.
     pub(super) travel: f64,
@@ -44,6 +51,11 @@ pub(super) enum Decision {
     Open,
     /// The action for every draw.
     Fixed(Action),
+    /// Decided per step by the noise tree rooted at this node of the cache's tree.
+    Tree(u32),
+    /// The readings are all 0 and every one takes a draw: decided per step by the
+    /// episode's tree of that box, which every such pose shares.
+    Zero,
 }
 
 impl PoseCache {
@@ -51,6 +63,7 @@ impl PoseCache {
         let empty = Entry {
             raw: [0.0; SENSORS],
             draws: 0,
+            draw_at: [0; SENSORS],
             decision: Decision::Unknown,
             travel: f64::NAN,
         };
@@ -58,20 +71,23 @@ impl PoseCache {
             at,
             valid: 0,
             entries: [empty; HEADINGS],
+            tree: NoiseTree::default(),
         }
     }
 
-    /// The entry of the robot's pose; `fresh` when its readings were just computed.
+    /// The entry of the robot's pose and the position's noise trees; `fresh` when its
+    /// readings were just computed.
     #[inline]
     pub(super) fn get(
         &mut self,
         robot: &Robot,
         compute: impl FnOnce(&mut [f64; SENSORS]),
-    ) -> (&mut Entry, bool) {
+    ) -> (&mut Entry, &mut NoiseTree, bool) {
         let c = robot.centre();
         if c != self.at {
             self.at = c;
             self.valid = 0;
+            self.tree.clear();
         }
         let k = robot.heading_index();
         let e = &mut self.entries[k];
@@ -82,7 +98,7 @@ impl PoseCache {
             e.travel = f64::NAN;
             self.valid |= 1 << k;
         }
-        (e, fresh)
+        (e, &mut self.tree, fresh)
     }
 
     /// The entry of the robot's pose, which [`PoseCache::get`] filled for this step.

@@ -1,15 +1,16 @@
 //! One episode in progress ([`EpisodeState`]): the one step path of every episode.
 
+use super::noise_tree::{NoiseTree, Readings};
 use super::options::{RolloutOptions, check};
 use super::pose_cache::{Decision, Entry, PoseCache};
 use super::trace::Outcome;
-use crate::controller::Controller;
+use crate::controller::{BoxProof, Controller};
 use crate::error::Result;
 use crate::fitness::FitnessRule;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{Action, Robot};
 use crate::room::Room;
-use crate::sensor::{NoiseModel, SENSORS};
+use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray};
 use crate::zones::ZoneState;
 #[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
@@ -26,6 +27,61 @@ use parry2d_f64::math::Vector;
 pub(crate) struct EpisodeState {
     body: Body,
     cache: PoseCache,
+    /// The noise tree of the all-zero readings (under `additive-all`, every pose that sees
+    /// nothing), and their box; kept for the episode.
+    zero: NoiseTree,
+    zero_box: Option<LevelBox>,
+    /// Which noise trees are used.
+    trees: Trees,
+}
+
+/// Which noise trees an episode uses (else only whole-box proofs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Trees {
+    /// The all-zero readings' tree (on by default).
+    pub(crate) zero: bool,
+    /// Each re-used pose's tree when its whole box is not proven (off by default: with the
+    /// bounds of [`Controller::prove_box`] the trees of single poses cost more than they
+    /// save on the bench populations, docs/speed.md).
+    pub(crate) pose: bool,
+}
+
+/// Most nodes of the noise trees of one position (all its headings).
+const POSE_TREE_NODES: usize = 24;
+/// Most nodes of the all-zero readings' noise tree.
+const ZERO_TREE_NODES: usize = 64;
+
+/// A step's readings as a [`NoiseTree`] walk asks for them: each level computed from its
+/// own draw, looked at without drawing the others.
+struct StepReadings<'a> {
+    sensors: &'a SensorArray,
+    raw: &'a [f64; SENSORS],
+    noise: Option<(&'a StreamRng, NoiseModel)>,
+    draw_at: [u8; SENSORS],
+    known: u8,
+    levels: [u16; SENSORS],
+}
+
+impl Readings for StepReadings<'_> {
+    #[inline]
+    fn level(&mut self, i: usize) -> u16 {
+        if self.known & (1 << i) == 0 {
+            self.known |= 1 << i;
+            self.levels[i] = self
+                .sensors
+                .noisy_level(self.raw[i], self.noise, self.draw_at[i]);
+        }
+        self.levels[i]
+    }
+
+    fn value(&self, q: u16) -> f64 {
+        self.sensors.value(q)
+    }
+
+    fn split_at(&self, i: usize, lo: u16, hi: u16) -> u16 {
+        let model = self.noise.map_or(NoiseModel::Additive, |(_, m)| m);
+        self.sensors.split_level(self.raw[i], model, lo, hi)
+    }
 }
 
 /// Everything of an episode but the pose cache (so that a step can hold a cache entry
@@ -109,9 +165,19 @@ impl EpisodeState {
             #[cfg(debug_assertions)]
             from_room_start,
         };
+        let zero_box = match body.noise_model {
+            Some(m @ NoiseModel::AdditiveAll) => room.sensors().level_box(&[0.0; SENSORS], Some(m)),
+            _ => None,
+        };
         Ok(EpisodeState {
             body,
             cache: PoseCache::new(c),
+            zero: NoiseTree::default(),
+            zero_box,
+            trees: Trees {
+                zero: true,
+                pose: false,
+            },
         })
     }
 
@@ -128,20 +194,51 @@ impl EpisodeState {
         shortcut: bool,
         readings: &mut [f64; SENSORS],
     ) -> Action {
-        let (sensors, body) = (room.sensors(), &mut self.body);
+        let sensors = room.sensors();
+        let EpisodeState {
+            body,
+            cache,
+            zero,
+            zero_box,
+            trees,
+        } = self;
         let robot = &body.robot;
-        let (entry, fresh) = self
-            .cache
-            .get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
-        if shortcut && !fresh && entry.decision == Decision::Unknown {
-            let (lo, hi, draws) = sensors.bounds(&entry.raw, body.noise_model);
-            entry.draws = draws;
-            entry.decision = controller
-                .act_in_box(&lo, &hi)
-                .map_or(Decision::Open, Decision::Fixed);
+        let (entry, tree, fresh) =
+            cache.get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+        if shortcut && entry.decision == Decision::Unknown {
+            if let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) {
+                entry.draws = b.draws;
+                entry.draw_at = b.draw_at;
+                if zero.len() == 0 {
+                    zero.root(b.lo, b.hi);
+                }
+                entry.decision = Decision::Zero;
+            } else if !fresh {
+                entry.decision =
+                    Self::prove(sensors, body.noise_model, *trees, entry, tree, controller);
+            }
         }
-        let action = match entry.decision {
-            Decision::Fixed(action) if shortcut => {
+        let proven = match entry.decision {
+            Decision::Fixed(action) if shortcut => Some(action),
+            Decision::Tree(_) | Decision::Zero if shortcut => {
+                let (t, root, budget) = match entry.decision {
+                    Decision::Tree(root) => (tree, root, POSE_TREE_NODES),
+                    _ => (zero, 0, ZERO_TREE_NODES),
+                };
+                let mut r = StepReadings {
+                    sensors,
+                    raw: &entry.raw,
+                    noise: body.noise_model.map(|m| (&body.noise, m)),
+                    draw_at: entry.draw_at,
+                    known: 0,
+                    levels: [0; SENSORS],
+                };
+                t.decide(root, &*controller, &mut r, budget)
+            }
+            _ => None,
+        };
+        let action = match proven {
+            Some(action) => {
                 #[cfg(debug_assertions)]
                 {
                     // the skipped readings would have given the same action
@@ -154,7 +251,7 @@ impl EpisodeState {
                 body.noise.skip(entry.draws);
                 action
             }
-            _ => {
+            None => {
                 body.finish(room, entry, readings);
                 controller.act(readings, &mut body.own)
             }
@@ -163,13 +260,53 @@ impl EpisodeState {
         action
     }
 
+    /// What is known of the action at a re-used pose: proven for its whole noise box, or
+    /// a noise tree over the box (with `trees.pose`), or open.
+    #[cold]
+    fn prove<C: Controller>(
+        sensors: &SensorArray,
+        noise: Option<NoiseModel>,
+        trees: Trees,
+        entry: &mut Entry,
+        tree: &mut NoiseTree,
+        controller: &C,
+    ) -> Decision {
+        let Some(b) = sensors.level_box(&entry.raw, noise) else {
+            let (lo, hi, draws) = sensors.bounds(&entry.raw, noise);
+            entry.draws = draws;
+            return controller
+                .act_in_box(&lo, &hi)
+                .map_or(Decision::Open, Decision::Fixed);
+        };
+        entry.draws = b.draws;
+        entry.draw_at = b.draw_at;
+        let (lo, hi) = (
+            b.lo.map(|q| sensors.value(q)),
+            b.hi.map(|q| sensors.value(q)),
+        );
+        match controller.prove_box(&lo, &hi) {
+            BoxProof::Action(action) => Decision::Fixed(action),
+            BoxProof::Split(_) if trees.pose && b.draws > 0 && tree.len() + 1 < POSE_TREE_NODES => {
+                Decision::Tree(tree.root(b.lo, b.hi))
+            }
+            _ => Decision::Open,
+        }
+    }
+
+    /// Which noise trees steps use; with neither, a pose's action is proven for its
+    /// whole noise box or not at all, as a check of the trees.
+    #[cfg(test)]
+    pub(crate) fn set_trees(&mut self, trees: Trees) {
+        self.trees = trees;
+    }
+
     /// Writes the readings at the current pose into `out`, drawing the next step's sensor
     /// noise (once per step, before [`EpisodeState::act`]).
     #[inline(always)]
     pub(crate) fn sense(&mut self, room: &Room, out: &mut [f64; SENSORS]) {
         let (sensors, body) = (room.sensors(), &mut self.body);
         let robot = &body.robot;
-        let (entry, _) = self
+        let (entry, _, _) = self
             .cache
             .get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
         body.finish(room, entry, out);
@@ -237,5 +374,133 @@ fn assert_reachable(room: &Room, rule: FitnessRule, p0: Vector, p1: Vector, step
             grid.for_each_swept(p0, p1, room.model().robot.radius, check);
         }
         FitnessRule::Centre => check(grid.zone_of(p1)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{GENOME_SIZE, Network};
+    use crate::room::Clearance;
+    use std::f64::consts::PI;
+
+    /// A network of one hidden unit `h = tanh(Σ_i gain[i] · x_i − bias)` whose outputs are
+    /// `h` and `−h`: it turns right when `h > 0` and left when `h < 0` (a `bias` that no
+    /// reading meets exactly keeps `h` off 0), so the robot never leaves its position.
+    fn turner(gain: [f64; SENSORS], bias: f64) -> Network {
+        let mut g = vec![0.0; GENOME_SIZE];
+        g[..SENSORS].copy_from_slice(&gain); // W1[0]
+        g[40] = -bias; // b1[0]
+        g[45] = 1.0; // W2[0][0]
+        g[50] = -1.0; // W2[1][0]
+        Network::new(&g).unwrap()
+    }
+
+    /// The actions of `steps` steps from `pose`, and the noise stream's next draw after
+    /// them; with `shortcut` (the pose cache's proofs) and `trees`, or neither.
+    fn run(
+        room: &Room,
+        net: &Network,
+        pose: [f64; 3],
+        shortcut: bool,
+        trees: Trees,
+    ) -> (Vec<Action>, u64, EpisodeState) {
+        let opts = RolloutOptions {
+            steps: 600,
+            seed: 3,
+            noise_model: NoiseModel::AdditiveAll,
+            fitness: FitnessRule::Centre,
+            ..RolloutOptions::default()
+        };
+        let mut ep = EpisodeState::new(room, &opts, Some(pose)).unwrap();
+        ep.set_trees(trees);
+        let mut net = net.clone();
+        let mut readings = [0.0; SENSORS];
+        let actions = (0..opts.steps)
+            .map(|_| ep.step(room, &mut net, shortcut, &mut readings))
+            .collect();
+        let next = ep.body.noise.clone().next_u64();
+        (actions, next, ep)
+    }
+
+    /// The episode with both noise trees, with whole-box proofs only and with no proofs at
+    /// all (every reading computed, as a recorded rollout does) is the same: actions and noise stream; and the tree was
+    /// split. Returns the episode with the trees.
+    fn same_with_and_without_proofs(room: &Room, net: &Network, pose: [f64; 3]) -> EpisodeState {
+        let (both, none) = (
+            Trees {
+                zero: true,
+                pose: true,
+            },
+            Trees {
+                zero: false,
+                pose: false,
+            },
+        );
+        let (with, next, ep) = run(room, net, pose, true, both);
+        let (whole, next_whole, _) = run(room, net, pose, true, none);
+        let (plain, next_plain, _) = run(room, net, pose, false, none);
+        assert_eq!(with, plain, "trees against no proofs");
+        assert_eq!(whole, plain, "whole-box proofs against no proofs");
+        assert_eq!((next, next_whole), (next_plain, next_plain));
+        for a in [Action::Right, Action::Left] {
+            assert!(with.iter().filter(|&&x| x == a).count() > 30, "{a:?} taken");
+        }
+        ep
+    }
+
+    #[test]
+    fn a_reading_straddling_a_decision_boundary_is_split_on_and_the_episode_is_unchanged() {
+        let room = Room::bundled(1).unwrap();
+        // a pose facing the left wall whose front-left sensor (2) reads well inside (0, 1):
+        // its noise box straddles the network's boundary at that very reading
+        let r = room.model().robot.radius;
+        let (pose, v) = (0..40)
+            .flat_map(|k| {
+                (0..8).map(move |g| {
+                    [
+                        r + 10.0 + 3.0 * f64::from(g),
+                        200.0 + 50.0 * f64::from(k),
+                        PI,
+                    ]
+                })
+            })
+            .filter(|&p| room.check_pose("pose", p, Clearance::Start).is_ok())
+            .map(|p| (p, crate::episode::sense(&room, p, None).unwrap()[2]))
+            .find(|&(_, v)| (0.3..0.7).contains(&v))
+            .expect("a pose near the left wall");
+        let mut gain = [0.0; SENSORS];
+        gain[2] = 4.0;
+        let ep = same_with_and_without_proofs(&room, &turner(gain, 4.0 * (v + 0.5 / 1023.0)), pose);
+        assert!(ep.cache.tree.has_split(), "the pose's tree was split");
+    }
+
+    #[test]
+    fn open_space_readings_straddling_a_boundary_are_split_on_and_the_episode_is_unchanged() {
+        let room = Room::bundled(1).unwrap();
+        // a pose where no sensor sees anything at any heading: under additive-all each reads
+        // 0 to 0.05, and the network turns on whether two of them sum to more than about 0.04
+        let pose = (0..20)
+            .flat_map(|i| {
+                (0..20).map(move |j| {
+                    [
+                        300.0 + 100.0 * f64::from(i),
+                        300.0 + 100.0 * f64::from(j),
+                        0.0,
+                    ]
+                })
+            })
+            .find(|&p| {
+                (0..12).all(|h| {
+                    let q = [p[0], p[1], f64::from(h) * PI / 6.0];
+                    room.check_pose("pose", q, Clearance::Start).is_ok()
+                        && crate::episode::sense(&room, q, None).unwrap() == [0.0; SENSORS]
+                })
+            })
+            .expect("a pose in open space");
+        let mut gain = [0.0; SENSORS];
+        (gain[1], gain[4]) = (1.0, 1.0);
+        let ep = same_with_and_without_proofs(&room, &turner(gain, 0.04 + 0.5 / 1023.0), pose);
+        assert!(ep.zero.has_split(), "the all-zero box's tree was split");
     }
 }
