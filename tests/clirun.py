@@ -18,6 +18,9 @@ def options(**settings: object) -> list[str]:
 
 TINY = options(**TINY_GA, generations=2, steps=60, test_trials=2)
 """A tiny run per case and seed (sweeps, reproduce): 2 generations of 60-step episodes."""
+TINY_CASE2 = options(**TINY_GA, generations=6, steps=60, test_trials=2)
+"""The ``aemrs train --case 2`` options of a sweep's case-2 run with TINY (which trains case 2
+for 3 x --generations, case 1's budget)."""
 
 
 def invoke(*args: object) -> Result:
@@ -33,11 +36,11 @@ def ok(*args: object) -> Result:
 
 
 def fails(*args: object, message: str) -> Result:
-    """A user error: exit 2, one ``Error:`` line naming the problem, no traceback."""
+    """A user error: exit 2, stderr one ``Error:`` line naming the problem, no traceback."""
     result = invoke(*args)
     assert result.exit_code == 2, result.output
     assert "Traceback" not in result.output
-    errors = [ln for ln in result.stderr.splitlines() if ln.startswith("Error:")]
-    assert len(errors) == 1, result.stderr
+    errors = result.stderr.splitlines()
+    assert len(errors) == 1 and errors[0].startswith("Error: "), result.stderr
     assert message in errors[0], errors[0]
     return result

@@ -17,11 +17,12 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 import aemrs
-from aemrs.callbacks import GenerationRecord
-from aemrs.config import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, GAConfig, Stage, TrainConfig
-from aemrs.recording import RerunRecorder, record_replay
+from aemrs.evolve.callbacks import GenerationRecord
+from aemrs.evolve.config import GAConfig, Stage, TrainConfig
 from aemrs.runs import read_history
-from aemrs.train import train
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.training.loop import train
+from aemrs.viz.recording import RerunRecorder, record_replay
 from clirun import TINY_GA, ok, options
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -299,7 +300,7 @@ def test_layout_keeps_rooms_large_and_folds_side_panels(trained):
 
 @pytest.mark.parametrize(("n", "columns"), [(1, 1), (2, 2), (3, 2), (4, 2), (6, 3)])
 def test_room_grid_columns(n, columns):
-    from aemrs.recording import _grid
+    from aemrs.viz.recording import _grid
 
     views = [rrb.Spatial2DView(origin=f"v{i}") for i in range(n)]
     assert _grid(rrb, views, "rooms").grid_columns == columns
@@ -370,9 +371,9 @@ def test_size_per_generation_is_small(tmp_path, strict):
 KILLED = textwrap.dedent(
     """
     import sys
-    from aemrs.config import GAConfig, Stage, TrainConfig
-    from aemrs.recording import RerunRecorder
-    from aemrs.train import train
+    from aemrs.evolve.config import GAConfig, Stage, TrainConfig
+    from aemrs.viz.recording import RerunRecorder
+    from aemrs.training.loop import train
 
     class Tell:
         def on_start(self, config, *, resumed_from): pass
@@ -498,12 +499,11 @@ def test_missing_rerun_says_it_is_a_required_dependency_not_an_extra(monkeypatch
     assert "pip install 'rerun-sdk>=0.41,<0.42'" in str(info.value)
 
 
-@pytest.mark.slow  # waits for rerun's gRPC connect timeout (about 7 s)
-def test_unreachable_viewer_is_a_user_error(tmp_path):
+def test_unreachable_viewer_is_refused_when_the_recorder_is_made(tmp_path):
     url = "rerun+http://127.0.0.1:9/proxy"
-    with pytest.raises(aemrs.AemrsError, match="unable to connect"):
-        with RerunRecorder(path=tmp_path / "x.rrd", connect=url) as rec:
-            train(tiny_config(generations=1), callbacks=[rec])
+    with pytest.raises(aemrs.AemrsError, match=r"no rerun viewer at 127.0.0.1:9 within 2 s"):
+        RerunRecorder(path=tmp_path / "x.rrd", connect=url)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_train_streams_to_a_running_viewer(tmp_path, viewer_url):

@@ -17,10 +17,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aemrs import runs, sweep
-from aemrs.config import build_config, bundled_spec
-from aemrs.executors import LocalExecutor
-from clirun import TINY, TINY_GA, fails, invoke, ok, options
+from aemrs import runs
+from aemrs.evolve.options import SETTINGS, build_config
+from aemrs.experiments import sweep
+from aemrs.experiments.executors import LocalExecutor
+from aemrs.sim.rooms import bundled_spec
+from clirun import TINY, TINY_CASE2, TINY_GA, fails, invoke, ok, options
 from seams import on_evaluations
 
 GRID = ["--case", "1", "--case", "2", "--seeds", "2", "--grid", "crossover=uniform,one-point"]
@@ -97,7 +99,7 @@ def test_the_layout_and_the_summary(reference):
 
 def test_a_run_dir_is_what_train_writes(reference, tmp_path):
     out, _ = reference
-    ok("train", "--case", "2", "--seed", "1", "--crossover", "one-point", *TINY,
+    ok("train", "--case", "2", "--seed", "1", "--crossover", "one-point", *TINY_CASE2,
        "--out", tmp_path / "t", "--quiet")  # fmt: skip
     assert tree(tmp_path / "t") == tree(out / "one-point" / "case2-s1")
 
@@ -124,7 +126,7 @@ def test_sweep_has_every_train_setting_option():
     not_settings = {"seed", "out", "resume", "quiet", "threads", "rerun_path", "rerun_spawn",
                     "rerun_connect", "figures", "case", "schedule"}  # fmt: skip
     assert train - not_settings <= swept
-    assert train - not_settings == set(sweep.SETTINGS) - {"case", "schedule", "init_range"}
+    assert train - not_settings == {s.name for s in SETTINGS if s.sweep}
     assert {"cases", "schedules", "grid", "seeds", "first_seed", "executor", "ray_address"} <= swept
     out = invoke("sweep", "--help").output
     assert "--grid KEY=V1,V2,..." in out and "--ray-address" in out
@@ -143,7 +145,7 @@ def test_plan_order_and_configs():
     ]
     run = planned[1]
     assert run.config == build_config(
-        case=2, generations=2, ga={"population": 12, "elites": 2, "partners": 3}, seed=3,
+        case=2, generations=6, ga={"population": 12, "elites": 2, "partners": 3}, seed=3,
         fitness="centre",
     )  # fmt: skip
     schedules = sweep.plan(sweep.SweepSpec(schedules=("4:2", "5:2,6:2"), seeds=1))
@@ -226,7 +228,7 @@ def test_the_spec_file_may_name_the_folder(tmp_path, monkeypatch):
 def test_the_sweep_progress_lines_off_a_terminal():
     import io
 
-    from aemrs.progress import SweepProgress
+    from aemrs.viz.progress import SweepProgress
 
     buf = io.StringIO()
     bar = SweepProgress(buf, interval=0.0)
@@ -245,7 +247,7 @@ def test_the_sweep_progress_lines_off_a_terminal():
     [
         (["--grid", "popsize=10,20"], "popsize"),
         (["--grid", "population=12,abc"], "population"),
-        (["--grid", "mutation-rate=0.1,2"], "mutation_rate=2"),
+        (["--grid", "mutation-rate=0.1,2"], "--grid mutation-rate: '2': 2.0 is not in the range"),
         (["--grid", "seed=1,2"], "'seed'"),
         (["--grid", "case=1,2"], "'case'"),
         (["--grid", "crossover=uniform,uniform"], "crossover"),
@@ -273,7 +275,8 @@ def test_a_bad_spec_file_names_the_field(tmp_path):
 def test_another_sweep_in_the_folder_is_refused(reference, tmp_path):
     out, _ = reference
     before = snapshot(out)
-    fails("sweep", *GRID, *TINY, "--seeds", "3", "--out", out, message="another sweep")
+    three = [a if a != "2" or GRID[i - 1] != "--seeds" else "3" for i, a in enumerate(GRID)]
+    fails("sweep", *three, *TINY, "--out", out, message="another sweep")
     assert snapshot(out) == before
 
 
@@ -374,7 +377,7 @@ SLOW = ["--case", "2", "--seeds", "3", "--population", "40", "--elites", "4", "-
 
 @pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs /proc")
 def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_local, tmp_path):
-    from aemrs.executors import RayExecutor
+    from aemrs.experiments.executors import RayExecutor
 
     spec = sweep.SweepSpec(
         settings=(("population", 40), ("elites", 4), ("partners", 5), ("generations", 60),
@@ -519,7 +522,7 @@ def test_sweep_summary_keys_rooms_by_content_not_by_label(tmp_path):
     (cell,) = result.cells
     per_seed = [table_scores(tmp_path / "out" / r.key) for r in result.runs]
     assert per_seed[0][a] != per_seed[0][b]  # different rooms, different scores
-    from aemrs.train import room_id
+    from aemrs.sim.rooms import room_id
 
     ka, kb = room_id(aemrs_room(1)), room_id(aemrs_room(2))
     assert cell.keys == (ka, kb)
@@ -556,7 +559,7 @@ def test_a_malformed_table_csv_is_reported_as_malformed_not_as_unfinished(tmp_pa
 
 
 def test_room_labels_are_distinct_stable_and_for_display_only():
-    from aemrs.evaluation import room_labels
+    from aemrs.scoring.trials import room_labels
 
     specs = ["/r/a/x.toml", "/r/b/x.toml", "1", "/s/a/x.toml", "/r/y.toml"]
     labels = room_labels(specs)
@@ -576,7 +579,7 @@ def test_a_runs_table_names_two_rooms_with_one_file_name_apart(tmp_path):
     config = build_config(
         room="1", generations=1, ga=ga, steps=60, test_trials=2, test_rooms=f"{a},{b}"
     )
-    from aemrs.train import train
+    from aemrs.training.loop import train
 
     result = train(config, out_dir=tmp_path / "run")
     assert [t.label for t in result.tests] == ["a/x.toml", "b/x.toml"]
@@ -594,8 +597,8 @@ def test_a_schedule_of_two_rooms_with_one_file_name_names_them_apart(tmp_path):
         schedule=f"{a}:1,{b}:1", ga={"population": 12, "elites": 2, "partners": 3},
         steps=60, test_trials=1, test_rooms="1",
     )  # fmt: skip
-    from aemrs.callbacks import TrainCallback
-    from aemrs.train import train
+    from aemrs.evolve.callbacks import TrainCallback
+    from aemrs.training.loop import train
 
     seen = []
 
@@ -621,7 +624,7 @@ def test_first_seed_starts_the_seeds_there_and_each_run_is_the_train_run(tmp_pat
     made = sorted(p.parent.relative_to(tmp_path / "s").as_posix()
                   for p in (tmp_path / "s").rglob(runs.BEST))  # fmt: skip
     assert made == ["case2-s3", "case2-s4"]
-    ok("train", "--case", "2", "--seed", "4", *TINY, "--quiet", "--out", tmp_path / "t")
+    ok("train", "--case", "2", "--seed", "4", *TINY_CASE2, "--quiet", "--out", tmp_path / "t")
     assert tree(tmp_path / "s" / "case2-s4") == tree(tmp_path / "t")
 
 
@@ -638,3 +641,19 @@ def test_a_sweeps_train_options_make_each_run_the_train_run(tmp_path):
         (run,) = [p.parent for p in (where / "s").rglob(runs.BEST)]
         ok("train", *experiment, "--seed", "0", *settings, "--quiet", "--out", where / "t")
         assert tree(run) == tree(where / "t"), experiment
+
+
+def test_a_new_user_sweeps_both_room_sets_by_the_option_name(tmp_path):
+    # issue 22: `--grid set=...` was refused ("unknown train setting 'set'")
+    res = ok("sweep", "--case", "2", "--seeds", "2", "--grid", "set=structured,paper",
+             "--generations", "1", *options(**TINY_GA, steps=40, test_trials=1), "--quiet",
+             "--out", tmp_path)  # fmt: skip
+    with (tmp_path / sweep.SUMMARY_CSV).open() as fh:
+        rows = list(csv.DictReader(fh))
+    rooms = {(r["set"], r["room"]) for r in rows}
+    assert {("structured", f"Room {n}") for n in range(1, 7)} <= rooms
+    assert {("paper", f"Room {n} (paper)") for n in range(1, 7)} <= rooms
+    assert "Grid: set = structured, paper." in res.stdout
+    for room_set in ("structured", "paper"):
+        config = runs.read_run_config(tmp_path / room_set / "case2-s1")
+        assert config.schedule[0].room == f"{room_set}:1" and config.generations == 3

@@ -2,8 +2,12 @@
 //! each threshold of `baseline.rs` at and beside its edge.
 #![allow(clippy::unwrap_used)]
 
+use aem_core::baseline::BOUNCER_SEES;
 use aem_core::rng::{Stream, StreamRng};
-use aem_core::{Action, Baseline, Controller, Error};
+use aem_core::{
+    Action, Baseline, Controller, Error, NoiseModel, RolloutOptions, Room, RoomSpec, SensorModel,
+    rollout,
+};
 
 const F: Action = Action::Forward;
 const L: Action = Action::Left;
@@ -20,6 +24,11 @@ fn seeing(set: &[(usize, f64)]) -> [f64; 8] {
         s[i] = v;
     }
     s
+}
+
+/// Readings with the front sensors (1-4) at `v`, the others 0.
+fn front(v: f64) -> [f64; 8] {
+    seeing(&[(1, v), (2, v), (3, v), (4, v)])
 }
 
 fn rng() -> StreamRng {
@@ -61,17 +70,24 @@ fn random_draws_each_action_from_its_stream() {
 fn the_bouncer_goes_straight_until_a_front_sensor_sees_then_turns_a_drawn_number_of_times() {
     let mut b = Baseline::by_name("bouncer").unwrap();
     let mut r = rng();
-    // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7): straight on,
-    // and no draws are made
-    for s in [zeros(), seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)])] {
+    // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7), or the front
+    // sensors at most `BOUNCER_SEES` (the highest a clean zero reads with noise, 51/1023,
+    // and the threshold itself): straight on, and no draws are made
+    let noise_top = 51.0 / 1023.0;
+    for s in [
+        zeros(),
+        seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)]),
+        front(noise_top),
+        front(BOUNCER_SEES),
+    ] {
         assert_eq!(b.act(&s, &mut r), F);
     }
     let mut copy = r.clone();
     let turns = 1 + copy.below(6);
     let turn = if copy.below(2) == 0 { L } else { R };
-    // sensor 3 sees something: `turns` turns in the drawn direction, whatever is seen
-    // meanwhile, then straight on
-    let mut got = vec![b.act(&seeing(&[(3, 0.01)]), &mut r)];
+    // sensor 3 reads the next level above the threshold (0.1 = 102.3/1023): `turns` turns
+    // in the drawn direction, whatever is seen meanwhile, then straight on
+    let mut got = vec![b.act(&seeing(&[(3, 103.0 / 1023.0)]), &mut r)];
     for _ in 1..turns {
         got.push(b.act(&seeing(&[(1, 1.0)]), &mut r));
     }
@@ -199,4 +215,55 @@ fn the_wall_follower_counts_its_search_turns_and_starts_again_when_the_wall_retu
     // nothing seen from the start: straight on, no search
     let mut fresh = follower();
     assert_eq!(acts(&mut fresh, &vec![zeros(); 5]), [F; 5]);
+}
+
+#[test]
+fn the_bouncers_threshold_is_above_all_that_noise_makes_of_a_faint_signal() {
+    // clean readings up to 0.05 (nothing, or a wall 37 mm or farther) at the extreme draws of
+    // each noise model: never above the threshold; a clean 0.16: above, whatever the draw
+    let sensors = SensorModel::default().prepare();
+    for model in NoiseModel::ALL {
+        for clean in [0.0, 0.005, 0.02, 0.05] {
+            let (_, hi, _) = sensors.bounds(&[clean; 8], Some(model));
+            assert!(
+                hi.iter().all(|&v| v <= BOUNCER_SEES),
+                "{model:?} {clean}: {hi:?}"
+            );
+        }
+        let (lo, _, _) = sensors.bounds(&[0.16; 8], Some(model));
+        assert!(lo.iter().all(|&v| v > BOUNCER_SEES), "{model:?}: {lo:?}");
+    }
+    assert_eq!(2.0 * SensorModel::default().noise, BOUNCER_SEES);
+}
+
+#[test]
+fn the_bouncer_crosses_an_empty_room_before_it_turns_under_every_noise_model() {
+    // from (55, 55) heading along the bottom wall of an empty 2750 mm room: 48 steps forward,
+    // to x = 2695, where the front sensors are 30.5 mm from the right wall, then a turn; the
+    // same with noise off and under each noise model, for several seeds (the old rule, "any
+    // reading above zero", turned at once: a side ray of sensor 4 sees the bottom wall
+    // faintly, about 0.005; a threshold of the noise's half-width turned at that glimpse
+    // whenever an `additive` draw lifted it above 0.05)
+    let room = Room::new(RoomSpec::default(), "empty").unwrap();
+    let mut runs = vec![(false, NoiseModel::default())];
+    runs.extend(NoiseModel::ALL.map(|m| (true, m)));
+    for (noise, noise_model) in runs {
+        for seed in 0..4 {
+            let opts = RolloutOptions {
+                steps: 60,
+                seed,
+                noise,
+                noise_model,
+                ..RolloutOptions::default()
+            };
+            let mut b = Baseline::by_name("bouncer").unwrap();
+            let actions = rollout(&room, &mut b, &opts, None).unwrap().trace.actions;
+            let first_turn = actions.iter().position(|&a| a != F as u8);
+            assert_eq!(
+                first_turn,
+                Some(48),
+                "{noise} {noise_model:?} {seed}: {actions:?}"
+            );
+        }
+    }
 }

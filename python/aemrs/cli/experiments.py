@@ -11,16 +11,23 @@ import click
 
 from aemrs.cli.errors import UserError
 from aemrs.cli.options import (
-    NOISE_MODEL_HELP,
+    EQUAL_BUDGET,
+    FIRST_SEED,
     READINGS_HELP,
+    THREADS,
+    check_ga,
+    check_seed_span,
     executor_from,
     executor_options,
     ga_options,
     reproduce_fields,
     resumable_interrupt,
+    setting_option,
+    setting_options,
 )
+from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.cli.training import train_command
-from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
+from aemrs.evolve.options import SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
 from aemrs.experiments.sweep import (
     SUMMARY_CSV,
@@ -33,13 +40,10 @@ from aemrs.experiments.sweep import (
 from aemrs.runs.files import atomic_write_text
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.model import (
-    DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
-    NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
-    ROOM_SETS,
 )
 from aemrs.viz.progress import ProgressBar, SweepProgress
 
@@ -48,26 +52,16 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 
 @click.command("reproduce")
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
-@click.option("--first-seed", type=click.IntRange(0, 2**63), default=0, show_default=True)
+@click.option("--first-seed", type=FIRST_SEED, default=0, show_default=True)
 @click.option("--fitness", type=click.Choice([*FITNESS_RULES, "both"]), default="both",
               show_default=True, help=READINGS_HELP)  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
               show_default=True, help="Runs in OUT/<reading>/case{1,2}-s{seed}.")  # fmt: skip
 @ga_options
-@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
-@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True)
-@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True)
-@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
-@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
-              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
-@click.option(
-    "--set",
-    "room_set",
-    type=click.Choice(ROOM_SETS),
-    help=f"Bundled room set of both cases and the test rooms [{DEFAULT_ROOM_SET}].",
-)
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@setting_options("crossover", "scheme", "select", "trials", "noise", "noise_model", "room_set",
+                 room_set={"help": f"Bundled room set of both cases and the test rooms "
+                           f"[{DEFAULT_ROOM_SET}]."})  # fmt: skip
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 @executor_options
 @click.pass_context
@@ -77,9 +71,12 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
     A preset of `aemrs sweep` (cases 1 and 2, a grid over the readings) with the paper's
     baselines and paired tests; --executor ray runs each run as a Ray task.
     """
+    check_seed_span(o["first_seed"], o["seeds"])
+    check_ga(o)
     seeds = range(o["first_seed"], o["first_seed"] + o["seeds"])
     ga, fields = reproduce_fields(o)
     executor = executor_from(o)
+    check_out_dir(o["out"])
     warn_if_debug_build()
 
     def callbacks(fitness: str, case: int, seed: int) -> list[Any]:
@@ -106,11 +103,7 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
 
 # --------------------------------------------------------------------------- sweep
 
-_SWEEP_FIXED = (
-    "room", "generations", "population", "trials", "test_trials", "test_rooms", "room_set", "steps",
-    "noise", "noise_model", "fitness", "crossover", "scheme", "select", "elites", "partners",
-    "mutation_rate",
-)  # fmt: skip
+_SWEEP_FIXED = tuple(s.name for s in SETTINGS if s.sweep)
 """``aemrs train`` options a sweep takes as fixed settings (the same click options)."""
 _TRAIN_PARAMS = {p.name: p for p in train_command.params}
 
@@ -118,7 +111,10 @@ _TRAIN_PARAMS = {p.name: p for p in train_command.params}
 def _with_train_options(f: Any) -> Any:
     """Give a command ``aemrs train``'s setting options (copies of the same click options)."""
     for name in reversed(_SWEEP_FIXED):  # click lists decorated options bottom-up
-        f.__click_params__ = [*getattr(f, "__click_params__", []), copy.copy(_TRAIN_PARAMS[name])]
+        param = copy.copy(_TRAIN_PARAMS[name])
+        if name == "generations":
+            param.help = EQUAL_BUDGET.replace("case 2,", "a --case 2 run,")
+        f.__click_params__ = [*getattr(f, "__click_params__", []), param]
     return f
 
 
@@ -138,27 +134,26 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
         try:
             out.append(param.type.convert(v, param, ctx))
         except click.BadParameter as exc:
-            raise UserError(f"--grid {name}: {v!r}: {exc.message}") from None
+            raise UserError(f"--grid {key.strip()}: {v!r}: {exc.message}") from None
     return name, tuple(out)
 
 
 @click.command("sweep")
 @click.argument("spec_file", metavar="[SPEC.toml]", required=False,
                 type=click.Path(exists=True, dir_okay=False))  # fmt: skip
-@click.option("--case", "cases", type=click.Choice(["1", "2"]), multiple=True,
-              help="A paper experiment (repeatable: --case 1 --case 2).")  # fmt: skip
-@click.option("--schedule", "schedules", multiple=True,
-              help="A schedule ROOM:GENERATIONS,... (repeatable).")  # fmt: skip
+@setting_option("case", multiple=True, help="A paper experiment (repeatable: --case 1 --case 2).")
+@setting_option("schedule", multiple=True, help="A schedule ROOM:GENERATIONS,... (repeatable).")
 @click.option("--seeds", type=click.IntRange(min=1), default=1, show_default=True,
               help="Seeds per grid cell and experiment.")  # fmt: skip
-@click.option("--first-seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True)
+@click.option("--first-seed", type=FIRST_SEED, default=0, show_default=True)
 @click.option("--grid", "grid", multiple=True, metavar="KEY=V1,V2,...",
-              help="Vary a train option (repeatable): crossover=uniform,one-point.")  # fmt: skip
+              help="Vary a train option by its name (repeatable): crossover=uniform,one-point, "
+              "set=structured,paper.")  # fmt: skip
 @_with_train_options
 @click.option("--out", type=click.Path(file_okay=False),
               help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip
 @executor_options
-@click.option("--threads", type=click.IntRange(min=1),
+@click.option("--threads", type=THREADS,
               help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.pass_context
@@ -187,6 +182,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
             raise UserError(f"{spec_file}: field 'out': expected a folder name (a string)")
         out = Path(o["out"] or doc_out or "runs/sweep")
     else:
+        check_seed_span(o["first_seed"], o["seeds"])
         grid = [_grid_values(g, ctx) for g in o["grid"]]
         fixed = [(n, o[n]) for n in _SWEEP_FIXED if given(n)]
         spec = SweepSpec(
@@ -199,6 +195,7 @@ def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
         )
         out = Path(o["out"] or "runs/sweep")
     executor = executor_from(o)
+    check_out_dir(out)
     warn_if_debug_build()
     progress = None if o["quiet"] else SweepProgress()
     try:
@@ -235,8 +232,7 @@ def results_command(reproduce_dir: str, doc: str) -> None:
     The tables are computed again from REPRODUCE_DIR's reproduce.csv and reproduce.json
     (default runs/reproduce), as `aemrs reproduce` prints them; nothing is pasted.
     """
-    if Path(doc).is_dir():
-        raise UserError(f"--doc {doc}: is a directory, expected a file name")
+    check_out_file(doc, "--doc")
     text = reproduce_module.results_document(
         reproduce_dir, command=f"aemrs results {reproduce_dir} --doc {doc}"
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Any
 
@@ -11,16 +12,18 @@ from aemrs import _core, runs
 from aemrs.cli.errors import INTERRUPTED, UserError
 from aemrs.cli.options import (
     CONFIG_OPTIONS,
-    FITNESS_HELP,
-    NOISE_MODEL_HELP,
     ROOMS,
+    SEED,
     STEPS,
+    TEST_TRIALS,
+    THREADS,
     need_matplotlib,
     rerun_options,
     rerun_recorder,
+    setting_options,
 )
-from aemrs.evolve.config import CROSSOVERS, SCHEMES, SELECTIONS
-from aemrs.evolve.options import build_config
+from aemrs.cli.targets import check_out_dir, check_rerun
+from aemrs.evolve.options import config_from_settings
 from aemrs.runs.files import write_json
 from aemrs.runs.genome import genome_settings, load_genome
 from aemrs.runs.run_dir import check_resume, check_start
@@ -28,14 +31,10 @@ from aemrs.scoring.table import format_table, write_tables
 from aemrs.scoring.trials import test_genome
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.model import (
-    DEFAULT_FITNESS,
-    DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
     NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
-    DEFAULT_ROOM_SET,
-    ROOM_SETS,
     default_test_rooms,
     parse_rooms,
 )
@@ -72,24 +71,7 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
         label = f"resuming {out}"
         check_resume(out)
     else:
-        config = build_config(
-            case=int(o["case"]) if o["case"] else None,
-            schedule=o["schedule"],
-            room=o["room"],
-            generations=o["generations"],
-            test_rooms=o["test_rooms"],
-            room_set=o["room_set"],
-            ga={k: o[k] for k in ("population", "crossover", "scheme", "elites", "partners")}
-            | {"mutation_rate": o["mutation_rate"]},
-            seed=o["seed"],
-            trials=o["trials"],
-            test_trials=o["test_trials"],
-            steps=o["steps"],
-            noise=o["noise"],
-            noise_model=o["noise_model"],
-            fitness=o["fitness"],
-            select=o["select"],
-        )
+        config = config_from_settings({n: o[n] for n in CONFIG_OPTIONS})
         out = Path(o["out"]) if o["out"] else _default_out(config)
         check_start(config, out)
         what = f"case {config.case}" if config.case else "custom schedule"
@@ -98,34 +80,8 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
 
 
 @click.command("train")
-@click.option("--case", type=click.Choice(["1", "2"]), help="The paper's experiment [1].")
-@click.option("--schedule", help="Rooms and generations, e.g. 4:60,5:60,6:60 or my.toml:100.")
-@click.option("--room", help=f"Single training room: {ROOMS} or a room TOML file.")
-@click.option("--generations", type=int, help="Generations per room [case 1: 60, else 180].")
-@click.option("--population", type=int, default=200, show_default=True)
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True)
-@click.option("--trials", type=int, default=1, show_default=True, help="Episodes/individual.")
-@click.option("--test-trials", type=int, default=10, show_default=True)
-@click.option("--test-rooms", help=f"Rooms to test in, e.g. 1,2,my.toml [{ROOMS}].")
-@click.option("--set", "room_set", type=click.Choice(ROOM_SETS),
-              help="Bundled room set of the case's rooms, of plain room numbers and of the "
-              f"default test rooms [{DEFAULT_ROOM_SET}].")  # fmt: skip
-@click.option("--steps", type=STEPS, default=1000, show_default=True)
-@click.option("--noise/--no-noise", default=True, show_default=True, help="Sensor noise.")
-@click.option("--noise-model", type=click.Choice(NOISE_MODELS), default=DEFAULT_NOISE_MODEL,
-              show_default=True, help=NOISE_MODEL_HELP)  # fmt: skip
-@click.option("--fitness", type=click.Choice(FITNESS_RULES), default=DEFAULT_FITNESS,
-              show_default=True, help=FITNESS_HELP)  # fmt: skip
-@click.option("--crossover", type=click.Choice(CROSSOVERS), default="uniform", show_default=True)
-@click.option("--scheme", type=click.Choice(SCHEMES), default="paper", show_default=True,
-              help="paper: 10 elites kept + 100 children + 90 random; "
-              "literal: 100 children + 100 random.")  # fmt: skip
-@click.option("--select", type=click.Choice(SELECTIONS), default="last", show_default=True,
-              help="Hand on the best of the last generation or the best ever seen.")  # fmt: skip
-@click.option("--elites", type=int, default=10, show_default=True)
-@click.option("--partners", type=int, default=10, show_default=True, help="Mates per elite.")
-@click.option("--mutation-rate", type=float, default=0.01, show_default=True)
-@click.option("--threads", type=click.IntRange(min=1), help="Worker threads [all cores].")
+@setting_options(*CONFIG_OPTIONS)
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
 @click.option("--resume", type=click.Path(exists=True, file_okay=False),
               help="Continue the run in this dir from its last checkpoint.")  # fmt: skip
@@ -141,6 +97,8 @@ def train_command(ctx: click.Context, **o: Any) -> None:
     out, config, label = _what_to_train(ctx, o)
     if o["figures"]:
         need_matplotlib("--figures")
+    check_rerun(o["rerun_path"], o["rerun_spawn"], o["rerun_connect"])
+    check_out_dir(out, "--resume" if o["resume"] else "--out")
     warn_if_debug_build()
     if not o["quiet"]:
         click.echo(label, err=True)
@@ -160,7 +118,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
             bar.close()
         click.echo(
             f"Interrupted: {exc.completed} generation(s) saved in {out}. "
-            f"Resume with: aemrs train --resume {out}",
+            f"Resume with: aemrs train --resume {shlex.quote(str(out))}",
             err=True,
         )
         ctx.exit(INTERRUPTED)
@@ -175,10 +133,11 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
         err=True,
     )
-    click.echo(f"Saved in {out}: best.json, history.csv, table.md", err=True)
-    if o["figures"]:
-        for path in write_run_figures(out):
-            click.echo(f"Figure: {path}", err=True)
+    figures = write_run_figures(out) if o["figures"] else []
+    saved = sorted(p.name + ("/" if p.is_dir() else "") for p in out.iterdir())
+    click.echo(f"Saved in {out}: {', '.join(saved)}", err=True)
+    for path in figures:
+        click.echo(f"Figure: {path}", err=True)
     if o["rerun_path"]:
         click.echo(
             f"Recording: {o['rerun_path']} (look at it with: rerun {o['rerun_path']})", err=True
@@ -197,14 +156,14 @@ def _print_tests(tests: Any, *, case: int | None) -> None:
 @click.argument("genome_file", metavar="BEST.json", type=click.Path(dir_okay=False))
 @click.option("--rooms", multiple=True,
               help=f"Rooms to test in: {ROOMS} or TOML files [the run's test rooms].")  # fmt: skip
-@click.option("--trials", type=click.IntRange(min=1), help="Trials per room [the run's].")
-@click.option("--seed", type=click.IntRange(0, 2**64 - 1), help="Run seed [the genome's].")
+@click.option("--trials", type=TEST_TRIALS, help="Trials per room [the run's].")
+@click.option("--seed", type=SEED, help="Run seed [the genome's].")
 @click.option("--steps", type=STEPS, help="Steps per episode [the genome's].")
 @click.option("--noise/--no-noise", default=None, help="Sensor noise [the genome's].")
 @click.option("--noise-model", type=click.Choice(NOISE_MODELS),
               help="Sensor noise model [the genome's].")  # fmt: skip
 @click.option("--fitness", type=click.Choice(FITNESS_RULES), help="Fitness reading [the genome's].")
-@click.option("--threads", type=click.IntRange(min=1))
+@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option(
     "--out",
     type=click.Path(file_okay=False),
@@ -224,6 +183,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
             f"--out {o['out']}: holds a run; eval never overwrites a run's files, "
             "choose another folder"
         )
+    check_out_dir(o["out"])
     if o["rooms"]:
         specs = parse_rooms(",".join(o["rooms"]), where="--rooms")
     else:

@@ -38,7 +38,15 @@ from aemrs import _core, runs
 from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
 from aemrs.experiments.ceiling import Ceiling, ceiling, format_matrix
-from aemrs.experiments.reproduce import UNSEEN, ReadingResult, check_runs, reproduce, run_reading
+from aemrs.experiments.executors import LocalExecutor
+from aemrs.experiments.reproduce import (
+    UNSEEN,
+    ReadingResult,
+    check_runs,
+    reading_configs,
+    reproduce,
+    run_reading,
+)
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci
 from aemrs.scoring.paper import paper_average, paper_pct
 from aemrs.scoring.table import AVERAGE
@@ -48,6 +56,7 @@ from aemrs.sim.rooms import ROOM_SETS, default_test_rooms, room_label
 from aemrs.training import cmaes
 from aemrs.training.cmaes import CmaRun
 from aemrs.viz.figures import fidelity_figure, fidelity_rooms_figure
+from aemrs.viz.progress import duration
 
 __all__ = [
     "READING_ROWS",
@@ -221,6 +230,7 @@ class _Plan:
     ceiling_episodes: int
     ceiling_seeds: int
     threads: int | None
+    jobs: int | None = None
 
     def set_figure(self, room_set: str) -> Path:
         """The rows figure of one set: ``<figure stem>-<set>.png`` beside the figure."""
@@ -339,6 +349,7 @@ def study(
     callbacks: StudyCallbacks = lambda row, fitness, case, seed: (),
     log: Callable[[str], None] = lambda line: None,
     threads: int | None = None,
+    jobs: int | None = None,
     command: str | None = None,
     **fields: Any,
 ) -> StudyResult:
@@ -354,7 +365,8 @@ def study(
             ``<stem>-<set>.png`` (all linked from the doc).
         ga: GAConfig fields for every row (a smaller study; default the paper's); the
             crossover and the scheme are what rows vary and cannot be given.
-        generations: generations per room (default the paper's 60 and 180).
+        generations: generations per room of case 1 (default 60); case 2 trains 3 times as
+            many in its room (180), the same budget.
         cma_episodes: the CMA-ES generalist's episode budget per seed (default: a case-1
             run's, population x generations = 36 000 at the paper's settings).
         cma_popsize: the generalist's CMA-ES candidates per generation.
@@ -363,7 +375,8 @@ def study(
         ceiling_seeds: the ceiling's seeds per room.
         callbacks: ``(SET/row slug, reading, case, seed) -> observers`` of each training run.
         log: receives one line per step of the study.
-        threads: evaluate's worker threads.
+        threads: evaluate's worker threads (per run; default the run's share of the cores).
+        jobs: GA runs trained at once (``LocalExecutor``; default: as many as fill the cores).
         command: the command line to state in the doc (default: ``aemrs study``).
         **fields: ``steps`` and ``test_trials`` for every row.
 
@@ -377,13 +390,14 @@ def study(
     t0 = time.perf_counter()
     doc_path, fig_path, ga = Path(doc), Path(figure), dict(ga or {})
     _check(seeds, confirm_seeds, ceiling_seeds, doc_path, fig_path, ga, fields)
+    LocalExecutor(threads=threads, jobs=jobs)  # checks jobs before anything runs
     template = _template(ga=ga, generations=generations, **fields)
     plan = _Plan(
         sets=_check_sets(sets), seeds=seeds, confirm_seeds=confirm_seeds, out=Path(out_dir),
         doc=doc_path, figure=fig_path, ga=ga, generations=generations, fields=dict(fields),
         cma_episodes=cma_episodes or template.ga.population * template.generations,
         cma_popsize=cma_popsize, cma_sigma0=cma_sigma0, ceiling_episodes=ceiling_episodes,
-        ceiling_seeds=ceiling_seeds, threads=threads,
+        ceiling_seeds=ceiling_seeds, threads=threads, jobs=jobs,
     )  # fmt: skip
     _validate(plan)  # validate, then act: nothing runs before every set's settings are checked
     results = tuple(_run_set(plan, s, callbacks, log) for s in plan.sets)
@@ -411,12 +425,13 @@ def _run_set(
     def cbs(slug: str) -> Callable[[str, int, int], Sequence[Any]]:
         return lambda fitness, case, seed: callbacks(f"{room_set}/{slug}", fitness, case, seed)
 
+    executor = LocalExecutor(threads=plan.threads, jobs=plan.jobs)  # GA runs, many at once
     common: dict[str, Any] = {"ga": plan.ga, "generations": plan.generations,
                               "threads": plan.threads}  # fmt: skip
     log(f"[{room_set}] rows 1-2: fitness footprint and centre, {plan.seeds} seeds -> {out}")
     both = reproduce(
         seed_list, out_dir=out, fitness=FITNESS_RULES, callbacks=cbs("reading"),
-        **common, **fields,
+        executor=executor, **common, **fields,
     )  # fmt: skip
     results = [
         RowResult(
@@ -434,9 +449,10 @@ def _run_set(
     for i, row in enumerate(VARIANT_ROWS, 3):
         row_dir = out / row.slug
         log(f"[{room_set}] row {i}: {row.title} (from the {base} reading) -> {row_dir}")
+        row_common: dict[str, Any] = {**common, "ga": plan.ga | dict(row.ga)}
         got = reproduce(
             seed_list, out_dir=row_dir, fitness=(base,), callbacks=cbs(row.slug),
-            **common | {"ga": plan.ga | dict(row.ga)}, **fields | dict(row.fields),
+            executor=executor, **row_common, **fields | dict(row.fields),
         )  # fmt: skip
         change = _cli_flags(dict(row.ga), None, dict(row.fields))
         results.append(
@@ -459,7 +475,7 @@ def _run_set(
     log(f"[{room_set}] confirmation: {base} reading, {plan.confirm_seeds} seeds -> {out / base}")
     confirmation = run_reading(
         list(range(plan.confirm_seeds)), out_dir=out, fitness=base,
-        callbacks=cbs("confirmation"), **common, **fields,
+        callbacks=cbs("confirmation"), executor=executor, **common, **fields,
     )  # fmt: skip
     return SetResult(
         room_set=room_set, base=base, mean_distance=mean_distance, rows=tuple(results),
@@ -520,18 +536,7 @@ def _check_existing(
     """Check the run directories a study would reuse, for either BASE reading."""
 
     def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
-        return {
-            (case, seed): build_config(
-                case=case,
-                seed=seed,
-                fitness=fitness,
-                ga=dict(row_ga),
-                generations=generations,
-                **row_fields,
-            )
-            for seed in range(n)
-            for case in (1, 2)
-        }
+        return reading_configs(fitness, range(n), row_ga, generations, row_fields)
 
     for fitness in FITNESS_RULES:
         check_runs(out, fitness, configs(fitness, confirm_seeds, ga, fields))
@@ -558,11 +563,7 @@ def _work(sr: SetResult) -> dict[str, Any]:
         for per_case in reading.run_dirs.values():
             dirs.update(per_case)
     cma = [*sr.cma, *(run for row in sr.ceiling.rows for run in row.runs)]
-    history = 0.0
-    for d in [*dirs, *(r.out_dir for r in cma if r.out_dir is not None)]:
-        path = Path(d) / runs.HISTORY
-        if path.is_file():
-            history += sum(row["seconds"] for row in runs.read_history(path))
+    history = runs.history_seconds([*dirs, *(r.out_dir for r in cma if r.out_dir is not None)])
     return {
         "ga_runs": len(dirs),
         "ga_trained": sum(r.reading.trained for r in sr.rows) + sr.confirmation.trained,
@@ -570,15 +571,6 @@ def _work(sr: SetResult) -> dict[str, Any]:
         "cma_trained": sum(r.trained for r in cma),
         "history_seconds": history,
     }
-
-
-def _duration(seconds: float) -> str:
-    s = round(seconds)
-    h, rem = divmod(s, 3600)
-    m, s = divmod(rem, 60)
-    if h:
-        return f"{h} h {m:02d} min {s:02d} s"
-    return f"{m} min {s:02d} s" if m else f"{seconds:.1f} s"
 
 
 def _distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -> float:
@@ -825,8 +817,8 @@ def _context(
         "command": command, "version": _core.__version__, "sets": sets, "seeds": plan.seeds,
         "confirm_seeds": plan.confirm_seeds, "paper": PAPER_AVERAGE,
         "figure": _link(plan.figure, plan.doc), "causes": _causes(by_set),
-        "duration": _duration(seconds),
-        "history": _duration(sum(s["work"]["history_seconds"] for s in sets.values())),
+        "duration": duration(seconds),
+        "history": duration(sum(s["work"]["history_seconds"] for s in sets.values())),
         "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
         "steps": template.steps, "test_trials": template.test_trials,
     }  # fmt: skip

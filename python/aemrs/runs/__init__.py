@@ -17,6 +17,7 @@ from aemrs.runs.files import (
     append_history,
     atomic_write_bytes,
     atomic_write_text,
+    history_seconds,
     load_checkpoint,
     read_history,
     read_json,
@@ -34,6 +35,7 @@ from aemrs.runs.genome import (
 )
 from aemrs.runs.run_dir import (
     RUN_FORMAT,
+    RUN_VERSION,
     check_resume,
     check_start,
     read_run_config,
@@ -52,6 +54,7 @@ __all__ = [
     "HISTORY",
     "HISTORY_FIELDS",
     "RUN_FORMAT",
+    "RUN_VERSION",
     "TABLE_CSV",
     "TABLE_MD",
     "append_history",
@@ -62,6 +65,7 @@ __all__ = [
     "genome_config",
     "genome_document",
     "genome_settings",
+    "history_seconds",
     "load_checkpoint",
     "load_genome",
     "read_history",

@@ -36,6 +36,7 @@ __all__ = [
     "append_history",
     "atomic_write_bytes",
     "atomic_write_text",
+    "history_seconds",
     "load_checkpoint",
     "read_history",
     "read_json",
@@ -50,11 +51,13 @@ BEST = "best.json"
 TABLE_CSV = "table.csv"
 TABLE_MD = "table.md"
 CHECKPOINT = "checkpoint.npz"
-HISTORY_FIELDS = ("generation", "room", "best", "mean", "worst", "best_so_far", "seconds")
+HISTORY_FIELDS = (
+    "generation", "room", "best", "elite_mean", "mean", "worst", "best_so_far", "seconds",
+)  # fmt: skip
+"""``elite_mean``: the mean fitness of the generation's elites (the GA's ``elites`` best; CMA-ES:
+the better half), the progress a population mean diluted by new random individuals hides."""
 CHECKPOINT_VERSION = 2
-"""Version of ``checkpoint.npz``: 2 keeps the history in ``history.csv`` (appended), not in
-the checkpoint; version 1 checkpoints (history inside) are still read."""
-_READABLE_CHECKPOINTS = (1, CHECKPOINT_VERSION)
+"""Version of ``checkpoint.npz`` (its history is in ``history.csv``); no other is read."""
 
 
 def _umask() -> int:
@@ -144,8 +147,19 @@ def read_history(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         d["generation"] = int(d["generation"])
         for k in ("best", "mean", "worst", "best_so_far", "seconds"):
             d[k] = float(d[k])
+        d["elite_mean"] = float(d.get("elite_mean") or "nan")  # NaN in a file from before it
         out.append(d)
     return out
+
+
+def history_seconds(run_dirs: Iterable[str | os.PathLike[str]]) -> float:
+    """The training time the ``history.csv`` of each of ``run_dirs`` records (0 without one)."""
+    total = 0.0
+    for d in run_dirs:
+        path = Path(d) / HISTORY
+        if path.is_file():
+            total += sum(row["seconds"] for row in read_history(path))
+    return total
 
 
 def save_checkpoint(
@@ -169,9 +183,9 @@ def load_checkpoint(
             arrays = {k: npz[k] for k in npz.files if k != "state"}
     except (ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         raise ConfigError(f"{path}: not a valid aemrs checkpoint ({exc})") from None
-    if state.get("checkpoint_version") not in _READABLE_CHECKPOINTS:
+    if state.get("checkpoint_version") != CHECKPOINT_VERSION:
         raise ConfigError(
-            f"{path}: checkpoint_version: expected one of {_READABLE_CHECKPOINTS}, "
-            f"got {state.get('checkpoint_version')!r}"
+            f"{path}: checkpoint_version: expected {CHECKPOINT_VERSION}, "
+            f"got {state.get('checkpoint_version')!r}: re-run it"
         )
     return state, arrays
