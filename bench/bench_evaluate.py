@@ -1,8 +1,11 @@
 """Robot-steps per second of ``aemrs.evaluate``, beside the numpy reference, in one run.
 
-Populations of P = 200: random genomes uniform in [-1, 1] (a first generation) and the
-evolved last populations of ``aemrs train --case 1`` and ``--case 2`` (``bench/data/``);
-rooms 1, 4 and 6; 1000 steps, noise on; 1 and 2 threads; the run defaults, the core's
+Populations of P = 200: random genomes uniform in [-1, 1] (a first generation) in rooms
+1, 4 and 6 of the ``structured`` set, and the last populations of ``aemrs train --case 1``
+and ``--case 2`` evolved under the run defaults (seeds 0 and 1,
+``bench/data/centre-additive-all/``; an evolved figure takes the calls of both seeds'
+populations) in rooms 1, 4 and 6 of both bundled sets, with the median over both cases,
+seeds and the six rooms; 1000 steps, noise on; 1 and 2 threads; the run defaults, the core's
 (``aemrs.DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``: the ``centre`` reading, ``additive-all``
 noise), named in the table. Each figure is the median of ``--repeat`` timed calls (each
 with its own seed), with the spread (min-max). Beside them, labelled, the same populations
@@ -45,14 +48,27 @@ ROOMS = (1, 4, 6)
 STEPS = 1000
 
 
-def populations(p: int) -> dict[str, np.ndarray]:
-    """The benchmark populations: random, and the evolved case 1 and case 2 ones."""
+SETS = ("structured", "paper")
+DATA = HERE / "data" / "centre-additive-all"
+SEEDS = (0, 1)
+
+
+def populations(p: int) -> dict[str, list[np.ndarray]]:
+    """The benchmark populations: random, and the evolved case 1 and case 2 ones (one per
+    seed)."""
     rng = np.random.default_rng(2024)
-    pops = {"random": rng.uniform(-1, 1, (p, aemrs.GENOME_SIZE))}
+    pops = {"random": [rng.uniform(-1, 1, (p, aemrs.GENOME_SIZE))]}
     for case in (1, 2):
-        evolved = np.load(HERE / "data" / f"case{case}_seed0_population.npy")
-        pops[f"evolved case {case}"] = evolved[:p]
+        pops[f"evolved case {case}"] = [
+            np.load(DATA / f"case{case}_seed{s}_population.npy")[:p] for s in SEEDS
+        ]
     return pops
+
+
+def rooms_of(name: str) -> list[tuple[str, int]]:
+    """The rooms a population is measured in: the structured ones for random genomes."""
+    sets = SETS[:1] if name == "random" else SETS
+    return [(s, n) for s in sets for n in ROOMS]
 
 
 OLD_NOISE = "multiplicative"
@@ -104,34 +120,45 @@ def settings_text() -> str:
 def evaluate_rows(args: argparse.Namespace) -> list[tuple[str, str]]:
     """The ``evaluate`` rows: each population, room and thread count under the run defaults,
     the medians over rooms, and the labelled medians under ``OLD_NOISE``."""
-    measured, old = {}, {}
-    for name, genomes in populations(args.population).items():
-        for n in ROOMS:
-            room = aemrs.Room.bundled(n)
+    measured: dict[tuple[str, str, int, int], list[float]] = {}
+    old: dict[tuple[str, str, int, int], list[float]] = {}
+    pops = populations(args.population)
+    for name, genomes in pops.items():
+        for set_name, n in rooms_of(name):
+            room = aemrs.Room.bundled(n, set=set_name)
             for threads in (1, 2):
-                measured[(name, n, threads)] = rates(genomes, room, threads, args.repeat)
-                old[(name, n, threads)] = rates(
-                    genomes, room, threads, args.repeat, noise_model=OLD_NOISE
-                )
+                key = (name, set_name, n, threads)
+                measured[key] = [r for g in genomes for r in rates(g, room, threads, args.repeat)]
+                old[key] = [
+                    r
+                    for g in genomes
+                    for r in rates(g, room, threads, args.repeat, noise_model=OLD_NOISE)
+                ]
     # the reference last: numpy's BLAS threads may spin for a while after it, on our cores
     ref = numpy_reference(args.population, 200, 3)
     rows: list[tuple[str, str]] = []
-    for (name, n, threads), r in measured.items():
+    for (name, set_name, n, threads), r in measured.items():
         times = f", {statistics.median(r) / ref:,.0f}x numpy"
-        what = f"{name}, room {n}, {threads} thread{'s' if threads > 1 else ''}"
+        what = f"{name}, {set_name} room {n}, {threads} thread{'s' if threads > 1 else ''}"
         figure = f"{spread(r, 1e6, '.1f')} M robot-steps/s{times}"
-        print(f"{what:<40} {figure}")
+        print(f"{what:<50} {figure}")
         rows.append((f"`evaluate`, {what}", figure))
     labelled = f", `{OLD_NOISE}` noise (labelled: not a run default)"
+    groups = [(name, [name]) for name in pops]
+    groups.append(("evolved", [name for name in pops if name != "random"]))
     for label, runs in (("", measured), (labelled, old)):
-        for name in populations(args.population):
+        for group, names in groups:
             one, two = (
-                statistics.median(statistics.median(runs[(name, n, t)]) for n in ROOMS)
-                for t in (1, 2)
-            )
+                statistics.median(
+                    statistics.median(r) for (name, _, _, t), r in runs.items()
+                    if name in names and t == threads
+                )
+                for threads in (1, 2)
+            )  # fmt: skip
+            over = "cases, seeds and rooms" if group == "evolved" else "rooms"
             line = f"{one / 1e6:.1f} M / {two / 1e6:.1f} M robot-steps/s, {two / one:.2f}x"
-            print(f"{name}{label}: median over rooms 1 / 2 threads: {line}")
-            rows.append((f"`evaluate`, {name}, median over rooms, 1 / 2 threads{label}", line))
+            print(f"{group}{label}: median over {over}, 1 / 2 threads: {line}")
+            rows.append((f"`evaluate`, {group}, median over {over}, 1 / 2 threads{label}", line))
     ref_text = f"{ref / 1e3:.0f} k robot-steps/s"
     print(f"numpy reference ({LABEL}, N = {args.population}): {ref_text}")
     rows.append((f"numpy reference ({LABEL}, N = {args.population}, float64)", ref_text))
