@@ -29,12 +29,13 @@ from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.cli.training import train_command
 from aemrs.evolve.options import SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
+from aemrs.experiments import results as results_module
+from aemrs.experiments.spec import check_key
 from aemrs.experiments.sweep import (
     SUMMARY_CSV,
     SUMMARY_MD,
     SUMMARY_PNG,
     SweepSpec,
-    check_key,
     sweep,
 )
 from aemrs.runs.files import atomic_write_text
@@ -112,7 +113,7 @@ def _with_train_options(f: Any) -> Any:
     """Give a command ``aemrs train``'s setting options (copies of the same click options)."""
     for name in reversed(_SWEEP_FIXED):  # click lists decorated options bottom-up
         param = copy.copy(_TRAIN_PARAMS[name])
-        if name == "generations":
+        if name == "generations" and isinstance(param, click.Option):
             param.help = EQUAL_BUDGET.replace("case 2,", "a --case 2 run,")
         f.__click_params__ = [*getattr(f, "__click_params__", []), param]
     return f
@@ -233,7 +234,7 @@ def results_command(reproduce_dir: str, doc: str) -> None:
     (default runs/reproduce), as `aemrs reproduce` prints them; nothing is pasted.
     """
     check_out_file(doc, "--doc")
-    text = reproduce_module.results_document(
+    text = results_module.results_document(
         reproduce_dir, command=f"aemrs results {reproduce_dir} --doc {doc}"
     )
     Path(doc).parent.mkdir(parents=True, exist_ok=True)
