@@ -153,3 +153,26 @@ fn an_action_index_is_a_whole_number_from_0_to_3_of_any_type() {
         assert_eq!(bad.action(), None, "{bad}");
     }
 }
+
+/// Regression (mutant `room/prepared.rs:118:9`, `Room::model` returning a default `Model`,
+/// survived the whole suite): a room prepared for another robot keeps that robot's body and
+/// step, and an episode in it moves by that step and stops at that radius from a wall.
+#[test]
+fn a_room_prepared_for_another_robot_moves_it_by_its_own_step_and_radius() {
+    let model = Model {
+        robot: aem_core::RobotSpec {
+            radius: 10.0,
+            step: 20.0,
+        },
+        ..Model::default()
+    };
+    let room = Room::with_model(RoomSpec::default(), "small", model.clone()).unwrap();
+    assert_eq!(room.model(), &model);
+    // 2 forward steps of 20 mm from x = 2700, then the wall at 2750 stops the centre at
+    // 2750 - 10 (not 55 mm steps, not 27.5 mm from the wall)
+    let poses = run(&room, &[0, 0, 0], [2700.0, 1000.0, 0.0]);
+    let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
+    assert!((xs[1] - 2720.0).abs() < 1e-9, "{xs:?}");
+    assert!((xs[2] - 2740.0).abs() < 1e-9, "{xs:?}");
+    assert_eq!(xs[3], xs[2], "the wall at radius 10 blocks the third step: {xs:?}");
+}
