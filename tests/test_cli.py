@@ -144,7 +144,7 @@ def test_eval_errors(trained, tmp_path):
 
 def test_train_errors(tmp_path):
     o = ["--out", tmp_path / "x", *SMALL]
-    fails("train", "--schedule", "1:5,2", *o, message="schedule entry 2")
+    fails("train", "--schedule", "1:5,2", *o, message="--schedule entry 2")
     fails("train", "--schedule", "9:5", *o, message="bundled rooms are 1..6")
     fails("train", "--room", "missing.toml", *o, message="missing.toml")
     fails("train", "--case", "3", *o, message="--case")

@@ -65,7 +65,7 @@ BASE = {
 # (command, option) -> (bad arguments, what the one error line must say), for the options
 # whose values are free-form (rooms, schedules, paths, addresses).
 FREE_FORM = {
-    (("train",), "--schedule"): (["--schedule", "1:0"], "schedule entry 1 ('1:0')"),
+    (("train",), "--schedule"): (["--schedule", "1:0"], "--schedule entry 1 ('1:0')"),
     (("train",), "--room"): (["--room", "9"], "--room: room 9"),
     (("train",), "--test-rooms"): (["--test-rooms", "1,x"], "--test-rooms: room 'x'"),
     (("train",), "--out"): (["--out", "{file}"], "'--out'"),
@@ -74,7 +74,7 @@ FREE_FORM = {
     (("eval",), "--out"): (["--out", "{file}"], "'--out'"),
     (("reproduce",), "--out"): (["--out", "{file}"], "'--out'"),
     (("reproduce",), "--ray-address"): (["--ray-address", "auto"], "--ray-address needs"),
-    (("sweep",), "--schedule"): (["--schedule", "1:0"], "schedule entry 1"),
+    (("sweep",), "--schedule"): (["--schedule", "1:0"], "--schedule entry 1"),
     (("sweep",), "--grid"): (["--grid", "population=1,2"], "population"),
     (("sweep",), "--room"): (["--room", "9"], "room 9"),
     (("sweep",), "--test-rooms"): (["--test-rooms", "1,x"], "room 'x'"),

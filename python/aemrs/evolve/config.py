@@ -81,20 +81,23 @@ class Stage:
         return room_label(self.room)
 
 
-def parse_schedule(text: str, *, default_set: str | None = None) -> tuple[Stage, ...]:
+def parse_schedule(
+    text: str, *, default_set: str | None = None, where: str = "schedule"
+) -> tuple[Stage, ...]:
     """Parse ``"ROOM:GENERATIONS,..."``, e.g. ``"4:60,paper:5:60"`` or ``"my.toml:100"``.
 
-    A plain room number is room N of ``default_set`` (DEFAULT_ROOM_SET unless given).
+    A plain room number is room N of ``default_set`` (DEFAULT_ROOM_SET unless given); errors
+    name ``where`` (the option, ``--schedule``, from the CLI) and the entry.
     """
     stages = []
     for i, part in enumerate(text.split(",")):
         room, sep, gens = part.strip().rpartition(":")
-        where = f"schedule entry {i + 1} ({part.strip()!r})"
+        where_entry = f"{where} entry {i + 1} ({part.strip()!r})"
         if not sep or not gens.strip().isdigit():
-            raise ConfigError(f"{where}: expected ROOM:GENERATIONS, e.g. 1:60")
+            raise ConfigError(f"{where_entry}: expected ROOM:GENERATIONS, e.g. 1:60")
         if int(gens) < 1:
-            raise ConfigError(f"{where}: generations must be >= 1")
-        spec = room_spec(room, where=where, default_set=default_set)
+            raise ConfigError(f"{where_entry}: generations must be >= 1")
+        spec = room_spec(room, where=where_entry, default_set=default_set)
         stages.append(Stage(room=spec, generations=int(gens)))
     return tuple(stages)
 

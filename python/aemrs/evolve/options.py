@@ -143,7 +143,7 @@ def _build(
             raise ConfigError(
                 "--generations cannot be combined with --schedule (give ROOM:GENERATIONS)"
             )
-        stages = parse_schedule(schedule, default_set=room_set)
+        stages = parse_schedule(schedule, default_set=room_set, where="--schedule")
         paper_case = None
     elif case == 1 or (case is None and room is None):
         if room is not None:
