@@ -174,5 +174,21 @@ fn a_room_prepared_for_another_robot_moves_it_by_its_own_step_and_radius() {
     let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
     assert!((xs[1] - 2720.0).abs() < 1e-9, "{xs:?}");
     assert!((xs[2] - 2740.0).abs() < 1e-9, "{xs:?}");
-    assert_eq!(xs[3], xs[2], "the wall at radius 10 blocks the third step: {xs:?}");
+    assert_eq!(
+        xs[3], xs[2],
+        "the wall at radius 10 blocks the third step: {xs:?}"
+    );
+}
+
+/// An action list holds what it was given (mutant `controller/actions.rs:38:9`, `len` → 0,
+/// survived the suite) and replays it, then turns left.
+#[test]
+fn an_action_list_holds_its_actions_replays_them_then_turns_left() {
+    use aem_core::{ActionList, Controller};
+    let mut list = ActionList::new(&[0u8, 2, 1]).unwrap();
+    assert_eq!((list.len(), list.is_empty()), (3, false));
+    let mut rng = aem_core::rng::StreamRng::new(0, 0, aem_core::rng::Stream::Controller);
+    let acted: Vec<Action> = (0..5).map(|_| list.act(&[0.0; 8], &mut rng)).collect();
+    use Action::*;
+    assert_eq!(acted, [Forward, Right, Left, Left, Left]);
 }

@@ -142,3 +142,79 @@ impl NoiseTree {
             .any(|n| matches!(n.kind, Kind::Split { .. }))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::controller::Controller;
+    use crate::rng::StreamRng;
+
+    /// Proves `Forward` only for a box of one level on input 0; otherwise names input 0.
+    struct Splitter;
+
+    impl Controller for Splitter {
+        fn act(&mut self, _inputs: &[f64; SENSORS], _rng: &mut StreamRng) -> Action {
+            Action::Forward
+        }
+        fn prove_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> BoxProof {
+            if lo[0] == hi[0] {
+                BoxProof::Action(Action::Forward)
+            } else {
+                BoxProof::Split(0)
+            }
+        }
+    }
+
+    /// A step's levels, fixed; levels are readings of 1/1023; splits at the midpoint.
+    struct Fixed([u16; SENSORS]);
+
+    impl Readings for Fixed {
+        fn level(&mut self, i: usize) -> u16 {
+            self.0[i]
+        }
+        fn value(&self, q: u16) -> f64 {
+            f64::from(q) / 1023.0
+        }
+        fn split_at(&self, _i: usize, lo: u16, hi: u16) -> u16 {
+            lo + (hi - lo) / 2
+        }
+    }
+
+    /// The tree over levels 0..=63 of input 0 under a budget of `budget` nodes, after a step
+    /// at each level.
+    fn grown(budget: usize) -> (NoiseTree, Vec<Option<Action>>) {
+        let mut tree = NoiseTree::default();
+        let root = tree.root([0; SENSORS], [63; SENSORS]);
+        let decided = (0..64)
+            .map(|q| {
+                let mut levels = [0; SENSORS];
+                levels[0] = q;
+                tree.decide(root, &Splitter, &mut Fixed(levels), budget)
+            })
+            .collect();
+        (tree, decided)
+    }
+
+    #[test]
+    fn a_tree_within_its_budget_proves_every_level_and_one_over_it_stays_within_it() {
+        // 64 leaves of one level each: 127 nodes
+        let (tree, decided) = grown(127);
+        assert_eq!(tree.len(), 127);
+        assert!(decided.iter().all(|a| *a == Some(Action::Forward)));
+        // a budget of 9 nodes: the tree stops there, and the steps it cannot reach compute
+        // their readings (None)
+        let (tree, decided) = grown(9);
+        assert!(tree.len() <= 9, "{} nodes over the budget of 9", tree.len());
+        assert!(decided.contains(&None));
+    }
+
+    #[test]
+    fn clear_forgets_every_node() {
+        let (mut tree, _) = grown(127);
+        tree.clear();
+        assert_eq!(tree.len(), 0);
+        let root = tree.root([0; SENSORS], [0; SENSORS]);
+        assert_eq!(root, 0, "a cleared tree's first root is node 0");
+    }
+}
