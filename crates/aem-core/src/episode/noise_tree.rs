@@ -95,7 +95,10 @@ impl NoiseTree {
                     below,
                 } => {
                     let q = readings.level(usize::from(input));
-                    at = below as usize + usize::from(q > t);
+                    let child = below as usize + usize::from(q > t);
+                    // children are added after their parent: a walk only goes down
+                    debug_assert!(child > at, "node {at} leads back to {child}");
+                    at = child;
                 }
                 Kind::Unexpanded => self.expand(at, controller, readings, budget),
             }
@@ -150,7 +153,8 @@ mod tests {
     use crate::controller::Controller;
     use crate::rng::StreamRng;
 
-    /// Proves `Forward` only for a box of one level on input 0; otherwise names input 0.
+    /// Proves, for a box of one level `q` on input 0, action `q mod 4`; otherwise names
+    /// input 0.
     struct Splitter;
 
     impl Controller for Splitter {
@@ -159,11 +163,15 @@ mod tests {
         }
         fn prove_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> BoxProof {
             if lo[0] == hi[0] {
-                BoxProof::Action(Action::Forward)
+                BoxProof::Action(level_action((lo[0] * 1023.0).round() as u16))
             } else {
                 BoxProof::Split(0)
             }
         }
+    }
+
+    fn level_action(q: u16) -> Action {
+        Action::ALL[usize::from(q % 4)]
     }
 
     /// A step's levels, fixed; levels are readings of 1/1023; splits at the midpoint.
@@ -201,7 +209,16 @@ mod tests {
         // 64 leaves of one level each: 127 nodes
         let (tree, decided) = grown(127);
         assert_eq!(tree.len(), 127);
-        assert!(decided.iter().all(|a| *a == Some(Action::Forward)));
+        for (q, a) in decided.iter().enumerate() {
+            assert_eq!(*a, Some(level_action(q as u16)), "level {q}");
+        }
+        // the leaves partition the box: one leaf a level, each level in one leaf
+        let mut leaves: Vec<(u16, u16)> = (tree.nodes.iter())
+            .filter(|n| matches!(n.kind, Kind::Fixed(_)))
+            .map(|n| (n.lo[0], n.hi[0]))
+            .collect();
+        leaves.sort_unstable();
+        assert_eq!(leaves, (0..64).map(|q| (q, q)).collect::<Vec<_>>());
         // a budget of 9 nodes: the tree stops there, and the steps it cannot reach compute
         // their readings (None)
         let (tree, decided) = grown(9);
