@@ -471,4 +471,50 @@ mod tests {
         assert_eq!(tanh(30.0), 1.0);
         assert_eq!(tanh(-30.0), -1.0);
     }
+
+    /// Two hidden units on the same input that partly cancel: output 0 is
+    /// `tanh(x0) − tanh(x0) / 2 + b`, with `b` putting it at 0.0537 at x0 = 0.5. Over x0
+    /// in [0.4, 0.6] plain interval bounds give [−0.066, 0.170] and prove nothing. The
+    /// mean-value bounds, with each unit's slope in [1 − tanh² 0.6, 1 − tanh² 0.4] =
+    /// [0.7116, 0.8556], give 0.0537 ± 0.1 · 0.4999 (+ the interpolation's slack) and prove
+    /// it positive; a lower slope bound of 1 (the mutant `far * far` → `far + far`) widens
+    /// that to ± 0.057 and does not.
+    #[test]
+    fn the_mean_value_bounds_prove_a_box_where_cancelling_units_defeat_intervals() {
+        let mut genome = vec![0.0; GENOME_SIZE];
+        genome[0] = 1.0; // W1[0][0]
+        genome[8] = 1.0; // W1[1][0]
+        genome[45] = 1.0; // W2[0][0]
+        genome[46] = -0.5; // W2[0][1]
+        genome[55] = 0.0537 - 0.5 * tanh(0.5); // b2[0]
+        genome[56] = 1.0; // b2[1]
+        let net = Network::new(&genome).unwrap();
+        let (mut lo, mut hi) = ([0.0; INPUTS], [0.0; INPUTS]);
+        (lo[0], hi[0]) = (0.4, 0.6);
+        let want = full(&net, &[0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(net.prove_box(&lo, &hi), BoxProof::Action(want));
+        // and the proof is right: every reading of the box takes that action
+        for t in 0..=100 {
+            let x0 = 0.4 + 0.2 * f64::from(t) / 100.0;
+            assert_eq!(full(&net, &[x0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]), want);
+        }
+    }
+
+    /// Output 0 is `tanh(2 x2 + x6) − 0.3`, undecided over x2 in [0, 0.05], x6 in [0, 0.5]
+    /// (the other inputs fixed at 0). Each input's pull is its width times |w2| · slope ·
+    /// |w1|: 0.05 · 2s for x2, 0.5 · s for x6, so the box is split on x6 (a sum of width
+    /// and pull would pick x2, and so would slopes left at 0: the first input with a width).
+    #[test]
+    fn an_undecided_box_is_split_on_the_input_that_moves_the_output_most() {
+        let mut genome = vec![0.0; GENOME_SIZE];
+        genome[2] = 2.0; // W1[0][2]
+        genome[6] = 1.0; // W1[0][6]
+        genome[45] = 1.0; // W2[0][0]
+        genome[55] = -0.3; // b2[0]
+        genome[56] = 1.0; // b2[1]
+        let net = Network::new(&genome).unwrap();
+        let (lo, mut hi) = ([0.0; INPUTS], [0.0; INPUTS]);
+        (hi[2], hi[6]) = (0.05, 0.5);
+        assert_eq!(net.prove_box(&lo, &hi), BoxProof::Split(6));
+    }
 }
