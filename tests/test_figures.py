@@ -16,6 +16,7 @@ import aemrs
 from aemrs.cli.viz import figures as figures_cmd
 from aemrs.cli.viz import replay as replay_cmd
 from aemrs.evolve.config import GAConfig, Stage, TrainConfig
+from aemrs.scoring import collect
 from aemrs.sim.rooms import room_id
 from aemrs.training.loop import train
 from aemrs.viz import figures
@@ -52,7 +53,7 @@ def run_dir(tmp_path_factory) -> Path:
 
 
 def test_run_figures(run_dir):
-    written = figures.write_run_figures(run_dir)
+    written = figures.write_run_figures(collect.read_run(run_dir))
     assert written == [run_dir / "figures" / "paths.png", run_dir / "figures" / "fitness.png"]
     paths, fitness = written
     assert png_size(paths) == (800, 2 * 430 + 30)  # 2 x 2 panels for 4 test rooms, title
@@ -98,7 +99,7 @@ def test_fitness_figure_needs_history(tmp_path):
 
 def test_not_a_run_dir(tmp_path):
     with pytest.raises(aemrs.AemrsError, match=r"config\.json"):
-        figures.write_run_figures(tmp_path)
+        figures.write_run_figures(collect.read_run(tmp_path))
 
 
 def test_missing_matplotlib_names_the_extra(monkeypatch, tmp_path):
@@ -182,7 +183,7 @@ def test_run_figures_key_test_rooms_by_room_not_by_label(tmp_path, monkeypatch):
 
     monkeypatch.setattr(figures, "paths_figure", paths_figure)
     monkeypatch.setattr(figures, "fitness_figure", lambda h, path, **kw: Path(path))
-    figures.write_run_figures(tmp_path / "run")
+    figures.write_run_figures(collect.read_run(tmp_path / "run"))
     assert seen["labels"] == ["a/x.toml", "b/x.toml"]
     assert seen["notes"] == [
         f"all 2 trials: {t.mean_pct:.1f} ± {t.std_pct:.1f} %" for t in result.tests
@@ -223,7 +224,7 @@ def test_train_figures_through_the_cli_writes_the_run_figures(tmp_path):
         assert_not_blank(path)
     # the same figures as `aemrs figures` makes of the run afterwards
     first = [p.read_bytes() for p in written]
-    assert figures.write_run_figures(out) == written
+    assert figures.write_run_figures(collect.read_run(out)) == written
     assert [p.read_bytes() for p in written] == first
 
 

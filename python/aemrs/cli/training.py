@@ -27,6 +27,7 @@ from aemrs.evolve.options import config_from_settings
 from aemrs.runs.files import write_json
 from aemrs.runs.genome import genome_settings, load_genome
 from aemrs.runs.run_dir import check_resume, check_start
+from aemrs.scoring.collect import read_run
 from aemrs.scoring.table import format_table, write_tables
 from aemrs.scoring.trials import test_genome
 from aemrs.sim.buildinfo import warn_if_debug_build
@@ -133,7 +134,7 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
         err=True,
     )
-    figures = write_run_figures(out) if o["figures"] else []
+    figures = write_run_figures(read_run(out)) if o["figures"] else []
     saved = sorted(p.name + ("/" if p.is_dir() else "") for p in out.iterdir())
     click.echo(f"Saved in {out}: {', '.join(saved)}", err=True)
     for path in figures:

@@ -194,7 +194,7 @@ def figures(
     with user_errors(str(run_dirs[0] if run_dirs else gallery)):
         written = []
         if single:
-            written += fig.write_run_figures(run_dirs[0], target)
+            written += fig.write_run_figures(collect.read_run(run_dirs[0]), target)
         elif records is not None and target is not None:
             written += write_compare_figures(records, target)
         if gallery is not None:

@@ -31,7 +31,8 @@ from aemrs.experiments.executors import LocalExecutor
 from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, paired_t_test
 from aemrs.experiments.sweep import SweepSpec, execute, plan
-from aemrs.runs.run_dir import check_run, finished_scores
+from aemrs.runs.run_dir import check_run
+from aemrs.scoring.scores import read_scores
 from aemrs.scoring.table import AVERAGE
 from aemrs.scoring.trials import test_baseline
 from aemrs.sim.errors import ConfigError
@@ -63,7 +64,6 @@ __all__ = [
     "ReadingResult",
     "ReproduceResult",
     "check_runs",
-    "finished_scores",
     "fmt_ci",
     "fmt_p",
     "mean_ci",
@@ -216,11 +216,7 @@ def run_reading(
     )
     for run in planned:
         run_dir = Path(out_dir) / run.key
-        got = finished_scores(
-            run_dir, test_rooms=run.config.test_rooms, test_trials=run.config.test_trials
-        )
-        if got is None:  # pragma: no cover - execute leaves every run finished
-            raise ConfigError(f"{run_dir}: the run has not finished")
+        got = read_scores(run_dir).by_spec()  # ConfigError if it has not finished
         dirs[run.experiment].append(run_dir)
         for spec in specs:
             scores[run.experiment][key_of[spec]].append(got[spec])

@@ -49,6 +49,7 @@ from aemrs.experiments.reproduce import (
 )
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci
 from aemrs.scoring.paper import paper_average, paper_pct
+from aemrs.scoring.scores import score_table
 from aemrs.scoring.table import AVERAGE
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import FITNESS_RULES
@@ -576,7 +577,7 @@ def _work(sr: SetResult) -> dict[str, Any]:
         for per_case in reading.run_dirs.values():
             dirs.update(per_case)
     cma = [*sr.cma, *(run for row in sr.ceiling.rows for run in row.runs)]
-    history = runs.history_seconds([*dirs, *(r.out_dir for r in cma if r.out_dir is not None)])
+    history = score_table([*dirs, *(r.out_dir for r in cma if r.out_dir is not None)]).seconds
     return {
         "ga_runs": len(dirs),
         "ga_trained": sum(r.reading.trained for r in sr.rows) + sr.confirmation.trained,

@@ -30,7 +30,8 @@ from aemrs.experiments.executors import Executor, LocalExecutor
 from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.spec import GRID_KEYS, SweepSpec, fmt_value, key_of
 from aemrs.experiments.stats import ci_note, fmt_mean_ci, mean_ci
-from aemrs.runs.run_dir import check_run, finished_scores, is_finished, recorded_test_keys
+from aemrs.runs.run_dir import check_run, is_finished
+from aemrs.scoring.scores import read_scores
 from aemrs.scoring.table import AVERAGE, Column, TableRow, render_table1
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
@@ -241,18 +242,11 @@ def summarise(planned: Sequence[PlannedRun], out_dir: str | Path) -> tuple[CellS
         per_key: dict[str, list[float]] = {}
         for run in members:
             run_dir = Path(out_dir) / run.key
-            got = finished_scores(
-                run_dir, test_rooms=run.config.test_rooms, test_trials=run.config.test_trials
-            )
-            if got is None:
-                raise ConfigError(f"{run_dir}: the run has not finished")
-            keys = recorded_test_keys(run_dir, run.config.test_rooms)
-            seen = set()
-            for spec, key in zip(run.config.test_rooms, keys, strict=True):
-                if key not in seen:  # one content, one room (its test stream is the same)
-                    seen.add(key)
-                    per_key.setdefault(key, []).append(got[spec])
-                    first_spec.setdefault(key, spec)
+            tested = read_scores(run_dir)
+            for key, score in tested.by_key().items():  # ConfigError if it has not finished
+                # one content, one room (its test stream is the same)
+                per_key.setdefault(key, []).append(score)
+                first_spec.setdefault(key, next(s for s, k in tested.rooms.items() if k == key))
         if any(len(v) != len(members) for v in per_key.values()):
             raise ConfigError(
                 f"{out_dir}: the runs of {experiment} {cell_name(cell)} were tested in rooms "

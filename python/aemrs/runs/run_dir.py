@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import shlex
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -23,16 +24,17 @@ from aemrs.sim.rooms import load_room, room_id
 __all__ = [
     "RUN_FORMAT",
     "RUN_VERSION",
+    "TestedRoom",
     "check_resume",
     "check_run",
     "check_start",
     "finished_scores",
     "is_finished",
     "read_run_config",
-    "recorded_test_keys",
     "room_keys",
     "run_document",
     "run_world",
+    "tested_rooms",
 ]
 
 RUN_FORMAT = "aemrs-run"
@@ -193,10 +195,23 @@ def check_resume(out_dir: str | Path) -> tuple[TrainConfig, dict[str, _core.Room
     return config, rooms
 
 
-def finished_scores(
+@dataclass(frozen=True, kw_only=True)
+class TestedRoom:
+    """One row of a finished run's ``table.csv``: a test room and its score over the trials."""
+
+    spec: str
+    mean_pct: float
+    std_pct: float
+    trials: int
+
+
+TestedRoom.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
+
+
+def tested_rooms(
     run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
-) -> dict[str, float] | None:
-    """Room spec -> mean exploration % of a finished run's ``table.csv``, else ``None``.
+) -> tuple[TestedRoom, ...] | None:
+    """The rows of a finished run's ``table.csv`` (the one parser of it), else ``None``.
 
     A run is finished when its ``best.json`` and ``table.csv`` exist (both are written after
     the last generation, each atomically); ``None`` means not finished.
@@ -215,46 +230,48 @@ def finished_scores(
             rows = list(csv.DictReader(fh))
     except (UnicodeDecodeError, csv.Error) as exc:
         raise ConfigError(f"{path}: malformed ({exc})") from None
-    specs, trials, scores = [], set(), {}
-    for i, r in enumerate(rows, 2):
-        for name in ("spec", "trials", "mean_pct"):
-            value = r.get(name)
-            if value is None:
-                raise ConfigError(f"{path}: malformed: line {i} has no {name!r} field")
-        try:
-            trials.add(int(r["trials"]))
-            spec = r["spec"]
-            scores[spec] = float(r["mean_pct"])
-        except ValueError:
-            raise ConfigError(
-                f"{path}: malformed: line {i}: expected a number in 'trials' and 'mean_pct', "
-                f"got {r['trials']!r}, {r['mean_pct']!r}"
-            ) from None
-        specs.append(spec)
+    out = tuple(_tested_room(path, i, r) for i, r in enumerate(rows, 2))
+    specs, trials = [t.spec for t in out], {t.trials for t in out}
     if tuple(specs) != tuple(test_rooms) or trials != {test_trials}:
         raise ConfigError(
             f"{path}: holds rooms {', '.join(specs) or '(none)'} with trials "
             f"{sorted(trials)}; expected rooms {', '.join(test_rooms)} with {test_trials} "
             "trials each (the run's config): restore the file or remove the run"
         )
-    return scores
+    return out
 
 
-def recorded_test_keys(run_dir: str | Path, specs: Sequence[str]) -> tuple[str, ...]:
-    """The content keys (``room_id``) that ``config.json`` records for test rooms ``specs``.
+def _tested_room(path: Path, line: int, row: Mapping[str, str | None]) -> TestedRoom:
+    """Line ``line`` of ``table.csv`` at ``path`` (ConfigError naming what is wrong)."""
+    for name in ("spec", "trials", "mean_pct"):
+        if row.get(name) is None:
+            raise ConfigError(f"{path}: malformed: line {line} has no {name!r} field")
+    try:
+        trials, mean = int(row["trials"] or ""), float(row["mean_pct"] or "")
+    except ValueError:
+        raise ConfigError(
+            f"{path}: malformed: line {line}: expected a number in 'trials' and 'mean_pct', "
+            f"got {row['trials']!r}, {row['mean_pct']!r}"
+        ) from None
+    try:
+        std = float(row.get("std_pct") or "nan")
+    except ValueError:
+        raise ConfigError(
+            f"{path}: malformed: line {line}: expected a number in 'std_pct', "
+            f"got {row['std_pct']!r}"
+        ) from None
+    return TestedRoom(spec=str(row["spec"]), mean_pct=mean, std_pct=std, trials=trials)
 
-    Raises:
-        ConfigError: ``config.json`` records no key for one of them.
 
+def finished_scores(
+    run_dir: str | Path, *, test_rooms: Sequence[str], test_trials: int
+) -> dict[str, float] | None:
+    """Room spec -> mean exploration % of a finished run's ``table.csv``, else ``None``.
+
+    :func:`tested_rooms`'s means (its ``None`` and errors).
     """
-    path = Path(run_dir) / files.CONFIG
-    doc = files.read_json(path)
-    recorded = doc.get("rooms", {}).get("test") if isinstance(doc, dict) else None
-    recorded = recorded if isinstance(recorded, dict) else {}
-    missing = [s for s in specs if not isinstance(recorded.get(s), str)]
-    if missing:
-        raise ConfigError(f"{path}: field 'rooms.test': no content key of room {missing[0]}")
-    return tuple(recorded[s] for s in specs)
+    got = tested_rooms(run_dir, test_rooms=test_rooms, test_trials=test_trials)
+    return None if got is None else {t.spec: t.mean_pct for t in got}
 
 
 def check_run(run_dir: str | Path, config: TrainConfig) -> None:

@@ -17,13 +17,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from aemrs.evolve.config import TrainConfig
 from aemrs.runs import files
-from aemrs.runs.run_dir import finished_scores, read_run_config, recorded_test_keys
-from aemrs.scoring.trials import room_labels
+from aemrs.runs.genome import load_genome
+from aemrs.runs.run_dir import read_run_config
+from aemrs.scoring.scores import RunScores, read_scores
 from aemrs.sim.errors import ConfigError
 
-__all__ = ["RunRecord", "find_runs", "read_runs", "room_names"]
+__all__ = ["RunRecord", "find_runs", "read_run", "read_runs", "room_names"]
 
 _SEED = re.compile(r"-s\d+$")
 
@@ -45,6 +48,11 @@ class RunRecord:
     history: tuple[dict[str, Any], ...]
     scores: dict[str, float] | None
     rooms: dict[str, str]
+    tested: RunScores
+    genome: np.ndarray | None
+    """The chosen individual (``best.json``) of a finished run, else ``None``."""
+    """Its row of the score table (``aemrs.scoring.scores``): scores with sd and trials,
+    seconds, settings."""
 
     @property
     def finished(self) -> bool:
@@ -103,18 +111,25 @@ def _read(run: Path) -> RunRecord:
         raise ConfigError(f"{history_path}: malformed ({exc!r})") from None
     if not history:
         raise ConfigError(f"{history_path}: no generation yet")
-    keys = recorded_test_keys(run, config.test_rooms)
-    labels = room_labels(config.test_rooms)
-    rooms = {k: labels[s] for k, s in zip(keys, config.test_rooms, strict=True)}
-    got = finished_scores(run, test_rooms=config.test_rooms, test_trials=config.test_trials)
-    scores = None
-    if got is not None:
-        scores = {k: got[s] for k, s in zip(keys, config.test_rooms, strict=True)}
+    tested = read_scores(run)
+    rooms = {tested.rooms[s]: tested.labels[s] for s in config.test_rooms}
+    scores = None if tested.scores is None else {s.room: s.mean_pct for s in tested.scores}
+    genome = load_genome(run / files.BEST)[0] if tested.finished else None
     label = str(run)
     return RunRecord(
         path=run, label=label, group=_SEED.sub("", label), config=config,
-        history=history, scores=scores, rooms=rooms,
+        history=history, scores=scores, rooms=rooms, tested=tested, genome=genome,
     )  # fmt: skip
+
+
+def read_run(run_dir: str | Path) -> RunRecord:
+    """One run folder (it holds ``config.json``), read.
+
+    Raises:
+        ConfigError: no run folder, or one that cannot be read (the file named).
+
+    """
+    return _read(Path(run_dir))
 
 
 def read_runs(paths: Iterable[str | Path]) -> list[RunRecord]:

@@ -12,12 +12,11 @@ atomically (temporary file in the same folder, then ``os.replace``).
 * :func:`fidelity_figure` - the fidelity study: six-room averages per row, CIs, the paper.
 * :func:`fidelity_rooms_figure` - the fidelity study: Table 1 per room, ours beside the paper.
 * :func:`sweep_figure` - a sweep's summary: per grid cell the mean per test room with CIs.
-* :func:`write_run_figures` - the first two for a run directory, into ``run_dir/figures``.
+* :func:`write_run_figures` - the first two of a run (read by ``aemrs.scoring.collect``).
 """
 
 from __future__ import annotations
 
-import csv
 import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -26,19 +25,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from aemrs import _core, runs
+from aemrs import _core
 from aemrs.runs.files import atomic_write_bytes
-from aemrs.runs.run_dir import read_run_config
 from aemrs.scoring.table import AVERAGE
 from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
-from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 from aemrs.sim.rooms import default_test_rooms, load_room, room_label
 
 if TYPE_CHECKING:
     from aemrs._core import Episode, Room
     from aemrs.evolve.config import TrainConfig
+    from aemrs.scoring.collect import RunRecord
 
 __all__ = [
     "draw_room",
@@ -508,25 +506,6 @@ def rooms_gallery(
     return _save(fig, Path(path))
 
 
-def _read_table(path: Path) -> dict[str, tuple[float, float, int]]:
-    """A run's ``table.csv``: room spec -> (mean %, sd %, trials); ``{}`` if there is none."""
-    if not path.is_file():
-        return {}
-
-    with path.open(encoding="utf-8", newline="") as fh:
-        try:
-            return {
-                row["spec"]: (
-                    float(row["mean_pct"]),
-                    float(row["std_pct"]),
-                    int(row["trials"]),
-                )
-                for row in csv.DictReader(fh)
-            }
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{path}: malformed ({exc!r})") from None
-
-
 def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
     """Return ``(label, room, test_seed)`` of each test room of a run, as in its table.csv.
 
@@ -540,56 +519,46 @@ def test_panels(config: TrainConfig) -> list[tuple[str, Room, int]]:
 test_panels.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
 
 
-def write_run_figures(run_dir: str | Path, out_dir: str | Path | None = None) -> list[Path]:
-    """Write ``figures/paths.png`` and ``figures/fitness.png`` for a run directory.
+def write_run_figures(record: RunRecord, out_dir: str | Path | None = None) -> list[Path]:
+    """Write ``figures/paths.png`` and ``figures/fitness.png`` of a run, read by ``collect``.
 
-    The test paths are rebuilt from ``best.json`` and ``config.json``: test room ``r`` uses
-    ``seeding.test_seed(seed, room)``, trial 0, as in ``aemrs.scoring.trials``. A run that
-    was interrupted (no ``best.json`` or ``table.csv`` yet) has no test: only its fitness
-    figure is drawn, up to its last generation, and its title says so.
+    The test paths are rebuilt from the run's genome and config: test room ``r`` uses
+    ``seeding.test_seed(seed, room)``, trial 0, as in ``aemrs.scoring.trials``; each panel
+    notes the room's score over all its test trials. A run that was interrupted (not
+    tested yet) has only its fitness figure, up to its last generation, its title saying so.
 
     Args:
-        run_dir: A run directory written by ``aemrs train``.
-        out_dir: Where the PNGs go (default: ``run_dir/figures``).
+        record: The run (``aemrs.scoring.collect.read_run``).
+        out_dir: Where the PNGs go (default: the run folder's ``figures``).
 
     Returns:
         The written PNG paths.
 
-    Raises:
-        aemrs.AemrsError: Not a run directory, or a file in it is missing or invalid.
-
     """
-    run = Path(run_dir)
-    config = read_run_config(run)
-    if not (run / runs.HISTORY).is_file():
-        raise ConfigError(f"{run}: no {runs.HISTORY} (the run has not started)")
-    history = runs.read_history(run / runs.HISTORY)
-    if not history:
-        raise ConfigError(f"{run / runs.HISTORY}: no generation yet")
+    config, history = record.config, record.history
     case = f"case {config.case}, " if config.case else ""
     name = f"{case}seed {config.seed}"
-    figures = Path(out_dir) if out_dir is not None else run / "figures"
-    stage_starts = [config.stage_start(i) for i in range(len(config.schedule))]
-    if not (run / runs.BEST).is_file() or not (run / runs.TABLE_CSV).is_file():
+    figures = Path(out_dir) if out_dir is not None else record.path / "figures"
+    stage_starts = record.stage_starts
+    if record.genome is None or record.tested.scores is None:
         done = f"interrupted: {len(history)} of {config.generations} generations"
         title = f"Fitness evolution ({name}; {done})"
         path = figures / "fitness.png"
         return [fitness_figure(history, path, stage_starts=stage_starts, title=title,
                                total=config.generations)]  # fmt: skip
-    genome, _ = runs.load_genome(run / runs.BEST)
-    table = _read_table(run / runs.TABLE_CSV)
-    rooms = test_panels(config)
-    out = [
+    notes = {s.spec: f"all {s.trials} trials: {s.mean_pct:.1f} ± {s.std_pct:.1f} %"
+             for s in record.tested.scores}  # fmt: skip
+    return [
         paths_figure(
-            genome,
-            rooms,
+            record.genome,
+            test_panels(config),
             figures / "paths.png",
             steps=config.steps,
             noise=config.noise,
             noise_model=config.noise_model,
             fitness=config.fitness,
             title=f"Chosen individual in the test rooms ({name})",
-            notes=[_note(table, spec) for spec in config.test_rooms],
+            notes=[notes.get(spec, "") for spec in config.test_rooms],
         ),
         fitness_figure(
             history,
@@ -598,11 +567,3 @@ def write_run_figures(run_dir: str | Path, out_dir: str | Path | None = None) ->
             stage_starts=stage_starts,
         ),
     ]
-    return out
-
-
-def _note(table: Mapping[str, tuple[float, float, int]], spec: str) -> str:
-    if spec not in table:
-        return ""
-    mean, std, k = table[spec]
-    return f"all {k} trials: {mean:.1f} ± {std:.1f} %"
