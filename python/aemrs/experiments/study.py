@@ -56,8 +56,8 @@ from aemrs.sim.model import FITNESS_RULES
 from aemrs.sim.rooms import ROOM_SETS, default_test_rooms, room_label
 from aemrs.training import cmaes
 from aemrs.training.cmaes import CmaRun
-from aemrs.viz.figures import fidelity_figure, fidelity_rooms_figure
 from aemrs.viz.progress import duration
+from aemrs.viz.summaries import fidelity_figure, fidelity_rooms_figure
 
 __all__ = [
     "READING_ROWS",

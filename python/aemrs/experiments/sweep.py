@@ -35,7 +35,7 @@ from aemrs.scoring.scores import read_scores
 from aemrs.scoring.table import AVERAGE, Column, TableRow, render_table1
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
-from aemrs.viz.figures import sweep_figure
+from aemrs.viz.summaries import sweep_figure
 
 if TYPE_CHECKING:
     from aemrs.evolve.callbacks import TrainCallback

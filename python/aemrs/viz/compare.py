@@ -7,7 +7,7 @@
   mean over its runs, the 95 % CI as an error bar) and each run's test as a dot.
 
 ``aemrs.experiments.compare`` reads the runs and computes the means and intervals; matplotlib
-is imported when a figure is drawn (``aemrs.viz.figures``' helpers).
+is imported when a figure is drawn (``aemrs.viz.canvas``).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
-from aemrs.viz.figures import _new_figure, _save
+from aemrs.viz.canvas import new_figure, save
 
 __all__ = ["GroupBars", "GroupCurves", "RunCurve", "overlay_figure", "rooms_bars_figure"]
 
@@ -88,7 +88,7 @@ def overlay_figure(
     """
     if not groups or not any(g.runs for g in groups):
         raise _core.AemrsError(f"{path}: no runs to draw")
-    fig = _new_figure(13.0, 5.2)
+    fig = new_figure(13.0, 5.2)
     axes = fig.subplots(1, 2, sharey=True)
     top = 0.0
     for ax, (key, what) in zip(axes, _SERIES, strict=True):
@@ -124,7 +124,7 @@ def overlay_figure(
                fontsize=9, frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title, fontsize=12)
-    return _save(fig, Path(path))
+    return save(fig, Path(path))
 
 
 def _draw_group(ax: Any, g: GroupCurves, key: str, color: str) -> float:
@@ -167,7 +167,7 @@ def rooms_bars_figure(
     if not rooms or not groups:
         raise _core.AemrsError(f"{path}: nothing to draw")
     width = 0.8 / len(groups)
-    fig = _new_figure(max(8.0, 1.1 * len(rooms) + 0.35 * len(groups) * len(rooms)), 5.2)
+    fig = new_figure(max(8.0, 1.1 * len(rooms) + 0.35 * len(groups) * len(rooms)), 5.2)
     ax = fig.subplots()
     x = np.arange(len(rooms), dtype=float)
     rng = np.random.default_rng(0)  # the dots' jitter only: the same picture every time
@@ -198,4 +198,4 @@ def rooms_bars_figure(
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title(title or "Test per room: bars the mean over runs (95 % CI), dots each run",
                  fontsize=11)  # fmt: skip
-    return _save(fig, Path(path))
+    return save(fig, Path(path))
