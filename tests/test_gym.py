@@ -15,6 +15,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 import aemrs
 import aemrs.envs.explore
+import aemrs.envs.frame
 from aemrs._core import Batch
 from aemrs.sim import seeding
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
@@ -295,15 +296,15 @@ def test_render_draws_room_zones_path_and_robot():
     assert frame.shape == (400, 400, 3) and frame.dtype == np.uint8
     colours = {tuple(c) for c in frame.reshape(-1, 3)}
     for colour in (
-        aemrs.envs.explore._VISITED,
-        aemrs.envs.explore._WALL,
-        aemrs.envs.explore._PATH,
-        aemrs.envs.explore._ROBOT,
+        aemrs.envs.frame._VISITED,
+        aemrs.envs.frame._WALL,
+        aemrs.envs.frame._PATH,
+        aemrs.envs.frame._ROBOT,
     ):
         assert colour in colours
     # the visited area in the frame matches the zone map's share of visited zones
     visited = (env.unwrapped.zone_map() == 1).mean()
-    blue = (frame == aemrs.envs.explore._VISITED).all(axis=2).mean()
+    blue = (frame == aemrs.envs.frame._VISITED).all(axis=2).mean()
     assert 0.5 * visited < blue <= visited
     assert make(room=6).unwrapped.render() is None
 
