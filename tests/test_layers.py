@@ -124,6 +124,24 @@ def test_aemrs_train_is_the_function():
     assert aemrs.train is importlib.import_module("aemrs.training.loop").train
 
 
+LONG_MODULES = {
+    "training/loop.py": "issue 22 item 2: the strategy interface (GA and CMA-ES) splits it",
+    "experiments/ceiling.py": "issue 22 item 3: ceiling as a declaration and its analyses",
+}
+"""Modules allowed over 400 lines, each with the work that brings it under."""
+
+
+def test_no_module_over_400_lines():
+    long = {}
+    for path in SOURCES:
+        lines = len(path.read_text().splitlines())
+        if lines > 400:
+            long[_rel(path)] = lines
+    assert set(long) <= set(LONG_MODULES), long
+    # an allowance is dropped once its module is back under the bound
+    assert set(LONG_MODULES) <= set(long), set(LONG_MODULES) - set(long)
+
+
 LONG_OK: set[str] = set()
 """Functions allowed over the length, each with its reason in its doc (none)."""
 

@@ -82,9 +82,7 @@ def test_test_streams_are_derived_in_seeding_only():
 
 def test_one_table_1_renderer():
     builders = _hits(r'"\|" \+ "---\|" \* len')  # a Markdown table's separator row
-    assert {h.split(":")[0] for h in builders} <= {"scoring/table.py", "experiments/study.py"}, (
-        builders
-    )
+    assert {h.split(":")[0] for h in builders} <= {"scoring/table.py"}, builders
     # the paper's values come from paper.paper_pct / paper_average in both
     assert paper.paper_pct(2, "6") == paper.PAPER_TABLE[2][6]
     assert paper.paper_pct(None, "6") is None and paper.paper_pct(1, "my.toml") is None

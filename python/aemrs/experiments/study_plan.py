@@ -1,0 +1,279 @@
+"""The fidelity study declared and checked: its rows, its plan, the checks before it runs.
+
+A row (:class:`Row`) is one reading, or one change from the BASE reading; each set of the
+study runs every row as an ``aemrs reproduce`` call (:func:`reproduce_command`). A
+:class:`StudyPlan` is everything one ``aemrs study`` call runs, checked (:func:`validate`:
+every row's settings, the CMA-ES budgets and every existing run folder, per set) before
+anything runs. ``aemrs.experiments.study`` runs it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aemrs.evolve.config import GAConfig, TrainConfig
+from aemrs.evolve.options import build_config
+from aemrs.experiments.reproduce import check_runs, reading_configs
+from aemrs.scoring.paper import paper_average
+from aemrs.sim.errors import ConfigError
+from aemrs.sim.model import FITNESS_RULES
+from aemrs.sim.rooms import ROOM_SETS, default_test_rooms
+from aemrs.training import cmaes
+
+__all__ = [
+    "CEILING_EPISODES",
+    "CEILING_SEEDS",
+    "PAPER_AVERAGE",
+    "READING_ROWS",
+    "VARIANT_ROWS",
+    "Row",
+    "StudyCallbacks",
+    "StudyPlan",
+    "check_arguments",
+    "check_sets",
+    "cli_flags",
+    "reproduce_command",
+    "template_config",
+    "validate",
+]
+
+PAPER_AVERAGE = {c: float(paper_average(c, default_test_rooms()) or 0.0) for c in (1, 2)}
+"""The paper's six-room averages: 76.5 (case 1) and 61.7 (case 2)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Row:
+    """One row of the study: a reading, or one change from the BASE reading."""
+
+    slug: str
+    """Its folder below the study's ``--out`` (the reading rows use ``OUT`` itself)."""
+    title: str
+    change: str
+    fitness: str | None = None
+    """The reading of a reading row; ``None``: the BASE reading."""
+    ga: Mapping[str, Any] = field(default_factory=dict)
+    fields: Mapping[str, Any] = field(default_factory=dict)
+
+
+READING_ROWS = (
+    Row(
+        slug="footprint",
+        title="fitness footprint",
+        change="zones the swept body overlaps / zones the body can reach",
+        fitness="footprint",
+    ),
+    Row(
+        slug="centre",
+        title="fitness centre",
+        change="the centre's zone after each step / min(steps + 1, zones a centre can reach)",
+        fitness="centre",
+    ),
+)
+VARIANT_ROWS = (
+    Row(
+        slug="noise-multiplicative",
+        title="noise multiplicative",
+        change="a non-zero sensor reading is multiplied by (1 + u), u ~ U[-0.05, 0.05), and a "
+        "zero reading stays zero (instead of u added to every reading)",
+        fields={"noise_model": "multiplicative"},
+    ),
+    Row(
+        slug="noise-additive",
+        title="noise additive",
+        change="u ~ U[-0.05, 0.05) of full scale is added to the non-zero readings only, a zero "
+        "reading stays zero (instead of u added to every reading)",
+        fields={"noise_model": "additive"},
+    ),
+    Row(
+        slug="crossover-one-point",
+        title="crossover one-point",
+        change="one random cut instead of uniform crossover (each gene from either parent)",
+        ga={"crossover": "one-point"},
+    ),
+    Row(
+        slug="scheme-literal",
+        title="scheme literal",
+        change="elites x partners children + the rest random, elites not kept "
+        "(instead of the elites kept + the children + the rest random)",
+        ga={"scheme": "literal"},
+    ),
+    Row(
+        slug="trials-3",
+        title="trials 3",
+        change="an individual's fitness is the mean of 3 episodes (noise streams) instead of 1",
+        fields={"trials": 3},
+    ),
+    Row(
+        slug="select-best-ever",
+        title="select best-ever",
+        change="hand on the best individual seen in the last schedule stage "
+        "instead of the best of the last generation",
+        fields={"select": "best-ever"},
+    ),
+)
+_VARIED_GA = {"crossover", "scheme"}
+_VARIED_FIELDS = {"noise_model", "trials", "select", "fitness"}
+_ALLOWED_FIELDS = {"steps", "test_trials"}
+
+CEILING_EPISODES = 72_000
+"""The study's ceiling budget per specialist (``aemrs ceiling``'s default)."""
+CEILING_SEEDS = 2
+"""The study's ceiling seeds per room (``aemrs ceiling`` defaults to 3)."""
+
+
+StudyCallbacks = Callable[[str, str, int, int], Sequence[Any]]
+"""``(row slug, reading, case, seed) -> observers`` of one training run (the slug is
+``SET/row``)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class StudyPlan:
+    """Everything a study call runs, checked before anything runs."""
+
+    sets: tuple[str, ...]
+    seeds: int
+    confirm_seeds: int
+    out: Path
+    doc: Path
+    figure: Path
+    ga: dict[str, Any]
+    generations: int | None
+    fields: dict[str, Any]
+    cma_episodes: int
+    cma_popsize: int
+    cma_sigma0: float
+    ceiling_episodes: int
+    ceiling_seeds: int
+    threads: int | None
+    jobs: int | None = None
+
+    def set_figure(self, room_set: str) -> Path:
+        """The rows figure of one set: ``<figure stem>-<set>.png`` beside the figure."""
+        return self.figure.with_name(f"{self.figure.stem}-{room_set}{self.figure.suffix}")
+
+    def set_fields(self, room_set: str) -> dict[str, Any]:
+        """The run fields of one set's rows."""
+        return self.fields | {"room_set": room_set}
+
+
+def cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[str, Any]) -> str:
+    """The ``aemrs reproduce`` options for non-default GA / run settings."""
+    defaults_ga = GAConfig()
+    defaults = TrainConfig(schedule=template_config().schedule)
+    flags = []
+    for key, value in ga.items():
+        if getattr(defaults_ga, key) != value:
+            flags.append(f"--{key.replace('_', '-')} {value}")
+    if generations is not None:
+        flags.append(f"--generations {generations}")
+    for key, value in fields.items():
+        if key == "room_set":
+            flags.append(f"--set {value}")
+        elif getattr(defaults, key, None) != value:
+            if key == "noise":
+                flags.append("--noise" if value else "--no-noise")
+            else:
+                flags.append(f"--{key.replace('_', '-')} {value}")
+    return " ".join(flags)
+
+
+def template_config(**kwargs: Any) -> TrainConfig:
+    """Case 1's config, seed 0, with ``kwargs`` as ``build_config`` arguments."""
+    return build_config(case=1, seed=0, **kwargs)
+
+
+def check_sets(sets: Sequence[str] | None) -> tuple[str, ...]:
+    """The room sets to study, each once (default: all); ConfigError naming a bad one."""
+    chosen = tuple(dict.fromkeys(ROOM_SETS if sets is None else sets))
+    if not chosen or isinstance(sets, str):
+        raise ConfigError(f"study sets: expected one or more of {', '.join(ROOM_SETS)}")
+    for s in chosen:
+        if s not in ROOM_SETS:
+            raise ConfigError(f"study sets: expected one of {', '.join(ROOM_SETS)}, got {s!r}")
+    return chosen
+
+
+def check_arguments(
+    seeds: int,
+    confirm_seeds: int,
+    ceiling_seeds: int,
+    doc: Path,
+    figure: Path,
+    ga: Mapping,
+    fields: Mapping,
+) -> None:
+    """``study``'s own arguments (see its doc), checked before anything is planned."""
+    for name, value in (("--seeds", seeds), ("--confirm-seeds", confirm_seeds),
+                        ("--ceiling-seeds", ceiling_seeds)):  # fmt: skip
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(f"{name}: expected an integer >= 1, got {value!r}")
+    if confirm_seeds < seeds:
+        raise ConfigError(
+            f"--confirm-seeds: expected at least --seeds ({seeds}), got {confirm_seeds}"
+        )
+    if figure.suffix.lower() != ".png":
+        raise ConfigError(f"--figure {figure}: expected a .png file name")
+    for name, path in (("--doc", doc), ("--figure", figure)):
+        if path.is_dir():
+            raise ConfigError(f"{name} {path}: is a directory, expected a file name")
+    varied = sorted((set(ga) & _VARIED_GA) | (set(fields) & _VARIED_FIELDS))
+    if varied:
+        raise ConfigError(f"study: {varied[0]!r} is what the rows vary; it cannot be set")
+    if "room_set" in fields:
+        raise ConfigError("study: the room set is chosen with sets= (--set), not a field")
+    other = sorted(set(fields) - _ALLOWED_FIELDS)
+    if other:
+        raise ConfigError(f"study: {other[0]!r} cannot be set (only steps and test trials)")
+
+
+def validate(plan: StudyPlan) -> None:
+    """Every row's settings, the CMA-ES budgets and every existing run directory, per set."""
+    for room_set in plan.sets:
+        fields = plan.set_fields(room_set)
+        for fitness in FITNESS_RULES:
+            for row in VARIANT_ROWS:
+                template_config(
+                    ga=plan.ga | dict(row.ga), generations=plan.generations, fitness=fitness,
+                    **fields | dict(row.fields),
+                )  # fmt: skip
+        rooms = default_test_rooms(room_set)
+        cmaes.CmaConfig(
+            episodes=plan.cma_episodes, popsize=plan.cma_popsize, sigma0=plan.cma_sigma0,
+            rooms=rooms, test_rooms=rooms,
+        )  # fmt: skip
+        cmaes.CmaConfig(episodes=plan.ceiling_episodes, rooms=rooms[:1], test_rooms=rooms[:1])
+        check_existing(
+            plan.out / room_set, plan.seeds, plan.confirm_seeds, plan.ga, plan.generations,
+            fields,
+        )  # fmt: skip
+
+
+def check_existing(
+    out: Path,
+    seeds: int,
+    confirm_seeds: int,
+    ga: Mapping[str, Any],
+    generations: int | None,
+    fields: Mapping[str, Any],
+) -> None:
+    """Check the run directories a study would reuse, for either BASE reading."""
+
+    def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
+        return reading_configs(fitness, range(n), row_ga, generations, row_fields)
+
+    for fitness in FITNESS_RULES:
+        check_runs(out, fitness, configs(fitness, confirm_seeds, ga, fields))
+        for row in VARIANT_ROWS:
+            row_ga, row_fields = dict(ga) | dict(row.ga), dict(fields) | dict(row.fields)
+            row_configs = configs(fitness, seeds, row_ga, row_fields)
+            check_runs(out / row.slug, fitness, row_configs)
+
+
+def reproduce_command(out: Path, seeds: int, fitness: str, change: str, flags: str) -> str:
+    """The ``aemrs reproduce`` command line that is one row (or the confirmation)."""
+    parts = ["aemrs reproduce", f"--seeds {seeds}", f"--fitness {fitness}", change, flags]
+    parts.append(f"--out {out}")
+    return " ".join(p for p in parts if p)
