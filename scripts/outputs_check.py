@@ -44,6 +44,7 @@ def make(out: Path) -> None:
          "--out", sweep, "--quiet")  # fmt: skip
     _run(*STUDY, "--out", study / "runs", "--doc", study / "fidelity.md",
          "--figure", study / "fidelity.png")  # fmt: skip
+    _run("results", study / "runs" / "structured", "--doc", out / "results-both.md")  # 2 readings
     _run("figures", rep / "centre" / "case1-s0", "--out", out / "figures-run")
     _run("figures", sweep, "--out", out / "figures-sweep")
 
