@@ -256,8 +256,8 @@ def _causes(sets: Mapping[str, SetResult]) -> dict[str, dict[str, Any]]:
 
     Each value is how much farther from the paper (mean over rooms and both cases of
     ``|ours - paper|``, 10-seed rows) the change puts Table 1; negative: closer. Keyed by
-    cause; each entry: ``cause``, ``change`` (what differs), ``numbers`` (set -> points or
-    None) and ``values`` (set -> the cell text).
+    cause (what each changes is said in the template); each entry: ``cause``, ``numbers``
+    (set -> points or None) and ``values`` (set -> the cell text).
     """
 
     def both(reading: ReadingResult) -> float:
@@ -279,30 +279,24 @@ def _causes(sets: Mapping[str, SetResult]) -> dict[str, dict[str, Any]]:
         per_room = {s: float(np.mean([r.scores[s] for r in sr.cma])) for s in cfg.test_rooms}
         return _distance_to(per_room, 1, cfg.test_rooms) - sr.base_row.reading.distance[1]
 
-    rows: list[tuple[str, str, str, Callable[[SetResult], float | None], bool]] = [
-        ("reading", "reading", "the other reading of Z_v / Z_max", reading, True),
-        ("noise-multiplicative", "noise", "multiplicative noise (a zero reading spared)",
-         noise("multiplicative"), True),
-        ("noise-additive", "noise", "additive noise on non-zero readings only",
-         noise("additive"), True),
-        ("rooms", "rooms", "the other room set (its base row)", other_set, True),
-        ("optimiser", "optimiser", "CMA-ES generalist instead of the GA (case 1 only, the "
-         "same episode budget)", cma, True),
-        ("left", "left", "the base row's own distance to the paper",
-         lambda sr: both(sr.base_row.reading), False),
-        ("ceiling", "ceiling", "paper case-1 average minus the mean of each room's "
-         "specialist in its own room (> 0: even specialists fall short)",
-         lambda sr: PAPER_AVERAGE[1] - _specialists(sr)["mean"], True),
+    rows: list[tuple[str, str, Callable[[SetResult], float | None], bool]] = [
+        ("reading", "reading", reading, True),
+        ("noise-multiplicative", "noise", noise("multiplicative"), True),
+        ("noise-additive", "noise", noise("additive"), True),
+        ("rooms", "rooms", other_set, True),
+        ("optimiser", "optimiser", cma, True),
+        ("left", "left", lambda sr: both(sr.base_row.reading), False),
+        ("ceiling", "ceiling", lambda sr: PAPER_AVERAGE[1] - _specialists(sr)["mean"], True),
     ]  # fmt: skip
     got = {}
-    for key, cause, change, fn, signed in rows:
+    for key, cause, fn, signed in rows:
         numbers = {name: fn(sr) for name, sr in sets.items()}
         values = {
             name: "—" if v is None else (f"{v:+.1f}" if signed else f"{v:.1f}")
             for name, v in numbers.items()
         }
         known = [abs(v) if key == "rooms" else v for v in numbers.values() if v is not None]
-        got[key] = {"cause": cause, "change": change, "numbers": numbers, "values": values,
+        got[key] = {"cause": cause, "numbers": numbers, "values": values,
                     "span": _span(known), "positive": all(v > 0 for v in known)}  # fmt: skip
     return got
 
