@@ -92,6 +92,21 @@ def test_rooms_gallery(tmp_path):
     assert_not_blank(path)
 
 
+def test_run_figures_are_drawn_from_the_record_alone(run_dir, tmp_path):
+    # figures take data: once read, the run folder is not needed to draw its figures
+    first = figures.write_run_figures(collect.read_run(run_dir), tmp_path / "a")
+    copy = tmp_path / "run"
+    copy.mkdir()
+    for f in run_dir.iterdir():
+        if f.is_file():
+            (copy / f.name).write_bytes(f.read_bytes())
+    record = collect.read_run(copy)
+    for f in copy.iterdir():
+        f.unlink()
+    again = figures.write_run_figures(record, tmp_path / "b")
+    assert [p.read_bytes() for p in again] == [p.read_bytes() for p in first]
+
+
 def test_fitness_figure_needs_history(tmp_path):
     with pytest.raises(aemrs.AemrsError, match="empty history"):
         figures.fitness_figure([], tmp_path / "f.png")
