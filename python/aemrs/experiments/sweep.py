@@ -31,7 +31,7 @@ from aemrs.experiments.planned import PlannedRun
 from aemrs.experiments.spec import GRID_KEYS, SweepSpec, fmt_value, key_of
 from aemrs.experiments.stats import ci_note, fmt_mean_ci, mean_ci
 from aemrs.runs.run_dir import check_run, is_finished
-from aemrs.scoring.scores import read_scores
+from aemrs.scoring.scores import RunScores, ScoreTable, score_table
 from aemrs.scoring.table import AVERAGE, Column, TableRow, render_table1
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
@@ -51,6 +51,7 @@ __all__ = [
     "CellSummary",
     "SweepResult",
     "SweepSpec",
+    "cell_summaries",
     "execute",
     "plan",
     "summarise",
@@ -222,55 +223,62 @@ class SweepResult:
 
 
 def summarise(planned: Sequence[PlannedRun], out_dir: str | Path) -> tuple[CellSummary, ...]:
-    """Read every run's ``table.csv``: the scores per grid cell and experiment, keyed by room.
-
-    A room is its content key as the run's ``config.json`` records it; the average is each
-    seed's mean over the cell's distinct rooms.
+    """Every run's scores read (the score table), summarised (:func:`cell_summaries`).
 
     Raises:
-        ConfigError: a run has not finished, or its ``table.csv`` / ``config.json`` is
-            malformed (the file named).
+        ConfigError: as :func:`cell_summaries`, or a malformed run file (named).
 
     """
-    groups: dict[tuple[Any, ...], list[PlannedRun]] = {}
-    for run in planned:
-        groups.setdefault((run.cell, run.experiment), []).append(run)
+    out = Path(out_dir)
+    return cell_summaries(planned, score_table(out / run.key for run in planned), where=out)
+
+
+def cell_summaries(
+    planned: Sequence[PlannedRun], table: ScoreTable, *, where: Path
+) -> tuple[CellSummary, ...]:
+    """The scores per grid cell and experiment, keyed by room: pure over ``table``.
+
+    ``table`` holds one run per run of ``planned``, in its order. A room is its content key
+    as the run recorded it; the average is each seed's mean over the cell's distinct rooms.
+
+    Raises:
+        ConfigError: a run has not finished; the runs of a cell were tested in rooms of
+            different contents (``where``: the sweep folder the message names).
+
+    """
+    groups: dict[tuple[Any, ...], list[tuple[PlannedRun, RunScores]]] = {}
+    for run, tested in zip(planned, table.runs, strict=True):
+        groups.setdefault((run.cell, run.experiment), []).append((run, tested))
     found = []
     first_spec: dict[str, str] = {}  # room key -> the spec that names it
     for (cell, experiment), members in groups.items():
-        specs = members[0].config.test_rooms
+        specs = members[0][0].config.test_rooms
         per_key: dict[str, list[float]] = {}
-        for run in members:
-            run_dir = Path(out_dir) / run.key
-            tested = read_scores(run_dir)
-            for key, score in tested.by_key().items():  # ConfigError if it has not finished
-                # one content, one room (its test stream is the same)
+        for _, tested in members:
+            # one content, one room (its test stream is the same); ConfigError: not finished
+            for key, score in tested.by_key().items():
                 per_key.setdefault(key, []).append(score)
-                first_spec.setdefault(key, next(s for s, k in tested.rooms.items() if k == key))
+            for s in tested.scores or ():
+                first_spec.setdefault(s.room, s.spec)
         if any(len(v) != len(members) for v in per_key.values()):
             raise ConfigError(
-                f"{out_dir}: the runs of {experiment} {cell_name(cell)} were tested in rooms "
+                f"{where}: the runs of {experiment} {cell_name(cell)} were tested in rooms "
                 "of different contents"
             )
-        found.append((cell, experiment, members, specs, per_key))
+        seeds = tuple(run.seed for run, _ in members)
+        found.append((cell, experiment, seeds, specs, per_key))
     labels = room_labels(list(first_spec.values()))
     names = {key: labels[spec] for key, spec in first_spec.items()}
     out = []
-    for cell, experiment, members, specs, per_key in found:
+    for cell, experiment, seeds, specs, per_key in found:
         keys = tuple(per_key)
         scores = dict(per_key)
         scores[AVERAGE] = [float(x) for x in np.mean([per_key[k] for k in keys], axis=0)]
-        out.append(
-            CellSummary(
-                cell=cell,
-                experiment=experiment,
-                seeds=tuple(r.seed for r in members),
-                specs=specs,
-                keys=keys,
-                names={k: names[k] for k in keys},
-                scores=scores,
-            )
-        )
+        summary = CellSummary(
+            cell=cell, experiment=experiment, seeds=seeds, specs=specs, keys=keys,
+            names={k: names[k] for k in keys}, scores=scores,
+        )  # fmt: skip
+        out.append(summary)
     return tuple(out)
 
 
