@@ -1,11 +1,16 @@
 """Check that a refactoring leaves the generated documents as they were.
 
 ``python scripts/outputs_check.py DIR`` runs a tiny reproduce, results, sweep, study and the
-figures of one run and of a sweep (tests/clirun.py's TINY settings) into DIR and prints one
+figures of one run and of a sweep (tests/clirun.py's TINY settings; the study over every
+room set) into DIR and prints one
 line per generated file: its SHA-256 and its path. Run it with the old code, keep the
 lines, run it again with the new code on the same DIR (finished runs are reused, so only the
 documents are made again) and diff the two listings. Wall times stated in the documents
 (``12.3 s``, ``1 min 05 s``) are masked before hashing; nothing else is.
+
+The old code need not be installed: ``git archive OLD python | tar -x -C /tmp/old``, copy
+the built ``python/aemrs/_core.abi3.so`` beside it, and run this script with
+``PYTHONPATH=/tmp/old/python`` (a fresh DIR each time compares runs made from scratch too).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ TINY = ["--population", "12", "--elites", "2", "--partners", "3", "--generations
 STUDY = ["study", "--seeds", "1", "--confirm-seeds", "2", "--population", "12", "--elites",
          "2", "--partners", "3", "--generations", "1", "--steps", "40", "--test-trials", "1",
          "--cma-episodes", "96", "--cma-popsize", "8", "--ceiling-episodes", "24",
-         "--ceiling-seeds", "1", "--set", "structured", "--quiet"]  # fmt: skip
+         "--ceiling-seeds", "1", "--quiet"]  # fmt: skip
 _TIMES = re.compile(r"\d+ min \d+ s|\d+(\.\d+)? s\b")
 _OUTPUTS = ("*.md", "*.csv", "*.json", "*.png")
 
@@ -44,7 +49,7 @@ def make(out: Path) -> None:
          "--out", sweep, "--quiet")  # fmt: skip
     _run(*STUDY, "--out", study / "runs", "--doc", study / "fidelity.md",
          "--figure", study / "fidelity.png")  # fmt: skip
-    _run("results", study / "runs" / "structured", "--doc", out / "results-both.md")  # 2 readings
+    _run("results", study / "runs" / "paper", "--doc", out / "results-both.md")  # 2 readings
     _run("figures", rep / "centre" / "case1-s0", "--out", out / "figures-run")
     _run("figures", sweep, "--out", out / "figures-sweep")
 
