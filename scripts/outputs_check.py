@@ -4,8 +4,9 @@
 figures of one run and of a sweep (tests/clirun.py's TINY settings; the study over every
 room set) into DIR and prints one line per generated file: its SHA-256 and its path. Run
 it with the old code, keep the lines, run it again with the new code on the same DIR
-(finished runs are reused, so only the documents are made again) and diff the listings. Wall times stated in the documents
-(``12.3 s``, ``1 min 05 s``) are masked before hashing; nothing else is.
+(finished runs are reused, so only the documents are made again) and diff the listings.
+Wall times stated in the documents (``12.3 s``, ``1 min 05 s``) are masked before hashing;
+nothing else is.
 
 The old code need not be installed: ``git archive OLD python | tar -x -C /tmp/old``, copy
 the built ``python/aemrs/_core.abi3.so`` beside it, and run this script with
