@@ -37,8 +37,6 @@ class RunRecord:
 
     ``label`` is the folder as given (or found below a folder given); ``group`` the label
     without its ``-s<seed>`` tail, so the seeds of one experiment form one group.
-    ``scores`` maps a test room's content key to the run's mean exploration % there
-    (``None``: the run has not finished); ``rooms`` maps the key to the room's label.
     """
 
     path: Path
@@ -46,18 +44,28 @@ class RunRecord:
     group: str
     config: TrainConfig
     history: tuple[dict[str, Any], ...]
-    scores: dict[str, float] | None
-    rooms: dict[str, str]
     tested: RunScores
-    genome: np.ndarray | None
-    """The chosen individual (``best.json``) of a finished run, else ``None``."""
     """Its row of the score table (``aemrs.scoring.scores``): scores with sd and trials,
     seconds, settings."""
+    genome: np.ndarray | None
+    """The chosen individual (``best.json``) of a finished run, else ``None``."""
+
+    @property
+    def scores(self) -> dict[str, float] | None:
+        """Test room content key -> the run's mean exploration % there (``None``: unfinished)."""
+        if self.tested.scores is None:
+            return None
+        return {s.room: s.mean_pct for s in self.tested.scores}
+
+    @property
+    def rooms(self) -> dict[str, str]:
+        """Test room content key -> the room's label, in the run's order."""
+        return {self.tested.rooms[s]: self.tested.labels[s] for s in self.config.test_rooms}
 
     @property
     def finished(self) -> bool:
         """Whether the run ended and was tested (``best.json`` and ``table.csv`` written)."""
-        return self.scores is not None
+        return self.tested.finished
 
     @property
     def stage_starts(self) -> tuple[int, ...]:
@@ -112,13 +120,11 @@ def _read(run: Path) -> RunRecord:
     if not history:
         raise ConfigError(f"{history_path}: no generation yet")
     tested = read_scores(run)
-    rooms = {tested.rooms[s]: tested.labels[s] for s in config.test_rooms}
-    scores = None if tested.scores is None else {s.room: s.mean_pct for s in tested.scores}
     genome = load_genome(run / files.BEST)[0] if tested.finished else None
     label = str(run)
     return RunRecord(
         path=run, label=label, group=_SEED.sub("", label), config=config,
-        history=history, scores=scores, rooms=rooms, tested=tested, genome=genome,
+        history=history, tested=tested, genome=genome,
     )  # fmt: skip
 
 
