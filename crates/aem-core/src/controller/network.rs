@@ -424,6 +424,13 @@ mod tests {
             z += 0.000_37;
         }
         assert!(worst <= LERP_ERROR && worst > LERP_ERROR / 2.0, "{worst}");
+        // the largest z below TABLE_END: z + TABLE_END rounds to 2 · TABLE_END, so the
+        // interpolation starts at the table's last point (and must not read past it)
+        let last = f64::from_bits(TABLE_END.to_bits() - 1);
+        assert_eq!((last + TABLE_END) * TABLE_DENSITY, (TABLE_LEN - 1) as f64);
+        for z in [last, -last] {
+            assert!((lerp_tanh(t, z) - tanh(z)).abs() <= LERP_ERROR, "{z}");
+        }
         assert!(lerp_tanh(t, f64::NAN).is_nan());
         assert_eq!(lerp_tanh(t, f64::INFINITY), 1.0);
     }
@@ -470,6 +477,15 @@ mod tests {
         assert_eq!(tanh(0.0), 0.0);
         assert_eq!(tanh(30.0), 1.0);
         assert_eq!(tanh(-30.0), -1.0);
+        // beyond where e^{2z} overflows the formula would give NaN
+        for (z, want) in [
+            (1e3, 1.0),
+            (-1e3, -1.0),
+            (f64::INFINITY, 1.0),
+            (f64::MIN, -1.0),
+        ] {
+            assert_eq!(tanh(z), want, "{z}");
+        }
     }
 
     /// Two hidden units on the same input that partly cancel: output 0 is
@@ -514,6 +530,25 @@ mod tests {
         genome[56] = 1.0; // b2[1]
         let net = Network::new(&genome).unwrap();
         let (lo, mut hi) = ([0.0; INPUTS], [0.0; INPUTS]);
+        (hi[2], hi[6]) = (0.05, 0.5);
+        assert_eq!(net.prove_box(&lo, &hi), BoxProof::Split(6));
+    }
+
+    /// An input whose reading is fixed (a box of width 0) is never split on, however much
+    /// it weighs: here x4 = 0.9 with weight 3 in `tanh(2 x2 + x6 + 3 x4) − 0.994`, undecided
+    /// over x2 in [0, 0.05], x6 in [0, 0.5] (a width taken as `hi + lo` would pick x4).
+    #[test]
+    fn a_fixed_reading_is_never_split_on() {
+        let mut genome = vec![0.0; GENOME_SIZE];
+        genome[2] = 2.0; // W1[0][2]
+        genome[4] = 3.0; // W1[0][4]
+        genome[6] = 1.0; // W1[0][6]
+        genome[45] = 1.0; // W2[0][0]
+        genome[55] = -0.994; // b2[0]
+        genome[56] = 1.0; // b2[1]
+        let net = Network::new(&genome).unwrap();
+        let (mut lo, mut hi) = ([0.0; INPUTS], [0.0; INPUTS]);
+        (lo[4], hi[4]) = (0.9, 0.9);
         (hi[2], hi[6]) = (0.05, 0.5);
         assert_eq!(net.prove_box(&lo, &hi), BoxProof::Split(6));
     }
