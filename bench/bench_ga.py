@@ -36,6 +36,9 @@ import aemrs
 from aemrs.evolve import config as aconfig
 
 train_module = importlib.import_module("aemrs.training.loop")  # its globals are patched below
+checkpoint_module = importlib.import_module("aemrs.training.checkpoint")
+evaluation_module = importlib.import_module("aemrs.training.evaluation")
+ga_module = importlib.import_module("aemrs.evolve.ga")  # the GA strategy calls its globals
 
 
 def cpu_name() -> str:
@@ -54,13 +57,16 @@ class Timers:
 
     def __init__(self) -> None:
         self.reset()
-        ga, files, ahead = train_module.ga, train_module.files, train_module._EvaluationAhead
+        files, ahead = checkpoint_module.files, evaluation_module.EvaluationAhead
         wall, cpu = time.perf_counter, time.thread_time  # cpu: the writer thread's, not disk's
         # the modules train uses, with timed stand-ins for what is measured
-        draw, breed = self._timed(ga.draw, wall, "draws"), self._timed(ga.breed, wall, "breeds")
-        train_module.ga = _Proxy(ga, draw=draw, breed=breed)
+        ga_module.draw = self._timed(ga_module.draw, wall, "draws")
+        ga_module.breed = self._timed(ga_module.breed, wall, "breeds")
         train_module._evolve = self._timed(train_module._evolve, wall, "evolve")
-        for cls, name in ((train_module._State, "save"), (train_module._Writer, "wait")):
+        for cls, name in (
+            (checkpoint_module.RunState, "save"),
+            (checkpoint_module.Writer, "wait"),
+        ):
             setattr(cls, name, self._timed(getattr(cls, name), wall, "waits"))
         for name in ("append_history", "save_checkpoint"):
             setattr(files, name, self._timed(getattr(files, name), cpu, "writer_cpu"))
@@ -113,17 +119,6 @@ class Timers:
                 aemrs.evaluate(population, room, seed=seed, threads=threads, **kw)
             times.append(time.perf_counter() - t)
         return np.array(times)
-
-
-class _Proxy:
-    """A module with some of its attributes replaced."""
-
-    def __init__(self, module, **replaced) -> None:
-        self._module = module
-        self.__dict__.update(replaced)
-
-    def __getattr__(self, name):
-        return getattr(self._module, name)
 
 
 def main() -> None:

@@ -20,16 +20,22 @@ crossover, random individuals, mutation mask, mutation values).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
 from aemrs.evolve.config import GAConfig
+from aemrs.sim import seeding
 
 __all__ = [
+    "GA",
     "Draws",
+    "GAState",
     "breed",
     "crossover",
     "draw",
@@ -192,3 +198,67 @@ def _mutate_in_place(
     """``mutate`` writing into ``genomes``: the mask's draws, then one value per masked gene."""
     mask = rng.random(genomes.shape) < rate
     genomes[mask] = rng.uniform(-init_range, init_range, size=int(np.count_nonzero(mask)))
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class GAState:
+    """The GA's state between generations: the population, and the step's draws once made."""
+
+    population: npt.NDArray[np.float64]
+    draws: Draws | None = None
+
+
+class GA:
+    """The GA as a strategy (``aemrs.evolve.strategy``).
+
+    ``draw`` in ``prepare``, ``breed`` in ``tell``: the next generation's random individuals
+    are known before the fitness.
+    """
+
+    name = "ga"
+
+    def __init__(self, config: GAConfig, genes: int = GENOME_SIZE) -> None:
+        self.config, self.genes = config, genes
+
+    def session(self) -> contextlib.AbstractContextManager[None]:
+        """Nothing to set up."""
+        return contextlib.nullcontext()
+
+    def init(self, seed: int) -> GAState:
+        """The initial population, from ``seeding.generator(seed, INIT)``."""
+        rng = seeding.generator(seed, seeding.INIT)
+        c = self.config
+        pop = random_population(rng, c.population, init_range=c.init_range, genes=self.genes)
+        return GAState(pop)
+
+    def ask(self, state: GAState) -> tuple[npt.NDArray[np.float64], GAState]:
+        """The population to evaluate (the state's)."""
+        return state.population, state
+
+    def prepare(
+        self, state: GAState, rng: np.random.Generator
+    ) -> tuple[GAState, npt.NDArray[np.float64]]:
+        """The step's draws from the generation's stream; the new random individuals."""
+        draws = draw(rng, self.config, self.genes)
+        return GAState(state.population, draws), draws.randoms
+
+    def tell(self, state: GAState, fitness: npt.NDArray[np.float64]) -> GAState:
+        """The next population: the ranking of ``fitness`` and the prepared draws."""
+        if state.draws is None:
+            raise ValueError("GA.tell: the step's draws are not made (prepare first)")
+        return GAState(breed(state.population, rank(fitness), state.draws, self.config))
+
+    def save(self, state: GAState) -> dict[str, npt.NDArray[Any]]:
+        """The population."""
+        return {"population": state.population}
+
+    def load(self, seed: int, arrays: Mapping[str, npt.NDArray[Any]]) -> GAState:
+        """The saved population (ValueError: not of this GA's shape)."""
+        pop = arrays["population"]
+        if pop.shape != (self.config.population, self.genes):
+            raise ValueError(f"population shape {pop.shape}")
+        return GAState(pop)
+
+    def elite_mean(self, fitness: npt.NDArray[np.float64], order: npt.NDArray[np.intp]) -> float:
+        """The mean fitness of the elites (``order``: the ranking, best first)."""
+        return float(np.mean(fitness[order[: self.config.elites]]))

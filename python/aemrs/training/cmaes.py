@@ -24,7 +24,6 @@ version and rooms (each room's content key, recorded in ``cmaes.json``) is reuse
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import time
 from collections.abc import Callable, Mapping
@@ -35,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from aemrs import _core, runs
+from aemrs.evolve.cma import CmaES
 from aemrs.runs.run_dir import finished_scores, room_keys
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import test_genome
@@ -186,42 +186,13 @@ def optimise(
     ``history`` holds one ``runs.HISTORY_FIELDS`` row per CMA generation (``room`` names the
     training rooms; ``best_so_far`` is the best candidate fitness so far).
     """
-    import cma
-
-    x0 = seeding.generator(config.seed, seeding.CMAES, 0).uniform(
-        -config.init_range, config.init_range, _core.GENOME_SIZE
-    )
-    normal = seeding.generator(config.seed, seeding.CMAES, 1)
-    options = {
-        "popsize": config.popsize,
-        "seed": np.nan,  # never touch numpy's global RNG: every draw comes from `normal`
-        "randn": lambda *shape: normal.standard_normal(shape),
-        "CMA_mirrors": 0,
-        "verbose": -9,
-        "verb_disp": 0,
-        "verb_log": 0,
-    }
-    with _one_blas_thread():
-        es = cma.CMAEvolutionStrategy(x0, config.sigma0, options)
-        return _optimise(es, config, threads, on_generation)
-
-
-def _one_blas_thread() -> Any:
-    """Run CMA's linear algebra on one BLAS thread (``threadpoolctl``, when installed).
-
-    numpy and scipy each bundle an OpenBLAS; with both loaded, their thread pools fight over
-    the cores the simulator has just used, and CMA's GENOME_SIZE x GENOME_SIZE
-    eigendecompositions slow down by 30x or more. Results do not depend on it.
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - depends on the environment
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
+    strategy = CmaES(popsize=config.popsize, sigma0=config.sigma0, init_range=config.init_range)
+    with strategy.session():
+        return _optimise(strategy, config, threads, on_generation)
 
 
 def _optimise(
-    es: Any,
+    strategy: CmaES,
     config: CmaConfig,
     threads: int | None,
     on_generation: Callable[[dict[str, Any]], None] | None,
@@ -231,9 +202,10 @@ def _optimise(
     history: list[dict[str, Any]] = []
     top = -np.inf
     best = (np.zeros(_core.GENOME_SIZE), -np.inf, -1)
+    state = strategy.init(config.seed)
     for g in range(config.generations):  # CMA's own stop criteria are advisory: the budget rules
         t0 = time.perf_counter()
-        candidates = np.ascontiguousarray(es.ask(), dtype=np.float64)
+        candidates, state = strategy.ask(state)
         fit = np.zeros(len(candidates))
         for r, room in enumerate(rooms):
             for t in range(config.trials):  # trial 0's stream is the one-trial run's
@@ -245,7 +217,7 @@ def _optimise(
                     **config.episode_kwargs,
                 )
         fit /= len(rooms) * config.trials
-        es.tell(list(candidates), [-float(f) for f in fit])  # cma minimises
+        state = strategy.tell(state, fit)
         b = int(np.argmax(fit))
         best = (candidates[b].copy(), float(fit[b]), g)
         top = max(top, float(fit[b]))
@@ -253,7 +225,7 @@ def _optimise(
             "generation": g,
             "room": label,
             "best": float(fit[b]),
-            "elite_mean": float(np.mean(np.sort(fit)[len(fit) // 2 :])),  # CMA's parents (mu)
+            "elite_mean": strategy.elite_mean(fit, np.argsort(-fit, kind="stable")),
             "mean": float(np.mean(fit)),
             "worst": float(np.min(fit)),
             "best_so_far": top,

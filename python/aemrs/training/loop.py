@@ -25,28 +25,26 @@ the last stage.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import numpy as np
-import numpy.typing as npt
 
 from aemrs import _core
 from aemrs.evolve import ga
 from aemrs.evolve.callbacks import GenerationRecord, TrainCallback
 from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.strategy import Strategy
 from aemrs.runs import files
 from aemrs.runs.genome import genome_document
 from aemrs.runs.run_dir import check_resume, check_start, run_document
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import RoomTest, room_labels, test_genome
-from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
-
-if TYPE_CHECKING:
-    from concurrent.futures import Future, ThreadPoolExecutor
+from aemrs.training.checkpoint import RunState, Writer
+from aemrs.training.evaluation import EvaluationAhead, Streams
 
 __all__ = [
     "CHECKPOINT_SECONDS",
@@ -93,124 +91,6 @@ class TrainInterrupted(KeyboardInterrupt):
 CHECKPOINT_SECONDS = 1.0
 """Least time between two checkpoints within a schedule stage, seconds: a run also
 checkpoints at the end of each stage, at its end and when it is interrupted."""
-
-
-class _State:
-    """What a checkpoint holds: everything needed to continue the run.
-
-    ``best_ever`` is ``(fitness, generation, genome)`` of the best individual seen in the
-    current schedule stage (reset when a stage starts); ``last_best`` that of the last
-    evaluated generation. ``committed`` is the last finished generation's
-    ``(next_generation, population, best_ever, last_best)``, set in one assignment, so
-    that a Ctrl-C at any moment finds a consistent state to checkpoint; ``saved`` is the
-    ``next_generation`` of the checkpoint on disk.
-
-    The history is not in the checkpoint: its rows are appended to ``history.csv`` before
-    the checkpoint that counts them is written, and a resume reads the first
-    ``next_generation`` rows back (a hard kill may leave more, or a partial line).
-    """
-
-    def __init__(self, config: TrainConfig) -> None:
-        self.next_generation = 0
-        self.saved = 0
-        self.population = ga.random_population(
-            seeding.generator(config.seed, seeding.INIT),
-            config.ga.population,
-            init_range=config.ga.init_range,
-            genes=_core.GENOME_SIZE,
-        )
-        self.history: list[dict[str, Any]] = []
-        self.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
-        self.last_best = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
-        self.commit()
-
-    def commit(self) -> None:
-        self.committed = (self.next_generation, self.population, self.best_ever, self.last_best)
-
-    def save(self, out: Path, *, rewrite: bool = False, writer: _Writer | None = None) -> None:
-        """Append the committed generations' history rows, then write the checkpoint.
-
-        ``rewrite`` (on Ctrl-C, which may have cut a ``save`` short) writes the whole
-        history afresh instead, so that it holds exactly the checkpoint's rows. With a
-        ``writer``, the files are written on its thread (``saved`` counts them at once).
-        """
-        nxt, population, best_ever, last_best = self.committed
-        rows = self.history[:nxt] if rewrite else self.history[self.saved : nxt]
-        checkpoint = nxt > self.saved  # else nothing new (none before the first generation)
-        state = {
-            "next_generation": nxt,
-            "best_ever": [best_ever[0], best_ever[1]],
-            "last_best": [last_best[0], last_best[1]],
-        }
-        arrays = {
-            "population": population,
-            "best_ever_genome": best_ever[2],
-            "last_best_genome": last_best[2],
-        }
-
-        def write() -> None:
-            if rewrite:
-                files.write_history(out / files.HISTORY, rows)
-            elif rows:
-                files.append_history(out / files.HISTORY, rows)
-            if checkpoint:
-                files.save_checkpoint(out / files.CHECKPOINT, state, arrays)
-
-        self.saved = max(self.saved, nxt)
-        if writer is None:
-            write()
-        else:
-            writer.submit(write)
-
-    def load(self, out: Path, config: TrainConfig) -> None:
-        path = out / files.CHECKPOINT
-        state, arrays = files.load_checkpoint(path)
-        try:
-            pop = arrays["population"]
-            if pop.shape != (config.ga.population, _core.GENOME_SIZE):
-                raise ValueError(f"population shape {pop.shape}")
-            nxt = int(state["next_generation"])
-            history = files.read_history(out / files.HISTORY)[:nxt]
-            if not 1 <= nxt <= config.generations or len(history) != nxt:
-                raise ValueError(f"next_generation {nxt} with {len(history)} history rows")
-            self.next_generation = nxt
-            self.population = pop
-            self.history = history
-            fe, ge = state["best_ever"]
-            fl, gl = state["last_best"]
-            self.best_ever = (float(fe), int(ge), arrays["best_ever_genome"])
-            self.last_best = (float(fl), int(gl), arrays["last_best_genome"])
-            _check_stage_best(config, self.history, self.best_ever)
-        except (KeyError, TypeError, ValueError, OSError) as exc:
-            raise ConfigError(f"{path}: checkpoint does not match the run ({exc})") from None
-        self.saved = nxt
-        self.commit()
-
-
-def _check_stage_best(
-    config: TrainConfig, history: list[dict[str, Any]], best: tuple[float, int, Any]
-) -> None:
-    """Check that a loaded checkpoint keeps its best so far per stage, as ``_evolve`` does.
-
-    A history whose best so far compares across stages would not continue the run this
-    version makes, so it is refused (ValueError).
-    """
-    top = -np.inf
-    for g, row in enumerate(history):
-        if int(row["generation"]) != g:
-            raise ValueError(f"history row {g} is generation {row['generation']}")
-        stage = config.stage_of(g)
-        if g == config.stage_start(stage):
-            top = -np.inf
-        top = max(top, float(row["best"]))
-        if float(row["best_so_far"]) != top:
-            raise ValueError(
-                f"best_so_far of generation {g} is not the best of its stage so far "
-                "(across stages? re-run it)"
-            )
-    start = config.stage_start(config.stage_of(len(history) - 1))
-    if best[0] != top or not start <= best[1] < len(history):
-        raise ValueError(f"best_ever (generation {best[1]}) is not the best of the current stage")
 
 
 def _prepare_dir(
@@ -276,7 +156,7 @@ def train(
     else:
         rooms = check_start(config, None)  # type: ignore[arg-type]
     assert isinstance(config, TrainConfig)
-    state = _State(config)
+    state = RunState(ga.GA(config.ga), config.seed)
     if resume and out is not None and (out / files.CHECKPOINT).exists():
         state.load(out, config)
     # Everything is checked: now act.
@@ -289,7 +169,7 @@ def train(
         # the checkpoint's rows only (a hard kill may have left more, or a partial line)
         files.write_history(out / files.HISTORY, state.history)
     resumed_from = state.next_generation
-    writer = _Writer()
+    writer = Writer()
     try:
         for cb in cbs:
             cb.on_start(config, resumed_from=resumed_from)
@@ -329,86 +209,23 @@ def _check_arguments(
     return cbs
 
 
-class _Writer:
-    """Checkpoints written on a helper thread, in order, one at a time.
-
-    Writing one is mostly waiting for the disk (two fsyncs: the history, then the
-    checkpoint, ~4 ms here, 1 % of a case-1 run): the run goes on meanwhile. The next
-    ``submit`` waits for the write before it; a write's error is raised by the next
-    ``submit`` or ``wait``.
-    """
-
-    def __init__(self) -> None:
-        self._pool: ThreadPoolExecutor | None = None  # started by the first write
-        self._pending: Future[None] | None = None
-
-    def submit(self, write: Callable[[], None]) -> None:
-        """Start ``write`` once the write before it has ended."""
-        self.wait()
-        if self._pool is None:
-            from concurrent.futures import ThreadPoolExecutor  # 5 ms: not for `import aemrs`
-
-            self._pool = ThreadPoolExecutor(1, thread_name_prefix="aemrs-checkpoint")
-        self._pending = self._pool.submit(write)
-
-    def wait(self) -> None:
-        """Wait for the write under way, if any; raise its error."""
-        if self._pending is not None:
-            self._pending.result()  # a Ctrl-C here leaves it pending, for the next wait
-            self._pending = None
-
-    def close(self) -> None:
-        """Let the write under way end (its error, if any, is dropped) and stop the thread."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=True)
-
-
-class _Streams:
-    """Each generation's evaluation seeds and GA generator, derived a block ahead.
-
-    The same streams, but derived in a tight loop rather than each right after the
-    simulator ran, when numpy's code and data are out of the caches (~0.17 ms a generation,
-    2 % of one).
-    """
-
-    BLOCK = 64
-
-    def __init__(self, seed: int, trials: int) -> None:
-        self.seed, self.trials = seed, trials
-        self.start = -1
-        self.block: list[tuple[tuple[int, ...], np.random.Generator]] = []
-
-    def of(self, g: int) -> tuple[tuple[int, ...], np.random.Generator]:
-        """Generation ``g``'s ``derive(seed, EVAL, g, t)`` per trial, ``generator(seed, GA, g)``."""
-        if not self.start <= g < self.start + len(self.block):
-            trials = range(self.trials)
-            self.start = g
-            self.block = [
-                (
-                    tuple(seeding.derive(self.seed, seeding.EVAL, h, t) for t in trials),
-                    seeding.generator(self.seed, seeding.GA, h),
-                )
-                for h in range(g, g + self.BLOCK)
-            ]
-        return self.block[g - self.start]
-
-
 def _evolve(
     config: TrainConfig,
-    state: _State,
+    state: RunState,
     out: Path | None,
     cbs: tuple[TrainCallback, ...],
     threads: int | None,
     rooms: dict[str, _core.Room],
     checkpoint_seconds: float,
-    writer: _Writer,
+    writer: Writer,
 ) -> None:
     last_save = time.monotonic()
-    streams = _Streams(config.seed, config.trials)
+    streams = Streams(config.seed, config.trials)
     current_stage = -1
     total = config.generations
-    ahead = _EvaluationAhead(config, rooms, streams, threads)
+    ahead = EvaluationAhead(config, rooms, streams, threads)
     labels = room_labels(config.training_rooms)  # display names, distinct per room
+    strategy = state.strategy
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
         stage = config.stage_of(g)
@@ -421,19 +238,9 @@ def _evolve(
             for cb in cbs:
                 cb.on_room(stage, room, labels[spec.room], g)
         seeds, ga_rng = streams.of(g)
-        # the pool evaluates this generation (its random rows begun during the last step)
-        # while this thread makes the next step's draws, then joins in
-        evaluation = ahead.rest(g, state.population, room, seeds)
-        draws = ga.draw(ga_rng, config.ga) if g + 1 < total else None
-        fit = evaluation()
-        if draws is not None:
-            ahead.begin(g + 1, draws.randoms)  # the pool's work while this thread breeds
-        order, b, _, best_genome = _rank(state, g, fit)
-        evaluated = state.population
-        if draws is not None:
-            state.population = ga.breed(evaluated, order, draws, config.ga)
+        fit, order, b, best_genome = _step(state, g, g + 1 < total, ahead, room, seeds, ga_rng)
         seconds = time.perf_counter() - t0
-        row = _history_row(g, labels[spec.room], fit, order, config.ga.elites, state, seconds)
+        row = _history_row(g, labels[spec.room], fit, order, strategy, state, seconds)
         state.history.append(row)
         state.next_generation = g + 1
         state.commit()
@@ -447,13 +254,44 @@ def _evolve(
                 cb.on_generation(record)
 
 
+def _step(
+    state: RunState,
+    g: int,
+    more: bool,
+    ahead: EvaluationAhead,
+    room: _core.Room,
+    seeds: tuple[int, ...],
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+    """Generation ``g``: ask, evaluate, tell (``more``: another generation follows).
+
+    Returns its fitness, ranking, best index and best genome.
+    """
+    strategy = state.strategy
+    population, search = strategy.ask(state.search)
+    # the pool evaluates this generation (its random rows begun during the last step)
+    # while this thread makes the next step's draws, then joins in
+    evaluation = ahead.rest(g, population, room, seeds)
+    early = None
+    if more:
+        search, early = strategy.prepare(search, rng)
+    fit = evaluation()
+    if early is not None:
+        ahead.begin(g + 1, early)  # the pool's work while this thread breeds
+    order, b, best_genome = _rank(state, g, population, fit)
+    if more:
+        search = strategy.tell(search, fit)
+    state.search = search
+    return fit, order, b, best_genome
+
+
 def _history_row(
     g: int,
     label: str,
     fit: np.ndarray,
     order: np.ndarray,
-    elites: int,
-    state: _State,
+    strategy: Strategy[Any],
+    state: RunState,
     seconds: float,
 ) -> dict[str, Any]:
     """Generation ``g``'s ``history.csv`` row (``order``: its ranking, best first)."""
@@ -462,7 +300,7 @@ def _history_row(
         "generation": g,
         "room": label,
         "best": float(fit[order[0]]),
-        "elite_mean": float(np.mean(fit[order[:elites]])),
+        "elite_mean": strategy.elite_mean(fit, order),
         "mean": float(np.mean(fit)),
         "worst": float(fit[order[-1]]),
         "best_so_far": best_so_far,
@@ -470,19 +308,21 @@ def _history_row(
     }
 
 
-def _rank(state: _State, g: int, fit: np.ndarray) -> tuple[np.ndarray, int, float, np.ndarray]:
-    """Rank generation ``g``'s fitness: (ranking, best index, best, its genome); the best kept.
+def _rank(
+    state: RunState, g: int, population: np.ndarray, fit: np.ndarray
+) -> tuple[np.ndarray, int, np.ndarray]:
+    """Rank generation ``g``'s fitness: (ranking, best index, its genome); the best kept.
 
-    One ranking serves the statistics and the GA step; ``order[0]`` is argmax's (first) best.
+    ``order[0]`` is argmax's (first) best.
     """
     order = ga.rank(fit)
     b = int(order[0])
     best = float(fit[b])
-    best_genome = state.population[b].copy()
+    best_genome = population[b].copy()
     if best > state.best_ever[0]:
         state.best_ever = (best, g, best_genome)
     state.last_best = (best, g, best_genome)
-    return order, b, best, best_genome
+    return order, b, best_genome
 
 
 def _record(
@@ -515,73 +355,15 @@ def _record(
     )
 
 
-class _EvaluationAhead:
-    """A generation's evaluation begun before its population is whole.
-
-    The GA's new random individuals need no fitness, so the pool's threads evaluate them
-    (``begin``) while this thread ranks and breeds, and the step's Python does not leave a
-    core idle. ``rest`` evaluates the other rows. The results are those of one
-    ``evaluate`` per trial of the whole population, bit for bit: row r runs as individual
-    r whenever it runs, and the trials are summed in order.
-    """
-
-    def __init__(
-        self,
-        config: TrainConfig,
-        rooms: dict[str, _core.Room],
-        streams: _Streams,
-        threads: int | None,
-    ) -> None:
-        self.config, self.rooms, self.streams, self.threads = config, rooms, streams, threads
-        self.pending: tuple[int, int, _core.Evaluation] | None = None  # generation, row, job
-
-    def _start(
-        self, genomes: npt.NDArray[np.float64], room: _core.Room, seeds: Sequence[int], row: int
-    ) -> _core.Evaluation:
-        kw = self.config.episode_kwargs
-        return _core.Evaluation(
-            genomes, room, seeds=seeds, first_index=row, threads=self.threads, **kw
-        )
-
-    def begin(self, g: int, randoms: npt.NDArray[np.float64]) -> None:
-        """Start evaluating generation ``g``'s random individuals, its last rows."""
-        if len(randoms):
-            room = self.rooms[self.config.schedule[self.config.stage_of(g)].room]
-            row = self.config.ga.population - len(randoms)
-            self.pending = (g, row, self._start(randoms, room, self.streams.of(g)[0], row))
-
-    def rest(
-        self,
-        g: int,
-        population: npt.NDArray[np.float64],
-        room: _core.Room,
-        seeds: Sequence[int],
-    ) -> Callable[[], npt.NDArray[np.float64]]:
-        """Start evaluating the rest of generation ``g``; the returned function joins both."""
-        pending, self.pending = self.pending, None
-        if pending is None or pending[0] != g:
-            return self._start(population, room, seeds, 0).join
-        _, row, tail = pending
-        head = self._start(population[:row], room, seeds, 0)
-
-        def join() -> npt.NDArray[np.float64]:
-            # this thread takes the head while the pool's threads go on with the tail, then
-            # helps with the tail: one wait for the others' last rows, as in one evaluate
-            first = head.join()
-            return np.concatenate([first, tail.join()])
-
-        return join
-
-
 def _finish(
     config: TrainConfig,
-    state: _State,
+    state: RunState,
     out: Path | None,
     cbs: tuple[TrainCallback, ...],
     threads: int | None,
     resumed_from: int,
     rooms: dict[str, _core.Room],
-    writer: _Writer,
+    writer: Writer,
 ) -> TrainResult:
     fitness, generation, genome = state.last_best if config.select == "last" else state.best_ever
     tests = test_genome(
