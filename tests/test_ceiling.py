@@ -241,7 +241,7 @@ def test_cli_episode_options_reach_the_runs(tmp_path):
         out = tmp_path / str(len(given))
         res = invoke(*base, *given, "--out", out)
         assert res.exit_code == 0, res.output
-        (settings,) = out.rglob("cmaes.json")
+        (settings,) = out.rglob("config.json")
         config = json.loads(settings.read_text())["config"]
         assert {k: config[k] for k in want} == want
     # threads change nothing: the same matrix with 1 and 2 threads

@@ -189,7 +189,7 @@ def test_every_package_default_is_the_cores():
     # the entry points the issue names are among them
     for must in (
         "aemrs.evolve.config.TrainConfig",
-        "aemrs.training.cmaes.CmaConfig",
+        "aemrs.evolve.cma.CmaConfig",
         "aemrs.scoring.trials.test_genome",
         "aemrs.envs.explore.ExploreEnv.__init__",
         "aemrs.envs.explore.ExploreVectorEnv.__init__",

@@ -88,6 +88,12 @@ def test_study_writes_the_doc_and_the_figures(made):
         assert image.shape[0] > 400 and image.shape[1] > 700 and image.std() > 0.05, png
 
 
+def _configs(root, strategy):
+    """The ``config.json`` files below ``root`` of the runs of ``strategy`` (ga, cma-es)."""
+    found = sorted(root.rglob(runs.CONFIG))
+    return [p for p in found if json.loads(p.read_text())["strategy"] == strategy]
+
+
 def test_doc_numbers_are_the_run_dirs_tables(made):
     paths, _, _ = made
     doc = paths["doc"].read_text()
@@ -113,11 +119,11 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
         cma = [_table_means(out / "cmaes" / base / f"s{s}") for s in (0, 1)]
         assert _row(doc, "CMA-ES generalist (reference)", n)[2] == _ci(cma)
         # the ceiling: one specialist per room, trained and tested in the set's rooms
-        settings = sorted((out / "ceiling").rglob("cmaes.json"))
+        settings = _configs(out / "ceiling", "cma-es")
         assert len(settings) == 6
         trained = {json.loads(p.read_text())["config"]["rooms"][0] for p in settings}
         assert trained == {f"{room_set}:{k}" for k in range(1, 7)}
-        for config in out.rglob("config.json"):
+        for config in _configs(out, "ga"):
             cfg = json.loads(config.read_text())["config"]
             assert cfg["test_rooms"] == [f"{room_set}:{k}" for k in range(1, 7)], config
 
@@ -214,14 +220,14 @@ def test_cmaes_budget_seeding_and_replay(tmp_path):
     again = cmaes.run(config, out_dir=tmp_path / "a")
     assert not again.trained and again.scores == first.scores
     assert (tmp_path / "a" / runs.HISTORY).stat().st_mtime_ns == mtime
-    settings = json.loads((tmp_path / "a" / cmaes.SETTINGS).read_text())
+    settings = json.loads((tmp_path / "a" / runs.CONFIG).read_text())
     assert cmaes.CmaConfig.from_dict(settings["config"]) == config
     with pytest.raises(aemrs.ConfigError, match="other settings"):
         cmaes.run(dataclasses.replace(config, rooms=("1",)), out_dir=tmp_path / "a")
     # and refused when another model version made it (its scores would be another world's)
     settings["model_version"] = aemrs._core.MODEL_VERSION - 1
-    (tmp_path / "a" / cmaes.SETTINGS).write_text(json.dumps(settings))
-    with pytest.raises(aemrs.ConfigError, match="model_version"):
+    (tmp_path / "a" / runs.CONFIG).write_text(json.dumps(settings))
+    with pytest.raises(aemrs.ConfigError, match="model version"):
         cmaes.run(config, out_dir=tmp_path / "a")
 
 
@@ -234,8 +240,9 @@ def test_cmaes_candidates_are_scored_with_one_evaluate_per_room(monkeypatch):
         return real(genomes, room, **kw)
 
     monkeypatch.setattr(aemrs._core, "evaluate", spy)
-    cmaes.optimise(cmaes.CmaConfig(episodes=6 * 8 * 2, popsize=8, steps=30))
-    assert calls == [(8, aemrs.GENOME_SIZE)] * 12  # 2 generations x 6 rooms
+    cmaes.run(cmaes.CmaConfig(episodes=6 * 8 * 2, popsize=8, steps=30, test_trials=2))
+    assert calls[:12] == [(8, aemrs.GENOME_SIZE)] * 12  # 2 generations x 6 rooms
+    assert (8, aemrs.GENOME_SIZE) not in calls[12:]  # then the test of the handed-on genome
 
 
 def test_cmaes_trials_average_streams_and_trial_0_is_the_one_trial_stream(monkeypatch):
@@ -250,15 +257,15 @@ def test_cmaes_trials_average_streams_and_trial_0_is_the_one_trial_stream(monkey
     two = cmaes.CmaConfig(episodes=2 * 8 * 2 * 2, popsize=8, steps=30, trials=2,
                           rooms=("structured:1", "structured:2"))  # fmt: skip
     assert two.generations == 2 and two.episodes_used == 64
-    cmaes.optimise(two)
+    cmaes.run(two)
     derive = aemrs.sim.seeding.derive
-    assert seeds == [derive(0, aemrs.sim.seeding.CMAES, 2, g, r, *([t] if t else []))
+    assert seeds[:8] == [derive(0, aemrs.sim.seeding.CMAES, 2, g, r, *([t] if t else []))
                      for g in range(2) for r in range(2) for t in range(2)]  # fmt: skip
-    assert len(set(seeds)) == 8
+    assert len(set(seeds[:8])) == 8
     seeds.clear()
     one = dataclasses.replace(two, trials=1, episodes=2 * 8 * 2)
-    cmaes.optimise(one)
-    assert seeds == [
+    cmaes.run(one)
+    assert seeds[:4] == [
         derive(0, aemrs.sim.seeding.CMAES, 2, g, r) for g in range(2) for r in range(2)
     ]
     # a saved config from before trials existed reads as one trial
@@ -288,14 +295,14 @@ def test_ctrl_c_exits_130(command, target, monkeypatch, tmp_path):
 
 @pytest.mark.parametrize("role", ["rooms", "test_rooms"])
 def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
-    """cmaes.json records each training and test room's content key; a changed one is named."""
+    """config.json records each training and test room's content key; a changed one is named."""
     room = tmp_path / "x.toml"
     room.write_text(aemrs.Room.bundled(1).to_toml())
     rooms = {"rooms": ("2",), "test_rooms": ("3",), role: (str(room),)}
     config = cmaes.CmaConfig(episodes=16, popsize=8, steps=60, test_trials=2, **rooms)
     out = tmp_path / "cma"
     first = cmaes.run(config, out_dir=out)
-    settings = json.loads((out / cmaes.SETTINGS).read_text())
+    settings = json.loads((out / runs.CONFIG).read_text())
     from aemrs.sim.rooms import room_id
 
     kind = "train" if role == "rooms" else "test"
@@ -303,12 +310,12 @@ def test_a_finished_cmaes_run_whose_room_changed_is_refused(tmp_path, role):
     assert not cmaes.run(config, out_dir=out).trained  # unchanged: reused
     room.write_text(aemrs.Room.bundled(2).to_toml())  # same file, another room
     mtime = (out / runs.TABLE_CSV).stat().st_mtime_ns
-    with pytest.raises(aemrs.ConfigError, match=rf"cmaes\.json: .*room {re.escape(str(room))}"):
+    with pytest.raises(aemrs.ConfigError, match=rf"config\.json: .*room {re.escape(str(room))}"):
         cmaes.run(config, out_dir=out)
     assert (out / runs.TABLE_CSV).stat().st_mtime_ns == mtime and first.trained
-    del settings["rooms"]  # an older cmaes.json, which recorded no rooms: cannot be checked
-    (out / cmaes.SETTINGS).write_text(json.dumps(settings))
-    with pytest.raises(aemrs.ConfigError, match=r"cmaes\.json: .*rooms"):
+    del settings["rooms"]  # a config.json that records no rooms: cannot be checked
+    (out / runs.CONFIG).write_text(json.dumps(settings))
+    with pytest.raises(aemrs.ConfigError, match=r"config\.json: .*rooms"):
         cmaes.run(config, out_dir=out)
 
 
@@ -323,9 +330,9 @@ def test_the_study_of_one_set_trains_and_tests_there_only(tmp_path):
     assert "| cause | change from the base | paper set |" in doc
     assert _row(doc, "rooms")[2] == "—"  # no other set to compare with
     assert [p.name for p in paths["out"].iterdir()] == ["paper"]
-    for config in paths["out"].rglob("config.json"):
+    for config in _configs(paths["out"], "ga"):
         cfg = json.loads(config.read_text())["config"]
         assert cfg["schedule"][0]["room"] == "paper:1", config
         assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
-    for settings in paths["out"].rglob("cmaes.json"):
+    for settings in _configs(paths["out"], "cma-es"):
         assert json.loads(settings.read_text())["config"]["rooms"][0].startswith("paper:")

@@ -186,17 +186,18 @@ def test_resume_of_another_model_version_exits_2_naming_both(killed):
 def test_a_run_folder_of_an_older_format_is_refused_with_its_version(killed, command):
     out, _, _ = killed
     doc = json.loads((out / runs.CONFIG).read_text())
-    assert doc["version"] == runs.RUN_VERSION == 2
-    old = {k: v for k, v in doc.items() if k not in ("model_version", "rooms")}
-    runs.write_json(out / runs.CONFIG, old | {"version": 1, "aemrs_version": "0.0.9"})
-    before = snapshot(out)
-    args = {
-        "resume": ("train", "--resume", out, "--quiet"),
-        "figures": ("figures", out),
-    }[command]
-    error = one_error(invoke(*args))
-    assert "format version 1 (aemrs 0.0.9)" in error and "re-run it" in error, error
-    assert snapshot(out) == before
+    assert doc["version"] == runs.RUN_VERSION == 3 and doc["strategy"] == "ga"
+    for version in (1, 2):  # 2: no strategy named, CMA-ES runs in their own format
+        old = {k: v for k, v in doc.items() if k not in ("model_version", "rooms", "strategy")}
+        runs.write_json(out / runs.CONFIG, old | {"version": version, "aemrs_version": "0.0.9"})
+        before = snapshot(out)
+        args = {
+            "resume": ("train", "--resume", out, "--quiet"),
+            "figures": ("figures", out),
+        }[command]
+        error = one_error(invoke(*args))
+        assert f"format version {version} (aemrs 0.0.9)" in error and "re-run it" in error, error
+        assert snapshot(out) == before
 
 
 def test_a_run_without_its_world_is_refused(killed):

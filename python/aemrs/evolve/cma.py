@@ -14,17 +14,21 @@ numbers alone, with no simulation (what a resumed run does; no pickled object is
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
 from aemrs.sim import seeding
+from aemrs.sim.errors import ConfigError, check_int
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
+from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_rooms
 
-__all__ = ["CmaES", "CmaState", "one_blas_thread"]
+__all__ = ["CmaConfig", "CmaES", "CmaState", "one_blas_thread"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +93,7 @@ class CmaES:
         asked = np.ascontiguousarray(state.es.ask(), dtype=np.float64)
         return asked, CmaState(state.es, asked, state.told)
 
-    def prepare(self, state: CmaState, rng: np.random.Generator) -> tuple[CmaState, None]:
+    def prepare(self, state: CmaState, rng: np.random.Generator | None) -> tuple[CmaState, None]:
         """Nothing: CMA's draws are in ``ask``, from its own stream."""
         return state, None
 
@@ -123,3 +127,125 @@ class CmaES:
     def elite_mean(self, fitness: npt.NDArray[np.float64], order: npt.NDArray[np.intp]) -> float:
         """The mean fitness of CMA's parents (the better half, ``mu``)."""
         return float(np.mean(np.sort(fitness)[len(fitness) // 2 :]))
+
+
+@dataclass(frozen=True, kw_only=True)
+class CmaConfig:
+    """Everything that fixes a CMA-ES run, its seed included (``config.json``'s ``config``).
+
+    One stage: every generation scores each candidate in all ``rooms``; the run hands on
+    the best candidate of its last generation (``select`` is ``"last"``).
+    """
+
+    STRATEGY: ClassVar[str] = "cma-es"
+    select: ClassVar[str] = "last"
+    case: ClassVar[int | None] = None
+
+    seed: int = 0
+    rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
+    """Training rooms; a candidate's fitness is the mean of one episode in each."""
+    episodes: int = 36_000
+    """Episode budget: ``generations = episodes // (popsize * len(rooms))``."""
+    popsize: int = 24
+    sigma0: float = 0.5
+    init_range: float = 1.0
+    steps: int = 1000
+    noise: bool = True
+    noise_model: str = DEFAULT_NOISE_MODEL
+    fitness: str = DEFAULT_FITNESS
+    test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
+    test_trials: int = 10
+    trials: int = 1
+    """Episodes (noise streams) per candidate and training room; its fitness is their mean."""
+
+    def __post_init__(self) -> None:
+        try:
+            seeding.check_seed(self.seed)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        for name in ("rooms", "test_rooms"):
+            value = getattr(self, name)
+            if not isinstance(value, tuple) or not value:
+                raise ConfigError(f"cma {name}: expected at least one room")
+            if not all(isinstance(s, str) and s for s in value):
+                raise ConfigError(f"cma {name}: expected room specs")
+            object.__setattr__(self, name, tuple(canonical_spec(s) for s in value))
+        check_int("cma popsize", self.popsize, 2, _core.MAX_POPULATION)
+        check_int("cma steps", self.steps, 1)
+        check_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
+        check_int("cma episodes", self.episodes, 1)
+        check_int("cma trials", self.trials, 1, _core.MAX_TEST_TRIALS)
+        for name in ("sigma0", "init_range"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < np.inf:
+                raise ConfigError(f"cma {name}: expected a positive number, got {v!r}")
+        if self.noise_model not in NOISE_MODELS:
+            raise ConfigError(f"cma noise_model: expected one of {NOISE_MODELS}")
+        if self.fitness not in FITNESS_RULES:
+            raise ConfigError(f"cma fitness: expected one of {FITNESS_RULES}")
+        if self.generations < 1:
+            trials = f" x {self.trials} trials" if self.trials > 1 else ""
+            raise ConfigError(
+                f"cma episodes: {self.episodes} is less than one CMA generation "
+                f"({self.popsize} candidates x {len(self.rooms)} rooms{trials} = "
+                f"{self._per_generation} episodes)"
+            )
+
+    @property
+    def _per_generation(self) -> int:
+        return self.popsize * len(self.rooms) * self.trials
+
+    @property
+    def generations(self) -> int:
+        """CMA generations the budget pays for."""
+        return self.episodes // self._per_generation
+
+    @property
+    def episodes_used(self) -> int:
+        """Episodes actually run (the budget rounded down to whole generations)."""
+        return self.generations * self._per_generation
+
+    @property
+    def training_rooms(self) -> tuple[str, ...]:
+        """The training rooms' specs, each once, in order."""
+        return tuple(dict.fromkeys(self.rooms))
+
+    def load_rooms(self) -> dict[str, _core.Room]:
+        """Load every training and test room (spec -> Room); raises naming a bad room."""
+        return load_rooms((*self.training_rooms, *self.test_rooms))
+
+    @property
+    def episode_kwargs(self) -> dict[str, Any]:
+        """The episode settings as ``aemrs.evaluate`` keyword arguments."""
+        return {
+            "steps": self.steps,
+            "noise": self.noise,
+            "noise_model": self.noise_model,
+            "fitness": self.fitness,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (``from_dict`` reads it back)."""
+        d = dataclasses.asdict(self)
+        d["rooms"] = list(self.rooms)
+        d["test_rooms"] = list(self.test_rooms)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: object) -> CmaConfig:
+        """Rebuild a config from ``to_dict`` output (bad fields raise ConfigError)."""
+        if not isinstance(data, Mapping):
+            raise ConfigError("cma config: expected a JSON object")
+        d = dict(data)
+        unknown = sorted(set(d) - {f.name for f in dataclasses.fields(cls)})
+        if unknown:
+            raise ConfigError(f"cma config: unknown field {unknown[0]!r}")
+        for name in ("rooms", "test_rooms"):
+            if name in d:
+                if not isinstance(d[name], list):
+                    raise ConfigError(f"cma {name}: expected a list of room specs")
+                d[name] = tuple(d[name])
+        try:
+            return cls(**d)
+        except TypeError as exc:
+            raise ConfigError(f"cma config: malformed field ({exc})") from None

@@ -13,7 +13,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from aemrs import _core
 from aemrs.evolve.schema import declare, field_settings
@@ -192,6 +192,9 @@ class TrainConfig:
     ``case`` is 1 or 2 when the run is one of the paper's experiments (it selects the
     paper's column of Table 1 for comparison), else ``None``.
     """
+
+    STRATEGY: ClassVar[str] = "ga"
+    """The strategy ``config.json`` names (``aemrs.evolve.ga.GA``)."""
 
     schedule: tuple[Stage, ...] = declare(
         flag="--schedule", kind="text", target="build", sweep=False,

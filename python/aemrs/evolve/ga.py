@@ -236,9 +236,11 @@ class GA:
         return state.population, state
 
     def prepare(
-        self, state: GAState, rng: np.random.Generator
+        self, state: GAState, rng: np.random.Generator | None
     ) -> tuple[GAState, npt.NDArray[np.float64]]:
         """The step's draws from the generation's stream; the new random individuals."""
+        if rng is None:
+            raise ValueError("GA.prepare: needs the generation's stream")
         draws = draw(rng, self.config, self.genes)
         return GAState(state.population, draws), draws.randoms
 

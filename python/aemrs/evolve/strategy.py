@@ -52,7 +52,7 @@ class Strategy(Protocol[S]):
         ...
 
     def prepare(
-        self, state: S, rng: np.random.Generator
+        self, state: S, rng: np.random.Generator | None
     ) -> tuple[S, npt.NDArray[np.float64] | None]:
         """The step's draws that need no fitness; the next population's known last rows."""
         ...

@@ -1,7 +1,8 @@
 """A run directory as a whole: its ``config.json`` document and the checks before a run.
 
-``config.json`` records the run's format, seed, aemrs version, resolved config and its
-world (the model version and every room's content key, :func:`run_world`);
+``config.json`` records the run's format, strategy (``ga`` or ``cma-es``: a
+``TrainConfig`` or a ``CmaConfig``), seed, aemrs version, resolved config and its world
+(the model version and every room's content key, :func:`run_world`);
 :func:`check_start` and :func:`check_resume` check, touching nothing, that a run can start
 in a folder or continue in the world it was made in.
 """
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from aemrs import _core
+from aemrs.evolve.cma import CmaConfig
 from aemrs.evolve.config import TrainConfig
 from aemrs.runs import files
 from aemrs.sim.errors import ConfigError, one_line
@@ -23,11 +25,13 @@ from aemrs.sim.rooms import load_room, room_id
 __all__ = [
     "RUN_FORMAT",
     "RUN_VERSION",
+    "RunConfig",
     "check_resume",
     "check_run",
     "check_start",
     "finished_scores",
     "is_finished",
+    "read_config",
     "read_run_config",
     "recorded_test_keys",
     "room_keys",
@@ -36,8 +40,21 @@ __all__ = [
 ]
 
 RUN_FORMAT = "aemrs-run"
-RUN_VERSION = 2
-"""The run-folder format this aemrs writes and reads; a folder of another is refused."""
+RUN_VERSION = 3
+"""The run-folder format this aemrs writes and reads; a folder of another is refused.
+
+3: ``config.json`` names its strategy, and CMA-ES runs have the GA runs' folder."""
+
+_CMAES_V1 = "cmaes.json"
+"""What a CMA-ES run folder held before it was a run folder (format version 1)."""
+
+RunConfig = TrainConfig | CmaConfig
+"""A run's config: a GA run's or a CMA-ES run's."""
+
+_CONFIGS: dict[str, type[TrainConfig] | type[CmaConfig]] = {
+    TrainConfig.STRATEGY: TrainConfig,
+    CmaConfig.STRATEGY: CmaConfig,
+}
 
 
 def room_keys(
@@ -54,7 +71,7 @@ def room_keys(
     return {"train": {s: key(s) for s in train}, "test": {s: key(s) for s in test}}
 
 
-def run_world(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
+def run_world(config: RunConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
     """What ``config.json`` records of the run's world: model version and room keys."""
     return {
         "model_version": _core.MODEL_VERSION,
@@ -62,11 +79,12 @@ def run_world(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, An
     }
 
 
-def run_document(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
-    """The ``config.json`` document of a run: format, versions, seed, world, config."""
+def run_document(config: RunConfig, rooms: dict[str, _core.Room]) -> dict[str, Any]:
+    """The ``config.json`` document of a run: format, versions, strategy, seed, world, config."""
     return {
         "format": RUN_FORMAT,
         "version": RUN_VERSION,
+        "strategy": config.STRATEGY,
         "aemrs_version": _core.__version__,
         "seed": config.seed,
         **run_world(config, rooms),
@@ -74,7 +92,7 @@ def run_document(config: TrainConfig, rooms: dict[str, _core.Room]) -> dict[str,
     }
 
 
-def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], TrainConfig]:
+def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], RunConfig]:
     path = Path(out_dir) / files.CONFIG
     if not path.is_file():
         raise ConfigError(f"{out_dir}: not an aemrs run directory (no {files.CONFIG})")
@@ -88,18 +106,31 @@ def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], TrainConfig]:
             f"aemrs reads version {RUN_VERSION} only: re-run it (remove {Path(out_dir)} or "
             "choose another --out)"
         )
+    kind = _CONFIGS.get(doc.get("strategy"))  # type: ignore[arg-type]
+    if kind is None:
+        raise ConfigError(f"{path}: field 'strategy': expected one of {', '.join(_CONFIGS)}")
     try:
-        return path, doc, TrainConfig.from_dict(doc.get("config"))
+        return path, doc, kind.from_dict(doc.get("config"))
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
 
 
-def read_run_config(out_dir: str | Path) -> TrainConfig:
-    """Read the config saved in a run directory's ``config.json``."""
+def read_config(out_dir: str | Path) -> RunConfig:
+    """Read the config saved in a run directory's ``config.json`` (either strategy's)."""
     return _read_doc(out_dir)[2]
 
 
-def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _core.Room]:
+def read_run_config(out_dir: str | Path) -> TrainConfig:
+    """Read the config of a GA run's ``config.json`` (ConfigError: a CMA-ES run)."""
+    config = read_config(out_dir)
+    if not isinstance(config, TrainConfig):
+        raise ConfigError(
+            f"{Path(out_dir) / files.CONFIG}: a {config.STRATEGY} run; expected a GA run"
+        )
+    return config
+
+
+def check_start(config: RunConfig, out_dir: str | Path | None) -> dict[str, _core.Room]:
     """Check that a fresh run can start, touching nothing: return its rooms (spec -> Room).
 
     Raises:
@@ -108,14 +139,21 @@ def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _c
         RoomError / OSError: a room file is invalid or unreadable.
 
     """
-    if not isinstance(config, TrainConfig):
+    if not isinstance(config, TrainConfig | CmaConfig):
         hint = " (None only with resume=True and the run's out_dir)" if config is None else ""
-        raise ConfigError(f"config: expected a TrainConfig{hint}, got {type(config).__name__}")
+        got = type(config).__name__
+        raise ConfigError(f"config: expected a TrainConfig or a CmaConfig{hint}, got {got}")
     rooms = config.load_rooms()
     if out_dir is not None:
         out = Path(out_dir)
         if out.exists() and not out.is_dir():
             raise ConfigError(f"{out}: exists and is not a directory")
+        if (out / _CMAES_V1).exists():
+            raise ConfigError(
+                f"{out}: a CMA-ES run folder of format version 1 ({_CMAES_V1}); this aemrs "
+                f"reads version {RUN_VERSION} only: re-run it (remove {out} or choose another "
+                "--out)"
+            )
         if (out / files.CONFIG).exists() or (out / files.CHECKPOINT).exists():
             raise ConfigError(
                 f"{out}: already holds a run; resume it "
@@ -127,7 +165,7 @@ def check_start(config: TrainConfig, out_dir: str | Path | None) -> dict[str, _c
 _ROLES = (("train", "training"), ("test", "test"))
 
 
-def check_resume(out_dir: str | Path) -> tuple[TrainConfig, dict[str, _core.Room]]:
+def check_resume(out_dir: str | Path) -> tuple[RunConfig, dict[str, _core.Room]]:
     """Check that the run in ``out_dir`` continues in its own world, touching nothing.
 
     The run's ``config.json`` must record the model version and every training and test
@@ -257,21 +295,21 @@ def recorded_test_keys(run_dir: str | Path, specs: Sequence[str]) -> tuple[str, 
     return tuple(recorded[s] for s in specs)
 
 
-def check_run(run_dir: str | Path, config: TrainConfig) -> None:
+def check_run(run_dir: str | Path, config: RunConfig) -> None:
     """An existing run must have ``config`` and its world (model version, rooms).
 
     Raises:
         ConfigError: the run has other settings, another model version, or changed rooms.
 
     """
-    if read_run_config(run_dir) != config:
+    if read_config(run_dir) != config:
         raise ConfigError(
             f"{run_dir}: holds a run with other settings; use another --out or remove it"
         )
     check_resume(run_dir)  # a finished run of another world is not reused either
 
 
-def is_finished(run_dir: Path, config: TrainConfig) -> bool:
+def is_finished(run_dir: Path, config: RunConfig) -> bool:
     """Whether ``run_dir`` holds the finished, tested run of ``config``."""
     done = finished_scores(run_dir, test_rooms=config.test_rooms, test_trials=config.test_trials)
     return done is not None

@@ -1,11 +1,12 @@
 """Run folders read into data, in one place: what ``aemrs figures RUN ...`` and ``compare`` use.
 
 :func:`find_runs` turns the folders a user names into run folders: a run folder (it holds
-``config.json``) is itself, any other folder stands for every run folder below it (a sweep's,
-a reproduce's, a folder of seeds). :func:`read_runs` reads each into a :class:`RunRecord`:
-its config, its history (up to its last generation, for a run that was interrupted) and,
-for a finished run, its test scores per room, the room named by its content key (as
-``config.json`` records it), so runs are compared room by room whatever their room lists.
+``config.json``) is itself, any other folder stands for every GA run folder below it (a
+sweep's, a reproduce's, a folder of seeds). :func:`read_runs` reads each into a
+:class:`RunRecord`: its config, its history (up to its last generation, for a run that was
+interrupted) and, for a finished run, its test scores per room, the room named by its
+content key (as ``config.json`` records it), so runs are compared room by room whatever
+their room lists.
 Figures and statistics then take these records' numbers, never a folder.
 """
 
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from aemrs.evolve.cma import CmaConfig
 from aemrs.evolve.config import TrainConfig
 from aemrs.runs import files
 from aemrs.runs.run_dir import finished_scores, read_run_config, recorded_test_keys
@@ -68,6 +70,15 @@ def _is_run(path: Path) -> bool:
     return (path / files.CONFIG).is_file()
 
 
+def _is_cmaes(config: Path) -> bool:
+    """Whether ``config`` is a CMA-ES run's ``config.json`` (left out below a folder)."""
+    try:
+        doc = files.read_json(config)
+    except (OSError, ConfigError):
+        return False  # read, and refused by name, with the run
+    return isinstance(doc, dict) and doc.get("strategy") == CmaConfig.STRATEGY
+
+
 def find_runs(paths: Iterable[str | Path]) -> list[Path]:
     """The run folders of ``paths``: a run folder itself, or every run folder below a folder.
 
@@ -80,7 +91,8 @@ def find_runs(paths: Iterable[str | Path]) -> list[Path]:
         p = Path(given)
         if not p.is_dir():
             raise ConfigError(f"{given}: not a folder (expected a run folder or a folder of runs)")
-        found = [p] if _is_run(p) else sorted(c.parent for c in p.rglob(files.CONFIG))
+        below = (c.parent for c in p.rglob(files.CONFIG) if not _is_cmaes(c))
+        found = [p] if _is_run(p) else sorted(below)
         if not found:
             raise ConfigError(f"{given}: holds no run folder (no {files.CONFIG} below it)")
         out += found

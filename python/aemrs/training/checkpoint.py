@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aemrs import _core
-from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.strategy import Strategy
 from aemrs.runs import files
 from aemrs.sim.errors import ConfigError
+from aemrs.training.plan import RunPlan
 
 if TYPE_CHECKING:
     from concurrent.futures import Future, ThreadPoolExecutor
@@ -91,7 +91,7 @@ class RunState:
         else:
             writer.submit(write)
 
-    def load(self, out: Path, config: TrainConfig) -> None:
+    def load(self, out: Path, plan: RunPlan) -> None:
         """Continue from the checkpoint in ``out`` (ConfigError: it is not this run's)."""
         path = out / files.CHECKPOINT
         state, arrays = files.load_checkpoint(path)
@@ -99,7 +99,7 @@ class RunState:
             search = self.strategy.load(self.seed, arrays)
             nxt = int(state["next_generation"])
             history = files.read_history(out / files.HISTORY)[:nxt]
-            if not 1 <= nxt <= config.generations or len(history) != nxt:
+            if not 1 <= nxt <= plan.generations or len(history) != nxt:
                 raise ValueError(f"next_generation {nxt} with {len(history)} history rows")
             self.next_generation = nxt
             self.search = search
@@ -108,7 +108,7 @@ class RunState:
             fl, gl = state["last_best"]
             self.best_ever = (float(fe), int(ge), arrays["best_ever_genome"])
             self.last_best = (float(fl), int(gl), arrays["last_best_genome"])
-            check_stage_best(config, self.history, self.best_ever)
+            check_stage_best(plan, self.history, self.best_ever)
         except (KeyError, TypeError, ValueError, OSError) as exc:
             raise ConfigError(f"{path}: checkpoint does not match the run ({exc})") from None
         self.saved = nxt
@@ -116,7 +116,7 @@ class RunState:
 
 
 def check_stage_best(
-    config: TrainConfig, history: list[dict[str, Any]], best: tuple[float, int, Any]
+    plan: RunPlan, history: list[dict[str, Any]], best: tuple[float, int, Any]
 ) -> None:
     """Check that a loaded checkpoint keeps its best so far per stage, as ``_evolve`` does.
 
@@ -127,8 +127,8 @@ def check_stage_best(
     for g, row in enumerate(history):
         if int(row["generation"]) != g:
             raise ValueError(f"history row {g} is generation {row['generation']}")
-        stage = config.stage_of(g)
-        if g == config.stage_start(stage):
+        stage = plan.stage_of(g)
+        if g == plan.stage_start(stage):
             top = -np.inf
         top = max(top, float(row["best"]))
         if float(row["best_so_far"]) != top:
@@ -136,7 +136,7 @@ def check_stage_best(
                 f"best_so_far of generation {g} is not the best of its stage so far "
                 "(across stages? re-run it)"
             )
-    start = config.stage_start(config.stage_of(len(history) - 1))
+    start = plan.stage_start(plan.stage_of(len(history) - 1))
     if best[0] != top or not start <= best[1] < len(history):
         raise ValueError(f"best_ever (generation {best[1]}) is not the best of the current stage")
 

@@ -1,13 +1,15 @@
-"""The training loop: evolve, checkpoint by time, resume exactly, test the result.
+"""The one runner: a strategy evolved, checkpointed by time, resumed exactly, tested.
 
-``train(config)`` runs the schedule of ``config`` generation by generation. Generation
-``g`` evaluates its population with one ``aemrs.evaluate`` call per trial ``t`` (seed
-``seeding.derive(seed, EVAL, g, t)``), then draws the next population from
-``seeding.generator(seed, GA, g)``. The initial population comes from
-``seeding.generator(seed, INIT)``. A run therefore needs no saved RNG state: the checkpoint
-(population, best individuals, with the history appended to ``history.csv``) is enough to
-continue bit for bit. A run checkpoints at most every ``CHECKPOINT_SECONDS`` within a stage,
-at the end of every stage and of the run, and on Ctrl-C.
+``train(config)`` runs a GA run (``TrainConfig``) or a CMA-ES run (``CmaConfig``) generation
+by generation: the strategy (``aemrs.evolve.strategy``) asks a population, the run's
+episodes score it (``training/plan.py``: a GA generation ``g`` one ``aemrs.evaluate`` per
+trial ``t`` on ``seeding.derive(seed, EVAL, g, t)``), and the strategy is told the fitness.
+Every stream is keyed by the seed and the generation (the GA's step draws from
+``seeding.generator(seed, GA, g)``, its initial population from ``generator(seed, INIT)``),
+so the checkpoint (the strategy's state, the best individuals, with the history appended
+to ``history.csv``) is enough to continue bit for bit. A run checkpoints at most every
+``CHECKPOINT_SECONDS`` within a stage, at the end of every stage and of the run, and on
+Ctrl-C.
 
 Validate, then act: ``train`` checks the whole config and loads every training and test room
 before it creates or changes anything in the run directory, so a refused start leaves
@@ -28,23 +30,23 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
 from aemrs import _core
 from aemrs.evolve import ga
 from aemrs.evolve.callbacks import GenerationRecord, TrainCallback
-from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.strategy import Strategy
 from aemrs.runs import files
 from aemrs.runs.genome import genome_document
-from aemrs.runs.run_dir import check_resume, check_start, run_document
+from aemrs.runs.run_dir import RunConfig, check_start, run_document
 from aemrs.scoring.table import write_tables
-from aemrs.scoring.trials import RoomTest, room_labels, test_genome
+from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
 from aemrs.training.checkpoint import RunState, Writer
-from aemrs.training.evaluation import EvaluationAhead, Streams
+from aemrs.training.plan import Evaluator, RunPlan, plan_of
+from aemrs.training.start import check_arguments, prepare_dir, remove_strays
 
 __all__ = [
     "CHECKPOINT_SECONDS",
@@ -68,7 +70,7 @@ class TrainResult:
     individual's test trials in ``config.test_rooms``.
     """
 
-    config: TrainConfig
+    config: RunConfig
     seed: int
     best_genome: np.ndarray
     best_fitness: float
@@ -93,31 +95,8 @@ CHECKPOINT_SECONDS = 1.0
 checkpoints at the end of each stage, at its end and when it is interrupted."""
 
 
-def _prepare_dir(
-    config: TrainConfig | None, out: Path, resume: bool
-) -> tuple[TrainConfig, dict[str, _core.Room]]:
-    """Check everything, then create or clean the run directory (nothing is touched first)."""
-    if resume:
-        saved, rooms = check_resume(out)
-        if config is not None and config != saved:
-            raise ConfigError(
-                f"{out}: the given config differs from the run's {files.CONFIG}; "
-                "resume with the saved config (pass None)"
-            )
-        return saved, rooms
-    rooms = check_start(config, out)  # type: ignore[arg-type]  # refuses None by name
-    return cast(TrainConfig, config), rooms
-
-
-def _remove_strays(out: Path) -> None:
-    for name in (files.CONFIG, files.HISTORY, files.CHECKPOINT, files.BEST, files.TABLE_CSV,
-                 files.TABLE_MD):  # fmt: skip
-        for stray in out.glob(f".{name}.*.tmp"):  # left by a hard kill mid-write
-            stray.unlink(missing_ok=True)
-
-
 def train(
-    config: TrainConfig | None,
+    config: RunConfig | None,
     *,
     out_dir: str | Path | None = None,
     callbacks: Iterable[TrainCallback] = (),
@@ -128,7 +107,8 @@ def train(
     """Run (or resume) a training run, test its chosen individual and save everything.
 
     Args:
-        config: the run's config; with ``resume`` it may be ``None`` (the saved one is used).
+        config: the run's config (a GA run's ``TrainConfig`` or a CMA-ES run's
+            ``CmaConfig``); with ``resume`` it may be ``None`` (the saved one is used).
         out_dir: the run directory (config, history, checkpoint, best genome, tables), or
             ``None`` to keep everything in memory.
         callbacks: observers (``aemrs.evolve.callbacks.TrainCallback``); they never change the run.
@@ -150,19 +130,20 @@ def train(
     out = Path(out_dir) if out_dir is not None else None
     if resume and out is None:
         raise ConfigError("resume: needs the run directory (out_dir)")
-    cbs = _check_arguments(callbacks, threads, checkpoint_seconds)
+    cbs = check_arguments(callbacks, threads, checkpoint_seconds)
     if out is not None:
-        config, rooms = _prepare_dir(config, out, resume)
+        config, rooms = prepare_dir(config, out, resume)
     else:
         rooms = check_start(config, None)  # type: ignore[arg-type]
-    assert isinstance(config, TrainConfig)
-    state = RunState(ga.GA(config.ga), config.seed)
+    assert config is not None
+    plan = plan_of(config)
+    state = RunState(plan.strategy, config.seed)
     if resume and out is not None and (out / files.CHECKPOINT).exists():
-        state.load(out, config)
+        state.load(out, plan)
     # Everything is checked: now act.
     if out is not None:
         if resume:
-            _remove_strays(out)
+            remove_strays(out)
         else:
             out.mkdir(parents=True, exist_ok=True)
             files.write_json(out / files.CONFIG, run_document(config, rooms))
@@ -173,8 +154,9 @@ def train(
     try:
         for cb in cbs:
             cb.on_start(config, resumed_from=resumed_from)
-        _evolve(config, state, out, cbs, threads, rooms, checkpoint_seconds, writer)
-        return _finish(config, state, out, cbs, threads, resumed_from, rooms, writer)
+        with plan.strategy.session():
+            _evolve(plan, state, out, cbs, threads, rooms, checkpoint_seconds, writer)
+        return _finish(plan, state, out, cbs, threads, resumed_from, rooms, writer)
     except KeyboardInterrupt:
         if out is not None:
             writer.wait()  # a write under way ends first: Ctrl-C does not cut it short
@@ -184,33 +166,8 @@ def train(
         writer.close()
 
 
-_CALLBACK_METHODS = ("on_start", "on_room", "on_generation", "on_finish")
-
-
-def _check_arguments(
-    callbacks: Iterable[TrainCallback], threads: int | None, checkpoint_seconds: float
-) -> tuple[TrainCallback, ...]:
-    """Check ``train``'s other arguments before anything is touched (ConfigError naming one)."""
-    cbs = tuple(callbacks)
-    for i, cb in enumerate(cbs):
-        missing = [m for m in _CALLBACK_METHODS if not callable(getattr(cb, m, None))]
-        if missing:
-            raise ConfigError(
-                f"callbacks[{i}]: expected a TrainCallback (methods {', '.join(_CALLBACK_METHODS)})"
-                f", got {type(cb).__name__} without {missing[0]}"
-            )
-    if threads is not None and (
-        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
-    ):
-        raise ConfigError(f"threads: expected None or an integer >= 1, got {threads!r}")
-    s = checkpoint_seconds
-    if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0:
-        raise ConfigError(f"checkpoint_seconds: expected a number >= 0, got {s!r}")
-    return cbs
-
-
 def _evolve(
-    config: TrainConfig,
+    plan: RunPlan,
     state: RunState,
     out: Path | None,
     cbs: tuple[TrainCallback, ...],
@@ -220,36 +177,33 @@ def _evolve(
     writer: Writer,
 ) -> None:
     last_save = time.monotonic()
-    streams = Streams(config.seed, config.trials)
     current_stage = -1
-    total = config.generations
-    ahead = EvaluationAhead(config, rooms, streams, threads)
-    labels = room_labels(config.training_rooms)  # display names, distinct per room
-    strategy = state.strategy
+    total = plan.generations
+    evaluator = plan.evaluator(rooms, threads)
     for g in range(state.next_generation, total):
         t0 = time.perf_counter()
-        stage = config.stage_of(g)
-        spec = config.schedule[stage]
-        room = rooms[spec.room]
-        if g == config.stage_start(stage):  # best so far and best-ever are per stage
+        stage = plan.stage_of(g)
+        spec = plan.stages[stage]
+        room = rooms[spec.rooms[0]]
+        if g == spec.start:  # best so far and best-ever are per stage
             state.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
         if stage != current_stage:
             current_stage = stage
             for cb in cbs:
-                cb.on_room(stage, room, labels[spec.room], g)
-        seeds, ga_rng = streams.of(g)
-        fit, order, b, best_genome = _step(state, g, g + 1 < total, ahead, room, seeds, ga_rng)
+                cb.on_room(stage, room, spec.label, g)
+        seeds, rng = evaluator.streams(g)
+        fit, order, b, best_genome = _step(state, g, g + 1 < total, evaluator, room, rng)
         seconds = time.perf_counter() - t0
-        row = _history_row(g, labels[spec.room], fit, order, strategy, state, seconds)
+        row = _history_row(g, spec.label, fit, order, state.strategy, state, seconds)
         state.history.append(row)
         state.next_generation = g + 1
         state.commit()
-        stage_end = g + 1 == config.stage_start(stage) + config.schedule[stage].generations
+        stage_end = g + 1 == spec.start + spec.generations
         if out is not None and (stage_end or time.monotonic() - last_save >= checkpoint_seconds):
             state.save(out, writer=writer)
             last_save = time.monotonic()
         if cbs:
-            record = _record(config, row, stage, room, best_genome, b, seeds)
+            record = _record(plan.config, row, stage, room, best_genome, b, seeds)
             for cb in cbs:
                 cb.on_generation(record)
 
@@ -258,10 +212,9 @@ def _step(
     state: RunState,
     g: int,
     more: bool,
-    ahead: EvaluationAhead,
+    evaluator: Evaluator,
     room: _core.Room,
-    seeds: tuple[int, ...],
-    rng: np.random.Generator,
+    rng: np.random.Generator | None,
 ) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     """Generation ``g``: ask, evaluate, tell (``more``: another generation follows).
 
@@ -269,15 +222,15 @@ def _step(
     """
     strategy = state.strategy
     population, search = strategy.ask(state.search)
-    # the pool evaluates this generation (its random rows begun during the last step)
+    # the pool evaluates this generation (the GA's random rows begun during the last step)
     # while this thread makes the next step's draws, then joins in
-    evaluation = ahead.rest(g, population, room, seeds)
+    evaluation = evaluator.rest(g, population, room)
     early = None
     if more:
         search, early = strategy.prepare(search, rng)
     fit = evaluation()
-    if early is not None:
-        ahead.begin(g + 1, early)  # the pool's work while this thread breeds
+    if early is not None and len(early):
+        evaluator.begin(g + 1, early)  # the pool's work while this thread breeds
     order, b, best_genome = _rank(state, g, population, fit)
     if more:
         search = strategy.tell(search, fit)
@@ -326,7 +279,7 @@ def _rank(
 
 
 def _record(
-    config: TrainConfig,
+    config: RunConfig,
     row: dict[str, Any],
     stage: int,
     room: _core.Room,
@@ -356,7 +309,7 @@ def _record(
 
 
 def _finish(
-    config: TrainConfig,
+    plan: RunPlan,
     state: RunState,
     out: Path | None,
     cbs: tuple[TrainCallback, ...],
@@ -365,6 +318,7 @@ def _finish(
     rooms: dict[str, _core.Room],
     writer: Writer,
 ) -> TrainResult:
+    config = plan.config
     fitness, generation, genome = state.last_best if config.select == "last" else state.best_ever
     tests = test_genome(
         genome,
@@ -383,7 +337,7 @@ def _finish(
             fitness=fitness,
             generation=generation,
             seed=config.seed,
-            config=config.to_dict(),
+            config=plan.best_config,
         )
         files.write_json(out / files.BEST, doc)
         write_tables(out, tests, case=config.case)
