@@ -13,7 +13,7 @@ import click
 
 import aemrs
 from aemrs.cli import cli
-from aemrs.experiments import ceiling
+from aemrs.experiments import ceiling_runs
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "cli.md"
 
@@ -83,7 +83,7 @@ def test_the_ceiling_folder_carries_the_first_8_hex_digits_of_the_content_key():
     """As docs/cli.md says: what config.json records and ``sha256sum`` prints first."""
     room = aemrs.Room.bundled(1)
     digest = hashlib.sha256(room.to_toml().encode()).hexdigest()
-    assert ceiling._room_dir("structured:1") == f"structured-1-{digest[:8]}"
+    assert ceiling_runs.room_dir("structured:1") == f"structured-1-{digest[:8]}"
     assert "8\nhex digits of the room's content key" in DOC.read_text() or re.search(
         r"8\s+hex digits of the room's content key", DOC.read_text()
     )

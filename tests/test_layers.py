@@ -124,6 +124,20 @@ def test_aemrs_train_is_the_function():
     assert aemrs.train is importlib.import_module("aemrs.training.loop").train
 
 
+LONG_MODULES = {"experiments/study.py", "viz/figures.py", "envs/explore.py"}
+"""Modules still over 400 lines (issue 22, item 6: being split); none may join them."""
+
+
+def test_no_module_over_400_lines():
+    long = {}
+    for path in SOURCES:
+        lines = len(path.read_text().splitlines())
+        if lines > 400:
+            long[_rel(path)] = lines
+    assert set(long) <= LONG_MODULES, long
+    assert set(long) == LONG_MODULES, f"no longer over 400 lines: {LONG_MODULES - set(long)}"
+
+
 LONG_OK: set[str] = set()
 """Functions allowed over the length, each with its reason in its doc (none)."""
 

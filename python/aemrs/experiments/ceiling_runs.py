@@ -1,0 +1,138 @@
+"""The ceiling's CMA-ES runs: their folders, their configs, the checks, running them in order.
+
+Run ``(room, seed)`` lives in ``OUT/<set>-<n>-<key>/<settings>/s<seed>`` (:func:`run_dir`;
+``<key>``: the first 8 hex digits of the room's content key, ``room_id``); a finished run is
+reused, an unfinished one resumed (``training.cmaes.run``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from aemrs.sim import seeding
+from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import bundled_ref, load_room, room_id, room_label
+from aemrs.training import cmaes
+
+__all__ = [
+    "GENERALIST",
+    "Counter",
+    "check_rooms",
+    "check_seeds",
+    "room_dir",
+    "run_config",
+    "run_dir",
+]
+
+GENERALIST = "generalist"
+"""The row of the controller trained on every room."""
+
+
+def room_dir(spec: str) -> str:
+    """A room's folder name: ``<set>-<n>-<key>`` (a room file: ``<stem>-<key>``)."""
+    key = room_id(load_room(spec))[:8]  # as config.json records it, and sha256sum prints it
+    ref = bundled_ref(spec)
+    name = f"{ref[0]}-{ref[1]}" if ref is not None else Path(spec).stem
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name) or "room"
+    return f"{safe}-{key}"
+
+
+def _generalist_dir(specs: Sequence[str]) -> str:
+    keys = ",".join(f"{k:016x}" for s in specs for k in seeding.room_key(load_room(s)))
+    return f"{GENERALIST}-{hashlib.sha256(keys.encode()).hexdigest()[:8]}"
+
+
+def _settings_dir(config: cmaes.CmaConfig) -> str:
+    noise = config.noise_model if config.noise else f"{config.noise_model}-off"
+    streams = f"-x{config.trials}" if config.trials > 1 else ""  # one trial: the old folder
+    return (
+        f"e{config.episodes}{streams}-{config.fitness}-{noise}-{config.steps}steps-"
+        f"{config.test_trials}trials"
+    )
+
+
+def run_dir(out_dir: str | Path, config: cmaes.CmaConfig) -> Path:
+    """The run directory of a ceiling run (a specialist: one training room) in ``out_dir``."""
+    where = room_dir(config.rooms[0]) if len(config.rooms) == 1 else _generalist_dir(config.rooms)
+    return Path(out_dir) / where / _settings_dir(config) / f"s{config.seed}"
+
+
+def run_config(
+    rooms: tuple[str, ...],
+    seed: int,
+    *,
+    episodes: int,
+    fitness: str,
+    noise: bool,
+    noise_model: str,
+    steps: int,
+    test_trials: int,
+    trials: int = 1,
+) -> cmaes.CmaConfig:
+    """The CmaConfig of a ceiling run in ``rooms`` with ``seed``."""
+    # The run tests in its training rooms only, so its settings (and folder) do not depend
+    # on the other rooms of a matrix: a specialist is reused by every matrix that holds it.
+    return cmaes.CmaConfig(
+        seed=seed, rooms=rooms, test_rooms=rooms, episodes=episodes, fitness=fitness,
+        noise=noise, noise_model=noise_model, steps=steps, test_trials=test_trials,
+        trials=trials,
+    )  # fmt: skip
+
+
+def check_rooms(rooms: Sequence[str]) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The rooms once each and their labels (ConfigError: none, two labels alike, a bad room)."""
+    specs = tuple(dict.fromkeys(rooms))
+    if not specs:
+        raise ConfigError("ceiling rooms: expected at least one room")
+    labels = tuple(room_label(s) for s in specs)
+    if len(set(labels)) != len(labels):
+        dup = next(lb for lb in labels if labels.count(lb) > 1)
+        raise ConfigError(f"ceiling rooms: two rooms are both labelled {dup!r}; rename one")
+    for s in specs:
+        load_room(s)  # a bad room fails here, before anything runs
+    return specs, labels
+
+
+def check_seeds(seeds: int) -> tuple[int, ...]:
+    """Seeds ``0..seeds-1`` (ConfigError: not an integer >= 1)."""
+    if not isinstance(seeds, int) or isinstance(seeds, bool):
+        raise ConfigError(f"ceiling seeds: expected an integer >= 1, got {seeds!r}")
+    try:
+        return seeding.check_seeds(seeds, name="ceiling seeds")
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+@dataclass(kw_only=True)
+class Counter:
+    """Runs the runs in order, counting those optimised now, one log line each."""
+
+    total: int
+    log: Callable[[str], None] | None
+    done: int = 0
+    trained: int = 0
+
+    def run(self, config: cmaes.CmaConfig, out: Path | None, threads: int | None) -> cmaes.CmaRun:
+        """Run (or reuse) the run of ``config`` in its folder below ``out``; log one line."""
+        t0 = time.perf_counter()
+        where = None if out is None else run_dir(out, config)
+        run = cmaes.run(config, out_dir=where, threads=threads)
+        self.done += 1
+        self.trained += run.trained
+        if self.log is not None:
+            what = (
+                f"optimised, {config.generations} generations in {time.perf_counter() - t0:.1f} s"
+                if run.trained
+                else "reused"
+            )
+            own = ", ".join(f"{lb} {pct:.1f} %" for lb, pct in run.scores.items())
+            name = room_label(config.rooms[0]) if len(config.rooms) == 1 else GENERALIST
+            self.log(
+                f"ceiling [{self.done}/{self.total}] {name} seed {config.seed}: {what}; "
+                f"in its own room(s): {own}"
+            )
+        return run

@@ -1,0 +1,204 @@
+"""The ceiling's transfer matrix: its rows, its Markdown, ``ceiling.md`` and ``ceiling.csv``."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from aemrs import _core, runs
+from aemrs.experiments.ceiling_runs import GENERALIST
+from aemrs.experiments.stats import fmt_ci, mean_ci
+from aemrs.scoring.paper import paper_pct
+from aemrs.scoring.table import Column, TableRow, render_table1
+from aemrs.sim.rooms import room_label
+from aemrs.training import cmaes
+
+__all__ = [
+    "CEILING_CSV",
+    "CEILING_FIELDS",
+    "CEILING_MD",
+    "Ceiling",
+    "MatrixRow",
+    "ceiling_csv",
+    "ceiling_document",
+    "format_matrix",
+    "settings_text",
+]
+
+CEILING_MD = "ceiling.md"
+CEILING_CSV = "ceiling.csv"
+CEILING_FIELDS = (
+    "kind", "trained_on", "test_room", "test_spec", "mean_pct", "ci95_pct", "n", "values", "note",
+)  # fmt: skip
+"""``ceiling.csv``'s columns: ``kind`` is specialist, generalist, paper-case1, paper-case2,
+best-baseline or boustrophedon; ``values`` the per-seed scores (``;``-separated)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class MatrixRow:
+    """One row of the transfer matrix: the controllers trained on ``trained`` (one per seed)."""
+
+    label: str
+    """``"Room N"`` (a specialist) or ``"generalist"``."""
+    trained: tuple[str, ...]
+    scores: dict[str, list[float]]
+    """Test room label -> exploration % per seed, in seed order."""
+    runs: tuple[cmaes.CmaRun, ...]
+
+    @property
+    def is_generalist(self) -> bool:
+        """True for the row of the controller trained on every room."""
+        return self.label == GENERALIST
+
+
+@dataclass(frozen=True, kw_only=True)
+class Ceiling:
+    """The transfer matrix and its references (what :func:`ceiling` returns)."""
+
+    specs: tuple[str, ...]
+    """The rooms (specs): training rooms and test columns, in order."""
+    labels: tuple[str, ...]
+    seeds: tuple[int, ...]
+    rows: tuple[MatrixRow, ...]
+    baseline: dict[str, tuple[str, list[float]]]
+    """Test room label -> (the best baseline's name, its exploration % per seed)."""
+    boustrophedon: dict[str, float]
+    """Test room label -> the open-loop boustrophedon's exploration %."""
+    config: cmaes.CmaConfig
+    """The settings of the first run (seed 0, the first room): budget, reading, noise."""
+    trained: int
+    """Runs optimised now (the others were reused)."""
+    seconds: float
+    table: str
+    """The Markdown matrix (what ``aemrs ceiling`` prints)."""
+    out_dir: Path | None
+
+
+def _paper(case: int, spec: str) -> str:
+    v = paper_pct(case, spec)
+    return "-" if v is None else f"{v:g}"
+
+
+def format_matrix(result: Ceiling) -> str:
+    """The transfer matrix in Markdown: rows trained on, columns tested in, references below.
+
+    A specialist's own room is bold; each cell is the mean ± 95 % CI half-width over seeds.
+    """
+    cells: dict[str, Callable[[str, str], str]] = {}
+    rows: list[TableRow] = []
+    for row in result.rows:
+        name = f"{GENERALIST} (all {len(row.trained)})" if row.is_generalist else row.label
+
+        def cell(spec: str, lb: str, row: MatrixRow = row) -> str:
+            text = fmt_ci(row.scores[lb])
+            return f"**{text}**" if row.trained == (spec,) else text
+
+        cells[name] = cell
+        rows.append(TableRow(label=name, specs=row.trained, index=len(rows)))
+    cells["paper, case 1 / case 2"] = lambda spec, lb: f"{_paper(1, spec)} / {_paper(2, spec)}"
+    cells["best baseline"] = lambda spec, lb: (
+        f"{fmt_ci(result.baseline[lb][1])} ({result.baseline[lb][0]})"
+    )
+    cells["open-loop boustrophedon"] = lambda spec, lb: f"{result.boustrophedon[lb]:.1f}"
+    rows += [TableRow(label=name, specs=result.specs) for name in list(cells)[len(rows) :]]
+
+    def column(spec: str, lb: str) -> Column:
+        return Column(header=f"test in {lb}", cell=lambda r: cells[r.label](spec, lb))
+
+    columns = [column(s, lb) for s, lb in zip(result.specs, result.labels, strict=True)]
+    return render_table1(rows, columns, first="trained on")
+
+
+def settings_text(config: cmaes.CmaConfig, seeds: int, budget: str = "") -> str:
+    """The settings of the ceiling's runs in one sentence (``budget``: how it is spent)."""
+    noise = f"noise {config.noise_model}" if config.noise else "no noise"
+    budget = budget or f"a budget of {config.episodes} episodes per run"
+    return (
+        f"CMA-ES (population {config.popsize}, sigma0 {config.sigma0}, start uniform in "
+        f"±{config.init_range:g}), {budget}, seeds "
+        f"0..{seeds - 1}; fitness reading {config.fitness}, {noise}, {config.steps} steps, "
+        f"a candidate's fitness the mean of {config.trials} episode(s) per training room, "
+        f"{config.test_trials} test trials per room and seed"
+    )
+
+
+def ceiling_document(result: Ceiling, *, command: str = "") -> str:
+    """``ceiling.md``: what the matrix is, its settings, the matrix."""
+    c = result.config
+    gen = ""
+    for row in result.rows:
+        if row.is_generalist:
+            g = row.runs[0].config
+            gen = f", the generalist {g.generations} of {g.popsize} x {len(g.rooms)} rooms"
+    lines = [
+        "# The controller class's reach per room (`aemrs ceiling`)",
+        "",
+        "Each row is an 8-5-2 network optimised with CMA-ES on the room(s) it names alone (a "
+        "specialist; the generalist on all of them, a candidate's fitness the mean of one "
+        "episode per room), tested in every room. Each cell: exploration %, mean ± 95 % "
+        "Student-t CI half-width over the seeds (each seed the mean of its test trials); a "
+        "specialist's own room in bold.",
+        "",
+        "**This is a lower bound on the class's ceiling**: what one optimiser found with one "
+        "budget, not the best controller of the class; `aemrs ceiling --growth ROOM` shows how "
+        "the own-room score grows with the budget.",
+        "",
+        f"Settings: {settings_text(c, len(result.seeds))}: a specialist runs {c.generations} "
+        f"CMA generations of {c.popsize} candidates ({c.episodes_used} episodes){gen}.",
+        "",
+        result.table,
+        "References: the paper's Table 1 (case 1: trained in rooms 1, 2, 3; case 2: room 1 "
+        "only); the best scripted baseline per room (of "
+        f"{', '.join(_core.BASELINES)}; its mean ± CI over the seeds, {c.test_trials} trials "
+        "each); an open-loop boustrophedon (`aemrs.ceiling.boustrophedon`: lanes 110 mm "
+        "apart along the start wall, quarter turns of 3 x 30°, blind to walls and obstacles; "
+        "one noise-free episode).",
+        "",
+        f"Per-seed values: `{CEILING_CSV}`. {len(result.rows) * len(result.seeds)} runs "
+        f"({result.trained} optimised now, the others reused; their histories record "
+        f"{_history_seconds(result):.0f} s of optimisation), this command {result.seconds:.0f} "
+        f"s; aemrs {_core.__version__}, model version {_core.MODEL_VERSION}.",
+    ]
+    if command:
+        lines += ["", f"Command: `{command}`"]
+    return "\n".join(lines) + "\n"
+
+
+def _history_seconds(result: Ceiling) -> float:
+    """The optimisation time the runs' ``history.csv`` files record (0 without run folders)."""
+    return runs.history_seconds(
+        run.out_dir for row in result.rows for run in row.runs if run.out_dir is not None
+    )
+
+
+def ceiling_csv(result: Ceiling) -> str:
+    """``ceiling.csv``: one row per (matrix row or reference, test room)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CEILING_FIELDS)
+
+    def put(kind: str, trained: str, spec: str, values: Sequence[float], note: str = "") -> None:
+        mean, half = mean_ci(values) if values else (math.nan, math.nan)
+        w.writerow([
+            kind, trained, room_label(spec), spec, repr(mean),
+            "" if math.isnan(half) else repr(half), len(values),
+            ";".join(repr(float(v)) for v in values), note,
+        ])  # fmt: skip
+
+    for row in result.rows:
+        kind = GENERALIST if row.is_generalist else "specialist"
+        trained = ";".join(row.trained)
+        for spec, lb in zip(result.specs, result.labels, strict=True):
+            put(kind, trained, spec, row.scores[lb])
+    for spec, lb in zip(result.specs, result.labels, strict=True):
+        for case in (1, 2):
+            v = paper_pct(case, spec)
+            put(f"paper-case{case}", "", spec, [] if v is None else [v])
+        name, values = result.baseline[lb]
+        put("best-baseline", "", spec, values, name)
+        put("boustrophedon", "", spec, [result.boustrophedon[lb]])
+    return buf.getvalue()
