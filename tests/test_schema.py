@@ -1,6 +1,7 @@
 """The settings schema (evolve/schema.py, evolve/options.py): each run setting declared once,
 and every place that names it (option, grid key, config.json key, help, messages) from it."""
 
+import dataclasses
 import re
 
 import click
@@ -48,7 +49,7 @@ def test_each_setting_is_one_option_one_grid_key_one_config_key_and_its_help(s):
 
 def test_a_train_config_has_no_setting_without_a_declaration():
     declared = {s.name for s in SETTINGS}
-    fields = {*TrainConfig.__dataclass_fields__, *GAConfig.__dataclass_fields__}
+    fields = {f.name for c in (TrainConfig, GAConfig) for f in dataclasses.fields(c)}
     assert fields - declared == {"ga", "init_range"}  # a nested config; the API's only
 
 

@@ -315,6 +315,26 @@ def test_ray_gives_the_same_sweep_as_local(reference, ray_local, tmp_path):
     assert tree(tmp_path) == tree(out)
 
 
+def test_a_cmaes_run_on_ray_equals_the_local_one(ray_local, tmp_path):
+    """A CMA-ES run is a planned run like a GA run: both executors give the same files."""
+    from aemrs.evolve.cma import CmaConfig
+    from aemrs.experiments.executors import RayExecutor
+    from aemrs.experiments.planned import PlannedRun
+
+    rooms = {"rooms": ("structured:1", "structured:4"), "test_rooms": ("structured:2",)}
+    config = CmaConfig(seed=2, episodes=2 * 8 * 3, popsize=8, steps=40, test_trials=2, **rooms)
+    planned = [PlannedRun(key="cma-s2", cell=(), experiment="cma-es", seed=2, config=config)]
+    assert sweep.execute(planned, tmp_path / "local") == {"cma-s2": True}
+    ray = sweep.execute(planned, tmp_path / "ray", executor=RayExecutor(threads=1))
+    assert ray == {"cma-s2": True}
+    assert tree(tmp_path / "ray") == tree(tmp_path / "local")
+    doc = json.loads((tmp_path / "ray" / "cma-s2" / runs.CONFIG).read_text())
+    assert doc["strategy"] == "cma-es"
+    assert sweep.execute(planned, tmp_path / "ray", executor=RayExecutor(threads=1)) == {
+        "cma-s2": False  # finished: kept as it is
+    }
+
+
 def _parent(pid: int) -> int:
     stat = Path(f"/proc/{pid}/stat").read_text()
     return int(stat.rsplit(")", 1)[1].split()[1])

@@ -12,9 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from aemrs.evolve.callbacks import TrainCallback
-from aemrs.evolve.config import TrainConfig
 from aemrs.runs import files
-from aemrs.runs.run_dir import check_run, is_finished
+from aemrs.runs.run_dir import RunConfig, check_run, is_finished
 from aemrs.training.loop import train
 
 __all__ = ["PlannedRun", "run_one"]
@@ -25,18 +24,19 @@ class PlannedRun:
     """One run of a sweep: where it lives (``key``, relative to the sweep folder) and its config.
 
     ``cell`` is the grid values ``((key, value), ...)``; ``experiment`` is ``case1``,
-    ``case2``, ``schedule<i>`` or (no experiment given) ``case<c>`` / ``run``.
+    ``case2``, ``schedule<i>`` or (no experiment given) ``case<c>`` / ``run``. ``config`` is
+    a GA run's (``TrainConfig``) or a CMA-ES run's (``CmaConfig``): every executor runs both.
     """
 
     key: str
     cell: tuple[tuple[str, Any], ...]
     experiment: str
     seed: int
-    config: TrainConfig
+    config: RunConfig
 
 
 def run_one(
-    config: TrainConfig,
+    config: RunConfig,
     run_dir: str | Path,
     *,
     threads: int | None = None,

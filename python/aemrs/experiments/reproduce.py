@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from aemrs import _core, runs
 from aemrs.evolve.config import TrainConfig
@@ -153,8 +153,8 @@ def _plan(
 
 
 def _configs(planned: Sequence[PlannedRun]) -> dict[tuple[int, int], TrainConfig]:
-    """``(case, seed) -> config`` of a reading's planned runs."""
-    return {(int(r.config.case or 0), r.seed): r.config for r in planned}
+    """``(case, seed) -> config`` of a reading's planned runs (GA runs, as ``plan`` makes)."""
+    return {(int(r.config.case or 0), r.seed): cast(TrainConfig, r.config) for r in planned}
 
 
 def reading_configs(

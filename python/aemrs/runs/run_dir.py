@@ -29,6 +29,8 @@ __all__ = [
     "check_resume",
     "check_run",
     "check_start",
+    "config_document",
+    "config_from_document",
     "finished_scores",
     "is_finished",
     "read_config",
@@ -92,6 +94,19 @@ def run_document(config: RunConfig, rooms: dict[str, _core.Room]) -> dict[str, A
     }
 
 
+def config_document(config: RunConfig) -> dict[str, Any]:
+    """A run's config as JSON with its strategy named (what a Ray task is handed)."""
+    return {"strategy": config.STRATEGY, "config": config.to_dict()}
+
+
+def config_from_document(doc: Mapping[str, Any]) -> RunConfig:
+    """The config of a :func:`config_document` (ConfigError: another strategy, bad fields)."""
+    kind = _CONFIGS.get(doc.get("strategy"))  # type: ignore[arg-type]
+    if kind is None:
+        raise ConfigError(f"field 'strategy': expected one of {', '.join(_CONFIGS)}")
+    return kind.from_dict(doc.get("config"))
+
+
 def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], RunConfig]:
     path = Path(out_dir) / files.CONFIG
     if not path.is_file():
@@ -106,11 +121,8 @@ def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], RunConfig]:
             f"aemrs reads version {RUN_VERSION} only: re-run it (remove {Path(out_dir)} or "
             "choose another --out)"
         )
-    kind = _CONFIGS.get(doc.get("strategy"))  # type: ignore[arg-type]
-    if kind is None:
-        raise ConfigError(f"{path}: field 'strategy': expected one of {', '.join(_CONFIGS)}")
     try:
-        return path, doc, kind.from_dict(doc.get("config"))
+        return path, doc, config_from_document(doc)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
 

@@ -22,8 +22,8 @@ from typing import Any
 
 from aemrs import _core, runs
 from aemrs.evolve.callbacks import TrainCallback
-from aemrs.evolve.config import TrainConfig
 from aemrs.experiments.planned import PlannedRun, run_one
+from aemrs.runs.run_dir import config_document, config_from_document
 from aemrs.sim.errors import ConfigError
 
 __all__ = ["RayExecutor", "train_files", "write_files"]
@@ -62,7 +62,7 @@ def train_files(
             f"{_core.MODEL_VERSION}, the driver's {model_version}: install the same aemrs "
             "on every node"
         )
-    config = TrainConfig.from_dict(config_doc)
+    config = config_from_document(config_doc)
     _remove_dead_dirs()
     with tempfile.TemporaryDirectory(prefix=f"{_TMP_PREFIX}{os.getpid()}-") as tmp:
         run_dir = Path(tmp) / "run"
@@ -199,7 +199,7 @@ class RayExecutor:
         try:
             for run in planned:
                 ref = remote.remote(
-                    run.config.to_dict(),
+                    config_document(run.config),
                     _read_files(out_dir / run.key),
                     self.threads,
                     _core.MODEL_VERSION,
