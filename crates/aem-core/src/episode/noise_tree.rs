@@ -95,7 +95,10 @@ impl NoiseTree {
                     below,
                 } => {
                     let q = readings.level(usize::from(input));
-                    at = below as usize + usize::from(q > t);
+                    let child = below as usize + usize::from(q > t);
+                    // children are added after their parent: a walk only goes down
+                    debug_assert!(child > at, "node {at} leads back to {child}");
+                    at = child;
                 }
                 Kind::Unexpanded => self.expand(at, controller, readings, budget),
             }
@@ -140,5 +143,95 @@ impl NoiseTree {
         self.nodes
             .iter()
             .any(|n| matches!(n.kind, Kind::Split { .. }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::controller::Controller;
+    use crate::rng::StreamRng;
+
+    /// Proves, for a box of one level `q` on input 0, action `q mod 4`; otherwise names
+    /// input 0.
+    struct Splitter;
+
+    impl Controller for Splitter {
+        fn act(&mut self, _inputs: &[f64; SENSORS], _rng: &mut StreamRng) -> Action {
+            Action::Forward
+        }
+        fn prove_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> BoxProof {
+            if lo[0] == hi[0] {
+                BoxProof::Action(level_action((lo[0] * 1023.0).round() as u16))
+            } else {
+                BoxProof::Split(0)
+            }
+        }
+    }
+
+    fn level_action(q: u16) -> Action {
+        Action::ALL[usize::from(q % 4)]
+    }
+
+    /// A step's levels, fixed; levels are readings of 1/1023; splits at the midpoint.
+    struct Fixed([u16; SENSORS]);
+
+    impl Readings for Fixed {
+        fn level(&mut self, i: usize) -> u16 {
+            self.0[i]
+        }
+        fn value(&self, q: u16) -> f64 {
+            f64::from(q) / 1023.0
+        }
+        fn split_at(&self, _i: usize, lo: u16, hi: u16) -> u16 {
+            lo + (hi - lo) / 2
+        }
+    }
+
+    /// The tree over levels 0..=63 of input 0 under a budget of `budget` nodes, after a step
+    /// at each level.
+    fn grown(budget: usize) -> (NoiseTree, Vec<Option<Action>>) {
+        let mut tree = NoiseTree::default();
+        let root = tree.root([0; SENSORS], [63; SENSORS]);
+        let decided = (0..64)
+            .map(|q| {
+                let mut levels = [0; SENSORS];
+                levels[0] = q;
+                tree.decide(root, &Splitter, &mut Fixed(levels), budget)
+            })
+            .collect();
+        (tree, decided)
+    }
+
+    #[test]
+    fn a_tree_within_its_budget_proves_every_level_and_one_over_it_stays_within_it() {
+        // 64 leaves of one level each: 127 nodes
+        let (tree, decided) = grown(127);
+        assert_eq!(tree.len(), 127);
+        for (q, a) in decided.iter().enumerate() {
+            assert_eq!(*a, Some(level_action(q as u16)), "level {q}");
+        }
+        // the leaves partition the box: one leaf a level, each level in one leaf
+        let mut leaves: Vec<(u16, u16)> = (tree.nodes.iter())
+            .filter(|n| matches!(n.kind, Kind::Fixed(_)))
+            .map(|n| (n.lo[0], n.hi[0]))
+            .collect();
+        leaves.sort_unstable();
+        assert_eq!(leaves, (0..64).map(|q| (q, q)).collect::<Vec<_>>());
+        // a budget of 9 nodes: the tree stops there, and the steps it cannot reach compute
+        // their readings (None)
+        let (tree, decided) = grown(9);
+        assert!(tree.len() <= 9, "{} nodes over the budget of 9", tree.len());
+        assert!(decided.contains(&None));
+    }
+
+    #[test]
+    fn clear_forgets_every_node() {
+        let (mut tree, _) = grown(127);
+        tree.clear();
+        assert_eq!(tree.len(), 0);
+        let root = tree.root([0; SENSORS], [0; SENSORS]);
+        assert_eq!(root, 0, "a cleared tree's first root is node 0");
     }
 }
