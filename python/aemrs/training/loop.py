@@ -139,7 +139,8 @@ def train(
     plan = plan_of(config)
     state = RunState(plan.strategy, config.seed)
     if resume and out is not None and (out / files.CHECKPOINT).exists():
-        state.load(out, plan)
+        with plan.strategy.session():  # CMA-ES replays its told fitness
+            state.load(out, plan)
     # Everything is checked: now act.
     if out is not None:
         if resume:
