@@ -182,8 +182,12 @@ def test_a_real_ctrl_c_stops_the_runs_under_way_and_the_sweep_resumes(tmp_path):
     assert "Traceback" not in err and "Interrupted" in err
     assert not list(out.rglob("*.tmp"))
     assert not (out / "summary.csv").exists()
-    for run_dir in out.rglob(runs.CONFIG):
-        state, _ = runs.load_checkpoint(run_dir.parent / runs.CHECKPOINT)
+    for config in out.rglob(runs.CONFIG):
+        run_dir = config.parent
+        if not (run_dir / runs.CHECKPOINT).exists():  # a run started just before the signal
+            assert runs.read_history(run_dir / runs.HISTORY) == [], run_dir  # did nothing yet
+            continue
+        state, _ = runs.load_checkpoint(run_dir / runs.CHECKPOINT)
         assert state["next_generation"] > 0
     ok("sweep", *SIGNAL, "--out", out, "--quiet", "--jobs", "2")
     ok("sweep", *SIGNAL, "--out", tmp_path / "one", "--quiet", "--jobs", "1")
