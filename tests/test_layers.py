@@ -124,8 +124,8 @@ def test_aemrs_train_is_the_function():
     assert aemrs.train is importlib.import_module("aemrs.training.loop").train
 
 
-LONG_MODULES = {"experiments/study.py", "viz/figures.py", "envs/explore.py"}
-"""Modules still over 400 lines (issue 22, item 6: being split); none may join them."""
+LONG_MODULES: dict[str, str] = {}
+"""Modules allowed over 400 lines, each with the work that brings it under (none)."""
 
 
 def test_no_module_over_400_lines():
@@ -134,8 +134,9 @@ def test_no_module_over_400_lines():
         lines = len(path.read_text().splitlines())
         if lines > 400:
             long[_rel(path)] = lines
-    assert set(long) <= LONG_MODULES, long
-    assert set(long) == LONG_MODULES, f"no longer over 400 lines: {LONG_MODULES - set(long)}"
+    assert set(long) <= set(LONG_MODULES), long
+    # an allowance is dropped once its module is back under the bound
+    assert set(LONG_MODULES) <= set(long), set(LONG_MODULES) - set(long)
 
 
 LONG_OK: set[str] = set()
