@@ -124,11 +124,8 @@ def test_aemrs_train_is_the_function():
     assert aemrs.train is importlib.import_module("aemrs.training.loop").train
 
 
-LONG_MODULES = {
-    "training/loop.py": "issue 22 item 2: the strategy interface (GA and CMA-ES) splits it",
-    "experiments/ceiling.py": "issue 22 item 3: ceiling as a declaration and its analyses",
-}
-"""Modules allowed over 400 lines, each with the work that brings it under."""
+LONG_MODULES: dict[str, str] = {}
+"""Modules allowed over 400 lines, each with the work that brings it under (none)."""
 
 
 def test_no_module_over_400_lines():

@@ -1,8 +1,8 @@
 """The score table: run folders read into one tidy table, run x test room -> score.
 
 Every analysis that needs a run's test scores or its training time reads them here, from
-any run folder (a GA run's ``config.json`` or a CMA-ES run's ``cmaes.json``: both record the
-run's settings under ``config`` and its test rooms' content keys under ``rooms.test``):
+any run folder (a GA or a CMA-ES run's: its ``config.json`` records the run's settings under
+``config`` and its test rooms' content keys under ``rooms.test``):
 
 * :func:`read_scores` - one folder: its settings, its seconds (``history.csv``), and, when
   it has finished, one :class:`Score` per test room (from ``table.csv``: the mean and sd
@@ -26,10 +26,7 @@ from aemrs.runs.run_dir import tested_rooms
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
 
-__all__ = ["CMAES_SETTINGS", "RunScores", "Score", "ScoreTable", "read_scores", "score_table"]
-
-CMAES_SETTINGS = "cmaes.json"
-"""A CMA-ES run's settings file (``aemrs.training.cmaes.SETTINGS``), beside GA's config.json."""
+__all__ = ["RunScores", "Score", "ScoreTable", "read_scores", "score_table"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -105,14 +102,13 @@ class ScoreTable:
 
 
 def _settings(run: Path) -> tuple[Path, Mapping[str, Any]]:
-    for name in (files.CONFIG, CMAES_SETTINGS):
-        if (run / name).is_file():
-            path = run / name
-            doc = files.read_json(path)
-            if not isinstance(doc, dict) or not isinstance(doc.get("config"), dict):
-                raise ConfigError(f"{path}: malformed: no 'config' object")
-            return path, doc
-    raise ConfigError(f"{run}: no run folder (no {files.CONFIG} or {CMAES_SETTINGS})")
+    path = run / files.CONFIG
+    if not path.is_file():
+        raise ConfigError(f"{run}: no run folder (no {files.CONFIG})")
+    doc = files.read_json(path)
+    if not isinstance(doc, dict) or not isinstance(doc.get("config"), dict):
+        raise ConfigError(f"{path}: malformed: no 'config' object")
+    return path, doc
 
 
 def _test_keys(path: Path, doc: Mapping[str, Any], specs: Iterable[str]) -> list[str]:
