@@ -31,7 +31,9 @@ def _aemrs(words: list[str]) -> list[str]:
 @pytest.mark.skipif(os.name != "posix", reason="signals")
 def test_the_resume_hint_after_ctrl_c_runs_as_printed(tmp_path):
     out = tmp_path / ODD / "run"
-    cmd = _aemrs(["aemrs", "train", "--room", "1", "--generations", "200", "--steps", "300",
+    # long enough (about 3 s quiet) that the run cannot finish before the signal arrives:
+    # 200 generations took 0.6 s and could end first on a loaded machine
+    cmd = _aemrs(["aemrs", "train", "--room", "1", "--generations", "1000", "--steps", "300",
                   "--test-rooms", "1", "--test-trials", "2", "--out", str(out)])  # fmt: skip
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     deadline = time.monotonic() + 60
@@ -46,7 +48,7 @@ def test_the_resume_hint_after_ctrl_c_runs_as_printed(tmp_path):
     assert words == ["aemrs", "train", "--resume", str(out)]
     done = subprocess.run(_aemrs(words), cwd=tmp_path, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    assert _rows(out) == 200
+    assert _rows(out) == 1000
 
 
 def test_the_hint_of_a_folder_holding_a_run_runs_as_printed(tmp_path):
