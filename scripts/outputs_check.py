@@ -1,10 +1,11 @@
 """Check that a refactoring leaves the generated documents as they were.
 
-``python scripts/outputs_check.py DIR`` runs a tiny reproduce, results, sweep, study and the
-figures of one run and of a sweep (tests/clirun.py's TINY settings; the study over every
-room set) into DIR and prints one line per generated file: its SHA-256 and its path. Run
-it with the old code, keep the lines, run it again with the new code on the same DIR
-(finished runs are reused, so only the documents are made again) and diff the listings.
+``python scripts/outputs_check.py DIR`` runs a tiny reproduce, results, sweep, study, ceiling
+(with a generalist), ceiling ``--growth`` (without noise) and the figures of one run and of a
+sweep (tests/clirun.py's TINY settings; the study over every room set) into DIR and prints
+one line per generated file: its SHA-256 and its path. Run it with the old code, keep the
+lines, run it again with the new code on the same DIR (finished runs are reused, so only the
+documents are made again) and diff the listings.
 Wall times stated in the documents (``12.3 s``, ``1 min 05 s``) are masked before hashing;
 nothing else is.
 
@@ -30,6 +31,7 @@ STUDY = ["study", "--seeds", "1", "--confirm-seeds", "2", "--population", "12", 
          "2", "--partners", "3", "--generations", "1", "--steps", "40", "--test-trials", "1",
          "--cma-episodes", "96", "--cma-popsize", "8", "--ceiling-episodes", "24",
          "--ceiling-seeds", "1", "--quiet"]  # fmt: skip
+CEILING = ["--seeds", "2", "--steps", "40", "--test-trials", "1", "--quiet"]
 _TIMES = re.compile(r"\d+ min \d+ s|\d+(\.\d+)? s\b")
 _OUTPUTS = ("*.md", "*.csv", "*.json", "*.png")
 
@@ -50,6 +52,10 @@ def make(out: Path) -> None:
     _run(*STUDY, "--out", study / "runs", "--doc", study / "fidelity.md",
          "--figure", study / "fidelity.png")  # fmt: skip
     _run("results", study / "runs" / "paper", "--doc", out / "results-both.md")  # 2 readings
+    _run("ceiling", "--rooms", "1,4", "--generalist", "--episodes", "48", *CEILING,
+         "--out", out / "ceiling")  # fmt: skip
+    _run("ceiling", "--growth", "2", "--budgets", "24,48", "--no-noise", *CEILING,
+         "--out", out / "ceiling")  # fmt: skip
     _run("figures", rep / "centre" / "case1-s0", "--out", out / "figures-run")
     _run("figures", sweep, "--out", out / "figures-sweep")
 
