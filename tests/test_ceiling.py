@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import aemrs
+from aemrs import _core
 from aemrs.experiments import ceiling as ceil
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.rooms import load_room
@@ -193,6 +194,25 @@ def test_growth_reuses_the_matrix_runs(matrix):
     assert g.table.splitlines()[2].startswith("| 24 | 1 |")
     assert g.table.splitlines()[3].startswith("| 48 | 2 |")
     assert len(list(out.glob("growth-structured-1-*.md"))) == 1
+
+
+def test_the_documents_state_the_runs_settings_in_one_sentence(matrix):
+    out, result = matrix
+    doc = ceil.ceiling_document(result)
+    sentence = (
+        "CMA-ES (population 24, sigma0 0.5, start uniform in ±1), {}, seeds 0..1; fitness "
+        "reading centre, noise additive-all, 50 steps, a candidate's fitness the mean of 1 "
+        "episode(s) per training room, 10 test trials per room and seed"
+    )
+    budget = sentence.format("a budget of 48 episodes per run")
+    assert f"Settings: {budget}: a specialist runs 2 CMA generations of 24 candidates (48 " \
+        "episodes), the generalist 1 of 24 x 2 rooms.\n" in doc  # fmt: skip
+    assert doc.endswith(f"aemrs {aemrs.__version__}, model version {_core.MODEL_VERSION}.\n")
+    ceil.growth("structured:4", budgets=(48,), seeds=2, steps=50, out_dir=out, command="x y")
+    (grown,) = out.glob("growth-structured-4-*.md")
+    text = grown.read_text(encoding="utf-8")
+    assert f"Settings: {sentence.format('each budget below')}.\n" in text
+    assert text.endswith("\n\nCommand: `x y`\n")
 
 
 def test_cli_prints_the_matrix_and_reuses(matrix):

@@ -15,7 +15,6 @@ from aemrs import _core, runs
 from aemrs.experiments.ceiling_runs import Counter, check_rooms, check_seeds, room_dir, run_config
 from aemrs.experiments.report import render
 from aemrs.experiments.stats import fmt_ci, mean_ci
-from aemrs.experiments.transfer import settings_text
 from aemrs.scoring.table import Column, TableRow, render_table1
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
@@ -97,19 +96,19 @@ def growth(
         seconds=time.perf_counter() - t0, table=table, out_dir=out,
     )  # fmt: skip
     if out is not None:
-        settings = settings_text(configs[budgets[0]], len(seed_list), "each budget below")
-        _write_growth(result, out, label, settings, counter.total, command)
+        _write_growth(result, out, label, len(seed_list), counter.total, command)
     return result
 
 
 def _write_growth(
-    result: Growth, out: Path, label: str, settings: str, total: int, command: str
+    result: Growth, out: Path, label: str, seeds: int, total: int, command: str
 ) -> None:
     """``OUT/growth-<room>.md`` (templates/growth.md.j2) and ``.csv``, atomically."""
     name = f"growth-{room_dir(result.spec)}"
     out.mkdir(parents=True, exist_ok=True)
     doc = render("growth.md.j2", {
-        "label": label, "settings": settings, "table": result.table, "total": total,
+        "label": label, "config": result.configs[result.budgets[0]], "seeds": seeds,
+        "table": result.table, "total": total,
         "trained": result.trained, "seconds": result.seconds, "version": _core.__version__,
         "model_version": _core.MODEL_VERSION, "command": command,
     })  # fmt: skip

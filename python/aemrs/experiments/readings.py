@@ -20,6 +20,7 @@ import numpy as np
 
 from aemrs import _core
 from aemrs.evolve.config import TrainConfig
+from aemrs.experiments.report import macro, render
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, no_test, paired_t_test
 from aemrs.scoring.paper import paper_pct
 from aemrs.scoring.table import AVERAGE, Column, TableRow, paper_column, render_table1, room_rows
@@ -175,46 +176,34 @@ def _mean_over(per_room: Mapping[str, list[float]], keys: Sequence[str]) -> list
 def _tables(
     seeds: Sequence[int], readings: Sequence[str], results: Mapping[str, ReadingResult]
 ) -> str:
-    return "\n".join(
-        [f"# Table 1 across {len(seeds)} seed(s), {_plural(readings)}", ""]
-        + [results[f].table for f in readings]
-    )
-
-
-def _plural(readings: Sequence[str]) -> str:
-    if len(readings) == 1:
-        return f"fitness reading {readings[0]}"
-    return "fitness readings " + " and ".join(readings)
+    """``reproduce.md``: every reading's section under one heading (templates/reproduce.md.j2)."""
+    tables = [results[f].table for f in readings]
+    return render("reproduce.md.j2", {"seeds": seeds, "readings": readings, "tables": tables})
 
 
 def _display(name: str) -> str:
     return f"case {name[-1]}" if name in CASES else name
 
 
+def _verdict_numbers(result: ReadingResult, key: str) -> dict[str, object]:
+    """What the verdict line on ``key`` says (templates/verdict.md.j2's ``verdict``)."""
+    t, one, two = result.tests[key]
+    return {
+        "average": key == AVERAGE,
+        "c1": float(np.mean(result.averages[key]["case1"])),
+        "c2": float(np.mean(result.averages[key]["case2"])),
+        "significant": not math.isnan(one) and one < 0.05,
+        "why": no_test(len(result.seeds)),
+        "t": t,
+        "one": fmt_p(one),
+        "two": fmt_p(two),
+        "n": len(result.seeds),
+    }
+
+
 def verdict(result: ReadingResult, key: str) -> str:
     """One line: does case 1 beat case 2 on ``key`` (``AVERAGE`` or ``UNSEEN``) at 5 %?"""
-    t, one, two = result.tests[key]
-    c1 = float(np.mean(result.averages[key]["case1"]))
-    c2 = float(np.mean(result.averages[key]["case2"]))
-    sig = not math.isnan(one) and one < 0.05
-    what = "beats" if sig else "does not significantly beat"
-    where = (
-        "the average over the six test rooms"
-        if key == AVERAGE
-        else "the average over rooms 4-6 (trained on by neither case)"
-    )
-    if (why := no_test(len(result.seeds))) is not None:
-        return f"Case 1 ({c1:.1f}%) against case 2 ({c2:.1f}%) on {where}: no test ({why})."
-    return (
-        f"Case 1 ({c1:.1f}%) {what} case 2 ({c2:.1f}%) on {where}: paired t = {t:.3g}, "
-        f"one-sided p = {fmt_p(one)}, two-sided p = {fmt_p(two)} (n = {len(result.seeds)} seeds)."
-    )
-
-
-def _no_stats(n: int) -> str:
-    """What the table's text adds when ``n`` seeds give no interval and no test."""
-    why = no_test(n)
-    return "" if why is None else f"; with {n} seed, means alone and no p ({why})"
+    return str(macro("verdict.md.j2", "verdict")(_verdict_numbers(result, key)))
 
 
 def _with_table(r: ReadingResult) -> ReadingResult:
@@ -238,24 +227,12 @@ def _with_table(r: ReadingResult) -> ReadingResult:
         paper_column(2),
         Column(header="p (case 1 > case 2)", cell=lambda row: fmt_p(r.tests[key(row)][1])),
     ]
-    lines = [
-        f"## Fitness reading: {r.fitness}",
-        "",
-        f"Exploration % of the chosen individual, mean ± 95% CI across {len(r.seeds)} "
-        f"seed(s) ({', '.join(map(str, r.seeds))}), {r.configs[1].test_trials} test trials "
-        "per room and seed; p: one-sided paired t-test across seeds (H1: case 1 explores "
-        f"more than case 2){_no_stats(len(r.seeds))}.",
-        "",
-        render_table1(rows, columns).rstrip("\n"),
-        "",
-        f"Mean |ours - paper| over the six rooms: case 1 {r.distance[1]:.1f}, "
-        f"case 2 {r.distance[2]:.1f} percentage points.",
-        "",
-        verdict(r, AVERAGE),
-        "",
-        verdict(r, UNSEEN),
-    ]
-    text = "\n".join(lines) + "\n"
+    text = render("reading.md.j2", {
+        "fitness": r.fitness, "seeds": r.seeds, "test_trials": r.configs[1].test_trials,
+        "no_test": no_test(len(r.seeds)), "table": render_table1(rows, columns).rstrip("\n"),
+        "distance": r.distance, "average": _verdict_numbers(r, AVERAGE),
+        "unseen": _verdict_numbers(r, UNSEEN),
+    })  # fmt: skip
     return dataclasses.replace(r, table=text)
 
 

@@ -5,12 +5,12 @@ Every report's prose is in its template (``aemrs/templates``), the numbers in it
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import jinja2
 
-__all__ = ["ENV", "render"]
+__all__ = ["ENV", "macro", "render"]
 
 ENV = jinja2.Environment(
     loader=jinja2.PackageLoader("aemrs", "templates"),
@@ -26,3 +26,8 @@ ENV.filters["format_set"] = lambda name: f"{name} set"
 def render(name: str, context: Mapping[str, Any]) -> str:
     """Render the template ``aemrs/templates/<name>`` with ``context``."""
     return ENV.get_template(name).render(**context)
+
+
+def macro(name: str, macro_name: str) -> Callable[..., Any]:
+    """The macro ``macro_name`` of the template ``aemrs/templates/<name>``."""
+    return getattr(ENV.get_template(name).module, macro_name)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from aemrs import _core, runs
 from aemrs.experiments.ceiling_runs import GENERALIST
+from aemrs.experiments.report import render
 from aemrs.experiments.stats import fmt_ci, mean_ci
 from aemrs.scoring.paper import paper_pct
 from aemrs.scoring.table import Column, TableRow, render_table1
@@ -26,7 +27,6 @@ __all__ = [
     "ceiling_csv",
     "ceiling_document",
     "format_matrix",
-    "settings_text",
 ]
 
 CEILING_MD = "ceiling.md"
@@ -113,59 +113,16 @@ def format_matrix(result: Ceiling) -> str:
     return render_table1(rows, columns, first="trained on")
 
 
-def settings_text(config: cmaes.CmaConfig, seeds: int, budget: str = "") -> str:
-    """The settings of the ceiling's runs in one sentence (``budget``: how it is spent)."""
-    noise = f"noise {config.noise_model}" if config.noise else "no noise"
-    budget = budget or f"a budget of {config.episodes} episodes per run"
-    return (
-        f"CMA-ES (population {config.popsize}, sigma0 {config.sigma0}, start uniform in "
-        f"±{config.init_range:g}), {budget}, seeds "
-        f"0..{seeds - 1}; fitness reading {config.fitness}, {noise}, {config.steps} steps, "
-        f"a candidate's fitness the mean of {config.trials} episode(s) per training room, "
-        f"{config.test_trials} test trials per room and seed"
-    )
-
-
 def ceiling_document(result: Ceiling, *, command: str = "") -> str:
-    """``ceiling.md``: what the matrix is, its settings, the matrix."""
-    c = result.config
-    gen = ""
-    for row in result.rows:
-        if row.is_generalist:
-            g = row.runs[0].config
-            gen = f", the generalist {g.generations} of {g.popsize} x {len(g.rooms)} rooms"
-    lines = [
-        "# The controller class's reach per room (`aemrs ceiling`)",
-        "",
-        "Each row is an 8-5-2 network optimised with CMA-ES on the room(s) it names alone (a "
-        "specialist; the generalist on all of them, a candidate's fitness the mean of one "
-        "episode per room), tested in every room. Each cell: exploration %, mean ± 95 % "
-        "Student-t CI half-width over the seeds (each seed the mean of its test trials); a "
-        "specialist's own room in bold.",
-        "",
-        "**This is a lower bound on the class's ceiling**: what one optimiser found with one "
-        "budget, not the best controller of the class; `aemrs ceiling --growth ROOM` shows how "
-        "the own-room score grows with the budget.",
-        "",
-        f"Settings: {settings_text(c, len(result.seeds))}: a specialist runs {c.generations} "
-        f"CMA generations of {c.popsize} candidates ({c.episodes_used} episodes){gen}.",
-        "",
-        result.table,
-        "References: the paper's Table 1 (case 1: trained in rooms 1, 2, 3; case 2: room 1 "
-        "only); the best scripted baseline per room (of "
-        f"{', '.join(_core.BASELINES)}; its mean ± CI over the seeds, {c.test_trials} trials "
-        "each); an open-loop boustrophedon (`aemrs.ceiling.boustrophedon`: lanes 110 mm "
-        "apart along the start wall, quarter turns of 3 x 30°, blind to walls and obstacles; "
-        "one noise-free episode).",
-        "",
-        f"Per-seed values: `{CEILING_CSV}`. {len(result.rows) * len(result.seeds)} runs "
-        f"({result.trained} optimised now, the others reused; their histories record "
-        f"{_history_seconds(result):.0f} s of optimisation), this command {result.seconds:.0f} "
-        f"s; aemrs {_core.__version__}, model version {_core.MODEL_VERSION}.",
-    ]
-    if command:
-        lines += ["", f"Command: `{command}`"]
-    return "\n".join(lines) + "\n"
+    """``ceiling.md`` (templates/ceiling.md.j2): what the matrix is, its settings, the matrix."""
+    generalist = next((row.runs[0].config for row in result.rows if row.is_generalist), None)
+    return render("ceiling.md.j2", {
+        "config": result.config, "seeds": len(result.seeds), "generalist": generalist,
+        "table": result.table, "baselines": _core.BASELINES, "csv": CEILING_CSV,
+        "runs": len(result.rows) * len(result.seeds), "trained": result.trained,
+        "history": _history_seconds(result), "seconds": result.seconds,
+        "version": _core.__version__, "model_version": _core.MODEL_VERSION, "command": command,
+    })  # fmt: skip
 
 
 def _history_seconds(result: Ceiling) -> float:
