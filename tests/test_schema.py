@@ -9,9 +9,10 @@ import pytest
 
 from aemrs import runs
 from aemrs.cli import cli, train_command
+from aemrs.evolve.cma import CmaConfig
 from aemrs.evolve.config import GAConfig, TrainConfig, preset
 from aemrs.evolve.options import SETTINGS, build_config, config_from_settings
-from aemrs.evolve.schema import command_line
+from aemrs.evolve.schema import command_line, field_settings
 from aemrs.experiments import spec, sweep
 from aemrs.sim.errors import ConfigError
 from clirun import TINY, TINY_GA, fails, invoke, ok, options
@@ -51,6 +52,36 @@ def test_a_train_config_has_no_setting_without_a_declaration():
     declared = {s.name for s in SETTINGS}
     fields = {f.name for c in (TrainConfig, GAConfig) for f in dataclasses.fields(c)}
     assert fields - declared == {"ga", "init_range"}  # a nested config; the API's only
+
+
+CMA_BAD = {
+    "episodes": (0, "an integer >= 1"), "popsize": (1, "an integer >= 2"),
+    "sigma0": (0, "a positive number"), "init_range": (-1.0, "a positive number"),
+    "steps": (0, "an integer >= 1"), "noise": (1, "true or false"),
+    "noise_model": ("x", "one of multiplicative, additive, additive-all"),
+    "fitness": ("x", "one of footprint, centre"), "test_trials": (0, "an integer >= 1"),
+    "trials": (0, "an integer >= 1"),
+}  # fmt: skip
+"""A bad value of each checked CmaConfig setting and what its message expects."""
+
+
+def test_a_cma_config_is_its_declared_settings_checked_and_keyed_from_them():
+    settings = field_settings(CmaConfig, "cma")
+    names = [s.name for s in settings]
+    assert names == [f.name for f in dataclasses.fields(CmaConfig)]  # every field declared
+    assert all(s.flag is None and not s.sweep and s.target == "cma" for s in settings)
+    config = CmaConfig()
+    assert list(config.to_dict()) == names  # config.json's keys, in the declared order
+    assert {s.name: s.default for s in settings if s.kind != "text"} == {
+        n: getattr(config, n) for n in names if n not in ("rooms", "test_rooms")
+    }
+    assert {s.name for s in settings if s.kind not in ("text", "seed")} == set(CMA_BAD)
+    for name, (value, expected) in CMA_BAD.items():
+        with pytest.raises(ConfigError, match=re.escape(f"cma {name}: expected {expected}")):
+            CmaConfig(**{name: value})
+    with pytest.raises(ConfigError, match="cma config: unknown field 'population'"):
+        CmaConfig.from_dict({**config.to_dict(), "population": 24})
+    assert CmaConfig.from_dict(config.to_dict()) == config
 
 
 GRID_VALUE = {

@@ -14,17 +14,17 @@ numbers alone, with no simulation (what a resumed run does; no pickled object is
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
+from aemrs.evolve.schema import declare, field_settings
 from aemrs.sim import seeding
-from aemrs.sim.errors import ConfigError, check_int
+from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
 from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_rooms
 
@@ -133,6 +133,10 @@ class CmaES:
 class CmaConfig:
     """Everything that fixes a CMA-ES run, its seed included (``config.json``'s ``config``).
 
+    Each field is a setting declared once (``evolve/schema.py`` ``declare``, target ``cma``,
+    no option of its own: the ceiling and the study name theirs): its check and its
+    ``config.json`` key come from the declaration.
+
     One stage: every generation scores each candidate in all ``rooms``; the run hands on
     the best candidate of its last generation (``select`` is ``"last"``).
     """
@@ -141,22 +145,38 @@ class CmaConfig:
     select: ClassVar[str] = "last"
     case: ClassVar[int | None] = None
 
-    seed: int = 0
-    rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
-    """Training rooms; a candidate's fitness is the mean of one episode in each."""
-    episodes: int = 36_000
-    """Episode budget: ``generations = episodes // (popsize * len(rooms))``."""
-    popsize: int = 24
-    sigma0: float = 0.5
-    init_range: float = 1.0
-    steps: int = 1000
-    noise: bool = True
-    noise_model: str = DEFAULT_NOISE_MODEL
-    fitness: str = DEFAULT_FITNESS
-    test_rooms: tuple[str, ...] = field(default_factory=default_test_rooms)
-    test_trials: int = 10
-    trials: int = 1
-    """Episodes (noise streams) per candidate and training room; its fitness is their mean."""
+    seed: int = declare(0, flag=None, kind="seed", sweep=False, help="The run's one seed.")
+    rooms: tuple[str, ...] = declare(
+        default_test_rooms, flag=None, kind="text", sweep=False,
+        help="Training rooms; a candidate's fitness is the mean of one episode in each.",
+    )  # fmt: skip
+    episodes: int = declare(
+        36_000, flag=None, kind="int", low=1, sweep=False,
+        help="Episode budget: generations = episodes // (popsize x rooms x trials).",
+    )  # fmt: skip
+    popsize: int = declare(24, flag=None, kind="int", low=2, high=_core.MAX_POPULATION,
+                           sweep=False, help="Candidates per generation.")  # fmt: skip
+    sigma0: float = declare(0.5, flag=None, kind="float", low=0, low_open=True, sweep=False,
+                            help="CMA's initial step size.")  # fmt: skip
+    init_range: float = declare(1.0, flag=None, kind="float", low=0, low_open=True,
+                                sweep=False, help="Start point uniform in ±this.")  # fmt: skip
+    steps: int = declare(1000, flag=None, kind="int", low=1, sweep=False,
+                         help="Steps per episode.")  # fmt: skip
+    noise: bool = declare(True, flag=None, kind="bool", sweep=False, help="Sensor noise.")
+    noise_model: str = declare(DEFAULT_NOISE_MODEL, flag=None, kind="choice",
+                               choices=NOISE_MODELS, sweep=False,
+                               help="How sensor noise enters a reading.")  # fmt: skip
+    fitness: str = declare(DEFAULT_FITNESS, flag=None, kind="choice", choices=FITNESS_RULES,
+                           sweep=False, help="The fitness reading.")  # fmt: skip
+    test_rooms: tuple[str, ...] = declare(default_test_rooms, flag=None, kind="text",
+                                          sweep=False, help="Rooms to test in.")  # fmt: skip
+    test_trials: int = declare(10, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS,
+                               sweep=False, help="Episodes per test room.")  # fmt: skip
+    trials: int = declare(
+        1, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS, sweep=False,
+        help="Episodes (noise streams) per candidate and training room; its fitness is "
+        "their mean.",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         try:
@@ -170,19 +190,9 @@ class CmaConfig:
             if not all(isinstance(s, str) and s for s in value):
                 raise ConfigError(f"cma {name}: expected room specs")
             object.__setattr__(self, name, tuple(canonical_spec(s) for s in value))
-        check_int("cma popsize", self.popsize, 2, _core.MAX_POPULATION)
-        check_int("cma steps", self.steps, 1)
-        check_int("cma test_trials", self.test_trials, 1, _core.MAX_TEST_TRIALS)
-        check_int("cma episodes", self.episodes, 1)
-        check_int("cma trials", self.trials, 1, _core.MAX_TEST_TRIALS)
-        for name in ("sigma0", "init_range"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < np.inf:
-                raise ConfigError(f"cma {name}: expected a positive number, got {v!r}")
-        if self.noise_model not in NOISE_MODELS:
-            raise ConfigError(f"cma noise_model: expected one of {NOISE_MODELS}")
-        if self.fitness not in FITNESS_RULES:
-            raise ConfigError(f"cma fitness: expected one of {FITNESS_RULES}")
+        for setting in field_settings(CmaConfig, "cma"):
+            if setting.kind not in ("text", "seed"):
+                setting.check(getattr(self, setting.name), f"cma {setting.name}")
         if self.generations < 1:
             trials = f" x {self.trials} trials" if self.trials > 1 else ""
             raise ConfigError(
@@ -225,8 +235,8 @@ class CmaConfig:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (``from_dict`` reads it back)."""
-        d = dataclasses.asdict(self)
+        """A JSON-ready dict, keyed by the settings' names (``from_dict`` reads it back)."""
+        d = {s.name: getattr(self, s.name) for s in field_settings(CmaConfig, "cma")}
         d["rooms"] = list(self.rooms)
         d["test_rooms"] = list(self.test_rooms)
         return d
@@ -237,7 +247,7 @@ class CmaConfig:
         if not isinstance(data, Mapping):
             raise ConfigError("cma config: expected a JSON object")
         d = dict(data)
-        unknown = sorted(set(d) - {f.name for f in dataclasses.fields(cls)})
+        unknown = sorted(set(d) - {s.name for s in field_settings(cls, "cma")})
         if unknown:
             raise ConfigError(f"cma config: unknown field {unknown[0]!r}")
         for name in ("rooms", "test_rooms"):

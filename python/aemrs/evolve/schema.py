@@ -35,7 +35,8 @@ class Setting:
     ``name`` is the keyword of ``build_config`` (a ``GAConfig`` / ``TrainConfig`` field's
     name, or ``room``, ``generations``, ``room_set``); ``flag`` the option (``None``: the
     API only); ``target`` where ``build_config`` takes it (``ga``: a GAConfig field,
-    ``field``: a TrainConfig field, ``build``: an argument that shapes the config);
+    ``field``: a TrainConfig field, ``build``: an argument that shapes the config; ``cma``:
+    a ``CmaConfig`` field, which ``build_config`` never takes);
     ``default`` the value when not given (``None``: worked out, the help says how).
     """
 
@@ -51,6 +52,8 @@ class Setting:
     target: str = "field"
     secondary: str | None = None
     """The flag that sets a ``bool`` to false (``--no-noise``)."""
+    low_open: bool = False
+    """``low`` itself is refused (a ``float`` above it: CMA-ES's ``sigma0``)."""
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -71,12 +74,21 @@ class Setting:
             lo = -math.inf if self.low is None else self.low
             hi = math.inf if self.high is None else self.high
             ok = not isinstance(value, bool) and isinstance(value, (int, float))
-            if not ok or not math.isfinite(value) or not lo <= value <= hi:
-                raise ConfigError(f"{where}: expected a number in [{lo:g}, {hi:g}], got {value!r}")
+            above = (lambda v: v > lo) if self.low_open else (lambda v: v >= lo)
+            if not ok or not math.isfinite(value) or not above(value) or value > hi:
+                raise ConfigError(f"{where}: expected {self._numbers(lo, hi)}, got {value!r}")
         elif self.kind == "choice":
             check_choice(where, value, self.choices)
         elif self.kind == "bool" and not isinstance(value, bool):
             raise ConfigError(f"{where}: expected true or false, got {value!r}")
+
+    def _numbers(self, lo: float, hi: float) -> str:
+        """The numbers a ``float`` setting takes, in words."""
+        if not self.low_open:
+            return f"a number in [{lo:g}, {hi:g}]"
+        if math.isinf(hi):
+            return "a positive number" if lo == 0 else f"a number above {lo:g}"
+        return f"a number in ({lo:g}, {hi:g}]"
 
 
 def declare(default: Any = dataclasses.MISSING, **setting: Any) -> Any:
