@@ -166,6 +166,7 @@ def test_dict_round_trip_through_json():
         ({"schedule": [{"room": "1"}]}, "malformed"),
         ({"ga": {"population": 1}}, "population"),
         ({"ga": {"size": 1}}, "ga: unknown field 'size'"),
+        ({"ga": [200]}, "ga: expected a JSON object"),
         ({"test_rooms": "1"}, "test_rooms"),
         ({"noise": 1}, "noise"),
     ],

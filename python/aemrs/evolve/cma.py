@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
-from aemrs.evolve.schema import declare, field_settings
+from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
@@ -244,12 +244,7 @@ class CmaConfig:
     @classmethod
     def from_dict(cls, data: object) -> CmaConfig:
         """Rebuild a config from ``to_dict`` output (bad fields raise ConfigError)."""
-        if not isinstance(data, Mapping):
-            raise ConfigError("cma config: expected a JSON object")
-        d = dict(data)
-        unknown = sorted(set(d) - {s.name for s in field_settings(cls, "cma")})
-        if unknown:
-            raise ConfigError(f"cma config: unknown field {unknown[0]!r}")
+        d = known_fields(data, (s.name for s in field_settings(cls, "cma")), "cma config")
         for name in ("rooms", "test_rooms"):
             if name in d:
                 if not isinstance(d[name], list):

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from aemrs import _core
-from aemrs.evolve.schema import declare, field_settings
+from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim.errors import ConfigError, check_int
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
 from aemrs.sim.rooms import (
@@ -322,13 +321,7 @@ class TrainConfig:
     @classmethod
     def from_dict(cls, data: object) -> TrainConfig:
         """Rebuild a config from ``to_dict`` output; unknown or bad fields raise ConfigError."""
-        if not isinstance(data, Mapping):
-            raise ConfigError("config: expected a JSON object")
-        data = dict(data)
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise ConfigError(f"config: unknown field {unknown[0]!r}")
+        data = known_fields(data, (f.name for f in dataclasses.fields(cls)), "config")
         try:
             sched = data.get("schedule")
             if not isinstance(sched, list):
@@ -336,13 +329,9 @@ class TrainConfig:
             data["schedule"] = tuple(
                 Stage(room=e["room"], generations=e["generations"]) for e in sched
             )
-            ga = data.get("ga", {})
-            if not isinstance(ga, Mapping):
-                raise ConfigError("ga: expected an object")
-            ga_names = {f.name for f in dataclasses.fields(GAConfig)}
-            bad = sorted(set(ga) - ga_names)
-            if bad:
-                raise ConfigError(f"ga: unknown field {bad[0]!r}")
+            ga = known_fields(
+                data.get("ga", {}), (f.name for f in dataclasses.fields(GAConfig)), "ga"
+            )
             data["ga"] = GAConfig(**ga)
             if "test_rooms" in data:
                 if not isinstance(data["test_rooms"], list):

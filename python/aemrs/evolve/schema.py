@@ -20,7 +20,15 @@ from typing import Any
 
 from aemrs.sim.errors import ConfigError, check_choice, check_int
 
-__all__ = ["KINDS", "Setting", "as_typed", "command_line", "declare", "field_settings"]
+__all__ = [
+    "KINDS",
+    "Setting",
+    "as_typed",
+    "command_line",
+    "declare",
+    "field_settings",
+    "known_fields",
+]
 
 KINDS = ("int", "float", "choice", "bool", "text", "seed")
 """What a setting's value is: ``text`` is parsed further by the config (rooms, schedules)."""
@@ -142,3 +150,18 @@ def command_line(settings: Iterable[Setting], values: Mapping[str, Any]) -> str:
             text = ",".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)
             parts.append(f"{s.flag} {text}")
     return " ".join(parts)
+
+
+def known_fields(data: object, names: Iterable[str], what: str) -> dict[str, Any]:
+    """``data`` (a config.json object) as a dict, if every key is one of ``names``.
+
+    Else a ConfigError naming ``what`` (``config``, ``ga``, ``cma config``): not an object,
+    or its first unknown field.
+    """
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{what}: expected a JSON object")
+    d = dict(data)
+    unknown = sorted(set(d) - set(names))
+    if unknown:
+        raise ConfigError(f"{what}: unknown field {unknown[0]!r}")
+    return d
