@@ -25,7 +25,13 @@ from aemrs import _core
 from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
-from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
+from aemrs.sim.model import (
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    FITNESS_RULES,
+    NOISE_MODELS,
+    episode_kwargs,
+)
 from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_rooms
 
 __all__ = ["CmaConfig", "CmaES", "CmaState", "one_blas_thread"]
@@ -227,12 +233,7 @@ class CmaConfig:
     @property
     def episode_kwargs(self) -> dict[str, Any]:
         """The episode settings as ``aemrs.evaluate`` keyword arguments."""
-        return {
-            "steps": self.steps,
-            "noise": self.noise,
-            "noise_model": self.noise_model,
-            "fitness": self.fitness,
-        }
+        return episode_kwargs(self)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict, keyed by the settings' names (``from_dict`` reads it back)."""

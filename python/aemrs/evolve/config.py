@@ -17,7 +17,13 @@ from typing import Any, ClassVar
 from aemrs import _core
 from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim.errors import ConfigError, check_int
-from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, FITNESS_RULES, NOISE_MODELS
+from aemrs.sim.model import (
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    FITNESS_RULES,
+    NOISE_MODELS,
+    episode_kwargs,
+)
 from aemrs.sim.rooms import (
     bundled_rooms_text,
     bundled_spec,
@@ -273,12 +279,7 @@ class TrainConfig:
     @property
     def episode_kwargs(self) -> dict[str, Any]:
         """The episode settings as ``aemrs.rollout`` / ``evaluate`` keyword arguments."""
-        return {
-            "steps": self.steps,
-            "noise": self.noise,
-            "noise_model": self.noise_model,
-            "fitness": self.fitness,
-        }
+        return episode_kwargs(self)
 
     @property
     def training_rooms(self) -> tuple[str, ...]:
