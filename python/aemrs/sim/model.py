@@ -1,7 +1,8 @@
 """The simulated model's named choices: fitness readings and sensor noise models.
 
 The core's names (``FITNESS_RULES``, ``NOISE_MODELS``) and the defaults of a run
-(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``); a config's episode settings as keywords (``episode_kwargs``).
+(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``); a config's episode settings as keyword
+arguments (``episode_kwargs``).
 """
 
 from __future__ import annotations
