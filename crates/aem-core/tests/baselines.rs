@@ -2,7 +2,7 @@
 //! each threshold of `baseline.rs` at and beside its edge.
 #![allow(clippy::unwrap_used)]
 
-use aem_core::baseline::BOUNCER_SEES;
+use aem_core::baseline::SEES;
 use aem_core::rng::{Stream, StreamRng};
 use aem_core::{
     Action, Baseline, Controller, DEFAULT_NOISE_MODEL, Error, NoiseModel, RolloutOptions, Room,
@@ -71,14 +71,14 @@ fn the_bouncer_goes_straight_until_a_front_sensor_sees_then_turns_a_drawn_number
     let mut b = Baseline::by_name("bouncer").unwrap();
     let mut r = rng();
     // nothing seen, or seen by the side and back sensors only (0, 5, 6, 7), or the front
-    // sensors at most `BOUNCER_SEES` (the highest a clean zero reads with noise, 51/1023,
+    // sensors at most `SEES` (the highest a clean zero reads with noise, 51/1023,
     // and the threshold itself): straight on, and no draws are made
     let noise_top = 51.0 / 1023.0;
     for s in [
         zeros(),
         seeing(&[(0, 1.0), (5, 1.0), (6, 1.0), (7, 1.0)]),
         front(noise_top),
-        front(BOUNCER_SEES),
+        front(SEES),
     ] {
         assert_eq!(b.act(&s, &mut r), F);
     }
@@ -170,7 +170,7 @@ fn the_wall_follower_goes_on_along_a_wall_and_searches_for_it_when_lost() {
     // right, ... 12 times, then straight on for good
     for side in [4, 5] {
         let mut b = follower();
-        let mut readings = vec![seeing(&[(side, 0.1)])];
+        let mut readings = vec![seeing(&[(side, 0.11)])];
         readings.extend(vec![zeros(); 30]);
         let got = acts(&mut b, &readings);
         let mut want = vec![F];
@@ -218,6 +218,25 @@ fn the_wall_follower_counts_its_search_turns_and_starts_again_when_the_wall_retu
 }
 
 #[test]
+fn the_wall_follower_does_not_take_the_noise_of_the_open_for_a_wall() {
+    // Regression: the right side counted as seeing a wall at any reading above 0, so under
+    // `additive-all` (a clean zero reads up to 51/1023) the follower never searched for a
+    // lost wall. Readings at the threshold are noise: it searches (right, forward, ...);
+    // just above it, the wall is there: forward.
+    for side in [4, 5] {
+        let noise = seeing(&[(side, SEES)]);
+        let mut b = follower();
+        let got = acts(&mut b, &[seeing(&[(side, 0.11)]), noise, noise, noise]);
+        assert_eq!(got, [F, R, F, R], "side {side}");
+        let mut b = follower();
+        let got = acts(&mut b, &[seeing(&[(side, 0.11)]), seeing(&[(side, 0.101)])]);
+        assert_eq!(got, [F, F], "side {side}");
+    }
+    // the highest a clean zero reads under additive-all is below the threshold
+    assert!(51.0 / 1023.0 < SEES);
+}
+
+#[test]
 fn the_bouncers_threshold_is_above_all_that_noise_makes_of_a_faint_signal() {
     // clean readings up to 0.05 (nothing, or a wall 37 mm or farther) at the extreme draws of
     // each noise model: never above the threshold; a clean 0.16: above, whatever the draw
@@ -225,15 +244,12 @@ fn the_bouncers_threshold_is_above_all_that_noise_makes_of_a_faint_signal() {
     for model in NoiseModel::ALL {
         for clean in [0.0, 0.005, 0.02, 0.05] {
             let (_, hi, _) = sensors.bounds(&[clean; 8], Some(model));
-            assert!(
-                hi.iter().all(|&v| v <= BOUNCER_SEES),
-                "{model:?} {clean}: {hi:?}"
-            );
+            assert!(hi.iter().all(|&v| v <= SEES), "{model:?} {clean}: {hi:?}");
         }
         let (lo, _, _) = sensors.bounds(&[0.16; 8], Some(model));
-        assert!(lo.iter().all(|&v| v > BOUNCER_SEES), "{model:?}: {lo:?}");
+        assert!(lo.iter().all(|&v| v > SEES), "{model:?}: {lo:?}");
     }
-    assert_eq!(2.0 * SensorModel::default().noise, BOUNCER_SEES);
+    assert_eq!(2.0 * SensorModel::default().noise, SEES);
 }
 
 #[test]
