@@ -232,8 +232,8 @@ fn the_wall_follower_does_not_take_the_noise_of_the_open_for_a_wall() {
         let got = acts(&mut b, &[seeing(&[(side, 0.11)]), seeing(&[(side, 0.101)])]);
         assert_eq!(got, [F, F], "side {side}");
     }
-    // the highest a clean zero reads under additive-all is below the threshold
-    assert!(51.0 / 1023.0 < SEES);
+    // (that the highest a clean zero reads under additive-all, 51/1023, is below the
+    // threshold is the bouncer's threshold test below)
 }
 
 #[test]
