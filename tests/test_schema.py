@@ -89,7 +89,7 @@ GRID_VALUE = {
     "test_rooms": "3", "room_set": "paper", "steps": "50", "noise": "false",
     "noise_model": "additive", "fitness": "footprint", "crossover": "one-point",
     "scheme": "literal", "select": "best-ever", "elites": "3", "partners": "2",
-    "mutation_rate": "0.02",
+    "mutation_rate": "0.02", "strategy": "random",
 }  # fmt: skip
 """A value of each grid key other than its default ."""
 

@@ -140,8 +140,8 @@ def setting_option(name: str, *, multiple: bool = False, **override: Any) -> Cal
     return click.option(*decls, **kwargs)
 
 
-_SHOWN_CHOICES = {"crossover", "scheme", "select", "noise_model", "fitness"}
-"""Choices whose default is a value (``--case`` has none: it is worked out)."""
+_SHOWN_CHOICES = {"crossover", "scheme", "strategy", "noise_model", "fitness"}
+"""Choices whose default is a value (``--case`` and ``--select`` have none: worked out)."""
 
 
 def setting_options(*names: str, **overrides: dict[str, Any]) -> Callable[[F], F]:

@@ -148,6 +148,7 @@ class CmaConfig:
     """
 
     STRATEGY: ClassVar[str] = "cma-es"
+    strategy: ClassVar[str] = "cma-es"
     select: ClassVar[str] = "last"
     case: ClassVar[int | None] = None
 

@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 from aemrs import _core
 from aemrs.evolve.schema import declare, field_settings, known_fields
-from aemrs.sim.errors import ConfigError, check_int
+from aemrs.sim.errors import ConfigError, check_choice, check_int
 from aemrs.sim.model import (
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
@@ -40,8 +40,11 @@ __all__ = [
     "CROSSOVERS",
     "FITNESS_HELP",
     "NOISE_MODEL_HELP",
+    "RETEST_EPISODES",
     "SCHEMES",
     "SELECTIONS",
+    "SELECT_DEFAULT",
+    "STRATEGIES",
     "GAConfig",
     "Stage",
     "TrainConfig",
@@ -62,9 +65,21 @@ CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
 rest random, elites not kept."""
-SELECTIONS = ("last", "best-ever")
-"""``last``: the best of the last generation (the paper); ``best-ever``: the best seen in the
-last schedule stage (fitness is compared within one stage's room only)."""
+SELECTIONS = ("last", "best-ever", "best-of-run", "retest")
+"""``last``: the best of the last generation (the paper's case 2); ``best-ever``: the best seen
+in the last schedule stage (fitness is compared within one stage's room only);
+``best-of-run``: the best of all generations, each scored in its own generation's room (the
+paper's case 1: "the best individual of the 180 generations"); ``retest``: the last
+generation's elites each re-tested on ``RETEST_EPISODES`` episodes in its room, the best
+mean handed on (``aemrs.training.handon``)."""
+STRATEGIES = ("ga", "random")
+"""``ga``: the genetic algorithm (``aemrs.evolve.ga``); ``random``: the random-search control
+(``aemrs.evolve.random_search``): genomes from the GA's initial distribution, the GA's
+budget (population x generations), the best handed on."""
+RETEST_EPISODES = 20
+"""Episodes each of the last generation's elites is re-tested on with ``select="retest"``."""
+SELECT_DEFAULT = {"ga": "last", "random": "best-of-run"}
+"""``select`` when not given, per strategy."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -202,7 +217,8 @@ class TrainConfig:
     """
 
     STRATEGY: ClassVar[str] = "ga"
-    """The strategy ``config.json`` names (``aemrs.evolve.ga.GA``)."""
+    """The default strategy (``aemrs.evolve.ga.GA``); ``config.json`` names a run's
+    ``strategy`` field, ``ga`` or ``random``."""
 
     schedule: tuple[Stage, ...] = declare(
         flag="--schedule", kind="text", target="build", sweep=False,
@@ -214,13 +230,14 @@ class TrainConfig:
                           help="Episodes/individual.")  # fmt: skip
     """Episodes per individual per generation (noise streams); fitness is their mean."""
     select: str = declare(
-        "last",
+        None,
         flag="--select",
         kind="choice",
         choices=SELECTIONS,
-        help="Hand on the best of the last generation (last), or the fittest of any "
-        "generation of the last schedule stage (best-ever; earlier stages, in other rooms, "
-        "are not compared).",
+        help="Hand on the best of the last generation (last), the fittest of the last "
+        "schedule stage (best-ever), of all generations, each in its own room (best-of-run), "
+        f"or the last generation's elites re-tested on {RETEST_EPISODES} episodes (retest) "
+        "[ga: last, random: best-of-run].",
     )
     steps: int = declare(1000, flag="--steps", kind="int", low=1, high=_core.MAX_STEPS,
                          help="Steps per episode.")  # fmt: skip
@@ -253,6 +270,14 @@ class TrainConfig:
         sweep=False,
         help="The paper's experiment [1].",
     )
+    strategy: str = declare(
+        "ga",
+        flag="--strategy",
+        kind="choice",
+        choices=STRATEGIES,
+        help="ga: the genetic algorithm; random: the random-search control, population x "
+        "generations genomes drawn as the GA's first generation, one episode each.",
+    )
 
     def __post_init__(self) -> None:
         if not isinstance(self.schedule, tuple) or not self.schedule:
@@ -265,6 +290,7 @@ class TrainConfig:
             check_seed(self.seed)
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
+        self._resolve_select()
         for setting in field_settings(TrainConfig, "field"):
             if setting.kind not in ("text", "seed") and setting.name != "case":
                 setting.check(getattr(self, setting.name))
@@ -275,6 +301,12 @@ class TrainConfig:
         object.__setattr__(self, "test_rooms", tuple(canonical_spec(s) for s in self.test_rooms))
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
+
+    def _resolve_select(self) -> None:
+        """``select`` not given (``None``): the strategy's default (``SELECT_DEFAULT``)."""
+        check_choice("strategy", self.strategy, STRATEGIES)
+        if self.select is None:
+            object.__setattr__(self, "select", SELECT_DEFAULT[self.strategy])
 
     @property
     def episode_kwargs(self) -> dict[str, Any]:

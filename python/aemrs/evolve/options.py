@@ -49,9 +49,9 @@ CASE2_BUDGET = 3
 and a case-2 run trains ``CASE2_BUDGET x N``: the same budget, as the paper compares its
 3 x 60 with 180."""
 _ORDER = (
-    "case", "schedule", "room", "generations", "population", "seed", "trials", "test_trials",
-    "test_rooms", "room_set", "steps", "noise", "noise_model", "fitness", "crossover", "scheme",
-    "select", "elites", "partners", "mutation_rate",
+    "case", "strategy", "schedule", "room", "generations", "population", "seed", "trials",
+    "test_trials", "test_rooms", "room_set", "steps", "noise", "noise_model", "fitness",
+    "crossover", "scheme", "select", "elites", "partners", "mutation_rate",
 )  # fmt: skip
 _ALL = {s.name: s for s in (*field_settings(TrainConfig, "field"), *field_settings(GAConfig, "ga"),
                             *_SHAPING)}  # fmt: skip

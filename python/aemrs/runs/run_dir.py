@@ -1,8 +1,9 @@
 """A run directory as a whole: its ``config.json`` document and the checks before a run.
 
-``config.json`` records the run's format, strategy (``ga`` or ``cma-es``: a
-``TrainConfig`` or a ``CmaConfig``), seed, aemrs version, resolved config and its world
-(the model version and every room's content key, :func:`run_world`);
+``config.json`` records the run's format, strategy (``ga`` or ``random``: a
+``TrainConfig`` with that ``strategy``; ``cma-es``: a ``CmaConfig``), seed, aemrs version,
+resolved config and its world (the model version and every room's content key,
+:func:`run_world`);
 :func:`check_start` and :func:`check_resume` check, touching nothing, that a run can start
 in a folder or continue in the world it was made in.
 """
@@ -18,7 +19,7 @@ from typing import Any
 
 from aemrs import _core
 from aemrs.evolve.cma import CmaConfig
-from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.config import STRATEGIES, TrainConfig
 from aemrs.runs import files
 from aemrs.sim.errors import ConfigError, one_line
 from aemrs.sim.rooms import load_room, room_id
@@ -56,7 +57,7 @@ RunConfig = TrainConfig | CmaConfig
 """A run's config: a GA run's or a CMA-ES run's."""
 
 _CONFIGS: dict[str, type[TrainConfig] | type[CmaConfig]] = {
-    TrainConfig.STRATEGY: TrainConfig,
+    **dict.fromkeys(STRATEGIES, TrainConfig),
     CmaConfig.STRATEGY: CmaConfig,
 }
 
@@ -88,7 +89,7 @@ def run_document(config: RunConfig, rooms: dict[str, _core.Room]) -> dict[str, A
     return {
         "format": RUN_FORMAT,
         "version": RUN_VERSION,
-        "strategy": config.STRATEGY,
+        "strategy": config.strategy,
         "aemrs_version": _core.__version__,
         "seed": config.seed,
         **run_world(config, rooms),
@@ -98,7 +99,7 @@ def run_document(config: RunConfig, rooms: dict[str, _core.Room]) -> dict[str, A
 
 def config_document(config: RunConfig) -> dict[str, Any]:
     """A run's config as JSON with its strategy named (what a Ray task is handed)."""
-    return {"strategy": config.STRATEGY, "config": config.to_dict()}
+    return {"strategy": config.strategy, "config": config.to_dict()}
 
 
 def config_from_document(doc: Mapping[str, Any]) -> RunConfig:
@@ -106,7 +107,12 @@ def config_from_document(doc: Mapping[str, Any]) -> RunConfig:
     kind = _CONFIGS.get(doc.get("strategy"))  # type: ignore[arg-type]
     if kind is None:
         raise ConfigError(f"field 'strategy': expected one of {', '.join(_CONFIGS)}")
-    return kind.from_dict(doc.get("config"))
+    config = kind.from_dict(doc.get("config"))
+    if config.strategy != doc["strategy"]:
+        raise ConfigError(
+            f"field 'strategy': {doc['strategy']!r}, but the config's is {config.strategy!r}"
+        )
+    return config
 
 
 def _read_doc(out_dir: str | Path) -> tuple[Path, dict[str, Any], RunConfig]:
@@ -139,7 +145,7 @@ def read_run_config(out_dir: str | Path) -> TrainConfig:
     config = read_config(out_dir)
     if not isinstance(config, TrainConfig):
         raise ConfigError(
-            f"{Path(out_dir) / files.CONFIG}: a {config.STRATEGY} run; expected a GA run"
+            f"{Path(out_dir) / files.CONFIG}: a {config.strategy} run; expected a GA run"
         )
     return config
 

@@ -11,6 +11,10 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
 * ``baseline_seed(seed, b, room)`` = ``derive(seed, BASELINE, b, *room_key(room))``:
   baseline controller ``b`` (its position in ``aemrs.BASELINES``) in ``room``;
 * ``generator(seed, INIT)``: the initial population;
+* ``derive(seed, RETEST, t)``: episode ``t`` of the last generation's elites re-tested before
+  hand-on (``select="retest"``; elite ``e`` of the ranking on the simulator's ``(seed, e)``);
+* ``generator(seed, RANDOM, g, i)``: individual ``i`` of generation ``g`` of a random search
+  (``strategy="random"``), its genes uniform in the GA's initial range;
 * ``CMAES`` (the CMA-ES reference, ``aemrs.cmaes``): ``generator(seed, CMAES, 0)`` its start
   point, ``generator(seed, CMAES, 1)`` its normal draws, ``derive(seed, CMAES, 2, g, r)``
   the simulator seed of CMA generation ``g`` in training room ``r``;
@@ -40,6 +44,8 @@ __all__ = [
     "GA",
     "GYM",
     "INIT",
+    "RANDOM",
+    "RETEST",
     "TEST",
     "baseline_seed",
     "check_seed",
@@ -58,6 +64,8 @@ TEST = 3
 BASELINE = 4
 CMAES = 5
 GYM = 6
+RETEST = 7
+RANDOM = 8
 
 _MAX_SEED = 2**64 - 1
 

@@ -31,8 +31,11 @@ class RunState:
 
     ``best_ever`` is ``(fitness, generation, genome)`` of the best individual seen in the
     current schedule stage (reset when a stage starts); ``last_best`` that of the last
-    evaluated generation. ``committed`` is the last finished generation's
-    ``(next_generation, search, best_ever, last_best)``, set in one assignment, so
+    evaluated generation; ``generation_best`` each generation's best genome, in order (its
+    fitness is the history's ``best``); ``last_elites`` the last generation's ``keep`` best,
+    ``(fitness, genomes)`` in ranking order (what ``select="retest"`` re-tests).
+    ``committed`` is the last finished generation's
+    ``(next_generation, search, best_ever, last_best, last_elites)``, set in one assignment, so
     that a Ctrl-C at any moment finds a consistent state to checkpoint; ``saved`` is the
     ``next_generation`` of the checkpoint on disk.
 
@@ -41,8 +44,8 @@ class RunState:
     ``next_generation`` rows back (a hard kill may leave more, or a partial line).
     """
 
-    def __init__(self, strategy: Strategy[Any], seed: int) -> None:
-        self.strategy, self.seed = strategy, seed
+    def __init__(self, strategy: Strategy[Any], seed: int, keep: int = 0) -> None:
+        self.strategy, self.seed, self.keep = strategy, seed, keep
         self.next_generation = 0
         self.saved = 0
         self.search = strategy.init(seed)
@@ -50,11 +53,15 @@ class RunState:
         self.history: list[dict[str, Any]] = []
         self.best_ever = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
         self.last_best = (-np.inf, -1, np.zeros(_core.GENOME_SIZE))
+        self.generation_best: list[np.ndarray] = []
+        self.last_elites = (np.zeros(0), np.zeros((0, _core.GENOME_SIZE)))
         self.commit()
 
     def commit(self) -> None:
         """Take the finished generation as the one to checkpoint."""
-        self.committed = (self.next_generation, self.search, self.best_ever, self.last_best)
+        self.committed = (
+            self.next_generation, self.search, self.best_ever, self.last_best, self.last_elites,
+        )  # fmt: skip
 
     def save(self, out: Path, *, rewrite: bool = False, writer: Writer | None = None) -> None:
         """Append the committed generations' history rows, then write the checkpoint.
@@ -63,7 +70,7 @@ class RunState:
         history afresh instead, so that it holds exactly the checkpoint's rows. With a
         ``writer``, the files are written on its thread (``saved`` counts them at once).
         """
-        nxt, search, best_ever, last_best = self.committed
+        nxt, search, best_ever, last_best, last_elites = self.committed
         rows = self.history[:nxt] if rewrite else self.history[self.saved : nxt]
         checkpoint = nxt > self.saved  # else nothing new (none before the first generation)
         state = {
@@ -75,6 +82,9 @@ class RunState:
             **self.strategy.save(search),
             "best_ever_genome": best_ever[2],
             "last_best_genome": last_best[2],
+            "generation_best": np.array(self.generation_best[:nxt]).reshape(nxt, _core.GENOME_SIZE),
+            "last_elites_fitness": last_elites[0],
+            "last_elites": last_elites[1],
         }
 
         def write() -> None:
@@ -108,11 +118,25 @@ class RunState:
             fl, gl = state["last_best"]
             self.best_ever = (float(fe), int(ge), arrays["best_ever_genome"])
             self.last_best = (float(fl), int(gl), arrays["last_best_genome"])
+            self.generation_best = list(arrays["generation_best"])
+            self.last_elites = (arrays["last_elites_fitness"], arrays["last_elites"])
             check_stage_best(plan, self.history, self.best_ever)
+            self._check_bests()
         except (KeyError, TypeError, ValueError, OSError) as exc:
             raise ConfigError(f"{path}: checkpoint does not match the run ({exc})") from None
         self.saved = nxt
         self.commit()
+
+    def _check_bests(self) -> None:
+        """Check the generations' bests and the last elites against the history (ValueError)."""
+        n, top = len(self.history), float(self.history[-1]["best"])
+        fit, elites = self.last_elites
+        if len(self.generation_best) != n or elites.shape != (self.keep, _core.GENOME_SIZE):
+            raise ValueError(f"{len(self.generation_best)} generation bests for {n} generations")
+        if not np.array_equal(self.generation_best[-1], self.last_best[2]):
+            raise ValueError("the last generation's best is not its kept best")
+        if len(fit) != len(elites) or (len(fit) and float(fit[0]) != top):
+            raise ValueError("the last elites are not the last generation's best")
 
 
 def check_stage_best(

@@ -78,7 +78,7 @@ class EvaluationAhead:
         )
 
     def begin(self, g: int, randoms: npt.NDArray[np.float64]) -> None:
-        """Start evaluating generation ``g``'s random individuals, its last rows."""
+        """Start evaluating generation ``g``'s random individuals, its last rows (or all)."""
         if len(randoms):
             room = self.rooms[self.config.schedule[self.config.stage_of(g)].room]
             row = self.config.ga.population - len(randoms)
@@ -96,6 +96,8 @@ class EvaluationAhead:
         if pending is None or pending[0] != g:
             return self._start(population, room, seeds, 0).join
         _, row, tail = pending
+        if row == 0:  # all of it begun early (a random search's generation)
+            return tail.join
         head = self._start(population[:row], room, seeds, 0)
 
         def join() -> npt.NDArray[np.float64]:

@@ -20,8 +20,9 @@ changed or that another model version made (:func:`check_resume`).
 
 "Best so far" is per schedule stage: the rooms of a schedule differ in difficulty, so
 fitness is only compared within one stage. The history's ``best_so_far`` restarts at each
-stage's first generation, and ``select="best-ever"`` hands on the best individual seen in
-the last stage.
+stage's first generation. Which individual is handed on (``config.select``: the best of the
+last generation, of the last stage, of the whole run, or the last elites re-tested) is
+``training/handon.py``'s.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
 from aemrs.training.checkpoint import RunState, Writer
+from aemrs.training.handon import hand_on
 from aemrs.training.plan import Evaluator, RunPlan, plan_of
 from aemrs.training.start import check_arguments, prepare_dir, remove_strays
 
@@ -60,11 +62,13 @@ __all__ = [
 class TrainResult:
     """A finished, tested run.
 
-    ``best_genome`` is the individual handed on (``config.select``), with its training
-    fitness ``best_fitness`` from generation ``best_generation``: with ``"last"`` the best
-    of the last generation, with ``"best-ever"`` the best seen in the last schedule stage
-    (the highest training fitness over that stage's generations, the earliest on a tie;
-    earlier stages trained in other rooms and are not compared). ``history`` holds one
+    ``best_genome`` is the individual handed on (``config.select``, ``training/handon.py``),
+    with its training fitness ``best_fitness`` from generation ``best_generation``: with
+    ``"last"`` the best of the last generation, with ``"best-ever"`` the best seen in the
+    last schedule stage (the highest training fitness over that stage's generations, the
+    earliest on a tie; earlier stages trained in other rooms and are not compared), with
+    ``"best-of-run"`` the best of all generations (each scored in its own room), with
+    ``"retest"`` the last generation's elite with the best re-test mean. ``history`` holds one
     dict per generation with the keys of ``runs.HISTORY_FIELDS`` (its ``best_so_far`` is
     the best within the generation's stage, restarting at each stage); ``tests`` the chosen
     individual's test trials in ``config.test_rooms``.
@@ -137,7 +141,7 @@ def train(
         rooms = check_start(config, None)  # type: ignore[arg-type]
     assert config is not None
     plan = plan_of(config)
-    state = RunState(plan.strategy, config.seed)
+    state = RunState(plan.strategy, config.seed, keep=plan.elites)
     if resume and out is not None and (out / files.CHECKPOINT).exists():
         with plan.strategy.session():  # CMA-ES replays its told fitness
             state.load(out, plan)
@@ -276,6 +280,9 @@ def _rank(
     if best > state.best_ever[0]:
         state.best_ever = (best, g, best_genome)
     state.last_best = (best, g, best_genome)
+    state.generation_best.append(best_genome)
+    top = order[: state.keep]
+    state.last_elites = (fit[top].copy(), population[top])
     return order, b, best_genome
 
 
@@ -320,7 +327,7 @@ def _finish(
     writer: Writer,
 ) -> TrainResult:
     config = plan.config
-    fitness, generation, genome = state.last_best if config.select == "last" else state.best_ever
+    fitness, generation, genome = hand_on(plan, state, rooms, threads)
     tests = test_genome(
         genome,
         config.test_rooms,

@@ -3,7 +3,8 @@
 :func:`plan_of` turns a run config into a :class:`RunPlan`: the strategy, the stages (the
 rooms each generation is scored in, in order) and an evaluator of a generation.
 
-* A GA run (``TrainConfig``): one stage per schedule entry, one room each; generation
+* A GA or random-search run (``TrainConfig``, its ``strategy``): one stage per schedule
+  entry, one room each; generation
   ``g`` is one ``_core.Evaluation`` per trial ``t`` on ``derive(seed, EVAL, g, t)``, its
   random individuals begun early (``training/evaluation.py``); the GA step draws from
   ``generator(seed, GA, g)``.
@@ -25,6 +26,7 @@ from aemrs import _core
 from aemrs.evolve.cma import CmaConfig, CmaES
 from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.ga import GA
+from aemrs.evolve.random_search import RandomSearch
 from aemrs.evolve.strategy import Strategy
 from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
@@ -81,6 +83,14 @@ class RunPlan:
         """Generations over all stages."""
         return sum(s.generations for s in self.stages)
 
+    @property
+    def elites(self) -> int:
+        """How many of each generation's best the run keeps for the ``retest`` hand-on.
+
+        A GA or random-search run's ``ga.elites``; none for CMA-ES.
+        """
+        return self.config.ga.elites if isinstance(self.config, TrainConfig) else 0
+
     def stage_of(self, g: int) -> int:
         """The index of the stage generation ``g`` is in."""
         for i, s in enumerate(self.stages):
@@ -108,8 +118,11 @@ def plan_of(config: RunConfig) -> RunPlan:
                       generations=s.generations)
             for i, s in enumerate(config.schedule)
         )  # fmt: skip
+        strategy: Strategy[Any] = (
+            GA(config.ga) if config.strategy == "ga" else RandomSearch(config.ga)
+        )
         return RunPlan(
-            config=config, strategy=GA(config.ga), stages=stages, best_config=config.to_dict()
+            config=config, strategy=strategy, stages=stages, best_config=config.to_dict()
         )
     label = "Rooms " + ",".join(room_label(s).removeprefix("Room ") for s in config.rooms)
     stage = StagePlan(rooms=config.rooms, label=label, start=0, generations=config.generations)
