@@ -4,6 +4,8 @@ Every expectation is recomputed here from the documented streams, through the st
 interface and ``aemrs.evaluate``, not read back from the runner.
 """
 
+from unittest.mock import ANY
+
 import numpy as np
 import pytest
 
@@ -55,13 +57,12 @@ def recompute_ga(config):
 
 
 def recompute_random(config):
-    """Each generation's (genomes, fitness): row i of generation g from (seed, RANDOM, g, i)."""
+    """Each generation's (genomes, fitness): the GA's first, then (seed, RANDOM, g)'s rows."""
     r, out = config.ga.init_range, []
+    shape = (config.ga.population, _core.GENOME_SIZE)
     for g in range(config.generations):
-        pop = np.array([
-            seeding.generator(config.seed, seeding.RANDOM, g, i).uniform(-r, r, _core.GENOME_SIZE)
-            for i in range(config.ga.population)
-        ])  # fmt: skip
+        key = (seeding.INIT,) if g == 0 else (seeding.RANDOM, g)
+        pop = seeding.generator(config.seed, *key).uniform(-r, r, shape)
         out.append((pop, _fitness(config, g, pop)))
     return out
 
@@ -163,6 +164,9 @@ def test_random_search_hands_on_the_argmax_of_everything_it_evaluated():
     assert result.best_fitness == fitness[best]
     assert result.best_generation == best // config.ga.population
     assert train(config).best_genome.tobytes() == result.best_genome.tobytes()  # deterministic
+    ga = recompute_ga(build_config(**ARGS))
+    np.testing.assert_array_equal(generations[0][0], ga[0][0])  # generation 0 is the GA's
+    assert result.history[0] == {**train(build_config(**ARGS)).history[0], "seconds": ANY}
 
 
 def test_random_search_evaluates_the_ga_budget(monkeypatch):

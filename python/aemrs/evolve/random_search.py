@@ -1,9 +1,14 @@
 """The random-search control as a strategy (``aemrs.evolve.strategy``).
 
 Each generation is ``population`` genomes drawn from the GA's initial distribution (genes
-uniform in ``[-init_range, init_range]``), whatever the fitness told: individual ``i`` of
-generation ``g`` from its own stream ``generator(seed, RANDOM, g, i)``, so any genome of a
-run can be drawn again alone, and a run resumes from its generation count. Over ``G``
+uniform in ``[-init_range, init_range]``), whatever the fitness told. Generation 0 is the
+GA's first generation (``generator(seed, INIT)``, the same genomes, scored on the same
+streams); generation ``g > 0`` is drawn from its own stream ``generator(seed, RANDOM, g)``,
+individual ``i`` its row ``i`` (the same genome whatever the population above ``i``). So
+every genome is keyed by (run, generation, individual), and a run resumes from its
+generation count. (A stream per individual, ``generator(seed, RANDOM, g, i)``, would cost
+10-25 ms per generation of 200 in numpy's seeding, about as much as the generation's
+episodes.) Over ``G``
 generations it evaluates ``population x G`` genomes, the GA's budget (36 000 for the
 paper's case 2, 200 x 180); the runner scores each as it scores a GA generation (one
 episode in the generation's training room unless ``trials``), and a random-search run hands
@@ -24,6 +29,7 @@ import numpy.typing as npt
 
 from aemrs import _core
 from aemrs.evolve.config import GAConfig
+from aemrs.evolve.ga import random_population
 from aemrs.sim import seeding
 
 __all__ = ["RandomSearch", "RandomState", "random_generation"]
@@ -32,16 +38,9 @@ __all__ = ["RandomSearch", "RandomState", "random_generation"]
 def random_generation(
     seed: int, g: int, config: GAConfig, genes: int = _core.GENOME_SIZE
 ) -> npt.NDArray[np.float64]:
-    """Generation ``g``'s ``(population, genes)`` genomes, row ``i`` from ``(seed, RANDOM, g, i)``.
-
-    Each row is its own stream's ``uniform(-init_range, init_range, genes)``.
-    """
-    r = config.init_range
-    rows = [
-        seeding.generator(seed, seeding.RANDOM, g, i).uniform(-r, r, genes)
-        for i in range(config.population)
-    ]
-    return np.array(rows, dtype=np.float64).reshape(config.population, genes)
+    """Generation ``g``'s ``(population, genes)`` genomes (generation 0: the GA's first)."""
+    rng = seeding.generator(seed, *((seeding.INIT,) if g == 0 else (seeding.RANDOM, g)))
+    return random_population(rng, config.population, init_range=config.init_range, genes=genes)
 
 
 @dataclass(frozen=True, slots=True)

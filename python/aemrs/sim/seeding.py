@@ -13,8 +13,9 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
 * ``generator(seed, INIT)``: the initial population;
 * ``derive(seed, RETEST, t)``: episode ``t`` of the last generation's elites re-tested before
   hand-on (``select="retest"``; elite ``e`` of the ranking on the simulator's ``(seed, e)``);
-* ``generator(seed, RANDOM, g, i)``: individual ``i`` of generation ``g`` of a random search
-  (``strategy="random"``), its genes uniform in the GA's initial range;
+* ``generator(seed, RANDOM, g)``: generation ``g > 0`` of a random search
+  (``strategy="random"``; its generation 0 is ``INIT``'s, the GA's first), individual ``i``
+  its row ``i``;
 * ``CMAES`` (the CMA-ES reference, ``aemrs.cmaes``): ``generator(seed, CMAES, 0)`` its start
   point, ``generator(seed, CMAES, 1)`` its normal draws, ``derive(seed, CMAES, 2, g, r)``
   the simulator seed of CMA generation ``g`` in training room ``r``;
