@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 import aemrs
-from aemrs import _core, runs
+from aemrs import runs
 from aemrs.evolve.config import RETEST_EPISODES
-from aemrs.evolve.ga import GA
 from aemrs.evolve.options import build_config
 from aemrs.runs.run_dir import config_from_document
 from aemrs.sim import seeding
@@ -22,6 +21,7 @@ from aemrs.training import evaluation
 from aemrs.training.handon import retest_seeds
 from aemrs.training.loop import TrainInterrupted, train
 from clirun import TINY_GA, fails, ok, options
+from recompute import recompute_ga, recompute_random
 from stops import StopAt
 
 GA_NO_ELITES_KEPT = {**TINY_GA, "elites": 4, "partners": 2, "scheme": "literal"}
@@ -33,38 +33,6 @@ ARGS = {"schedule": "1:4,2:4", "ga": GA_NO_ELITES_KEPT, "steps": 60, "test_rooms
 
 def strip(history):
     return [{k: v for k, v in row.items() if k != "seconds"} for row in history]
-
-
-def _fitness(config, g, population):
-    room = load_room(config.schedule[config.stage_of(g)].room)
-    total = np.zeros(len(population))
-    for t in range(config.trials):
-        seed = seeding.derive(config.seed, seeding.EVAL, g, t)
-        total += aemrs.evaluate(population, room, seed=seed, **config.episode_kwargs)
-    return total / config.trials
-
-
-def recompute_ga(config):
-    """Each generation's (population, fitness), the GA driven by hand."""
-    ga = GA(config.ga)
-    state, out = ga.init(config.seed), []
-    for g in range(config.generations):
-        fit = _fitness(config, g, state.population)
-        out.append((state.population, fit))
-        state, _ = ga.prepare(state, seeding.generator(config.seed, seeding.GA, g))
-        state = ga.tell(state, fit)
-    return out
-
-
-def recompute_random(config):
-    """Each generation's (genomes, fitness): the GA's first, then (seed, RANDOM, g)'s rows."""
-    r, out = config.ga.init_range, []
-    shape = (config.ga.population, _core.GENOME_SIZE)
-    for g in range(config.generations):
-        key = (seeding.INIT,) if g == 0 else (seeding.RANDOM, g)
-        pop = seeding.generator(config.seed, *key).uniform(-r, r, shape)
-        out.append((pop, _fitness(config, g, pop)))
-    return out
 
 
 def expected(config, generations):

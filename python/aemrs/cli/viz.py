@@ -16,10 +16,15 @@ from aemrs import _core, runs
 from aemrs.cli.errors import user_errors
 from aemrs.cli.options import SEED, STEPS, need_matplotlib, rerun_options
 from aemrs.cli.targets import check_out_dir, check_out_file, check_rerun
-from aemrs.experiments.compare import write_compare_figures
+from aemrs.experiments.compare import (
+    best_of_b_curves,
+    write_best_of_b_figure,
+    write_compare_figures,
+)
 from aemrs.runs.genome import genome_config, genome_settings, load_genome
 from aemrs.scoring import collect
 from aemrs.sim import seeding
+from aemrs.sim.errors import ConfigError
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
 from aemrs.viz import figures as fig
 from aemrs.viz.recording import record_replay
@@ -138,6 +143,17 @@ def replay(
         click.echo(f"wrote {rerun_path} (open it with: rerun {rerun_path})")
 
 
+def _best_of_b_runs(
+    run_dirs: tuple[Path, ...], records: list[collect.RunRecord] | None
+) -> list[collect.RunRecord]:
+    """The runs ``--best-of-b`` draws (ConfigError: no finished random search among them)."""
+    everything = records or collect.read_runs(run_dirs)
+    if not best_of_b_curves(everything)[0]:
+        raise ConfigError("--best-of-b: no finished random-search run (aemrs train "
+                          "--strategy random) among the runs")  # fmt: skip
+    return everything
+
+
 @click.command("figures")
 @click.argument(
     "run_dirs",
@@ -165,8 +181,19 @@ def replay(
     default=None,
     help="The bundled set --gallery draws [the default set].",
 )
+@click.option(
+    "--best-of-b",
+    is_flag=True,
+    help="Also draw best-of-b.png: the finished random searches' (--strategy random) best of "
+    "B random genomes, its expected test score and training fitness, beside the GA runs' "
+    "best so far.",
+)
 def figures(
-    run_dirs: tuple[Path, ...], out: Path | None, gallery: Path | None, room_set: str | None
+    run_dirs: tuple[Path, ...],
+    out: Path | None,
+    gallery: Path | None,
+    room_set: str | None,
+    best_of_b: bool,
 ) -> None:
     """Write PNG figures of one run, or overlay several runs (folders or a sweep folder).
 
@@ -175,15 +202,19 @@ def figures(
     interrupted run up to its last generation, without paths.png). Several runs, or a
     folder holding runs: compare-fitness.png (each run's best and elite mean faint, each
     group's mean across seeds with its 95 % band) and compare-rooms.png (the tests per
-    room, the groups side by side). Needs matplotlib (the figures extra).
+    room, the groups side by side). --best-of-b: best-of-b.png too. Needs matplotlib (the
+    figures extra).
     """
     if not run_dirs and gallery is None:
         raise click.UsageError("give a RUN folder (or several, or a folder of runs), --gallery "
                                "FILE.png, or both")  # fmt: skip
+    if best_of_b and not run_dirs:
+        raise click.UsageError("--best-of-b: give the RUN folders to draw it from")
     need_matplotlib("figures")
     single = len(run_dirs) == 1 and (run_dirs[0] / runs.CONFIG).is_file()
     with user_errors(str(run_dirs[0] if run_dirs else gallery)):
         records = None if single or not run_dirs else collect.read_runs(run_dirs)
+        everything = _best_of_b_runs(run_dirs, records) if best_of_b else []
     target = out
     if run_dirs and target is None:
         if len(run_dirs) > 1:
@@ -197,6 +228,8 @@ def figures(
             written += fig.write_run_figures(collect.read_run(run_dirs[0]), target)
         elif records is not None and target is not None:
             written += write_compare_figures(records, target)
+        if best_of_b and target is not None:
+            written.append(write_best_of_b_figure(everything, target))
         if gallery is not None:
             written.append(fig.rooms_gallery(gallery, room_set=room_set))
     for path in written:

@@ -17,23 +17,29 @@ from pathlib import Path
 import numpy as np
 
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, no_test, paired_t_test, welch_t_test
+from aemrs.scoring.best_of import BestOfCurve, best_of_b
 from aemrs.scoring.collect import RunRecord, room_names
 from aemrs.sim.errors import ConfigError
+from aemrs.viz.best_of import ProgressCurve, best_of_b_figure
 from aemrs.viz.compare import GroupBars, GroupCurves, RunCurve, overlay_figure, rooms_bars_figure
 
 __all__ = [
+    "BEST_OF_B",
     "COMPARE_FITNESS",
     "COMPARE_ROOMS",
+    "best_of_b_curves",
     "compare_table",
     "fitness_groups",
     "group",
     "room_bars",
     "stages",
+    "write_best_of_b_figure",
     "write_compare_figures",
 ]
 
 COMPARE_FITNESS = "compare-fitness.png"
 COMPARE_ROOMS = "compare-rooms.png"
+BEST_OF_B = "best-of-b.png"
 AVERAGE = "average"
 
 
@@ -130,6 +136,37 @@ def write_compare_figures(records: Sequence[RunRecord], out: str | Path) -> list
         rooms, bars = room_bars(records)
         written.append(rooms_bars_figure(rooms, bars, out / COMPARE_ROOMS))
     return written
+
+
+def best_of_b_curves(
+    records: Sequence[RunRecord],
+) -> tuple[list[BestOfCurve], list[ProgressCurve]]:
+    """The finished random searches' best-of-B curves and the GA runs' progress."""
+    random = [
+        best_of_b(*r.generation_tests, population=r.config.ga.population)
+        for r in records
+        if r.config.strategy == "random" and r.generation_tests is not None
+    ]
+    ga = []
+    for r in records:
+        if r.config.strategy == "ga":
+            n, scores = len(r.history), r.scores
+            ga.append(ProgressCurve(
+                evaluations=r.config.ga.population * np.arange(1, n + 1),
+                best_so_far=np.array([float(row["best_so_far"]) for row in r.history]),
+                test=float(np.mean(list(scores.values()))) / 100.0 if scores else None,
+            ))  # fmt: skip
+    return random, ga
+
+
+def write_best_of_b_figure(records: Sequence[RunRecord], out: str | Path) -> Path:
+    """Write ``best-of-b.png`` in ``out`` (ConfigError: no finished random search among them)."""
+    random, ga = best_of_b_curves(records)
+    if not random:
+        raise ConfigError("no finished random-search run (aemrs train --strategy random)")
+    n = f"{len(random)} random search{'es' * (len(random) != 1)}, {len(ga)} GA run"
+    title = f"The best of B random genomes beside the GA ({n}{'s' * (len(ga) != 1)})"
+    return best_of_b_figure(random, ga, Path(out) / BEST_OF_B, title=title)
 
 
 # --------------------------------------------------------------------------- compare

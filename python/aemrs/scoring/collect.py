@@ -25,6 +25,7 @@ from aemrs.evolve.config import TrainConfig
 from aemrs.runs import files
 from aemrs.runs.genome import load_genome
 from aemrs.runs.run_dir import read_run_config
+from aemrs.scoring.best_of import GENERATIONS_CSV, read_generation_tests
 from aemrs.scoring.scores import RunScores, read_scores
 from aemrs.sim.errors import ConfigError
 
@@ -51,6 +52,9 @@ class RunRecord:
     seconds, settings."""
     genome: np.ndarray | None
     """The chosen individual (``best.json``) of a finished run, else ``None``."""
+    generation_tests: tuple[np.ndarray, np.ndarray] | None = None
+    """A finished random search's ``(fitness, test)`` per generation best
+    (``scoring/best_of.py``'s ``generations.csv``), else ``None``."""
 
     @property
     def scores(self) -> dict[str, float] | None:
@@ -133,10 +137,12 @@ def _read(run: Path) -> RunRecord:
         raise ConfigError(f"{history_path}: no generation yet")
     tested = read_scores(run)
     genome = load_genome(run / files.BEST)[0] if tested.finished else None
+    bests = run / GENERATIONS_CSV
+    generation_tests = read_generation_tests(bests) if tested.finished and bests.is_file() else None
     label = str(run)
     return RunRecord(
         path=run, label=label, group=_SEED.sub("", label), config=config,
-        history=history, tested=tested, genome=genome,
+        history=history, tested=tested, genome=genome, generation_tests=generation_tests,
     )  # fmt: skip
 
 

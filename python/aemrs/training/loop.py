@@ -38,10 +38,16 @@ import numpy as np
 from aemrs import _core
 from aemrs.evolve import ga
 from aemrs.evolve.callbacks import GenerationRecord, TrainCallback
+from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.strategy import Strategy
 from aemrs.runs import files
 from aemrs.runs.genome import genome_document
 from aemrs.runs.run_dir import RunConfig, check_start, run_document
+from aemrs.scoring.best_of import (
+    GENERATIONS_CSV,
+    test_generation_bests,
+    write_generation_tests,
+)
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
@@ -340,6 +346,7 @@ def _finish(
     )
     writer.wait()  # the last checkpoint is on disk (or its error raised) before the results
     if out is not None:
+        _generation_tests(plan, state, out, rooms, threads)
         doc = genome_document(
             genome,
             fitness=fitness,
@@ -363,3 +370,18 @@ def _finish(
     for cb in cbs:
         cb.on_finish(result)
     return result
+
+
+def _generation_tests(
+    plan: RunPlan,
+    state: RunState,
+    out: Path,
+    rooms: dict[str, _core.Room],
+    threads: int | None,
+) -> None:
+    """A random search's ``generations.csv``: each generation's best tested (its best-of-B)."""
+    config = plan.config
+    if isinstance(config, TrainConfig) and config.strategy == "random":
+        test = test_generation_bests(config, state.generation_best, rooms=rooms, threads=threads)
+        fitness = [row["best"] for row in state.history]
+        write_generation_tests(out / GENERATIONS_CSV, fitness, test)

@@ -15,6 +15,7 @@ from aemrs import _core
 from aemrs.evolve.callbacks import TrainCallback
 from aemrs.runs import files
 from aemrs.runs.run_dir import RunConfig, check_resume, check_start
+from aemrs.scoring.best_of import GENERATIONS_CSV
 from aemrs.sim.errors import ConfigError
 
 __all__ = ["check_arguments", "prepare_dir", "remove_strays"]
@@ -39,7 +40,7 @@ def prepare_dir(
 def remove_strays(out: Path) -> None:
     """Remove the temporary files a hard kill mid-write left."""
     for name in (files.CONFIG, files.HISTORY, files.CHECKPOINT, files.BEST, files.TABLE_CSV,
-                 files.TABLE_MD):  # fmt: skip
+                 files.TABLE_MD, GENERATIONS_CSV):  # fmt: skip
         for stray in out.glob(f".{name}.*.tmp"):  # left by a hard kill mid-write
             stray.unlink(missing_ok=True)
 
