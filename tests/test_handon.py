@@ -165,7 +165,8 @@ def test_a_random_search_folder_names_its_strategy(tmp_path):
 
 def test_train_runs_a_random_search_and_a_retest_from_the_command_line(tmp_path):
     small = options(**TINY_GA, schedule="1:2", steps=40, test_rooms=1, test_trials=1)
-    ok("train", "--strategy", "random", *small, "--quiet", "--out", tmp_path / "random")
+    result = ok("train", "--strategy", "random", *small, "--out", tmp_path / "random")
+    assert "training custom schedule, random search, seed 0" in result.stderr
     config = runs.read_config(tmp_path / "random")
     assert (config.strategy, config.select) == ("random", "best-of-run")
     ok("train", "--select", "retest", *small, "--quiet", "--out", tmp_path / "retest")

@@ -76,6 +76,7 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
         out = Path(o["out"]) if o["out"] else _default_out(config)
         check_start(config, out)
         what = f"case {config.case}" if config.case else "custom schedule"
+        what += ", random search" if config.strategy == "random" else ""
         label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
     return out, config, label
 
