@@ -102,9 +102,12 @@ def test_the_resume_helper_counts_rows_and_surfaces_a_broken_history(tmp_path):
         _generations_done(tmp_path)
 
 
-@pytest.mark.parametrize("select", ["last", "best-ever"])
-def test_resume_after_sigkill_equals_uninterrupted(tmp_path, select):
-    args = {**ARGS, "select": select}
+@pytest.mark.parametrize(
+    ("select", "strategy"),
+    [("last", "ga"), ("best-ever", "ga"), ("retest", "ga"), (None, "random")],
+)
+def test_resume_after_sigkill_equals_uninterrupted(tmp_path, select, strategy):
+    args = {**ARGS, "select": select, "strategy": strategy}
     full = train(build_config(**args))
     out = tmp_path / "run"
     rng = np.random.default_rng(0)  # kill moments: at/after generations 2, 5, 8, mid-write
