@@ -37,7 +37,7 @@ class Strategy(Protocol[S]):
     """An optimiser over GENOME_SIZE weights, higher fitness better."""
 
     name: str
-    """What ``config.json`` names it by (``"ga"``, ``"cma-es"``)."""
+    """What ``config.json`` names it by (``"ga"``, ``"random"``, ``"cma-es"``)."""
 
     def session(self) -> AbstractContextManager[None]:
         """What a run of this strategy runs inside (CMA-ES: one BLAS thread)."""
