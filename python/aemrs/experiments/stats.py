@@ -1,5 +1,9 @@
 """Statistics across seeds: the 95 % confidence interval, paired and Welch t-tests, their text.
 
+Also the paired difference with its interval (:func:`paired_difference`), the corrections
+for many tests (:func:`holm`, family-wise; :func:`benjamini_hochberg`, false discovery
+rate) and where a single value falls in a sample (:func:`percentile_of`).
+
 With fewer than two seeds there is no interval and no test: the functions return NaN, and
 :func:`no_test` / :func:`ci_note` give the sentence a report prints instead of a number.
 scipy is imported by the functions that need it, so that commands that compute no
@@ -16,13 +20,18 @@ import numpy as np
 
 __all__ = [
     "MIN_SEEDS",
+    "benjamini_hochberg",
     "ci_note",
     "fmt_ci",
     "fmt_mean_ci",
     "fmt_p",
+    "fmt_pct",
+    "holm",
     "mean_ci",
     "no_test",
+    "paired_difference",
     "paired_t_test",
+    "percentile_of",
     "welch_t_test",
 ]
 
@@ -127,3 +136,75 @@ def welch_t_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, 
         one = stats.ttest_ind(x, y, equal_var=False, alternative="greater")
         two = stats.ttest_ind(x, y, equal_var=False, alternative="two-sided")
     return float(one.statistic), float(one.pvalue), float(two.pvalue)
+
+
+def paired_difference(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
+    """The mean of ``a - b`` (pairs) and its 95 % Student-t interval: (mean, low, high).
+
+    The interval is :func:`mean_ci` of the differences; NaN bounds with fewer than two pairs.
+    """
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    if x.shape != y.shape:
+        raise ValueError(f"paired_difference: {x.size} against {y.size} values")
+    mean, half = mean_ci(list(x - y))
+    return mean, mean - half, mean + half
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values (family-wise error), in the order given.
+
+    The i-th smallest of m p-values becomes ``max over j <= i of min(1, (m - j + 1) p_(j))``.
+    NaN values (no test) stay NaN and do not count in m.
+    """
+    p = np.asarray(pvalues, dtype=np.float64)
+    out = np.full(p.shape, math.nan)
+    known = np.flatnonzero(~np.isnan(p))
+    m = known.size
+    running = 0.0
+    for rank, i in enumerate(known[np.argsort(p[known], kind="stable")]):
+        running = max(running, min(1.0, (m - rank) * float(p[i])))
+        out[i] = running
+    return [float(v) for v in out]
+
+
+def benjamini_hochberg(pvalues: Sequence[float]) -> list[float]:
+    """Benjamini-Hochberg adjusted p-values (q-values, false discovery rate), in order given.
+
+    The i-th smallest of m p-values becomes ``min over j >= i of min(1, m p_(j) / j)``. NaN
+    values (no test) stay NaN and do not count in m.
+    """
+    p = np.asarray(pvalues, dtype=np.float64)
+    out = np.full(p.shape, math.nan)
+    known = np.flatnonzero(~np.isnan(p))
+    m = known.size
+    running = 1.0
+    order = known[np.argsort(p[known], kind="stable")]
+    for rank in range(m - 1, -1, -1):
+        i = order[rank]
+        running = min(running, m * float(p[i]) / (rank + 1))
+        out[i] = running
+    return [float(v) for v in out]
+
+
+def percentile_of(values: Sequence[float] | np.ndarray, x: float) -> float:
+    """The percentile of ``x`` in ``values``: the % of values below it, ties counted half.
+
+    (``scipy.stats.percentileofscore(values, x, kind="mean")``; NaN for no values.)
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if v.size == 0:
+        return math.nan
+    below, equal = float(np.sum(v < x)), float(np.sum(v == x))
+    return 100.0 * (below + equal / 2) / v.size
+
+
+def fmt_pct(x: float) -> str:
+    """A percentile as a whole number of percent, its extremes kept apart (``<1``, ``>99``)."""
+    if math.isnan(x):
+        return "n/a"
+    if 0 < x < 1:
+        return "<1"
+    if 99 < x < 100:
+        return ">99"
+    return f"{x:.0f}"
