@@ -83,6 +83,7 @@ FREE_FORM = {
     (("study",), "--out"): (["--out", "{file}"], "'--out'"),
     (("study",), "--doc"): (["--doc", "{t}"], "'--doc'"),
     (("study",), "--figure"): (["--figure", "{t}"], "'--figure'"),
+    (("study",), "--rows"): (["--rows", "trials-3,no-such-row"], "'--rows'"),
     (("ceiling",), "--rooms"): (["--rooms", "9"], "--rooms: room 9"),
     (("ceiling",), "--growth"): (["--growth", "9"], "--growth: room 9"),
     (("ceiling",), "--budgets"): (["--growth", "1", "--budgets", "0"], "--budgets 0"),

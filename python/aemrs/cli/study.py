@@ -22,6 +22,7 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
+from aemrs.experiments.study_plan import CONFIRM_FIRST_SEED, PARTS
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
@@ -37,11 +38,26 @@ __all__ = ["ceiling_command", "study_command"]
 # --------------------------------------------------------------------------- study
 
 
+def _parts(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple[str, ...]:
+    """``--rows``: each a part of the study (``PARTS``), repeated or comma-separated."""
+    got = tuple(p.strip() for v in value for p in v.split(",") if p.strip())
+    bad = [p for p in got if p not in PARTS]
+    if bad:
+        raise click.BadParameter(f"{bad[0]!r}: expected one of {', '.join(PARTS)}")
+    return got
+
+
 @click.command("study")
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
               help="Seeds 0..N-1 per row.")  # fmt: skip
 @click.option("--confirm-seeds", type=click.IntRange(min=1), default=30, show_default=True,
-              help="Seeds 0..M-1 of the confirmation, closer reading (M >= N).")  # fmt: skip
+              help="Seeds of the confirmation (base reading): F..F+M-1.")  # fmt: skip
+@click.option("--confirm-first-seed", type=click.IntRange(min=0), default=CONFIRM_FIRST_SEED,
+              show_default=True,
+              help="F: fresh seeds, none a row's or a design's (0-19).")  # fmt: skip
+@click.option("--rows", "parts", multiple=True, callback=_parts,
+              help=f"Run only these besides the two reading rows (repeat or comma-separate) "
+              f"[all: {', '.join(PARTS)}].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/study",
               show_default=True, help="Run directories (reused when re-run).")  # fmt: skip
 @click.option("--doc", type=click.Path(dir_okay=False), default="docs/fidelity.md",
@@ -97,6 +113,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     try:
         result = study_module.study(  # looked up when run: a test patches it
             seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],
+            confirm_first=o["confirm_first_seed"], rows=o["parts"] or None,
             doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
             ceiling_episodes=o["ceiling_episodes"], ceiling_seeds=o["ceiling_seeds"],
@@ -106,8 +123,8 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
     click.echo(result.conclusion, nl=False)
-    click.echo(f"Wrote {o['doc']} and its figures, {o['figure']} first (runs in {o['out']})",
-               err=True)  # fmt: skip
+    click.echo(f"Wrote {o['doc']}, its run manifest {result.manifest} and its figures, "
+               f"{o['figure']} first (runs in {o['out']})", err=True)  # fmt: skip
 
 
 # --------------------------------------------------------------------------- ceiling

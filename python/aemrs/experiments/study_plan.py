@@ -16,6 +16,7 @@ from typing import Any
 
 from aemrs.evolve.config import GAConfig, TrainConfig
 from aemrs.evolve.options import build_config
+from aemrs.experiments.readings import unseen_rooms
 from aemrs.experiments.reproduce import check_runs, reading_configs
 from aemrs.scoring.paper import paper_average
 from aemrs.sim.errors import ConfigError
@@ -26,15 +27,22 @@ from aemrs.training import cmaes
 __all__ = [
     "CEILING_EPISODES",
     "CEILING_SEEDS",
+    "CMA_DIR",
+    "CONFIRM_FIRST_SEED",
+    "DESIGN_SEEDS",
     "PAPER_AVERAGE",
+    "PAPER_EFFECT",
+    "PARTS",
     "READING_ROWS",
     "VARIANT_ROWS",
     "Row",
     "StudyCallbacks",
     "StudyPlan",
     "check_arguments",
+    "check_parts",
     "check_sets",
     "cli_flags",
+    "cma_rooms",
     "reproduce_command",
     "template_config",
     "validate",
@@ -42,6 +50,12 @@ __all__ = [
 
 PAPER_AVERAGE = {c: float(paper_average(c, default_test_rooms()) or 0.0) for c in (1, 2)}
 """The paper's six-room averages: 76.5 (case 1) and 61.7 (case 2)."""
+_PAPER_UNSEEN = {c: paper_average(c, unseen_rooms(default_test_rooms())) or 0.0 for c in (1, 2)}
+PAPER_EFFECT = {
+    "average": PAPER_AVERAGE[1] - PAPER_AVERAGE[2],
+    "unseen": _PAPER_UNSEEN[1] - _PAPER_UNSEEN[2],
+}
+"""The paper's case 1 - case 2: +14.8 points on the six-room average, +16.7 on rooms 4-6."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -118,6 +132,19 @@ _VARIED_GA = {"crossover", "scheme"}
 _VARIED_FIELDS = {"noise_model", "trials", "select", "fitness"}
 _ALLOWED_FIELDS = {"steps", "test_trials"}
 
+PARTS = (*(r.slug for r in VARIANT_ROWS), "cmaes", "ceiling", "confirmation")
+"""What ``--rows`` picks from (default all): the variant rows, the CMA-ES generalist, the
+ceiling and the confirmation; the two reading rows always run (they choose the base)."""
+DESIGN_SEEDS = range(20)
+"""Seeds some design or choice used: the paper set's layouts (case 2, seeds 0-9) and their
+held-out check (seeds 10-19; scripts/paper_rooms.py, docs/rooms.md)."""
+CONFIRM_FIRST_SEED = 100
+"""The confirmation's first seed: its seeds are fresh (no row, design or choice used them)."""
+
+CMA_DIR = "cmaes-rooms-1-3"
+"""The CMA-ES generalists' folder in a set's runs (``CMA_DIR/<reading>/s<seed>``): trained on
+case 1's rooms, so not the folder of the earlier generalists trained on the test rooms."""
+
 CEILING_EPISODES = 72_000
 """The study's ceiling budget per specialist (``aemrs ceiling``'s default)."""
 CEILING_SEEDS = 2
@@ -136,6 +163,9 @@ class StudyPlan:
     sets: tuple[str, ...]
     seeds: int
     confirm_seeds: int
+    confirm_first: int
+    parts: tuple[str, ...]
+    """What runs besides the two reading rows (``PARTS``, in their order)."""
     out: Path
     doc: Path
     figure: Path
@@ -157,6 +187,20 @@ class StudyPlan:
     def set_fields(self, room_set: str) -> dict[str, Any]:
         """The run fields of one set's rows."""
         return self.fields | {"room_set": room_set}
+
+    @property
+    def confirm_seed_list(self) -> list[int]:
+        """The confirmation's seeds: ``confirm_first .. confirm_first + confirm_seeds - 1``."""
+        return list(range(self.confirm_first, self.confirm_first + self.confirm_seeds))
+
+    @property
+    def variant_rows(self) -> tuple[Row, ...]:
+        """The variant rows this call runs."""
+        return tuple(r for r in VARIANT_ROWS if r.slug in self.parts)
+
+    def manifest_path(self) -> Path:
+        """The run manifest written beside the doc: ``<doc stem>-manifest.json``."""
+        return self.doc.with_name(f"{self.doc.stem}-manifest.json")
 
 
 def cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[str, Any]) -> str:
@@ -196,6 +240,31 @@ def check_sets(sets: Sequence[str] | None) -> tuple[str, ...]:
     return chosen
 
 
+def check_parts(rows: Sequence[str] | None) -> tuple[str, ...]:
+    """The parts ``--rows`` picks (default all ``PARTS``), in ``PARTS`` order; ConfigError."""
+    if rows is None:
+        return PARTS
+    if isinstance(rows, str) or not rows:
+        raise ConfigError(f"study rows: expected one or more of {', '.join(PARTS)}")
+    for r in rows:
+        if r not in PARTS:
+            raise ConfigError(f"study rows: expected one of {', '.join(PARTS)}, got {r!r}")
+    return tuple(p for p in PARTS if p in rows)
+
+
+def _check_confirm(seeds: int, confirm_seeds: int, confirm_first: int) -> None:
+    """The confirmation's seeds: none a row's (0..N-1) or a design's (``DESIGN_SEEDS``)."""
+    if isinstance(confirm_first, bool) or not isinstance(confirm_first, int) or confirm_first < 0:
+        raise ConfigError(f"--confirm-first-seed: expected an integer >= 0, got {confirm_first!r}")
+    used = set(range(seeds)) | set(DESIGN_SEEDS)
+    clash = sorted(used & set(range(confirm_first, confirm_first + confirm_seeds)))
+    if clash:
+        raise ConfigError(
+            f"--confirm-first-seed {confirm_first}: seed {clash[0]} is a row's or a design's "
+            f"seed (0-{max(used)}); the confirmation's seeds must be fresh"
+        )
+
+
 def check_arguments(
     seeds: int,
     confirm_seeds: int,
@@ -204,16 +273,14 @@ def check_arguments(
     figure: Path,
     ga: Mapping,
     fields: Mapping,
+    confirm_first: int = CONFIRM_FIRST_SEED,
 ) -> None:
     """``study``'s own arguments (see its doc), checked before anything is planned."""
     for name, value in (("--seeds", seeds), ("--confirm-seeds", confirm_seeds),
                         ("--ceiling-seeds", ceiling_seeds)):  # fmt: skip
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ConfigError(f"{name}: expected an integer >= 1, got {value!r}")
-    if confirm_seeds < seeds:
-        raise ConfigError(
-            f"--confirm-seeds: expected at least --seeds ({seeds}), got {confirm_seeds}"
-        )
+    _check_confirm(seeds, confirm_seeds, confirm_first)
     if figure.suffix.lower() != ".png":
         raise ConfigError(f"--figure {figure}: expected a .png file name")
     for name, path in (("--doc", doc), ("--figure", figure)):
@@ -234,7 +301,7 @@ def validate(plan: StudyPlan) -> None:
     for room_set in plan.sets:
         fields = plan.set_fields(room_set)
         for fitness in FITNESS_RULES:
-            for row in VARIANT_ROWS:
+            for row in plan.variant_rows:
                 template_config(
                     ga=plan.ga | dict(row.ga), generations=plan.generations, fitness=fitness,
                     **fields | dict(row.fields),
@@ -242,33 +309,31 @@ def validate(plan: StudyPlan) -> None:
         rooms = default_test_rooms(room_set)
         cmaes.CmaConfig(
             episodes=plan.cma_episodes, popsize=plan.cma_popsize, sigma0=plan.cma_sigma0,
-            rooms=rooms, test_rooms=rooms,
+            rooms=cma_rooms(template_config(**fields)), test_rooms=rooms,
         )  # fmt: skip
         cmaes.CmaConfig(episodes=plan.ceiling_episodes, rooms=rooms[:1], test_rooms=rooms[:1])
-        check_existing(
-            plan.out / room_set, plan.seeds, plan.confirm_seeds, plan.ga, plan.generations,
-            fields,
-        )  # fmt: skip
+        check_existing(plan, room_set)
 
 
-def check_existing(
-    out: Path,
-    seeds: int,
-    confirm_seeds: int,
-    ga: Mapping[str, Any],
-    generations: int | None,
-    fields: Mapping[str, Any],
-) -> None:
+def cma_rooms(template: TrainConfig) -> tuple[str, ...]:
+    """The CMA-ES generalist's training rooms: case 1's (rooms 1-3), never the test rooms."""
+    return template.training_rooms
+
+
+def check_existing(plan: StudyPlan, room_set: str) -> None:
     """Check the run directories a study would reuse, for either BASE reading."""
+    out, ga, fields = plan.out / room_set, plan.ga, plan.set_fields(room_set)
 
-    def configs(fitness: str, n: int, row_ga: Mapping, row_fields: Mapping) -> dict:
-        return reading_configs(fitness, range(n), row_ga, generations, row_fields)
+    def configs(fitness: str, seeds: Sequence[int], row_ga: Mapping, row_fields: Mapping) -> dict:
+        return reading_configs(fitness, seeds, row_ga, plan.generations, row_fields)
 
     for fitness in FITNESS_RULES:
-        check_runs(out, fitness, configs(fitness, confirm_seeds, ga, fields))
-        for row in VARIANT_ROWS:
+        check_runs(out, fitness, configs(fitness, range(plan.seeds), ga, fields))
+        if "confirmation" in plan.parts:
+            check_runs(out, fitness, configs(fitness, plan.confirm_seed_list, ga, fields))
+        for row in plan.variant_rows:
             row_ga, row_fields = dict(ga) | dict(row.ga), dict(fields) | dict(row.fields)
-            row_configs = configs(fitness, seeds, row_ga, row_fields)
+            row_configs = configs(fitness, range(plan.seeds), row_ga, row_fields)
             check_runs(out / row.slug, fitness, row_configs)
 
 
