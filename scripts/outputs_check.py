@@ -6,8 +6,9 @@ sweep (tests/clirun.py's TINY settings; the study over every room set) into DIR 
 one line per generated file: its SHA-256 and its path. Run it with the old code, keep the
 lines, run it again with the new code on the same DIR (finished runs are reused, so only the
 documents are made again) and diff the listings.
-Wall times stated in the documents (``12.3 s``, ``1 min 05 s``) are masked before hashing;
-nothing else is.
+Wall times stated in the documents (``12.3 s``, ``1 min 05 s``) and clock times (ISO 8601,
+``2026-12-23T18:53:23+00:00``: the study's manifest) are masked before hashing; nothing else
+is.
 
 The old code need not be installed: ``git archive OLD python | tar -x -C /tmp/old``, copy
 the built ``python/aemrs/_core.abi3.so`` beside it, and run this script with
@@ -32,7 +33,9 @@ STUDY = ["study", "--seeds", "1", "--confirm-seeds", "2", "--population", "12", 
          "--cma-episodes", "96", "--cma-popsize", "8", "--ceiling-episodes", "24",
          "--ceiling-seeds", "1", "--quiet"]  # fmt: skip
 CEILING = ["--seeds", "2", "--steps", "40", "--test-trials", "1", "--quiet"]
-_TIMES = re.compile(r"\d+ min \d+ s|\d+(\.\d+)? s\b")
+_TIMES = re.compile(
+    r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d[+-]\d\d:\d\d|\d+ min \d+ s|\d+(\.\d+)? s\b"
+)
 _OUTPUTS = ("*.md", "*.csv", "*.json", "*.png")
 
 
