@@ -351,6 +351,9 @@ def test_study_bad_options_exit_2(tmp_path):
     fails("study", *out, "--confirm-first-seed", "15", message="must be fresh")
     fails("study", *out, "--seeds", "120", message="seed 100 is a row's or a design's")
     fails("study", *out, "--rows", "trials-3,nope", message="'nope'")
+    (tmp_path / "f-manifest.json").mkdir()
+    fails("study", *out, message="manifest")
+    (tmp_path / "f-manifest.json").rmdir()
     fails("study", *TINY, "--out", tmp_path / "r", "--doc", tmp_path / "f.md",
           "--figure", tmp_path / "f.jpg", message=".png")  # fmt: skip
     fails("study", *out, "--population", "1", message="population")

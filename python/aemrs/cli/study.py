@@ -61,7 +61,9 @@ def _parts(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -
 @click.option("--out", type=click.Path(file_okay=False), default="runs/study",
               show_default=True, help="Run directories (reused when re-run).")  # fmt: skip
 @click.option("--doc", type=click.Path(dir_okay=False), default="docs/fidelity.md",
-              show_default=True, help="The Markdown report to write.")  # fmt: skip
+              show_default=True,
+              help="The Markdown report to write (its run manifest beside it: "
+              "<stem>-manifest.json).")  # fmt: skip
 @click.option("--figure", type=click.Path(dir_okay=False), default="docs/img/fidelity.png",
               show_default=True,
               help="The per-room PNG (each set's rows figure: <stem>-<set>.png).")  # fmt: skip

@@ -283,7 +283,8 @@ def check_arguments(
     _check_confirm(seeds, confirm_seeds, confirm_first)
     if figure.suffix.lower() != ".png":
         raise ConfigError(f"--figure {figure}: expected a .png file name")
-    for name, path in (("--doc", doc), ("--figure", figure)):
+    manifest = doc.with_name(f"{doc.stem}-manifest.json")
+    for name, path in (("--doc", doc), ("--figure", figure), ("--doc's manifest", manifest)):
         if path.is_dir():
             raise ConfigError(f"{name} {path}: is a directory, expected a file name")
     varied = sorted((set(ga) & _VARIED_GA) | (set(fields) & _VARIED_FIELDS))
