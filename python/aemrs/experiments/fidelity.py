@@ -32,7 +32,6 @@ from aemrs.experiments.study_plan import (
     template_config,
 )
 from aemrs.experiments.study_results import RowResult, SetResult, cma_average
-from aemrs.scoring.scores import score_table
 from aemrs.scoring.table import AVERAGE
 from aemrs.sim.model import FITNESS_RULES
 from aemrs.training import cmaes
@@ -42,7 +41,7 @@ __all__ = ["doc_context"]
 
 
 def _work(sr: SetResult) -> dict[str, Any]:
-    """What this call trained in one set and how long all its runs' histories say it took."""
+    """What this call trained in one set (the training time is the manifest's)."""
     dirs: set[Path] = set()
     readings = [*(r.reading for r in sr.rows), *([sr.confirmation] if sr.confirmation else [])]
     for reading in readings:
@@ -50,13 +49,11 @@ def _work(sr: SetResult) -> dict[str, Any]:
             dirs.update(per_case)
     cma = [*(sr.cma or ()), *(run for row in (sr.ceiling.rows if sr.ceiling else ())
                               for run in row.runs)]  # fmt: skip
-    history = score_table([*dirs, *(r.out_dir for r in cma if r.out_dir is not None)]).seconds
     return {
         "ga_runs": len(dirs),
         "ga_trained": sum(r.trained for r in readings),
         "cma_runs": len(cma),
         "cma_trained": sum(r.trained for r in cma),
-        "history_seconds": history,
     }
 
 
@@ -267,7 +264,6 @@ def doc_context(
         "paper": PAPER_AVERAGE, "paper_effect": PAPER_EFFECT,
         "figure": _link(plan.figure, plan.doc), "causes": causes(by_set),
         "duration": duration(seconds), "cores": os.cpu_count() or 1,
-        "history": duration(sum(s["work"]["history_seconds"] for s in sets.values())),
         "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
         "steps": template.steps, "test_trials": template.test_trials,
     }  # fmt: skip
