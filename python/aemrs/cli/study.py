@@ -51,11 +51,11 @@ def _parts(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
               help="Seeds 0..N-1 per row.")  # fmt: skip
 @click.option("--confirm-seeds", type=click.IntRange(min=1), default=30, show_default=True,
-              help="Seeds of the confirmation (base reading): F..F+M-1.")  # fmt: skip
+              help="M, the confirmation's seeds (base reading): F..F+M-1.")  # fmt: skip
 @click.option("--confirm-first-seed", type=click.IntRange(min=0), default=CONFIRM_FIRST_SEED,
               show_default=True,
               help="F: fresh seeds, none a row's or a design's (0-19).")  # fmt: skip
-@click.option("--rows", "parts", multiple=True, callback=_parts,
+@click.option("--rows", "parts", multiple=True, callback=_parts, metavar="PART",
               help=f"Run only these besides the two reading rows (repeat or comma-separate) "
               f"[all: {', '.join(PARTS)}].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/study",
