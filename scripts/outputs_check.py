@@ -33,9 +33,7 @@ STUDY = ["study", "--seeds", "1", "--confirm-seeds", "2", "--population", "12", 
          "--cma-episodes", "96", "--cma-popsize", "8", "--ceiling-episodes", "24",
          "--ceiling-seeds", "1", "--quiet"]  # fmt: skip
 CEILING = ["--seeds", "2", "--steps", "40", "--test-trials", "1", "--quiet"]
-_TIMES = re.compile(
-    r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d[+-]\d\d:\d\d|\d+ min \d+ s|\d+(\.\d+)? s\b"
-)
+_TIMES = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d[+-]\d\d:\d\d|\d+ min \d+ s|\d+(\.\d+)? s\b")
 _OUTPUTS = ("*.md", "*.csv", "*.json", "*.png")
 
 
