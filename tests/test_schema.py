@@ -11,7 +11,14 @@ from aemrs import runs
 from aemrs.cli import cli, train_command
 from aemrs.evolve.cma import CmaConfig
 from aemrs.evolve.config import GAConfig, TrainConfig, preset
-from aemrs.evolve.options import SETTINGS, build_config, config_from_settings
+from aemrs.evolve.options import (
+    CMA_SETTINGS,
+    SETTINGS,
+    SWEEP_SETTINGS,
+    build_config,
+    config_from_settings,
+    run_config_from_settings,
+)
 from aemrs.evolve.schema import command_line, field_settings
 from aemrs.experiments import spec, sweep
 from aemrs.sim.errors import ConfigError
@@ -69,7 +76,16 @@ def test_a_cma_config_is_its_declared_settings_checked_and_keyed_from_them():
     settings = field_settings(CmaConfig, "cma")
     names = [s.name for s in settings]
     assert names == [f.name for f in dataclasses.fields(CmaConfig)]  # every field declared
-    assert all(s.flag is None and not s.sweep and s.target == "cma" for s in settings)
+    assert all(s.target == "cma" for s in settings)
+    # CMA-ES's own settings have options; the rest are the train settings of their names
+    assert [s.name for s in settings if s.flag] == [s.name for s in CMA_SETTINGS]
+    assert all(s.sweep for s in CMA_SETTINGS)
+    train = {s.name: s for s in SETTINGS}
+    for s in settings:
+        if s.flag is None:
+            assert s.name in train and not s.sweep, s.name
+            if s.name != "seed":  # the seed is the sweep's own
+                assert train[s.name].default == s.default and train[s.name].kind == s.kind
     config = CmaConfig()
     assert list(config.to_dict()) == names  # config.json's keys, in the declared order
     assert {s.name: s.default for s in settings if s.kind != "text"} == {
@@ -113,9 +129,63 @@ def test_each_grid_key_works_in_a_one_run_sweep(s, tmp_path):
 def _typed(values):
     out = {}
     for name, v in values.items():
-        kind = next(s.kind for s in SETTINGS if s.name == name)
+        kind = next(s.kind for s in SWEEP_SETTINGS if s.name == name)
         out[name] = {"int": int, "float": float}.get(kind, lambda x: x)(v)
     return out
+
+
+CMA_GRID_VALUE = {"strategy": "cma-es", "rooms": "4", "episodes": "32", "popsize": "8",
+                  "sigma0": "0.3", "init_range": "0.5"}  # fmt: skip
+"""A value of each grid key a sweep adds to train's (``--strategy`` and CMA-ES's own)."""
+TINY_CMA = {"rooms": "1", "episodes": 16, "popsize": 8, "steps": 40, "test_trials": 1,
+            "test_rooms": "2"}  # fmt: skip
+
+
+@pytest.mark.parametrize("s", SWEEP_SETTINGS[len(SETTINGS) :], ids=lambda s: s.key)
+def test_each_cma_grid_key_works_in_a_one_run_sweep(s, tmp_path):
+    base = {k: v for k, v in TINY_CMA.items() if k != s.name}
+    strategy = [] if s.name == "strategy" else ["--strategy", "cma-es"]
+    value = CMA_GRID_VALUE[s.name]
+    ok("sweep", *strategy, "--grid", f"{s.key}={value}", *options(**base), "--quiet",
+       "--out", tmp_path)  # fmt: skip
+    (run,) = [p.parent for p in tmp_path.rglob(runs.CONFIG)]
+    assert run.name == "cma-es-s0" and run.parent.name == value
+    got = runs.read_config(run)
+    want = run_config_from_settings(_typed({**base, "strategy": "cma-es", s.name: value}), seed=0)
+    assert isinstance(got, CmaConfig) and got == want, s.key
+    if s.name != "strategy":  # the grid's value, not the default
+        assert getattr(got, s.name) != getattr(CmaConfig(), s.name)
+    assert (tmp_path / sweep.SUMMARY_CSV).is_file()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--episodes", "96"), "--episodes: a CMA-ES setting, and no run of this sweep is a "
+         "CMA-ES run (--strategy cma-es)"),
+        (("--strategy", "cma-es", "--population", "12"), "--population: a GA setting, and no "
+         "run of this sweep is a GA run (--strategy ga)"),
+        (("--strategy", "cma-es", "--case", "1"), "--case: a GA experiment"),
+        (("--strategy", "cma-es", "--episodes", "3"), "--episodes: 3 is less than one CMA "
+         "generation"),
+        (("--strategy", "cma-es", "--rooms", "9"), "--rooms"),
+        (("--grid", "strategy=ga,cmaes"), "'cmaes' is not one of 'ga', 'cma-es'"),
+    ],
+)  # fmt: skip
+def test_a_sweep_refuses_settings_of_a_strategy_none_of_its_runs_use(args, message, tmp_path):
+    fails("sweep", *args, "--out", tmp_path / "s", message=message)
+    assert not (tmp_path / "s").exists()
+
+
+def test_a_mixed_sweep_gives_each_strategy_its_own_settings(tmp_path):
+    """--grid strategy=ga,cma-es: the GA cell runs the experiments, the CMA-ES cell one run."""
+    tiny = [*options(**TINY_GA, generations=1, steps=40, test_trials=1, test_rooms="2"),
+            *options(rooms="1", episodes=16, popsize=8)]  # fmt: skip
+    ok("sweep", "--case", "2", "--grid", "strategy=ga,cma-es", *tiny, "--quiet", "--out", tmp_path)
+    found = sorted(p.parent.relative_to(tmp_path).as_posix() for p in tmp_path.rglob(runs.CONFIG))
+    assert found == ["cma-es/cma-es-s0", "ga/case2-s0"]
+    assert runs.read_config(tmp_path / "cma-es/cma-es-s0").popsize == 8
+    assert runs.read_run_config(tmp_path / "ga/case2-s0").ga.population == 12
 
 
 @pytest.mark.parametrize(
@@ -126,6 +196,8 @@ def _typed(values):
         ("train", "--noise", "--no-noise"),
         ("reproduce", "--seeds", "2", "--seeds", "3"),
         ("sweep", "--population", "12", "--population", "14"),
+        ("sweep", "--strategy", "cma-es", "--strategy", "ga"),
+        ("sweep", "--episodes", "48", "--episodes", "96"),
     ],
 )
 def test_a_single_valued_option_given_twice_is_refused(args, tmp_path, monkeypatch):

@@ -315,24 +315,30 @@ def test_ray_gives_the_same_sweep_as_local(reference, ray_local, tmp_path):
     assert tree(tmp_path) == tree(out)
 
 
-def test_a_cmaes_run_on_ray_equals_the_local_one(ray_local, tmp_path):
-    """A CMA-ES run is a planned run like a GA run: both executors give the same files."""
-    from aemrs.evolve.cma import CmaConfig
-    from aemrs.experiments.executors import RayExecutor
-    from aemrs.experiments.planned import PlannedRun
+CMA_SWEEP = ["--strategy", "cma-es", "--rooms", "1,4", "--test-rooms", "2", "--episodes", "48",
+             "--popsize", "8", "--steps", "40", "--test-trials", "2", "--first-seed", "2",
+             "--quiet"]  # fmt: skip
+"""A CMA-ES run as ``aemrs sweep`` plans it: 3 generations of 8 candidates in rooms 1 and 4."""
 
-    rooms = {"rooms": ("structured:1", "structured:4"), "test_rooms": ("structured:2",)}
-    config = CmaConfig(seed=2, episodes=2 * 8 * 3, popsize=8, steps=40, test_trials=2, **rooms)
-    planned = [PlannedRun(key="cma-s2", cell=(), experiment="cma-es", seed=2, config=config)]
-    assert sweep.execute(planned, tmp_path / "local") == {"cma-s2": True}
-    ray = sweep.execute(planned, tmp_path / "ray", executor=RayExecutor(threads=1))
-    assert ray == {"cma-s2": True}
+
+def test_a_cmaes_run_through_sweep_on_ray_equals_the_local_one(ray_local, tmp_path):
+    """``aemrs sweep --strategy cma-es``: both executors give the same files, bit for bit."""
+    from aemrs.evolve.cma import CmaConfig
+
+    local = ok("sweep", *CMA_SWEEP, "--out", tmp_path / "local")
+    ray = ok("sweep", *CMA_SWEEP, "--out", tmp_path / "ray", "--executor", "ray")
+    assert ray.stdout == local.stdout
     assert tree(tmp_path / "ray") == tree(tmp_path / "local")
-    doc = json.loads((tmp_path / "ray" / "cma-s2" / runs.CONFIG).read_text())
-    assert doc["strategy"] == "cma-es"
-    assert sweep.execute(planned, tmp_path / "ray", executor=RayExecutor(threads=1)) == {
-        "cma-s2": False  # finished: kept as it is
-    }
+    run = tmp_path / "ray" / "cma-es-s2"
+    assert json.loads((run / runs.CONFIG).read_text())["strategy"] == "cma-es"
+    assert runs.read_config(run) == CmaConfig(
+        seed=2, rooms=("structured:1", "structured:4"), test_rooms=("structured:2",),
+        episodes=48, popsize=8, steps=40, test_trials=2,
+    )  # fmt: skip
+    history = list(csv.DictReader((run / runs.HISTORY).open()))
+    assert len(history) == 3  # 48 episodes // (8 candidates x 2 rooms)
+    again = ok("sweep", *CMA_SWEEP, "--out", tmp_path / "ray", "--executor", "ray")
+    assert "(0 run now, 1 already done)" in again.stderr  # finished: kept as it is
 
 
 def _parent(pid: int) -> int:

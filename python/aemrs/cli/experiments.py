@@ -27,7 +27,7 @@ from aemrs.cli.options import (
 )
 from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.cli.training import train_command
-from aemrs.evolve.options import SETTINGS
+from aemrs.evolve.options import CMA_SETTINGS, SETTINGS, SWEEP_SETTINGS
 from aemrs.experiments import reproduce as reproduce_module
 from aemrs.experiments import results as results_module
 from aemrs.experiments.spec import check_key
@@ -104,19 +104,27 @@ def reproduce_command(ctx: click.Context, **o: Any) -> None:
 
 # --------------------------------------------------------------------------- sweep
 
-_SWEEP_FIXED = tuple(s.name for s in SETTINGS if s.sweep)
-"""``aemrs train`` options a sweep takes as fixed settings (the same click options)."""
+_SWEEP_FIXED = tuple(s.name for s in SWEEP_SETTINGS if s.sweep)
+"""The options a sweep takes as fixed settings and grid keys: ``aemrs train``'s (the same
+click options), ``--strategy`` and CMA-ES's own (made from their declarations)."""
 _TRAIN_PARAMS = {p.name: p for p in train_command.params}
 
 
 def _with_train_options(f: Any) -> Any:
     """Give a command ``aemrs train``'s setting options (copies of the same click options)."""
-    for name in reversed(_SWEEP_FIXED):  # click lists decorated options bottom-up
+    for name in reversed([s.name for s in SETTINGS if s.sweep]):  # listed bottom-up
         param = copy.copy(_TRAIN_PARAMS[name])
         if name == "generations" and isinstance(param, click.Option):
             param.help = EQUAL_BUDGET.replace("case 2,", "a --case 2 run,")
         f.__click_params__ = [*getattr(f, "__click_params__", []), param]
     return f
+
+
+_with_cma_options = setting_options(
+    "strategy", *(s.name for s in CMA_SETTINGS),
+    strategy={"default": "ga", "show_default": True},
+)  # fmt: skip
+"""``--strategy`` and CMA-ES's own options (``--rooms``, ``--episodes``, ...)."""
 
 
 def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
@@ -126,7 +134,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
     if not sep or not key.strip():
         raise UserError(f"{where}: expected KEY=V1,V2,... (e.g. crossover=uniform,one-point)")
     name = check_key(key, where="--grid", grid=True)
-    param = _TRAIN_PARAMS[name]
+    param = next(p for p in ctx.command.params if p.name == name)
     parts = [v.strip() for v in values.split(";" if ";" in values else ",")]
     if not all(parts):
         raise UserError(f"{where}: {name}: empty value (expected V1,V2,...)")
@@ -151,6 +159,7 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
               help="Vary a train option by its name (repeatable): crossover=uniform,one-point, "
               "set=structured,paper.")  # fmt: skip
 @_with_train_options
+@_with_cma_options
 @click.option("--out", type=click.Path(file_okay=False),
               help="The sweep folder [the spec's out, else runs/sweep].")  # fmt: skip
 @executor_options
@@ -161,16 +170,18 @@ def _grid_values(text: str, ctx: click.Context) -> tuple[str, tuple[Any, ...]]:
 def sweep_command(ctx: click.Context, spec_file: str | None, **o: Any) -> None:
     """Run a grid of training runs (locally or on Ray) and summarise it per grid cell.
 
-    Each run is what `aemrs train` makes of its settings, in OUT/<grid values>/<case>-s<seed>;
-    OUT/summary.md, summary.csv and summary.png give per cell and test room the mean ± 95 %
-    CI over seeds. Running the same sweep again continues it (finished runs are kept).
+    Each run is what `aemrs train` makes of its settings, in OUT/<grid values>/<case>-s<seed>
+    (--strategy cma-es: a CMA-ES run, OUT/<grid values>/cma-es-s<seed>); OUT/summary.md,
+    summary.csv and summary.png give per cell and test room the mean ± 95 % CI over seeds.
+    Running the same sweep again continues it (finished runs are kept).
     """
 
     def given(name: str) -> bool:
         return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
 
     if spec_file is not None:
-        flags = {n: "--" + n.replace("_", "-") for n in (*_SWEEP_FIXED, "seeds", "first_seed")}
+        flags = {s.name: str(s.flag) for s in SWEEP_SETTINGS if s.name in _SWEEP_FIXED}
+        flags |= {"seeds": "--seeds", "first_seed": "--first-seed"}
         flags |= {"cases": "--case", "schedules": "--schedule", "grid": "--grid"}
         dropped = [flag for n, flag in flags.items() if given(n)]
         if dropped:

@@ -139,9 +139,12 @@ class CmaES:
 class CmaConfig:
     """Everything that fixes a CMA-ES run, its seed included (``config.json``'s ``config``).
 
-    Each field is a setting declared once (``evolve/schema.py`` ``declare``, target ``cma``,
-    no option of its own: the ceiling and the study name theirs): its check and its
-    ``config.json`` key come from the declaration.
+    Each field is a setting declared once (``evolve/schema.py`` ``declare``, target ``cma``):
+    its check and its ``config.json`` key come from the declaration. The five of CMA-ES alone
+    (``rooms``, ``episodes``, ``popsize``, ``sigma0``, ``init_range``) have options of their
+    own (``aemrs sweep --strategy cma-es``, grid keys); a field without a flag is the train
+    setting of its name (``--steps``, ``--fitness``, ...: same option, same default; the seed
+    is the sweep's).
 
     One stage: every generation scores each candidate in all ``rooms``; the run hands on
     the best candidate of its last generation (``select`` is ``"last"``).
@@ -153,19 +156,20 @@ class CmaConfig:
 
     seed: int = declare(0, flag=None, kind="seed", sweep=False, help="The run's one seed.")
     rooms: tuple[str, ...] = declare(
-        default_test_rooms, flag=None, kind="text", sweep=False,
-        help="Training rooms; a candidate's fitness is the mean of one episode in each.",
+        default_test_rooms, flag="--rooms", kind="text",
+        help="CMA-ES: training rooms, e.g. 1,4,my.toml; a candidate's fitness is the mean "
+        "over them [every room of --set].",
     )  # fmt: skip
     episodes: int = declare(
-        36_000, flag=None, kind="int", low=1, sweep=False,
-        help="Episode budget: generations = episodes // (popsize x rooms x trials).",
+        36_000, flag="--episodes", kind="int", low=1,
+        help="CMA-ES: episode budget; generations = episodes // (popsize x rooms x trials).",
     )  # fmt: skip
-    popsize: int = declare(24, flag=None, kind="int", low=2, high=_core.MAX_POPULATION,
-                           sweep=False, help="Candidates per generation.")  # fmt: skip
-    sigma0: float = declare(0.5, flag=None, kind="float", low=0, low_open=True, sweep=False,
-                            help="CMA's initial step size.")  # fmt: skip
-    init_range: float = declare(1.0, flag=None, kind="float", low=0, low_open=True,
-                                sweep=False, help="Start point uniform in ±this.")  # fmt: skip
+    popsize: int = declare(24, flag="--popsize", kind="int", low=2, high=_core.MAX_POPULATION,
+                           help="CMA-ES: candidates per generation.")  # fmt: skip
+    sigma0: float = declare(0.5, flag="--sigma0", kind="float", low=0, low_open=True,
+                            help="CMA-ES: initial step size.")  # fmt: skip
+    init_range: float = declare(1.0, flag="--init-range", kind="float", low=0, low_open=True,
+                                help="CMA-ES: start point uniform in ±this.")  # fmt: skip
     steps: int = declare(1000, flag=None, kind="int", low=1, sweep=False,
                          help="Steps per episode.")  # fmt: skip
     noise: bool = declare(True, flag=None, kind="bool", sweep=False, help="Sensor noise.")

@@ -4,14 +4,18 @@
 them: the fields' own (``GAConfig``, ``TrainConfig``) and the three that only shape a config
 (``--room``, ``--generations``, ``--set``), declared here. :func:`build_config`'s messages name
 the options (``--case``, ``--test-trials``, ...), since both ``aemrs train`` and the settings
-of ``aemrs sweep`` are written in those words.
+of ``aemrs sweep`` are written in those words. ``SWEEP_SETTINGS`` adds what a sweep also
+spells: ``--strategy`` and CMA-ES's own settings (``CMA_SETTINGS``, declared on ``CmaConfig``);
+:func:`run_config_from_settings` makes either strategy's config.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from typing import Any
 
+from aemrs.evolve.cma import CmaConfig
 from aemrs.evolve.config import GAConfig, Stage, TrainConfig, parse_schedule
 from aemrs.evolve.schema import Setting, as_typed, field_settings
 from aemrs.sim.errors import ConfigError, check_int
@@ -28,11 +32,16 @@ from aemrs.sim.rooms import (
 
 __all__ = [
     "CASE2_BUDGET",
+    "CMA_SETTINGS",
     "SETTINGS",
+    "STRATEGIES",
+    "SWEEP_SETTINGS",
     "build_config",
     "config_from_settings",
+    "run_config_from_settings",
     "setting",
     "settings_by_key",
+    "takes",
 ]
 
 _SHAPING = (
@@ -57,6 +66,23 @@ _ALL = {s.name: s for s in (*field_settings(TrainConfig, "field"), *field_settin
                             *_SHAPING)}  # fmt: skip
 SETTINGS: tuple[Setting, ...] = tuple(_ALL[n] for n in _ORDER)
 """Every setting of a run that has an option, in ``aemrs train``'s order."""
+STRATEGIES = (TrainConfig.STRATEGY, CmaConfig.STRATEGY)
+"""The strategies of a sweep's runs: ``ga`` (a ``TrainConfig``), ``cma-es`` (a ``CmaConfig``)."""
+CMA_SETTINGS: tuple[Setting, ...] = tuple(s for s in field_settings(CmaConfig, "cma") if s.flag)
+"""CMA-ES's own settings (``--rooms``, ``--episodes``, ...); a ``CmaConfig`` field without a
+flag is the train setting of its name (``steps``: ``--steps``)."""
+_STRATEGY = Setting(
+    name="strategy", flag="--strategy", kind="choice", choices=STRATEGIES, default="ga",
+    target="build",
+    help="ga: the paper's GA (--case, --schedule, --population, ...); cma-es: CMA-ES in all "
+    "of --rooms at once (--episodes, --popsize, ...). Settings of the other strategy are "
+    "left to its runs.",
+)  # fmt: skip
+SWEEP_SETTINGS: tuple[Setting, ...] = (*SETTINGS, _STRATEGY, *CMA_SETTINGS)
+"""Every setting a sweep spells: ``train``'s, then ``--strategy`` and CMA-ES's own."""
+_ALL |= {s.name: s for s in (_STRATEGY, *CMA_SETTINGS)}
+_CMA_NAMES = {f.name for f in field_settings(CmaConfig, "cma")} | {"room_set", "strategy"}
+_GA_NAMES = {s.name for s in SETTINGS} | {"strategy"}
 
 
 def setting(name: str) -> Setting:
@@ -65,8 +91,57 @@ def setting(name: str) -> Setting:
 
 
 def settings_by_key() -> dict[str, Setting]:
-    """Option name (grid key, ``set``, ``mutation-rate``) -> setting."""
-    return {s.key: s for s in SETTINGS}
+    """Option name (grid key, ``set``, ``mutation-rate``, ``episodes``) -> setting."""
+    return {s.key: s for s in SWEEP_SETTINGS}
+
+
+def takes(strategy: str, name: str) -> bool:
+    """Whether a run of ``strategy`` takes setting ``name`` (``cma-es`` takes no ``population``)."""
+    return name in (_CMA_NAMES if strategy == CmaConfig.STRATEGY else _GA_NAMES)
+
+
+def run_config_from_settings(values: Mapping[str, Any], **fields: Any) -> TrainConfig | CmaConfig:
+    """The config of a run of settings ``values`` (name -> value), of its ``strategy``.
+
+    ``strategy`` (default ``ga``) picks :func:`config_from_settings` or a ``CmaConfig``
+    (its rooms and test rooms: specs as ``--rooms`` takes them, plain numbers in ``--set``;
+    default every room of the set). A setting the strategy does not take is refused, named
+    by its option; so is a bad value (``--episodes: ...``).
+    """
+    strategy = values.get("strategy")
+    strategy = TrainConfig.STRATEGY if strategy is None else strategy
+    _STRATEGY.check(strategy, "--strategy")
+    given = {k: v for k, v in values.items() if k != "strategy" and v is not None}
+    other = next((k for k in given if not takes(strategy, k)), None)
+    if other is not None:
+        raise ConfigError(f"{_ALL[other].flag or other}: not a setting of a {strategy} run")
+    if strategy == TrainConfig.STRATEGY:
+        return config_from_settings(given, **fields)
+    return _cma_config(given, fields)
+
+
+def _cma_config(values: Mapping[str, Any], fields: Mapping[str, Any]) -> CmaConfig:
+    room_set = values.get("room_set")
+    if room_set is not None:
+        setting("room_set").check(room_set, "--set")
+    room_set = check_room_set(room_set)
+    d = {k: v for k, v in values.items() if k != "room_set"} | dict(fields)
+    for name in ("rooms", "test_rooms"):
+        where = _ALL[name].flag or name
+        if name not in d:
+            d[name] = default_test_rooms(room_set)
+        elif isinstance(d[name], str):
+            d[name] = parse_rooms(d[name], where=where, default_set=room_set)
+        else:
+            d[name] = tuple(room_spec(r, where=where, default_set=room_set) for r in d[name])
+    try:
+        return CmaConfig(**d)
+    except ConfigError as exc:  # "cma steps: ..." -> "--steps: ..."
+        m = re.match(r"cma (\w+)\b", str(exc))
+        flag = _ALL[m[1]].flag if m and m[1] in _ALL else None
+        raise (ConfigError(flag + str(exc)[m.end() :]) if m and flag else exc) from None
+    except TypeError as exc:
+        raise ConfigError(f"malformed setting ({exc})") from None
 
 
 def config_from_settings(values: Mapping[str, Any], **fields: Any) -> TrainConfig:

@@ -1,7 +1,8 @@
 """A sweep's spec (``sweep.toml``): fixed settings, experiments, a grid, seeds, checked once.
 
-Its keys are the train options' names (``evolve/options.py`` ``SETTINGS``): ``set``,
-``mutation-rate``; a field's name (``room_set``) is read too. :class:`SweepSpec` is what
+Its keys are the options' names (``evolve/options.py`` ``SWEEP_SETTINGS``: train's, then
+``strategy`` and CMA-ES's own): ``set``, ``mutation-rate``, ``episodes``; a field's name
+(``room_set``) is read too. :class:`SweepSpec` is what
 ``aemrs sweep`` and its presets (``reproduce``) hand to the planner (``experiments/sweep.py``).
 """
 
@@ -15,16 +16,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from aemrs.evolve.options import SETTINGS, settings_by_key
+from aemrs.evolve.options import SWEEP_SETTINGS, settings_by_key
 from aemrs.sim.errors import ConfigError
 
 __all__ = ["GRID_KEYS", "SweepSpec", "check_key", "fmt_value", "key_of"]
 
-_ORDER = tuple(s.name for s in SETTINGS)
-GRID_KEYS = tuple(s.key for s in SETTINGS if s.sweep)
-"""The grid keys, each a train option's name (``set``, ``mutation-rate``): the settings a
-sweep may fix or vary (cases and schedules are its experiments, the seeds its own)."""
-_BY_KEY = {**{s.name: s for s in SETTINGS}, **settings_by_key()}
+_ORDER = tuple(s.name for s in SWEEP_SETTINGS)
+GRID_KEYS = tuple(s.key for s in SWEEP_SETTINGS if s.sweep)
+"""The grid keys, each an option's name (``set``, ``mutation-rate``, ``strategy``,
+``episodes``): the settings a sweep may fix or vary (cases and schedules are its
+experiments, the seeds its own)."""
+_BY_KEY = {**{s.name: s for s in SWEEP_SETTINGS}, **settings_by_key()}
 
 
 def key_of(name: str) -> str:
@@ -68,8 +70,8 @@ def check_key(key: str, *, where: str, grid: bool = False) -> str:
 class SweepSpec:
     """A sweep: fixed settings, experiments, a grid and seeds (what ``sweep.toml`` holds).
 
-    ``settings`` and ``grid`` use the setting names of ``SETTINGS`` (``aemrs train``'s
-    options with ``_``); ``cases`` and ``schedules`` are the experiments (none: one
+    ``settings`` and ``grid`` use the setting names of ``SWEEP_SETTINGS`` (the options
+    with ``_``); ``cases`` and ``schedules`` are the experiments (none: one
     experiment made of the fixed settings alone, as ``aemrs train`` makes it); the seeds
     are ``first_seed .. first_seed + seeds - 1``.
     """
