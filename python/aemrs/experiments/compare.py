@@ -5,7 +5,8 @@ The runs come from ``aemrs.scoring.collect`` (folders read once); here they are 
 95 % intervals computed (``experiments.stats``), and handed to ``aemrs.viz.compare`` as
 arrays, or written as the Markdown table ``aemrs compare`` prints: per room both sides'
 tests, the difference and, with two or more seeds a side, a t-test (paired when both sides
-ran the same seeds, Welch's otherwise). Rooms are matched by content key.
+ran the same seeds, Welch's otherwise; its prose ``templates/compare.md.j2``). Rooms are
+matched by content key.
 """
 
 from __future__ import annotations
@@ -13,9 +14,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from aemrs.experiments.report import render
 from aemrs.experiments.stats import fmt_ci, fmt_p, mean_ci, no_test, paired_t_test, welch_t_test
 from aemrs.scoring.collect import RunRecord, room_names
 from aemrs.sim.errors import ConfigError
@@ -150,34 +153,37 @@ class _Side:
                 out.append((r.config.seed, value))
         return out
 
-    def describe(self) -> str:
-        seeds = ", ".join(str(r.config.seed) for r in self.runs)
-        n = len(self.runs)
-        return f"{n} finished run{'s' * (n != 1)} (seed{'s' * (n != 1)} {seeds})"
+    @property
+    def seeds(self) -> list[int]:
+        """Its runs' seeds, in order."""
+        return [r.config.seed for r in self.runs]
 
 
 def _cell(values: Sequence[tuple[int, float]]) -> str:
     return fmt_ci([v for _, v in values]) if values else "—"
 
 
-def _test(a: Sequence[tuple[int, float]], b: Sequence[tuple[int, float]]) -> tuple[str, str]:
-    """(the test and its statistic, its two-sided p) of one row.
+def _test(a: Sequence[tuple[int, float]], b: Sequence[tuple[int, float]]) -> dict[str, Any]:
+    """One row's test: which (``paired`` / ``welch``), its statistic, runs and two-sided p.
 
     Paired across seeds when both sides hold the same seeds, each once; Welch's otherwise.
+    The template words it.
     """
     if (why := no_test(len(a), len(b))) is not None:
-        return f"no test ({why})", ""
+        return {"kind": "none", "why": why}
     da, db = dict(a), dict(b)
     if len(da) == len(a) and len(db) == len(b) and set(da) == set(db):
         seeds = sorted(da)
         t, _, two = paired_t_test([da[s] for s in seeds], [db[s] for s in seeds])
-        return f"paired t = {t:.3g} (n = {len(seeds)} seeds)", fmt_p(two)
+        return {"kind": "paired", "t": t, "n": len(seeds), "p": fmt_p(two)}
     t, _, two = welch_t_test([v for _, v in a], [v for _, v in b])
-    return f"Welch t = {t:.3g} ({len(a)} and {len(b)} runs)", fmt_p(two)
+    return {"kind": "welch", "t": t, "na": len(a), "nb": len(b), "p": fmt_p(two)}
 
 
 def compare_table(a: tuple[str, Sequence[RunRecord]], b: tuple[str, Sequence[RunRecord]]) -> str:
     """The Markdown that ``aemrs compare A B`` prints: both sides per room, A - B, a test.
+
+    Its prose is ``templates/compare.md.j2``'s.
 
     Args:
         a: ``(name, runs)`` of side A; only its finished runs count.
@@ -195,29 +201,17 @@ def compare_table(a: tuple[str, Sequence[RunRecord]], b: tuple[str, Sequence[Run
         sides.append(_Side(name, done))
     left, right = sides
     names = room_names([*left.runs, *right.runs])
-    lines = [f"A: {left.name}: {left.describe()}", f"B: {right.name}: {right.describe()}"]
-    for (n, rs), side in zip((a, b), sides, strict=True):
-        if len(rs) > len(side.runs):
-            lines.append(f"{n}: {len(rs) - len(side.runs)} interrupted run(s) left out")
     why = no_test(len(left.runs), len(right.runs))
-    head = "| room | A | B | A - B |" + ("" if why else " test | p (two-sided) |")
-    lines += ["", head, "|---" * head.count(" | ") + "|---|"]
+    rows = []
     for key in [*names, AVERAGE]:
         va, vb = left.values(key), right.values(key)
-        diff = "—"
+        diff = None
         if va and vb:
-            diff = f"{np.mean([v for _, v in va]) - np.mean([v for _, v in vb]):+.1f}"
-        row = f"| {names.get(key, AVERAGE)} | {_cell(va)} | {_cell(vb)} | {diff} |"
-        if not why:
-            test, p = _test(va, vb) if va and vb else ("", "")
-            row += f" {test} | {p} |"
-        lines.append(row)
-    lines += [
-        "",
-        "Exploration % of each run's chosen individual in its test (the mean over its test "
-        "trials); a side of several runs: mean ± 95 % CI (Student t) across them; average: "
-        "each run's mean over its test rooms. "
-        + (f"No test: {why}." if why else "The test is paired across seeds when both sides "
-           "ran the same seeds, else Welch's."),
-    ]  # fmt: skip
-    return "\n".join(lines) + "\n"
+            diff = float(np.mean([v for _, v in va]) - np.mean([v for _, v in vb]))
+        test = _test(va, vb) if va and vb and not why else None
+        rows.append({"room": names.get(key, AVERAGE), "a": _cell(va), "b": _cell(vb),
+                     "diff": diff, "test": test})  # fmt: skip
+    cut = [(n, len(rs) - len(side.runs)) for (n, rs), side in zip((a, b), sides, strict=True)]
+    left_out = [(n, k) for n, k in cut if k > 0]
+    return render("compare.md.j2", {"sides": [("A", left), ("B", right)], "left_out": left_out,
+                                    "why": why, "rows": rows})  # fmt: skip
