@@ -3,12 +3,16 @@ and every place that names it (option, grid key, config.json key, help, messages
 
 import dataclasses
 import re
+import shlex
+from pathlib import Path
+from types import SimpleNamespace
 
 import click
 import pytest
 
 from aemrs import runs
-from aemrs.cli import cli, train_command
+from aemrs.cli import ceiling_command, cli, reproduce_command, train_command
+from aemrs.cli.options import reproduce_fields
 from aemrs.evolve.cma import CmaConfig
 from aemrs.evolve.config import GAConfig, TrainConfig, preset
 from aemrs.evolve.options import (
@@ -20,7 +24,16 @@ from aemrs.evolve.options import (
     run_config_from_settings,
 )
 from aemrs.evolve.schema import command_line, field_settings
-from aemrs.experiments import spec, sweep
+from aemrs.experiments import (
+    ceiling_runs,
+    fidelity,
+    reproduce,
+    results,
+    spec,
+    study_plan,
+    sweep,
+)
+from aemrs.experiments import readings as rp
 from aemrs.sim.errors import ConfigError
 from clirun import TINY, TINY_GA, fails, invoke, ok, options
 
@@ -251,3 +264,75 @@ def test_the_reproducing_command_line_is_made_from_the_schema():
     config = config_from_settings({**values, "test_rooms": "paper:1,paper:4"})
     ctx = train_command.make_context("train", words[1:])
     assert config_from_settings({s.name: ctx.params[s.name] for s in SETTINGS}) == config
+
+
+# --------------------------------------------------------------------------- command lines
+
+
+def _params(command, line):
+    """The click parameters ``aemrs COMMAND`` makes of ``line`` (its words after the command)."""
+    words = shlex.split(line)
+    assert words[:2] == ["aemrs", command.name], line
+    return command.make_context(command.name, words[2:]).params
+
+
+NON_DEFAULT = {"population": 30, "elites": 3, "partners": 4, "mutation_rate": 0.02,
+               "crossover": "one-point", "scheme": "literal"}  # fmt: skip
+NON_DEFAULT_FIELDS = {"trials": 2, "select": "best-ever", "steps": 300, "noise": False,
+                      "noise_model": "additive", "test_trials": 3}  # fmt: skip
+
+
+@pytest.mark.parametrize("room_set", ["structured", "paper"])
+def test_results_reproduce_command_re_parses_to_the_same_configs(room_set):
+    """``docs/results.md``'s command line, made from the schema, makes the runs it states."""
+    fields = {**NON_DEFAULT_FIELDS, "room_set": room_set}
+    configs = reproduce.reading_configs("centre", range(3), NON_DEFAULT, 5, fields)
+    fake = _reproduce_result(configs, seeds=range(2, 5))
+    line = results.reproduce_command(fake)
+    assert "--seeds 3 --first-seed 2 --fitness centre --generations 5" in line
+    assert ("--set paper" in line) == (room_set == "paper")
+    params = _params(reproduce_command, line)
+    ga, got = reproduce_fields(params)
+    again = reproduce.reading_configs("centre", range(3), ga, params["generations"], got)
+    assert again == configs
+
+
+def _reproduce_result(configs, seeds):
+    first = {c: configs[(c, 0)].replace(seed=seeds[0]) for c in (1, 2)}
+    reading = rp.ReadingResult(
+        fitness="centre", seeds=(), specs=(), rooms=(), scores={}, averages={}, tests={},
+        distance={}, configs=first, table="", run_dirs={}, trained=0,
+    )  # fmt: skip
+    return rp.ReproduceResult(seeds=tuple(seeds), fitness=("centre",),
+                              readings={"centre": reading}, table="", out_dir=None)  # fmt: skip
+
+
+def test_the_study_rows_reproduce_command_re_parses_to_the_same_configs():
+    """``cli_flags`` (the study's rows' commands) from the schema: the same runs again."""
+    fields = {**NON_DEFAULT_FIELDS, "room_set": "paper"}
+    line = study_plan.reproduce_command(
+        Path("out"), 2, "footprint", "", study_plan.cli_flags(NON_DEFAULT, 4, fields)
+    )
+    params = _params(reproduce_command, line)
+    ga, got = reproduce_fields(params)
+    assert params["out"] == "out" and params["fitness"] == "footprint"
+    want = reproduce.reading_configs("footprint", range(2), NON_DEFAULT, 4, fields)
+    assert reproduce.reading_configs("footprint", range(2), ga, params["generations"], got) == want
+
+
+@pytest.mark.parametrize("episodes", [72_000, 36_000, 500])
+def test_the_ceiling_command_of_the_fidelity_doc_re_parses_to_the_same_run(episodes):
+    """The study's ``aemrs ceiling`` line, made from the schema, makes the ceiling's runs."""
+    config = ceiling_runs.run_config(
+        ("paper:1",), 0, episodes=episodes, fitness="footprint", noise=False,
+        noise_model="additive", steps=300, test_trials=3,
+    )  # fmt: skip
+    sr = SimpleNamespace(room_set="paper", base="footprint", out_dir=Path("o"),
+                         ceiling=SimpleNamespace(config=config))  # fmt: skip
+    plan = SimpleNamespace(ceiling_episodes=episodes, ceiling_seeds=2)
+    line = fidelity._ceiling_command(sr, plan, SimpleNamespace(steps=300, test_trials=3))
+    params = _params(ceiling_command, line)
+    assert params["seeds"] == 2 and params["room_set"] == "paper" and params["out"] == "o/ceiling"
+    keys = ("episodes", "fitness", "noise", "noise_model", "steps", "test_trials", "trials")
+    again = ceiling_runs.run_config(("paper:1",), 0, **{k: params[k] for k in keys})
+    assert again == config

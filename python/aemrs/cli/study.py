@@ -22,6 +22,7 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
+from aemrs.experiments.ceiling_runs import EPISODES
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
@@ -157,7 +158,7 @@ def _words(ctx: click.Context, command: str) -> list[str]:
               f"--set] ({ROOMS}).")  # fmt: skip
 @click.option("--set", "room_set", type=click.Choice(ROOM_SETS), default=DEFAULT_ROOM_SET,
               show_default=True, help="Set of the default rooms and plain numbers.")  # fmt: skip
-@click.option("--episodes", type=click.IntRange(min=1), default=72_000, show_default=True,
+@click.option("--episodes", type=click.IntRange(min=1), default=EPISODES, show_default=True,
               help="CMA-ES episode budget of each run.")  # fmt: skip
 @click.option("--seeds", type=click.IntRange(min=1), default=3, show_default=True,
               help="Runs per row, seeds 0..N-1.")  # fmt: skip

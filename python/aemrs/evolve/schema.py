@@ -133,15 +133,23 @@ def as_typed(exc: ConfigError, settings: Iterable[Setting]) -> ConfigError:
     return exc
 
 
-def command_line(settings: Iterable[Setting], values: Mapping[str, Any]) -> str:
+def command_line(
+    settings: Iterable[Setting],
+    values: Mapping[str, Any],
+    defaults: Mapping[str, Any] | None = None,
+) -> str:
     """The options that give ``values`` (name -> value) wherever they differ from the default.
 
-    A ``bool`` is its flag or its ``secondary``; a value with a space or a comma list is
-    written as it is (room specs and schedules hold neither).
+    In the order of ``settings``. ``defaults`` (name -> value) are the command's own where
+    they are not the setting's (``aemrs ceiling --episodes`` 72000; ``None``: always
+    written). A ``bool`` is its flag or its ``secondary``; a value with a space or a comma
+    list is written as it is (room specs and schedules hold neither).
     """
+    own = defaults or {}
     parts = []
     for s in settings:
-        if s.name not in values or s.flag is None or values[s.name] == s.default:
+        default = own.get(s.name, s.default)
+        if s.name not in values or s.flag is None or values[s.name] == default:
             continue
         value = values[s.name]
         if s.kind == "bool":

@@ -13,12 +13,16 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from aemrs.evolve.options import setting
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.rooms import bundled_ref, load_room, room_id, room_label
 from aemrs.training import cmaes
 
 __all__ = [
+    "CEILING_DEFAULTS",
+    "CEILING_SETTINGS",
+    "EPISODES",
     "GENERALIST",
     "Counter",
     "check_rooms",
@@ -30,6 +34,17 @@ __all__ = [
 
 GENERALIST = "generalist"
 """The row of the controller trained on every room."""
+EPISODES = 72_000
+"""``aemrs ceiling``'s budget per run unless ``--episodes`` gives one."""
+CEILING_SETTINGS = tuple(
+    setting(n)
+    for n in ("room_set", "fitness", "episodes", "noise_model", "noise", "steps", "test_trials",
+              "trials", "rooms")
+)  # fmt: skip
+"""The run settings ``aemrs ceiling`` takes (its options are theirs), in the order its
+command line is written (``schema.command_line``)."""
+CEILING_DEFAULTS = {"episodes": EPISODES, "fitness": None, "room_set": None}
+"""``aemrs ceiling``'s own defaults, where not the settings' (``None``: always written)."""
 
 
 def room_dir(spec: str) -> str:

@@ -18,7 +18,9 @@ import numpy as np
 
 from aemrs import _core
 from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.schema import command_line
 from aemrs.experiments.ceiling import Ceiling, format_matrix
+from aemrs.experiments.ceiling_runs import CEILING_DEFAULTS, CEILING_SETTINGS
 from aemrs.experiments.reproduce import UNSEEN, ReadingResult
 from aemrs.experiments.stats import fmt_ci, fmt_p
 from aemrs.experiments.study_plan import (
@@ -33,7 +35,6 @@ from aemrs.scoring.scores import score_table
 from aemrs.scoring.table import AVERAGE
 from aemrs.sim.model import FITNESS_RULES
 from aemrs.sim.rooms import room_label
-from aemrs.training import cmaes
 from aemrs.training.cmaes import CmaRun
 from aemrs.viz.progress import duration
 
@@ -228,19 +229,13 @@ def _set_context(sr: SetResult, plan: StudyPlan, template: TrainConfig) -> dict[
 
 
 def _ceiling_command(sr: SetResult, plan: StudyPlan, template: TrainConfig) -> str:
-    """The ``aemrs ceiling`` command that is the set's ceiling."""
+    """The ``aemrs ceiling`` command that is the set's ceiling (its settings: the schema's)."""
     c = sr.ceiling.config
-    parts = [f"aemrs ceiling --set {sr.room_set} --fitness {sr.base}",
-             f"--seeds {plan.ceiling_seeds} --episodes {plan.ceiling_episodes}"]  # fmt: skip
-    if c.noise_model != cmaes.CmaConfig().noise_model:
-        parts.append(f"--noise-model {c.noise_model}")
-    if not c.noise:
-        parts.append("--no-noise")
-    if template.steps != 1000:
-        parts.append(f"--steps {template.steps}")
-    if template.test_trials != 10:
-        parts.append(f"--test-trials {template.test_trials}")
-    return " ".join([*parts, f"--out {sr.out_dir / 'ceiling'}"])
+    values = {"room_set": sr.room_set, "fitness": sr.base, "episodes": plan.ceiling_episodes,
+              "noise": c.noise, "noise_model": c.noise_model, "steps": template.steps,
+              "test_trials": template.test_trials}  # fmt: skip
+    flags = command_line(CEILING_SETTINGS, values, CEILING_DEFAULTS)
+    return f"aemrs ceiling {flags} --seeds {plan.ceiling_seeds} --out {sr.out_dir / 'ceiling'}"
 
 
 def _span(values: Sequence[float]) -> str:

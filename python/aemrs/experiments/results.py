@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from aemrs import _core, runs
-from aemrs.evolve.config import GAConfig, TrainConfig
+from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.options import SETTINGS as RUN_SETTINGS
 from aemrs.evolve.options import build_config
+from aemrs.evolve.schema import command_line
 from aemrs.experiments.report import render
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import DEFAULT_ROOM_SET, bundled_ref
 from aemrs.viz.progress import duration
 
 if TYPE_CHECKING:
@@ -112,8 +115,27 @@ def load_results(out_dir: str | Path) -> ReproduceResult:
     )
 
 
+_NOT_REPRODUCE = ("case", "schedule", "room", "seed", "fitness", "test_rooms")
+"""The settings ``aemrs reproduce`` sets itself (its cases, seeds, readings, test rooms)."""
+
+
+def _values(config: TrainConfig) -> dict[str, Any]:
+    """A case-1 config's settings as ``aemrs reproduce`` spells them (name -> value)."""
+    ref = bundled_ref(config.schedule[0].room)
+    out = {"generations": config.schedule[0].generations,
+           "room_set": ref[0] if ref else DEFAULT_ROOM_SET}  # fmt: skip
+    for s in RUN_SETTINGS:
+        if s.target in ("ga", "field") and s.name not in _NOT_REPRODUCE:
+            out[s.name] = getattr(config.ga if s.target == "ga" else config, s.name)
+    return out
+
+
 def reproduce_command(result: ReproduceResult) -> str:
-    """The ``aemrs reproduce`` command line that makes ``result`` (``--out`` aside)."""
+    """The ``aemrs reproduce`` command line that makes ``result`` (``--out`` aside).
+
+    Its run settings are the schema's (``schema.command_line``), those that differ from the
+    paper's case 1 in the same room set.
+    """
     first = result.readings[result.fitness[0]].configs
     seeds = result.seeds
     flags = [f"--seeds {len(seeds)}"]
@@ -124,18 +146,13 @@ def reproduce_command(result: ReproduceResult) -> str:
     if len(result.fitness) == 1:
         flags.append(f"--fitness {result.fitness[0]}")
     config = first[1]
-    paper = build_config(case=1, seed=config.seed, fitness=config.fitness)
-    for key in ("population", "elites", "partners", "mutation_rate", "crossover", "scheme"):
-        if getattr(config.ga, key) != getattr(GAConfig(), key):
-            flags.append(f"--{key.replace('_', '-')} {getattr(config.ga, key)}")
-    if config.schedule[0].generations != paper.schedule[0].generations:
-        flags.append(f"--generations {config.schedule[0].generations}")
-    for key in ("trials", "select", "steps", "noise_model", "test_trials"):
-        if getattr(config, key) != getattr(paper, key):
-            flags.append(f"--{key.replace('_', '-')} {getattr(config, key)}")
-    if not config.noise:
-        flags.append("--no-noise")
-    return " ".join(["aemrs reproduce", *flags])
+    values = _values(config)
+    paper = build_config(case=1, seed=config.seed, fitness=config.fitness,
+                         room_set=values["room_set"])  # fmt: skip
+    taken = [s for s in RUN_SETTINGS if s.name not in _NOT_REPRODUCE]
+    defaults = _values(paper) | {"room_set": DEFAULT_ROOM_SET}
+    flags.append(command_line(taken, values, defaults))
+    return " ".join(["aemrs reproduce", *(f for f in flags if f)])
 
 
 def _training_seconds(result: ReproduceResult) -> float:

@@ -14,8 +14,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from aemrs.evolve.config import GAConfig, TrainConfig
-from aemrs.evolve.options import build_config
+from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.options import SETTINGS, build_config
+from aemrs.evolve.schema import command_line
 from aemrs.experiments.reproduce import check_runs, reading_configs
 from aemrs.scoring.paper import paper_average
 from aemrs.sim.errors import ConfigError
@@ -160,24 +161,8 @@ class StudyPlan:
 
 
 def cli_flags(ga: Mapping[str, Any], generations: int | None, fields: Mapping[str, Any]) -> str:
-    """The ``aemrs reproduce`` options for non-default GA / run settings."""
-    defaults_ga = GAConfig()
-    defaults = TrainConfig(schedule=template_config().schedule)
-    flags = []
-    for key, value in ga.items():
-        if getattr(defaults_ga, key) != value:
-            flags.append(f"--{key.replace('_', '-')} {value}")
-    if generations is not None:
-        flags.append(f"--generations {generations}")
-    for key, value in fields.items():
-        if key == "room_set":
-            flags.append(f"--set {value}")
-        elif getattr(defaults, key, None) != value:
-            if key == "noise":
-                flags.append("--noise" if value else "--no-noise")
-            else:
-                flags.append(f"--{key.replace('_', '-')} {value}")
-    return " ".join(flags)
+    """The ``aemrs reproduce`` options for non-default GA / run settings (the schema's)."""
+    return command_line(SETTINGS, {**ga, "generations": generations, **fields})
 
 
 def template_config(**kwargs: Any) -> TrainConfig:
