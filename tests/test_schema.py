@@ -93,6 +93,12 @@ def test_a_cma_config_is_its_declared_settings_checked_and_keyed_from_them():
     # CMA-ES's own settings have options; the rest are the train settings of their names
     assert [s.name for s in settings if s.flag] == [s.name for s in CMA_SETTINGS]
     assert all(s.sweep for s in CMA_SETTINGS)
+    text = _help("sweep")  # each a sweep option, its help from the declaration
+    for s in (*CMA_SETTINGS, next(s for s in SWEEP_SETTINGS if s.name == "strategy")):
+        assert s.key in spec.GRID_KEYS and spec.check_key(s.key, where="t", grid=True) == s.name
+        assert s.flag in text and " ".join(s.help.split()[:4]) in text, s.help
+        if s.default is not None:
+            assert f"[default: {s.default}" in text
     train = {s.name: s for s in SETTINGS}
     for s in settings:
         if s.flag is None:

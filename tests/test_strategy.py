@@ -162,3 +162,25 @@ def test_cmaes_replay_rebuilds_the_state_from_the_told_fitness():
     np.testing.assert_array_equal(a, b)
     with pytest.raises(ValueError, match="told fitness shape"):
         strategy.load(2, {"told": np.zeros((3, 5))})
+
+
+def test_cma_runs_at_once_share_one_blas_limit():
+    """Two CMA-ES runs in threads (a sweep's local executor): the first out leaves the limit
+    on for the other; the last out restores it."""
+    import threadpoolctl
+
+    from aemrs.evolve.cma import one_blas_thread
+
+    def blas() -> list[int]:
+        return [
+            i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"
+        ]
+
+    before = blas()
+    first, second = one_blas_thread(), one_blas_thread()
+    first.__enter__()
+    second.__enter__()
+    first.__exit__(None, None, None)
+    assert all(n == 1 for n in blas())  # the second run is still under way
+    second.__exit__(None, None, None)
+    assert blas() == before
