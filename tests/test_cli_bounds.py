@@ -78,6 +78,7 @@ FREE_FORM = {
     (("sweep",), "--grid"): (["--grid", "population=1,2"], "population"),
     (("sweep",), "--room"): (["--room", "9"], "room 9"),
     (("sweep",), "--test-rooms"): (["--test-rooms", "1,x"], "room 'x'"),
+    (("sweep",), "--rooms"): (["--strategy", "cma-es", "--rooms", "9"], "--rooms: room 9"),
     (("sweep",), "--out"): (["--out", "{file}"], "'--out'"),
     (("sweep",), "--ray-address"): (["--ray-address", "auto"], "--ray-address needs"),
     (("study",), "--out"): (["--out", "{file}"], "'--out'"),
