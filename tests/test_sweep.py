@@ -341,6 +341,29 @@ def test_a_cmaes_run_through_sweep_on_ray_equals_the_local_one(ray_local, tmp_pa
     assert "(0 run now, 1 already done)" in again.stderr  # finished: kept as it is
 
 
+CEILING = ["--rooms", "1,4", "--generalist", "--episodes", "48", "--seeds", "2", "--steps",
+           "40", "--test-trials", "1", "--quiet"]  # fmt: skip
+"""A tiny ceiling: 2 specialists and a generalist, 2 seeds each (6 CMA-ES runs)."""
+
+
+def test_a_ceiling_on_ray_or_one_run_at_a_time_equals_the_local_one(ray_local, tmp_path):
+    """The ceiling's CMA-ES runs are a sweep's planned runs: any executor, the same files."""
+    local = ok("ceiling", *CEILING, "--out", tmp_path / "local")
+    ray = ok("ceiling", *CEILING, "--out", tmp_path / "ray", "--executor", "ray")
+    one = ok("ceiling", *CEILING, "--out", tmp_path / "one", "--jobs", "1")
+    assert ray.stdout == local.stdout == one.stdout
+    assert "6 run(s) optimised now" in ray.stderr
+
+    def files(root):  # ceiling.md names its folder and states its wall time
+        return {k: v for k, v in tree(root).items() if k != "ceiling.md"}
+
+    assert files(tmp_path / "ray") == files(tmp_path / "local") == files(tmp_path / "one")
+    again = ok("ceiling", *CEILING, "--out", tmp_path / "ray", "--executor", "ray")
+    assert "0 run(s) optimised now" in again.stderr and again.stdout == local.stdout
+    fails("ceiling", *CEILING, "--ray-address", "auto", "--out", tmp_path / "x",
+          message="--ray-address needs --executor ray")  # fmt: skip
+
+
 def _parent(pid: int) -> int:
     stat = Path(f"/proc/{pid}/stat").read_text()
     return int(stat.rsplit(")", 1)[1].split()[1])

@@ -12,6 +12,8 @@ from aemrs.cli.options import (
     ROOMS,
     THREADS,
     check_ga,
+    executor_from,
+    executor_options,
     ga_options,
     jobs_option,
     need_matplotlib,
@@ -136,12 +138,16 @@ def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
     return tuple(int(p) for p in parts)
 
 
+_NO_RESULT = ("threads", "jobs", "quiet", "executor", "ray_address")
+"""Options no result depends on: left out of the command a report quotes."""
+
+
 def _words(ctx: click.Context, command: str) -> list[str]:
-    """The command line as given, without its defaults, threads, jobs and quiet (no result)."""
+    """The command line as given, without its defaults and the options of ``_NO_RESULT``."""
     words = [command]
     for param in ctx.command.params:
         name, value = param.name or "", ctx.params.get(param.name or "")
-        if name in ("threads", "jobs", "quiet") or not _given(ctx, name):
+        if name in _NO_RESULT or not _given(ctx, name):
             continue
         if isinstance(value, bool):
             if value or param.secondary_opts:
@@ -176,22 +182,26 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "trials",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
-@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS,
+              help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
+@executor_options
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 @click.pass_context
 def ceiling_command(ctx: click.Context, **o: Any) -> None:
     """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
 
     A lower bound on the class's ceiling (what one optimiser found with that budget), beside
-    the paper's values, the best scripted baseline and an open-loop boustrophedon.
+    the paper's values, the best scripted baseline and an open-loop boustrophedon. The runs
+    are a sweep's: --executor ray runs each as a Ray task.
     """
     budgets = _ceiling_budgets(ctx, o)
     try:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    executor = executor_from(o)
     check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
     settings = {
@@ -204,7 +214,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
             (room,) = parse_rooms(o["growth"], where="--growth", default_set=o["room_set"])
             result: Any = growth(
                 room, budgets=budgets, out_dir=o["out"], threads=o["threads"], log=log,
-                command=" ".join(words), **settings,
+                command=" ".join(words), executor=executor, **settings,
             )  # fmt: skip
         else:
             if o["rooms"] is not None:
@@ -213,10 +223,13 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
                 specs = default_test_rooms(o["room_set"])
             result = ceiling(
                 specs, episodes=o["episodes"], generalist=o["generalist"], out_dir=o["out"],
-                threads=o["threads"], log=log, command=" ".join(words), **settings,
+                threads=o["threads"], log=log, command=" ".join(words), executor=executor,
+                **settings,
             )  # fmt: skip
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
+    finally:
+        executor.close()
     click.echo(result.table, nl=False)
     what = "at each budget" if o["growth"] is not None else "(one optimiser, one budget)"
     click.echo(

@@ -49,6 +49,7 @@ from aemrs.experiments.ceiling_runs import (
     run_config,
     run_dir,
 )
+from aemrs.experiments.executors import Executor
 from aemrs.experiments.growth import DEFAULT_BUDGETS, Growth, growth
 from aemrs.experiments.transfer import (
     CEILING_CSV,
@@ -100,6 +101,7 @@ def ceiling(
     threads: int | None = None,
     log: Callable[[str], None] | None = None,
     command: str = "",
+    executor: Executor | None = None,
 ) -> Ceiling:
     """Optimise a specialist per room (and a generalist), test each everywhere, write the matrix.
 
@@ -121,6 +123,8 @@ def ceiling(
         threads: worker threads (results do not depend on it).
         log: called with one line per run (``None``: quiet).
         command: the command line to quote in ``ceiling.md``.
+        executor: where the runs run (``experiments/executors``; default: in this process,
+            as many at once as fill the cores); results do not depend on it.
 
     Raises:
         ConfigError: a bad room or setting (checked before anything runs), or a run folder
@@ -141,9 +145,10 @@ def ceiling(
     out = Path(out_dir) if out_dir is not None else None
     episode = plan[0][0].episode_kwargs
     counter = Counter(total=sum(len(p) for p in plan), log=log)
+    done = iter(counter.run_all([c for p in plan for c in p], out, threads, executor))
     rows: list[MatrixRow] = []
     for (label, group), configs in zip(groups, plan, strict=True):
-        got = tuple(counter.run(config, out, threads) for config in configs)
+        got = tuple(next(done) for _ in configs)
         scores: dict[str, list[float]] = {lb: [] for lb in labels}
         for run in got:
             tests = test_genome(

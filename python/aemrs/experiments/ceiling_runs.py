@@ -1,23 +1,31 @@
-"""The ceiling's CMA-ES runs: their folders, their configs, the checks, running them in order.
+"""The ceiling's CMA-ES runs: their folders, their configs, the checks, running them.
 
 Run ``(room, seed)`` lives in ``OUT/<set>-<n>-<key>/<settings>/s<seed>`` (:func:`run_dir`;
-``<key>``: the first 8 hex digits of the room's content key, ``room_id``); a finished run is
-reused, an unfinished one resumed (``training.cmaes.run``).
+``<key>``: the first 8 hex digits of the room's content key, ``room_id``). :class:`Counter`
+hands them to the sweep's executor as planned runs (``experiments/sweep.py`` ``execute``:
+every folder checked first, a finished run reused, an unfinished one resumed; local or Ray).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from aemrs import runs
 from aemrs.evolve.options import setting
+from aemrs.experiments.executors import Executor, LocalExecutor
+from aemrs.experiments.planned import PlannedRun
+from aemrs.experiments.sweep import execute
+from aemrs.runs.run_dir import check_run, finished_scores, is_finished
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.rooms import bundled_ref, load_room, room_id, room_label
 from aemrs.training import cmaes
+from aemrs.viz.progress import SweepProgress
 
 __all__ = [
     "CEILING_DEFAULTS",
@@ -124,7 +132,7 @@ def check_seeds(seeds: int) -> tuple[int, ...]:
 
 @dataclass(kw_only=True)
 class Counter:
-    """Runs the runs in order, counting those optimised now, one log line each."""
+    """Runs the runs (the sweep's executor), counting those optimised now; a log line each."""
 
     total: int
     log: Callable[[str], None] | None
@@ -133,21 +141,90 @@ class Counter:
 
     def run(self, config: cmaes.CmaConfig, out: Path | None, threads: int | None) -> cmaes.CmaRun:
         """Run (or reuse) the run of ``config`` in its folder below ``out``; log one line."""
+        return self.run_all([config], out, threads)[0]
+
+    def run_all(
+        self,
+        configs: Sequence[cmaes.CmaConfig],
+        out: Path | None,
+        threads: int | None,
+        executor: Executor | None = None,
+    ) -> list[cmaes.CmaRun]:
+        """Run (or reuse) every run of ``configs``, each in its folder below ``out``.
+
+        The runs are a sweep's planned runs: every existing folder is checked before any
+        runs, finished ones are kept, and the rest are handed to ``executor`` (default: in
+        this process, as many at once as fill the cores), with one log line as each ends.
+        ``out`` None: nothing kept, each run in memory, one after the other.
+        """
+        if out is None:
+            return [self._in_memory(c, threads) for c in configs]
+        keys = [run_dir(out, c).relative_to(out).as_posix() for c in configs]
+        by_key = dict(zip(keys, configs, strict=True))  # each folder once (a generalist of
+        # one room is its specialist)
+        planned = [PlannedRun(key=key, cell=(), experiment=c.STRATEGY, seed=c.seed, config=c)
+                   for key, c in by_key.items()]  # fmt: skip
+        ex = executor if executor is not None else LocalExecutor(threads=threads)
+        ex.check()
+        for key, config in by_key.items():  # the reused ones first: the executor skips them
+            folder = out / key
+            if (folder / runs.CONFIG).exists():
+                check_run(folder, config)
+                if is_finished(folder, config):
+                    self._line(config, folder, trained=False)
+        progress = _Logged(lambda key: self._line(by_key[key], out / key, trained=True))
+        trained = execute(planned, out, executor=ex, progress=progress)
+        got = {}
+        for key, config in by_key.items():
+            done = cmaes.finished_run(config, out / key)
+            assert done is not None  # execute returned: every run has finished
+            got[key] = dataclasses.replace(done, trained=trained[key])
+        self.done += len(keys) - len(by_key)  # a folder given again: reused
+        return [got[key] for key in keys]
+
+    def _in_memory(self, config: cmaes.CmaConfig, threads: int | None) -> cmaes.CmaRun:
         t0 = time.perf_counter()
-        where = None if out is None else run_dir(out, config)
-        run = cmaes.run(config, out_dir=where, threads=threads)
-        self.done += 1
-        self.trained += run.trained
-        if self.log is not None:
-            what = (
-                f"optimised, {config.generations} generations in {time.perf_counter() - t0:.1f} s"
-                if run.trained
-                else "reused"
-            )
-            own = ", ".join(f"{lb} {pct:.1f} %" for lb, pct in run.scores.items())
-            name = room_label(config.rooms[0]) if len(config.rooms) == 1 else GENERALIST
-            self.log(
-                f"ceiling [{self.done}/{self.total}] {name} seed {config.seed}: {what}; "
-                f"in its own room(s): {own}"
-            )
+        run = cmaes.run(config, out_dir=None, threads=threads)
+        self._log(config, run.scores, f"optimised, {config.generations} generations in "
+                  f"{time.perf_counter() - t0:.1f} s", trained=True)  # fmt: skip
         return run
+
+    def _line(self, config: cmaes.CmaConfig, folder: Path, *, trained: bool) -> None:
+        """Count the finished run in ``folder`` and log its line."""
+        scores = finished_scores(folder, test_rooms=config.test_rooms,
+                                 test_trials=config.test_trials) or {}  # fmt: skip
+        seconds = runs.history_seconds([folder])
+        what = f"optimised, {config.generations} generations in {seconds:.1f} s"
+        self._log(config, scores, what if trained else "reused", trained=trained)
+
+    def _log(
+        self, config: cmaes.CmaConfig, scores: Mapping[str, float], what: str, *, trained: bool
+    ) -> None:
+        self.done += 1
+        self.trained += trained
+        if self.log is None:
+            return
+        own = ", ".join(f"{spec} {pct:.1f} %" for spec, pct in scores.items())
+        name = room_label(config.rooms[0]) if len(config.rooms) == 1 else GENERALIST
+        self.log(
+            f"ceiling [{self.done}/{self.total}] {name} seed {config.seed}: {what}; "
+            f"in its own room(s): {own}"
+        )
+
+
+class _Logged(SweepProgress):
+    """The sweep's progress as the ceiling's log: ``line(key)`` as each run finishes."""
+
+    def __init__(self, line: Callable[[str], None]) -> None:
+        super().__init__(tty=False)
+        self.line = line
+
+    def start(self, *, total: int, done: int) -> None:
+        """Nothing: the reused runs are logged before."""
+
+    def advance(self, key: str) -> None:
+        """Run ``key`` has finished: its line."""
+        self.line(key)
+
+    def close(self) -> None:
+        """Nothing to end."""

@@ -13,6 +13,7 @@ from typing import Any
 
 from aemrs import _core, runs
 from aemrs.experiments.ceiling_runs import Counter, check_rooms, check_seeds, room_dir, run_config
+from aemrs.experiments.executors import Executor
 from aemrs.experiments.report import render
 from aemrs.experiments.stats import fmt_ci, mean_ci
 from aemrs.scoring.table import Column, TableRow, render_table1
@@ -56,11 +57,13 @@ def growth(
     threads: int | None = None,
     log: Callable[[str], None] | None = None,
     command: str = "",
+    executor: Executor | None = None,
 ) -> Growth:
     """How the specialist of ``room`` grows with the budget: its own-room score per budget.
 
-    The runs are :func:`ceiling`'s (the same folders: a matrix's specialists are reused);
-    ``OUT/growth-<room>.md`` and ``.csv`` are written atomically.
+    The runs are :func:`ceiling`'s (the same folders: a matrix's specialists are reused),
+    run by ``executor`` (as the ceiling's); ``OUT/growth-<room>.md`` and ``.csv`` are
+    written atomically.
     """
     t0 = time.perf_counter()
     (spec,), (label,) = check_rooms([room])
@@ -75,13 +78,12 @@ def growth(
     configs = {b: run_config((spec,), 0, episodes=b, **kw) for b in budgets}  # checks each budget
     out = Path(out_dir) if out_dir is not None else None
     counter = Counter(total=len(budgets) * len(seed_list), log=log)
+    planned = [run_config((spec,), seed, episodes=b, **kw) for b in budgets for seed in seed_list]
+    done = iter(counter.run_all(planned, out, threads, executor))
     scores: dict[int, list[float]] = {}
     for b in budgets:
-        got = [
-            counter.run(run_config((spec,), seed, episodes=b, **kw), out, threads)
-            for seed in seed_list
-        ]
-        scores[b] = [run.scores[spec] for run in got]  # CmaRun.scores: test room spec -> %
+        # CmaRun.scores: test room spec -> %
+        scores[b] = [next(done).scores[spec] for _ in seed_list]
     columns = [
         Column(header="generations", cell=lambda r: str(configs[int(r.label)].generations)),
         Column(header=f"{label}, own room (mean ± 95 % CI)",

@@ -34,7 +34,7 @@ from aemrs.runs import files
 from aemrs.runs.run_dir import check_run, finished_scores
 from aemrs.training.loop import train
 
-__all__ = ["CmaConfig", "CmaRun", "run"]
+__all__ = ["CmaConfig", "CmaRun", "finished_run", "run"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -53,7 +53,7 @@ class CmaRun:
     """False when a finished run directory was reused."""
 
 
-def _reused(config: CmaConfig, out: Path) -> CmaRun | None:
+def finished_run(config: CmaConfig, out: Path) -> CmaRun | None:
     """The finished run of ``config`` in ``out``, or None (ConfigError: another run there)."""
     done = finished_scores(out, test_rooms=config.test_rooms, test_trials=config.test_trials)
     if done is None:
@@ -90,7 +90,7 @@ def run(
     if resume:
         assert out is not None
         check_run(out, config)  # the same settings in the same world, or refused
-        reused = _reused(config, out)
+        reused = finished_run(config, out)
         if reused is not None:
             return reused
     result = train(config, out_dir=out, resume=resume, threads=threads, callbacks=callbacks)
