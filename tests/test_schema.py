@@ -342,3 +342,21 @@ def test_the_ceiling_command_of_the_fidelity_doc_re_parses_to_the_same_run(episo
     keys = ("episodes", "fitness", "noise", "noise_model", "steps", "test_trials", "trials")
     again = ceiling_runs.run_config(("paper:1",), 0, **{k: params[k] for k in keys})
     assert again == config
+
+
+def test_a_cma_es_spec_file_round_trips_and_plans_cma_es_runs(tmp_path):
+    """``sweep.toml`` keys CMA-ES's settings by their option names, as the grid does."""
+    spec_ = sweep.SweepSpec(
+        settings=(("strategy", "cma-es"), ("episodes", 96), ("rooms", "1,4"), ("steps", 40)),
+        grid=(("sigma0", (0.3, 0.5)),), seeds=2,
+    )  # fmt: skip
+    text = spec_.to_toml()
+    assert (
+        'strategy = "cma-es"' in text and "episodes = 96" in text and "sigma0 = [0.3, 0.5]" in text
+    )
+    (tmp_path / "s.toml").write_text(text)
+    assert sweep.SweepSpec.from_toml(tmp_path / "s.toml") == spec_
+    planned = sweep.plan(spec_)
+    assert [r.key for r in planned] == [f"{s}/cma-es-s{n}" for s in ("0.3", "0.5") for n in (0, 1)]
+    assert {r.config.sigma0 for r in planned} == {0.3, 0.5}
+    assert all(r.config.rooms == ("structured:1", "structured:4") for r in planned)
