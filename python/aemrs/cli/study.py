@@ -12,6 +12,8 @@ from aemrs.cli.options import (
     ROOMS,
     THREADS,
     check_ga,
+    executor_from,
+    executor_options,
     ga_options,
     jobs_option,
     need_matplotlib,
@@ -22,6 +24,7 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
+from aemrs.experiments.ceiling_runs import EPISODES
 from aemrs.experiments.study_plan import CONFIRM_FIRST_SEED, PARTS
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.rooms import (
@@ -154,12 +157,16 @@ def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
     return tuple(int(p) for p in parts)
 
 
+_NO_RESULT = ("threads", "jobs", "quiet", "executor", "ray_address")
+"""Options no result depends on: left out of the command a report quotes."""
+
+
 def _words(ctx: click.Context, command: str) -> list[str]:
-    """The command line as given, without its defaults, threads, jobs and quiet (no result)."""
+    """The command line as given, without its defaults and the options of ``_NO_RESULT``."""
     words = [command]
     for param in ctx.command.params:
         name, value = param.name or "", ctx.params.get(param.name or "")
-        if name in ("threads", "jobs", "quiet") or not _given(ctx, name):
+        if name in _NO_RESULT or not _given(ctx, name):
             continue
         if isinstance(value, bool):
             if value or param.secondary_opts:
@@ -176,7 +183,7 @@ def _words(ctx: click.Context, command: str) -> list[str]:
               f"--set] ({ROOMS}).")  # fmt: skip
 @click.option("--set", "room_set", type=click.Choice(ROOM_SETS), default=DEFAULT_ROOM_SET,
               show_default=True, help="Set of the default rooms and plain numbers.")  # fmt: skip
-@click.option("--episodes", type=click.IntRange(min=1), default=72_000, show_default=True,
+@click.option("--episodes", type=click.IntRange(min=1), default=EPISODES, show_default=True,
               help="CMA-ES episode budget of each run.")  # fmt: skip
 @click.option("--seeds", type=click.IntRange(min=1), default=3, show_default=True,
               help="Runs per row, seeds 0..N-1.")  # fmt: skip
@@ -194,22 +201,26 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "trials",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
-@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS,
+              help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
+@executor_options
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 @click.pass_context
 def ceiling_command(ctx: click.Context, **o: Any) -> None:
     """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
 
     A lower bound on the class's ceiling (what one optimiser found with that budget), beside
-    the paper's values, the best scripted baseline and an open-loop boustrophedon.
+    the paper's values, the best scripted baseline and an open-loop boustrophedon. The runs
+    are a sweep's: --executor ray runs each as a Ray task.
     """
     budgets = _ceiling_budgets(ctx, o)
     try:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    executor = executor_from(o)
     check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
     settings = {
@@ -222,7 +233,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
             (room,) = parse_rooms(o["growth"], where="--growth", default_set=o["room_set"])
             result: Any = growth(
                 room, budgets=budgets, out_dir=o["out"], threads=o["threads"], log=log,
-                command=" ".join(words), **settings,
+                command=" ".join(words), executor=executor, **settings,
             )  # fmt: skip
         else:
             if o["rooms"] is not None:
@@ -231,10 +242,13 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
                 specs = default_test_rooms(o["room_set"])
             result = ceiling(
                 specs, episodes=o["episodes"], generalist=o["generalist"], out_dir=o["out"],
-                threads=o["threads"], log=log, command=" ".join(words), **settings,
+                threads=o["threads"], log=log, command=" ".join(words), executor=executor,
+                **settings,
             )  # fmt: skip
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
+    finally:
+        executor.close()
     click.echo(result.table, nl=False)
     what = "at each budget" if o["growth"] is not None else "(one optimiser, one budget)"
     click.echo(

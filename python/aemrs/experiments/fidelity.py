@@ -18,8 +18,10 @@ import numpy as np
 
 from aemrs import _core
 from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.schema import command_line
 from aemrs.experiments.causes import causes, distance_to, specialists
 from aemrs.experiments.ceiling import format_matrix
+from aemrs.experiments.ceiling_runs import CEILING_DEFAULTS, CEILING_SETTINGS
 from aemrs.experiments.effects import average_effect, effects, with_q
 from aemrs.experiments.readings import UNSEEN, ReadingResult
 from aemrs.experiments.stats import fmt_ci, fmt_pct, percentile_of
@@ -34,7 +36,6 @@ from aemrs.experiments.study_plan import (
 from aemrs.experiments.study_results import RowResult, SetResult, cma_average
 from aemrs.scoring.table import AVERAGE
 from aemrs.sim.model import FITNESS_RULES
-from aemrs.training import cmaes
 from aemrs.viz.progress import duration
 
 __all__ = ["doc_context"]
@@ -208,17 +209,11 @@ def _ceiling_command(sr: SetResult, plan: StudyPlan, template: TrainConfig) -> s
     if sr.ceiling is None:
         return None
     c = sr.ceiling.config
-    parts = [f"aemrs ceiling --set {sr.room_set} --fitness {sr.base}",
-             f"--seeds {plan.ceiling_seeds} --episodes {plan.ceiling_episodes}"]  # fmt: skip
-    if c.noise_model != cmaes.CmaConfig().noise_model:
-        parts.append(f"--noise-model {c.noise_model}")
-    if not c.noise:
-        parts.append("--no-noise")
-    if template.steps != 1000:
-        parts.append(f"--steps {template.steps}")
-    if template.test_trials != 10:
-        parts.append(f"--test-trials {template.test_trials}")
-    return " ".join([*parts, f"--out {sr.out_dir / 'ceiling'}"])
+    values = {"room_set": sr.room_set, "fitness": sr.base, "episodes": plan.ceiling_episodes,
+              "noise": c.noise, "noise_model": c.noise_model, "steps": template.steps,
+              "test_trials": template.test_trials}  # fmt: skip
+    flags = command_line(CEILING_SETTINGS, values, CEILING_DEFAULTS)
+    return f"aemrs ceiling {flags} --seeds {plan.ceiling_seeds} --out {sr.out_dir / 'ceiling'}"
 
 
 def _link(path: Path, doc: Path) -> str:
