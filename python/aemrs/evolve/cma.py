@@ -14,15 +14,18 @@ numbers alone, with no simulation (what a resumed run does; no pickled object is
 from __future__ import annotations
 
 import contextlib
-import threading
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
+from aemrs.evolve.bipop import NextRun, Restarts
+from aemrs.evolve.blas import one_blas_thread
 from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
@@ -35,7 +38,12 @@ from aemrs.sim.model import (
 )
 from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_rooms
 
-__all__ = ["CmaConfig", "CmaES", "CmaState", "one_blas_thread"]
+__all__ = ["RETEST_POOL", "CmaConfig", "CmaES", "CmaState", "one_blas_thread"]
+
+RETEST_POOL = 10
+"""How many of a run's best candidates (by training fitness) a re-test scores again."""
+MAX_RESTARTS = 12
+"""Most BIPOP restarts (the last large population: ``popsize x 2**12``)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,82 +54,67 @@ class CmaState:
     asked: npt.NDArray[np.float64] | None = None
     told: tuple[npt.NDArray[np.float64], ...] = ()
     """Each told generation's fitness, in order (a checkpoint keeps them)."""
+    run: _Run | None = None
+    """A CMA generation asked over several runner generations, the restarts, the pool."""
+    seed: int = 0
 
 
-class _BlasLimit:
-    """The one BLAS limit of the process, held while any CMA-ES run is under way.
+@dataclass(kw_only=True)
+class _Run:
+    """The mutable rest of a state: spent with it, rebuilt exactly by ``replay``."""
 
-    ``threadpoolctl``'s limit is process-wide: two runs at once (a sweep's local executor)
-    each setting and restoring it would restore it under the other. Here the first run in
-    sets it and the last one out restores it.
-    """
-
-    def __init__(self) -> None:
-        self.lock = threading.Lock()
-        self.users = 0
-        self.limiter: Any = None
-
-    def enter(self) -> None:
-        from threadpoolctl import threadpool_limits
-
-        with self.lock:
-            if self.users == 0:
-                self.limiter = threadpool_limits(limits=1, user_api="blas")
-            self.users += 1
-
-    def exit(self) -> None:
-        with self.lock:
-            self.users -= 1
-            if self.users == 0:
-                self.limiter.restore_original_limits()
-                self.limiter = None
-
-
-_BLAS = _BlasLimit()
-
-
-@contextlib.contextmanager
-def one_blas_thread() -> Iterator[None]:
-    """Run CMA's linear algebra on one BLAS thread (``threadpoolctl``, when installed).
-
-    numpy and scipy each bundle an OpenBLAS; with both loaded, their thread pools fight over
-    the cores the simulator has just used, and CMA's GENOME_SIZE x GENOME_SIZE
-    eigendecompositions slow down by 30x or more. Results do not depend on it. Runs at once
-    in threads share the one limit (set by the first, restored by the last).
-    """
-    try:
-        import threadpoolctl  # noqa: F401  (optional: without it nothing is limited)
-    except ImportError:  # pragma: no cover - depends on the environment
-        yield
-        return
-    _BLAS.enter()
-    try:
-        yield
-    finally:
-        _BLAS.exit()
+    pending: npt.NDArray[np.float64] | None = None
+    """The CMA generation's candidates, asked ``popsize`` rows at a time."""
+    fitness: list[npt.NDArray[np.float64]] = field(default_factory=list)
+    restarts: Restarts | None = None
+    pool: list[tuple[float, int, npt.NDArray[np.float64]]] = field(default_factory=list)
+    """The ``keep`` best candidates told, ``(fitness, generation, genome)``, best first."""
 
 
 class CmaES:
-    """CMA-ES over GENOME_SIZE weights (population ``popsize``, step size ``sigma0``)."""
+    """CMA-ES over GENOME_SIZE weights (population ``popsize``, step size ``sigma0``).
+
+    ``x0``: the start mean (a warm start, e.g. a GA robot's genome; ``None``: uniform in
+    ``±init_range``). ``restarts``: BIPOP restarts (``evolve/bipop.py``; 0: one run, its
+    stop ignored). ``keep``: how many of the best candidates told the state keeps (the
+    re-test's pool). A CMA generation larger than ``popsize`` is asked ``popsize`` rows at a
+    time (one runner generation each) and told when all its rows are scored.
+    """
 
     name = "cma-es"
 
-    def __init__(self, *, popsize: int, sigma0: float, init_range: float) -> None:
+    def __init__(
+        self,
+        *,
+        popsize: int,
+        sigma0: float,
+        init_range: float,
+        x0: Sequence[float] | None = None,
+        restarts: int = 0,
+        keep: int = 0,
+    ) -> None:
         self.popsize, self.sigma0, self.init_range = popsize, sigma0, init_range
+        self.x0 = None if x0 is None or not len(x0) else np.array(x0, dtype=np.float64)
+        self.restarts, self.keep = restarts, keep
 
     def session(self) -> contextlib.AbstractContextManager[None]:
         """What a run of this strategy runs inside (one BLAS thread)."""
         return one_blas_thread()
 
-    def init(self, seed: int) -> CmaState:
-        """The start point and CMA's normal stream, from the run's seed."""
+    def _es(self, seed: int, k: int, popsize: int, sigma: float, maxiter: float | None) -> Any:
+        """Run ``k``'s ``cma`` object (run 0: the streams of a run without restarts)."""
         import cma
 
-        r = self.init_range
-        x0 = seeding.generator(seed, seeding.CMAES, 0).uniform(-r, r, _core.GENOME_SIZE)
-        normal = seeding.generator(seed, seeding.CMAES, 1)
-        options = {
-            "popsize": self.popsize,
+        tail = (k,) if k else ()
+        if self.x0 is not None:
+            x0 = self.x0.copy()
+        else:
+            r = self.init_range
+            gen = seeding.generator(seed, seeding.CMAES, 0, *tail)
+            x0 = gen.uniform(-r, r, _core.GENOME_SIZE)
+        normal = seeding.generator(seed, seeding.CMAES, 1, *tail)
+        options: dict[str, Any] = {
+            "popsize": popsize,
             "seed": np.nan,  # never touch numpy's global RNG: every draw comes from `normal`
             "randn": lambda *shape: normal.standard_normal(shape),
             "CMA_mirrors": 0,
@@ -129,24 +122,77 @@ class CmaES:
             "verb_disp": 0,
             "verb_log": 0,
         }
-        return CmaState(cma.CMAEvolutionStrategy(x0, self.sigma0, options))
+        if maxiter is not None:
+            options["maxiter"] = max(1, math.floor(maxiter))
+        return cma.CMAEvolutionStrategy(x0, sigma, options)
+
+    def init(self, seed: int) -> CmaState:
+        """The start point and CMA's normal stream, from the run's seed."""
+        restarts = None
+        if self.restarts:
+            restarts = Restarts(restarts=self.restarts, popsize=self.popsize, sigma0=self.sigma0)
+        es = self._es(seed, 0, self.popsize, self.sigma0, None)
+        return CmaState(es, run=_Run(restarts=restarts), seed=seed)
 
     def ask(self, state: CmaState) -> tuple[npt.NDArray[np.float64], CmaState]:
-        """The generation's candidates (CMA's ``ask``)."""
-        asked = np.ascontiguousarray(state.es.ask(), dtype=np.float64)
-        return asked, CmaState(state.es, asked, state.told)
+        """The generation's candidates (CMA's ``ask``, ``popsize`` rows of it at a time)."""
+        run = state.run
+        assert run is not None
+        if run.pending is None:
+            run.pending = np.ascontiguousarray(state.es.ask(), dtype=np.float64)
+            run.fitness = []
+        start = len(run.fitness) * self.popsize
+        asked = run.pending[start : start + self.popsize]
+        return asked, dataclasses.replace(state, asked=asked)
 
     def prepare(self, state: CmaState, rng: np.random.Generator | None) -> tuple[CmaState, None]:
         """Nothing: CMA's draws are in ``ask``, from its own stream."""
         return state, None
 
     def tell(self, state: CmaState, fitness: npt.NDArray[np.float64]) -> CmaState:
-        """CMA's ``tell`` (it minimises: the fitness negated)."""
-        if state.asked is None:
+        """CMA's ``tell`` once a CMA generation is scored (it minimises: fitness negated)."""
+        run = state.run
+        if state.asked is None or run is None or run.pending is None:
             raise ValueError("CmaES.tell: no candidates asked")
-        state.es.tell(list(state.asked), [-float(f) for f in fitness])
         told = np.array(fitness, dtype=np.float64)
-        return CmaState(state.es, None, (*state.told, told))
+        self._keep(run, len(state.told), state.asked, told)
+        run.fitness.append(told)
+        es = state.es
+        if len(run.fitness) * self.popsize == len(run.pending):
+            es.tell(list(run.pending), [-float(f) for f in np.concatenate(run.fitness)])
+            run.pending = None
+            es = self._restart(state.seed, es, run)
+        return CmaState(es, None, (*state.told, told), run, state.seed)
+
+    def _keep(
+        self, run: _Run, g: int, asked: npt.NDArray[np.float64], fitness: npt.NDArray[np.float64]
+    ) -> None:
+        """Keep the ``keep`` best candidates told (the better, then the earlier, first)."""
+        if not self.keep:
+            return
+        got = [(float(f), g, asked[i].copy()) for i, f in enumerate(fitness)]
+        run.pool = sorted([*run.pool, *got], key=lambda c: (-c[0], c[1]))[: self.keep]
+
+    def _restart(self, seed: int, es: Any, run: _Run) -> Any:
+        """The next run's ``cma`` object if ``es`` stopped and a restart is left, else ``es``."""
+        if run.restarts is None or not es.stop():
+            return es
+        nxt: NextRun | None = run.restarts.next_run(seed, int(es.countevals), es.mean)
+        if nxt is None:
+            return es
+        return self._es(seed, nxt.index, nxt.popsize, nxt.sigma, nxt.maxiter)
+
+    def candidates(self, state: CmaState) -> list[tuple[float, int, npt.NDArray[np.float64]]]:
+        """The re-test's pool: the best candidates told, then every run's final mean.
+
+        A mean was never scored: its training fitness is NaN, its generation the number of
+        runner generations told.
+        """
+        run = state.run
+        assert run is not None
+        ends = [*(run.restarts.ends if run.restarts else ()), np.array(state.es.mean)]
+        g = len(state.told)
+        return [*run.pool, *((math.nan, g, np.array(m, dtype=np.float64)) for m in ends)]
 
     def replay(self, seed: int, told: Sequence[npt.NDArray[np.float64]]) -> CmaState:
         """The state after telling ``told`` (one fitness row per generation), exactly."""
@@ -184,12 +230,13 @@ class CmaConfig:
     is the sweep's).
 
     One stage: every generation scores each candidate in all ``rooms``; the run hands on
-    the best candidate of its last generation (``select`` is ``"last"``).
+    the best candidate of its last generation (``select`` is ``"last"``), or with
+    ``retest_episodes`` the best re-tested of its pool (``"retest"``, ``training/handon.py``).
+    ``x0`` (a warm start) and ``restarts`` (BIPOP, ``evolve/bipop.py``) shape the search.
     """
 
     STRATEGY: ClassVar[str] = "cma-es"
     strategy: ClassVar[str] = "cma-es"
-    select: ClassVar[str] = "last"
     case: ClassVar[int | None] = None
 
     seed: int = declare(0, flag=None, kind="seed", sweep=False, help="The run's one seed.")
@@ -226,7 +273,24 @@ class CmaConfig:
         "their mean.",
     )  # fmt: skip
 
+    restarts: int = declare(
+        0, flag="--restarts", kind="int", low=0, high=MAX_RESTARTS,
+        help="CMA-ES: BIPOP restarts (large-population runs; small ones interleaved), 0: one "
+        "run.",
+    )  # fmt: skip
+    retest_episodes: int = declare(
+        0, flag="--retest-episodes", kind="int", low=0, high=_core.MAX_TEST_TRIALS,
+        help=f"CMA-ES: re-test the {RETEST_POOL} best candidates and every run's final mean on "
+        "this many episodes per training room and hand on the best mean; 0: the best of the "
+        "last generation.",
+    )  # fmt: skip
+    x0: tuple[float, ...] = declare(
+        (), flag=None, kind="text", sweep=False,
+        help="CMA-ES: the start mean (a genome: a warm start); empty: uniform in ±init_range.",
+    )  # fmt: skip
+
     def __post_init__(self) -> None:
+        self._check_x0()
         try:
             seeding.check_seed(self.seed)
         except ValueError as exc:
@@ -248,6 +312,20 @@ class CmaConfig:
                 f"({self.popsize} candidates x {len(self.rooms)} rooms{trials} = "
                 f"{self._per_generation} episodes)"
             )
+
+    def _check_x0(self) -> None:
+        x0 = self.x0
+        if not isinstance(x0, tuple) or len(x0) not in (0, _core.GENOME_SIZE):
+            raise ConfigError(f"cma x0: expected {_core.GENOME_SIZE} weights or none")
+        ok = all(not isinstance(v, bool) and isinstance(v, (int, float)) for v in x0)
+        if not ok or not all(math.isfinite(v) for v in x0):
+            raise ConfigError("cma x0: expected finite numbers")
+        object.__setattr__(self, "x0", tuple(float(v) for v in x0))
+
+    @property
+    def select(self) -> str:
+        """The hand-on: ``retest`` with ``retest_episodes``, else ``last``."""
+        return "retest" if self.retest_episodes else "last"
 
     @property
     def _per_generation(self) -> int:
@@ -282,16 +360,17 @@ class CmaConfig:
         d = {s.name: getattr(self, s.name) for s in field_settings(CmaConfig, "cma")}
         d["rooms"] = list(self.rooms)
         d["test_rooms"] = list(self.test_rooms)
+        d["x0"] = list(self.x0)
         return d
 
     @classmethod
     def from_dict(cls, data: object) -> CmaConfig:
         """Rebuild a config from ``to_dict`` output (bad fields raise ConfigError)."""
         d = known_fields(data, (s.name for s in field_settings(cls, "cma")), "cma config")
-        for name in ("rooms", "test_rooms"):
+        for name in ("rooms", "test_rooms", "x0"):
             if name in d:
                 if not isinstance(d[name], list):
-                    raise ConfigError(f"cma {name}: expected a list of room specs")
+                    raise ConfigError(f"cma {name}: expected a list")
                 d[name] = tuple(d[name])
         try:
             return cls(**d)

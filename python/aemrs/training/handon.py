@@ -24,12 +24,21 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
+from aemrs.evolve.cma import RETEST_POOL, CmaConfig, CmaES
 from aemrs.evolve.config import RETEST_EPISODES, TrainConfig
 from aemrs.sim import seeding
 from aemrs.training.checkpoint import RunState
 from aemrs.training.plan import RunPlan
 
-__all__ = ["best_of_run", "hand_on", "retest_means", "retest_seeds"]
+__all__ = [
+    "best_of_run",
+    "cma_retest",
+    "cma_retest_means",
+    "cma_retest_seed",
+    "hand_on",
+    "retest_means",
+    "retest_seeds",
+]
 
 
 def hand_on(
@@ -43,6 +52,9 @@ def hand_on(
         return state.best_ever
     if select == "best-of-run":
         return best_of_run(state.history, state.generation_best)
+    if select == "retest" and isinstance(plan.config, CmaConfig):
+        assert isinstance(plan.strategy, CmaES)
+        return cma_retest(plan.config, plan.strategy, state, rooms, threads)
     if select == "retest":
         assert isinstance(plan.config, TrainConfig)
         fitness, elites = state.last_elites
@@ -78,3 +90,53 @@ def retest_means(
     for s in retest_seeds(config.seed):
         total += _core.evaluate(elites, room, seed=s, threads=threads, **config.episode_kwargs)
     return total / RETEST_EPISODES
+
+
+def cma_retest_seed(seed: int, room: int, t: int) -> int:
+    """The simulator seed of a CMA-ES re-test's episode ``t`` in training room ``room``."""
+    return seeding.derive(seed, seeding.CMAES, 4, room, t)
+
+
+def cma_retest_means(
+    config: CmaConfig, genomes: npt.NDArray[np.float64], rooms: dict[str, _core.Room],
+    threads: int | None,
+) -> npt.NDArray[np.float64]:
+    """Each genome's mean over ``retest_episodes`` episodes in every training room.
+
+    Common random numbers: every genome plays the same episodes, episode ``t`` in training
+    room ``r`` on the simulator seed ``cma_retest_seed(seed, r, t)``, stream 0 (each genome
+    evaluated alone); summed room by room, episode by episode.
+    """  # fmt: skip
+    total = np.zeros(len(genomes))
+    for r, spec in enumerate(config.rooms):
+        for t in range(config.retest_episodes):
+            s = cma_retest_seed(config.seed, r, t)
+            for i, genome in enumerate(genomes):
+                total[i] += _core.evaluate(
+                    genome[None, :], rooms[spec], seed=s, threads=threads,
+                    **config.episode_kwargs,
+                )[0]  # fmt: skip
+    return total / (len(config.rooms) * config.retest_episodes)
+
+
+def cma_retest(
+    config: CmaConfig, strategy: CmaES, state: RunState, rooms: dict[str, _core.Room],
+    threads: int | None,
+) -> tuple[float, int, npt.NDArray[np.float64]]:
+    """A CMA-ES run's re-test: its best candidates and its runs' final means scored again.
+
+    The pool: the ``RETEST_POOL`` best candidates by training fitness over the whole run
+    (the told ones, kept by the strategy, and the last generation's), the better (then the
+    earlier) first, then each BIPOP run's final distribution mean. The highest re-test mean
+    is handed on (the first in the pool on a tie); its fitness is that mean.
+    """  # fmt: skip
+    fitness, elites = state.last_elites
+    last = len(state.history) - 1
+    told = strategy.candidates(state.search)
+    ends = [c for c in told if np.isnan(c[0])]
+    best = [*(c for c in told if not np.isnan(c[0])),
+            *((float(f), last, e) for f, e in zip(fitness, elites, strict=True))]  # fmt: skip
+    pool = [*sorted(best, key=lambda c: (-c[0], c[1]))[:RETEST_POOL], *ends]
+    means = cma_retest_means(config, np.array([c[2] for c in pool]), rooms, threads)
+    i = int(np.argmax(means))
+    return float(means[i]), pool[i][1], pool[i][2]

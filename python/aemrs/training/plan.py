@@ -23,7 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
-from aemrs.evolve.cma import CmaConfig, CmaES
+from aemrs.evolve.cma import RETEST_POOL, CmaConfig, CmaES
 from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.ga import GA
 from aemrs.evolve.random_search import RandomSearch
@@ -87,9 +87,11 @@ class RunPlan:
     def elites(self) -> int:
         """How many of each generation's best the run keeps for the ``retest`` hand-on.
 
-        A GA or random-search run's ``ga.elites``; none for CMA-ES.
+        A GA or random-search run's ``ga.elites``; CMA-ES's ``RETEST_POOL`` with a re-test.
         """
-        return self.config.ga.elites if isinstance(self.config, TrainConfig) else 0
+        if isinstance(self.config, TrainConfig):
+            return self.config.ga.elites
+        return min(RETEST_POOL, self.config.popsize) if self.config.retest_episodes else 0
 
     def stage_of(self, g: int) -> int:
         """The index of the stage generation ``g`` is in."""
@@ -126,7 +128,10 @@ def plan_of(config: RunConfig) -> RunPlan:
         )
     label = "Rooms " + ",".join(room_label(s).removeprefix("Room ") for s in config.rooms)
     stage = StagePlan(rooms=config.rooms, label=label, start=0, generations=config.generations)
-    strategy = CmaES(popsize=config.popsize, sigma0=config.sigma0, init_range=config.init_range)
+    strategy = CmaES(
+        popsize=config.popsize, sigma0=config.sigma0, init_range=config.init_range,
+        x0=config.x0, restarts=config.restarts, keep=RETEST_POOL if config.retest_episodes else 0,
+    )  # fmt: skip
     return RunPlan(
         config=config,
         strategy=strategy,
