@@ -24,7 +24,7 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
-from aemrs.experiments.ceiling_runs import EPISODES
+from aemrs.experiments.ceiling_runs import EPISODES, PRESETS
 from aemrs.experiments.study_plan import CONFIRM_FIRST_SEED, PARTS
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.rooms import (
@@ -142,7 +142,8 @@ def _given(ctx: click.Context, name: str) -> bool:
 def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
     """The budgets of ``--growth`` (checked), or the default; the options ``--growth`` drops."""
     if o["growth"] is not None:
-        dropped = [f"--{n}" for n in ("rooms", "episodes", "generalist") if _given(ctx, n)]
+        names = ("rooms", "episodes", "generalist", "warm_start")
+        dropped = [f"--{n.replace('_', '-')}" for n in names if _given(ctx, n)]
         if dropped:
             raise UserError(
                 f"--growth runs one room at each of --budgets; drop {', '.join(dropped)}"
@@ -199,8 +200,19 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "steps",
     "test_trials",
     "trials",
+    "restarts",
+    "retest_episodes",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
+@click.option("--warm-start", "warm_start", multiple=True, metavar="RUN_DIR",
+              type=click.Path(file_okay=False, exists=True),
+              help="A finished GA run whose best.json is a start mean (repeat for several): "
+              "each run starts from the robot best in its room(s) by test score, seed s from "
+              "the s-th best [the seeded uniform start].")  # fmt: skip
+@click.option("--preset", type=click.Choice(sorted(PRESETS)),
+              help="Defaults for the options not given; bounding: " + ", ".join(
+                  f"--{k.replace('_', '-')} {v}" for k, v in PRESETS["bounding"].items()
+              ) + ".")  # fmt: skip
 @click.option("--threads", type=THREADS,
               help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
@@ -223,10 +235,13 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
     executor = executor_from(o)
     check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
+    if o["preset"] is not None:
+        o |= {k: v for k, v in PRESETS[o["preset"]].items() if not _given(ctx, k)}
     settings = {
         k: o[k]
-        for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials", "trials")
-    }
+        for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials", "trials",
+                  "restarts", "retest_episodes")
+    }  # fmt: skip
     log = None if o["quiet"] else (lambda line: click.echo(line, err=True))
     try:
         if o["growth"] is not None:
@@ -242,6 +257,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
                 specs = default_test_rooms(o["room_set"])
             result = ceiling(
                 specs, episodes=o["episodes"], generalist=o["generalist"], out_dir=o["out"],
+                warm_start=o["warm_start"],
                 threads=o["threads"], log=log, command=" ".join(words), executor=executor,
                 **settings,
             )  # fmt: skip

@@ -323,6 +323,11 @@ class CmaConfig:
         object.__setattr__(self, "x0", tuple(float(v) for v in x0))
 
     @property
+    def retest_pool(self) -> int:
+        """How many of the best candidates a re-test scores (``RETEST_POOL``)."""
+        return RETEST_POOL
+
+    @property
     def select(self) -> str:
         """The hand-on: ``retest`` with ``retest_episodes``, else ``last``."""
         return "retest" if self.retest_episodes else "last"

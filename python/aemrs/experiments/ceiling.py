@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from aemrs import _core, runs
+from aemrs.experiments import warm
 from aemrs.experiments.boustrophedon import FORWARD_MM, boustrophedon, boustrophedons
 from aemrs.experiments.ceiling_runs import (
     GENERALIST,
@@ -97,6 +98,9 @@ def ceiling(
     steps: int = 1000,
     test_trials: int = 10,
     trials: int = 1,
+    restarts: int = 0,
+    retest_episodes: int = 0,
+    warm_start: Sequence[str | Path] = (),
     out_dir: str | Path | None = "runs/ceiling",
     threads: int | None = None,
     log: Callable[[str], None] | None = None,
@@ -118,6 +122,12 @@ def ceiling(
         test_trials: test episodes per room and seed (and per baseline).
         trials: training episodes (noise streams) per candidate and room; a candidate's
             fitness is their mean, and each counts against ``episodes``.
+        restarts: BIPOP restarts of each run (``evolve/bipop.py``; 0: one CMA-ES run).
+        retest_episodes: re-test each run's best candidates on this many episodes per
+            training room and hand on the best mean (0: the best of the last generation).
+        warm_start: finished run folders (GA robots) whose ``best.json`` genomes are the
+            start means (``experiments/warm.py``: ranked by their test score in the run's
+            rooms, seed ``s`` the robot of rank ``s mod n``); none: the seeded uniform start.
         out_dir: where runs are kept and reused and ``ceiling.md`` / ``ceiling.csv`` are
             written; ``None``: nothing is kept.
         threads: worker threads (results do not depend on it).
@@ -136,12 +146,18 @@ def ceiling(
     seed_list = check_seeds(seeds)
     kw: dict[str, Any] = {
         "episodes": episodes, "fitness": fitness, "noise": noise, "noise_model": noise_model,
-        "steps": steps, "test_trials": test_trials, "trials": trials,
+        "steps": steps, "test_trials": test_trials, "trials": trials, "restarts": restarts,
+        "retest_episodes": retest_episodes,
     }  # fmt: skip
     groups: list[tuple[str, tuple[str, ...]]] = [(room_label(s), (s,)) for s in specs]
     if generalist:
         groups.append((GENERALIST, specs))
-    plan = [[run_config(group, seed, **kw) for seed in seed_list] for _, group in groups]
+    robots = warm.robots(warm_start)
+    plan = [
+        [run_config(group, seed, x0=warm.warm_start(robots, group, seed), **kw)
+         for seed in seed_list]
+        for _, group in groups
+    ]  # fmt: skip
     out = Path(out_dir) if out_dir is not None else None
     episode = plan[0][0].episode_kwargs
     counter = Counter(total=sum(len(p) for p in plan), log=log)
@@ -149,15 +165,7 @@ def ceiling(
     rows: list[MatrixRow] = []
     for (label, group), configs in zip(groups, plan, strict=True):
         got = tuple(next(done) for _ in configs)
-        scores: dict[str, list[float]] = {lb: [] for lb in labels}
-        for run in got:
-            tests = test_genome(
-                run.genome, specs, trials=test_trials, seed=run.config.seed, threads=threads,
-                **episode,
-            )  # fmt: skip
-            for t in tests:
-                scores[t.label].append(t.mean_pct)
-        rows.append(MatrixRow(label=label, trained=group, scores=scores, runs=got))
+        rows.append(_row(label, group, got, specs, labels, test_trials, threads, episode))
     baseline = _best_baselines(specs, seed_list, test_trials, episode)
     mower = boustrophedons(specs, steps, fitness)
     result = Ceiling(
@@ -171,6 +179,28 @@ def ceiling(
         runs.atomic_write_text(out / CEILING_MD, ceiling_document(result, command=command))
         runs.atomic_write_text(out / CEILING_CSV, ceiling_csv(result))
     return result
+
+
+def _row(
+    label: str,
+    group: tuple[str, ...],
+    got: tuple[Any, ...],
+    specs: tuple[str, ...],
+    labels: tuple[str, ...],
+    test_trials: int,
+    threads: int | None,
+    episode: dict[str, Any],
+) -> MatrixRow:
+    """A matrix row: each seed's handed-on genome tested in every room."""
+    scores: dict[str, list[float]] = {lb: [] for lb in labels}
+    for run in got:
+        tests = test_genome(
+            run.genome, specs, trials=test_trials, seed=run.config.seed, threads=threads,
+            **episode,
+        )  # fmt: skip
+        for t in tests:
+            scores[t.label].append(t.mean_pct)
+    return MatrixRow(label=label, trained=group, scores=scores, runs=got)
 
 
 def _best_baselines(

@@ -32,6 +32,7 @@ __all__ = [
     "CEILING_SETTINGS",
     "EPISODES",
     "GENERALIST",
+    "PRESETS",
     "Counter",
     "check_rooms",
     "check_seeds",
@@ -47,12 +48,18 @@ EPISODES = 72_000
 CEILING_SETTINGS = tuple(
     setting(n)
     for n in ("room_set", "fitness", "episodes", "noise_model", "noise", "steps", "test_trials",
-              "trials", "rooms")
+              "trials", "restarts", "retest_episodes", "rooms")
 )  # fmt: skip
 """The run settings ``aemrs ceiling`` takes (its options are theirs), in the order its
 command line is written (``schema.command_line``)."""
 CEILING_DEFAULTS = {"episodes": EPISODES, "fitness": None, "room_set": None}
 """``aemrs ceiling``'s own defaults, where not the settings' (``None``: always written)."""
+PRESETS: dict[str, dict[str, int]] = {
+    "bounding": {"seeds": 10, "trials": 3, "restarts": 9, "retest_episodes": 50},
+}
+"""``aemrs ceiling --preset NAME``: defaults for the options not given. ``bounding``, the
+ceiling read as a bound (issue 23): 10 seeds, a candidate's fitness the mean of 3 episodes,
+9 BIPOP restarts, the hand-on re-tested on 50 episodes per training room."""
 
 
 def room_dir(spec: str) -> str:
@@ -72,8 +79,12 @@ def _generalist_dir(specs: Sequence[str]) -> str:
 def _settings_dir(config: cmaes.CmaConfig) -> str:
     noise = config.noise_model if config.noise else f"{config.noise_model}-off"
     streams = f"-x{config.trials}" if config.trials > 1 else ""  # one trial: the old folder
+    search = f"-r{config.restarts}" if config.restarts else ""  # none: the old folder
+    search += f"-rt{config.retest_episodes}" if config.retest_episodes else ""
+    if config.x0:
+        search += "-w" + hashlib.sha256(repr(config.x0).encode()).hexdigest()[:8]
     return (
-        f"e{config.episodes}{streams}-{config.fitness}-{noise}-{config.steps}steps-"
+        f"e{config.episodes}{streams}{search}-{config.fitness}-{noise}-{config.steps}steps-"
         f"{config.test_trials}trials"
     )
 
@@ -95,14 +106,17 @@ def run_config(
     steps: int,
     test_trials: int,
     trials: int = 1,
+    restarts: int = 0,
+    retest_episodes: int = 0,
+    x0: tuple[float, ...] = (),
 ) -> cmaes.CmaConfig:
-    """The CmaConfig of a ceiling run in ``rooms`` with ``seed``."""
+    """The CmaConfig of a ceiling run in ``rooms`` with ``seed`` (``x0``: its warm start)."""
     # The run tests in its training rooms only, so its settings (and folder) do not depend
     # on the other rooms of a matrix: a specialist is reused by every matrix that holds it.
     return cmaes.CmaConfig(
         seed=seed, rooms=rooms, test_rooms=rooms, episodes=episodes, fitness=fitness,
         noise=noise, noise_model=noise_model, steps=steps, test_trials=test_trials,
-        trials=trials,
+        trials=trials, restarts=restarts, retest_episodes=retest_episodes, x0=x0,
     )  # fmt: skip
 
 

@@ -53,6 +53,8 @@ def growth(
     steps: int = 1000,
     test_trials: int = 10,
     trials: int = 1,
+    restarts: int = 0,
+    retest_episodes: int = 0,
     out_dir: str | Path | None = "runs/ceiling",
     threads: int | None = None,
     log: Callable[[str], None] | None = None,
@@ -63,7 +65,7 @@ def growth(
 
     The runs are :func:`ceiling`'s (the same folders: a matrix's specialists are reused),
     run by ``executor`` (as the ceiling's); ``OUT/growth-<room>.md`` and ``.csv`` are
-    written atomically.
+    written atomically. ``restarts``, ``retest_episodes``: as :func:`ceiling`'s.
     """
     t0 = time.perf_counter()
     (spec,), (label,) = check_rooms([room])
@@ -73,7 +75,8 @@ def growth(
         raise ConfigError("ceiling budgets: expected at least one budget")
     kw: dict[str, Any] = {
         "fitness": fitness, "noise": noise, "noise_model": noise_model, "steps": steps,
-        "test_trials": test_trials, "trials": trials,
+        "test_trials": test_trials, "trials": trials, "restarts": restarts,
+        "retest_episodes": retest_episodes,
     }  # fmt: skip
     configs = {b: run_config((spec,), 0, episodes=b, **kw) for b in budgets}  # checks each budget
     out = Path(out_dir) if out_dir is not None else None

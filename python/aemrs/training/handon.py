@@ -98,7 +98,9 @@ def cma_retest_seed(seed: int, room: int, t: int) -> int:
 
 
 def cma_retest_means(
-    config: CmaConfig, genomes: npt.NDArray[np.float64], rooms: dict[str, _core.Room],
+    config: CmaConfig,
+    genomes: npt.NDArray[np.float64],
+    rooms: dict[str, _core.Room],
     threads: int | None,
 ) -> npt.NDArray[np.float64]:
     """Each genome's mean over ``retest_episodes`` episodes in every training room.
@@ -120,7 +122,10 @@ def cma_retest_means(
 
 
 def cma_retest(
-    config: CmaConfig, strategy: CmaES, state: RunState, rooms: dict[str, _core.Room],
+    config: CmaConfig,
+    strategy: CmaES,
+    state: RunState,
+    rooms: dict[str, _core.Room],
     threads: int | None,
 ) -> tuple[float, int, npt.NDArray[np.float64]]:
     """A CMA-ES run's re-test: its best candidates and its runs' final means scored again.
