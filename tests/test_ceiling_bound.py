@@ -239,3 +239,14 @@ def test_a_bounding_run_is_the_same_run_in_memory_and_on_disk(tmp_path):
     in_memory = cmaes.run(config)
     assert np.array_equal(on_disk.genome, in_memory.genome)
     assert on_disk.scores == in_memory.scores
+
+
+def test_a_sweep_plans_bounding_cma_runs(tmp_path):
+    res = invoke("sweep", "--strategy", "cma-es", "--rooms", "structured:1", "--episodes", 16,
+                 "--popsize", 8, "--steps", 20, "--test-trials", 1, "--test-rooms",
+                 "structured:2", "--restarts", 1, "--retest-episodes", 2, "--trials", 2,
+                 "--quiet", "--out", tmp_path)  # fmt: skip
+    assert res.exit_code == 0, res.output
+    (found,) = tmp_path.rglob("config.json")
+    config = json.loads(found.read_text())["config"]
+    assert (config["restarts"], config["retest_episodes"], config["trials"]) == (1, 2, 2)

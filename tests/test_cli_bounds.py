@@ -89,6 +89,7 @@ FREE_FORM = {
     (("ceiling",), "--growth"): (["--growth", "9"], "--growth: room 9"),
     (("ceiling",), "--budgets"): (["--growth", "1", "--budgets", "0"], "--budgets 0"),
     (("ceiling",), "--out"): (["--out", "{file}"], "'--out'"),
+    (("ceiling",), "--warm-start"): (["--warm-start", "{t}/none"], "'--warm-start'"),
     (("ceiling",), "--ray-address"): (["--ray-address", "auto"], "--ray-address needs"),
     (("results",), "--doc"): (["--doc", "{t}"], "'--doc'"),
     (("replay",), "--room"): (["--room", "9"], "--room: room 9"),

@@ -81,7 +81,8 @@ CMA_BAD = {
     "steps": (0, "an integer >= 1"), "noise": (1, "true or false"),
     "noise_model": ("x", "one of multiplicative, additive, additive-all"),
     "fitness": ("x", "one of footprint, centre"), "test_trials": (0, "an integer >= 1"),
-    "trials": (0, "an integer >= 1"),
+    "trials": (0, "an integer >= 1"), "restarts": (-1, "an integer >= 0"),
+    "retest_episodes": (-1, "an integer >= 0"),
 }  # fmt: skip
 """A bad value of each checked CmaConfig setting and what its message expects."""
 
@@ -102,14 +103,16 @@ def test_a_cma_config_is_its_declared_settings_checked_and_keyed_from_them():
             assert f"[default: {s.default}" in text
     train = {s.name: s for s in SETTINGS}
     for s in settings:
-        if s.flag is None:
+        if s.flag is None and s.name == "x0":  # the API's (and ceiling --warm-start's) only
+            assert not s.sweep
+        elif s.flag is None:
             assert s.name in train and not s.sweep, s.name
             if s.name != "seed":  # the seed is the sweep's own
                 assert train[s.name].default == s.default and train[s.name].kind == s.kind
     config = CmaConfig()
     assert list(config.to_dict()) == names  # config.json's keys, in the declared order
     assert {s.name: s.default for s in settings if s.kind != "text"} == {
-        n: getattr(config, n) for n in names if n not in ("rooms", "test_rooms")
+        n: getattr(config, n) for n in names if n not in ("rooms", "test_rooms", "x0")
     }
     assert {s.name for s in settings if s.kind not in ("text", "seed")} == set(CMA_BAD)
     for name, (value, expected) in CMA_BAD.items():
@@ -155,7 +158,8 @@ def _typed(values):
 
 
 CMA_GRID_VALUE = {"strategy": "cma-es", "rooms": "4", "episodes": "32", "popsize": "8",
-                  "sigma0": "0.3", "init_range": "0.5"}  # fmt: skip
+                  "sigma0": "0.3", "init_range": "0.5", "restarts": "1",
+                  "retest_episodes": "2"}  # fmt: skip
 """A value of each grid key a sweep adds to train's (``--strategy`` and CMA-ES's own)."""
 TINY_CMA = {"rooms": "1", "episodes": 16, "popsize": 8, "steps": 40, "test_trials": 1,
             "test_rooms": "2"}  # fmt: skip

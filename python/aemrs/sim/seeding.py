@@ -18,7 +18,11 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
   its row ``i``;
 * ``CMAES`` (the CMA-ES reference, ``aemrs.cmaes``): ``generator(seed, CMAES, 0)`` its start
   point, ``generator(seed, CMAES, 1)`` its normal draws, ``derive(seed, CMAES, 2, g, r)``
-  the simulator seed of CMA generation ``g`` in training room ``r``;
+  the simulator seed of (runner) generation ``g`` in training room ``r``; BIPOP restart
+  ``k > 0`` (``evolve/bipop.py``): ``generator(seed, CMAES, 0, k)`` its start point,
+  ``generator(seed, CMAES, 1, k)`` its normal draws, ``generator(seed, CMAES, 3, k)`` its
+  regime's two uniforms; ``derive(seed, CMAES, 4, r, t)`` episode ``t`` in training room
+  ``r`` of the re-test before hand-on (``retest_episodes``; every candidate on stream 0);
 * ``generator(seed, GYM)``: an ``aemrs.envs`` environment reset with ``seed`` (a vector
   environment's sub-environment ``i`` with ``seed + i``, Gymnasium's convention); each of
   its episodes runs on the simulator seed of the generator's next draw (``draw_seed``).
