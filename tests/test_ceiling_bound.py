@@ -250,3 +250,28 @@ def test_a_sweep_plans_bounding_cma_runs(tmp_path):
     (found,) = tmp_path.rglob("config.json")
     config = json.loads(found.read_text())["config"]
     assert (config["restarts"], config["retest_episodes"], config["trials"]) == (1, 2, 2)
+
+
+def test_study_ceiling_preset_reaches_the_ceiling(monkeypatch, tmp_path):
+    """``study --ceiling-preset bounding``: the preset's seeds unless given, its search."""
+    from aemrs.experiments import study as study_module
+    from aemrs.experiments.study_plan import ceiling_search
+
+    got = {}
+
+    def fake(**kw):
+        got.update(kw)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(study_module, "study", fake)
+    out = ("--out", tmp_path / "o", "--doc", tmp_path / "f.md", "--figure", tmp_path / "f.png")
+    invoke("study", *out, "--ceiling-preset", "bounding", "--quiet")
+    assert (got["ceiling_preset"], got["ceiling_seeds"]) == ("bounding", 10)
+    invoke("study", *out, "--ceiling-preset", "bounding", "--ceiling-seeds", 3, "--quiet")
+    assert got["ceiling_seeds"] == 3
+    invoke("study", *out, "--quiet")
+    assert (got["ceiling_preset"], got["ceiling_seeds"]) == (None, 2)
+    assert ceiling_search("bounding") == {"trials": 3, "restarts": 9, "retest_episodes": 50}
+    assert ceiling_search(None) == {}
+    with pytest.raises(ConfigError, match="ceiling preset"):
+        ceiling_search("loose")

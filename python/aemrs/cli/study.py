@@ -85,7 +85,10 @@ def _parts(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -
 @click.option("--ceiling-episodes", type=click.IntRange(min=1), default=72_000,
               show_default=True, help="The ceiling's budget per specialist.")  # fmt: skip
 @click.option("--ceiling-seeds", type=click.IntRange(min=1), default=2, show_default=True,
-              help="The ceiling's seeds per room.")  # fmt: skip
+              help="The ceiling's seeds per room [--ceiling-preset bounding: 10].")  # fmt: skip
+@click.option("--ceiling-preset", type=click.Choice(sorted(PRESETS)),
+              help="The ceiling as `aemrs ceiling --preset`, warm-started from the base "
+              "reading's GA runs [one trial, no restart, no re-test].")  # fmt: skip
 @click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @jobs_option
 @click.option("--quiet", is_flag=True, help="No progress bars.")
@@ -102,6 +105,8 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     check_out_file(o["doc"], "--doc")
     check_out_file(o["figure"], "--figure")
 
+    if o["ceiling_preset"] is not None and not _given(ctx, "ceiling_seeds"):
+        o["ceiling_seeds"] = PRESETS[o["ceiling_preset"]]["seeds"]
     ga, fields = reproduce_fields(o)
     command = " ".join(_words(ctx, "aemrs study"))
 
@@ -122,6 +127,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
             doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
             ceiling_episodes=o["ceiling_episodes"], ceiling_seeds=o["ceiling_seeds"],
+            ceiling_preset=o["ceiling_preset"],
             sets=o["sets"] or None, callbacks=callbacks, log=log, threads=o["threads"],
             jobs=o["jobs"], command=command, **fields,
         )  # fmt: skip

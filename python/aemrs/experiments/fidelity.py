@@ -211,8 +211,13 @@ def _ceiling_command(sr: SetResult, plan: StudyPlan, template: TrainConfig) -> s
     c = sr.ceiling.config
     values = {"room_set": sr.room_set, "fitness": sr.base, "episodes": plan.ceiling_episodes,
               "noise": c.noise, "noise_model": c.noise_model, "steps": template.steps,
-              "test_trials": template.test_trials}  # fmt: skip
+              "test_trials": template.test_trials, "trials": c.trials, "restarts": c.restarts,
+              "retest_episodes": c.retest_episodes}  # fmt: skip
     flags = command_line(CEILING_SETTINGS, values, CEILING_DEFAULTS)
+    if c.x0:  # warm-started from the base reading's GA runs
+        reading = next(r.reading for r in sr.rows if r.row.fitness == sr.base)
+        flags += "".join(f" --warm-start {d}" for k in sorted(reading.run_dirs)
+                         for d in reading.run_dirs[k])  # fmt: skip
     return f"aemrs ceiling {flags} --seeds {plan.ceiling_seeds} --out {sr.out_dir / 'ceiling'}"
 
 

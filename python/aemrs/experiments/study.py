@@ -57,6 +57,7 @@ from aemrs.experiments.study_plan import (
     Row,
     StudyCallbacks,
     StudyPlan,
+    ceiling_search,
     check_arguments,
     check_parts,
     check_sets,
@@ -118,6 +119,7 @@ def study(
     cma_sigma0: float = 0.5,
     ceiling_episodes: int = CEILING_EPISODES,
     ceiling_seeds: int = CEILING_SEEDS,
+    ceiling_preset: str | None = None,
     callbacks: StudyCallbacks = lambda row, fitness, case, seed: (),
     log: Callable[[str], None] = lambda line: None,
     threads: int | None = None,
@@ -150,6 +152,10 @@ def study(
         cma_sigma0: the generalist's CMA-ES initial step size.
         ceiling_episodes: the episode budget of each ceiling specialist.
         ceiling_seeds: the ceiling's seeds per room.
+        ceiling_preset: ``bounding`` (``ceiling_runs.PRESETS``): the ceiling's runs take the
+            preset's trials, restarts and re-test (not its seeds: ``ceiling_seeds``) and are
+            warm-started from the base reading's GA runs (both cases, every seed); None:
+            one trial per candidate, no restart, no re-test, the seeded uniform start.
         callbacks: ``(SET/row slug, reading, case, seed) -> observers`` of each training run.
         log: receives one line per step of the study.
         threads: evaluate's worker threads (per run; default the run's share of the cores).
@@ -176,7 +182,7 @@ def study(
         doc=doc_path, figure=fig_path, ga=ga, generations=generations, fields=dict(fields),
         cma_episodes=cma_episodes or template.ga.population * template.generations,
         cma_popsize=cma_popsize, cma_sigma0=cma_sigma0, ceiling_episodes=ceiling_episodes,
-        ceiling_seeds=ceiling_seeds, threads=threads, jobs=jobs,
+        ceiling_seeds=ceiling_seeds, threads=threads, jobs=jobs, ceiling_preset=ceiling_preset,
     )  # fmt: skip
     validate(plan)  # validate, then act: nothing runs before every set's settings are checked
     results = tuple(_run_set(plan, s, callbacks, log) for s in plan.sets)
@@ -214,7 +220,9 @@ def _run_set(
     results, mean_distance, base = _rows(plan, out, flags, common, fields, cbs, log)
     template = template_config(ga=plan.ga, generations=plan.generations, **fields)
     cma_runs = _generalists(plan, template, base, out, log) if "cmaes" in plan.parts else None
-    reach = _ceiling(plan, template, base, out, log) if "ceiling" in plan.parts else None
+    reading = next(r.reading for r in results if r.row.fitness == base)
+    warm = [d for c in sorted(reading.run_dirs) for d in reading.run_dirs[c]]
+    reach = _ceiling(plan, template, base, out, log, warm) if "ceiling" in plan.parts else None
     confirmation = None
     if "confirmation" in plan.parts:
         seeds = plan.confirm_seed_list
@@ -284,16 +292,28 @@ def _base_reading(results: Sequence[RowResult]) -> tuple[dict[str, float], str]:
 
 
 def _ceiling(
-    plan: StudyPlan, template: TrainConfig, base: str, out: Path, log: Callable[[str], None]
+    plan: StudyPlan,
+    template: TrainConfig,
+    base: str,
+    out: Path,
+    log: Callable[[str], None],
+    warm: Sequence[Path],
 ) -> Ceiling:
-    """The set's ceiling: a specialist per test room, under the base reading."""
+    """The set's ceiling: a specialist per test room, under the base reading.
+
+    With ``plan.ceiling_preset`` its search settings, warm-started from ``warm`` (the base
+    reading's GA runs).
+    """
     room_set = out.name
     log(f"[{room_set}] ceiling: a specialist per room, {plan.ceiling_episodes} episodes each")
+    search: dict[str, Any] = ceiling_search(plan.ceiling_preset)
+    if search:
+        search["warm_start"] = tuple(warm)
     return ceiling(
         template.test_rooms, episodes=plan.ceiling_episodes, seeds=plan.ceiling_seeds,
         fitness=base, noise=template.noise, noise_model=template.noise_model,
         steps=template.steps, test_trials=template.test_trials, out_dir=out / "ceiling",
-        threads=plan.threads, log=log, command=f"aemrs study ({room_set} set)",
+        threads=plan.threads, log=log, command=f"aemrs study ({room_set} set)", **search,
     )  # fmt: skip
 
 

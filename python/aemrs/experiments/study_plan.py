@@ -17,6 +17,7 @@ from typing import Any
 from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.options import SETTINGS, build_config
 from aemrs.evolve.schema import command_line
+from aemrs.experiments.ceiling_runs import PRESETS
 from aemrs.experiments.readings import unseen_rooms
 from aemrs.experiments.reproduce import check_runs, reading_configs
 from aemrs.scoring.paper import paper_average
@@ -39,6 +40,7 @@ __all__ = [
     "Row",
     "StudyCallbacks",
     "StudyPlan",
+    "ceiling_search",
     "check_arguments",
     "check_parts",
     "check_sets",
@@ -180,6 +182,9 @@ class StudyPlan:
     ceiling_seeds: int
     threads: int | None
     jobs: int | None = None
+    ceiling_preset: str | None = None
+    """``aemrs ceiling --preset`` of the ceiling (``bounding``: its trials, restarts and
+    re-test; warm-started from the base reading's GA runs); None: one trial, no restart."""
 
     def set_figure(self, room_set: str) -> Path:
         """The rows figure of one set: ``<figure stem>-<set>.png`` beside the figure."""
@@ -297,8 +302,18 @@ def validate(plan: StudyPlan) -> None:
             episodes=plan.cma_episodes, popsize=plan.cma_popsize, sigma0=plan.cma_sigma0,
             rooms=cma_rooms(template_config(**fields)), test_rooms=rooms,
         )  # fmt: skip
-        cmaes.CmaConfig(episodes=plan.ceiling_episodes, rooms=rooms[:1], test_rooms=rooms[:1])
+        cmaes.CmaConfig(episodes=plan.ceiling_episodes, rooms=rooms[:1], test_rooms=rooms[:1],
+                        **ceiling_search(plan.ceiling_preset))  # fmt: skip
         check_existing(plan, room_set)
+
+
+def ceiling_search(preset: str | None) -> dict[str, Any]:
+    """The ceiling's search settings of ``preset`` (ConfigError: no such preset)."""
+    if preset is None:
+        return {}
+    if preset not in PRESETS:
+        raise ConfigError(f"ceiling preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
+    return {k: PRESETS[preset][k] for k in ("trials", "restarts", "retest_episodes")}
 
 
 def cma_rooms(template: TrainConfig) -> tuple[str, ...]:
