@@ -275,3 +275,12 @@ def test_study_ceiling_preset_reaches_the_ceiling(monkeypatch, tmp_path):
     assert ceiling_search(None) == {}
     with pytest.raises(ConfigError, match="ceiling preset"):
         ceiling_search("loose")
+
+
+def test_an_older_cma_config_without_the_search_keys_is_the_same_run():
+    """Ceiling runs made before restarts, re-tests and warm starts are reused as they are."""
+    d = _config().to_dict()
+    for key in ("restarts", "retest_episodes", "x0"):
+        del d[key]
+    assert CmaConfig.from_dict(d) == _config()
+    assert ceil.run_dir("o", _config()).parent.name == "e720-centre-additive-all-8steps-2trials"

@@ -65,7 +65,8 @@ class _Run:
 
     pending: npt.NDArray[np.float64] | None = None
     """The CMA generation's candidates, asked ``popsize`` rows at a time."""
-    fitness: list[npt.NDArray[np.float64]] = field(default_factory=list)
+    scored: list[npt.NDArray[np.float64]] = field(default_factory=list)
+    """The fitness told of the pending generation's rows so far, ``popsize`` at a time."""
     restarts: Restarts | None = None
     pool: list[tuple[float, int, npt.NDArray[np.float64]]] = field(default_factory=list)
     """The ``keep`` best candidates told, ``(fitness, generation, genome)``, best first."""
@@ -140,8 +141,8 @@ class CmaES:
         assert run is not None
         if run.pending is None:
             run.pending = np.ascontiguousarray(state.es.ask(), dtype=np.float64)
-            run.fitness = []
-        start = len(run.fitness) * self.popsize
+            run.scored = []
+        start = len(run.scored) * self.popsize
         asked = run.pending[start : start + self.popsize]
         return asked, dataclasses.replace(state, asked=asked)
 
@@ -156,10 +157,10 @@ class CmaES:
             raise ValueError("CmaES.tell: no candidates asked")
         told = np.array(fitness, dtype=np.float64)
         self._keep(run, len(state.told), state.asked, told)
-        run.fitness.append(told)
+        run.scored.append(told)
         es = state.es
-        if len(run.fitness) * self.popsize == len(run.pending):
-            es.tell(list(run.pending), [-float(f) for f in np.concatenate(run.fitness)])
+        if len(run.scored) * self.popsize == len(run.pending):
+            es.tell(list(run.pending), [-float(f) for f in np.concatenate(run.scored)])
             run.pending = None
             es = self._restart(state.seed, es, run)
         return CmaState(es, None, (*state.told, told), run, state.seed)

@@ -1,17 +1,23 @@
 """``aemrs ceiling``: what the 8-5-2 controller class reaches in each room (a lower bound).
 
-For each given room a **specialist** is optimised with CMA-ES (:mod:`aemrs.cmaes`: population
-24, sigma0 0.5, a candidate's fitness is one episode in its training room, the run stops when
-the episode budget is spent) on that room alone, and optionally one **generalist** over all
-the given rooms, for seeds ``0..N-1``. Each handed-on genome is then tested in every given
-room (``aemrs.test_genome``: 10 trials per room, the run seed's test stream, which depends on
-the room alone, so the specialist's own-room cell is exactly its run's ``table.csv``). The
-**transfer matrix** has one row per training set (each room, then the generalist) and one
-column per test room; a cell is the mean ± 95 % Student-t CI half-width over seeds of the
-exploration %. Beside it: the paper's Table 1 values (case 1 / case 2), the best scripted
-baseline (``aemrs.BASELINES``, the best per room by its mean over the seeds, each seed's
-value the mean of ``test_trials`` trials, ``aemrs.test_baseline``) and an open-loop
-boustrophedon (:func:`boustrophedon`, one deterministic episode).
+For each given room a **specialist** is optimised with CMA-ES (:mod:`aemrs.training.cmaes`:
+population 24, sigma0 0.5, a candidate's fitness the mean of ``trials`` episodes in its
+training room, the run stops when the episode budget is spent) on that room alone, and
+optionally one **generalist** over all the given rooms, for seeds ``0..N-1``. The search can
+restart (``restarts``: BIPOP, ``evolve/bipop.py``), start from GA robots (``warm_start``:
+``experiments/warm.py``) and re-test its best candidates before hand-on
+(``retest_episodes``); ``ceiling_runs.PRESETS["bounding"]`` is the ceiling read as a bound
+(10 seeds, 3 trials, 9 restarts, 50 re-test episodes). Each handed-on genome is then tested
+in every given room (``aemrs.test_genome``: 10 trials per room, the run seed's test stream,
+which depends on the room alone, so the specialist's own-room cell is exactly its run's
+``table.csv``). The **transfer matrix** has one row per training set (each room, then the
+generalist) and one column per test room; a cell is the median over seeds of the
+exploration % and their max (no t-CI). ``ceiling.md`` also gives every seed in its own room
+and names the paper values no controller reaches. Beside the matrix: the paper's Table 1
+values (case 1 / case 2), the best scripted baseline (``aemrs.BASELINES``, the best per room
+by its mean over the seeds, each seed's value the mean of ``test_trials`` trials,
+``aemrs.test_baseline``) and an open-loop boustrophedon (:func:`boustrophedon`, one
+deterministic episode).
 
 What it is: a LOWER BOUND on the class's true ceiling in each room, what one optimiser
 found with one budget; :func:`growth` shows how a specialist's own-room score grows with the
@@ -22,8 +28,8 @@ Runs are kept and reused: run ``(room, seed)`` lives in
 content key, ``room_id``, i.e. of the SHA-256 of its canonical TOML as ``sha256sum`` prints
 it, so an edited room is a new folder; a room file
 gives ``<file stem>-<key>``; the generalist ``generalist-<key of the rooms>``; ``<settings>``
-the budget, reading, noise, steps and test trials, e.g. ``e72000-centre-additive-all-1000steps
--10trials``), a CMA-ES run folder (``config.json`` with strategy ``cma-es``, the model
+the budget, search, reading, noise, steps and test trials, e.g.
+``e72000-centre-additive-all-1000steps-10trials``), a CMA-ES run folder (``config.json`` with strategy ``cma-es``, the model
 version and the rooms' content keys, which ``cmaes.run`` checks before reusing a finished
 run or resuming an unfinished one). ``OUT/ceiling.md`` and
 ``OUT/ceiling.csv`` (``OUT/growth-<room>.md`` / ``.csv``) are written atomically.

@@ -8,7 +8,8 @@ episode budget (a paper run's: 200 individuals x 180 generations = 36 000 episod
 6 000 candidates, 250 generations of 24) is spent. All candidates of one CMA generation
 are scored with one ``aemrs.evaluate`` call per room (``training/plan.py``). The individual
 handed on is the best candidate of the last generation (as the paper's GA hands on the
-best of its last), and it is tested exactly like a trained individual
+best of its last), or with ``retest_episodes`` the best of its pool re-tested
+(``training/handon.py`` ``cma_retest``), and it is tested exactly like a trained individual
 (``aemrs.test_genome``, the run seed's test seeds).
 
 A CMA-ES run is a run like a GA run (``aemrs.train``): its folder holds ``config.json``
