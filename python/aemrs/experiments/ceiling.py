@@ -30,8 +30,8 @@ it, so an edited room is a new folder; a room file
 gives ``<file stem>-<key>``; the generalist ``generalist-<key of the rooms>``; ``<settings>``
 the budget, search, reading, noise, steps and test trials, e.g.
 ``e72000-centre-additive-all-1000steps-10trials``), a CMA-ES run folder (``config.json``
-with strategy ``cma-es``, the model version and the rooms' content keys, which ``cmaes.run`` checks before reusing a finished
-run or resuming an unfinished one). ``OUT/ceiling.md`` and
+with strategy ``cma-es``, the model version and the rooms' content keys, which ``cmaes.run``
+checks before reusing a finished run or resuming an unfinished one). ``OUT/ceiling.md`` and
 ``OUT/ceiling.csv`` (``OUT/growth-<room>.md`` / ``.csv``) are written atomically.
 """
 
