@@ -223,12 +223,15 @@ def test_cli_preset_bounding_and_the_new_options(tmp_path, ga_runs):
     (found,) = (tmp_path / "p").rglob("config.json")
     config = json.loads(found.read_text())["config"]
     assert (config["trials"], config["restarts"], config["retest_episodes"]) == (3, 9, 3)
-    plain = invoke(*args, "--seeds", 1, "--restarts", 1, "--warm-start", ga_runs[0],
+    assert config["restart_generations"] == 150
+    plain = invoke(*args, "--seeds", 1, "--restarts", 1, "--restart-generations", 2,
+                   "--warm-start", ga_runs[0],
                    "--out", tmp_path / "w")  # fmt: skip
     assert plain.exit_code == 0, plain.output
     (found,) = (tmp_path / "w").rglob("config.json")
     config = json.loads(found.read_text())["config"]
     assert (config["trials"], config["restarts"], len(config["x0"])) == (1, 1, _core.GENOME_SIZE)
+    assert config["restart_generations"] == 2 and "-r1g2-w" in str(found)
     fails("ceiling", "--growth", "1", "--warm-start", ga_runs[0], "--out", tmp_path / "g",
           message="drop --warm-start")  # fmt: skip
 
@@ -271,7 +274,8 @@ def test_study_ceiling_preset_reaches_the_ceiling(monkeypatch, tmp_path):
     assert got["ceiling_seeds"] == 3
     invoke("study", *out, "--quiet")
     assert (got["ceiling_preset"], got["ceiling_seeds"]) == (None, 2)
-    assert ceiling_search("bounding") == {"trials": 3, "restarts": 9, "retest_episodes": 50}
+    assert ceiling_search("bounding") == {"trials": 3, "restarts": 9, "restart_generations": 150,
+                                         "retest_episodes": 50}  # fmt: skip
     assert ceiling_search(None) == {}
     with pytest.raises(ConfigError, match="ceiling preset"):
         ceiling_search("loose")
@@ -284,3 +288,25 @@ def test_an_older_cma_config_without_the_search_keys_is_the_same_run():
         del d[key]
     assert CmaConfig.from_dict(d) == _config()
     assert ceil.run_dir("o", _config()).parent.name == "e720-centre-additive-all-8steps-2trials"
+
+
+def test_a_restart_cap_restarts_a_noisy_run_deterministically(tmp_path):
+    """Under noise cma's criteria do not fire in a short run; the cap does, the same each time."""
+    config = _config(restarts=2, restart_generations=3, steps=40, episodes=24 * 20)
+    got = []
+    for name in ("a", "b"):
+        aemrs.train(config, out_dir=tmp_path / name)
+        strategy = plan_of(config).strategy
+        state = strategy.load(0, dict(np.load(tmp_path / name / "checkpoint.npz")))
+        got.append(state)
+    a, b = (s.run.restarts for s in got)
+    assert a.index >= 2 and (a.index, a.small_runs, a.small_evals, a.large_evals) == (
+        b.index, b.small_runs, b.small_evals, b.large_evals)  # fmt: skip
+    assert a.large_evals > 0  # a large run happened: run 0 stopped at its cap of 3
+    assert [len(e) for e in a.ends] == [len(e) for e in b.ends]
+    assert all(np.array_equal(x, y) for x, y in zip(a.ends, b.ends, strict=True))
+    uncapped = _config(restarts=2, steps=40, episodes=24 * 20)
+    aemrs.train(uncapped, out_dir=tmp_path / "u")
+    state = plan_of(uncapped).strategy.load(0, dict(np.load(tmp_path / "u" / "checkpoint.npz")))
+    assert state.run.restarts.index == 0
+    assert (tmp_path / "a" / "table.csv").read_text() == (tmp_path / "b" / "table.csv").read_text()

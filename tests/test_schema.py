@@ -82,6 +82,7 @@ CMA_BAD = {
     "noise_model": ("x", "one of multiplicative, additive, additive-all"),
     "fitness": ("x", "one of footprint, centre"), "test_trials": (0, "an integer >= 1"),
     "trials": (0, "an integer >= 1"), "restarts": (-1, "an integer >= 0"),
+    "restart_generations": (-1, "an integer >= 0"),
     "retest_episodes": (-1, "an integer >= 0"),
 }  # fmt: skip
 """A bad value of each checked CmaConfig setting and what its message expects."""
@@ -158,7 +159,7 @@ def _typed(values):
 
 
 CMA_GRID_VALUE = {"strategy": "cma-es", "rooms": "4", "episodes": "32", "popsize": "8",
-                  "sigma0": "0.3", "init_range": "0.5", "restarts": "1",
+                  "sigma0": "0.3", "init_range": "0.5", "restarts": "1", "restart_generations": "3",
                   "retest_episodes": "2"}  # fmt: skip
 """A value of each grid key a sweep adds to train's (``--strategy`` and CMA-ES's own)."""
 TINY_CMA = {"rooms": "1", "episodes": 16, "popsize": 8, "steps": 40, "test_trials": 1,

@@ -207,6 +207,7 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "test_trials",
     "trials",
     "restarts",
+    "restart_generations",
     "retest_episodes",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
@@ -246,7 +247,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
     settings = {
         k: o[k]
         for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials", "trials",
-                  "restarts", "retest_episodes")
+                  "restarts", "restart_generations", "retest_episodes")
     }  # fmt: skip
     log = None if o["quiet"] else (lambda line: click.echo(line, err=True))
     try:

@@ -8,16 +8,20 @@ choices from numpy's global RNG. When a run's ``es.stop()`` fires, the next run 
   fewer than those spent in large runs: step size ``sigma0 x 0.01**u1``, population
   ``popsize x floor(m**(u2**2))`` with ``m = 2**(large runs so far)``, at most ``0.5 x
   (large evaluations) / population`` iterations (its ``maxiter``);
-* **large** otherwise: population ``popsize x 2**(large runs)``, step size ``sigma0``.
+* **large** otherwise: population ``popsize x 2**(large runs)``, step size ``sigma0``, at most
+  ``maxiter`` iterations when one is set.
 
 ``u1, u2`` are uniform from ``generator(seed, CMAES, 3, k)`` for restart ``k``; restart
-``k``'s normal draws come from ``generator(seed, CMAES, 1, k)`` and, without a warm start, its
-start point from ``generator(seed, CMAES, 0, k)`` (run 0 keeps the streams of a run without
-restarts). One departure: every population is a whole multiple of ``popsize`` (the runner
-scores ``popsize`` candidates a generation, a CMA generation of ``j x popsize`` over ``j``
-of them), so a small run's population is rounded down to one. As in ``fmin``, a small run
-does not count against ``restarts`` (the large ones do); once they are used, the last run
-goes on, its stop ignored, until the budget is spent.
+``k``'s normal draws come from ``generator(seed, CMAES, 1, k)`` and, without a warm start,
+its start point from ``generator(seed, CMAES, 0, k)`` (run 0 keeps the streams of a run
+without restarts). ``maxiter`` (``--restart-generations``) also stops every run after that
+many CMA generations: under noisy fitness ``cma``'s own criteria seldom fire within a
+ceiling's budget (none did in 1 000 generations of 24 in structured room 1). One departure:
+every population is a whole multiple of ``popsize`` (the runner scores ``popsize``
+candidates a generation, a CMA generation of ``j x popsize`` over ``j`` of them), so a
+small run's population is rounded down to one. As in ``fmin``, a small run does not count
+against ``restarts`` (the large ones do); once they are used, the last run goes on, its
+stop ignored, until the budget is spent.
 """
 
 from __future__ import annotations
@@ -52,6 +56,8 @@ class Restarts:
     restarts: int
     popsize: int
     sigma0: float
+    maxiter: int = 0
+    """Most CMA generations of a run (its ``maxiter``; 0: ``cma``'s own criteria alone)."""
     index: int = 0
     small_runs: int = 0
     small_evals: int = 0
@@ -80,8 +86,11 @@ class Restarts:
             mult = 2.0 ** (k - self.small_runs)
             popsize = self.popsize * max(1, math.floor(mult ** (u2**2)))
             self.current_small = True
+            cap = 0.5 * self.large_evals / popsize
             return NextRun(index=k, popsize=popsize, sigma=self.sigma0 * 0.01**u1,
-                           maxiter=0.5 * self.large_evals / popsize, small=True)  # fmt: skip
+                           maxiter=min(cap, self.maxiter) if self.maxiter else cap,
+                           small=True)  # fmt: skip
         self.current_small = False
         popsize = self.popsize * 2 ** (k - self.small_runs)
-        return NextRun(index=k, popsize=popsize, sigma=self.sigma0, maxiter=None, small=False)
+        return NextRun(index=k, popsize=popsize, sigma=self.sigma0, maxiter=self.maxiter or None,
+                       small=False)  # fmt: skip

@@ -92,11 +92,13 @@ class CmaES:
         init_range: float,
         x0: Sequence[float] | None = None,
         restarts: int = 0,
+        restart_generations: int = 0,
         keep: int = 0,
     ) -> None:
         self.popsize, self.sigma0, self.init_range = popsize, sigma0, init_range
         self.x0 = None if x0 is None or not len(x0) else np.array(x0, dtype=np.float64)
         self.restarts, self.keep = restarts, keep
+        self.maxiter = restart_generations if restarts else 0
 
     def session(self) -> contextlib.AbstractContextManager[None]:
         """What a run of this strategy runs inside (one BLAS thread)."""
@@ -131,8 +133,9 @@ class CmaES:
         """The start point and CMA's normal stream, from the run's seed."""
         restarts = None
         if self.restarts:
-            restarts = Restarts(restarts=self.restarts, popsize=self.popsize, sigma0=self.sigma0)
-        es = self._es(seed, 0, self.popsize, self.sigma0, None)
+            restarts = Restarts(restarts=self.restarts, popsize=self.popsize, sigma0=self.sigma0,
+                                maxiter=self.maxiter)  # fmt: skip
+        es = self._es(seed, 0, self.popsize, self.sigma0, self.maxiter or None)
         return CmaState(es, run=_Run(restarts=restarts), seed=seed)
 
     def ask(self, state: CmaState) -> tuple[npt.NDArray[np.float64], CmaState]:
@@ -278,6 +281,11 @@ class CmaConfig:
         0, flag="--restarts", kind="int", low=0, high=MAX_RESTARTS,
         help="CMA-ES: BIPOP restarts (large-population runs; small ones interleaved), 0: one "
         "run.",
+    )  # fmt: skip
+    restart_generations: int = declare(
+        0, flag="--restart-generations", kind="int", low=0, high=10**6,
+        help="CMA-ES with --restarts: a run also stops after this many CMA generations; 0: "
+        "only cma's own stop criteria.",
     )  # fmt: skip
     retest_episodes: int = declare(
         0, flag="--retest-episodes", kind="int", low=0, high=_core.MAX_TEST_TRIALS,

@@ -3,21 +3,21 @@
 For each given room a **specialist** is optimised with CMA-ES (:mod:`aemrs.training.cmaes`:
 population 24, sigma0 0.5, a candidate's fitness the mean of ``trials`` episodes in its
 training room, the run stops when the episode budget is spent) on that room alone, and
-optionally one **generalist** over all the given rooms, for seeds ``0..N-1``. The search can
-restart (``restarts``: BIPOP, ``evolve/bipop.py``), start from GA robots (``warm_start``:
-``experiments/warm.py``) and re-test its best candidates before hand-on
+optionally one **generalist** over all the given rooms, for seeds ``0..N-1``. The search
+can restart (``restarts``: BIPOP, ``evolve/bipop.py``), start from GA robots
+(``warm_start``: ``experiments/warm.py``) and re-test its best candidates before hand-on
 (``retest_episodes``); ``ceiling_runs.PRESETS["bounding"]`` is the ceiling read as a bound
-(10 seeds, 3 trials, 9 restarts, 50 re-test episodes). Each handed-on genome is then tested
-in every given room (``aemrs.test_genome``: 10 trials per room, the run seed's test stream,
-which depends on the room alone, so the specialist's own-room cell is exactly its run's
-``table.csv``). The **transfer matrix** has one row per training set (each room, then the
-generalist) and one column per test room; a cell is the median over seeds of the
-exploration % and their max (no t-CI). ``ceiling.md`` also gives every seed in its own room
-and names the paper values no controller reaches. Beside the matrix: the paper's Table 1
-values (case 1 / case 2), the best scripted baseline (``aemrs.BASELINES``, the best per room
-by its mean over the seeds, each seed's value the mean of ``test_trials`` trials,
-``aemrs.test_baseline``) and an open-loop boustrophedon (:func:`boustrophedon`, one
-deterministic episode).
+(10 seeds, 3 trials, 9 restarts of at most 150 CMA generations each, 50 re-test episodes).
+Each handed-on genome is then tested in every given room (``aemrs.test_genome``: 10 trials
+per room, the run seed's test stream, which depends on the room alone, so the specialist's
+own-room cell is exactly its run's ``table.csv``). The **transfer matrix** has one row per
+training set (each room, then the generalist) and one column per test room; a cell is the
+median over seeds of the exploration % and their max (no t-CI). ``ceiling.md`` also gives
+every seed in its own room and names the paper values no controller reaches. Beside the
+matrix: the paper's Table 1 values (case 1 / case 2), the best scripted baseline
+(``aemrs.BASELINES``, the best per room by its mean over the seeds, each seed's value the
+mean of ``test_trials`` trials, ``aemrs.test_baseline``) and an open-loop boustrophedon
+(:func:`boustrophedon`, one deterministic episode).
 
 What it is: a LOWER BOUND on the class's true ceiling in each room, what one optimiser
 found with one budget; :func:`growth` shows how a specialist's own-room score grows with the
@@ -105,6 +105,7 @@ def ceiling(
     test_trials: int = 10,
     trials: int = 1,
     restarts: int = 0,
+    restart_generations: int = 0,
     retest_episodes: int = 0,
     warm_start: Sequence[str | Path] = (),
     out_dir: str | Path | None = "runs/ceiling",
@@ -129,6 +130,8 @@ def ceiling(
         trials: training episodes (noise streams) per candidate and room; a candidate's
             fitness is their mean, and each counts against ``episodes``.
         restarts: BIPOP restarts of each run (``evolve/bipop.py``; 0: one CMA-ES run).
+        restart_generations: with ``restarts``, each run stops after at most this many CMA
+            generations (0: only ``cma``'s own criteria).
         retest_episodes: re-test each run's best candidates on this many episodes per
             training room and hand on the best mean (0: the best of the last generation).
         warm_start: finished run folders (GA robots) whose ``best.json`` genomes are the
@@ -153,17 +156,14 @@ def ceiling(
     kw: dict[str, Any] = {
         "episodes": episodes, "fitness": fitness, "noise": noise, "noise_model": noise_model,
         "steps": steps, "test_trials": test_trials, "trials": trials, "restarts": restarts,
-        "retest_episodes": retest_episodes,
+        "restart_generations": restart_generations, "retest_episodes": retest_episodes,
     }  # fmt: skip
     groups: list[tuple[str, tuple[str, ...]]] = [(room_label(s), (s,)) for s in specs]
     if generalist:
         groups.append((GENERALIST, specs))
     robots = warm.robots(warm_start)
-    plan = [
-        [run_config(group, seed, x0=warm.warm_start(robots, group, seed), **kw)
-         for seed in seed_list]
-        for _, group in groups
-    ]  # fmt: skip
+    plan = [[run_config(group, seed, x0=warm.warm_start(robots, group, seed), **kw)
+             for seed in seed_list] for _, group in groups]  # fmt: skip
     out = Path(out_dir) if out_dir is not None else None
     episode = plan[0][0].episode_kwargs
     counter = Counter(total=sum(len(p) for p in plan), log=log)

@@ -48,18 +48,25 @@ EPISODES = 72_000
 CEILING_SETTINGS = tuple(
     setting(n)
     for n in ("room_set", "fitness", "episodes", "noise_model", "noise", "steps", "test_trials",
-              "trials", "restarts", "retest_episodes", "rooms")
+              "trials", "restarts", "restart_generations", "retest_episodes", "rooms")
 )  # fmt: skip
 """The run settings ``aemrs ceiling`` takes (its options are theirs), in the order its
 command line is written (``schema.command_line``)."""
 CEILING_DEFAULTS = {"episodes": EPISODES, "fitness": None, "room_set": None}
 """``aemrs ceiling``'s own defaults, where not the settings' (``None``: always written)."""
 PRESETS: dict[str, dict[str, int]] = {
-    "bounding": {"seeds": 10, "trials": 3, "restarts": 9, "retest_episodes": 50},
+    "bounding": {
+        "seeds": 10,
+        "trials": 3,
+        "restarts": 9,
+        "restart_generations": 150,
+        "retest_episodes": 50,
+    },
 }
 """``aemrs ceiling --preset NAME``: defaults for the options not given. ``bounding``, the
 ceiling read as a bound (issue 23): 10 seeds, a candidate's fitness the mean of 3 episodes,
-9 BIPOP restarts, the hand-on re-tested on 50 episodes per training room."""
+9 BIPOP restarts (each run at most 150 CMA generations: without a cap none fired in 1 000
+generations), the hand-on re-tested on 50 episodes per training room."""
 
 
 def room_dir(spec: str) -> str:
@@ -80,6 +87,7 @@ def _settings_dir(config: cmaes.CmaConfig) -> str:
     noise = config.noise_model if config.noise else f"{config.noise_model}-off"
     streams = f"-x{config.trials}" if config.trials > 1 else ""  # one trial: the old folder
     search = f"-r{config.restarts}" if config.restarts else ""  # none: the old folder
+    search += f"g{config.restart_generations}" if config.restart_generations else ""
     search += f"-rt{config.retest_episodes}" if config.retest_episodes else ""
     if config.x0:
         search += "-w" + hashlib.sha256(repr(config.x0).encode()).hexdigest()[:8]
@@ -109,6 +117,7 @@ def run_config(
     restarts: int = 0,
     retest_episodes: int = 0,
     x0: tuple[float, ...] = (),
+    restart_generations: int = 0,
 ) -> cmaes.CmaConfig:
     """The CmaConfig of a ceiling run in ``rooms`` with ``seed`` (``x0``: its warm start)."""
     # The run tests in its training rooms only, so its settings (and folder) do not depend
@@ -117,6 +126,7 @@ def run_config(
         seed=seed, rooms=rooms, test_rooms=rooms, episodes=episodes, fitness=fitness,
         noise=noise, noise_model=noise_model, steps=steps, test_trials=test_trials,
         trials=trials, restarts=restarts, retest_episodes=retest_episodes, x0=x0,
+        restart_generations=restart_generations,
     )  # fmt: skip
 
 

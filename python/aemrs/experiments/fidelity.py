@@ -212,6 +212,7 @@ def _ceiling_command(sr: SetResult, plan: StudyPlan, template: TrainConfig) -> s
     values = {"room_set": sr.room_set, "fitness": sr.base, "episodes": plan.ceiling_episodes,
               "noise": c.noise, "noise_model": c.noise_model, "steps": template.steps,
               "test_trials": template.test_trials, "trials": c.trials, "restarts": c.restarts,
+              "restart_generations": c.restart_generations,
               "retest_episodes": c.retest_episodes}  # fmt: skip
     flags = command_line(CEILING_SETTINGS, values, CEILING_DEFAULTS)
     if c.x0:  # warm-started from the base reading's GA runs

@@ -54,6 +54,7 @@ def growth(
     test_trials: int = 10,
     trials: int = 1,
     restarts: int = 0,
+    restart_generations: int = 0,
     retest_episodes: int = 0,
     out_dir: str | Path | None = "runs/ceiling",
     threads: int | None = None,
@@ -65,7 +66,8 @@ def growth(
 
     The runs are :func:`ceiling`'s (the same folders: a matrix's specialists are reused),
     run by ``executor`` (as the ceiling's); ``OUT/growth-<room>.md`` and ``.csv`` are
-    written atomically. ``restarts``, ``retest_episodes``: as :func:`ceiling`'s.
+    written atomically. ``restarts``, ``restart_generations``, ``retest_episodes``: as
+    :func:`ceiling`'s.
     """
     t0 = time.perf_counter()
     (spec,), (label,) = check_rooms([room])
@@ -76,6 +78,7 @@ def growth(
     kw: dict[str, Any] = {
         "fitness": fitness, "noise": noise, "noise_model": noise_model, "steps": steps,
         "test_trials": test_trials, "trials": trials, "restarts": restarts,
+        "restart_generations": restart_generations,
         "retest_episodes": retest_episodes,
     }  # fmt: skip
     configs = {b: run_config((spec,), 0, episodes=b, **kw) for b in budgets}  # checks each budget

@@ -313,7 +313,10 @@ def ceiling_search(preset: str | None) -> dict[str, Any]:
         return {}
     if preset not in PRESETS:
         raise ConfigError(f"ceiling preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
-    return {k: PRESETS[preset][k] for k in ("trials", "restarts", "retest_episodes")}
+    return {
+        k: PRESETS[preset][k]
+        for k in ("trials", "restarts", "restart_generations", "retest_episodes")
+    }
 
 
 def cma_rooms(template: TrainConfig) -> tuple[str, ...]:

@@ -130,7 +130,8 @@ def plan_of(config: RunConfig) -> RunPlan:
     stage = StagePlan(rooms=config.rooms, label=label, start=0, generations=config.generations)
     strategy = CmaES(
         popsize=config.popsize, sigma0=config.sigma0, init_range=config.init_range,
-        x0=config.x0, restarts=config.restarts, keep=RETEST_POOL if config.retest_episodes else 0,
+        x0=config.x0, restarts=config.restarts, restart_generations=config.restart_generations,
+        keep=RETEST_POOL if config.retest_episodes else 0,
     )  # fmt: skip
     return RunPlan(
         config=config,
