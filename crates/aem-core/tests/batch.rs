@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 fn rooms() -> Vec<Arc<Room>> {
     [1, 3, 6]
-        .map(|n| Arc::new(Room::bundled(n).unwrap()))
+        .map(|n| Arc::new(Room::bundled_in("structured", n).unwrap()))
         .to_vec()
 }
 
@@ -188,7 +188,7 @@ fn a_reset_inside_a_step_starts_that_robot_again_and_leaves_the_others() {
 fn an_episode_that_visits_every_counted_zone_terminates() {
     // centre reading, one step: Z_max = min(2, C) = 2, and a forward step of one zone side
     // from the start enters a second zone
-    let room = Arc::new(Room::bundled(1).unwrap());
+    let room = Arc::new(Room::bundled_in("structured", 1).unwrap());
     let envs = [spec(0, 1, false, FitnessRule::Centre)];
     let mut batch = Batch::new(vec![room], &envs, None).unwrap();
     assert_eq!(batch.max_zones(0), Some(2));
@@ -288,7 +288,7 @@ fn reading_a_robot_that_was_never_reset_is_an_argument_error() {
 fn more_threads_than_the_robots_fill_steps_as_one_thread() {
     // 64 robots, two runs' worth (32 each): on 40 threads the batch still makes at most two
     // runs, and every robot's steps are the one-thread steps bit for bit
-    let room = Arc::new(Room::bundled(3).unwrap());
+    let room = Arc::new(Room::bundled_in("structured", 3).unwrap());
     let specs = vec![spec(0, 100, true, FitnessRule::Centre); 64];
     let mut rng = StreamRng::new(5, 0, Stream::Controller);
     let actions: Vec<Vec<u8>> = (0..40)

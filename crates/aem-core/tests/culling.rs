@@ -11,7 +11,7 @@ use parry2d_f64::math::Vector;
 #[test]
 fn culled_queries_equal_brute_force_in_every_bundled_room() {
     for n in 1..=6 {
-        let room = Room::bundled(n).unwrap();
+        let room = Room::bundled_in("structured", n).unwrap();
         let mut rng = StreamRng::new(n as u64, 0, Stream::Controller);
         let seen = culled_equals_unculled(&room, &mut rng, 3000);
         assert!(seen > 50, "room {n}: only {seen} poses saw anything");
@@ -156,7 +156,7 @@ fn culled_kernels_equal_plain_parry_on_the_poses_of_evolved_robots() {
     let pop = populations::evolved(1);
     let (mut poses, mut seen, mut blocked) = (0, 0, 0);
     for n in 1..=6 {
-        let room = Room::bundled(n).unwrap();
+        let room = Room::bundled_in("structured", n).unwrap();
         let step = room.model().robot.step;
         for i in (0..200).step_by(40) {
             let g = &pop[i * GENOME_SIZE..(i + 1) * GENOME_SIZE];

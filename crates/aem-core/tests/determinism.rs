@@ -11,7 +11,7 @@ use aem_core::{
 
 #[test]
 fn evaluate_equals_rollouts_with_one_or_two_threads() {
-    let room = Room::bundled(6).unwrap();
+    let room = Room::bundled_in("structured", 6).unwrap();
     let g = populations::random(24, 5);
     let opts = RolloutOptions {
         steps: 400,
@@ -39,7 +39,7 @@ fn evaluate_equals_rollouts_with_one_or_two_threads() {
 
 #[test]
 fn the_seed_changes_noisy_runs_only() {
-    let room = Room::bundled(1).unwrap();
+    let room = Room::bundled_in("structured", 1).unwrap();
     let g = populations::random(16, 6);
     let run = |seed, noise| {
         let opts = RolloutOptions {
@@ -57,7 +57,7 @@ fn the_seed_changes_noisy_runs_only() {
 
 #[test]
 fn baselines_are_deterministic_per_seed() {
-    let room = Room::bundled(3).unwrap();
+    let room = Room::bundled_in("structured", 3).unwrap();
     for name in aem_core::BASELINES {
         let go = |seed| {
             let opts = RolloutOptions {
@@ -74,7 +74,7 @@ fn baselines_are_deterministic_per_seed() {
 
 #[test]
 fn bad_genomes_and_options_are_errors_not_panics() {
-    let room = Room::bundled(1).unwrap();
+    let room = Room::bundled_in("structured", 1).unwrap();
     let opts = RolloutOptions::default();
     assert!(evaluate(&room, &[0.0; 56], &opts, None).is_err());
     assert!(evaluate(&room, &[], &opts, None).is_err());
@@ -98,7 +98,7 @@ fn an_interrupt_stops_a_long_evaluation_on_any_number_of_threads() {
     // the evolved case-1 population over 50 000 steps is seconds of work (random genomes
     // mostly stand still, which the pose cache makes cheap): the calling thread asks after
     // `POLL` and the call ends cancelled; a call shorter than `POLL` never asks
-    let room = Room::bundled(1).unwrap();
+    let room = Room::bundled_in("structured", 1).unwrap();
     let pop = populations::evolved(1);
     let long = RolloutOptions {
         steps: 50_000,

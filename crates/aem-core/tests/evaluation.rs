@@ -26,7 +26,7 @@ fn started_evaluations_equal_evaluate_and_mean_their_seeds_in_order() {
     // individuals), then its head, joined in either order: together, bit for bit, one
     // evaluate per seed added into zeros and divided by the number of seeds, on any number
     // of threads
-    let room = Arc::new(Room::bundled(1).unwrap());
+    let room = Arc::new(Room::bundled_in("structured", 1).unwrap());
     let pop = evolved(1);
     let o = opts(300);
     let seeds = vec![7, 11, 13];
@@ -66,7 +66,7 @@ fn started_evaluations_equal_evaluate_and_mean_their_seeds_in_order() {
 
 #[test]
 fn bad_evaluations_are_errors_before_any_work() {
-    let room = Arc::new(Room::bundled(1).unwrap());
+    let room = Arc::new(Room::bundled_in("structured", 1).unwrap());
     let o = opts(10);
     let start = |g: Vec<f64>, seeds: Vec<u64>, threads| {
         Evaluation::start(Arc::clone(&room), g, &o, 0, seeds, threads)
@@ -85,7 +85,7 @@ fn bad_evaluations_are_errors_before_any_work() {
 fn a_started_evaluation_is_interrupted_and_a_dropped_one_does_not_disturb_the_next() {
     // seconds of work: asked after `POLL`, it ends cancelled; after one dropped unjoined
     // (cancelled), the next evaluation on the same pool gives its full results
-    let room = Arc::new(Room::bundled(1).unwrap());
+    let room = Arc::new(Room::bundled_in("structured", 1).unwrap());
     let pop = evolved(1);
     let long = opts(50_000);
     let started = Evaluation::start(Arc::clone(&room), pop.clone(), &long, 0, vec![7], None);

@@ -19,7 +19,7 @@ fn dropping_a_pending_evaluation_cancels_its_threads() {
     // skips the rows it has not started, ends its broadcast and lets go of the job, and with
     // it of the room: within seconds (with `Drop` made a no-op, the thread runs on)
     let genomes = evolved(1).repeat(20);
-    let room = Arc::new(Room::bundled(1).unwrap());
+    let room = Arc::new(Room::bundled_in("structured", 1).unwrap());
     let held = Arc::downgrade(&room);
     let opts = RolloutOptions {
         steps: 50_000,

@@ -433,7 +433,7 @@ fn printing() -> bool {
 #[test]
 fn fitness_values_are_pinned() {
     let pops = populations();
-    let rooms: Vec<Room> = (1..=6).map(|r| Room::bundled(r).unwrap()).collect();
+    let rooms: Vec<Room> = (1..=6).map(|r| Room::bundled_in("structured", r).unwrap()).collect();
     let mut changed = Vec::new();
     for (k, (pop, room, rule, noise, model)) in cases().into_iter().enumerate() {
         let genomes = &pops.iter().find(|(n, _)| *n == pop).unwrap().1;
@@ -465,7 +465,7 @@ fn traces_are_pinned() {
     let mut k = 0;
     for (pop, genomes) in &pops[1..] {
         for room in [1, 4, 6] {
-            let r = Room::bundled(room).unwrap();
+            let r = Room::bundled_in("structured", room).unwrap();
             for i in [0, 7, 23] {
                 let g = &genomes[i * GENOME_SIZE..(i + 1) * GENOME_SIZE];
                 let opts = RolloutOptions {
@@ -484,7 +484,7 @@ fn traces_are_pinned() {
                 );
                 if printing() {
                     println!("    (\"{pop}\", {i}, {room}, {d:#018x}),");
-                } else if TRACES.get(k) != Some(&(pop, i, room, d)) {
+                } else if TRACES.get(k) != Some(&(pop, i, room as usize, d)) {
                     changed.push(format!("{pop} individual {i} room {room}"));
                 }
                 k += 1;

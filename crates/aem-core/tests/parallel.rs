@@ -56,7 +56,7 @@ fn evaluations_on_many_thread_counts_leave_few_threads_behind() {
     let Some(before) = process_threads() else {
         return;
     };
-    let room = Room::bundled(1).unwrap();
+    let room = Room::bundled_in("structured", 1).unwrap();
     let opts = RolloutOptions {
         steps: 5,
         ..RolloutOptions::default()

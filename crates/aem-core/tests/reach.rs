@@ -112,10 +112,10 @@ fn bundled_rooms_z_max_and_every_zone_their_baselines_reach() {
     // Z_max of the footprint and centre readings (model version 3: from the exact free set)
     let footprint = [2446, 2418, 2422, 2423, 2417, 2445];
     let centre = [2419, 2376, 2383, 2372, 2313, 2365];
-    for n in 1..=6 {
-        let room = Room::bundled(n).unwrap();
-        assert_eq!(room.max_zones(), footprint[n - 1], "room {n}");
-        assert_eq!(room.reachability().centre_zones, centre[n - 1], "room {n}");
+    for (n, (&footprint, &centre)) in (1..).zip(footprint.iter().zip(&centre)) {
+        let room = Room::bundled_in("structured", n).unwrap();
+        assert_eq!(room.max_zones(), footprint, "room {n}");
+        assert_eq!(room.reachability().centre_zones, centre, "room {n}");
         assert_eq!(room.reachability().spacing, 2.5, "room {n}");
         for rule in FitnessRule::ALL {
             for (b, seed) in [("random", 1), ("bouncer", 2), ("wall-follower", 3)] {

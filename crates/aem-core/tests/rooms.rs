@@ -168,7 +168,7 @@ fn load_names_the_file_and_reports_io_errors() {
 #[test]
 fn to_toml_round_trips() {
     for n in 1..=6 {
-        let room = Room::bundled(n).unwrap();
+        let room = Room::bundled_in("structured", n).unwrap();
         let again = Room::from_toml(&room.to_toml(), "again").unwrap();
         assert_eq!(again.spec(), room.spec());
         assert_eq!(again.max_zones(), room.max_zones());
@@ -203,7 +203,7 @@ fn a_sealed_pocket_is_not_reachable() {
 #[test]
 fn bundled_rooms_load_and_every_free_place_is_reachable() {
     for n in 1..=6 {
-        let room = Room::bundled(n).unwrap();
+        let room = Room::bundled_in("structured", n).unwrap();
         let r = room.reachability();
         assert_eq!(
             r.free_points, r.reachable_points,
@@ -219,6 +219,9 @@ fn bundled_rooms_load_and_every_free_place_is_reachable() {
         );
         assert_eq!(room.source(), format!("structured:{n}"));
     }
+    assert!(Room::bundled_in("structured", 0).is_err() && Room::bundled_in("structured", 7).is_err());
+    // a plain number is the default set's room: `paper` since the fidelity study
+    assert_eq!(Room::bundled(1).unwrap().source(), "paper:1");
     assert!(Room::bundled(0).is_err() && Room::bundled(7).is_err());
 }
 

@@ -379,7 +379,7 @@ fn sliding_along_a_touched_wall_does_not_hinge_on_heading_rounding() {
 /// the corner, as it does when it reaches the wall by a turn back alone.
 #[test]
 fn a_room_1_script_slides_down_the_left_wall_into_the_corner() {
-    let room = Room::bundled(1).unwrap();
+    let room = Room::bundled_in("structured", 1).unwrap();
     let scripts: [&[u8]; 4] = [
         &[0, 3, 0, 0, 1, 1, 1, 0],
         &[3, 0, 1, 1, 1, 0],
@@ -766,7 +766,7 @@ fn diagonal_mirror(spec: &RoomSpec) -> RoomSpec {
 fn each_bundled_room_mirrored_about_the_diagonal_gives_the_mirrored_run() {
     let mut failures = Vec::new();
     for n in 1..=6 {
-        let room = Room::bundled(n).unwrap();
+        let room = Room::bundled_in("structured", n).unwrap();
         let mirror = diagonal_mirror(room.spec());
         let generic = Sym::DIAGONAL.spec(room.spec());
         assert_eq!(

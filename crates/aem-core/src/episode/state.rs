@@ -451,7 +451,7 @@ mod tests {
 
     #[test]
     fn a_reading_straddling_a_decision_boundary_is_split_on_and_the_episode_is_unchanged() {
-        let room = Room::bundled(1).unwrap();
+        let room = Room::bundled_in("structured", 1).unwrap();
         // a pose facing the left wall whose front-left sensor (2) reads well inside (0, 1):
         // its noise box straddles the network's boundary at that very reading
         let r = room.model().robot.radius;
@@ -477,7 +477,7 @@ mod tests {
 
     #[test]
     fn open_space_readings_straddling_a_boundary_are_split_on_and_the_episode_is_unchanged() {
-        let room = Room::bundled(1).unwrap();
+        let room = Room::bundled_in("structured", 1).unwrap();
         // a pose where no sensor sees anything at any heading: under additive-all each reads
         // 0 to 0.05, and the network turns on whether two of them sum to more than about 0.04
         let pose = (0..20)

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 pub const BUNDLED_ROOMS: usize = 6;
 
 /// The set a plain room number refers to.
-pub const DEFAULT_ROOM_SET: &str = "structured";
+pub const DEFAULT_ROOM_SET: &str = "paper";
 
 /// A named set of bundled rooms.
 #[derive(Debug, Clone, Copy)]
@@ -25,19 +25,6 @@ pub struct RoomSet {
 /// Every bundled set, the default first.
 pub const ROOM_SETS: [RoomSet; 2] = [
     RoomSet {
-        name: "structured",
-        about: "partitions, offices and a maze with narrow doors, from an open hall (1) to a \
-                maze (6)",
-        texts: [
-            include_str!("../../rooms/room1.toml"),
-            include_str!("../../rooms/room2.toml"),
-            include_str!("../../rooms/room3.toml"),
-            include_str!("../../rooms/room4.toml"),
-            include_str!("../../rooms/room5.toml"),
-            include_str!("../../rooms/room6.toml"),
-        ],
-    },
-    RoomSet {
         name: "paper",
         about: "walls and circular obstacles designed from the paper's text, calibrated on its \
                 case-2 column",
@@ -48,6 +35,19 @@ pub const ROOM_SETS: [RoomSet; 2] = [
             include_str!("../../rooms/paper/room4.toml"),
             include_str!("../../rooms/paper/room5.toml"),
             include_str!("../../rooms/paper/room6.toml"),
+        ],
+    },
+    RoomSet {
+        name: "structured",
+        about: "partitions, offices and a maze with narrow doors, from an open hall (1) to a \
+                maze (6)",
+        texts: [
+            include_str!("../../rooms/room1.toml"),
+            include_str!("../../rooms/room2.toml"),
+            include_str!("../../rooms/room3.toml"),
+            include_str!("../../rooms/room4.toml"),
+            include_str!("../../rooms/room5.toml"),
+            include_str!("../../rooms/room6.toml"),
         ],
     },
 ];
@@ -117,7 +117,7 @@ mod tests {
     fn unknown_set_is_an_argument_error_naming_the_sets() {
         let err = Room::bundled_in("nope", 1).unwrap_err();
         assert!(matches!(err, Error::Argument(_)), "{err:?}");
-        assert!(err.to_string().contains("structured, paper"), "{err}");
+        assert!(err.to_string().contains("paper, structured"), "{err}");
     }
 
     #[test]
