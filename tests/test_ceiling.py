@@ -38,8 +38,12 @@ def matrix(tmp_path_factory):
 
 def test_matrix_rows_columns_and_own_room_cells(matrix):
     out, result = matrix
-    assert result.labels == ("Room 1", "Room 4")
-    assert [r.label for r in result.rows] == ["Room 1", "Room 4", ceil.GENERALIST]
+    assert result.labels == ("Room 1 (structured)", "Room 4 (structured)")
+    assert [r.label for r in result.rows] == [
+        "Room 1 (structured)",
+        "Room 4 (structured)",
+        ceil.GENERALIST,
+    ]
     assert [r.trained for r in result.rows] == [("structured:1",), ("structured:4",), ROOMS]
     for row in result.rows:
         assert set(row.scores) == set(result.labels)
@@ -51,10 +55,10 @@ def test_matrix_rows_columns_and_own_room_cells(matrix):
                 assert row.scores[label_of[spec]][i] == pct
     assert result.trained == 6
     lines = result.table.splitlines()
-    assert lines[0] == "| trained on | test in Room 1 | test in Room 4 |"
+    assert lines[0] == "| trained on | test in Room 1 (structured) | test in Room 4 (structured) |"
     assert [ln.split(" | ")[0] for ln in lines[2:]] == [
-        "| Room 1", "| Room 4", "| generalist (all 2)", "| paper, case 1 / case 2",
-        "| best baseline", "| open-loop boustrophedon",
+        "| Room 1 (structured)", "| Room 4 (structured)", "| generalist (all 2)",
+        "| paper, case 1 / case 2", "| best baseline", "| open-loop boustrophedon",
     ]  # fmt: skip
     assert lines[2].split(" | ")[1].startswith("**")  # own room in bold
     assert not lines[2].split(" | ")[2].startswith("**")
@@ -86,7 +90,9 @@ def test_a_specialist_is_reused_by_a_matrix_of_other_rooms(matrix):
     out, first = matrix
     alone = ceil.ceiling(ROOMS[:1], out_dir=out, **SMALL)
     assert alone.trained == 0
-    assert alone.rows[0].scores["Room 1"] == first.rows[0].scores["Room 1"]
+    assert (
+        alone.rows[0].scores["Room 1 (structured)"] == first.rows[0].scores["Room 1 (structured)"]
+    )
 
 
 def test_an_edited_room_file_is_a_new_run(tmp_path):
@@ -190,7 +196,7 @@ def test_growth_reuses_the_matrix_runs(matrix):
     out, first = matrix
     g = ceil.growth("structured:1", budgets=(24, 48), seeds=2, steps=50, out_dir=out)
     assert g.trained == 2  # 48 is the matrix's budget
-    assert g.scores[48] == first.rows[0].scores["Room 1"]
+    assert g.scores[48] == first.rows[0].scores["Room 1 (structured)"]
     assert g.table.splitlines()[2].startswith("| 24 | 1 |")
     assert g.table.splitlines()[3].startswith("| 48 | 2 |")
     assert len(list(out.glob("growth-structured-1-*.md"))) == 1

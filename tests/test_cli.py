@@ -21,8 +21,9 @@ SMALL = [*options(**SMALL_GA, steps=120, test_rooms="1,2", test_trials=2), "--qu
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "run"
-    # 10 generations of 300 steps: a controller whose test depends on the sensor noise
-    settings = options(**SMALL_GA, steps=300, test_rooms="1,2", test_trials=2)
+    # 10 generations of 1000 steps: a controller whose test depends on the sensor noise (in
+    # the paper set's open rooms 1 and 2, 300 steps were too few for a noise-free run to differ)
+    settings = options(**SMALL_GA, steps=1000, test_rooms="1,2", test_trials=2)
     result = ok("train", "--case", "2", "--generations", "10", "--seed", "4", "--out", out,
                 *settings, "--quiet")  # fmt: skip
     return out, result
@@ -78,8 +79,8 @@ def test_eval_reproduces_the_table(trained, tmp_path):
     assert "| Room 6 |" in res.stdout and "3 trials" in res.stdout
 
 
-# the run of `trained`: case 2, seed 4, test rooms 1 and 2, 2 trials, 300 steps, the defaults
-RUN_TEST = {"trials": 2, "seed": 4, "steps": 300, "noise": True,
+# the run of `trained`: case 2, seed 4, test rooms 1 and 2, 2 trials, 1000 steps, the defaults
+RUN_TEST = {"trials": 2, "seed": 4, "steps": 1000, "noise": True,
             "noise_model": DEFAULT_NOISE_MODEL, "fitness": DEFAULT_FITNESS, "case": 2}  # fmt: skip
 
 
@@ -116,7 +117,7 @@ def test_eval_noise_threads_and_repeated_rooms_keep_the_runs_table(trained):
         ["--threads", "1"],
         ["--threads", "3"],
         ["--rooms", "1", "--rooms", "2"],
-        ["--noise-model", DEFAULT_NOISE_MODEL, "--fitness", DEFAULT_FITNESS, "--steps", "300"],
+        ["--noise-model", DEFAULT_NOISE_MODEL, "--fitness", DEFAULT_FITNESS, "--steps", "1000"],
     ]
     for given in same:
         assert ok("eval", out / runs.BEST, *given).stdout == table, given
@@ -227,7 +228,7 @@ def test_genome_round_trip_through_best_json(trained):
     # best.json holds exactly the genome training handed on, bit for bit, with its fitness
     out, _ = trained
     genome, doc = runs.load_genome(out / runs.BEST)
-    config = build_config(case=2, generations=10, seed=4, ga=SMALL_GA, steps=300,
+    config = build_config(case=2, generations=10, seed=4, ga=SMALL_GA, steps=1000,
                           test_rooms="1,2", test_trials=2)  # fmt: skip
     result = aemrs.train(config)  # the same run in memory
     assert genome.dtype == np.float64 and genome.tobytes() == result.best_genome.tobytes()
@@ -287,26 +288,27 @@ def test_eval_with_no_options_reproduces_the_runs_table(trained, tmp_path):
 
 
 def test_train_and_sweep_set_run_the_case_in_that_room_set(tmp_path):
+    # the set other than the default (paper), so that --set is what chose it
     small = options(**SMALL_GA, steps=60, test_trials=1)
-    ok("train", "--case", "2", "--set", "paper", "--generations", "1", *small, "--quiet",
+    ok("train", "--case", "2", "--set", "structured", "--generations", "1", *small, "--quiet",
        "--out", tmp_path / "t")  # fmt: skip
     cfg = json.loads((tmp_path / "t" / runs.CONFIG).read_text())["config"]
-    assert cfg["schedule"] == [{"room": "paper:1", "generations": 1}] and cfg["case"] == 2
-    assert cfg["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
+    assert cfg["schedule"] == [{"room": "structured:1", "generations": 1}] and cfg["case"] == 2
+    assert cfg["test_rooms"] == [f"structured:{n}" for n in range(1, 7)]
     table = (tmp_path / "t" / runs.TABLE_MD).read_text()
-    assert "| Room 6 (paper) |" in table and "| 29.0 |" in table  # the paper's room-6 value
+    assert "| Room 6 (structured) |" in table and "| 29.0 |" in table  # the paper's room-6 value
     # a sweep with --set makes the same run (its --generations N gives case 2 3N)
-    cfg["schedule"] = [{"room": "paper:1", "generations": 3}]
-    ok("sweep", "--case", "2", "--set", "paper", "--seeds", "1", "--generations", "1", *small,
+    cfg["schedule"] = [{"room": "structured:1", "generations": 3}]
+    ok("sweep", "--case", "2", "--set", "structured", "--seeds", "1", "--generations", "1", *small,
        "--quiet", "--out", tmp_path / "s")  # fmt: skip
     (run,) = [p.parent for p in (tmp_path / "s").rglob(runs.BEST)]
     assert json.loads((run / runs.CONFIG).read_text())["config"] == cfg
     fails("train", "--set", "nope", message="--set")
     # reproduce --set: both cases in that set, tested in its six rooms
-    ok("reproduce", "--set", "paper", "--seeds", "1", "--fitness", "centre", "--generations", "1",
-       *small, "--quiet", "--out", tmp_path / "r")  # fmt: skip
-    for case, first in (("case1", "paper:1"), ("case2", "paper:1")):
+    ok("reproduce", "--set", "structured", "--seeds", "1", "--fitness", "centre",
+       "--generations", "1", *small, "--quiet", "--out", tmp_path / "r")  # fmt: skip
+    for case, first in (("case1", "structured:1"), ("case2", "structured:1")):
         run = json.loads((tmp_path / "r" / "centre" / f"{case}-s0" / runs.CONFIG).read_text())
         assert run["config"]["schedule"][0]["room"] == first
-        assert run["config"]["test_rooms"] == [f"paper:{n}" for n in range(1, 7)]
-    assert "| Room 6 (paper) |" in (tmp_path / "r" / "reproduce.md").read_text()
+        assert run["config"]["test_rooms"] == [f"structured:{n}" for n in range(1, 7)]
+    assert "| Room 6 (structured) |" in (tmp_path / "r" / "reproduce.md").read_text()

@@ -137,7 +137,7 @@ def test_compare_pairs_the_seeds_and_matches_scipy(made):
     assert f"{a}: 1 interrupted run(s) left out" in out
     xa = [_table(a / f"case1-s{s}") for s in range(3)]
     xb = [_table(b / f"case1-s{s}") for s in range(3)]
-    va, vb = [t["structured:4"] for t in xa], [t["structured:4"] for t in xb]
+    va, vb = [t["paper:4"] for t in xa], [t["paper:4"] for t in xb]
     t, p = scipy_stats.ttest_rel(va, vb)
     row = next(ln for ln in out.splitlines() if ln.startswith("| Room 4 |"))
     assert f"{np.mean(va) - np.mean(vb):+.1f}" in row
@@ -150,8 +150,8 @@ def test_compare_uses_welch_when_the_seeds_differ(made):
     assert "No test: a t-test needs at least 2 seeds per side, got 3 and 1." in out
     side_b = collect.read_runs([b / "case1-s1", b / "case1-s2"])  # seeds 1, 2 against 0, 1, 2
     text = compare.compare_table(("A", collect.read_runs([a])), ("B", side_b))
-    va = [_table(a / f"case1-s{s}")["structured:1"] for s in range(3)]
-    vb = [_table(b / f"case1-s{s}")["structured:1"] for s in (1, 2)]
+    va = [_table(a / f"case1-s{s}")["paper:1"] for s in range(3)]
+    vb = [_table(b / f"case1-s{s}")["paper:1"] for s in (1, 2)]
     t, p = scipy_stats.ttest_ind(va, vb, equal_var=False)
     row = next(ln for ln in text.splitlines() if ln.startswith("| Room 1 |"))
     assert f"Welch t = {t:.3g} (3 and 2 runs)" in row and row.endswith(f"| {p:.2g} |")

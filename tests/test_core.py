@@ -32,10 +32,11 @@ def test_constants_describe_the_model():
 
 @pytest.mark.parametrize("n", range(1, 7))
 def test_bundled_rooms_match_their_files(n: int):
-    room = aemrs.Room.bundled(n)
+    room = aemrs.Room.bundled(n, "structured")
     same = aemrs.Room.load(ROOMS / f"room{n}.toml")
     assert room.name == same.name and room.name.startswith(f"Room {n}")
     assert room.source == f"structured:{n}"
+    assert aemrs.Room.bundled(n).source == f"paper:{n}"  # a plain number: the default set
     assert same.source.endswith(f"room{n}.toml")
     assert room.size == 2750.0 and room.zones == 50
     assert room.start == (55.0, 55.0, 0.0)
@@ -72,7 +73,7 @@ def test_room_errors_name_file_and_field(tmp_path: Path):
     # regression: a negative number became room 0 and the error said bundled:0
     with pytest.raises(aemrs.RoomError, match=r"structured:-1: .* got -1"):
         aemrs.Room.bundled(-1, "structured")
-    with pytest.raises(aemrs.ArgumentError, match="room set must be one of structured, paper"):
+    with pytest.raises(aemrs.ArgumentError, match="room set must be one of paper, structured"):
         aemrs.Room.bundled(1, "nope")
     with pytest.raises(aemrs.RoomError) as err:
         aemrs.Room.from_toml("schema = 3\n", source="mine")

@@ -81,7 +81,7 @@ def test_the_diff_sees_an_option_the_doc_lacks():
 
 def test_the_ceiling_folder_carries_the_first_8_hex_digits_of_the_content_key():
     """As docs/cli.md says: what config.json records and ``sha256sum`` prints first."""
-    room = aemrs.Room.bundled(1)
+    room = aemrs.Room.bundled(1, "structured")
     digest = hashlib.sha256(room.to_toml().encode()).hexdigest()
     assert ceiling_runs.room_dir("structured:1") == f"structured-1-{digest[:8]}"
     assert "8\nhex digits of the room's content key" in DOC.read_text() or re.search(

@@ -130,9 +130,9 @@ def test_figures_command(run_dir, tmp_path):
     assert "paths.png" in res.output and "g.png" in res.output
     assert (tmp_path / "g.png").is_file()
     # --set draws another bundled set: the same picture as the API's for that set
-    res = runner.invoke(figures_cmd, ["--gallery", str(tmp_path / "p.png"), "--set", "paper"])
+    res = runner.invoke(figures_cmd, ["--gallery", str(tmp_path / "p.png"), "--set", "structured"])
     assert res.exit_code == 0, res.output
-    want = figures.rooms_gallery(tmp_path / "want.png", room_set="paper")
+    want = figures.rooms_gallery(tmp_path / "want.png", room_set="structured")
     assert (tmp_path / "p.png").read_bytes() == want.read_bytes()
     assert (tmp_path / "p.png").read_bytes() != (tmp_path / "g.png").read_bytes()
     res = runner.invoke(figures_cmd, [])

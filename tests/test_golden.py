@@ -1,11 +1,14 @@
 """Golden values: the paper's two runs at seed 0, pinned bit for bit.
 
 Seeding and the GA's draw order are otherwise only compared with themselves; a change that
-moves any published number fails here. The reading and noise model are given explicitly,
-so a change of their defaults does not move these values. A change that is meant to move
-them (and raises ``MODEL_VERSION`` where the simulator changes) updates the values below,
-computed with ``aemrs train --case C --seed 0 --fitness footprint --noise-model
-multiplicative`` (the other settings at their defaults) and the digests of ``digests()``.
+moves any published number fails here. The reading, noise model and room set are given
+explicitly, so a change of their defaults does not move these values (when the default set
+became ``paper``, only the room labels of ``history.csv`` and ``table.csv`` changed, to
+``Room N (structured)``, and with them those two digests; genome, fitness and Table 1 are
+as before). A change that is meant to move them (and raises ``MODEL_VERSION`` where the
+simulator changes) updates the values below, computed with ``aemrs train --case C --seed 0
+--fitness footprint --noise-model multiplicative --set structured`` (the other settings at
+their defaults) and the digests of ``digests()``.
 """
 
 import csv
@@ -18,31 +21,32 @@ import pytest
 from aemrs import runs
 from clirun import ok
 
-SETTINGS = ["--seed", "0", "--fitness", "footprint", "--noise-model", "multiplicative"]
+SETTINGS = ["--seed", "0", "--fitness", "footprint", "--noise-model", "multiplicative",
+            "--set", "structured"]  # fmt: skip
 
 GOLDEN = {
     1: {
         "generations": 180,
-        "history": "48c3288629849761ae6973df645dd0b6dd32d5e5f5aa9d273ca14d4ea5bb5f5e",
-        "table_csv": "8401d4ece3be3a6231778727cb79feebc56abdf0fda2cc776b4b7ea59d795ff1",
+        "history": "5ab381daf1e6ba918df10b6745fd91fecf10db9dbb6b7ae32dfa4997c172f479",
+        "table_csv": "40d916c543f1fdd533cf9a8dc68902eaa4664f89bc4fdd850c72658d5cc7961b",
         "genome": "de2b3028dfac48100cfd1466eb8617c6771b2463cee2d7bb06b565d8c2699675",
         "fitness": 0.4558216350123865,
         "table": {
-            "Room 1": 22.608340147179064, "Room 2": 12.572373862696445,
-            "Room 3": 43.629232039636655, "Room 4": 17.78786628146925,
-            "Room 5": 20.479933802234175, "Room 6": 1.7177914110429453,
+            "Room 1 (structured)": 22.608340147179064, "Room 2 (structured)": 12.572373862696445,
+            "Room 3 (structured)": 43.629232039636655, "Room 4 (structured)": 17.78786628146925,
+            "Room 5 (structured)": 20.479933802234175, "Room 6 (structured)": 1.7177914110429453,
         },
     },
     2: {
         "generations": 180,
-        "history": "85ea8426c0217e427383e8b050120876eec0d8994636eb630ffa8ce449dfabf4",
-        "table_csv": "9375287d85672585b665de963555a81f324fa52303bd8b13b7d3bfc75982a027",
+        "history": "664c44c25745259b5c65695deca875457f3fa9b40c1f3785629c607c34e56cac",
+        "table_csv": "0bc1c59dec5970597b187bff5c1599921fbb50f388291c1ca0cea87a83ad4e77",
         "genome": "b0b432da490be40179c0dd499d03cd0d9b9ad63d6acf95a12e5483073ad85787",
         "fitness": 0.5482420278004906,
         "table": {
-            "Room 1": 54.570727718724456, "Room 2": 12.034739454094295,
-            "Room 3": 32.658959537572244, "Room 4": 6.099876186545604,
-            "Room 5": 17.517583781547373, "Room 6": 1.7177914110429453,
+            "Room 1 (structured)": 54.570727718724456, "Room 2 (structured)": 12.034739454094295,
+            "Room 3 (structured)": 32.658959537572244, "Room 4 (structured)": 6.099876186545604,
+            "Room 5 (structured)": 17.517583781547373, "Room 6 (structured)": 1.7177914110429453,
         },
     },
 }  # fmt: skip

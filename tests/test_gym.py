@@ -53,12 +53,19 @@ def test_check_env_passes_without_warnings(fitness):
 
 def test_room_takes_a_number_a_path_or_a_room():
     three = aemrs.Room.bundled(3)
-    for room in (3, np.int64(3), str(ROOT / "rooms" / "room3.toml"), ROOT / "rooms/room3.toml"):
+    # a plain number is room 3 of the default set, paper
+    for room in (
+        3,
+        np.int64(3),
+        str(ROOT / "rooms" / "paper" / "room3.toml"),
+        ROOT / "rooms/paper/room3.toml",
+    ):
         env = make(room=room)
         _, info = env.reset(seed=0)
         assert env.unwrapped.room.to_toml() == three.to_toml()
         assert info["max_zones"] == three.max_zones_for(aemrs.sim.model.DEFAULT_FITNESS)
-    assert make(room="paper:3").unwrapped.room.to_toml() == aemrs.Room.bundled(3, "paper").to_toml()
+    other = aemrs.Room.bundled(3, "structured").to_toml()
+    assert make(room="structured:3").unwrapped.room.to_toml() == other != three.to_toml()
     assert make(room=three).unwrapped.room is three
     with pytest.raises(aemrs.RoomError):
         make(room=7)

@@ -92,7 +92,7 @@ def test_every_import_is_a_declared_dependency():
 
 
 def test_the_core_crate_owns_the_rooms_it_embeds():
-    sets = {"structured": "", "paper": "paper/"}  # each set's folder below rooms/
+    sets = {"paper": "paper/", "structured": ""}  # each set's folder below rooms/, default first
     assert set(sets) == set(aemrs.ROOM_SETS)
     files = [
         f"{folder}{p.name}"

@@ -20,7 +20,7 @@ TINY = [
     "--cma-episodes", "144", "--cma-popsize", "8", "--ceiling-episodes", "24",
     "--ceiling-seeds", "1", "--quiet",
 ]  # fmt: skip
-SETS = ("structured", "paper")
+SETS = ("paper", "structured")  # ROOM_SETS order: the default first
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +72,7 @@ def test_study_writes_the_doc_and_the_figures(made):
         assert f"### The {room_set} set: case 1 against case 2, {base} reading, 3 seeds" in doc
         assert f"### The {room_set} set ({base} reading)\n\n| trained on |" in doc  # ceiling
         assert f"(img/fidelity-{room_set}.png)" in doc
-    assert "| cause | change from the base | structured set | paper set |" in doc
+    assert "| cause | change from the base | paper set | structured set |" in doc
     assert "| rooms | the other room set (its base row) |" in doc
     assert doc.count("Seeds whose six-room average reaches the paper's: case 1 ") == 2
     assert "76.5" in doc and "61.7" in doc and "(img/fidelity.png)" in doc

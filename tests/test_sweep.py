@@ -526,7 +526,7 @@ def two_rooms_one_name(tmp_path):
 def aemrs_room(n):
     import aemrs
 
-    return aemrs.Room.bundled(n)
+    return aemrs.Room.bundled(n, "structured")  # rooms 1 and 2 that tiny runs score apart
 
 
 def table_scores(run_dir):
@@ -671,8 +671,8 @@ def test_a_new_user_sweeps_both_room_sets_by_the_option_name(tmp_path):
     with (tmp_path / sweep.SUMMARY_CSV).open() as fh:
         rows = list(csv.DictReader(fh))
     rooms = {(r["set"], r["room"]) for r in rows}
-    assert {("structured", f"Room {n}") for n in range(1, 7)} <= rooms
-    assert {("paper", f"Room {n} (paper)") for n in range(1, 7)} <= rooms
+    assert {("structured", f"Room {n} (structured)") for n in range(1, 7)} <= rooms
+    assert {("paper", f"Room {n}") for n in range(1, 7)} <= rooms  # the default set's labels
     assert "Grid: set = structured, paper." in res.stdout
     for room_set in ("structured", "paper"):
         config = runs.read_run_config(tmp_path / room_set / "case2-s1")
