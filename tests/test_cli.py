@@ -43,6 +43,10 @@ def test_version_and_help():
 def test_train_writes_the_run(trained):
     out, result = trained
     assert "| Room 1 |" in result.stdout and "paper case 2" in result.stdout
+    # the table says which rooms, reading and noise it used (the defaults here)
+    assert "Rooms of the paper set, fitness reading centre, additive-all sensor noise." in (
+        result.stderr
+    )
     assert {p.name for p in out.iterdir()} >= {runs.CONFIG, runs.HISTORY, runs.BEST}
     assert len(runs.read_history(out / runs.HISTORY)) == 10
     cfg = json.loads((out / runs.CONFIG).read_text())["config"]
@@ -312,3 +316,12 @@ def test_train_and_sweep_set_run_the_case_in_that_room_set(tmp_path):
         assert run["config"]["schedule"][0]["room"] == first
         assert run["config"]["test_rooms"] == [f"structured:{n}" for n in range(1, 7)]
     assert "| Room 6 (structured) |" in (tmp_path / "r" / "reproduce.md").read_text()
+
+
+def test_the_train_footer_names_the_sets_and_files_of_the_test_rooms():
+    from aemrs.cli.training import _rooms_of
+
+    assert _rooms_of(["paper:1", "paper:2"]) == "Rooms of the paper set"
+    assert _rooms_of(["structured:1", "paper:2"]) == "Rooms of the paper and structured sets"
+    assert _rooms_of(["3", "rooms/x.toml"]) == "Rooms of the paper set and files"
+    assert _rooms_of(["rooms/x.toml"]) == "Rooms of files"

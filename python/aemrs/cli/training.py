@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shlex
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +37,7 @@ from aemrs.sim.model import (
     NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
+    bundled_ref,
     default_test_rooms,
     parse_rooms,
 )
@@ -130,8 +132,9 @@ def train_command(ctx: click.Context, **o: Any) -> None:
     cfg = result.config
     noise = f"{cfg.noise_model} sensor noise" if cfg.noise else "no sensor noise"
     click.echo(
-        f"Fitness reading {cfg.fitness}, {noise}. Why these numbers differ from the paper's "
-        "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
+        f"{_rooms_of(cfg.test_rooms)}, fitness reading {cfg.fitness}, {noise}. Why these "
+        "numbers differ from the paper's Table 1: docs/fidelity.md (and docs/rooms.md for "
+        "the room sets).",
         err=True,
     )
     figures = write_run_figures(read_run(out)) if o["figures"] else []
@@ -231,3 +234,12 @@ def eval_command(genome_file: str, **o: Any) -> None:
                 "fitness": fitness,
             },
         )
+
+
+def _rooms_of(specs: Sequence[str]) -> str:
+    """``Rooms of the paper set``: the bundled sets the test rooms are of, and files."""
+    refs = [bundled_ref(s) for s in specs]
+    sets = sorted({r[0] for r in refs if r is not None})
+    where = [f"the {' and '.join(sets)} set{'s' * (len(sets) > 1)}"] if sets else []
+    where += ["files"] * any(r is None for r in refs)
+    return "Rooms of " + " and ".join(where)
