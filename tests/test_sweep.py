@@ -315,24 +315,53 @@ def test_ray_gives_the_same_sweep_as_local(reference, ray_local, tmp_path):
     assert tree(tmp_path) == tree(out)
 
 
-def test_a_cmaes_run_on_ray_equals_the_local_one(ray_local, tmp_path):
-    """A CMA-ES run is a planned run like a GA run: both executors give the same files."""
-    from aemrs.evolve.cma import CmaConfig
-    from aemrs.experiments.executors import RayExecutor
-    from aemrs.experiments.planned import PlannedRun
+CMA_SWEEP = ["--strategy", "cma-es", "--rooms", "1,4", "--test-rooms", "2", "--episodes", "48",
+             "--popsize", "8", "--steps", "40", "--test-trials", "2", "--first-seed", "2",
+             "--quiet"]  # fmt: skip
+"""A CMA-ES run as ``aemrs sweep`` plans it: 3 generations of 8 candidates in rooms 1 and 4."""
 
-    rooms = {"rooms": ("structured:1", "structured:4"), "test_rooms": ("structured:2",)}
-    config = CmaConfig(seed=2, episodes=2 * 8 * 3, popsize=8, steps=40, test_trials=2, **rooms)
-    planned = [PlannedRun(key="cma-s2", cell=(), experiment="cma-es", seed=2, config=config)]
-    assert sweep.execute(planned, tmp_path / "local") == {"cma-s2": True}
-    ray = sweep.execute(planned, tmp_path / "ray", executor=RayExecutor(threads=1))
-    assert ray == {"cma-s2": True}
+
+def test_a_cmaes_run_through_sweep_on_ray_equals_the_local_one(ray_local, tmp_path):
+    """``aemrs sweep --strategy cma-es``: both executors give the same files, bit for bit."""
+    from aemrs.evolve.cma import CmaConfig
+
+    local = ok("sweep", *CMA_SWEEP, "--out", tmp_path / "local")
+    ray = ok("sweep", *CMA_SWEEP, "--out", tmp_path / "ray", "--executor", "ray")
+    assert ray.stdout == local.stdout
     assert tree(tmp_path / "ray") == tree(tmp_path / "local")
-    doc = json.loads((tmp_path / "ray" / "cma-s2" / runs.CONFIG).read_text())
-    assert doc["strategy"] == "cma-es"
-    assert sweep.execute(planned, tmp_path / "ray", executor=RayExecutor(threads=1)) == {
-        "cma-s2": False  # finished: kept as it is
-    }
+    run = tmp_path / "ray" / "cma-es-s2"
+    assert json.loads((run / runs.CONFIG).read_text())["strategy"] == "cma-es"
+    assert runs.read_config(run) == CmaConfig(
+        seed=2, rooms=("structured:1", "structured:4"), test_rooms=("structured:2",),
+        episodes=48, popsize=8, steps=40, test_trials=2,
+    )  # fmt: skip
+    history = list(csv.DictReader((run / runs.HISTORY).open()))
+    assert len(history) == 3  # 48 episodes // (8 candidates x 2 rooms)
+    again = ok("sweep", *CMA_SWEEP, "--out", tmp_path / "ray", "--executor", "ray")
+    assert "(0 run now, 1 already done)" in again.stderr  # finished: kept as it is
+
+
+CEILING = ["--rooms", "1,4", "--generalist", "--episodes", "48", "--seeds", "2", "--steps",
+           "40", "--test-trials", "1", "--quiet"]  # fmt: skip
+"""A tiny ceiling: 2 specialists and a generalist, 2 seeds each (6 CMA-ES runs)."""
+
+
+def test_a_ceiling_on_ray_or_one_run_at_a_time_equals_the_local_one(ray_local, tmp_path):
+    """The ceiling's CMA-ES runs are a sweep's planned runs: any executor, the same files."""
+    local = ok("ceiling", *CEILING, "--out", tmp_path / "local")
+    ray = ok("ceiling", *CEILING, "--out", tmp_path / "ray", "--executor", "ray")
+    one = ok("ceiling", *CEILING, "--out", tmp_path / "one", "--jobs", "1")
+    assert ray.stdout == local.stdout == one.stdout
+    assert "6 run(s) optimised now" in ray.stderr
+
+    def files(root):  # ceiling.md names its folder and states its wall time
+        return {k: v for k, v in tree(root).items() if k != "ceiling.md"}
+
+    assert files(tmp_path / "ray") == files(tmp_path / "local") == files(tmp_path / "one")
+    again = ok("ceiling", *CEILING, "--out", tmp_path / "ray", "--executor", "ray")
+    assert "0 run(s) optimised now" in again.stderr and again.stdout == local.stdout
+    fails("ceiling", *CEILING, "--ray-address", "auto", "--out", tmp_path / "x",
+          message="--ray-address needs --executor ray")  # fmt: skip
 
 
 def _parent(pid: int) -> int:

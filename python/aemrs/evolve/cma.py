@@ -14,6 +14,7 @@ numbers alone, with no simulation (what a resumed run does; no pickled object is
 from __future__ import annotations
 
 import contextlib
+import threading
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -47,21 +48,57 @@ class CmaState:
     """Each told generation's fitness, in order (a checkpoint keeps them)."""
 
 
+class _BlasLimit:
+    """The one BLAS limit of the process, held while any CMA-ES run is under way.
+
+    ``threadpoolctl``'s limit is process-wide: two runs at once (a sweep's local executor)
+    each setting and restoring it would restore it under the other. Here the first run in
+    sets it and the last one out restores it.
+    """
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.users = 0
+        self.limiter: Any = None
+
+    def enter(self) -> None:
+        from threadpoolctl import threadpool_limits
+
+        with self.lock:
+            if self.users == 0:
+                self.limiter = threadpool_limits(limits=1, user_api="blas")
+            self.users += 1
+
+    def exit(self) -> None:
+        with self.lock:
+            self.users -= 1
+            if self.users == 0:
+                self.limiter.restore_original_limits()
+                self.limiter = None
+
+
+_BLAS = _BlasLimit()
+
+
 @contextlib.contextmanager
 def one_blas_thread() -> Iterator[None]:
     """Run CMA's linear algebra on one BLAS thread (``threadpoolctl``, when installed).
 
     numpy and scipy each bundle an OpenBLAS; with both loaded, their thread pools fight over
     the cores the simulator has just used, and CMA's GENOME_SIZE x GENOME_SIZE
-    eigendecompositions slow down by 30x or more. Results do not depend on it.
+    eigendecompositions slow down by 30x or more. Results do not depend on it. Runs at once
+    in threads share the one limit (set by the first, restored by the last).
     """
     try:
-        from threadpoolctl import threadpool_limits
+        import threadpoolctl  # noqa: F401  (optional: without it nothing is limited)
     except ImportError:  # pragma: no cover - depends on the environment
         yield
         return
-    with threadpool_limits(limits=1, user_api="blas"):
+    _BLAS.enter()
+    try:
         yield
+    finally:
+        _BLAS.exit()
 
 
 class CmaES:
@@ -139,33 +176,38 @@ class CmaES:
 class CmaConfig:
     """Everything that fixes a CMA-ES run, its seed included (``config.json``'s ``config``).
 
-    Each field is a setting declared once (``evolve/schema.py`` ``declare``, target ``cma``,
-    no option of its own: the ceiling and the study name theirs): its check and its
-    ``config.json`` key come from the declaration.
+    Each field is a setting declared once (``evolve/schema.py`` ``declare``, target ``cma``):
+    its check and its ``config.json`` key come from the declaration. The five of CMA-ES alone
+    (``rooms``, ``episodes``, ``popsize``, ``sigma0``, ``init_range``) have options of their
+    own (``aemrs sweep --strategy cma-es``, grid keys); a field without a flag is the train
+    setting of its name (``--steps``, ``--fitness``, ...: same option, same default; the seed
+    is the sweep's).
 
     One stage: every generation scores each candidate in all ``rooms``; the run hands on
     the best candidate of its last generation (``select`` is ``"last"``).
     """
 
     STRATEGY: ClassVar[str] = "cma-es"
+    strategy: ClassVar[str] = "cma-es"
     select: ClassVar[str] = "last"
     case: ClassVar[int | None] = None
 
     seed: int = declare(0, flag=None, kind="seed", sweep=False, help="The run's one seed.")
     rooms: tuple[str, ...] = declare(
-        default_test_rooms, flag=None, kind="text", sweep=False,
-        help="Training rooms; a candidate's fitness is the mean of one episode in each.",
+        default_test_rooms, flag="--rooms", kind="text",
+        help="CMA-ES: training rooms, e.g. 1,4,my.toml; a candidate's fitness is the mean "
+        "over them [every room of --set].",
     )  # fmt: skip
     episodes: int = declare(
-        36_000, flag=None, kind="int", low=1, sweep=False,
-        help="Episode budget: generations = episodes // (popsize x rooms x trials).",
+        36_000, flag="--episodes", kind="int", low=1,
+        help="CMA-ES: episode budget; generations = episodes // (popsize x rooms x trials).",
     )  # fmt: skip
-    popsize: int = declare(24, flag=None, kind="int", low=2, high=_core.MAX_POPULATION,
-                           sweep=False, help="Candidates per generation.")  # fmt: skip
-    sigma0: float = declare(0.5, flag=None, kind="float", low=0, low_open=True, sweep=False,
-                            help="CMA's initial step size.")  # fmt: skip
-    init_range: float = declare(1.0, flag=None, kind="float", low=0, low_open=True,
-                                sweep=False, help="Start point uniform in ±this.")  # fmt: skip
+    popsize: int = declare(24, flag="--popsize", kind="int", low=2, high=_core.MAX_POPULATION,
+                           help="CMA-ES: candidates per generation.")  # fmt: skip
+    sigma0: float = declare(0.5, flag="--sigma0", kind="float", low=0, low_open=True,
+                            help="CMA-ES: initial step size.")  # fmt: skip
+    init_range: float = declare(1.0, flag="--init-range", kind="float", low=0, low_open=True,
+                                help="CMA-ES: start point uniform in ±this.")  # fmt: skip
     steps: int = declare(1000, flag=None, kind="int", low=1, sweep=False,
                          help="Steps per episode.")  # fmt: skip
     noise: bool = declare(True, flag=None, kind="bool", sweep=False, help="Sensor noise.")
