@@ -270,3 +270,14 @@ def test_sweep_gives_a_case_2_run_three_times_the_generations(tmp_path):
     # a one-room run that is no case keeps its generations (as `aemrs train` does)
     ok("sweep", "--room", "4", "--generations", "2", *settings, "--quiet", "--out", tmp_path / "r")
     assert runs.read_run_config(tmp_path / "r" / "run-s0").generations == 2
+
+
+def test_reproduce_strategy_random_runs_the_control_in_both_cases(tmp_path):
+    out = tmp_path / "rep"
+    ok("reproduce", "--seeds", "1", "--fitness", "centre", *TINY, "--strategy", "random",
+       "--out", out)  # fmt: skip
+    for case in (1, 2):
+        cfg = runs.read_run_config(out / "centre" / f"case{case}-s0")
+        assert cfg.strategy == "random" and cfg.select == "best-of-run"
+    c1, c2 = (runs.read_run_config(out / "centre" / f"case{c}-s0") for c in (1, 2))
+    assert c1.generations == c2.generations  # the GA's equal budgets

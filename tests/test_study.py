@@ -175,7 +175,8 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
         out = paths["out"] / room_set
         for title in ("fitness footprint", "fitness centre", "noise multiplicative",
                       "noise additive", "crossover one-point", "scheme literal", "trials 3",
-                      "select best-ever"):  # fmt: skip
+                      "select best-ever", "select best-of-run", "select retest",
+                      "random search"):  # fmt: skip
             root, row = _row_dir(out, title, base), _row(doc, title, n)
             six = {c: _case_numbers(root, c, (0, 1)) for c in (1, 2)}
             unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
@@ -207,7 +208,7 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
             cfg = json.loads(config.read_text())["config"]
             assert cfg["test_rooms"] == [f"{room_set}:{k}" for k in range(1, 7)], config
     # the row-level tests: two per row and set, Benjamini-Hochberg over all of them
-    assert len(ps) == 32
+    assert len(ps) == 44  # 2 sets x 11 rows x (six rooms, rooms 4-6)
     q = _bh(ps)
     for i, (cell, diff) in cells.items():
         assert cell == f"{diff}, q = {aemrs.experiments.stats.fmt_p(q[i])}", (i, cell)
@@ -284,6 +285,9 @@ def test_the_manifest_lists_every_run_with_its_settings_and_times(made):
         "scheme-literal",
         "trials-3",
         "select-best-ever",
+        "select-best-of-run",
+        "select-retest",
+        "random-search",
         "cmaes",
         "ceiling",
         "confirmation",
@@ -328,8 +332,8 @@ def test_the_causes_table_is_the_rows_distances(made):
 def test_rerunning_the_study_trains_nothing(made):
     paths, args, _ = made
     files = sorted(paths["out"].rglob(runs.HISTORY)) + sorted(paths["out"].rglob(runs.BEST))
-    # per set: 8 rows x 4 runs, 6 confirmation runs, 2 CMA-ES generalists, 6 specialists
-    assert len(files) == 2 * 2 * (8 * 4 + 6 + 2 + 6)
+    # per set: 11 rows x 4 runs, 6 confirmation runs, 2 CMA-ES generalists, 6 specialists
+    assert len(files) == 2 * 2 * (11 * 4 + 6 + 2 + 6)
     before = {p: p.stat().st_mtime_ns for p in files}
     old = paths["doc"].read_text()
     before_manifest = json.loads(paths["doc"].with_name("fidelity-manifest.json").read_text())
@@ -339,7 +343,7 @@ def test_rerunning_the_study_trains_nothing(made):
     assert {p: p.stat().st_mtime_ns for p in files} == before
     new = paths["doc"].read_text()
     for room_set in SETS:
-        assert f"in the {room_set} set it trained 0 of the 38 GA runs and 0 of the 8 CMA" in new
+        assert f"in the {room_set} set it trained 0 of the 50 GA runs and 0 of the 8 CMA" in new
     strip = re.compile(r"This invocation took .*")  # the wall time and the work done differ
     assert strip.sub("", new) == strip.sub("", old)
     manifest = json.loads(paths["doc"].with_name("fidelity-manifest.json").read_text())

@@ -60,7 +60,8 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
 @click.option("--out", type=click.Path(file_okay=False), default="runs/reproduce",
               show_default=True, help="Runs in OUT/<reading>/case{1,2}-s{seed}.")  # fmt: skip
 @ga_options
-@setting_options("crossover", "scheme", "select", "trials", "noise", "noise_model", "room_set",
+@setting_options("strategy", "crossover", "scheme", "select", "trials", "noise", "noise_model",
+                 "room_set",
                  room_set={"help": f"Bundled room set of both cases and the test rooms "
                            f"[{DEFAULT_ROOM_SET}]."})  # fmt: skip
 @click.option("--threads", type=THREADS, help="Worker threads [all cores].")

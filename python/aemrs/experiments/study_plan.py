@@ -128,9 +128,31 @@ VARIANT_ROWS = (
         "instead of the best of the last generation",
         fields={"select": "best-ever"},
     ),
+    Row(
+        slug="select-best-of-run",
+        title="select best-of-run",
+        change="hand on the best individual of all generations, each scored in its own "
+        "generation's room (the paper's case-1 hand-on) instead of the best of the last "
+        "generation",
+        fields={"select": "best-of-run"},
+    ),
+    Row(
+        slug="select-retest",
+        title="select retest",
+        change="re-test the last generation's elites on 20 episodes and hand on the best mean "
+        "instead of the best of the last generation",
+        fields={"select": "retest"},
+    ),
+    Row(
+        slug="random-search",
+        title="random search",
+        change="population x generations genomes drawn from the GA's initial distribution, "
+        "one episode each in the training room, the best handed on (instead of the GA)",
+        fields={"strategy": "random"},
+    ),
 )
 _VARIED_GA = {"crossover", "scheme"}
-_VARIED_FIELDS = {"noise_model", "trials", "select", "fitness"}
+_VARIED_FIELDS = {"noise_model", "trials", "select", "fitness", "strategy"}
 _ALLOWED_FIELDS = {"steps", "test_trials"}
 
 PARTS = (*(r.slug for r in VARIANT_ROWS), "cmaes", "ceiling", "confirmation")
