@@ -36,6 +36,7 @@ from aemrs.experiments import (
 )
 from aemrs.experiments import readings as rp
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import DEFAULT_ROOM_SET
 from clirun import TINY, TINY_GA, fails, invoke, ok, options
 
 SHAPING = {"room", "generations", "room_set"}
@@ -297,7 +298,7 @@ def test_results_reproduce_command_re_parses_to_the_same_configs(room_set):
     fake = _reproduce_result(configs, seeds=range(2, 5))
     line = results.reproduce_command(fake)
     assert "--seeds 3 --first-seed 2 --fitness centre --generations 5" in line
-    assert ("--set paper" in line) == (room_set == "paper")
+    assert ("--set" in line) == (room_set != DEFAULT_ROOM_SET)  # the default is left out
     params = _params(reproduce_command, line)
     ga, got = reproduce_fields(params)
     again = reproduce.reading_configs("centre", range(3), ga, params["generations"], got)
@@ -360,7 +361,7 @@ def test_a_cma_es_spec_file_round_trips_and_plans_cma_es_runs(tmp_path):
     planned = sweep.plan(spec_)
     assert [r.key for r in planned] == [f"{s}/cma-es-s{n}" for s in ("0.3", "0.5") for n in (0, 1)]
     assert {r.config.sigma0 for r in planned} == {0.3, 0.5}
-    assert all(r.config.rooms == ("structured:1", "structured:4") for r in planned)
+    assert all(r.config.rooms == ("paper:1", "paper:4") for r in planned)  # the default set
 
 
 def test_one_strategy_option_in_a_sweep_picks_ga_random_search_or_cma_es(tmp_path):

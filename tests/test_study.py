@@ -37,7 +37,7 @@ def made(tmp_path_factory):
 
 
 def _row(doc, title, n=0):
-    """The cells of the ``n``-th table row titled ``title`` (one per set: structured first)."""
+    """The cells of the ``n``-th table row titled ``title`` (one per set: the default first)."""
     lines = [ln for ln in doc.splitlines() if ln.startswith(f"| {title} ")]
     return [c.strip() for c in lines[n].strip("|").split("|")]
 
@@ -225,7 +225,7 @@ def test_the_confirmation_is_fresh_seeds_paired_holm_and_percentiles(made):
                         for k in range(1, 7)} for c in (1, 2)}  # fmt: skip
         p = [_two_sided(per_room[1][k], per_room[2][k]) for k in range(1, 7)]
         holm = _holm(p)
-        suffix = "" if room_set == "structured" else " (paper)"
+        suffix = "" if room_set == aemrs.DEFAULT_ROOM_SET else f" ({room_set})"
         for k in range(1, 7):
             row = _row(doc, f"Room {k}{suffix}")
             assert row[1] == _ci(per_room[1][k]) and row[2] == _ci(per_room[2][k])
@@ -324,9 +324,9 @@ def test_the_causes_table_is_the_rows_distances(made):
                                                  abs=0.151)  # fmt: skip
     rooms = [float(v) for v in _row(doc, "rooms")[2:]]
     assert rooms[0] == pytest.approx(-rooms[1], abs=0.01)
-    names = list(bases)  # case 1 alone: the structured set's value is paper's d1 - its own
+    names = list(bases)  # case 1 alone: the first set's value is the other's d1 - its own
     d1 = {name: distance(n, f"fitness {bases[name]} (base)", 1) for n, name in enumerate(names)}
-    assert rooms[0] == pytest.approx(d1["paper"] - d1["structured"], abs=0.101)
+    assert rooms[0] == pytest.approx(d1[names[1]] - d1[names[0]], abs=0.101)
 
 
 def test_rerunning_the_study_trains_nothing(made):
@@ -547,8 +547,9 @@ def test_a_partial_study_runs_only_the_rows_it_names(tmp_path):
 def test_episode_scores_are_the_runs_trials_and_refuse_another_world(tmp_path):
     from aemrs.experiments.episodes import episode_scores
 
-    config = cmaes.CmaConfig(episodes=16, popsize=8, steps=60, test_trials=3, rooms=("2",),
-                             test_rooms=("1", "4"))  # fmt: skip
+    config = cmaes.CmaConfig(episodes=16, popsize=8, steps=60, test_trials=3,
+                             rooms=("structured:2",),
+                             test_rooms=("structured:1", "structured:4"))  # fmt: skip
     cmaes.run(config, out_dir=tmp_path / "c")
     got = episode_scores(tmp_path / "c")
     with (tmp_path / "c" / runs.TABLE_CSV).open() as fh:

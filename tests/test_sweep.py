@@ -332,7 +332,7 @@ def test_a_cmaes_run_through_sweep_on_ray_equals_the_local_one(ray_local, tmp_pa
     run = tmp_path / "ray" / "cma-es-s2"
     assert json.loads((run / runs.CONFIG).read_text())["strategy"] == "cma-es"
     assert runs.read_config(run) == CmaConfig(
-        seed=2, rooms=("structured:1", "structured:4"), test_rooms=("structured:2",),
+        seed=2, rooms=("paper:1", "paper:4"), test_rooms=("paper:2",),  # the default set
         episodes=48, popsize=8, steps=40, test_trials=2,
     )  # fmt: skip
     history = list(csv.DictReader((run / runs.HISTORY).open()))
