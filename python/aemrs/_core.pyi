@@ -10,6 +10,7 @@ import numpy.typing as npt
 __all__ = [
     "BASELINES",
     "BUNDLED_ROOMS",
+    "CONTACTS",
     "CONTACT_TOLERANCE",
     "DEBUG_BUILD",
     "DEFAULT_FITNESS",
@@ -101,6 +102,10 @@ one: "centre" (the core's ``aem_core::DEFAULT_FITNESS``, the one place it is set
 DEFAULT_NOISE_MODEL: str
 """The noise model every function, ``Batch``, a run and the gym env use unless given one:
 "additive-all" (the core's ``aem_core::DEFAULT_NOISE_MODEL``)."""
+CONTACTS: tuple[str, ...]
+"""What a blocked forward move does (``contacts=``): "stop" (the default: it stops at the
+contact) or "slide" (it goes on along the contact tangent for the rest of its 55 mm,
+stopping at the slide's own contact; docs/model.md)."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -219,6 +224,7 @@ def rollout(
     noise: bool = True,
     noise_model: str = "additive-all",
     fitness: str = "centre",
+    contacts: str = "stop",
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -228,6 +234,7 @@ def rollout_actions(
     *,
     start: tuple[float, float, float] | None = None,
     fitness: str = "centre",
+    contacts: str = "stop",
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors.
 
@@ -245,6 +252,7 @@ def rollout_baseline(
     noise: bool = True,
     noise_model: str = "additive-all",
     fitness: str = "centre",
+    contacts: str = "stop",
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -258,6 +266,7 @@ def evaluate(
     threads: int | None = None,
     noise_model: str = "additive-all",
     fitness: str = "centre",
+    contacts: str = "stop",
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
@@ -316,6 +325,7 @@ class Evaluation:
         threads: int | None = None,
         noise_model: str = "additive-all",
         fitness: str = "centre",
+        contacts: str = "stop",
     ) -> Evaluation: ...
     def join(self) -> npt.NDArray[np.float64]:
         """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""

@@ -108,6 +108,7 @@ impl Slot {
                     noise: self.spec.noise,
                     noise_model: self.spec.noise_model,
                     fitness: self.spec.fitness,
+                    ..RolloutOptions::default()
                 };
                 self.credited = 0;
                 *out = EnvOutput::default();

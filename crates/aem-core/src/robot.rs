@@ -198,6 +198,16 @@ impl Robot {
         [t.x, t.y, self.angles[self.heading]]
     }
 
+    /// The unit direction of the heading, as parry's vector type.
+    pub fn direction(&self) -> Vector {
+        dir_to_parry(&(self.pose.rotation * Vector2::x()))
+    }
+
+    /// Moves the centre to `p`, the heading unchanged (a slide's end, [`crate::motion`]).
+    pub(crate) fn set_centre(&mut self, p: Vector) {
+        self.pose.translation.vector = Vector2::new(p.x, p.y);
+    }
+
     /// Performs `action`; returns the centre before and after (equal for turns).
     pub fn act(
         &mut self,

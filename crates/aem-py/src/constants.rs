@@ -44,5 +44,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NOISE_MODELS", PyTuple::new(py, noise)?)?;
     m.add("DEFAULT_FITNESS", core::DEFAULT_FITNESS.name())?;
     m.add("DEFAULT_NOISE_MODEL", core::DEFAULT_NOISE_MODEL.name())?;
+    let contacts = core::Contacts::ALL.map(core::Contacts::name);
+    m.add("CONTACTS", PyTuple::new(py, contacts)?)?;
     Ok(())
 }

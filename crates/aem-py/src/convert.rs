@@ -133,6 +133,8 @@ int_argument! {
 pub(crate) const DEFAULT_FITNESS: &str = core::DEFAULT_FITNESS.name();
 /// The core's default noise model by name: every signature's `noise_model` default.
 pub(crate) const DEFAULT_NOISE_MODEL: &str = core::DEFAULT_NOISE_MODEL.name();
+/// The core's default contacts by name (`stop`): every signature's `contacts` default.
+pub(crate) const DEFAULT_CONTACTS: &str = core::Contacts::Stop.name();
 
 /// The episode settings every rollout entry point takes, as Python passes them.
 pub(crate) struct Settings<'a> {
@@ -142,6 +144,7 @@ pub(crate) struct Settings<'a> {
     pub(crate) noise: bool,
     pub(crate) noise_model: &'a str,
     pub(crate) fitness: &'a str,
+    pub(crate) contacts: &'a str,
 }
 
 /// The core's options; the core checks them when it runs the episode.
@@ -153,6 +156,7 @@ pub(crate) fn options(set: Settings<'_>) -> PyResult<core::RolloutOptions> {
         noise: set.noise,
         noise_model: core::NoiseModel::by_name(set.noise_model).map_err(to_py)?,
         fitness: core::FitnessRule::by_name(set.fitness).map_err(to_py)?,
+        contacts: core::Contacts::by_name(set.contacts).map_err(to_py)?,
     })
 }
 

@@ -1,8 +1,8 @@
 //! A population's fitness: `evaluate`, and `Evaluation` (started now, joined later).
 
 use crate::convert::{
-    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps, Threads, genome_rows,
-    options,
+    DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps, Threads,
+    genome_rows, options,
 };
 use crate::errors::{argument_error, to_py};
 use crate::room::PyRoom;
@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre')")]
+#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
@@ -24,6 +24,7 @@ pub(crate) fn evaluate<'py>(
     threads: Option<Threads>,
     noise_model: &str,
     fitness: &str,
+    contacts: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = genome_rows(py, genomes, "genomes", 2)?;
     let opts = options(Settings {
@@ -33,6 +34,7 @@ pub(crate) fn evaluate<'py>(
         noise,
         noise_model,
         fitness,
+        contacts,
     })?;
     let threads = threads.map(|t| t.0);
     let fit = interruptible(py, |interrupt| {
@@ -73,7 +75,7 @@ pub(crate) struct PyEvaluation {
 #[pymethods]
 impl PyEvaluation {
     #[new]
-    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre')")]
+    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop')")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -86,6 +88,7 @@ impl PyEvaluation {
         threads: Option<Threads>,
         noise_model: &str,
         fitness: &str,
+        contacts: &str,
     ) -> PyResult<Self> {
         let g = genome_rows(py, genomes, "genomes", 2)?;
         let opts = options(Settings {
@@ -95,6 +98,7 @@ impl PyEvaluation {
             noise,
             noise_model,
             fitness,
+            contacts,
         })?;
         let seeds = seeds.into_iter().map(|s| s.0).collect();
         let threads = threads.map(|t| t.0);

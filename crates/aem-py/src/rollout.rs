@@ -1,8 +1,8 @@
 //! One episode from Python: `sense`, `rollout`, `rollout_actions`, `rollout_baseline`.
 
 use crate::convert::{
-    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps, float_array, genome_rows,
-    options, pose3,
+    DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps,
+    float_array, genome_rows, options, pose3,
 };
 use crate::episode::{PyEpisode, episode};
 use crate::errors::{genome_error, to_py};
@@ -33,7 +33,7 @@ pub(crate) fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre')")]
+#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout(
     py: Python<'_>,
@@ -45,6 +45,7 @@ pub(crate) fn rollout(
     noise: bool,
     noise_model: &str,
     fitness: &str,
+    contacts: &str,
 ) -> PyResult<PyEpisode> {
     let g = genome_rows(py, genome, "genome", 1)?;
     let opts = options(Settings {
@@ -54,6 +55,7 @@ pub(crate) fn rollout(
         noise,
         noise_model,
         fitness,
+        contacts,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
@@ -61,13 +63,14 @@ pub(crate) fn rollout(
 }
 
 #[pyfunction]
-#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS), text_signature = "(actions, room, *, start=None, fitness='centre')")]
+#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop')")]
 pub(crate) fn rollout_actions(
     py: Python<'_>,
     actions: &Bound<'_, PyAny>,
     room: &PyRoom,
     start: Option<&Bound<'_, PyAny>>,
     fitness: &str,
+    contacts: &str,
 ) -> PyResult<PyEpisode> {
     // whole numbers 0..=3 become actions: the core checks each (`ActionList::new`)
     let (a, _) = float_array(py, actions, "actions", 1, genome_error)?;
@@ -79,6 +82,7 @@ pub(crate) fn rollout_actions(
         noise: false,
         noise_model: DEFAULT_NOISE_MODEL,
         fitness,
+        contacts,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::ActionList::new(&a)?, &opts, start)
@@ -86,7 +90,7 @@ pub(crate) fn rollout_actions(
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre')")]
+#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_baseline(
     py: Python<'_>,
@@ -98,6 +102,7 @@ pub(crate) fn rollout_baseline(
     noise: bool,
     noise_model: &str,
     fitness: &str,
+    contacts: &str,
 ) -> PyResult<PyEpisode> {
     let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
     let opts = options(Settings {
@@ -107,6 +112,7 @@ pub(crate) fn rollout_baseline(
         noise,
         noise_model,
         fitness,
+        contacts,
     })?;
     episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
 }

@@ -15,6 +15,7 @@ from aemrs.evolve.options import SETTINGS, setting
 from aemrs.evolve.schema import Setting, as_typed
 from aemrs.experiments.executors import LocalExecutor, RayExecutor
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.model import MODEL_OPTIONS
 from aemrs.sim.rooms import bundled_rooms_text
 from aemrs.viz.recording import RerunRecorder
 
@@ -140,7 +141,7 @@ def setting_option(name: str, *, multiple: bool = False, **override: Any) -> Cal
     return click.option(*decls, **kwargs)
 
 
-_SHOWN_CHOICES = {"crossover", "scheme", "select", "noise_model", "fitness"}
+_SHOWN_CHOICES = {"crossover", "scheme", "select", "noise_model", "fitness"} | set(MODEL_OPTIONS)
 """Choices whose default is a value (``--case`` has none: it is worked out)."""
 
 

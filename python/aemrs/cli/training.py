@@ -25,7 +25,7 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_rerun
 from aemrs.evolve.options import config_from_settings
 from aemrs.runs.files import write_json
-from aemrs.runs.genome import genome_settings, load_genome
+from aemrs.runs.genome import genome_model, genome_settings, load_genome
 from aemrs.runs.run_dir import check_resume, check_start
 from aemrs.scoring.collect import read_run
 from aemrs.scoring.table import format_table, write_tables
@@ -204,11 +204,11 @@ def eval_command(genome_file: str, **o: Any) -> None:
     steps, noise, noise_model, fitness = (made[k] for k in made)
     if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
         raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
-    case = saved.get("case")
+    case, model = saved.get("case"), genome_model(doc)
     tests = test_genome(
         genome, specs, trials=trials, seed=seed, steps=steps, noise=noise,
         noise_model=noise_model, fitness=fitness, case=case if case in (1, 2) else None,
-        threads=o["threads"],
+        threads=o["threads"], **model,
     )  # fmt: skip
     _print_tests(tests, case=case)
     if o["out"]:
@@ -229,5 +229,6 @@ def eval_command(genome_file: str, **o: Any) -> None:
                 "noise": noise,
                 "noise_model": noise_model,
                 "fitness": fitness,
+                **model,
             },
         )

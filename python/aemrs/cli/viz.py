@@ -17,7 +17,7 @@ from aemrs.cli.errors import user_errors
 from aemrs.cli.options import SEED, STEPS, need_matplotlib, rerun_options
 from aemrs.cli.targets import check_out_dir, check_out_file, check_rerun
 from aemrs.experiments.compare import write_compare_figures
-from aemrs.runs.genome import genome_config, genome_settings, load_genome
+from aemrs.runs.genome import genome_config, genome_model, genome_settings, load_genome
 from aemrs.scoring import collect
 from aemrs.sim import seeding
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
@@ -117,7 +117,7 @@ def replay(
             seed, where = _default_seed(doc, room)
         episode = _core.rollout(
             genome, room, seed=seed, index=trial, steps=steps, noise=noise,
-            noise_model=noise_model, fitness=fitness,
+            noise_model=noise_model, fitness=fitness, **genome_model(doc),
         )  # fmt: skip
         label = room_label(spec)
         key = room_id(room)[:12]  # the room by content: two rooms of one file name differ

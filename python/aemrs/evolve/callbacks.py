@@ -8,7 +8,8 @@ only read; they never change the run, so a run with or without them is the same.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
 from aemrs import _core
@@ -54,6 +55,8 @@ class GenerationRecord:
     noise: bool
     noise_model: str = DEFAULT_NOISE_MODEL
     fitness: str = DEFAULT_FITNESS
+    model: Mapping[str, Any] = field(default_factory=dict)
+    """The model options the episodes ran with (``MODEL_OPTIONS``; missing: the default)."""
 
     def replay(self) -> Episode:
         """Re-run trial 0 of the generation's best: the path that earned its fitness."""
@@ -66,6 +69,7 @@ class GenerationRecord:
             noise=self.noise,
             noise_model=self.noise_model,
             fitness=self.fitness,
+            **self.model,
         )
 
 

@@ -26,6 +26,8 @@ from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import (
+    CONTACTS,
+    DEFAULT_CONTACTS,
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
@@ -174,6 +176,8 @@ class CmaConfig:
                                help="How sensor noise enters a reading.")  # fmt: skip
     fitness: str = declare(DEFAULT_FITNESS, flag=None, kind="choice", choices=FITNESS_RULES,
                            sweep=False, help="The fitness reading.")  # fmt: skip
+    contacts: str = declare(DEFAULT_CONTACTS, flag=None, kind="choice", choices=CONTACTS,
+                            sweep=False, help="What a blocked forward move does.")  # fmt: skip
     test_rooms: tuple[str, ...] = declare(default_test_rooms, flag=None, kind="text",
                                           sweep=False, help="Rooms to test in.")  # fmt: skip
     test_trials: int = declare(10, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS,

@@ -18,6 +18,8 @@ from aemrs import _core
 from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim.errors import ConfigError, check_int
 from aemrs.sim.model import (
+    CONTACTS,
+    DEFAULT_CONTACTS,
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
     FITNESS_RULES,
@@ -37,6 +39,7 @@ from aemrs.sim.rooms import (
 from aemrs.sim.seeding import check_seed
 
 __all__ = [
+    "CONTACTS_HELP",
     "CROSSOVERS",
     "FITNESS_HELP",
     "NOISE_MODEL_HELP",
@@ -57,6 +60,10 @@ NOISE_MODEL_HELP = (
     "How the ±5 % sensor noise enters a reading: additive-all: ±5 % of full scale added to "
     "every reading, zero included; additive: the same, non-zero readings only; "
     "multiplicative: ±5 % of the reading itself, non-zero readings only."
+)
+CONTACTS_HELP = (
+    "What a blocked forward move does: stop = it stops at the contact; slide = it goes on "
+    "along the contact tangent for the rest of its 55 mm."
 )
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
@@ -232,6 +239,9 @@ class TrainConfig:
     fitness: str = declare(DEFAULT_FITNESS, flag="--fitness", kind="choice",
                            choices=FITNESS_RULES, help=FITNESS_HELP)  # fmt: skip
     """The fitness reading (``FITNESS_RULES``), in training and in the test."""
+    contacts: str = declare(DEFAULT_CONTACTS, flag="--contacts", kind="choice",
+                            choices=CONTACTS, help=CONTACTS_HELP)  # fmt: skip
+    """What a blocked forward move does (``CONTACTS``), in training and in the test."""
     test_rooms: tuple[str, ...] = declare(
         default_test_rooms, flag="--test-rooms", kind="text", target="build",
         help=f"Rooms to test in, e.g. 1,2,my.toml [{bundled_rooms_text()}].",

@@ -30,6 +30,7 @@ from aemrs.runs.genome import (
     GENOME_LAYOUT,
     genome_config,
     genome_document,
+    genome_model,
     genome_settings,
     load_genome,
 )
@@ -67,6 +68,7 @@ __all__ = [
     "check_start",
     "genome_config",
     "genome_document",
+    "genome_model",
     "genome_settings",
     "history_seconds",
     "load_checkpoint",

@@ -13,13 +13,14 @@ import numpy as np
 import numpy.typing as npt
 
 from aemrs import _core
-from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, MODEL_DEFAULTS
 
 __all__ = [
     "GENOME_FORMAT",
     "GENOME_LAYOUT",
     "genome_config",
     "genome_document",
+    "genome_model",
     "genome_settings",
     "load_genome",
 ]
@@ -79,6 +80,16 @@ def genome_settings(doc: Mapping[str, Any], **given: Any) -> dict[str, Any]:
         k: given[k] if given.get(k) is not None else config.get(k, default)
         for k, default in defaults.items()
     }
+
+
+def genome_model(doc: Mapping[str, Any]) -> dict[str, Any]:
+    """The model options (``MODEL_OPTIONS``) to run a saved genome with.
+
+    Each is the run's (``genome_config``), else its default (a run made before the option
+    existed, or a genome file written by hand, records none). The values are not checked here.
+    """
+    config = genome_config(doc)
+    return {k: config.get(k, default) for k, default in MODEL_DEFAULTS.items()}
 
 
 def load_genome(path: str | os.PathLike[str]) -> tuple[np.ndarray, dict[str, Any]]:

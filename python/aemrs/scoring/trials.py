@@ -23,7 +23,7 @@ import numpy.typing as npt
 from aemrs import _core
 from aemrs.scoring.paper import paper_pct
 from aemrs.sim import seeding
-from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.sim.model import DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
 from aemrs.sim.rooms import load_room, room_label
 
 __all__ = ["RoomTest", "room_labels", "test_baseline", "test_genome"]
@@ -132,6 +132,7 @@ def test_genome(
     noise: bool = True,
     noise_model: str = DEFAULT_NOISE_MODEL,
     fitness: str = DEFAULT_FITNESS,
+    contacts: str = DEFAULT_CONTACTS,
     case: int | None = None,
     threads: int | None = None,
     loaded: Mapping[str, _core.Room] | None = None,
@@ -148,6 +149,7 @@ def test_genome(
         noise: sensor noise on or off.
         noise_model: how the noise enters a reading (``aemrs.NOISE_MODELS``).
         fitness: the fitness reading (``aemrs.FITNESS_RULES``).
+        contacts: what a blocked forward move does (``aemrs.sim.model.CONTACTS``).
         case: 1 or 2 to attach the paper's Table 1 values, else None.
         threads: evaluate's worker threads (results do not depend on it).
         loaded: rooms already loaded (spec -> Room, e.g. a run's checked world); the
@@ -169,6 +171,7 @@ def test_genome(
             noise=noise,
             noise_model=noise_model,
             fitness=fitness,
+            contacts=contacts,
             threads=threads,
         )
         out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec), labels[spec]))
@@ -185,6 +188,7 @@ def test_baseline(
     noise: bool = True,
     noise_model: str = DEFAULT_NOISE_MODEL,
     fitness: str = DEFAULT_FITNESS,
+    contacts: str = DEFAULT_CONTACTS,
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     _check_test(trials, seed, None)
@@ -209,6 +213,7 @@ def test_baseline(
                     noise=noise,
                     noise_model=noise_model,
                     fitness=fitness,
+                    contacts=contacts,
                 ).fitness
                 for j in range(trials)
             ]

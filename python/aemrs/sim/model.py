@@ -1,8 +1,8 @@
-"""The simulated model's named choices: fitness readings and sensor noise models.
+"""The simulated model's named choices: fitness readings, sensor noise models, the model options.
 
-The core's names (``FITNESS_RULES``, ``NOISE_MODELS``) and the defaults of a run
-(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``); a config's episode settings as keyword
-arguments (``episode_kwargs``).
+The core's names (``FITNESS_RULES``, ``NOISE_MODELS``, ``CONTACTS``) and the defaults of a run
+(``DEFAULT_FITNESS``, ``DEFAULT_NOISE_MODEL``, ``DEFAULT_CONTACTS``); a config's episode
+settings as keyword arguments (``episode_kwargs``).
 """
 
 from __future__ import annotations
@@ -12,12 +12,17 @@ from typing import Any
 from aemrs import _core
 
 __all__ = [
+    "CONTACTS",
+    "DEFAULT_CONTACTS",
     "DEFAULT_FITNESS",
     "DEFAULT_NOISE_MODEL",
     "EPISODE_SETTINGS",
     "FITNESS_RULES",
+    "MODEL_DEFAULTS",
+    "MODEL_OPTIONS",
     "NOISE_MODELS",
     "episode_kwargs",
+    "model_kwargs",
 ]
 
 DEFAULT_FITNESS: str = _core.DEFAULT_FITNESS
@@ -34,10 +39,28 @@ NOISE_MODELS: tuple[str, ...] = _core.NOISE_MODELS
 """``multiplicative``: v * (1 + u) and ``additive``: v + u on the non-zero readings;
 ``additive-all``: v + u on every reading, zero included; u ~ U[-0.05, 0.05)."""
 
-EPISODE_SETTINGS: tuple[str, ...] = ("steps", "noise", "noise_model", "fitness")
+CONTACTS: tuple[str, ...] = _core.CONTACTS
+"""What a blocked forward move does: ``stop`` at the contact, or ``slide`` along the contact
+tangent for the rest of its length (docs/model.md)."""
+DEFAULT_CONTACTS: str = CONTACTS[0]
+"""``stop``, the core's default (listed first): the model of every run before the option."""
+
+MODEL_DEFAULTS: dict[str, Any] = {"contacts": DEFAULT_CONTACTS}
+"""The model options (docs/model.md, "Model options") and their defaults, the model of a run
+that gives none: each option changes one thing from it. A run config's fields and the core's
+keywords (``evaluate``, ``rollout``, ...) by these names."""
+MODEL_OPTIONS: tuple[str, ...] = tuple(MODEL_DEFAULTS)
+"""The model options' names."""
+
+EPISODE_SETTINGS: tuple[str, ...] = ("steps", "noise", "noise_model", "fitness", *MODEL_OPTIONS)
 """A run config's fields that shape each episode, by ``aemrs.evaluate``'s keyword names."""
 
 
 def episode_kwargs(config: object) -> dict[str, Any]:
     """``config``'s episode settings (``EPISODE_SETTINGS``) as ``evaluate`` keyword arguments."""
     return {name: getattr(config, name) for name in EPISODE_SETTINGS}
+
+
+def model_kwargs(config: object) -> dict[str, Any]:
+    """``config``'s model options (``MODEL_OPTIONS``) as ``evaluate`` keyword arguments."""
+    return {name: getattr(config, name) for name in MODEL_OPTIONS}

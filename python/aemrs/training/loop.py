@@ -44,6 +44,7 @@ from aemrs.runs.run_dir import RunConfig, check_start, run_document
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.model import model_kwargs
 from aemrs.training.checkpoint import RunState, Writer
 from aemrs.training.plan import Evaluator, RunPlan, plan_of
 from aemrs.training.start import check_arguments, prepare_dir, remove_strays
@@ -306,6 +307,7 @@ def _record(
         noise=config.noise,
         noise_model=config.noise_model,
         fitness=config.fitness,
+        model=model_kwargs(config),
     )
 
 

@@ -23,7 +23,7 @@ import numpy.typing as npt
 from aemrs import _core
 from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
-from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, model_kwargs
 from aemrs.sim.rooms import default_test_rooms, load_room, room_label
 from aemrs.viz.canvas import new_figure, save
 
@@ -109,6 +109,7 @@ def paths_figure(
     fitness: str = DEFAULT_FITNESS,
     title: str = "",
     notes: Sequence[str] | None = None,
+    model: Mapping[str, Any] | None = None,
 ) -> Path:
     """Draw the path of ``genome`` in each room: trial 0, ``rollout(..., seed, index=0)``.
 
@@ -122,6 +123,7 @@ def paths_figure(
         fitness: The fitness reading; the zone layer shows the zones it counted.
         title: Figure title.
         notes: One more title line per panel (e.g. the mean over all test trials).
+        model: The model options (``MODEL_OPTIONS``) as in the run (missing: the default).
 
     Returns:
         The PNG's path.
@@ -133,7 +135,7 @@ def paths_figure(
     for i, (ax, (label, room, seed)) in enumerate(zip(axes, rooms, strict=False)):
         ep = _core.rollout(
             genome, room, seed=seed, index=0, steps=steps, noise=noise,
-            noise_model=noise_model, fitness=fitness,
+            noise_model=noise_model, fitness=fitness, **(model or {}),
         )  # fmt: skip
         text = f"{label}: trial 0 explored {100 * ep.fitness:.1f} %"
         if notes is not None and notes[i]:
@@ -346,6 +348,7 @@ def write_run_figures(record: RunRecord, out_dir: str | Path | None = None) -> l
             noise=config.noise,
             noise_model=config.noise_model,
             fitness=config.fitness,
+            model=model_kwargs(config),
             title=f"Chosen individual in the test rooms ({name})",
             notes=[notes.get(spec, "") for spec in config.test_rooms],
         ),

@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
+use crate::motion::Contacts;
 use crate::room::{Clearance, Room};
 use crate::sensor::NoiseModel;
 
@@ -39,10 +40,13 @@ pub struct RolloutOptions {
     pub noise_model: NoiseModel,
     /// Which zones count as visited and what Z_max is.
     pub fitness: FitnessRule,
+    /// What a blocked forward move does (default [`Contacts::Stop`]; the model in its doc).
+    pub contacts: Contacts,
 }
 
 impl Default for RolloutOptions {
-    /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`].
+    /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`],
+    /// contacts that stop.
     fn default() -> Self {
         RolloutOptions {
             steps: 1000,
@@ -51,6 +55,7 @@ impl Default for RolloutOptions {
             noise: true,
             noise_model: DEFAULT_NOISE_MODEL,
             fitness: DEFAULT_FITNESS,
+            contacts: Contacts::Stop,
         }
     }
 }

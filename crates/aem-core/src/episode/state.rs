@@ -7,6 +7,7 @@ use super::trace::Outcome;
 use crate::controller::{BoxProof, Controller};
 use crate::error::Result;
 use crate::fitness::FitnessRule;
+use crate::motion::Contacts;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{Action, Robot};
 use crate::room::Room;
@@ -94,6 +95,7 @@ struct Body {
     own: StreamRng,
     rule: FitnessRule,
     noise_model: Option<NoiseModel>,
+    contacts: Contacts,
     steps: usize,
     /// Debug builds check that every reached zone is one Z_max counts, which holds for
     /// episodes from the room's start only: a `start` elsewhere may lie in a part of the
@@ -114,6 +116,10 @@ impl Body {
     #[inline(always)]
     fn act(&mut self, room: &Room, action: Action, entry: &mut Entry) {
         self.steps += 1;
+        if action == Action::Forward && self.contacts == Contacts::Slide {
+            self.slide(room);
+            return;
+        }
         let (geometry, spec) = (room.geometry(), &room.model().robot);
         let (p0, p1) = self.robot.act_with(action, |centre, dir| {
             if entry.travel.is_nan() {
@@ -128,6 +134,32 @@ impl Body {
             #[cfg(debug_assertions)]
             if self.from_room_start {
                 assert_reachable(room, self.rule, p0, p1, self.steps);
+            }
+        }
+    }
+}
+
+impl Body {
+    /// A forward move under sliding contacts ([`Contacts::Slide`]): to the contact and
+    /// along its tangent ([`Geometry::slide`](crate::geometry::Geometry::slide)), marking
+    /// the zones of the path (not cached: the travel of a slide is not the pose cache's).
+    #[inline(never)]
+    fn slide(&mut self, room: &Room) {
+        let spec = &room.model().robot;
+        let p0 = self.robot.centre();
+        let m = room.geometry().slide(p0, self.robot.direction(), spec.step);
+        self.robot.set_centre(m.end);
+        let step = self.steps as i32;
+        let legs = match self.rule {
+            FitnessRule::Footprint => [(p0, m.contact), (m.contact, m.end)],
+            FitnessRule::Centre => [(p0, p0), (p0, m.end)],
+        };
+        for (a, b) in legs.into_iter().filter(|(a, b)| a != b) {
+            self.rule
+                .mark(&mut self.zones, room.grid(), a, b, spec.radius, step);
+            #[cfg(debug_assertions)]
+            if self.from_room_start {
+                assert_reachable(room, self.rule, a, b, self.steps);
             }
         }
     }
@@ -161,6 +193,7 @@ impl EpisodeState {
             own: StreamRng::new(opts.seed, opts.index, Stream::Controller),
             rule,
             noise_model: opts.noise.then_some(opts.noise_model),
+            contacts: opts.contacts,
             steps: 0,
             #[cfg(debug_assertions)]
             from_room_start,

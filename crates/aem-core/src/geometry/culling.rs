@@ -189,4 +189,30 @@ impl Geometry {
         }
         free
     }
+
+    /// [`Geometry::sweep`] with the shape that blocks the move: `(travel, Some(k))` when
+    /// shape `k` stops it short of `max` (the first such shape in the culling list when
+    /// several stop it at the same travel), `(max, None)` when nothing does. The travel is
+    /// [`Geometry::sweep`]'s, bit for bit.
+    pub fn sweep_hit(&self, centre: Vector, dir: Vector, max: f64) -> (f64, Option<u32>) {
+        let (mut free, mut hit) = (max, None);
+        let path = Aabb::of(centre, centre + dir * max);
+        for &k in self.near(centre) {
+            let i = k as usize;
+            if !self.blocking_boxes[i].overlaps(&path) {
+                continue;
+            }
+            if let Some(block) = self.blocking[i].ray_distance(centre, dir, free) {
+                if block == 0.0 && self.shapes[i].is_left_by(centre, dir) {
+                    continue;
+                }
+                let contact = self.contact[i].ray_distance(centre, dir, free);
+                let t = contact.filter(|&c| c <= block).unwrap_or(0.0).max(0.0);
+                if t < free {
+                    (free, hit) = (t, Some(k));
+                }
+            }
+        }
+        (free, hit)
+    }
 }

@@ -1,0 +1,125 @@
+"""The model options (``aemrs.sim.model.MODEL_OPTIONS``, docs/model.md "Model options").
+
+Each changes one thing from the default model, in a hand-computed case; each is
+deterministic (the same seed gives the same bits on one or two threads); a bad value is an
+``ArgumentError`` from the core and one ``Error:`` line from the CLI; and each is a run
+setting (a ``train`` option, a sweep grid key, a config.json key) that the run's own test and
+``aemrs eval`` of its genome use.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import aemrs
+from aemrs import _core, runs
+from aemrs.evolve.config import TrainConfig
+from aemrs.evolve.options import config_from_settings, settings_by_key
+from aemrs.scoring.table import format_table
+from aemrs.sim.model import MODEL_DEFAULTS, MODEL_OPTIONS, episode_kwargs
+from clirun import TINY_GA, fails, ok, options
+
+R = aemrs.ROBOT_RADIUS
+EMPTY = aemrs.Room.from_toml('schema = 1\nname = "empty"\n')
+POPULATION = np.random.default_rng(3).uniform(-1, 1, (8, aemrs.GENOME_SIZE))
+
+OTHER = {"contacts": "slide"}
+"""A value other than the default of each option."""
+BAD = {"contacts": ("bounce", "bounce")}
+"""A bad value of each option, and what its error names."""
+
+
+def test_every_option_has_a_default_another_value_and_a_bad_one():
+    assert set(OTHER) == set(BAD) == set(MODEL_OPTIONS) == set(MODEL_DEFAULTS)
+    assert MODEL_DEFAULTS["contacts"] == "stop" == aemrs.sim.model.CONTACTS[0]
+
+
+def test_a_move_at_30_degrees_into_a_wall_slides_along_it():
+    # heading -30 deg from 10 mm above contact with the bottom wall: 20 mm to the wall, then
+    # the other 35 mm along it (+x); under stop the move ends at the contact
+    start = (1000.0, R + 10.0, -math.pi / 6)
+    contact = 1000.0 + 20.0 * math.cos(math.pi / 6)
+    slid = aemrs.rollout_actions([0], EMPTY, start=start, contacts="slide").poses[1]
+    stopped = aemrs.rollout_actions([0], EMPTY, start=start).poses[1]
+    assert slid[:2] == pytest.approx([contact + 35.0, R], abs=1e-9)
+    assert stopped[:2] == pytest.approx([contact, R], abs=1e-9)
+
+
+@pytest.mark.parametrize("name", MODEL_OPTIONS)
+def test_an_option_is_deterministic_and_changes_evolved_episodes(name):
+    room = aemrs.Room.bundled(1)
+    kw = {"steps": 200, "seed": 11, name: OTHER[name]}
+    one = aemrs.evaluate(POPULATION, room, threads=1, **kw)
+    two = aemrs.evaluate(POPULATION, room, threads=2, **kw)
+    assert one.tobytes() == two.tobytes()
+    for i in range(len(POPULATION)):
+        ep = aemrs.rollout(POPULATION[i], room, index=i, **kw)
+        assert ep.fitness == one[i], i
+    default = aemrs.evaluate(POPULATION, room, steps=200, seed=11, threads=2)
+    given = aemrs.evaluate(POPULATION, room, steps=200, seed=11, threads=2,
+                           **{name: MODEL_DEFAULTS[name]})  # fmt: skip
+    assert given.tobytes() == default.tobytes(), "the default given is the default"
+    assert one.tobytes() != default.tobytes(), "the option changes some episode"
+
+
+@pytest.mark.parametrize("name", MODEL_OPTIONS)
+def test_a_bad_value_is_an_argument_error_and_a_cli_error(name, tmp_path):
+    value, message = BAD[name]
+    room = aemrs.Room.bundled(1)
+    for call in (
+        lambda: aemrs.evaluate(POPULATION, room, steps=10, **{name: value}),
+        lambda: aemrs.rollout(POPULATION[0], room, steps=10, **{name: value}),
+        lambda: _core.Evaluation(POPULATION, room, seeds=[0], steps=10, **{name: value}),
+    ):
+        with pytest.raises(aemrs.ArgumentError, match=message):
+            call()
+    flag = settings_by_key()[name.replace("_", "-")].flag
+    fails("train", flag, value, "--out", tmp_path / "x", message=message)
+
+
+@pytest.mark.parametrize("name", MODEL_OPTIONS)
+def test_an_option_is_a_config_field_a_grid_key_and_an_episode_setting(name):
+    key = name.replace("_", "-")
+    assert key in settings_by_key()
+    config = config_from_settings({name: OTHER[name]})
+    assert getattr(config, name) == OTHER[name]
+    assert episode_kwargs(config)[name] == OTHER[name]
+    back = TrainConfig.from_dict(json.loads(json.dumps(config.to_dict())))
+    assert back == config
+    # a config.json written before the option existed reads as the default
+    old = config.to_dict()
+    del old[name]
+    assert getattr(TrainConfig.from_dict(old), name) == MODEL_DEFAULTS[name]
+
+
+@pytest.mark.parametrize("name", MODEL_OPTIONS)
+def test_a_run_under_an_option_is_tested_and_evaluated_under_it(name, tmp_path):
+    out = tmp_path / "run"
+    small = options(**TINY_GA, generations=2, steps=60, test_trials=2)
+    flag = settings_by_key()[name.replace("_", "-")].flag
+    res = ok("train", "--case", "2", flag, OTHER[name], "--test-rooms", "1,2", "--out", out,
+             *small)  # fmt: skip
+    cfg = json.loads((out / runs.CONFIG).read_text())["config"]
+    assert cfg[name] == OTHER[name]
+    genome, _ = runs.load_genome(out / runs.BEST)
+    config = TrainConfig.from_dict(cfg)
+    mine = aemrs.test_genome(genome, config.test_rooms, trials=2, seed=config.seed, case=2,
+                             **episode_kwargs(config))  # fmt: skip
+    assert res.stdout == format_table(mine, case=2) == (out / runs.TABLE_MD).read_text()
+    again = ok("eval", out / runs.BEST, "--out", tmp_path / "e")
+    assert again.stdout == res.stdout
+    assert json.loads((tmp_path / "e" / "eval.json").read_text())[name] == OTHER[name]
+
+
+SWEEP_MODEL = ["--contacts", "slide"]
+"""Every model option given to ``aemrs sweep`` as a fixed setting, at its other value."""
+
+
+def test_a_sweep_fixes_the_model_options_of_its_runs(tmp_path):
+    small = options(**TINY_GA, generations=1, steps=40, test_trials=1, test_rooms=1)
+    ok("sweep", "--case", "2", *SWEEP_MODEL, *small, "--quiet", "--out", tmp_path)
+    (run,) = [p.parent for p in tmp_path.rglob(runs.CONFIG)]
+    config = runs.read_run_config(run)
+    assert {name: getattr(config, name) for name in MODEL_OPTIONS} == OTHER
