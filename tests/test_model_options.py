@@ -9,6 +9,7 @@ setting (a ``train`` option, a sweep grid key, a config.json key) that the run's
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,17 +24,28 @@ from clirun import TINY_GA, fails, ok, options
 
 R = aemrs.ROBOT_RADIUS
 EMPTY = aemrs.Room.from_toml('schema = 1\nname = "empty"\n')
-POPULATION = np.random.default_rng(3).uniform(-1, 1, (8, aemrs.GENOME_SIZE))
+EVOLVED = Path(__file__).resolve().parents[1] / "bench/data/centre-additive-all"
+POPULATION = np.vstack([
+    np.random.default_rng(3).uniform(-1, 1, (4, aemrs.GENOME_SIZE)),
+    np.load(EVOLVED / "case2_seed0_population.npy"),
+])  # fmt: skip
+"""Random robots and evolved ones (the last population of a default case-2 run): an option
+that matters rarely (``sensor_range``: 1 to 3 of these 200 episodes of 1000 steps per room)
+still changes some of them."""
 
-OTHER = {"contacts": "slide"}
+OTHER = {"contacts": "slide", "sensor_range": 100.0}
 """A value other than the default of each option."""
-BAD = {"contacts": ("bounce", "bounce")}
-"""A bad value of each option, and what its error names."""
+BAD = {
+    "contacts": ("bounce", "bounce", "bounce"),
+    "sensor_range": (0, "sensor_range", "--sensor-range: expected a number in (0, 1000]"),
+}
+"""A bad value of each option, and what the core's error and the CLI's name."""
 
 
 def test_every_option_has_a_default_another_value_and_a_bad_one():
     assert set(OTHER) == set(BAD) == set(MODEL_OPTIONS) == set(MODEL_DEFAULTS)
     assert MODEL_DEFAULTS["contacts"] == "stop" == aemrs.sim.model.CONTACTS[0]
+    assert MODEL_DEFAULTS["sensor_range"] == 50.0 == _core.SENSOR_RANGE
 
 
 def test_a_move_at_30_degrees_into_a_wall_slides_along_it():
@@ -47,36 +59,53 @@ def test_a_move_at_30_degrees_into_a_wall_slides_along_it():
     assert stopped[:2] == pytest.approx([contact, R], abs=1e-9)
 
 
+def test_a_wall_55_mm_away_is_seen_by_100_mm_rays_and_not_by_50_mm_ones():
+    # the left sensor (at 9.5, 23 mm, facing 90 deg) of a robot facing west, 55 mm above the
+    # floor: the centre ray hits at 55 mm, the side rays (+-15 deg) at 55 / cos 15 deg
+    def r(d):
+        return math.exp(-0.178 * (d - 21.2))
+
+    v = (2 * r(55.0) + 2 * r(55.0 / math.cos(math.radians(15)))) / 4
+    start = (1375.0, 55.0 + 23.0, math.pi)
+    seen = aemrs.rollout_actions([1], EMPTY, start=start, sensor_range=100.0).sensors[0]
+    unseen = aemrs.rollout_actions([1], EMPTY, start=start, sensor_range=50.0).sensors[0]
+    assert seen[0] == round(1023 * v) / 1023 == 2 / 1023
+    assert unseen[0] == 0.0 == aemrs.rollout_actions([1], EMPTY, start=start).sensors[0][0]
+
+
 @pytest.mark.parametrize("name", MODEL_OPTIONS)
 def test_an_option_is_deterministic_and_changes_evolved_episodes(name):
-    room = aemrs.Room.bundled(1)
-    kw = {"steps": 200, "seed": 11, name: OTHER[name]}
-    one = aemrs.evaluate(POPULATION, room, threads=1, **kw)
-    two = aemrs.evaluate(POPULATION, room, threads=2, **kw)
-    assert one.tobytes() == two.tobytes()
-    for i in range(len(POPULATION)):
-        ep = aemrs.rollout(POPULATION[i], room, index=i, **kw)
-        assert ep.fitness == one[i], i
-    default = aemrs.evaluate(POPULATION, room, steps=200, seed=11, threads=2)
-    given = aemrs.evaluate(POPULATION, room, steps=200, seed=11, threads=2,
-                           **{name: MODEL_DEFAULTS[name]})  # fmt: skip
-    assert given.tobytes() == default.tobytes(), "the default given is the default"
-    assert one.tobytes() != default.tobytes(), "the option changes some episode"
+    kw = {"seed": 3, name: OTHER[name]}
+    changed = []
+    for n in (2, 5):
+        room = aemrs.Room.bundled(n)
+        one = aemrs.evaluate(POPULATION, room, threads=1, **kw)
+        two = aemrs.evaluate(POPULATION, room, threads=2, **kw)
+        assert one.tobytes() == two.tobytes()
+        default = aemrs.evaluate(POPULATION, room, seed=3, threads=2)
+        given = aemrs.evaluate(POPULATION, room, seed=3, threads=2, **{name: MODEL_DEFAULTS[name]})
+        assert given.tobytes() == default.tobytes(), "the default given is the default"
+        differ = np.flatnonzero(one != default)
+        changed += list(differ)
+        for i in [*range(8), *differ[:4]]:
+            ep = aemrs.rollout(POPULATION[i], room, index=int(i), **kw)
+            assert ep.fitness == one[i], i
+    assert changed, "the option changes some episode"
 
 
 @pytest.mark.parametrize("name", MODEL_OPTIONS)
 def test_a_bad_value_is_an_argument_error_and_a_cli_error(name, tmp_path):
-    value, message = BAD[name]
+    value, message, typed = BAD[name]
     room = aemrs.Room.bundled(1)
     for call in (
         lambda: aemrs.evaluate(POPULATION, room, steps=10, **{name: value}),
         lambda: aemrs.rollout(POPULATION[0], room, steps=10, **{name: value}),
-        lambda: _core.Evaluation(POPULATION, room, seeds=[0], steps=10, **{name: value}),
+        lambda: _core.Evaluation(POPULATION, room, seeds=[0], steps=10, **{name: value}).join(),
     ):
         with pytest.raises(aemrs.ArgumentError, match=message):
             call()
     flag = settings_by_key()[name.replace("_", "-")].flag
-    fails("train", flag, value, "--out", tmp_path / "x", message=message)
+    fails("train", flag, value, "--out", tmp_path / "x", message=typed)
 
 
 @pytest.mark.parametrize("name", MODEL_OPTIONS)
@@ -113,7 +142,7 @@ def test_a_run_under_an_option_is_tested_and_evaluated_under_it(name, tmp_path):
     assert json.loads((tmp_path / "e" / "eval.json").read_text())[name] == OTHER[name]
 
 
-SWEEP_MODEL = ["--contacts", "slide"]
+SWEEP_MODEL = ["--contacts", "slide", "--sensor-range", "100"]
 """Every model option given to ``aemrs sweep`` as a fixed setting, at its other value."""
 
 

@@ -20,6 +20,7 @@ __all__ = [
     "GENOME_SIZE",
     "MAX_ENVS",
     "MAX_POPULATION",
+    "MAX_SENSOR_RANGE",
     "MAX_STEPS",
     "MAX_TEST_TRIALS",
     "MAX_THREADS",
@@ -80,7 +81,9 @@ CONTACT_TOLERANCE: float
 """The one contact tolerance, mm (1e-6): a move is blocked only if it would overlap a shape
 by more, a zone is visited only if the swept disc overlaps it by more."""
 SENSOR_RANGE: float
-"""Length of each sensor ray, mm (50)."""
+"""Length of each sensor ray, mm (50): the default of every ``sensor_range=``."""
+MAX_SENSOR_RANGE: float
+"""The longest sensor ray an episode may ask for (``sensor_range=``), mm (1000)."""
 SENSOR_SPREAD: float
 """Angle of the side rays from the sensor's axis, radians (15 degrees)."""
 SENSOR_LAYOUT: npt.NDArray[np.float64]
@@ -105,7 +108,9 @@ DEFAULT_NOISE_MODEL: str
 CONTACTS: tuple[str, ...]
 """What a blocked forward move does (``contacts=``): "stop" (the default: it stops at the
 contact) or "slide" (it goes on along the contact tangent for the rest of its 55 mm,
-stopping at the slide's own contact; docs/model.md)."""
+stopping at the slide's own contact; docs/model.md). ``sensor_range=`` (mm, in
+(0, MAX_SENSOR_RANGE]; ``None``: the room's, SENSOR_RANGE) is the length of every sensor
+ray, the response curve the same."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -225,6 +230,7 @@ def rollout(
     noise_model: str = "additive-all",
     fitness: str = "centre",
     contacts: str = "stop",
+    sensor_range: float | None = None,
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -235,6 +241,7 @@ def rollout_actions(
     start: tuple[float, float, float] | None = None,
     fitness: str = "centre",
     contacts: str = "stop",
+    sensor_range: float | None = None,
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors.
 
@@ -253,6 +260,7 @@ def rollout_baseline(
     noise_model: str = "additive-all",
     fitness: str = "centre",
     contacts: str = "stop",
+    sensor_range: float | None = None,
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -267,6 +275,7 @@ def evaluate(
     noise_model: str = "additive-all",
     fitness: str = "centre",
     contacts: str = "stop",
+    sensor_range: float | None = None,
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
@@ -326,6 +335,7 @@ class Evaluation:
         noise_model: str = "additive-all",
         fitness: str = "centre",
         contacts: str = "stop",
+        sensor_range: float | None = None,
     ) -> Evaluation: ...
     def join(self) -> npt.NDArray[np.float64]:
         """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""

@@ -37,4 +37,4 @@ pub use motion::Contacts;
 pub use robot::{Action, ActionIndex, Model, Robot, RobotSpec};
 pub use room::sets::{BUNDLED_ROOMS, DEFAULT_ROOM_SET, ROOM_SETS, RoomSet};
 pub use room::{Clearance, Room, RoomSpec, file as room_file, sets as room_set};
-pub use sensor::{NoiseModel, SensorArray, SensorModel, SensorSpec};
+pub use sensor::{MAX_SENSOR_RANGE, NoiseModel, SensorArray, SensorModel, SensorSpec};

@@ -8,6 +8,9 @@ use nalgebra::{Isometry2, Point2, Vector2};
 /// Number of IR sensors.
 pub const SENSORS: usize = 8;
 
+/// Longest sensor ray an episode may ask for (`RolloutOptions::sensor_range`), mm.
+pub const MAX_SENSOR_RANGE: f64 = 1000.0;
+
 /// How the sensor noise `u ~ U[-noise, noise)` enters a reading `v` (the paper's "5% random
 /// noise" does not say which). Under `Multiplicative` and `Additive` a zero reading (nothing
 /// seen) takes no draw and stays 0; under `AdditiveAll` every reading takes one, so a robot
@@ -249,7 +252,11 @@ impl SensorArray {
     pub fn raw(&self, geometry: &Geometry, pose: &Isometry2<f64>, out: &mut [f64; SENSORS]) {
         *out = [0.0; SENSORS];
         let centre = to_parry(&Point2::from(pose.translation.vector));
-        let near = geometry.near(centre);
+        let near = if self.reach <= geometry.reach() {
+            geometry.near(centre)
+        } else {
+            geometry.all() // rays longer than the culling grid was built for
+        };
         let reach = Aabb::of(centre, centre).grown(self.reach);
         let mut cand = [0u32; MAX_CANDIDATES];
         let mut n = 0;

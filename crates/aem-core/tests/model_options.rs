@@ -52,3 +52,21 @@ fn sliding_contacts_are_deterministic_and_change_episodes() {
     };
     assert_ne!(deterministic(&slide), deterministic(&base()));
 }
+
+#[test]
+fn longer_sensor_rays_are_deterministic_and_change_episodes() {
+    let longer = RolloutOptions {
+        sensor_range: Some(100.0),
+        ..base()
+    };
+    let same = RolloutOptions {
+        sensor_range: Some(50.0),
+        ..base()
+    };
+    assert_eq!(
+        deterministic(&same),
+        deterministic(&base()),
+        "50 mm is the default"
+    );
+    assert_ne!(deterministic(&longer), deterministic(&base()));
+}

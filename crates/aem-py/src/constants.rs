@@ -27,6 +27,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;
     m.add("SENSOR_RANGE", model.sensors.range)?;
+    m.add("MAX_SENSOR_RANGE", core::MAX_SENSOR_RANGE)?;
     m.add("SENSOR_SPREAD", model.sensors.spread)?;
     let layout: Vec<f64> = model
         .sensors

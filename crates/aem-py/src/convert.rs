@@ -145,6 +145,7 @@ pub(crate) struct Settings<'a> {
     pub(crate) noise_model: &'a str,
     pub(crate) fitness: &'a str,
     pub(crate) contacts: &'a str,
+    pub(crate) sensor_range: Option<f64>,
 }
 
 /// The core's options; the core checks them when it runs the episode.
@@ -157,6 +158,7 @@ pub(crate) fn options(set: Settings<'_>) -> PyResult<core::RolloutOptions> {
         noise_model: core::NoiseModel::by_name(set.noise_model).map_err(to_py)?,
         fitness: core::FitnessRule::by_name(set.fitness).map_err(to_py)?,
         contacts: core::Contacts::by_name(set.contacts).map_err(to_py)?,
+        sensor_range: set.sensor_range,
     })
 }
 

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop')")]
+#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
@@ -25,6 +25,7 @@ pub(crate) fn evaluate<'py>(
     noise_model: &str,
     fitness: &str,
     contacts: &str,
+    sensor_range: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = genome_rows(py, genomes, "genomes", 2)?;
     let opts = options(Settings {
@@ -35,6 +36,7 @@ pub(crate) fn evaluate<'py>(
         noise_model,
         fitness,
         contacts,
+        sensor_range,
     })?;
     let threads = threads.map(|t| t.0);
     let fit = interruptible(py, |interrupt| {
@@ -75,7 +77,7 @@ pub(crate) struct PyEvaluation {
 #[pymethods]
 impl PyEvaluation {
     #[new]
-    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop')")]
+    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -89,6 +91,7 @@ impl PyEvaluation {
         noise_model: &str,
         fitness: &str,
         contacts: &str,
+        sensor_range: Option<f64>,
     ) -> PyResult<Self> {
         let g = genome_rows(py, genomes, "genomes", 2)?;
         let opts = options(Settings {
@@ -99,6 +102,7 @@ impl PyEvaluation {
             noise_model,
             fitness,
             contacts,
+            sensor_range,
         })?;
         let seeds = seeds.into_iter().map(|s| s.0).collect();
         let threads = threads.map(|t| t.0);

@@ -33,7 +33,7 @@ pub(crate) fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop')")]
+#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout(
     py: Python<'_>,
@@ -46,6 +46,7 @@ pub(crate) fn rollout(
     noise_model: &str,
     fitness: &str,
     contacts: &str,
+    sensor_range: Option<f64>,
 ) -> PyResult<PyEpisode> {
     let g = genome_rows(py, genome, "genome", 1)?;
     let opts = options(Settings {
@@ -56,6 +57,7 @@ pub(crate) fn rollout(
         noise_model,
         fitness,
         contacts,
+        sensor_range,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
@@ -63,7 +65,7 @@ pub(crate) fn rollout(
 }
 
 #[pyfunction]
-#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop')")]
+#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop', sensor_range=None)")]
 pub(crate) fn rollout_actions(
     py: Python<'_>,
     actions: &Bound<'_, PyAny>,
@@ -71,6 +73,7 @@ pub(crate) fn rollout_actions(
     start: Option<&Bound<'_, PyAny>>,
     fitness: &str,
     contacts: &str,
+    sensor_range: Option<f64>,
 ) -> PyResult<PyEpisode> {
     // whole numbers 0..=3 become actions: the core checks each (`ActionList::new`)
     let (a, _) = float_array(py, actions, "actions", 1, genome_error)?;
@@ -83,6 +86,7 @@ pub(crate) fn rollout_actions(
         noise_model: DEFAULT_NOISE_MODEL,
         fitness,
         contacts,
+        sensor_range,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::ActionList::new(&a)?, &opts, start)
@@ -90,7 +94,7 @@ pub(crate) fn rollout_actions(
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop')")]
+#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_baseline(
     py: Python<'_>,
@@ -103,6 +107,7 @@ pub(crate) fn rollout_baseline(
     noise_model: &str,
     fitness: &str,
     contacts: &str,
+    sensor_range: Option<f64>,
 ) -> PyResult<PyEpisode> {
     let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
     let opts = options(Settings {
@@ -113,6 +118,7 @@ pub(crate) fn rollout_baseline(
         noise_model,
         fitness,
         contacts,
+        sensor_range,
     })?;
     episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
 }

@@ -178,6 +178,9 @@ class CmaConfig:
                            sweep=False, help="The fitness reading.")  # fmt: skip
     contacts: str = declare(DEFAULT_CONTACTS, flag=None, kind="choice", choices=CONTACTS,
                             sweep=False, help="What a blocked forward move does.")  # fmt: skip
+    sensor_range: float = declare(_core.SENSOR_RANGE, flag=None, kind="float", low=0,
+                                  low_open=True, high=_core.MAX_SENSOR_RANGE, sweep=False,
+                                  help="The length of every sensor ray, mm.")  # fmt: skip
     test_rooms: tuple[str, ...] = declare(default_test_rooms, flag=None, kind="text",
                                           sweep=False, help="Rooms to test in.")  # fmt: skip
     test_trials: int = declare(10, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS,

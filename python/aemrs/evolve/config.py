@@ -45,6 +45,7 @@ __all__ = [
     "NOISE_MODEL_HELP",
     "SCHEMES",
     "SELECTIONS",
+    "SENSOR_RANGE_HELP",
     "GAConfig",
     "Stage",
     "TrainConfig",
@@ -64,6 +65,10 @@ NOISE_MODEL_HELP = (
 CONTACTS_HELP = (
     "What a blocked forward move does: stop = it stops at the contact; slide = it goes on "
     "along the contact tangent for the rest of its 55 mm."
+)
+SENSOR_RANGE_HELP = (
+    "Length of every sensor ray, mm; the response curve is the same (docs/model.md: beyond "
+    "about 64 mm a clean reading quantises to 0)."
 )
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
@@ -242,6 +247,10 @@ class TrainConfig:
     contacts: str = declare(DEFAULT_CONTACTS, flag="--contacts", kind="choice",
                             choices=CONTACTS, help=CONTACTS_HELP)  # fmt: skip
     """What a blocked forward move does (``CONTACTS``), in training and in the test."""
+    sensor_range: float = declare(_core.SENSOR_RANGE, flag="--sensor-range", kind="float", low=0,
+                                  low_open=True, high=_core.MAX_SENSOR_RANGE,
+                                  help=SENSOR_RANGE_HELP)  # fmt: skip
+    """The length of every sensor ray, mm, in training and in the test."""
     test_rooms: tuple[str, ...] = declare(
         default_test_rooms, flag="--test-rooms", kind="text", target="build",
         help=f"Rooms to test in, e.g. 1,2,my.toml [{bundled_rooms_text()}].",

@@ -133,6 +133,7 @@ def test_genome(
     noise_model: str = DEFAULT_NOISE_MODEL,
     fitness: str = DEFAULT_FITNESS,
     contacts: str = DEFAULT_CONTACTS,
+    sensor_range: float | None = None,
     case: int | None = None,
     threads: int | None = None,
     loaded: Mapping[str, _core.Room] | None = None,
@@ -150,6 +151,7 @@ def test_genome(
         noise_model: how the noise enters a reading (``aemrs.NOISE_MODELS``).
         fitness: the fitness reading (``aemrs.FITNESS_RULES``).
         contacts: what a blocked forward move does (``aemrs.sim.model.CONTACTS``).
+        sensor_range: the length of every sensor ray, mm (None: the room's, 50).
         case: 1 or 2 to attach the paper's Table 1 values, else None.
         threads: evaluate's worker threads (results do not depend on it).
         loaded: rooms already loaded (spec -> Room, e.g. a run's checked world); the
@@ -172,6 +174,7 @@ def test_genome(
             noise_model=noise_model,
             fitness=fitness,
             contacts=contacts,
+            sensor_range=sensor_range,
             threads=threads,
         )
         out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec), labels[spec]))
@@ -189,6 +192,7 @@ def test_baseline(
     noise_model: str = DEFAULT_NOISE_MODEL,
     fitness: str = DEFAULT_FITNESS,
     contacts: str = DEFAULT_CONTACTS,
+    sensor_range: float | None = None,
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     _check_test(trials, seed, None)
@@ -214,6 +218,7 @@ def test_baseline(
                     noise_model=noise_model,
                     fitness=fitness,
                     contacts=contacts,
+                    sensor_range=sensor_range,
                 ).fitness
                 for j in range(trials)
             ]

@@ -45,7 +45,10 @@ tangent for the rest of its length (docs/model.md)."""
 DEFAULT_CONTACTS: str = CONTACTS[0]
 """``stop``, the core's default (listed first): the model of every run before the option."""
 
-MODEL_DEFAULTS: dict[str, Any] = {"contacts": DEFAULT_CONTACTS}
+MODEL_DEFAULTS: dict[str, Any] = {
+    "contacts": DEFAULT_CONTACTS,
+    "sensor_range": _core.SENSOR_RANGE,
+}
 """The model options (docs/model.md, "Model options") and their defaults, the model of a run
 that gives none: each option changes one thing from it. A run config's fields and the core's
 keywords (``evaluate``, ``rollout``, ...) by these names."""

@@ -4,7 +4,7 @@ use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
 use crate::motion::Contacts;
 use crate::room::{Clearance, Room};
-use crate::sensor::NoiseModel;
+use crate::sensor::{MAX_SENSOR_RANGE, NoiseModel};
 
 /// Longest episode accepted, steps.
 pub const MAX_STEPS: usize = 1_000_000;
@@ -42,11 +42,18 @@ pub struct RolloutOptions {
     pub fitness: FitnessRule,
     /// What a blocked forward move does (default [`Contacts::Stop`]; the model in its doc).
     pub contacts: Contacts,
+    /// The length of every sensor ray, mm, in (0, [`MAX_SENSOR_RANGE`]]; `None` (the
+    /// default): the room's model's ([`crate::SensorModel::range`], 50 mm). The response
+    /// curve is the same, `r(d) = min(1, exp(−decay · (d − offset)))`: a ray now sees a
+    /// wall up to `sensor_range` mm away. (With the default curve a noise-free reading
+    /// quantises to 0 beyond about 64 mm, and a ray's response is below the ±0.05 noise
+    /// beyond about 38 mm, so rays longer than 64 mm add nothing.)
+    pub sensor_range: Option<f64>,
 }
 
 impl Default for RolloutOptions {
     /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`],
-    /// contacts that stop.
+    /// contacts that stop, the room's sensor range.
     fn default() -> Self {
         RolloutOptions {
             steps: 1000,
@@ -56,12 +63,14 @@ impl Default for RolloutOptions {
             noise_model: DEFAULT_NOISE_MODEL,
             fitness: DEFAULT_FITNESS,
             contacts: Contacts::Stop,
+            sensor_range: None,
         }
     }
 }
 
-/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, and a
-/// given `start` clear of every shape ([`Room::check_pose`]).
+/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, a
+/// `sensor_range` in (0, [`MAX_SENSOR_RANGE`]], and a given `start` clear of every shape
+/// ([`Room::check_pose`]).
 pub(super) fn check(
     room: &Room,
     opts: &RolloutOptions,
@@ -72,6 +81,13 @@ pub(super) fn check(
             "steps must be from 1 to {MAX_STEPS}, got {}",
             opts.steps
         )));
+    }
+    if let Some(r) = opts.sensor_range {
+        if !(r > 0.0 && r <= MAX_SENSOR_RANGE) {
+            return Err(Error::argument(format!(
+                "sensor_range must be in (0, {MAX_SENSOR_RANGE}] mm, got {r}"
+            )));
+        }
     }
     match start {
         None => Ok(room.spec().start),

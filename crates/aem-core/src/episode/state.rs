@@ -11,7 +11,7 @@ use crate::motion::Contacts;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{Action, Robot};
 use crate::room::Room;
-use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray};
+use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray, SensorModel};
 use crate::zones::ZoneState;
 #[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
@@ -34,6 +34,8 @@ pub(crate) struct EpisodeState {
     zero_box: Option<LevelBox>,
     /// Which noise trees are used.
     trees: Trees,
+    /// The sensors of a `sensor_range` other than the room's (else the room's are read).
+    ranged: Option<Box<SensorArray>>,
 }
 
 /// Which noise trees an episode uses (else only whole-box proofs).
@@ -211,6 +213,7 @@ impl EpisodeState {
                 zero: true,
                 pose: false,
             },
+            ranged: ranged(room, opts.sensor_range),
         })
     }
 
@@ -234,10 +237,11 @@ impl EpisodeState {
             zero,
             zero_box,
             trees,
+            ranged,
         } = self;
         let robot = &body.robot;
-        let (entry, tree, fresh) =
-            cache.get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+        let rays = ranged.as_deref().unwrap_or(sensors);
+        let (entry, tree, fresh) = cache.get(robot, |o| rays.raw(room.geometry(), robot.pose(), o));
         if shortcut && entry.decision == Decision::Unknown {
             if let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) {
                 entry.draws = b.draws;
@@ -339,9 +343,10 @@ impl EpisodeState {
     pub(crate) fn sense(&mut self, room: &Room, out: &mut [f64; SENSORS]) {
         let (sensors, body) = (room.sensors(), &mut self.body);
         let robot = &body.robot;
+        let rays = self.ranged.as_deref().unwrap_or(sensors);
         let (entry, _, _) = self
             .cache
-            .get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+            .get(robot, |o| rays.raw(room.geometry(), robot.pose(), o));
         body.finish(room, entry, out);
     }
 
@@ -383,6 +388,18 @@ impl EpisodeState {
             fitness: visited as f64 / max_zones.max(1) as f64,
         }
     }
+}
+
+/// The sensors an episode of `sensor_range` reads when it is not the room's model's (the
+/// same model, its rays that long; noise and quantisation do not depend on the range).
+fn ranged(room: &Room, sensor_range: Option<f64>) -> Option<Box<SensorArray>> {
+    let model = &room.model().sensors;
+    let range = sensor_range.filter(|&r| r != model.range)?;
+    let longer = SensorModel {
+        range,
+        ..model.clone()
+    };
+    Some(Box::new(longer.prepare()))
 }
 
 /// Debug builds, episodes from the room's start: every zone the robot's body overlaps on

@@ -26,6 +26,10 @@ pub struct Geometry {
     /// Each blocking shape's box (the shape's grown by R − tolerance) grown by the margin.
     blocking_boxes: Vec<Aabb>,
     robot_radius: f64,
+    /// How far from a cell its list reaches, mm ([`Geometry::new`]'s `reach`).
+    reach: f64,
+    /// Every shape's index, in order: what a query reaching further than `reach` looks at.
+    all: Vec<u32>,
     cell: f64,
     cells: usize,
     cell_start: Vec<u32>,
@@ -67,6 +71,7 @@ impl Geometry {
             cell_items.extend_from_slice(list);
             cell_start.push(cell_items.len() as u32);
         }
+        let shapes_len = shapes.len() as u32;
         let contact = shapes.iter().map(|s| s.inflated(robot_radius)).collect();
         let blocking = shapes
             .iter()
@@ -90,6 +95,8 @@ impl Geometry {
             blocking,
             blocking_boxes,
             robot_radius,
+            reach,
+            all: (0..shapes_len).collect(),
             cell,
             cells,
             cell_start,
@@ -110,6 +117,20 @@ impl Geometry {
         let c = clamp(p.y) * self.cells + clamp(p.x);
         let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
         &self.cell_items[a..b]
+    }
+
+    /// How far from the centre a sensor ray or move may reach for [`Geometry::near`]'s
+    /// lists to hold every shape it can meet, mm.
+    #[inline]
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+
+    /// Every shape's index: the candidates of a query reaching further than
+    /// [`Geometry::reach`] (a sensor ray longer than the room's model's).
+    #[inline]
+    pub fn all(&self) -> &[u32] {
+        &self.all
     }
 
     /// Shape `k`.
