@@ -33,11 +33,12 @@ POPULATION = np.vstack([
 that matters rarely (``sensor_range``: 1 to 3 of these 200 episodes of 1000 steps per room)
 still changes some of them."""
 
-OTHER = {"contacts": "slide", "sensor_range": 100.0}
+OTHER = {"contacts": "slide", "sensor_range": 100.0, "start_heading": "random"}
 """A value other than the default of each option."""
 BAD = {
     "contacts": ("bounce", "bounce", "bounce"),
     "sensor_range": (0, "sensor_range", "--sensor-range: expected a number in (0, 1000]"),
+    "start_heading": ("north", "north", "north"),
 }
 """A bad value of each option, and what the core's error and the CLI's name."""
 
@@ -46,6 +47,7 @@ def test_every_option_has_a_default_another_value_and_a_bad_one():
     assert set(OTHER) == set(BAD) == set(MODEL_OPTIONS) == set(MODEL_DEFAULTS)
     assert MODEL_DEFAULTS["contacts"] == "stop" == aemrs.sim.model.CONTACTS[0]
     assert MODEL_DEFAULTS["sensor_range"] == 50.0 == _core.SENSOR_RANGE
+    assert MODEL_DEFAULTS["start_heading"] == "fixed" == _core.START_HEADINGS[0]
 
 
 def test_a_move_at_30_degrees_into_a_wall_slides_along_it():
@@ -71,6 +73,26 @@ def test_a_wall_55_mm_away_is_seen_by_100_mm_rays_and_not_by_50_mm_ones():
     unseen = aemrs.rollout_actions([1], EMPTY, start=start, sensor_range=50.0).sensors[0]
     assert seen[0] == round(1023 * v) / 1023 == 2 / 1023
     assert unseen[0] == 0.0 == aemrs.rollout_actions([1], EMPTY, start=start).sensors[0][0]
+
+
+def test_a_random_start_heading_is_drawn_per_episode_and_its_lattice_follows():
+    room = aemrs.Room.bundled(1)
+    x, y, h = room.start
+    fixed = aemrs.rollout(POPULATION[0], room, steps=5, seed=2, index=1).poses[0]
+    assert fixed.tolist() == [x, y, h]
+    starts = {}
+    for index in range(4):
+        ep = aemrs.rollout(POPULATION[0], room, steps=5, seed=2, index=index,
+                           start_heading="random")  # fmt: skip
+        again = aemrs.rollout(POPULATION[0], room, steps=5, seed=2, index=index,
+                              start_heading="random")  # fmt: skip
+        assert ep.poses.tobytes() == again.poses.tobytes()
+        assert ep.poses[0][:2].tolist() == [x, y] and ep.poses[0][2] != h
+        # each heading differs from the first by a multiple of 30 degrees
+        k = (ep.poses[:, 2] - ep.poses[0, 2]) / (math.pi / 6)
+        assert np.allclose(k, np.round(k), atol=1e-9), k
+        starts[index] = ep.poses[0][2]
+    assert len(set(starts.values())) == 4, starts
 
 
 @pytest.mark.parametrize("name", MODEL_OPTIONS)
@@ -142,7 +164,7 @@ def test_a_run_under_an_option_is_tested_and_evaluated_under_it(name, tmp_path):
     assert json.loads((tmp_path / "e" / "eval.json").read_text())[name] == OTHER[name]
 
 
-SWEEP_MODEL = ["--contacts", "slide", "--sensor-range", "100"]
+SWEEP_MODEL = ["--contacts", "slide", "--sensor-range", "100", "--start-heading", "random"]
 """Every model option given to ``aemrs sweep`` as a fixed setting, at its other value."""
 
 

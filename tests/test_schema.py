@@ -62,6 +62,7 @@ CMA_BAD = {
     "fitness": ("x", "one of footprint, centre"), "test_trials": (0, "an integer >= 1"),
     "trials": (0, "an integer >= 1"),
     "contacts": ("x", "one of stop, slide"), "sensor_range": (0, "a number in (0, 1000]"),
+    "start_heading": ("x", "one of fixed, random"),
 }  # fmt: skip
 """A bad value of each checked CmaConfig setting and what its message expects."""
 
@@ -91,7 +92,7 @@ GRID_VALUE = {
     "noise_model": "additive", "fitness": "footprint", "crossover": "one-point",
     "scheme": "literal", "select": "best-ever", "elites": "3", "partners": "2",
     "mutation_rate": "0.02",
-    "contacts": "slide", "sensor_range": "100",
+    "contacts": "slide", "sensor_range": "100", "start_heading": "random",
 }  # fmt: skip
 """A value of each grid key other than its default ."""
 

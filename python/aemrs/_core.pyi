@@ -32,6 +32,7 @@ __all__ = [
     "SENSOR_LAYOUT",
     "SENSOR_RANGE",
     "SENSOR_SPREAD",
+    "START_HEADINGS",
     "AemrsError",
     "ArgumentError",
     "Batch",
@@ -111,6 +112,10 @@ contact) or "slide" (it goes on along the contact tangent for the rest of its 55
 stopping at the slide's own contact; docs/model.md). ``sensor_range=`` (mm, in
 (0, MAX_SENSOR_RANGE]; ``None``: the room's, SENSOR_RANGE) is the length of every sensor
 ray, the response curve the same."""
+START_HEADINGS: tuple[str, ...]
+"""The start heading of an episode (``start_heading=``): "fixed" (the default: the start
+pose's) or "random" (uniform, the first draw of the episode's own (seed, index) stream,
+replacing the start pose's heading; docs/model.md)."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -231,6 +236,7 @@ def rollout(
     fitness: str = "centre",
     contacts: str = "stop",
     sensor_range: float | None = None,
+    start_heading: str = "fixed",
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -242,6 +248,7 @@ def rollout_actions(
     fitness: str = "centre",
     contacts: str = "stop",
     sensor_range: float | None = None,
+    start_heading: str = "fixed",
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors.
 
@@ -261,6 +268,7 @@ def rollout_baseline(
     fitness: str = "centre",
     contacts: str = "stop",
     sensor_range: float | None = None,
+    start_heading: str = "fixed",
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -276,6 +284,7 @@ def evaluate(
     fitness: str = "centre",
     contacts: str = "stop",
     sensor_range: float | None = None,
+    start_heading: str = "fixed",
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
@@ -336,6 +345,7 @@ class Evaluation:
         fitness: str = "centre",
         contacts: str = "stop",
         sensor_range: float | None = None,
+        start_heading: str = "fixed",
     ) -> Evaluation: ...
     def join(self) -> npt.NDArray[np.float64]:
         """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""

@@ -33,7 +33,7 @@ pub use evaluate::{
     Evaluation, MAX_POPULATION, MAX_THREADS, MAX_TRIALS, POLL, evaluate, evaluate_interruptible,
 };
 pub use fitness::FitnessRule;
-pub use motion::Contacts;
+pub use motion::{Contacts, StartHeading};
 pub use robot::{Action, ActionIndex, Model, Robot, RobotSpec};
 pub use room::sets::{BUNDLED_ROOMS, DEFAULT_ROOM_SET, ROOM_SETS, RoomSet};
 pub use room::{Clearance, Room, RoomSpec, file as room_file, sets as room_set};

@@ -8,6 +8,8 @@ pub enum Stream {
     SensorNoise = 1,
     /// A scripted controller's random choices (baselines).
     Controller = 2,
+    /// The start heading of an episode (`StartHeading::Random`).
+    StartHeading = 3,
 }
 
 /// SplitMix64 finaliser: a bijective 64-bit mix.

@@ -6,7 +6,9 @@
 #[path = "support/populations.rs"]
 mod populations;
 
-use aem_core::{Contacts, GENOME_SIZE, Network, RolloutOptions, Room, evaluate, rollout};
+use aem_core::{
+    Contacts, GENOME_SIZE, Network, RolloutOptions, Room, StartHeading, evaluate, rollout,
+};
 
 /// `opts` is deterministic in rooms 1 and 6 for random and evolved robots; returns the
 /// fitnesses.
@@ -69,4 +71,13 @@ fn longer_sensor_rays_are_deterministic_and_change_episodes() {
         "50 mm is the default"
     );
     assert_ne!(deterministic(&longer), deterministic(&base()));
+}
+
+#[test]
+fn a_random_start_heading_is_deterministic_and_changes_episodes() {
+    let random = RolloutOptions {
+        start_heading: StartHeading::Random,
+        ..base()
+    };
+    assert_ne!(deterministic(&random), deterministic(&base()));
 }

@@ -47,5 +47,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_NOISE_MODEL", core::DEFAULT_NOISE_MODEL.name())?;
     let contacts = core::Contacts::ALL.map(core::Contacts::name);
     m.add("CONTACTS", PyTuple::new(py, contacts)?)?;
+    let headings = core::StartHeading::ALL.map(core::StartHeading::name);
+    m.add("START_HEADINGS", PyTuple::new(py, headings)?)?;
     Ok(())
 }

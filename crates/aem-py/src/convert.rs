@@ -135,6 +135,8 @@ pub(crate) const DEFAULT_FITNESS: &str = core::DEFAULT_FITNESS.name();
 pub(crate) const DEFAULT_NOISE_MODEL: &str = core::DEFAULT_NOISE_MODEL.name();
 /// The core's default contacts by name (`stop`): every signature's `contacts` default.
 pub(crate) const DEFAULT_CONTACTS: &str = core::Contacts::Stop.name();
+/// The core's default start heading by name (`fixed`): every signature's default.
+pub(crate) const DEFAULT_START_HEADING: &str = core::StartHeading::Fixed.name();
 
 /// The episode settings every rollout entry point takes, as Python passes them.
 pub(crate) struct Settings<'a> {
@@ -146,6 +148,7 @@ pub(crate) struct Settings<'a> {
     pub(crate) fitness: &'a str,
     pub(crate) contacts: &'a str,
     pub(crate) sensor_range: Option<f64>,
+    pub(crate) start_heading: &'a str,
 }
 
 /// The core's options; the core checks them when it runs the episode.
@@ -159,6 +162,7 @@ pub(crate) fn options(set: Settings<'_>) -> PyResult<core::RolloutOptions> {
         fitness: core::FitnessRule::by_name(set.fitness).map_err(to_py)?,
         contacts: core::Contacts::by_name(set.contacts).map_err(to_py)?,
         sensor_range: set.sensor_range,
+        start_heading: core::StartHeading::by_name(set.start_heading).map_err(to_py)?,
     })
 }
 

@@ -1,8 +1,8 @@
 //! A population's fitness: `evaluate`, and `Evaluation` (started now, joined later).
 
 use crate::convert::{
-    DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps, Threads,
-    genome_rows, options,
+    DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, DEFAULT_START_HEADING, Index, Seed,
+    Settings, Steps, Threads, genome_rows, options,
 };
 use crate::errors::{argument_error, to_py};
 use crate::room::PyRoom;
@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
+#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
@@ -26,6 +26,7 @@ pub(crate) fn evaluate<'py>(
     fitness: &str,
     contacts: &str,
     sensor_range: Option<f64>,
+    start_heading: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = genome_rows(py, genomes, "genomes", 2)?;
     let opts = options(Settings {
@@ -37,6 +38,7 @@ pub(crate) fn evaluate<'py>(
         fitness,
         contacts,
         sensor_range,
+        start_heading,
     })?;
     let threads = threads.map(|t| t.0);
     let fit = interruptible(py, |interrupt| {
@@ -77,7 +79,7 @@ pub(crate) struct PyEvaluation {
 #[pymethods]
 impl PyEvaluation {
     #[new]
-    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
+    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -92,6 +94,7 @@ impl PyEvaluation {
         fitness: &str,
         contacts: &str,
         sensor_range: Option<f64>,
+        start_heading: &str,
     ) -> PyResult<Self> {
         let g = genome_rows(py, genomes, "genomes", 2)?;
         let opts = options(Settings {
@@ -103,6 +106,7 @@ impl PyEvaluation {
             fitness,
             contacts,
             sensor_range,
+            start_heading,
         })?;
         let seeds = seeds.into_iter().map(|s| s.0).collect();
         let threads = threads.map(|t| t.0);

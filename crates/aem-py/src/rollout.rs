@@ -1,8 +1,8 @@
 //! One episode from Python: `sense`, `rollout`, `rollout_actions`, `rollout_baseline`.
 
 use crate::convert::{
-    DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Index, Seed, Settings, Steps,
-    float_array, genome_rows, options, pose3,
+    DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, DEFAULT_START_HEADING, Index, Seed,
+    Settings, Steps, float_array, genome_rows, options, pose3,
 };
 use crate::episode::{PyEpisode, episode};
 use crate::errors::{genome_error, to_py};
@@ -33,7 +33,7 @@ pub(crate) fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
+#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout(
     py: Python<'_>,
@@ -47,6 +47,7 @@ pub(crate) fn rollout(
     fitness: &str,
     contacts: &str,
     sensor_range: Option<f64>,
+    start_heading: &str,
 ) -> PyResult<PyEpisode> {
     let g = genome_rows(py, genome, "genome", 1)?;
     let opts = options(Settings {
@@ -58,6 +59,7 @@ pub(crate) fn rollout(
         fitness,
         contacts,
         sensor_range,
+        start_heading,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
@@ -65,7 +67,8 @@ pub(crate) fn rollout(
 }
 
 #[pyfunction]
-#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop', sensor_range=None)")]
+#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_actions(
     py: Python<'_>,
     actions: &Bound<'_, PyAny>,
@@ -74,6 +77,7 @@ pub(crate) fn rollout_actions(
     fitness: &str,
     contacts: &str,
     sensor_range: Option<f64>,
+    start_heading: &str,
 ) -> PyResult<PyEpisode> {
     // whole numbers 0..=3 become actions: the core checks each (`ActionList::new`)
     let (a, _) = float_array(py, actions, "actions", 1, genome_error)?;
@@ -87,6 +91,7 @@ pub(crate) fn rollout_actions(
         fitness,
         contacts,
         sensor_range,
+        start_heading,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::ActionList::new(&a)?, &opts, start)
@@ -94,7 +99,7 @@ pub(crate) fn rollout_actions(
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None)")]
+#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_baseline(
     py: Python<'_>,
@@ -108,6 +113,7 @@ pub(crate) fn rollout_baseline(
     fitness: &str,
     contacts: &str,
     sensor_range: Option<f64>,
+    start_heading: &str,
 ) -> PyResult<PyEpisode> {
     let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
     let opts = options(Settings {
@@ -119,6 +125,7 @@ pub(crate) fn rollout_baseline(
         fitness,
         contacts,
         sensor_range,
+        start_heading,
     })?;
     episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
 }

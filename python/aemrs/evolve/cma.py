@@ -30,8 +30,10 @@ from aemrs.sim.model import (
     DEFAULT_CONTACTS,
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
+    DEFAULT_START_HEADING,
     FITNESS_RULES,
     NOISE_MODELS,
+    START_HEADINGS,
     episode_kwargs,
 )
 from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_rooms
@@ -181,6 +183,9 @@ class CmaConfig:
     sensor_range: float = declare(_core.SENSOR_RANGE, flag=None, kind="float", low=0,
                                   low_open=True, high=_core.MAX_SENSOR_RANGE, sweep=False,
                                   help="The length of every sensor ray, mm.")  # fmt: skip
+    start_heading: str = declare(DEFAULT_START_HEADING, flag=None, kind="choice",
+                                 choices=START_HEADINGS, sweep=False,
+                                 help="The start heading of every episode.")  # fmt: skip
     test_rooms: tuple[str, ...] = declare(default_test_rooms, flag=None, kind="text",
                                           sweep=False, help="Rooms to test in.")  # fmt: skip
     test_trials: int = declare(10, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS,

@@ -22,8 +22,10 @@ from aemrs.sim.model import (
     DEFAULT_CONTACTS,
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
+    DEFAULT_START_HEADING,
     FITNESS_RULES,
     NOISE_MODELS,
+    START_HEADINGS,
     episode_kwargs,
 )
 from aemrs.sim.rooms import (
@@ -46,6 +48,7 @@ __all__ = [
     "SCHEMES",
     "SELECTIONS",
     "SENSOR_RANGE_HELP",
+    "START_HEADING_HELP",
     "GAConfig",
     "Stage",
     "TrainConfig",
@@ -69,6 +72,10 @@ CONTACTS_HELP = (
 SENSOR_RANGE_HELP = (
     "Length of every sensor ray, mm; the response curve is the same (docs/model.md: beyond "
     "about 64 mm a clean reading quantises to 0)."
+)
+START_HEADING_HELP = (
+    "The heading each episode starts with: fixed = the start pose's; random = uniform, drawn "
+    "per episode (seed, index)."
 )
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
@@ -251,6 +258,9 @@ class TrainConfig:
                                   low_open=True, high=_core.MAX_SENSOR_RANGE,
                                   help=SENSOR_RANGE_HELP)  # fmt: skip
     """The length of every sensor ray, mm, in training and in the test."""
+    start_heading: str = declare(DEFAULT_START_HEADING, flag="--start-heading", kind="choice",
+                                 choices=START_HEADINGS, help=START_HEADING_HELP)  # fmt: skip
+    """The start heading of every episode (``START_HEADINGS``), in training and in the test."""
     test_rooms: tuple[str, ...] = declare(
         default_test_rooms, flag="--test-rooms", kind="text", target="build",
         help=f"Rooms to test in, e.g. 1,2,my.toml [{bundled_rooms_text()}].",

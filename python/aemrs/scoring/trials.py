@@ -23,7 +23,12 @@ import numpy.typing as npt
 from aemrs import _core
 from aemrs.scoring.paper import paper_pct
 from aemrs.sim import seeding
-from aemrs.sim.model import DEFAULT_CONTACTS, DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
+from aemrs.sim.model import (
+    DEFAULT_CONTACTS,
+    DEFAULT_FITNESS,
+    DEFAULT_NOISE_MODEL,
+    DEFAULT_START_HEADING,
+)
 from aemrs.sim.rooms import load_room, room_label
 
 __all__ = ["RoomTest", "room_labels", "test_baseline", "test_genome"]
@@ -134,6 +139,7 @@ def test_genome(
     fitness: str = DEFAULT_FITNESS,
     contacts: str = DEFAULT_CONTACTS,
     sensor_range: float | None = None,
+    start_heading: str = DEFAULT_START_HEADING,
     case: int | None = None,
     threads: int | None = None,
     loaded: Mapping[str, _core.Room] | None = None,
@@ -152,6 +158,7 @@ def test_genome(
         fitness: the fitness reading (``aemrs.FITNESS_RULES``).
         contacts: what a blocked forward move does (``aemrs.sim.model.CONTACTS``).
         sensor_range: the length of every sensor ray, mm (None: the room's, 50).
+        start_heading: each episode's start heading (``aemrs.sim.model.START_HEADINGS``).
         case: 1 or 2 to attach the paper's Table 1 values, else None.
         threads: evaluate's worker threads (results do not depend on it).
         loaded: rooms already loaded (spec -> Room, e.g. a run's checked world); the
@@ -175,6 +182,7 @@ def test_genome(
             fitness=fitness,
             contacts=contacts,
             sensor_range=sensor_range,
+            start_heading=start_heading,
             threads=threads,
         )
         out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec), labels[spec]))
@@ -193,6 +201,7 @@ def test_baseline(
     fitness: str = DEFAULT_FITNESS,
     contacts: str = DEFAULT_CONTACTS,
     sensor_range: float | None = None,
+    start_heading: str = DEFAULT_START_HEADING,
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     _check_test(trials, seed, None)
@@ -219,6 +228,7 @@ def test_baseline(
                     fitness=fitness,
                     contacts=contacts,
                     sensor_range=sensor_range,
+                    start_heading=start_heading,
                 ).fitness
                 for j in range(trials)
             ]

@@ -16,11 +16,13 @@ __all__ = [
     "DEFAULT_CONTACTS",
     "DEFAULT_FITNESS",
     "DEFAULT_NOISE_MODEL",
+    "DEFAULT_START_HEADING",
     "EPISODE_SETTINGS",
     "FITNESS_RULES",
     "MODEL_DEFAULTS",
     "MODEL_OPTIONS",
     "NOISE_MODELS",
+    "START_HEADINGS",
     "episode_kwargs",
     "model_kwargs",
 ]
@@ -44,10 +46,16 @@ CONTACTS: tuple[str, ...] = _core.CONTACTS
 tangent for the rest of its length (docs/model.md)."""
 DEFAULT_CONTACTS: str = CONTACTS[0]
 """``stop``, the core's default (listed first): the model of every run before the option."""
+START_HEADINGS: tuple[str, ...] = _core.START_HEADINGS
+"""The start heading of an episode: ``fixed`` (the start pose's) or ``random`` (uniform, drawn
+from the episode's own keyed stream)."""
+DEFAULT_START_HEADING: str = START_HEADINGS[0]
+"""``fixed``, the core's default (listed first)."""
 
 MODEL_DEFAULTS: dict[str, Any] = {
     "contacts": DEFAULT_CONTACTS,
     "sensor_range": _core.SENSOR_RANGE,
+    "start_heading": DEFAULT_START_HEADING,
 }
 """The model options (docs/model.md, "Model options") and their defaults, the model of a run
 that gives none: each option changes one thing from it. A run config's fields and the core's

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
-use crate::motion::Contacts;
+use crate::motion::{Contacts, StartHeading};
 use crate::room::{Clearance, Room};
 use crate::sensor::{MAX_SENSOR_RANGE, NoiseModel};
 
@@ -49,11 +49,14 @@ pub struct RolloutOptions {
     /// quantises to 0 beyond about 64 mm, and a ray's response is below the ±0.05 noise
     /// beyond about 38 mm, so rays longer than 64 mm add nothing.)
     pub sensor_range: Option<f64>,
+    /// The start heading: the start pose's (default [`StartHeading::Fixed`]) or drawn per
+    /// episode (the model in its doc).
+    pub start_heading: StartHeading,
 }
 
 impl Default for RolloutOptions {
     /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`],
-    /// contacts that stop, the room's sensor range.
+    /// contacts that stop, the room's sensor range, the start pose's heading.
     fn default() -> Self {
         RolloutOptions {
             steps: 1000,
@@ -64,6 +67,7 @@ impl Default for RolloutOptions {
             fitness: DEFAULT_FITNESS,
             contacts: Contacts::Stop,
             sensor_range: None,
+            start_heading: StartHeading::Fixed,
         }
     }
 }

@@ -177,7 +177,7 @@ impl EpisodeState {
         start: Option<[f64; 3]>,
     ) -> Result<EpisodeState> {
         let [x, y, h] = check(room, opts, start)?;
-        let robot = Robot::new(x, y, h);
+        let robot = Robot::new(x, y, opts.start_heading.heading(h, opts.seed, opts.index));
         let rule = opts.fitness;
         let mut zones = ZoneState::new(room.base_map(rule));
         let c = robot.centre();
