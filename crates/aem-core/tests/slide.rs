@@ -4,6 +4,7 @@
 #[path = "support/random_rooms.rs"]
 mod random_rooms;
 
+use aem_core::geometry::CONTACT_TOLERANCE;
 use aem_core::{
     ActionList, Contacts, Episode, FitnessRule, Model, RolloutOptions, Room, RoomSpec, rollout,
 };
@@ -210,11 +211,11 @@ proptest! {
             prop_assert!((b[0] - a[0]).hypot(b[1] - a[1]) <= 55.0 + 1e-9);
             for s in &spec.all_walls() {
                 let d = dist_point_segment(b, [s[0], s[1]], [s[2], s[3]]);
-                prop_assert!(d >= R - 1e-7, "wall {s:?} at {d} from {b:?}");
+                prop_assert!(d >= R - CONTACT_TOLERANCE - 1e-9, "wall {s:?} at {d} from {b:?}");
             }
             for o in &spec.obstacles {
                 let d = (b[0] - o[0]).hypot(b[1] - o[1]) - o[2];
-                prop_assert!(d >= R - 1e-7, "circle {o:?} at {d} from {b:?}");
+                prop_assert!(d >= R - CONTACT_TOLERANCE - 1e-9, "circle {o:?} at {d} from {b:?}");
             }
         }
     }
