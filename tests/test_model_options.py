@@ -33,12 +33,14 @@ POPULATION = np.vstack([
 that matters rarely (``sensor_range``: 1 to 3 of these 200 episodes of 1000 steps per room)
 still changes some of them."""
 
-OTHER = {"contacts": "slide", "sensor_range": 100.0, "start_heading": "random"}
+OTHER = {"contacts": "slide", "sensor_range": 100.0, "start_heading": "random",
+         "actuator_noise": 0.05}  # fmt: skip
 """A value other than the default of each option."""
 BAD = {
     "contacts": ("bounce", "bounce", "bounce"),
     "sensor_range": (0, "sensor_range", "--sensor-range: expected a number in (0, 1000]"),
     "start_heading": ("north", "north", "north"),
+    "actuator_noise": (1.5, "actuator_noise", "'--actuator-noise': 1.5 is not in the range"),
 }
 """A bad value of each option, and what the core's error and the CLI's name."""
 
@@ -48,6 +50,7 @@ def test_every_option_has_a_default_another_value_and_a_bad_one():
     assert MODEL_DEFAULTS["contacts"] == "stop" == aemrs.sim.model.CONTACTS[0]
     assert MODEL_DEFAULTS["sensor_range"] == 50.0 == _core.SENSOR_RANGE
     assert MODEL_DEFAULTS["start_heading"] == "fixed" == _core.START_HEADINGS[0]
+    assert MODEL_DEFAULTS["actuator_noise"] == 0.0 and _core.MAX_ACTUATOR_NOISE == 1.0
 
 
 def test_a_move_at_30_degrees_into_a_wall_slides_along_it():
@@ -93,6 +96,22 @@ def test_a_random_start_heading_is_drawn_per_episode_and_its_lattice_follows():
         assert np.allclose(k, np.round(k), atol=1e-9), k
         starts[index] = ep.poses[0][2]
     assert len(set(starts.values())) == 4, starts
+
+
+def test_a_perturbed_step_moves_by_its_draw_and_stays_in_the_room():
+    # in the empty room's centre, facing +x: the step is 55 (1 + u) mm along x, |u| < 0.05
+    start = (1375.0, 1375.0, 0.0)
+    ep = aemrs.rollout(POPULATION[0], EMPTY, steps=1, seed=1, actuator_noise=0.05)
+    moved = aemrs.rollout_actions([0], EMPTY, start=start, actuator_noise=0.05).poses[1]
+    assert moved[1] == 1375.0 and moved[0] != 1375.0 + 55.0
+    assert abs(moved[0] - 1375.0 - 55.0) < 0.05 * 55.0
+    assert ep.poses.shape == (2, 3)
+    # a turn leaves the 30-degree lattice; a forward step of a noisy turn goes along it
+    turned = aemrs.rollout_actions([1, 0], EMPTY, start=start, actuator_noise=0.05).poses
+    h = turned[1][2]
+    assert h != pytest.approx(math.pi / 6) and abs(h - math.pi / 6) < 0.05 * math.pi / 6
+    d = turned[2][:2] - turned[1][:2]
+    assert math.atan2(d[1], d[0]) == pytest.approx(h, abs=1e-12)
 
 
 @pytest.mark.parametrize("name", MODEL_OPTIONS)
@@ -164,7 +183,8 @@ def test_a_run_under_an_option_is_tested_and_evaluated_under_it(name, tmp_path):
     assert json.loads((tmp_path / "e" / "eval.json").read_text())[name] == OTHER[name]
 
 
-SWEEP_MODEL = ["--contacts", "slide", "--sensor-range", "100", "--start-heading", "random"]
+SWEEP_MODEL = ["--contacts", "slide", "--sensor-range", "100", "--start-heading", "random",
+               "--actuator-noise", "0.05"]  # fmt: skip
 """Every model option given to ``aemrs sweep`` as a fixed setting, at its other value."""
 
 

@@ -62,7 +62,7 @@ CMA_BAD = {
     "fitness": ("x", "one of footprint, centre"), "test_trials": (0, "an integer >= 1"),
     "trials": (0, "an integer >= 1"),
     "contacts": ("x", "one of stop, slide"), "sensor_range": (0, "a number in (0, 1000]"),
-    "start_heading": ("x", "one of fixed, random"),
+    "start_heading": ("x", "one of fixed, random"), "actuator_noise": (2, "a number in [0, 1]"),
 }  # fmt: skip
 """A bad value of each checked CmaConfig setting and what its message expects."""
 
@@ -93,6 +93,7 @@ GRID_VALUE = {
     "scheme": "literal", "select": "best-ever", "elites": "3", "partners": "2",
     "mutation_rate": "0.02",
     "contacts": "slide", "sensor_range": "100", "start_heading": "random",
+    "actuator_noise": "0.05",
 }  # fmt: skip
 """A value of each grid key other than its default ."""
 

@@ -18,6 +18,7 @@ __all__ = [
     "DEFAULT_ROOM_SET",
     "FITNESS_RULES",
     "GENOME_SIZE",
+    "MAX_ACTUATOR_NOISE",
     "MAX_ENVS",
     "MAX_POPULATION",
     "MAX_SENSOR_RANGE",
@@ -57,6 +58,8 @@ MODEL_VERSION: int
 """Version of the simulated model, raised whenever the same seed would give other results."""
 MAX_STEPS: int
 """The longest episode accepted, steps (1 000 000)."""
+MAX_ACTUATOR_NOISE: float
+"""The largest ``actuator_noise=`` (1.0: each step and turn off by up to ±100 %)."""
 MAX_THREADS: int
 """Most threads an ``evaluate``, ``Evaluation`` or ``Batch`` may run on (1024)."""
 MAX_POPULATION: int
@@ -115,7 +118,9 @@ ray, the response curve the same."""
 START_HEADINGS: tuple[str, ...]
 """The start heading of an episode (``start_heading=``): "fixed" (the default: the start
 pose's) or "random" (uniform, the first draw of the episode's own (seed, index) stream,
-replacing the start pose's heading; docs/model.md)."""
+replacing the start pose's heading; docs/model.md). ``actuator_noise=`` F in
+[0, MAX_ACTUATOR_NOISE] (default 0): each forward step is 55 (1 + u) mm and each turn
+theta (1 + v), u and v uniform in [-F, F) from the episode's own streams."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -237,6 +242,7 @@ def rollout(
     contacts: str = "stop",
     sensor_range: float | None = None,
     start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -249,6 +255,7 @@ def rollout_actions(
     contacts: str = "stop",
     sensor_range: float | None = None,
     start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors.
 
@@ -269,6 +276,7 @@ def rollout_baseline(
     contacts: str = "stop",
     sensor_range: float | None = None,
     start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -285,6 +293,7 @@ def evaluate(
     contacts: str = "stop",
     sensor_range: float | None = None,
     start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
@@ -346,6 +355,7 @@ class Evaluation:
         contacts: str = "stop",
         sensor_range: float | None = None,
         start_heading: str = "fixed",
+        actuator_noise: float = 0.0,
     ) -> Evaluation: ...
     def join(self) -> npt.NDArray[np.float64]:
         """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""

@@ -25,8 +25,8 @@ pub use batch::{Batch, EnvOutput, EnvSpec, MAX_ENVS, Reset};
 pub use controller::{ActionList, BASELINES, Baseline, Controller, GENOME_SIZE, Network, baseline};
 pub use episode as rollout;
 pub use episode::{
-    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Episode, MAX_STEPS, MODEL_VERSION, Outcome,
-    RolloutOptions, Trace, rollout, sense, simulate,
+    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, Episode, MAX_ACTUATOR_NOISE, MAX_STEPS, MODEL_VERSION,
+    Outcome, RolloutOptions, Trace, rollout, sense, simulate,
 };
 pub use error::{Error, Result};
 pub use evaluate::{

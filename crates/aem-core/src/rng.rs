@@ -10,6 +10,10 @@ pub enum Stream {
     Controller = 2,
     /// The start heading of an episode (`StartHeading::Random`).
     StartHeading = 3,
+    /// The relative error of each forward step under actuator noise.
+    ActuatorStep = 4,
+    /// The relative error of each turn under actuator noise.
+    ActuatorTurn = 5,
 }
 
 /// SplitMix64 finaliser: a bijective 64-bit mix.

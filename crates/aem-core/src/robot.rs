@@ -105,6 +105,16 @@ impl Action {
         Action::ALL.get(usize::from(i)).copied()
     }
 
+    /// The angle this action turns by, radians CCW: 0, π/6, −π/6, π.
+    pub fn angle(self) -> f64 {
+        match self {
+            Action::Forward => 0.0,
+            Action::Left => PI / 6.0,
+            Action::Right => -PI / 6.0,
+            Action::TurnBack => PI,
+        }
+    }
+
     /// Heading lattice steps (30° each, CCW) this action turns by.
     fn turn(self) -> usize {
         match self {
@@ -156,6 +166,8 @@ pub fn wrap_angle(a: f64) -> f64 {
 pub struct Robot {
     pose: Isometry2<f64>,
     heading: usize,
+    /// The heading once a turn has left the lattice ([`Robot::turn_by`]), radians.
+    off_lattice: Option<f64>,
     rotations: [UnitComplex<f64>; HEADINGS],
     angles: [f64; HEADINGS],
 }
@@ -172,6 +184,7 @@ impl Robot {
         Robot {
             pose: Isometry2::from_parts(Translation2::new(x, y), rotations[0]),
             heading: 0,
+            off_lattice: None,
             rotations,
             angles,
         }
@@ -182,7 +195,8 @@ impl Robot {
         &self.pose
     }
 
-    /// Index of the heading on the lattice (0 = the start heading, counting 30° CCW).
+    /// Index of the heading on the lattice (0 = the start heading, counting 30° CCW);
+    /// meaningless once a turn has left it ([`Robot::turn_by`]).
     pub fn heading_index(&self) -> usize {
         self.heading
     }
@@ -195,7 +209,18 @@ impl Robot {
     /// `[x, y, heading]` (mm, mm, radians in (-π, π]).
     pub fn state(&self) -> [f64; 3] {
         let t = self.pose.translation.vector;
-        [t.x, t.y, self.angles[self.heading]]
+        let heading = self.off_lattice.unwrap_or(self.angles[self.heading]);
+        [t.x, t.y, heading]
+    }
+
+    /// Turns in place by `angle` radians CCW, off the heading lattice (actuator noise):
+    /// the heading is then `wrap_angle(heading + angle)`, and [`Robot::heading_index`] no
+    /// longer names it.
+    pub(crate) fn turn_by(&mut self, angle: f64) {
+        let [_, _, h] = self.state();
+        let heading = wrap_angle(h + angle);
+        self.off_lattice = Some(heading);
+        self.pose.rotation = UnitComplex::new(heading);
     }
 
     /// The unit direction of the heading, as parry's vector type.

@@ -81,3 +81,25 @@ fn a_random_start_heading_is_deterministic_and_changes_episodes() {
     };
     assert_ne!(deterministic(&random), deterministic(&base()));
 }
+
+#[test]
+fn actuator_noise_is_deterministic_and_changes_episodes() {
+    let noisy = RolloutOptions {
+        actuator_noise: 0.05,
+        ..base()
+    };
+    let none = RolloutOptions {
+        actuator_noise: 0.0,
+        ..base()
+    };
+    assert_eq!(deterministic(&none), deterministic(&base()));
+    assert_ne!(deterministic(&noisy), deterministic(&base()));
+    // with every other option too
+    let all = RolloutOptions {
+        contacts: Contacts::Slide,
+        sensor_range: Some(100.0),
+        start_heading: StartHeading::Random,
+        ..noisy
+    };
+    assert_ne!(deterministic(&all), deterministic(&noisy));
+}

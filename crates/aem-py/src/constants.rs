@@ -12,6 +12,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GENOME_SIZE", core::GENOME_SIZE)?;
     m.add("MODEL_VERSION", core::MODEL_VERSION)?;
     m.add("MAX_STEPS", core::MAX_STEPS)?;
+    m.add("MAX_ACTUATOR_NOISE", core::MAX_ACTUATOR_NOISE)?;
     m.add("MAX_THREADS", core::MAX_THREADS)?;
     m.add("MAX_POPULATION", core::MAX_POPULATION)?;
     m.add("MAX_TRIALS", core::MAX_TRIALS)?;

@@ -149,6 +149,7 @@ pub(crate) struct Settings<'a> {
     pub(crate) contacts: &'a str,
     pub(crate) sensor_range: Option<f64>,
     pub(crate) start_heading: &'a str,
+    pub(crate) actuator_noise: f64,
 }
 
 /// The core's options; the core checks them when it runs the episode.
@@ -163,6 +164,7 @@ pub(crate) fn options(set: Settings<'_>) -> PyResult<core::RolloutOptions> {
         contacts: core::Contacts::by_name(set.contacts).map_err(to_py)?,
         sensor_range: set.sensor_range,
         start_heading: core::StartHeading::by_name(set.start_heading).map_err(to_py)?,
+        actuator_noise: set.actuator_noise,
     })
 }
 

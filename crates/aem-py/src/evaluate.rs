@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 
 #[pyfunction]
-#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
+#[pyo3(signature = (genomes, room, *, steps = Steps(1000), seed = Seed(0), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING, actuator_noise = 0.0), text_signature = "(genomes, room, *, steps=1000, seed=0, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed', actuator_noise=0.0)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
@@ -27,6 +27,7 @@ pub(crate) fn evaluate<'py>(
     contacts: &str,
     sensor_range: Option<f64>,
     start_heading: &str,
+    actuator_noise: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = genome_rows(py, genomes, "genomes", 2)?;
     let opts = options(Settings {
@@ -39,6 +40,7 @@ pub(crate) fn evaluate<'py>(
         contacts,
         sensor_range,
         start_heading,
+        actuator_noise,
     })?;
     let threads = threads.map(|t| t.0);
     let fit = interruptible(py, |interrupt| {
@@ -79,7 +81,7 @@ pub(crate) struct PyEvaluation {
 #[pymethods]
 impl PyEvaluation {
     #[new]
-    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
+    #[pyo3(signature = (genomes, room, *, seeds, first_index = Index(0), steps = Steps(1000), noise = true, threads = None, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING, actuator_noise = 0.0), text_signature = "(genomes, room, *, seeds, first_index=0, steps=1000, noise=True, threads=None, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed', actuator_noise=0.0)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -95,6 +97,7 @@ impl PyEvaluation {
         contacts: &str,
         sensor_range: Option<f64>,
         start_heading: &str,
+        actuator_noise: f64,
     ) -> PyResult<Self> {
         let g = genome_rows(py, genomes, "genomes", 2)?;
         let opts = options(Settings {
@@ -107,6 +110,7 @@ impl PyEvaluation {
             contacts,
             sensor_range,
             start_heading,
+            actuator_noise,
         })?;
         let seeds = seeds.into_iter().map(|s| s.0).collect();
         let threads = threads.map(|t| t.0);

@@ -33,7 +33,7 @@ pub(crate) fn sense<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
+#[pyo3(signature = (genome, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING, actuator_noise = 0.0), text_signature = "(genome, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed', actuator_noise=0.0)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout(
     py: Python<'_>,
@@ -48,6 +48,7 @@ pub(crate) fn rollout(
     contacts: &str,
     sensor_range: Option<f64>,
     start_heading: &str,
+    actuator_noise: f64,
 ) -> PyResult<PyEpisode> {
     let g = genome_rows(py, genome, "genome", 1)?;
     let opts = options(Settings {
@@ -60,6 +61,7 @@ pub(crate) fn rollout(
         contacts,
         sensor_range,
         start_heading,
+        actuator_noise,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::Network::new(&g)?, &opts, None)
@@ -67,7 +69,7 @@ pub(crate) fn rollout(
 }
 
 #[pyfunction]
-#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
+#[pyo3(signature = (actions, room, *, start = None, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING, actuator_noise = 0.0), text_signature = "(actions, room, *, start=None, fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed', actuator_noise=0.0)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_actions(
     py: Python<'_>,
@@ -78,6 +80,7 @@ pub(crate) fn rollout_actions(
     contacts: &str,
     sensor_range: Option<f64>,
     start_heading: &str,
+    actuator_noise: f64,
 ) -> PyResult<PyEpisode> {
     // whole numbers 0..=3 become actions: the core checks each (`ActionList::new`)
     let (a, _) = float_array(py, actions, "actions", 1, genome_error)?;
@@ -92,6 +95,7 @@ pub(crate) fn rollout_actions(
         contacts,
         sensor_range,
         start_heading,
+        actuator_noise,
     })?;
     episode(py, room, move |r| {
         core::rollout(r, &mut core::ActionList::new(&a)?, &opts, start)
@@ -99,7 +103,7 @@ pub(crate) fn rollout_actions(
 }
 
 #[pyfunction]
-#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed')")]
+#[pyo3(signature = (name, room, *, steps = Steps(1000), seed = Seed(0), index = Index(0), noise = true, noise_model = DEFAULT_NOISE_MODEL, fitness = DEFAULT_FITNESS, contacts = DEFAULT_CONTACTS, sensor_range = None, start_heading = DEFAULT_START_HEADING, actuator_noise = 0.0), text_signature = "(name, room, *, steps=1000, seed=0, index=0, noise=True, noise_model='additive-all', fitness='centre', contacts='stop', sensor_range=None, start_heading='fixed', actuator_noise=0.0)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout_baseline(
     py: Python<'_>,
@@ -114,6 +118,7 @@ pub(crate) fn rollout_baseline(
     contacts: &str,
     sensor_range: Option<f64>,
     start_heading: &str,
+    actuator_noise: f64,
 ) -> PyResult<PyEpisode> {
     let mut ctl = core::Baseline::by_name(name).map_err(to_py)?;
     let opts = options(Settings {
@@ -126,6 +131,7 @@ pub(crate) fn rollout_baseline(
         contacts,
         sensor_range,
         start_heading,
+        actuator_noise,
     })?;
     episode(py, room, move |r| core::rollout(r, &mut ctl, &opts, None))
 }

@@ -186,6 +186,9 @@ class CmaConfig:
     start_heading: str = declare(DEFAULT_START_HEADING, flag=None, kind="choice",
                                  choices=START_HEADINGS, sweep=False,
                                  help="The start heading of every episode.")  # fmt: skip
+    actuator_noise: float = declare(0.0, flag=None, kind="float", low=0,
+                                    high=_core.MAX_ACTUATOR_NOISE, sweep=False,
+                                    help="The relative error of each step and turn.")  # fmt: skip
     test_rooms: tuple[str, ...] = declare(default_test_rooms, flag=None, kind="text",
                                           sweep=False, help="Rooms to test in.")  # fmt: skip
     test_trials: int = declare(10, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS,

@@ -24,6 +24,7 @@ from aemrs.sim.model import (
     DEFAULT_NOISE_MODEL,
     DEFAULT_START_HEADING,
     FITNESS_RULES,
+    MODEL_HELP,
     NOISE_MODELS,
     START_HEADINGS,
     episode_kwargs,
@@ -41,14 +42,11 @@ from aemrs.sim.rooms import (
 from aemrs.sim.seeding import check_seed
 
 __all__ = [
-    "CONTACTS_HELP",
     "CROSSOVERS",
     "FITNESS_HELP",
     "NOISE_MODEL_HELP",
     "SCHEMES",
     "SELECTIONS",
-    "SENSOR_RANGE_HELP",
-    "START_HEADING_HELP",
     "GAConfig",
     "Stage",
     "TrainConfig",
@@ -64,18 +62,6 @@ NOISE_MODEL_HELP = (
     "How the ±5 % sensor noise enters a reading: additive-all: ±5 % of full scale added to "
     "every reading, zero included; additive: the same, non-zero readings only; "
     "multiplicative: ±5 % of the reading itself, non-zero readings only."
-)
-CONTACTS_HELP = (
-    "What a blocked forward move does: stop = it stops at the contact; slide = it goes on "
-    "along the contact tangent for the rest of its 55 mm."
-)
-SENSOR_RANGE_HELP = (
-    "Length of every sensor ray, mm; the response curve is the same (docs/model.md: beyond "
-    "about 64 mm a clean reading quantises to 0)."
-)
-START_HEADING_HELP = (
-    "The heading each episode starts with: fixed = the start pose's; random = uniform, drawn "
-    "per episode (seed, index)."
 )
 CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
@@ -252,15 +238,20 @@ class TrainConfig:
                            choices=FITNESS_RULES, help=FITNESS_HELP)  # fmt: skip
     """The fitness reading (``FITNESS_RULES``), in training and in the test."""
     contacts: str = declare(DEFAULT_CONTACTS, flag="--contacts", kind="choice",
-                            choices=CONTACTS, help=CONTACTS_HELP)  # fmt: skip
+                            choices=CONTACTS, help=MODEL_HELP["contacts"])  # fmt: skip
     """What a blocked forward move does (``CONTACTS``), in training and in the test."""
     sensor_range: float = declare(_core.SENSOR_RANGE, flag="--sensor-range", kind="float", low=0,
                                   low_open=True, high=_core.MAX_SENSOR_RANGE,
-                                  help=SENSOR_RANGE_HELP)  # fmt: skip
+                                  help=MODEL_HELP["sensor_range"])  # fmt: skip
     """The length of every sensor ray, mm, in training and in the test."""
     start_heading: str = declare(DEFAULT_START_HEADING, flag="--start-heading", kind="choice",
-                                 choices=START_HEADINGS, help=START_HEADING_HELP)  # fmt: skip
+                                 choices=START_HEADINGS,
+                                 help=MODEL_HELP["start_heading"])  # fmt: skip
     """The start heading of every episode (``START_HEADINGS``), in training and in the test."""
+    actuator_noise: float = declare(0.0, flag="--actuator-noise", kind="float", low=0,
+                                    high=_core.MAX_ACTUATOR_NOISE,
+                                    help=MODEL_HELP["actuator_noise"])  # fmt: skip
+    """The relative error of each step and turn, in training and in the test."""
     test_rooms: tuple[str, ...] = declare(
         default_test_rooms, flag="--test-rooms", kind="text", target="build",
         help=f"Rooms to test in, e.g. 1,2,my.toml [{bundled_rooms_text()}].",

@@ -52,7 +52,7 @@ _ORDER = (
     "case", "schedule", "room", "generations", "population", "seed", "trials", "test_trials",
     "test_rooms", "room_set", "steps", "noise", "noise_model", "fitness", "crossover", "scheme",
     "select", "elites", "partners", "mutation_rate",
-    "contacts", "sensor_range", "start_heading",  # the model options (docs/model.md)
+    "contacts", "sensor_range", "start_heading", "actuator_noise",  # the model options
 )  # fmt: skip
 _ALL = {s.name: s for s in (*field_settings(TrainConfig, "field"), *field_settings(GAConfig, "ga"),
                             *_SHAPING)}  # fmt: skip

@@ -140,6 +140,7 @@ def test_genome(
     contacts: str = DEFAULT_CONTACTS,
     sensor_range: float | None = None,
     start_heading: str = DEFAULT_START_HEADING,
+    actuator_noise: float = 0.0,
     case: int | None = None,
     threads: int | None = None,
     loaded: Mapping[str, _core.Room] | None = None,
@@ -159,6 +160,7 @@ def test_genome(
         contacts: what a blocked forward move does (``aemrs.sim.model.CONTACTS``).
         sensor_range: the length of every sensor ray, mm (None: the room's, 50).
         start_heading: each episode's start heading (``aemrs.sim.model.START_HEADINGS``).
+        actuator_noise: the relative error of each step and turn (0: none).
         case: 1 or 2 to attach the paper's Table 1 values, else None.
         threads: evaluate's worker threads (results do not depend on it).
         loaded: rooms already loaded (spec -> Room, e.g. a run's checked world); the
@@ -183,6 +185,7 @@ def test_genome(
             contacts=contacts,
             sensor_range=sensor_range,
             start_heading=start_heading,
+            actuator_noise=actuator_noise,
             threads=threads,
         )
         out.append(_summary(spec, room, test_seed, fit, paper_pct(case, spec), labels[spec]))
@@ -202,6 +205,7 @@ def test_baseline(
     contacts: str = DEFAULT_CONTACTS,
     sensor_range: float | None = None,
     start_heading: str = DEFAULT_START_HEADING,
+    actuator_noise: float = 0.0,
 ) -> tuple[RoomTest, ...]:
     """Test the scripted baseline ``name`` (one of ``aemrs.BASELINES``) like a genome."""
     _check_test(trials, seed, None)
@@ -229,6 +233,7 @@ def test_baseline(
                     contacts=contacts,
                     sensor_range=sensor_range,
                     start_heading=start_heading,
+                    actuator_noise=actuator_noise,
                 ).fitness
                 for j in range(trials)
             ]

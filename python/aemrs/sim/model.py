@@ -20,6 +20,7 @@ __all__ = [
     "EPISODE_SETTINGS",
     "FITNESS_RULES",
     "MODEL_DEFAULTS",
+    "MODEL_HELP",
     "MODEL_OPTIONS",
     "NOISE_MODELS",
     "START_HEADINGS",
@@ -56,12 +57,32 @@ MODEL_DEFAULTS: dict[str, Any] = {
     "contacts": DEFAULT_CONTACTS,
     "sensor_range": _core.SENSOR_RANGE,
     "start_heading": DEFAULT_START_HEADING,
+    "actuator_noise": 0.0,
 }
 """The model options (docs/model.md, "Model options") and their defaults, the model of a run
 that gives none: each option changes one thing from it. A run config's fields and the core's
 keywords (``evaluate``, ``rollout``, ...) by these names."""
 MODEL_OPTIONS: tuple[str, ...] = tuple(MODEL_DEFAULTS)
 """The model options' names."""
+MODEL_HELP: dict[str, str] = {
+    "contacts": (
+        "What a blocked forward move does: stop = it stops at the contact; slide = it goes on "
+        "along the contact tangent for the rest of its 55 mm."
+    ),
+    "sensor_range": (
+        "Length of every sensor ray, mm; the response curve is the same (docs/model.md: beyond "
+        "about 64 mm a clean reading quantises to 0)."
+    ),
+    "start_heading": (
+        "The heading each episode starts with: fixed = the start pose's; random = uniform, drawn "
+        "per episode (seed, index)."
+    ),
+    "actuator_noise": (
+        "Actuator noise F: each forward step is 55 mm x (1 + u) and each turn its angle x (1 + v), "
+        "u and v uniform in [-F, F), drawn per episode (seed, index)."
+    ),
+}
+"""Each model option's help, as ``aemrs train --help`` shows it."""
 
 EPISODE_SETTINGS: tuple[str, ...] = ("steps", "noise", "noise_model", "fitness", *MODEL_OPTIONS)
 """A run config's fields that shape each episode, by ``aemrs.evaluate``'s keyword names."""

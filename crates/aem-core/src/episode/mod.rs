@@ -7,7 +7,10 @@ mod run;
 mod state;
 mod trace;
 
-pub use options::{DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, MAX_STEPS, MODEL_VERSION, RolloutOptions};
+pub use options::{
+    DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, MAX_ACTUATOR_NOISE, MAX_STEPS, MODEL_VERSION,
+    RolloutOptions,
+};
 pub use run::{rollout, sense, simulate};
 pub(crate) use state::EpisodeState;
 pub use trace::{Episode, Outcome, Trace};

@@ -9,6 +9,9 @@ use crate::sensor::{MAX_SENSOR_RANGE, NoiseModel};
 /// Longest episode accepted, steps.
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// Largest actuator noise (`RolloutOptions::actuator_noise`): ±100 % of a step or turn.
+pub const MAX_ACTUATOR_NOISE: f64 = 1.0;
+
 /// Version of the simulated model: raised whenever a change makes the same seed give other
 /// results (1: the first release; 2: contacts decided by one tolerance; 3: Z_max from the
 /// exact free set, so that it counts the zones reachable only at contact). A run records
@@ -52,11 +55,19 @@ pub struct RolloutOptions {
     /// The start heading: the start pose's (default [`StartHeading::Fixed`]) or drawn per
     /// episode (the model in its doc).
     pub start_heading: StartHeading,
+    /// Actuator noise `F` in [0, [`MAX_ACTUATOR_NOISE`]] (default 0, none): each forward step
+    /// is `L · (1 + u)` mm and each turn `θ · (1 + v)` (θ = ±30° or 180°), `u`, `v` uniform
+    /// in [−F, F), drawn from the episode's own streams (`Stream::ActuatorStep`,
+    /// `Stream::ActuatorTurn`, keyed by `(seed, index)`), one draw per move of its kind.
+    /// Headings then leave the 30° lattice: every step computes its readings and its move
+    /// afresh (no pose cache, no proofs; the exact path, `episode/state/exact.rs`).
+    pub actuator_noise: f64,
 }
 
 impl Default for RolloutOptions {
     /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`],
-    /// contacts that stop, the room's sensor range, the start pose's heading.
+    /// contacts that stop, the room's sensor range, the start pose's heading, no actuator
+    /// noise.
     fn default() -> Self {
         RolloutOptions {
             steps: 1000,
@@ -68,13 +79,14 @@ impl Default for RolloutOptions {
             contacts: Contacts::Stop,
             sensor_range: None,
             start_heading: StartHeading::Fixed,
+            actuator_noise: 0.0,
         }
     }
 }
 
 /// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, a
-/// `sensor_range` in (0, [`MAX_SENSOR_RANGE`]], and a given `start` clear of every shape
-/// ([`Room::check_pose`]).
+/// `sensor_range` in (0, [`MAX_SENSOR_RANGE`]], an `actuator_noise` in [0,
+/// [`MAX_ACTUATOR_NOISE`]], and a given `start` clear of every shape ([`Room::check_pose`]).
 pub(super) fn check(
     room: &Room,
     opts: &RolloutOptions,
@@ -92,6 +104,12 @@ pub(super) fn check(
                 "sensor_range must be in (0, {MAX_SENSOR_RANGE}] mm, got {r}"
             )));
         }
+    }
+    let f = opts.actuator_noise;
+    if !(0.0..=MAX_ACTUATOR_NOISE).contains(&f) {
+        return Err(Error::argument(format!(
+            "actuator_noise must be in [0, {MAX_ACTUATOR_NOISE}], got {f}"
+        )));
     }
     match start {
         None => Ok(room.spec().start),

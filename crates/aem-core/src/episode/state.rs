@@ -16,6 +16,9 @@ use crate::zones::ZoneState;
 #[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
 
+mod exact;
+use exact::Actuators;
+
 /// One episode in progress — the robot, its zones, its two random streams and the pose
 /// cache — advanced one step at a time: the one step path of [`simulate`](super::simulate) and of the
 /// batched stepper ([`crate::batch`]).
@@ -98,6 +101,9 @@ struct Body {
     rule: FitnessRule,
     noise_model: Option<NoiseModel>,
     contacts: Contacts,
+    /// The actuator noise's streams (`actuator_noise > 0`: every step takes the exact
+    /// path of [`exact`], off the heading lattice and without the pose cache).
+    actuators: Option<Actuators>,
     steps: usize,
     /// Debug builds check that every reached zone is one Z_max counts, which holds for
     /// episodes from the room's start only: a `start` elsewhere may lie in a part of the
@@ -119,7 +125,7 @@ impl Body {
     fn act(&mut self, room: &Room, action: Action, entry: &mut Entry) {
         self.steps += 1;
         if action == Action::Forward && self.contacts == Contacts::Slide {
-            self.slide(room);
+            self.slide(room, room.model().robot.step);
             return;
         }
         let (geometry, spec) = (room.geometry(), &room.model().robot);
@@ -136,32 +142,6 @@ impl Body {
             #[cfg(debug_assertions)]
             if self.from_room_start {
                 assert_reachable(room, self.rule, p0, p1, self.steps);
-            }
-        }
-    }
-}
-
-impl Body {
-    /// A forward move under sliding contacts ([`Contacts::Slide`]): to the contact and
-    /// along its tangent ([`Geometry::slide`](crate::geometry::Geometry::slide)), marking
-    /// the zones of the path (not cached: the travel of a slide is not the pose cache's).
-    #[inline(never)]
-    fn slide(&mut self, room: &Room) {
-        let spec = &room.model().robot;
-        let p0 = self.robot.centre();
-        let m = room.geometry().slide(p0, self.robot.direction(), spec.step);
-        self.robot.set_centre(m.end);
-        let step = self.steps as i32;
-        let legs = match self.rule {
-            FitnessRule::Footprint => [(p0, m.contact), (m.contact, m.end)],
-            FitnessRule::Centre => [(p0, p0), (p0, m.end)],
-        };
-        for (a, b) in legs.into_iter().filter(|(a, b)| a != b) {
-            self.rule
-                .mark(&mut self.zones, room.grid(), a, b, spec.radius, step);
-            #[cfg(debug_assertions)]
-            if self.from_room_start {
-                assert_reachable(room, self.rule, a, b, self.steps);
             }
         }
     }
@@ -196,6 +176,7 @@ impl EpisodeState {
             rule,
             noise_model: opts.noise.then_some(opts.noise_model),
             contacts: opts.contacts,
+            actuators: Actuators::new(opts),
             steps: 0,
             #[cfg(debug_assertions)]
             from_room_start,
@@ -230,6 +211,9 @@ impl EpisodeState {
         shortcut: bool,
         readings: &mut [f64; SENSORS],
     ) -> Action {
+        if self.body.actuators.is_some() {
+            return self.step_exact(room, controller, readings);
+        }
         let sensors = room.sensors();
         let EpisodeState {
             body,
@@ -341,6 +325,9 @@ impl EpisodeState {
     /// noise (once per step, before [`EpisodeState::act`]).
     #[inline(always)]
     pub(crate) fn sense(&mut self, room: &Room, out: &mut [f64; SENSORS]) {
+        if self.body.actuators.is_some() {
+            return self.sense_exact(room, out);
+        }
         let (sensors, body) = (room.sensors(), &mut self.body);
         let robot = &body.robot;
         let rays = self.ranged.as_deref().unwrap_or(sensors);
@@ -353,6 +340,9 @@ impl EpisodeState {
     /// Performs `action` as the next step (after [`EpisodeState::sense`] at this pose).
     #[inline(always)]
     pub(crate) fn act(&mut self, room: &Room, action: Action) {
+        if self.body.actuators.is_some() {
+            return self.body.act_exact(room, action);
+        }
         let entry = self.cache.current(&self.body.robot);
         self.body.act(room, action, entry);
     }
