@@ -12,6 +12,8 @@ from aemrs.cli.options import (
     ROOMS,
     THREADS,
     check_ga,
+    executor_from,
+    executor_options,
     ga_options,
     jobs_option,
     need_matplotlib,
@@ -22,6 +24,8 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_out_file
 from aemrs.experiments import study as study_module
 from aemrs.experiments.ceiling import DEFAULT_BUDGETS, ceiling, growth
+from aemrs.experiments.ceiling_runs import EPISODES
+from aemrs.experiments.study_plan import CONFIRM_FIRST_SEED, PARTS
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
@@ -37,15 +41,32 @@ __all__ = ["ceiling_command", "study_command"]
 # --------------------------------------------------------------------------- study
 
 
+def _parts(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple[str, ...]:
+    """``--rows``: each a part of the study (``PARTS``), repeated or comma-separated."""
+    got = tuple(p.strip() for v in value for p in v.split(",") if p.strip())
+    bad = [p for p in got if p not in PARTS]
+    if bad:
+        raise click.BadParameter(f"{bad[0]!r}: expected one of {', '.join(PARTS)}")
+    return got
+
+
 @click.command("study")
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
               help="Seeds 0..N-1 per row.")  # fmt: skip
 @click.option("--confirm-seeds", type=click.IntRange(min=1), default=30, show_default=True,
-              help="Seeds 0..M-1 of the confirmation, closer reading (M >= N).")  # fmt: skip
+              help="M, the confirmation's seeds (base reading): F..F+M-1.")  # fmt: skip
+@click.option("--confirm-first-seed", type=click.IntRange(min=0), default=CONFIRM_FIRST_SEED,
+              show_default=True,
+              help="F: fresh seeds, none a row's or a design's (0-19).")  # fmt: skip
+@click.option("--rows", "parts", multiple=True, callback=_parts, metavar="PART",
+              help=f"Run only these besides the two reading rows (repeat or comma-separate) "
+              f"[all: {', '.join(PARTS)}].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/study",
               show_default=True, help="Run directories (reused when re-run).")  # fmt: skip
 @click.option("--doc", type=click.Path(dir_okay=False), default="docs/fidelity.md",
-              show_default=True, help="The Markdown report to write.")  # fmt: skip
+              show_default=True,
+              help="The Markdown report to write (its run manifest beside it: "
+              "<stem>-manifest.json).")  # fmt: skip
 @click.option("--figure", type=click.Path(dir_okay=False), default="docs/img/fidelity.png",
               show_default=True,
               help="The per-room PNG (each set's rows figure: <stem>-<set>.png).")  # fmt: skip
@@ -97,6 +118,7 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     try:
         result = study_module.study(  # looked up when run: a test patches it
             seeds=o["seeds"], confirm_seeds=o["confirm_seeds"], out_dir=o["out"],
+            confirm_first=o["confirm_first_seed"], rows=o["parts"] or None,
             doc=o["doc"], figure=o["figure"], ga=ga, generations=o["generations"],
             cma_episodes=o["cma_episodes"], cma_popsize=o["cma_popsize"],
             ceiling_episodes=o["ceiling_episodes"], ceiling_seeds=o["ceiling_seeds"],
@@ -106,8 +128,8 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
     click.echo(result.conclusion, nl=False)
-    click.echo(f"Wrote {o['doc']} and its figures, {o['figure']} first (runs in {o['out']})",
-               err=True)  # fmt: skip
+    click.echo(f"Wrote {o['doc']}, its run manifest {result.manifest} and its figures, "
+               f"{o['figure']} first (runs in {o['out']})", err=True)  # fmt: skip
 
 
 # --------------------------------------------------------------------------- ceiling
@@ -135,12 +157,16 @@ def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
     return tuple(int(p) for p in parts)
 
 
+_NO_RESULT = ("threads", "jobs", "quiet", "executor", "ray_address")
+"""Options no result depends on: left out of the command a report quotes."""
+
+
 def _words(ctx: click.Context, command: str) -> list[str]:
-    """The command line as given, without its defaults, threads, jobs and quiet (no result)."""
+    """The command line as given, without its defaults and the options of ``_NO_RESULT``."""
     words = [command]
     for param in ctx.command.params:
         name, value = param.name or "", ctx.params.get(param.name or "")
-        if name in ("threads", "jobs", "quiet") or not _given(ctx, name):
+        if name in _NO_RESULT or not _given(ctx, name):
             continue
         if isinstance(value, bool):
             if value or param.secondary_opts:
@@ -157,7 +183,7 @@ def _words(ctx: click.Context, command: str) -> list[str]:
               f"--set] ({ROOMS}).")  # fmt: skip
 @click.option("--set", "room_set", type=click.Choice(ROOM_SETS), default=DEFAULT_ROOM_SET,
               show_default=True, help="Set of the default rooms and plain numbers.")  # fmt: skip
-@click.option("--episodes", type=click.IntRange(min=1), default=72_000, show_default=True,
+@click.option("--episodes", type=click.IntRange(min=1), default=EPISODES, show_default=True,
               help="CMA-ES episode budget of each run.")  # fmt: skip
 @click.option("--seeds", type=click.IntRange(min=1), default=3, show_default=True,
               help="Runs per row, seeds 0..N-1.")  # fmt: skip
@@ -175,22 +201,26 @@ def _words(ctx: click.Context, command: str) -> list[str]:
     "trials",
     trials={"help": "Training episodes (noise streams) per candidate and room."},
 )
-@click.option("--threads", type=THREADS, help="Worker threads [all cores].")
+@click.option("--threads", type=THREADS,
+              help="Threads per run [local: all cores; ray: 1, its CPUs].")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False), default="runs/ceiling",
               show_default=True, help="Runs (reused), ceiling.md, ceiling.csv.")  # fmt: skip
+@executor_options
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 @click.pass_context
 def ceiling_command(ctx: click.Context, **o: Any) -> None:
     """What the controller class reaches per room: CMA-ES specialists, the transfer matrix.
 
     A lower bound on the class's ceiling (what one optimiser found with that budget), beside
-    the paper's values, the best scripted baseline and an open-loop boustrophedon.
+    the paper's values, the best scripted baseline and an open-loop boustrophedon. The runs
+    are a sweep's: --executor ray runs each as a Ray task.
     """
     budgets = _ceiling_budgets(ctx, o)
     try:
         import cma  # noqa: F401  (an optional dependency: checked before any run starts)
     except ImportError as exc:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
+    executor = executor_from(o)
     check_out_dir(o["out"])
     words = _words(ctx, "aemrs ceiling")
     settings = {
@@ -203,7 +233,7 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
             (room,) = parse_rooms(o["growth"], where="--growth", default_set=o["room_set"])
             result: Any = growth(
                 room, budgets=budgets, out_dir=o["out"], threads=o["threads"], log=log,
-                command=" ".join(words), **settings,
+                command=" ".join(words), executor=executor, **settings,
             )  # fmt: skip
         else:
             if o["rooms"] is not None:
@@ -212,10 +242,13 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
                 specs = default_test_rooms(o["room_set"])
             result = ceiling(
                 specs, episodes=o["episodes"], generalist=o["generalist"], out_dir=o["out"],
-                threads=o["threads"], log=log, command=" ".join(words), **settings,
+                threads=o["threads"], log=log, command=" ".join(words), executor=executor,
+                **settings,
             )  # fmt: skip
     except KeyboardInterrupt:
         resumable_interrupt(ctx)
+    finally:
+        executor.close()
     click.echo(result.table, nl=False)
     what = "at each budget" if o["growth"] is not None else "(one optimiser, one budget)"
     click.echo(

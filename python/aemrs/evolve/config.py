@@ -15,18 +15,14 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from aemrs import _core
+from aemrs.evolve.model_options import ModelOptions
 from aemrs.evolve.schema import declare, field_settings, known_fields
-from aemrs.sim.errors import ConfigError, check_int
+from aemrs.sim.errors import ConfigError, check_choice, check_int
 from aemrs.sim.model import (
-    CONTACTS,
-    DEFAULT_CONTACTS,
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
-    DEFAULT_START_HEADING,
     FITNESS_RULES,
-    MODEL_HELP,
     NOISE_MODELS,
-    START_HEADINGS,
     episode_kwargs,
 )
 from aemrs.sim.rooms import (
@@ -45,8 +41,11 @@ __all__ = [
     "CROSSOVERS",
     "FITNESS_HELP",
     "NOISE_MODEL_HELP",
+    "RETEST_EPISODES",
     "SCHEMES",
     "SELECTIONS",
+    "SELECT_DEFAULT",
+    "STRATEGIES",
     "GAConfig",
     "Stage",
     "TrainConfig",
@@ -67,9 +66,21 @@ CROSSOVERS = ("uniform", "one-point")
 SCHEMES = ("paper", "literal")
 """``paper``: elites kept + E*K children + the rest random; ``literal``: E*K children + the
 rest random, elites not kept."""
-SELECTIONS = ("last", "best-ever")
-"""``last``: the best of the last generation (the paper); ``best-ever``: the best seen in the
-last schedule stage (fitness is compared within one stage's room only)."""
+SELECTIONS = ("last", "best-ever", "best-of-run", "retest")
+"""``last``: the best of the last generation (the paper's case 2); ``best-ever``: the best seen
+in the last schedule stage (fitness is compared within one stage's room only);
+``best-of-run``: the best of all generations, each scored in its own generation's room (the
+paper's case 1: "the best individual of the 180 generations"); ``retest``: the last
+generation's elites each re-tested on ``RETEST_EPISODES`` episodes in its room, the best
+mean handed on (``aemrs.training.handon``)."""
+STRATEGIES = ("ga", "random")
+"""``ga``: the genetic algorithm (``aemrs.evolve.ga``); ``random``: the random-search control
+(``aemrs.evolve.random_search``): genomes from the GA's initial distribution, the GA's
+budget (population x generations), the best handed on."""
+RETEST_EPISODES = 20
+"""Episodes each of the last generation's elites is re-tested on with ``select="retest"``."""
+SELECT_DEFAULT = {"ga": "last", "random": "best-of-run"}
+"""``select`` when not given, per strategy."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -199,7 +210,7 @@ class GAConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class TrainConfig:
+class TrainConfig(ModelOptions):
     """Everything that fixes a training run, its seed included.
 
     ``case`` is 1 or 2 when the run is one of the paper's experiments (it selects the
@@ -207,7 +218,8 @@ class TrainConfig:
     """
 
     STRATEGY: ClassVar[str] = "ga"
-    """The strategy ``config.json`` names (``aemrs.evolve.ga.GA``)."""
+    """The default strategy (``aemrs.evolve.ga.GA``); ``config.json`` names a run's
+    ``strategy`` field, ``ga`` or ``random``."""
 
     schedule: tuple[Stage, ...] = declare(
         flag="--schedule", kind="text", target="build", sweep=False,
@@ -219,13 +231,14 @@ class TrainConfig:
                           help="Episodes/individual.")  # fmt: skip
     """Episodes per individual per generation (noise streams); fitness is their mean."""
     select: str = declare(
-        "last",
+        None,
         flag="--select",
         kind="choice",
         choices=SELECTIONS,
-        help="Hand on the best of the last generation (last), or the fittest of any "
-        "generation of the last schedule stage (best-ever; earlier stages, in other rooms, "
-        "are not compared).",
+        help="Hand on the best of the last generation (last), the fittest of the last "
+        "schedule stage (best-ever), of all generations, each in its own room (best-of-run), "
+        f"or the last generation's elites re-tested on {RETEST_EPISODES} episodes (retest) "
+        "[ga: last, random: best-of-run].",
     )
     steps: int = declare(1000, flag="--steps", kind="int", low=1, high=_core.MAX_STEPS,
                          help="Steps per episode.")  # fmt: skip
@@ -237,21 +250,6 @@ class TrainConfig:
     fitness: str = declare(DEFAULT_FITNESS, flag="--fitness", kind="choice",
                            choices=FITNESS_RULES, help=FITNESS_HELP)  # fmt: skip
     """The fitness reading (``FITNESS_RULES``), in training and in the test."""
-    contacts: str = declare(DEFAULT_CONTACTS, flag="--contacts", kind="choice",
-                            choices=CONTACTS, help=MODEL_HELP["contacts"])  # fmt: skip
-    """What a blocked forward move does (``CONTACTS``), in training and in the test."""
-    sensor_range: float = declare(_core.SENSOR_RANGE, flag="--sensor-range", kind="float", low=0,
-                                  low_open=True, high=_core.MAX_SENSOR_RANGE,
-                                  help=MODEL_HELP["sensor_range"])  # fmt: skip
-    """The length of every sensor ray, mm, in training and in the test."""
-    start_heading: str = declare(DEFAULT_START_HEADING, flag="--start-heading", kind="choice",
-                                 choices=START_HEADINGS,
-                                 help=MODEL_HELP["start_heading"])  # fmt: skip
-    """The start heading of every episode (``START_HEADINGS``), in training and in the test."""
-    actuator_noise: float = declare(0.0, flag="--actuator-noise", kind="float", low=0,
-                                    high=_core.MAX_ACTUATOR_NOISE,
-                                    help=MODEL_HELP["actuator_noise"])  # fmt: skip
-    """The relative error of each step and turn, in training and in the test."""
     test_rooms: tuple[str, ...] = declare(
         default_test_rooms, flag="--test-rooms", kind="text", target="build",
         help=f"Rooms to test in, e.g. 1,2,my.toml [{bundled_rooms_text()}].",
@@ -273,6 +271,14 @@ class TrainConfig:
         sweep=False,
         help="The paper's experiment [1].",
     )
+    strategy: str = declare(
+        "ga",
+        flag="--strategy",
+        kind="choice",
+        choices=STRATEGIES,
+        help="ga: the genetic algorithm; random: the random-search control, population x "
+        "generations genomes drawn as the GA's first generation, one episode each.",
+    )
 
     def __post_init__(self) -> None:
         if not isinstance(self.schedule, tuple) or not self.schedule:
@@ -285,6 +291,7 @@ class TrainConfig:
             check_seed(self.seed)
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
+        self._resolve_select()
         for setting in field_settings(TrainConfig, "field"):
             if setting.kind not in ("text", "seed") and setting.name != "case":
                 setting.check(getattr(self, setting.name))
@@ -295,6 +302,12 @@ class TrainConfig:
         object.__setattr__(self, "test_rooms", tuple(canonical_spec(s) for s in self.test_rooms))
         if self.case not in (None, 1, 2):
             raise ConfigError(f"case: expected 1, 2 or null, got {self.case!r}")
+
+    def _resolve_select(self) -> None:
+        """``select`` not given (``None``): the strategy's default (``SELECT_DEFAULT``)."""
+        check_choice("strategy", self.strategy, STRATEGIES)
+        if self.select is None:
+            object.__setattr__(self, "select", SELECT_DEFAULT[self.strategy])
 
     @property
     def episode_kwargs(self) -> dict[str, Any]:
