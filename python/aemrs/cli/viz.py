@@ -21,7 +21,7 @@ from aemrs.experiments.compare import (
     write_best_of_b_figure,
     write_compare_figures,
 )
-from aemrs.runs.genome import genome_config, genome_settings, load_genome
+from aemrs.runs.genome import genome_config, genome_model, genome_settings, load_genome
 from aemrs.scoring import collect
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
@@ -122,7 +122,7 @@ def replay(
             seed, where = _default_seed(doc, room)
         episode = _core.rollout(
             genome, room, seed=seed, index=trial, steps=steps, noise=noise,
-            noise_model=noise_model, fitness=fitness,
+            noise_model=noise_model, fitness=fitness, **genome_model(doc),
         )  # fmt: skip
         label = room_label(spec)
         key = room_id(room)[:12]  # the room by content: two rooms of one file name differ

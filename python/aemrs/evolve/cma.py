@@ -27,10 +27,14 @@ from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import (
+    CONTACTS,
+    DEFAULT_CONTACTS,
     DEFAULT_FITNESS,
     DEFAULT_NOISE_MODEL,
+    DEFAULT_START_HEADING,
     FITNESS_RULES,
     NOISE_MODELS,
+    START_HEADINGS,
     episode_kwargs,
 )
 from aemrs.sim.rooms import canonical_spec, default_test_rooms, load_rooms
@@ -216,6 +220,17 @@ class CmaConfig:
                                help="How sensor noise enters a reading.")  # fmt: skip
     fitness: str = declare(DEFAULT_FITNESS, flag=None, kind="choice", choices=FITNESS_RULES,
                            sweep=False, help="The fitness reading.")  # fmt: skip
+    contacts: str = declare(DEFAULT_CONTACTS, flag=None, kind="choice", choices=CONTACTS,
+                            sweep=False, help="What a blocked forward move does.")  # fmt: skip
+    sensor_range: float = declare(_core.SENSOR_RANGE, flag=None, kind="float", low=0,
+                                  low_open=True, high=_core.MAX_SENSOR_RANGE, sweep=False,
+                                  help="The length of every sensor ray, mm.")  # fmt: skip
+    start_heading: str = declare(DEFAULT_START_HEADING, flag=None, kind="choice",
+                                 choices=START_HEADINGS, sweep=False,
+                                 help="The start heading of every episode.")  # fmt: skip
+    actuator_noise: float = declare(0.0, flag=None, kind="float", low=0,
+                                    high=_core.MAX_ACTUATOR_NOISE, sweep=False,
+                                    help="The relative error of each step and turn.")  # fmt: skip
     test_rooms: tuple[str, ...] = declare(default_test_rooms, flag=None, kind="text",
                                           sweep=False, help="Rooms to test in.")  # fmt: skip
     test_trials: int = declare(10, flag=None, kind="int", low=1, high=_core.MAX_TEST_TRIALS,

@@ -2,11 +2,15 @@
 
 use crate::error::{Error, Result};
 use crate::fitness::FitnessRule;
+use crate::motion::{Contacts, StartHeading};
 use crate::room::{Clearance, Room};
-use crate::sensor::NoiseModel;
+use crate::sensor::{MAX_SENSOR_RANGE, NoiseModel};
 
 /// Longest episode accepted, steps.
 pub const MAX_STEPS: usize = 1_000_000;
+
+/// Largest actuator noise (`RolloutOptions::actuator_noise`): ±100 % of a step or turn.
+pub const MAX_ACTUATOR_NOISE: f64 = 1.0;
 
 /// Version of the simulated model: raised whenever a change makes the same seed give other
 /// results (1: the first release; 2: contacts decided by one tolerance; 3: Z_max from the
@@ -39,10 +43,31 @@ pub struct RolloutOptions {
     pub noise_model: NoiseModel,
     /// Which zones count as visited and what Z_max is.
     pub fitness: FitnessRule,
+    /// What a blocked forward move does (default [`Contacts::Stop`]; the model in its doc).
+    pub contacts: Contacts,
+    /// The length of every sensor ray, mm, in (0, [`MAX_SENSOR_RANGE`]]; `None` (the
+    /// default): the room's model's ([`crate::SensorModel::range`], 50 mm). The response
+    /// curve is the same, `r(d) = min(1, exp(−decay · (d − offset)))`: a ray now sees a
+    /// wall up to `sensor_range` mm away. (With the default curve a noise-free reading
+    /// quantises to 0 beyond about 64 mm, and a ray's response is below the ±0.05 noise
+    /// beyond about 38 mm, so rays longer than 64 mm add nothing.)
+    pub sensor_range: Option<f64>,
+    /// The start heading: the start pose's (default [`StartHeading::Fixed`]) or drawn per
+    /// episode (the model in its doc).
+    pub start_heading: StartHeading,
+    /// Actuator noise `F` in [0, [`MAX_ACTUATOR_NOISE`]] (default 0, none): each forward step
+    /// is `L · (1 + u)` mm and each turn `θ · (1 + v)` (θ = ±30° or 180°), `u`, `v` uniform
+    /// in [−F, F), drawn from the episode's own streams (`Stream::ActuatorStep`,
+    /// `Stream::ActuatorTurn`, keyed by `(seed, index)`), one draw per move of its kind.
+    /// Headings then leave the 30° lattice: every step computes its readings and its move
+    /// afresh (no pose cache, no proofs; the exact path, `episode/state/exact.rs`).
+    pub actuator_noise: f64,
 }
 
 impl Default for RolloutOptions {
-    /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`].
+    /// 1000 steps, seed 0, index 0, noise on, [`DEFAULT_NOISE_MODEL`], [`DEFAULT_FITNESS`],
+    /// contacts that stop, the room's sensor range, the start pose's heading, no actuator
+    /// noise.
     fn default() -> Self {
         RolloutOptions {
             steps: 1000,
@@ -51,12 +76,17 @@ impl Default for RolloutOptions {
             noise: true,
             noise_model: DEFAULT_NOISE_MODEL,
             fitness: DEFAULT_FITNESS,
+            contacts: Contacts::Stop,
+            sensor_range: None,
+            start_heading: StartHeading::Fixed,
+            actuator_noise: 0.0,
         }
     }
 }
 
-/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, and a
-/// given `start` clear of every shape ([`Room::check_pose`]).
+/// The episode's start pose after checking the options: `steps` in `1..=MAX_STEPS`, a
+/// `sensor_range` in (0, [`MAX_SENSOR_RANGE`]], an `actuator_noise` in [0,
+/// [`MAX_ACTUATOR_NOISE`]], and a given `start` clear of every shape ([`Room::check_pose`]).
 pub(super) fn check(
     room: &Room,
     opts: &RolloutOptions,
@@ -66,6 +96,19 @@ pub(super) fn check(
         return Err(Error::argument(format!(
             "steps must be from 1 to {MAX_STEPS}, got {}",
             opts.steps
+        )));
+    }
+    if let Some(r) = opts.sensor_range {
+        if !(r > 0.0 && r <= MAX_SENSOR_RANGE) {
+            return Err(Error::argument(format!(
+                "sensor_range must be in (0, {MAX_SENSOR_RANGE}] mm, got {r}"
+            )));
+        }
+    }
+    let f = opts.actuator_noise;
+    if !(0.0..=MAX_ACTUATOR_NOISE).contains(&f) {
+        return Err(Error::argument(format!(
+            "actuator_noise must be in [0, {MAX_ACTUATOR_NOISE}], got {f}"
         )));
     }
     match start {
