@@ -11,9 +11,10 @@ from scipy import stats
 import aemrs
 from aemrs import runs
 from aemrs.experiments import reproduce as rp
+from aemrs.scoring.trials import test_baseline
 from aemrs.sim import seeding
 from aemrs.sim.model import DEFAULT_NOISE_MODEL
-from aemrs.sim.rooms import room_id
+from aemrs.sim.rooms import load_room, room_id
 from clirun import TINY as TINY_RUN
 from clirun import TINY_GA, fails, ok, options
 
@@ -281,3 +282,21 @@ def test_reproduce_strategy_random_runs_the_control_in_both_cases(tmp_path):
         assert cfg.strategy == "random" and cfg.select == "best-of-run"
     c1, c2 = (runs.read_run_config(out / "centre" / f"case{c}-s0") for c in (1, 2))
     assert c1.generations == c2.generations  # the GA's equal budgets
+
+
+def test_reproduce_model_options_reach_both_cases_and_the_baselines(tmp_path):
+    given = ["--contacts", "slide", "--sensor-range", "80", "--start-heading", "random",
+             "--actuator-noise", "0.02"]  # fmt: skip
+    ok("reproduce", "--seeds", "1", "--fitness", "centre", *TINY, *given, "--out", tmp_path / "o")
+    for case in (1, 2):
+        cfg = runs.read_run_config(tmp_path / "o" / "centre" / f"case{case}-s0")
+        assert (cfg.contacts, cfg.sensor_range, cfg.start_heading, cfg.actuator_noise) == (
+            "slide", 80.0, "random", 0.02,
+        )  # fmt: skip
+    rows = list(csv.DictReader((tmp_path / "o" / "reproduce.csv").open()))
+    got = {(r["controller"], r["room_key"]): float(r["exploration_pct"]) for r in rows}
+    template = runs.read_run_config(tmp_path / "o" / "centre" / "case1-s0")
+    for name in aemrs.BASELINES:  # scored under the run's model, its options included
+        for t in test_baseline(name, template.test_rooms, trials=template.test_trials, seed=0,
+                               **template.episode_kwargs):  # fmt: skip
+            assert got[(name, room_id(load_room(t.spec)))] == t.mean_pct, (name, t.spec)

@@ -12,6 +12,7 @@ from scipy import stats
 
 import aemrs
 from aemrs import runs
+from aemrs.sim.model import MODEL_OPTIONS
 from aemrs.training import cmaes
 from clirun import TINY as TINY_RUN
 from clirun import fails, invoke
@@ -122,7 +123,8 @@ def _episodes(run_dir):
     genome, _ = runs.load_genome(run_dir / runs.BEST)
     tests = aemrs.test_genome(genome, cfg["test_rooms"], trials=cfg["test_trials"],
                               seed=settings["seed"], steps=cfg["steps"],
-                              noise_model=cfg["noise_model"], fitness=cfg["fitness"])  # fmt: skip
+                              noise_model=cfg["noise_model"], fitness=cfg["fitness"],
+                              **{k: cfg[k] for k in MODEL_OPTIONS})  # fmt: skip
     return {int(t.spec.split(":")[1]): 100 * np.asarray(t.fitness) for t in tests}
 
 
@@ -176,7 +178,8 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
         for title in ("fitness footprint", "fitness centre", "noise multiplicative",
                       "noise additive", "crossover one-point", "scheme literal", "trials 3",
                       "select best-ever", "select best-of-run", "select retest",
-                      "random search"):  # fmt: skip
+                      "random search", "contacts slide", "sensor range 100",
+                      "start heading random", "actuator noise"):  # fmt: skip
             root, row = _row_dir(out, title, base), _row(doc, title, n)
             six = {c: _case_numbers(root, c, (0, 1)) for c in (1, 2)}
             unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
@@ -208,7 +211,7 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
             cfg = json.loads(config.read_text())["config"]
             assert cfg["test_rooms"] == [f"{room_set}:{k}" for k in range(1, 7)], config
     # the row-level tests: two per row and set, Benjamini-Hochberg over all of them
-    assert len(ps) == 44  # 2 sets x 11 rows x (six rooms, rooms 4-6)
+    assert len(ps) == 60  # 2 sets x 15 rows x (six rooms, rooms 4-6)
     q = _bh(ps)
     for i, (cell, diff) in cells.items():
         assert cell == f"{diff}, q = {aemrs.experiments.stats.fmt_p(q[i])}", (i, cell)
@@ -288,6 +291,10 @@ def test_the_manifest_lists_every_run_with_its_settings_and_times(made):
         "select-best-of-run",
         "select-retest",
         "random-search",
+        "contacts-slide",
+        "sensor-range-100",
+        "start-heading-random",
+        "actuator-noise",
         "cmaes",
         "ceiling",
         "confirmation",
@@ -332,8 +339,8 @@ def test_the_causes_table_is_the_rows_distances(made):
 def test_rerunning_the_study_trains_nothing(made):
     paths, args, _ = made
     files = sorted(paths["out"].rglob(runs.HISTORY)) + sorted(paths["out"].rglob(runs.BEST))
-    # per set: 11 rows x 4 runs, 6 confirmation runs, 2 CMA-ES generalists, 6 specialists
-    assert len(files) == 2 * 2 * (11 * 4 + 6 + 2 + 6)
+    # per set: 15 rows x 4 runs, 6 confirmation runs, 2 CMA-ES generalists, 6 specialists
+    assert len(files) == 2 * 2 * (15 * 4 + 6 + 2 + 6)
     before = {p: p.stat().st_mtime_ns for p in files}
     old = paths["doc"].read_text()
     before_manifest = json.loads(paths["doc"].with_name("fidelity-manifest.json").read_text())
@@ -343,7 +350,7 @@ def test_rerunning_the_study_trains_nothing(made):
     assert {p: p.stat().st_mtime_ns for p in files} == before
     new = paths["doc"].read_text()
     for room_set in SETS:
-        assert f"in the {room_set} set it trained 0 of the 50 GA runs and 0 of the 8 CMA" in new
+        assert f"in the {room_set} set it trained 0 of the 66 GA runs and 0 of the 8 CMA" in new
     strip = re.compile(r"This invocation took .*")  # the wall time and the work done differ
     assert strip.sub("", new) == strip.sub("", old)
     manifest = json.loads(paths["doc"].with_name("fidelity-manifest.json").read_text())

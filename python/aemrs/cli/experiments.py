@@ -43,6 +43,7 @@ from aemrs.runs.files import atomic_write_text
 from aemrs.sim.buildinfo import warn_if_debug_build
 from aemrs.sim.model import (
     FITNESS_RULES,
+    MODEL_OPTIONS,
 )
 from aemrs.sim.rooms import (
     DEFAULT_ROOM_SET,
@@ -61,7 +62,7 @@ __all__ = ["reproduce_command", "results_command", "sweep_command"]
               show_default=True, help="Runs in OUT/<reading>/case{1,2}-s{seed}.")  # fmt: skip
 @ga_options
 @setting_options("strategy", "crossover", "scheme", "select", "trials", "noise", "noise_model",
-                 "room_set",
+                 *MODEL_OPTIONS, "room_set",
                  room_set={"help": f"Bundled room set of both cases and the test rooms "
                            f"[{DEFAULT_ROOM_SET}]."})  # fmt: skip
 @click.option("--threads", type=THREADS, help="Worker threads [all cores].")

@@ -247,10 +247,7 @@ def _score_baselines(
                 template.test_rooms,
                 trials=template.test_trials,
                 seed=seed,
-                steps=template.steps,
-                noise=template.noise,
-                noise_model=template.noise_model,
-                fitness=template.fitness,
+                **template.episode_kwargs,  # the run's model, its options included
             )
             for t in tests:
                 scores[name][key_of[t.spec]].append(t.mean_pct)

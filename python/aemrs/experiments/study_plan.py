@@ -21,7 +21,7 @@ from aemrs.experiments.readings import unseen_rooms
 from aemrs.experiments.reproduce import check_runs, reading_configs
 from aemrs.scoring.paper import paper_average
 from aemrs.sim.errors import ConfigError
-from aemrs.sim.model import FITNESS_RULES
+from aemrs.sim.model import FITNESS_RULES, MODEL_OPTIONS
 from aemrs.sim.rooms import ROOM_SETS, default_test_rooms
 from aemrs.training import cmaes
 
@@ -150,9 +150,35 @@ VARIANT_ROWS = (
         "one episode each in the training room, the best handed on (instead of the GA)",
         fields={"strategy": "random"},
     ),
+    Row(
+        slug="contacts-slide",
+        title="contacts slide",
+        change="a blocked forward move goes on along the contact tangent for the rest of its "
+        "length (instead of stopping dead)",
+        fields={"contacts": "slide"},
+    ),
+    Row(
+        slug="sensor-range-100",
+        title="sensor range 100",
+        change="sensor rays 100 mm long, the same response curve (instead of 50 mm)",
+        fields={"sensor_range": 100.0},
+    ),
+    Row(
+        slug="start-heading-random",
+        title="start heading random",
+        change="each episode starts at a uniformly drawn heading (instead of the room's)",
+        fields={"start_heading": "random"},
+    ),
+    Row(
+        slug="actuator-noise",
+        title="actuator noise",
+        change="each step's length and each turn's angle off by a uniform ±5 % draw "
+        "(instead of exact 55 mm and 30°)",
+        fields={"actuator_noise": 0.05},
+    ),
 )
 _VARIED_GA = {"crossover", "scheme"}
-_VARIED_FIELDS = {"noise_model", "trials", "select", "fitness", "strategy"}
+_VARIED_FIELDS = {"noise_model", "trials", "select", "fitness", "strategy", *MODEL_OPTIONS}
 _ALLOWED_FIELDS = {"steps", "test_trials"}
 
 PARTS = (*(r.slug for r in VARIANT_ROWS), "cmaes", "ceiling", "confirmation")
