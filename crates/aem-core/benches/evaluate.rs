@@ -54,7 +54,9 @@ fn bench(c: &mut Criterion) {
             group.finish();
         }
     }
-    c.bench_function("room6_prepare", |b| b.iter(|| Room::bundled_in("structured", 6)));
+    c.bench_function("room6_prepare", |b| {
+        b.iter(|| Room::bundled_in("structured", 6))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -433,7 +433,9 @@ fn printing() -> bool {
 #[test]
 fn fitness_values_are_pinned() {
     let pops = populations();
-    let rooms: Vec<Room> = (1..=6).map(|r| Room::bundled_in("structured", r).unwrap()).collect();
+    let rooms: Vec<Room> = (1..=6)
+        .map(|r| Room::bundled_in("structured", r).unwrap())
+        .collect();
     let mut changed = Vec::new();
     for (k, (pop, room, rule, noise, model)) in cases().into_iter().enumerate() {
         let genomes = &pops.iter().find(|(n, _)| *n == pop).unwrap().1;

@@ -8,7 +8,7 @@ mod random_rooms;
 
 use aem_core::{Action, ActionIndex, FitnessRule, Model, Room, RoomSpec};
 use proptest::prelude::*;
-use random_rooms::{random_actions, random_circle, random_wall};
+use random_rooms::{arb_room, dist_point_segment, random_actions};
 
 const R: f64 = 27.5;
 
@@ -60,17 +60,6 @@ fn turns_are_in_place_on_the_30_degree_lattice() {
     assert!(poses.iter().all(|p| p[0] == 500.0 && p[1] == 500.0));
 }
 
-fn dist_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = abx * abx + aby * aby;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * abx).hypot(p[1] - a[1] - t * aby)
-}
-
 fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
         (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
@@ -88,23 +77,6 @@ fn dist_segments(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
         .min(dist_point_segment(b, c, d))
         .min(dist_point_segment(c, a, b))
         .min(dist_point_segment(d, a, b))
-}
-
-fn arb_room() -> impl Strategy<Value = RoomSpec> {
-    let size = 2000.0;
-    (
-        prop::collection::vec(random_wall(size, 0.01..0.3), 0..12),
-        prop::collection::vec(random_circle(size, 0.05..0.95, 5.0..150.0), 0..12),
-        (40.0..1960.0f64, 40.0..1960.0f64, 0.0..6.3f64),
-    )
-        .prop_map(move |(walls, obstacles, (x, y, h))| RoomSpec {
-            name: "random".into(),
-            size,
-            zones: 40,
-            start: [x, y, h],
-            walls,
-            obstacles,
-        })
 }
 
 proptest! {

@@ -219,7 +219,9 @@ fn bundled_rooms_load_and_every_free_place_is_reachable() {
         );
         assert_eq!(room.source(), format!("structured:{n}"));
     }
-    assert!(Room::bundled_in("structured", 0).is_err() && Room::bundled_in("structured", 7).is_err());
+    assert!(
+        Room::bundled_in("structured", 0).is_err() && Room::bundled_in("structured", 7).is_err()
+    );
     // a plain number is the default set's room: `paper` since the fidelity study
     assert_eq!(Room::bundled(1).unwrap().source(), "paper:1");
     assert!(Room::bundled(0).is_err() && Room::bundled(7).is_err());

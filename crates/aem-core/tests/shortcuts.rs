@@ -119,7 +119,9 @@ fn the_noise_box_holds_every_noisy_reading_and_counts_the_draws() {
 
 #[test]
 fn episodes_that_skip_readings_equal_recorded_episodes() {
-    let rooms: Vec<Room> = (1..=6).map(|r| Room::bundled_in("structured", r).unwrap()).collect();
+    let rooms: Vec<Room> = (1..=6)
+        .map(|r| Room::bundled_in("structured", r).unwrap())
+        .collect();
     let pops = [
         thin(&random(200, 8), 10),
         thin(&evolved(1), 10),

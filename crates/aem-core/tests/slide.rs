@@ -9,7 +9,7 @@ use aem_core::{
     ActionList, Contacts, Episode, FitnessRule, Model, RolloutOptions, Room, RoomSpec, rollout,
 };
 use proptest::prelude::*;
-use random_rooms::{random_actions, random_circle, random_wall};
+use random_rooms::{arb_room, dist_point_segment, random_actions};
 use std::f64::consts::{FRAC_1_SQRT_2, PI, SQRT_2};
 
 const R: f64 = 27.5;
@@ -163,34 +163,6 @@ fn a_mirrored_room_gives_the_mirrored_sliding_episode() {
         }
         assert_eq!(a.outcome.visited, b.outcome.visited, "room {n}");
     }
-}
-
-fn arb_room() -> impl Strategy<Value = RoomSpec> {
-    let size = 2000.0;
-    (
-        prop::collection::vec(random_wall(size, 0.01..0.3), 0..12),
-        prop::collection::vec(random_circle(size, 0.05..0.95, 5.0..150.0), 0..12),
-        (40.0..1960.0f64, 40.0..1960.0f64, 0.0..6.3f64),
-    )
-        .prop_map(move |(walls, obstacles, (x, y, h))| RoomSpec {
-            name: "random".into(),
-            size,
-            zones: 40,
-            start: [x, y, h],
-            walls,
-            obstacles,
-        })
-}
-
-fn dist_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = abx * abx + aby * aby;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * abx).hypot(p[1] - a[1] - t * aby)
 }
 
 proptest! {

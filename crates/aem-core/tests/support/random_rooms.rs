@@ -4,6 +4,7 @@
 //! robot into walls and along them.
 #![allow(dead_code)]
 
+use aem_core::RoomSpec;
 use proptest::prelude::*;
 use std::f64::consts::TAU;
 use std::ops::Range;
@@ -91,4 +92,35 @@ pub fn turns_and_runs(
 /// Random actions, half of them forward moves.
 pub fn random_actions(lengths: Range<usize>) -> impl Strategy<Value = Vec<u8>> {
     prop::collection::vec(prop::sample::select(vec![0u8, 0, 0, 1, 2, 3]), lengths)
+}
+
+/// A 2000 mm room with up to 12 random walls and 12 circles, the start anywhere (it may
+/// be refused as not clear: callers skip those).
+pub fn arb_room() -> impl Strategy<Value = RoomSpec> {
+    let size = 2000.0;
+    (
+        prop::collection::vec(random_wall(size, 0.01..0.3), 0..12),
+        prop::collection::vec(random_circle(size, 0.05..0.95, 5.0..150.0), 0..12),
+        (40.0..1960.0f64, 40.0..1960.0f64, 0.0..6.3f64),
+    )
+        .prop_map(move |(walls, obstacles, (x, y, h))| RoomSpec {
+            name: "random".into(),
+            size,
+            zones: 40,
+            start: [x, y, h],
+            walls,
+            obstacles,
+        })
+}
+
+/// The distance from `p` to the segment `a`–`b`, mm.
+pub fn dist_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = abx * abx + aby * aby;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * abx).hypot(p[1] - a[1] - t * aby)
 }
