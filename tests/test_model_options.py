@@ -119,7 +119,7 @@ def test_an_option_is_deterministic_and_changes_evolved_episodes(name):
     kw = {"seed": 3, name: OTHER[name]}
     changed = []
     for n in (2, 5):
-        room = aemrs.Room.bundled(n)
+        room = aemrs.Room.bundled(n, "structured")  # where 100 mm rays change an episode
         one = aemrs.evaluate(POPULATION, room, threads=1, **kw)
         two = aemrs.evaluate(POPULATION, room, threads=2, **kw)
         assert one.tobytes() == two.tobytes()
