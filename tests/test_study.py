@@ -577,3 +577,23 @@ def test_episode_scores_are_the_runs_trials_and_refuse_another_world(tmp_path):
     (tmp_path / "c" / runs.BEST).unlink()
     with pytest.raises(aemrs.ConfigError, match="not finished"):
         episode_scores(tmp_path / "c")
+
+
+def test_the_open_choices_table_is_the_rows_distances_and_the_rule(made):
+    paths, _, _ = made
+    doc = paths["doc"].read_text()
+    bases = _bases(doc)
+    assert "a choice becomes a default only if it brings both cases closer" in doc
+    for title in ("select best-of-run", "select retest", "contacts slide", "sensor range 100",
+                  "start heading random", "actuator noise"):  # fmt: skip
+        (line,) = [ln for ln in doc.splitlines() if ln.startswith(f"| `{title}` | ")]
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        closer = []
+        for n, base in enumerate(bases.values()):
+            row, ref = _row(doc, title, n), _row(doc, f"fitness {base} (base)", n)
+            want = [float(row[3 + c].split()[0]) - float(ref[3 + c].split()[0]) for c in (1, 2)]
+            got = [float(v) for v in cells[1 + n].split(" / ")]
+            assert got == pytest.approx(want, abs=0.101), (title, n)
+            closer += got
+        verdict = "yes" if all(v < 0 for v in closer) else "no"
+        assert cells[-1].startswith(verdict), (title, cells)

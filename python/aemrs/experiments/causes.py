@@ -21,7 +21,7 @@ from aemrs.experiments.study_results import SetResult
 from aemrs.scoring.paper import paper_pct
 from aemrs.sim.rooms import room_label
 
-__all__ = ["causes", "distance_to", "span", "specialists"]
+__all__ = ["OPEN_CHOICES", "candidates", "causes", "distance_to", "span", "specialists"]
 
 
 def distance_to(values: Mapping[str, float], case: int, specs: Sequence[str]) -> float:
@@ -111,3 +111,39 @@ def causes(sets: Mapping[str, SetResult]) -> dict[str, dict[str, Any]]:
         got[key] = {"cause": cause, "numbers": numbers, "values": values, "span": span(known),
                     "positive": bool(known) and all(v > 0 for v in known)}  # fmt: skip
     return got
+
+
+OPEN_CHOICES = (
+    "select-best-of-run", "select-retest", "contacts-slide", "sensor-range-100",
+    "start-heading-random", "actuator-noise",
+)  # fmt: skip
+"""The rows of choices the paper leaves open that could become a default (the rule:
+:func:`candidates`)."""
+
+
+def candidates(sets: Mapping[str, SetResult]) -> list[dict[str, Any]]:
+    """Each open choice's change in ``|ours - paper|`` per set and case, and the rule's verdict.
+
+    A choice is a candidate default only if it brings both cases closer to the paper (a
+    negative change from the base row) in every set: ``closer`` says so, ``None`` when one
+    of its rows did not run. Each entry: ``title``, ``changes`` (set -> case -> points or
+    None), ``cells`` (set -> ``"case 1 / case 2"`` text) and ``closer``.
+    """
+    out = []
+    for slug in OPEN_CHOICES:
+        changes: dict[str, dict[int, float | None]] = {}
+        title = slug
+        for name, sr in sets.items():
+            got = [r for r in sr.rows if r.row.slug == slug]
+            if got:
+                title = got[0].row.title
+            base = sr.base_row.reading.distance
+            changes[name] = {
+                c: got[0].reading.distance[c] - base[c] if got else None for c in (1, 2)
+            }
+        known = [v for per in changes.values() for v in per.values()]
+        closer = None if None in known else all(v is not None and v < 0 for v in known)
+        cells = {name: " / ".join("—" if v is None else f"{v:+.1f}" for v in per.values())
+                 for name, per in changes.items()}  # fmt: skip
+        out.append({"title": title, "changes": changes, "cells": cells, "closer": closer})
+    return out

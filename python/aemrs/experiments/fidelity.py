@@ -19,7 +19,7 @@ import numpy as np
 from aemrs import _core
 from aemrs.evolve.config import TrainConfig
 from aemrs.evolve.schema import command_line
-from aemrs.experiments.causes import causes, distance_to, specialists
+from aemrs.experiments.causes import candidates, causes, distance_to, specialists
 from aemrs.experiments.ceiling import format_matrix
 from aemrs.experiments.ceiling_runs import CEILING_DEFAULTS, CEILING_SETTINGS
 from aemrs.experiments.effects import average_effect, effects, with_q
@@ -258,6 +258,7 @@ def doc_context(
         "row_tests": sum(2 * len(sr.rows) for sr in results),
         "paper": PAPER_AVERAGE, "paper_effect": PAPER_EFFECT,
         "figure": _link(plan.figure, plan.doc), "causes": causes(by_set),
+        "candidates": candidates(by_set),
         "duration": duration(seconds), "cores": os.cpu_count() or 1,
         "ceiling_episodes": plan.ceiling_episodes, "ceiling_seeds": plan.ceiling_seeds,
         "steps": template.steps, "test_trials": template.test_trials,
