@@ -187,8 +187,11 @@ def test_the_report_gives_every_seed_median_max_and_the_unreached(tmp_path):
                           out_dir=tmp_path)  # fmt: skip
     doc = (tmp_path / ceil.CEILING_MD).read_text(encoding="utf-8")
     assert "±" not in result.table
-    own = result.rows[1].scores["Room 4"]
-    row = next(ln for ln in doc.splitlines() if ln.startswith("| Room 4 | ") and ln.count("|") == 8)
+    one, four = result.labels  # "Room 1" or "Room 1 (structured)", as the default set is
+    own = result.rows[1].scores[four]
+    row = next(
+        ln for ln in doc.splitlines() if ln.startswith(f"| {four} | ") and ln.count("|") == 8
+    )
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[1:4] == [f"{v:.1f}" for v in own]
     assert cells[4:6] == [f"{np.median(own):.1f}", f"{max(own):.1f}"]
@@ -196,10 +199,10 @@ def test_the_report_gives_every_seed_median_max_and_the_unreached(tmp_path):
     cell = result.table.splitlines()[3].split(" | ")[2].removesuffix(" |")
     assert cell == f"**{np.median(own):.1f} [max {max(own):.1f}]**"
     # the paper values no controller reaches: recomputed from the per-seed scores
-    paper = {"Room 1": (77, 71), "Room 4": (75, 71)}
+    paper = {one: (77, 71), four: (75, 71)}
     for case in (1, 2):
         missed = [(lb, paper[lb][case - 1], max(v for r in result.rows for v in r.scores[lb]))
-                  for lb in ("Room 1", "Room 4")]  # fmt: skip
+                  for lb in (one, four)]  # fmt: skip
         missed = [m for m in missed if m[2] < m[1]]
         if missed:
             named = ", ".join(f"{lb} ({p}; the best found {b:.1f})" for lb, p, b in missed)

@@ -12,6 +12,7 @@ from scipy import stats
 
 import aemrs
 from aemrs import runs
+from aemrs.sim.model import MODEL_OPTIONS
 from aemrs.training import cmaes
 from clirun import TINY as TINY_RUN
 from clirun import fails, invoke
@@ -21,7 +22,7 @@ TINY = [
     "--cma-episodes", "144", "--cma-popsize", "8", "--ceiling-episodes", "24",
     "--ceiling-seeds", "1", "--quiet",
 ]  # fmt: skip
-SETS = ("structured", "paper")
+SETS = ("paper", "structured")  # ROOM_SETS order: the default first
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def made(tmp_path_factory):
 
 
 def _row(doc, title, n=0):
-    """The cells of the ``n``-th table row titled ``title`` (one per set: structured first)."""
+    """The cells of the ``n``-th table row titled ``title`` (one per set: the default first)."""
     lines = [ln for ln in doc.splitlines() if ln.startswith(f"| {title} ")]
     return [c.strip() for c in lines[n].strip("|").split("|")]
 
@@ -74,7 +75,7 @@ def test_study_writes_the_doc_and_the_figures(made):
                 "100-102") in doc  # fmt: skip
         assert f"### The {room_set} set ({base} reading)\n\n| trained on |" in doc  # ceiling
         assert f"(img/fidelity-{room_set}.png)" in doc
-    assert "| cause | change from the base | structured set | paper set |" in doc
+    assert "| cause | change from the base | paper set | structured set |" in doc
     assert "| rooms | the other room set (its base row; case 1 only) |" in doc
     assert (
         "the reading and the noise model were chosen on the `structured` set against both"
@@ -122,7 +123,8 @@ def _episodes(run_dir):
     genome, _ = runs.load_genome(run_dir / runs.BEST)
     tests = aemrs.test_genome(genome, cfg["test_rooms"], trials=cfg["test_trials"],
                               seed=settings["seed"], steps=cfg["steps"],
-                              noise_model=cfg["noise_model"], fitness=cfg["fitness"])  # fmt: skip
+                              noise_model=cfg["noise_model"], fitness=cfg["fitness"],
+                              **{k: cfg[k] for k in MODEL_OPTIONS})  # fmt: skip
     return {int(t.spec.split(":")[1]): 100 * np.asarray(t.fitness) for t in tests}
 
 
@@ -175,7 +177,9 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
         out = paths["out"] / room_set
         for title in ("fitness footprint", "fitness centre", "noise multiplicative",
                       "noise additive", "crossover one-point", "scheme literal", "trials 3",
-                      "select best-ever"):  # fmt: skip
+                      "select best-ever", "select best-of-run", "select retest",
+                      "random search", "contacts slide", "sensor range 100",
+                      "start heading random", "actuator noise"):  # fmt: skip
             root, row = _row_dir(out, title, base), _row(doc, title, n)
             six = {c: _case_numbers(root, c, (0, 1)) for c in (1, 2)}
             unseen = {c: [_table_means(root / f"case{c}-s{s}", (4, 5, 6)) for s in (0, 1)]
@@ -207,7 +211,7 @@ def test_doc_numbers_are_the_run_dirs_tables(made):
             cfg = json.loads(config.read_text())["config"]
             assert cfg["test_rooms"] == [f"{room_set}:{k}" for k in range(1, 7)], config
     # the row-level tests: two per row and set, Benjamini-Hochberg over all of them
-    assert len(ps) == 32
+    assert len(ps) == 60  # 2 sets x 15 rows x (six rooms, rooms 4-6)
     q = _bh(ps)
     for i, (cell, diff) in cells.items():
         assert cell == f"{diff}, q = {aemrs.experiments.stats.fmt_p(q[i])}", (i, cell)
@@ -224,7 +228,7 @@ def test_the_confirmation_is_fresh_seeds_paired_holm_and_percentiles(made):
                         for k in range(1, 7)} for c in (1, 2)}  # fmt: skip
         p = [_two_sided(per_room[1][k], per_room[2][k]) for k in range(1, 7)]
         holm = _holm(p)
-        suffix = "" if room_set == "structured" else " (paper)"
+        suffix = "" if room_set == aemrs.DEFAULT_ROOM_SET else f" ({room_set})"
         for k in range(1, 7):
             row = _row(doc, f"Room {k}{suffix}")
             assert row[1] == _ci(per_room[1][k]) and row[2] == _ci(per_room[2][k])
@@ -284,6 +288,13 @@ def test_the_manifest_lists_every_run_with_its_settings_and_times(made):
         "scheme-literal",
         "trials-3",
         "select-best-ever",
+        "select-best-of-run",
+        "select-retest",
+        "random-search",
+        "contacts-slide",
+        "sensor-range-100",
+        "start-heading-random",
+        "actuator-noise",
         "cmaes",
         "ceiling",
         "confirmation",
@@ -320,16 +331,16 @@ def test_the_causes_table_is_the_rows_distances(made):
                                                  abs=0.151)  # fmt: skip
     rooms = [float(v) for v in _row(doc, "rooms")[2:]]
     assert rooms[0] == pytest.approx(-rooms[1], abs=0.01)
-    names = list(bases)  # case 1 alone: the structured set's value is paper's d1 - its own
+    names = list(bases)  # case 1 alone: the first set's value is the other's d1 - its own
     d1 = {name: distance(n, f"fitness {bases[name]} (base)", 1) for n, name in enumerate(names)}
-    assert rooms[0] == pytest.approx(d1["paper"] - d1["structured"], abs=0.101)
+    assert rooms[0] == pytest.approx(d1[names[1]] - d1[names[0]], abs=0.101)
 
 
 def test_rerunning_the_study_trains_nothing(made):
     paths, args, _ = made
     files = sorted(paths["out"].rglob(runs.HISTORY)) + sorted(paths["out"].rglob(runs.BEST))
-    # per set: 8 rows x 4 runs, 6 confirmation runs, 2 CMA-ES generalists, 6 specialists
-    assert len(files) == 2 * 2 * (8 * 4 + 6 + 2 + 6)
+    # per set: 15 rows x 4 runs, 6 confirmation runs, 2 CMA-ES generalists, 6 specialists
+    assert len(files) == 2 * 2 * (15 * 4 + 6 + 2 + 6)
     before = {p: p.stat().st_mtime_ns for p in files}
     old = paths["doc"].read_text()
     before_manifest = json.loads(paths["doc"].with_name("fidelity-manifest.json").read_text())
@@ -339,7 +350,7 @@ def test_rerunning_the_study_trains_nothing(made):
     assert {p: p.stat().st_mtime_ns for p in files} == before
     new = paths["doc"].read_text()
     for room_set in SETS:
-        assert f"in the {room_set} set it trained 0 of the 38 GA runs and 0 of the 8 CMA" in new
+        assert f"in the {room_set} set it trained 0 of the 66 GA runs and 0 of the 8 CMA" in new
     strip = re.compile(r"This invocation took .*")  # the wall time and the work done differ
     assert strip.sub("", new) == strip.sub("", old)
     manifest = json.loads(paths["doc"].with_name("fidelity-manifest.json").read_text())
@@ -543,8 +554,9 @@ def test_a_partial_study_runs_only_the_rows_it_names(tmp_path):
 def test_episode_scores_are_the_runs_trials_and_refuse_another_world(tmp_path):
     from aemrs.experiments.episodes import episode_scores
 
-    config = cmaes.CmaConfig(episodes=16, popsize=8, steps=60, test_trials=3, rooms=("2",),
-                             test_rooms=("1", "4"))  # fmt: skip
+    config = cmaes.CmaConfig(episodes=16, popsize=8, steps=60, test_trials=3,
+                             rooms=("structured:2",),
+                             test_rooms=("structured:1", "structured:4"))  # fmt: skip
     cmaes.run(config, out_dir=tmp_path / "c")
     got = episode_scores(tmp_path / "c")
     with (tmp_path / "c" / runs.TABLE_CSV).open() as fh:
@@ -565,3 +577,23 @@ def test_episode_scores_are_the_runs_trials_and_refuse_another_world(tmp_path):
     (tmp_path / "c" / runs.BEST).unlink()
     with pytest.raises(aemrs.ConfigError, match="not finished"):
         episode_scores(tmp_path / "c")
+
+
+def test_the_open_choices_table_is_the_rows_distances_and_the_rule(made):
+    paths, _, _ = made
+    doc = paths["doc"].read_text()
+    bases = _bases(doc)
+    assert "a choice becomes a default only if it brings both cases closer" in doc
+    for title in ("select best-of-run", "select retest", "contacts slide", "sensor range 100",
+                  "start heading random", "actuator noise"):  # fmt: skip
+        (line,) = [ln for ln in doc.splitlines() if ln.startswith(f"| `{title}` | ")]
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        closer = []
+        for n, base in enumerate(bases.values()):
+            row, ref = _row(doc, title, n), _row(doc, f"fitness {base} (base)", n)
+            want = [float(row[3 + c].split()[0]) - float(ref[3 + c].split()[0]) for c in (1, 2)]
+            got = [float(v) for v in cells[1 + n].split(" / ")]
+            assert got == pytest.approx(want, abs=0.101), (title, n)
+            closer += got
+        verdict = "yes" if all(v < 0 for v in closer) else "no"
+        assert cells[-1].startswith(verdict), (title, cells)

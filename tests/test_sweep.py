@@ -332,7 +332,7 @@ def test_a_cmaes_run_through_sweep_on_ray_equals_the_local_one(ray_local, tmp_pa
     run = tmp_path / "ray" / "cma-es-s2"
     assert json.loads((run / runs.CONFIG).read_text())["strategy"] == "cma-es"
     assert runs.read_config(run) == CmaConfig(
-        seed=2, rooms=("structured:1", "structured:4"), test_rooms=("structured:2",),
+        seed=2, rooms=("paper:1", "paper:4"), test_rooms=("paper:2",),  # the default set
         episodes=48, popsize=8, steps=40, test_trials=2,
     )  # fmt: skip
     history = list(csv.DictReader((run / runs.HISTORY).open()))
@@ -555,7 +555,7 @@ def two_rooms_one_name(tmp_path):
 def aemrs_room(n):
     import aemrs
 
-    return aemrs.Room.bundled(n)
+    return aemrs.Room.bundled(n, "structured")  # rooms 1 and 2 that tiny runs score apart
 
 
 def table_scores(run_dir):
@@ -700,8 +700,8 @@ def test_a_new_user_sweeps_both_room_sets_by_the_option_name(tmp_path):
     with (tmp_path / sweep.SUMMARY_CSV).open() as fh:
         rows = list(csv.DictReader(fh))
     rooms = {(r["set"], r["room"]) for r in rows}
-    assert {("structured", f"Room {n}") for n in range(1, 7)} <= rooms
-    assert {("paper", f"Room {n} (paper)") for n in range(1, 7)} <= rooms
+    assert {("structured", f"Room {n} (structured)") for n in range(1, 7)} <= rooms
+    assert {("paper", f"Room {n}") for n in range(1, 7)} <= rooms  # the default set's labels
     assert "Grid: set = structured, paper." in res.stdout
     for room_set in ("structured", "paper"):
         config = runs.read_run_config(tmp_path / room_set / "case2-s1")

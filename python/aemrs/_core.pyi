@@ -10,6 +10,7 @@ import numpy.typing as npt
 __all__ = [
     "BASELINES",
     "BUNDLED_ROOMS",
+    "CONTACTS",
     "CONTACT_TOLERANCE",
     "DEBUG_BUILD",
     "DEFAULT_FITNESS",
@@ -17,8 +18,10 @@ __all__ = [
     "DEFAULT_ROOM_SET",
     "FITNESS_RULES",
     "GENOME_SIZE",
+    "MAX_ACTUATOR_NOISE",
     "MAX_ENVS",
     "MAX_POPULATION",
+    "MAX_SENSOR_RANGE",
     "MAX_STEPS",
     "MAX_TEST_TRIALS",
     "MAX_THREADS",
@@ -30,6 +33,7 @@ __all__ = [
     "SENSOR_LAYOUT",
     "SENSOR_RANGE",
     "SENSOR_SPREAD",
+    "START_HEADINGS",
     "AemrsError",
     "ArgumentError",
     "Batch",
@@ -54,6 +58,8 @@ MODEL_VERSION: int
 """Version of the simulated model, raised whenever the same seed would give other results."""
 MAX_STEPS: int
 """The longest episode accepted, steps (1 000 000)."""
+MAX_ACTUATOR_NOISE: float
+"""The largest ``actuator_noise=`` (1.0: each step and turn off by up to ±100 %)."""
 MAX_THREADS: int
 """Most threads an ``evaluate``, ``Evaluation`` or ``Batch`` may run on (1024)."""
 MAX_POPULATION: int
@@ -79,7 +85,9 @@ CONTACT_TOLERANCE: float
 """The one contact tolerance, mm (1e-6): a move is blocked only if it would overlap a shape
 by more, a zone is visited only if the swept disc overlaps it by more."""
 SENSOR_RANGE: float
-"""Length of each sensor ray, mm (50)."""
+"""Length of each sensor ray, mm (50): the default of every ``sensor_range=``."""
+MAX_SENSOR_RANGE: float
+"""The longest sensor ray an episode may ask for (``sensor_range=``), mm (1000)."""
 SENSOR_SPREAD: float
 """Angle of the side rays from the sensor's axis, radians (15 degrees)."""
 SENSOR_LAYOUT: npt.NDArray[np.float64]
@@ -101,6 +109,18 @@ one: "centre" (the core's ``aem_core::DEFAULT_FITNESS``, the one place it is set
 DEFAULT_NOISE_MODEL: str
 """The noise model every function, ``Batch``, a run and the gym env use unless given one:
 "additive-all" (the core's ``aem_core::DEFAULT_NOISE_MODEL``)."""
+CONTACTS: tuple[str, ...]
+"""What a blocked forward move does (``contacts=``): "stop" (the default: it stops at the
+contact) or "slide" (it goes on along the contact tangent for the rest of its 55 mm,
+stopping at the slide's own contact; docs/model.md). ``sensor_range=`` (mm, in
+(0, MAX_SENSOR_RANGE]; ``None``: the room's, SENSOR_RANGE) is the length of every sensor
+ray, the response curve the same."""
+START_HEADINGS: tuple[str, ...]
+"""The start heading of an episode (``start_heading=``): "fixed" (the default: the start
+pose's) or "random" (uniform, the first draw of the episode's own (seed, index) stream,
+replacing the start pose's heading; docs/model.md). ``actuator_noise=`` F in
+[0, MAX_ACTUATOR_NOISE] (default 0): each forward step is 55 (1 + u) mm and each turn
+theta (1 + v), u and v uniform in [-F, F) from the episode's own streams."""
 
 class AemrsError(Exception):
     """Base of every error aemrs raises for bad input."""
@@ -219,6 +239,10 @@ def rollout(
     noise: bool = True,
     noise_model: str = "additive-all",
     fitness: str = "centre",
+    contacts: str = "stop",
+    sensor_range: float | None = None,
+    start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> Episode:
     """One episode of the 8-5-2 network ``genome`` (57 numbers); noise stream (seed, index)."""
 
@@ -228,6 +252,10 @@ def rollout_actions(
     *,
     start: tuple[float, float, float] | None = None,
     fitness: str = "centre",
+    contacts: str = "stop",
+    sensor_range: float | None = None,
+    start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> Episode:
     """Replay a given action list (values 0..3), noise-free sensors.
 
@@ -245,6 +273,10 @@ def rollout_baseline(
     noise: bool = True,
     noise_model: str = "additive-all",
     fitness: str = "centre",
+    contacts: str = "stop",
+    sensor_range: float | None = None,
+    start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> Episode:
     """One episode of a scripted baseline controller (see ``BASELINES``)."""
 
@@ -258,6 +290,10 @@ def evaluate(
     threads: int | None = None,
     noise_model: str = "additive-all",
     fitness: str = "centre",
+    contacts: str = "stop",
+    sensor_range: float | None = None,
+    start_heading: str = "fixed",
+    actuator_noise: float = 0.0,
 ) -> npt.NDArray[np.float64]:
     """(P,) fitness of a (P, 57) float64 population, in parallel with the GIL released.
 
@@ -316,6 +352,10 @@ class Evaluation:
         threads: int | None = None,
         noise_model: str = "additive-all",
         fitness: str = "centre",
+        contacts: str = "stop",
+        sensor_range: float | None = None,
+        start_heading: str = "fixed",
+        actuator_noise: float = 0.0,
     ) -> Evaluation: ...
     def join(self) -> npt.NDArray[np.float64]:
         """(P,) the mean fitness of each row; once (Ctrl-C stops it as it stops ``evaluate``)."""

@@ -12,6 +12,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GENOME_SIZE", core::GENOME_SIZE)?;
     m.add("MODEL_VERSION", core::MODEL_VERSION)?;
     m.add("MAX_STEPS", core::MAX_STEPS)?;
+    m.add("MAX_ACTUATOR_NOISE", core::MAX_ACTUATOR_NOISE)?;
     m.add("MAX_THREADS", core::MAX_THREADS)?;
     m.add("MAX_POPULATION", core::MAX_POPULATION)?;
     m.add("MAX_TRIALS", core::MAX_TRIALS)?;
@@ -27,6 +28,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;
     m.add("SENSOR_RANGE", model.sensors.range)?;
+    m.add("MAX_SENSOR_RANGE", core::MAX_SENSOR_RANGE)?;
     m.add("SENSOR_SPREAD", model.sensors.spread)?;
     let layout: Vec<f64> = model
         .sensors
@@ -44,5 +46,9 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NOISE_MODELS", PyTuple::new(py, noise)?)?;
     m.add("DEFAULT_FITNESS", core::DEFAULT_FITNESS.name())?;
     m.add("DEFAULT_NOISE_MODEL", core::DEFAULT_NOISE_MODEL.name())?;
+    let contacts = core::Contacts::ALL.map(core::Contacts::name);
+    m.add("CONTACTS", PyTuple::new(py, contacts)?)?;
+    let headings = core::StartHeading::ALL.map(core::StartHeading::name);
+    m.add("START_HEADINGS", PyTuple::new(py, headings)?)?;
     Ok(())
 }

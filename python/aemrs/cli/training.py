@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shlex
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ from aemrs.cli.options import (
 from aemrs.cli.targets import check_out_dir, check_rerun
 from aemrs.evolve.options import config_from_settings
 from aemrs.runs.files import write_json
-from aemrs.runs.genome import genome_settings, load_genome
+from aemrs.runs.genome import genome_model, genome_settings, load_genome
 from aemrs.runs.run_dir import check_resume, check_start
 from aemrs.scoring.collect import read_run
 from aemrs.scoring.table import format_table, write_tables
@@ -36,6 +37,7 @@ from aemrs.sim.model import (
     NOISE_MODELS,
 )
 from aemrs.sim.rooms import (
+    bundled_ref,
     default_test_rooms,
     parse_rooms,
 )
@@ -131,8 +133,9 @@ def train_command(ctx: click.Context, **o: Any) -> None:
     cfg = result.config
     noise = f"{cfg.noise_model} sensor noise" if cfg.noise else "no sensor noise"
     click.echo(
-        f"Fitness reading {cfg.fitness}, {noise}. Why these numbers differ from the paper's "
-        "Table 1: docs/fidelity.md (and docs/rooms.md for the room sets).",
+        f"{_rooms_of(cfg.test_rooms)}, fitness reading {cfg.fitness}, {noise}. Why these "
+        "numbers differ from the paper's Table 1: docs/fidelity.md (and docs/rooms.md for "
+        "the room sets).",
         err=True,
     )
     figures = write_run_figures(read_run(out)) if o["figures"] else []
@@ -205,11 +208,11 @@ def eval_command(genome_file: str, **o: Any) -> None:
     steps, noise, noise_model, fitness = (made[k] for k in made)
     if not isinstance(seed, int) or not isinstance(steps, int) or not isinstance(noise, bool):
         raise UserError(f"{genome_file}: fields 'seed', 'config.steps', 'config.noise' are bad")
-    case = saved.get("case")
+    case, model = saved.get("case"), genome_model(doc)
     tests = test_genome(
         genome, specs, trials=trials, seed=seed, steps=steps, noise=noise,
         noise_model=noise_model, fitness=fitness, case=case if case in (1, 2) else None,
-        threads=o["threads"],
+        threads=o["threads"], **model,
     )  # fmt: skip
     _print_tests(tests, case=case)
     if o["out"]:
@@ -230,5 +233,15 @@ def eval_command(genome_file: str, **o: Any) -> None:
                 "noise": noise,
                 "noise_model": noise_model,
                 "fitness": fitness,
+                **model,
             },
         )
+
+
+def _rooms_of(specs: Sequence[str]) -> str:
+    """``Rooms of the paper set``: the bundled sets the test rooms are of, and files."""
+    refs = [bundled_ref(s) for s in specs]
+    sets = sorted({r[0] for r in refs if r is not None})
+    where = [f"the {' and '.join(sets)} set{'s' * (len(sets) > 1)}"] if sets else []
+    where += ["files"] * any(r is None for r in refs)
+    return "Rooms of " + " and ".join(where)

@@ -34,7 +34,10 @@ import numpy.typing as npt
 
 from aemrs.sim import seeding
 
-__all__ = ["NextRun", "Restarts"]
+__all__ = ["MAX_RESTARTS", "NextRun", "Restarts"]
+
+MAX_RESTARTS = 12
+"""Most BIPOP restarts (the last large population: ``popsize x 2**12``)."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from aemrs import _core
+from aemrs.evolve.model_options import ModelOptions
 from aemrs.evolve.schema import declare, field_settings, known_fields
 from aemrs.sim.errors import ConfigError, check_choice, check_int
 from aemrs.sim.model import (
@@ -209,7 +210,7 @@ class GAConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class TrainConfig:
+class TrainConfig(ModelOptions):
     """Everything that fixes a training run, its seed included.
 
     ``case`` is 1 or 2 when the run is one of the paper's experiments (it selects the

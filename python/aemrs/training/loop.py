@@ -51,6 +51,7 @@ from aemrs.scoring.best_of import (
 from aemrs.scoring.table import write_tables
 from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.model import model_kwargs
 from aemrs.training.checkpoint import RunState, Writer
 from aemrs.training.handon import hand_on
 from aemrs.training.plan import Evaluator, RunPlan, plan_of
@@ -319,6 +320,7 @@ def _record(
         noise=config.noise,
         noise_model=config.noise_model,
         fitness=config.fitness,
+        model=model_kwargs(config),
     )
 
 

@@ -7,13 +7,17 @@ use super::trace::Outcome;
 use crate::controller::{BoxProof, Controller};
 use crate::error::Result;
 use crate::fitness::FitnessRule;
+use crate::motion::Contacts;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{Action, Robot};
 use crate::room::Room;
-use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray};
+use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray, SensorModel};
 use crate::zones::ZoneState;
 #[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
+
+mod exact;
+use exact::Actuators;
 
 /// One episode in progress — the robot, its zones, its two random streams and the pose
 /// cache — advanced one step at a time: the one step path of [`simulate`](super::simulate) and of the
@@ -33,6 +37,8 @@ pub(crate) struct EpisodeState {
     zero_box: Option<LevelBox>,
     /// Which noise trees are used.
     trees: Trees,
+    /// The sensors of a `sensor_range` other than the room's (else the room's are read).
+    ranged: Option<Box<SensorArray>>,
 }
 
 /// Which noise trees an episode uses (else only whole-box proofs).
@@ -94,6 +100,10 @@ struct Body {
     own: StreamRng,
     rule: FitnessRule,
     noise_model: Option<NoiseModel>,
+    contacts: Contacts,
+    /// The actuator noise's streams (`actuator_noise > 0`: every step takes the exact
+    /// path of [`exact`], off the heading lattice and without the pose cache).
+    actuators: Option<Actuators>,
     steps: usize,
     /// Debug builds check that every reached zone is one Z_max counts, which holds for
     /// episodes from the room's start only: a `start` elsewhere may lie in a part of the
@@ -114,6 +124,10 @@ impl Body {
     #[inline(always)]
     fn act(&mut self, room: &Room, action: Action, entry: &mut Entry) {
         self.steps += 1;
+        if action == Action::Forward && self.contacts == Contacts::Slide {
+            self.slide(room, room.model().robot.step);
+            return;
+        }
         let (geometry, spec) = (room.geometry(), &room.model().robot);
         let (p0, p1) = self.robot.act_with(action, |centre, dir| {
             if entry.travel.is_nan() {
@@ -143,7 +157,7 @@ impl EpisodeState {
         start: Option<[f64; 3]>,
     ) -> Result<EpisodeState> {
         let [x, y, h] = check(room, opts, start)?;
-        let robot = Robot::new(x, y, h);
+        let robot = Robot::new(x, y, opts.start_heading.heading(h, opts.seed, opts.index));
         let rule = opts.fitness;
         let mut zones = ZoneState::new(room.base_map(rule));
         let c = robot.centre();
@@ -161,6 +175,8 @@ impl EpisodeState {
             own: StreamRng::new(opts.seed, opts.index, Stream::Controller),
             rule,
             noise_model: opts.noise.then_some(opts.noise_model),
+            contacts: opts.contacts,
+            actuators: Actuators::new(opts),
             steps: 0,
             #[cfg(debug_assertions)]
             from_room_start,
@@ -178,6 +194,7 @@ impl EpisodeState {
                 zero: true,
                 pose: false,
             },
+            ranged: ranged(room, opts.sensor_range),
         })
     }
 
@@ -194,6 +211,9 @@ impl EpisodeState {
         shortcut: bool,
         readings: &mut [f64; SENSORS],
     ) -> Action {
+        if self.body.actuators.is_some() {
+            return self.step_exact(room, controller, readings);
+        }
         let sensors = room.sensors();
         let EpisodeState {
             body,
@@ -201,10 +221,11 @@ impl EpisodeState {
             zero,
             zero_box,
             trees,
+            ranged,
         } = self;
         let robot = &body.robot;
-        let (entry, tree, fresh) =
-            cache.get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+        let rays = ranged.as_deref().unwrap_or(sensors);
+        let (entry, tree, fresh) = cache.get(robot, |o| rays.raw(room.geometry(), robot.pose(), o));
         if shortcut && entry.decision == Decision::Unknown {
             if let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) {
                 entry.draws = b.draws;
@@ -304,17 +325,24 @@ impl EpisodeState {
     /// noise (once per step, before [`EpisodeState::act`]).
     #[inline(always)]
     pub(crate) fn sense(&mut self, room: &Room, out: &mut [f64; SENSORS]) {
+        if self.body.actuators.is_some() {
+            return self.sense_exact(room, out);
+        }
         let (sensors, body) = (room.sensors(), &mut self.body);
         let robot = &body.robot;
+        let rays = self.ranged.as_deref().unwrap_or(sensors);
         let (entry, _, _) = self
             .cache
-            .get(robot, |o| sensors.raw(room.geometry(), robot.pose(), o));
+            .get(robot, |o| rays.raw(room.geometry(), robot.pose(), o));
         body.finish(room, entry, out);
     }
 
     /// Performs `action` as the next step (after [`EpisodeState::sense`] at this pose).
     #[inline(always)]
     pub(crate) fn act(&mut self, room: &Room, action: Action) {
+        if self.body.actuators.is_some() {
+            return self.body.act_exact(room, action);
+        }
         let entry = self.cache.current(&self.body.robot);
         self.body.act(room, action, entry);
     }
@@ -350,6 +378,18 @@ impl EpisodeState {
             fitness: visited as f64 / max_zones.max(1) as f64,
         }
     }
+}
+
+/// The sensors an episode of `sensor_range` reads when it is not the room's model's (the
+/// same model, its rays that long; noise and quantisation do not depend on the range).
+fn ranged(room: &Room, sensor_range: Option<f64>) -> Option<Box<SensorArray>> {
+    let model = &room.model().sensors;
+    let range = sensor_range.filter(|&r| r != model.range)?;
+    let longer = SensorModel {
+        range,
+        ..model.clone()
+    };
+    Some(Box::new(longer.prepare()))
 }
 
 /// Debug builds, episodes from the room's start: every zone the robot's body overlaps on
@@ -451,7 +491,7 @@ mod tests {
 
     #[test]
     fn a_reading_straddling_a_decision_boundary_is_split_on_and_the_episode_is_unchanged() {
-        let room = Room::bundled(1).unwrap();
+        let room = Room::bundled_in("structured", 1).unwrap();
         // a pose facing the left wall whose front-left sensor (2) reads well inside (0, 1):
         // its noise box straddles the network's boundary at that very reading
         let r = room.model().robot.radius;
@@ -477,7 +517,7 @@ mod tests {
 
     #[test]
     fn open_space_readings_straddling_a_boundary_are_split_on_and_the_episode_is_unchanged() {
-        let room = Room::bundled(1).unwrap();
+        let room = Room::bundled_in("structured", 1).unwrap();
         // a pose where no sensor sees anything at any heading: under additive-all each reads
         // 0 to 0.05, and the network turns on whether two of them sum to more than about 0.04
         let pose = (0..20)
