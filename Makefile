@@ -46,8 +46,8 @@ bench: install ## criterion bench of evaluate and the Python bench scripts
 	$(PY) bench/bench_evaluate.py
 	$(PY) bench/bench_ga.py
 
-fidelity: install ## the fidelity study of Table 1 on both room sets: docs/fidelity.md and its figures
-	aemrs study
+fidelity: install ## the fidelity study of Table 1 on both room sets, with the bounding ceiling: docs/fidelity.md, its manifest and figures
+	aemrs study --ceiling-preset bounding
 
 # Every speed figure of the README (its Speed table and headline) and of docs/speed.md,
 # under the run defaults, each table naming its settings.
