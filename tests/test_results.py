@@ -38,6 +38,7 @@ def test_results_doc_is_reproduce_tables_computed_again(made, tmp_path):
                "--steps 40 --elites 2 --partners 3")  # fmt: skip
     assert f"`{command}` (aemrs {aemrs.__version__}, model version {_core.MODEL_VERSION})" in text
     assert "**not the paper's settings**" in text
+    assert f"test trials per room, in the rooms of the `{aemrs.DEFAULT_ROOM_SET}` set," in text
     # every reading's table, as reproduce printed it (computed again from reproduce.csv)
     md = (made / "reproduce.md").read_text()
     for reading in aemrs.FITNESS_RULES:

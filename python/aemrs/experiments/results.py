@@ -186,6 +186,8 @@ def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
             "model": doc.get("model_version", "unrecorded"), "seeds": result.seeds,
             "readings": result.fitness, "paper": config == paper,
             "test_trials": config.test_trials, "baselines": _core.BASELINES,
+            "room_sets": sorted({ref[0] for s in config.test_rooms
+                                 if (ref := bundled_ref(s)) is not None}),
             "history": duration(_training_seconds(result)),
             "tables": [
                 result.readings[f].table.replace("## Fitness reading", "### Fitness reading")
