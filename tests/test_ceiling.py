@@ -200,6 +200,15 @@ def test_growth_reuses_the_matrix_runs(matrix):
     assert g.table.splitlines()[2].startswith("| 24 | 1 |")
     assert g.table.splitlines()[3].startswith("| 48 | 2 |")
     assert len(list(out.glob("growth-structured-1-*.md"))) == 1
+    # every seed, their median and max; no t-interval over two seeds
+    v = g.scores[24]
+    assert f"| {np.median(v):.1f} [max {max(v):.1f}] | {v[0]:.1f}, {v[1]:.1f} |" in g.table
+    assert "±" not in g.table
+    (table,) = out.glob("growth-structured-1-*.csv")
+    rows = list(csv.DictReader(table.open()))
+    assert [float(rows[0][k]) for k in ("median_pct", "max_pct", "mean_pct")] == [
+        float(np.median(v)), max(v), float(np.mean(v)),
+    ]  # fmt: skip
 
 
 def test_the_documents_state_the_runs_settings_in_one_sentence(matrix):

@@ -4,18 +4,19 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from aemrs import _core, runs
 from aemrs.experiments.ceiling_runs import Counter, check_rooms, check_seeds, room_dir, run_config
 from aemrs.experiments.executors import Executor
 from aemrs.experiments.report import render
-from aemrs.experiments.stats import fmt_ci, mean_ci
+from aemrs.experiments.transfer import fmt_spread
 from aemrs.scoring.table import Column, TableRow, render_table1
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL
@@ -92,8 +93,8 @@ def growth(
         scores[b] = [next(done).scores[spec] for _ in seed_list]
     columns = [
         Column(header="generations", cell=lambda r: str(configs[int(r.label)].generations)),
-        Column(header=f"{label}, own room (mean ± 95 % CI)",
-               cell=lambda r: fmt_ci(scores[int(r.label)])),
+        Column(header=f"{label}, own room (median [max] over the seeds)",
+               cell=lambda r: fmt_spread(scores[int(r.label)])),
         Column(header="per seed",
                cell=lambda r: ", ".join(f"{v:.1f}" for v in scores[int(r.label)])),
     ]  # fmt: skip
@@ -123,10 +124,11 @@ def _write_growth(
     runs.atomic_write_text(out / f"{name}.md", doc)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(("room", "spec", "budget", "generations", "mean_pct", "ci95_pct", "values"))
+    w.writerow(("room", "spec", "budget", "generations", "median_pct", "max_pct", "mean_pct",
+                "values"))  # fmt: skip
     for b in result.budgets:
-        mean, half = mean_ci(result.scores[b])
-        w.writerow([label, result.spec, b, result.configs[b].generations, repr(mean),
-                    "" if math.isnan(half) else repr(half),
-                    ";".join(repr(v) for v in result.scores[b])])  # fmt: skip
+        v = result.scores[b]
+        w.writerow([label, result.spec, b, result.configs[b].generations,
+                    repr(float(np.median(v))), repr(float(max(v))), repr(float(np.mean(v))),
+                    ";".join(repr(x) for x in v)])  # fmt: skip
     runs.atomic_write_text(out / f"{name}.csv", buf.getvalue())
