@@ -595,5 +595,10 @@ def test_the_open_choices_table_is_the_rows_distances_and_the_rule(made):
             got = [float(v) for v in cells[1 + n].split(" / ")]
             assert got == pytest.approx(want, abs=0.101), (title, n)
             closer += got
+            # whether case 1 > case 2 holds: the row's six-room paired difference and its CI
+            diff = row[6].split(", q = ")[0]
+            lo, hi = (float(v) for v in diff.split("[")[1].rstrip("]").split(", "))
+            says = "holds" if lo > 0 else "reversed" if hi < 0 else "unsettled"
+            assert cells[1 + len(bases) + n] == f"{diff}: {says}", (title, n)
         verdict = "yes" if all(v < 0 for v in closer) else "no"
         assert cells[-1].startswith(verdict), (title, cells)

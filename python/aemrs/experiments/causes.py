@@ -16,9 +16,11 @@ from typing import Any
 import numpy as np
 
 from aemrs.experiments.readings import ReadingResult
+from aemrs.experiments.stats import paired_difference
 from aemrs.experiments.study_plan import PAPER_AVERAGE
 from aemrs.experiments.study_results import SetResult
 from aemrs.scoring.paper import paper_pct
+from aemrs.scoring.table import AVERAGE
 from aemrs.sim.rooms import room_label
 
 __all__ = ["OPEN_CHOICES", "candidates", "causes", "distance_to", "span", "specialists"]
@@ -127,11 +129,14 @@ def candidates(sets: Mapping[str, SetResult]) -> list[dict[str, Any]]:
     A choice is a candidate default only if it brings both cases closer to the paper (a
     negative change from the base row) in every set: ``closer`` says so, ``None`` when one
     of its rows did not run. Each entry: ``title``, ``changes`` (set -> case -> points or
-    None), ``cells`` (set -> ``"case 1 / case 2"`` text) and ``closer``.
+    None), ``cells`` (set -> ``"case 1 / case 2"`` text), ``closer`` and ``holds`` (set ->
+    whether case 1 > case 2 then holds on the six-room average: its paired difference with
+    the 95 % CI and ``holds``, ``reversed`` or ``unsettled``).
     """
     out = []
     for slug in OPEN_CHOICES:
         changes: dict[str, dict[int, float | None]] = {}
+        holds: dict[str, str] = {}
         title = slug
         for name, sr in sets.items():
             got = [r for r in sr.rows if r.row.slug == slug]
@@ -141,9 +146,21 @@ def candidates(sets: Mapping[str, SetResult]) -> list[dict[str, Any]]:
             changes[name] = {
                 c: got[0].reading.distance[c] - base[c] if got else None for c in (1, 2)
             }
+            holds[name] = _holds(got[0].reading) if got else "—"
         known = [v for per in changes.values() for v in per.values()]
         closer = None if None in known else all(v is not None and v < 0 for v in known)
         cells = {name: " / ".join("—" if v is None else f"{v:+.1f}" for v in per.values())
                  for name, per in changes.items()}  # fmt: skip
-        out.append({"title": title, "changes": changes, "cells": cells, "closer": closer})
+        out.append({"title": title, "changes": changes, "cells": cells, "closer": closer,
+                    "holds": holds})  # fmt: skip
     return out
+
+
+def _holds(reading: ReadingResult) -> str:
+    """Case 1 - case 2 on the six-room average, ``+d [lo, hi]``, and what its CI says."""
+    avg = reading.averages[AVERAGE]
+    mean, lo, hi = paired_difference(avg["case1"], avg["case2"])
+    if np.isnan(lo):
+        return f"{mean:+.1f} (one seed: no interval)"
+    says = "holds" if lo > 0 else "reversed" if hi < 0 else "unsettled"
+    return f"{mean:+.1f} [{lo:+.1f}, {hi:+.1f}]: {says}"
