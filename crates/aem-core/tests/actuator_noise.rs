@@ -12,7 +12,7 @@ use aem_core::{
     rollout,
 };
 use proptest::prelude::*;
-use random_rooms::{arb_room, dist_point_segment, random_actions};
+use random_rooms::{arb_room, random_actions, too_close};
 use std::f64::consts::PI;
 
 const R: f64 = 27.5;
@@ -140,14 +140,8 @@ proptest! {
         for w in poses.windows(2) {
             let (a, b) = ([w[0][0], w[0][1]], [w[1][0], w[1][1]]);
             prop_assert!((b[0] - a[0]).hypot(b[1] - a[1]) <= 55.0 * 1.3 + 1e-9);
-            for s in &spec.all_walls() {
-                let d = dist_point_segment(b, [s[0], s[1]], [s[2], s[3]]);
-                prop_assert!(d >= R - CONTACT_TOLERANCE - 1e-9, "wall {s:?} at {d} from {b:?}");
-            }
-            for o in &spec.obstacles {
-                let d = (b[0] - o[0]).hypot(b[1] - o[1]) - o[2];
-                prop_assert!(d >= R - CONTACT_TOLERANCE - 1e-9, "circle {o:?} at {d} from {b:?}");
-            }
+            let near = too_close(&spec, b, R - CONTACT_TOLERANCE - 1e-9);
+            prop_assert!(near.is_none(), "{}", near.unwrap_or_default());
         }
     }
 }

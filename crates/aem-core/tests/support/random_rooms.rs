@@ -124,3 +124,18 @@ pub fn dist_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     };
     (p[0] - a[0] - t * abx).hypot(p[1] - a[1] - t * aby)
 }
+
+/// The first wall or circle of `spec` nearer than `min` mm to the centre `p`, as a message
+/// (`None`: every shape is at least `min` away).
+pub fn too_close(spec: &RoomSpec, p: [f64; 2], min: f64) -> Option<String> {
+    for s in &spec.all_walls() {
+        let d = dist_point_segment(p, [s[0], s[1]], [s[2], s[3]]);
+        if d < min {
+            return Some(format!("wall {s:?} at {d} from {p:?}"));
+        }
+    }
+    spec.obstacles.iter().find_map(|o| {
+        let d = (p[0] - o[0]).hypot(p[1] - o[1]) - o[2];
+        (d < min).then(|| format!("circle {o:?} at {d} from {p:?}"))
+    })
+}
