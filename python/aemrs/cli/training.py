@@ -38,6 +38,7 @@ from aemrs.sim.model import (
 )
 from aemrs.sim.rooms import (
     bundled_ref,
+    bundled_sets,
     default_test_rooms,
     parse_rooms,
 )
@@ -240,8 +241,7 @@ def eval_command(genome_file: str, **o: Any) -> None:
 
 def _rooms_of(specs: Sequence[str]) -> str:
     """``Rooms of the paper set``: the bundled sets the test rooms are of, and files."""
-    refs = [bundled_ref(s) for s in specs]
-    sets = sorted({r[0] for r in refs if r is not None})
+    sets = bundled_sets(specs)
     where = [f"the {' and '.join(sets)} set{'s' * (len(sets) > 1)}"] if sets else []
-    where += ["files"] * any(r is None for r in refs)
+    where += ["files"] * any(bundled_ref(s) is None for s in specs)
     return "Rooms of " + " and ".join(where)

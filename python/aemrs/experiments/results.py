@@ -19,7 +19,7 @@ from aemrs.evolve.schema import command_line
 from aemrs.experiments.report import render
 from aemrs.scoring.trials import room_labels
 from aemrs.sim.errors import ConfigError
-from aemrs.sim.rooms import DEFAULT_ROOM_SET, bundled_ref
+from aemrs.sim.rooms import DEFAULT_ROOM_SET, bundled_ref, bundled_sets
 from aemrs.viz.progress import duration
 
 if TYPE_CHECKING:
@@ -186,8 +186,7 @@ def results_document(out_dir: str | Path, *, command: str | None = None) -> str:
             "model": doc.get("model_version", "unrecorded"), "seeds": result.seeds,
             "readings": result.fitness, "paper": config == paper,
             "test_trials": config.test_trials, "baselines": _core.BASELINES,
-            "room_sets": sorted({ref[0] for s in config.test_rooms
-                                 if (ref := bundled_ref(s)) is not None}),
+            "room_sets": bundled_sets(config.test_rooms),
             "history": duration(_training_seconds(result)),
             "tables": [
                 result.readings[f].table.replace("## Fitness reading", "### Fitness reading")

@@ -23,6 +23,7 @@ __all__ = [
     "ROOM_SETS",
     "bundled_ref",
     "bundled_rooms_text",
+    "bundled_sets",
     "bundled_spec",
     "canonical_spec",
     "check_room_set",
@@ -67,6 +68,11 @@ def bundled_ref(spec: str, *, default_set: str | None = None) -> tuple[str, int]
     if room_set in ROOM_SETS:
         return room_set, int(number)
     return None
+
+
+def bundled_sets(specs: Sequence[str]) -> list[str]:
+    """The bundled sets the rooms ``specs`` are of, sorted (files name none)."""
+    return sorted({ref[0] for ref in map(bundled_ref, specs) if ref is not None})
 
 
 def default_test_rooms(room_set: str | None = None) -> tuple[str, ...]:
