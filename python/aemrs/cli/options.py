@@ -36,9 +36,11 @@ __all__ = [
     "check_ga",
     "check_seed_span",
     "click_type",
+    "command_words",
     "executor_from",
     "executor_options",
     "ga_options",
+    "given",
     "jobs_option",
     "need_matplotlib",
     "once_only",
@@ -279,3 +281,29 @@ def resumable_interrupt(ctx: click.Context) -> None:
     """Ctrl-C in a multi-run command: say how to continue and exit 130."""
     click.echo("\nInterrupted; finished runs are kept. Run the same command to continue.", err=True)
     ctx.exit(INTERRUPTED)
+
+
+def given(ctx: click.Context, name: str) -> bool:
+    """Whether option ``name`` was given (not its default)."""
+    return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+
+_NO_RESULT = ("threads", "jobs", "quiet", "executor", "ray_address")
+"""Options no result depends on: left out of the command a report quotes."""
+
+
+def command_words(ctx: click.Context, command: str) -> list[str]:
+    """The command line as given, without its defaults and the options of ``_NO_RESULT``."""
+    words = [command]
+    for param in ctx.command.params:
+        name, value = param.name or "", ctx.params.get(param.name or "")
+        if name in _NO_RESULT or not given(ctx, name):
+            continue
+        if isinstance(value, bool):
+            if value or param.secondary_opts:
+                words.append(param.opts[0] if value else param.secondary_opts[0])
+        elif isinstance(value, tuple):
+            words += [f"{param.opts[0]} {v}" for v in value]
+        else:
+            words.append(f"{param.opts[0]} {value}")
+    return words

@@ -12,9 +12,11 @@ from aemrs.cli.options import (
     ROOMS,
     THREADS,
     check_ga,
+    command_words,
     executor_from,
     executor_options,
     ga_options,
+    given,
     jobs_option,
     need_matplotlib,
     reproduce_fields,
@@ -105,10 +107,10 @@ def study_command(ctx: click.Context, **o: Any) -> None:
     check_out_file(o["doc"], "--doc")
     check_out_file(o["figure"], "--figure")
 
-    if o["ceiling_preset"] is not None and not _given(ctx, "ceiling_seeds"):
+    if o["ceiling_preset"] is not None and not given(ctx, "ceiling_seeds"):
         o["ceiling_seeds"] = PRESETS[o["ceiling_preset"]]["seeds"]
     ga, fields = reproduce_fields(o)
-    command = " ".join(_words(ctx, "aemrs study"))
+    command = " ".join(command_words(ctx, "aemrs study"))
 
     def callbacks(row: str, fitness: str, case: int, seed: int) -> list[Any]:
         if o["quiet"]:
@@ -141,15 +143,11 @@ def study_command(ctx: click.Context, **o: Any) -> None:
 # --------------------------------------------------------------------------- ceiling
 
 
-def _given(ctx: click.Context, name: str) -> bool:
-    return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
-
-
 def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
     """The budgets of ``--growth`` (checked), or the default; the options ``--growth`` drops."""
     if o["growth"] is not None:
         names = ("rooms", "episodes", "generalist", "warm_start")
-        dropped = [f"--{n.replace('_', '-')}" for n in names if _given(ctx, n)]
+        dropped = [f"--{n.replace('_', '-')}" for n in names if given(ctx, n)]
         if dropped:
             raise UserError(
                 f"--growth runs one room at each of --budgets; drop {', '.join(dropped)}"
@@ -162,27 +160,6 @@ def _ceiling_budgets(ctx: click.Context, o: dict[str, Any]) -> tuple[int, ...]:
     if not all(p.isdigit() and int(p) >= 1 for p in parts):
         raise UserError(f"--budgets {o['budgets']}: expected episode counts, e.g. 18000,72000")
     return tuple(int(p) for p in parts)
-
-
-_NO_RESULT = ("threads", "jobs", "quiet", "executor", "ray_address")
-"""Options no result depends on: left out of the command a report quotes."""
-
-
-def _words(ctx: click.Context, command: str) -> list[str]:
-    """The command line as given, without its defaults and the options of ``_NO_RESULT``."""
-    words = [command]
-    for param in ctx.command.params:
-        name, value = param.name or "", ctx.params.get(param.name or "")
-        if name in _NO_RESULT or not _given(ctx, name):
-            continue
-        if isinstance(value, bool):
-            if value or param.secondary_opts:
-                words.append(param.opts[0] if value else param.secondary_opts[0])
-        elif isinstance(value, tuple):
-            words += [f"{param.opts[0]} {v}" for v in value]
-        else:
-            words.append(f"{param.opts[0]} {value}")
-    return words
 
 
 @click.command("ceiling")
@@ -241,9 +218,9 @@ def ceiling_command(ctx: click.Context, **o: Any) -> None:
         raise UserError(f"ceiling needs cma ({exc}): pip install 'aemrs[cma]'") from None
     executor = executor_from(o)
     check_out_dir(o["out"])
-    words = _words(ctx, "aemrs ceiling")
+    words = command_words(ctx, "aemrs ceiling")
     if o["preset"] is not None:
-        o |= {k: v for k, v in PRESETS[o["preset"]].items() if not _given(ctx, k)}
+        o |= {k: v for k, v in PRESETS[o["preset"]].items() if not given(ctx, k)}
     settings = {
         k: o[k]
         for k in ("seeds", "fitness", "noise", "noise_model", "steps", "test_trials", "trials",
