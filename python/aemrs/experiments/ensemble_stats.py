@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -42,6 +43,7 @@ from aemrs.experiments.meta_analysis import (
 )
 from aemrs.experiments.stats import benjamini_hochberg, paired_difference, paired_t_test
 from aemrs.scoring.paper import PAPER_TABLE
+from aemrs.viz.ensemble import distributions_figure, forest_figure
 
 __all__ = [
     "ABOUT",
@@ -55,6 +57,7 @@ __all__ = [
     "VariantEffect",
     "analyse",
     "ensemble_context",
+    "write_figures",
 ]
 
 PAPER_AVERAGE = {c: float(np.mean(list(PAPER_TABLE[c].values()))) for c in (1, 2)}
@@ -301,6 +304,11 @@ candidates), ``wall_seconds`` (the whole run's wall time).
 """
 
 
+def _by_variant(e: SetEffect) -> tuple[int, float, str]:
+    """Sets grouped by variant, each group by its difference, largest first."""
+    return e.variant, -e.mean, e.name
+
+
 def _acceptance(got: Mapping[Any, tuple[int, int]] | None) -> list[dict[str, Any]] | None:
     if got is None:
         return None
@@ -327,5 +335,27 @@ def ensemble_context(result: EnsembleResult, **about: Any) -> dict[str, Any]:
         "estimator": ESTIMATORS[result.estimator],
         "sensitivity": ESTIMATORS["dl" if result.estimator != "dl" else "pm"],
         "variants": len(result.variants), "seeds_min": min(ns), "seeds_max": max(ns),
-        "by_variant": sorted(result.sets, key=lambda e: (e.variant, -e.mean, e.name)),
+        "by_variant": sorted(result.sets, key=_by_variant),
     }  # fmt: skip
+
+
+def write_figures(result: EnsembleResult, folder: Path) -> dict[str, Path]:
+    """The ensemble's two PNGs in ``folder``: ``forest.png``, ``distributions.png``.
+
+    The forest plot's sets grouped by variant, each group sorted by its difference (the
+    order of the context's ``by_variant``).
+    """
+    rows = [(e.name, e.variant, e.mean, e.lo, e.hi)
+            for e in sorted(result.sets, key=_by_variant)]  # fmt: skip
+    s = result.summary
+    forest = forest_figure(
+        rows, folder / "forest.png", paper=result.paper_effect,
+        summary=None if s is None else (s.mean, s.lo, s.hi),
+        prediction=None if s is None else (s.pi_lo, s.pi_hi),
+        title="Case 1 - case 2 per room set (six-room average)",
+    )  # fmt: skip
+    spread = distributions_figure(
+        {c: d.values for c, d in result.distributions.items()}, folder / "distributions.png",
+        paper=result.paper_average, title="Six-room averages over the sets' seeds",
+    )  # fmt: skip
+    return {"forest": forest, "distributions": spread}
