@@ -33,7 +33,12 @@ from typing import Any
 import numpy as np
 
 from aemrs.experiments.ensemble_draws import SinglePair, single_pair
-from aemrs.experiments.ensemble_features import FEATURES, Regression, regress, set_features
+from aemrs.experiments.ensemble_features import (
+    MIN_RESIDUAL_DF,
+    Regression,
+    regress,
+    set_features,
+)
 from aemrs.experiments.meta_analysis import (
     ESTIMATORS,
     RandomEffects,
@@ -170,6 +175,9 @@ class EnsembleResult:
     variant_level: RandomEffects | None
     """The random-effects summary of the variants' summaries (the variant as the unit)."""
     wins: int
+    """Sets whose mean difference is > 0."""
+    wins_ci: tuple[float, float]
+    """The 95 % Clopper-Pearson interval of the share ``wins / sets``."""
     better: int
     worse: int
     single_pair: SinglePair
@@ -254,6 +262,14 @@ def _distribution(sets: Sequence[SetScores], case: int) -> Distribution:
                         values=tuple(float(v) for v in values))  # fmt: skip
 
 
+def _share_ci(hits: int, n: int) -> tuple[float, float]:
+    """The 95 % Clopper-Pearson (exact binomial) interval of ``hits / n``."""
+    from scipy import stats  # 0.3-2 s to import: not at the start of every command
+
+    ci = stats.binomtest(hits, n).proportion_ci(confidence_level=1 - ALPHA, method="exact")
+    return float(ci.low), float(ci.high)
+
+
 def analyse(sets: Sequence[SetScores], *, seed: int, estimator: str = "pm") -> EnsembleResult:
     """The ensemble's analysis of ``sets`` (deterministic: ``seed`` drives the Monte Carlo).
 
@@ -277,9 +293,10 @@ def analyse(sets: Sequence[SetScores], *, seed: int, estimator: str = "pm") -> E
     qs = benjamini_hochberg([e.p for e in raw])
     effects = tuple(SetEffect(**{**e.__dict__, "q": q}) for e, q in zip(raw, qs, strict=True))
     significant = [e for e in effects if e.q < ALPHA]
+    wins = sum(e.mean > 0 for e in effects)
     return EnsembleResult(
         sets=effects, estimator=estimator, **_summaries(effects, estimator),
-        wins=sum(e.mean > 0 for e in effects),
+        wins=wins, wins_ci=_share_ci(wins, len(effects)),
         better=sum(e.mean > 0 for e in significant), worse=sum(e.mean < 0 for e in significant),
         single_pair=single_pair([(s.case1_episodes, s.case2_episodes) for s in sets],
                                 paper=PAPER_AVERAGE, seed=seed),
@@ -331,7 +348,7 @@ def ensemble_context(result: EnsembleResult, **about: Any) -> dict[str, Any]:
     facts["acceptance"] = _acceptance(facts["acceptance"])
     ns = [e.n for e in result.sets]
     return {
-        "r": result, "about": facts, "alpha": ALPHA, "features": FEATURES,
+        "r": result, "about": facts, "alpha": ALPHA, "min_residual_df": MIN_RESIDUAL_DF,
         "estimator": ESTIMATORS[result.estimator],
         "sensitivity": ESTIMATORS["dl" if result.estimator != "dl" else "pm"],
         "variants": len(result.variants), "seeds_min": min(ns), "seeds_max": max(ns),
