@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aemrs.sim.rooms import BUNDLED_ROOMS
+
 __all__ = ["FEATURES", "MIN_RESIDUAL_DF", "Coefficient", "Regression", "regress", "set_features"]
 
 FEATURES = ("walls", "wall_length_m", "pillars", "free_area_m2", "narrowest_passage_mm")
@@ -26,7 +28,8 @@ FEATURES = ("walls", "wall_length_m", "pillars", "free_area_m2", "narrowest_pass
 MIN_RESIDUAL_DF = 5
 """The fewest residual degrees of freedom a regression is made with."""
 
-SLOTS = tuple(str(k) for k in range(1, 7))
+SLOTS = tuple(str(k + 1) for k in range(BUNDLED_ROOMS))
+"""A set's room slots, ``"1"`` to ``"6"``."""
 
 
 def set_features(features: Mapping[str, Mapping[str, float]]) -> dict[str, float]:

@@ -48,6 +48,7 @@ from aemrs.experiments.meta_analysis import (
 )
 from aemrs.experiments.stats import benjamini_hochberg, paired_difference, paired_t_test
 from aemrs.scoring.paper import PAPER_TABLE
+from aemrs.sim.rooms import BUNDLED_ROOMS
 from aemrs.viz.ensemble import distributions_figure, forest_figure
 
 __all__ = [
@@ -71,7 +72,7 @@ PAPER_EFFECT = PAPER_AVERAGE[1] - PAPER_AVERAGE[2]
 """The paper's case 1 - case 2 on the six-room average (+14.8 points)."""
 ALPHA = 0.05
 """The level of every test and the complement of every interval's coverage."""
-ROOMS = 6
+ROOMS = BUNDLED_ROOMS
 
 
 @dataclass(frozen=True, kw_only=True)
