@@ -32,6 +32,7 @@ from aemrs.scoring.collect import read_run
 from aemrs.scoring.table import format_table, write_tables
 from aemrs.scoring.trials import test_genome
 from aemrs.sim.buildinfo import warn_if_debug_build
+from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import (
     FITNESS_RULES,
     NOISE_MODELS,
@@ -43,6 +44,7 @@ from aemrs.sim.rooms import (
     parse_rooms,
 )
 from aemrs.training.loop import TrainInterrupted, train
+from aemrs.training.prefix import check_prefix, train_from_prefix
 from aemrs.viz.figures import write_run_figures
 from aemrs.viz.progress import ProgressBar
 
@@ -64,7 +66,7 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
     if o["resume"]:
         given = [
             "--" + name.replace("_", "-")
-            for name in (*CONFIG_OPTIONS, "out")
+            for name in (*CONFIG_OPTIONS, "out", "start_from")
             if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
         ]
         if given:
@@ -77,9 +79,15 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
     else:
         config = config_from_settings({n: o[n] for n in CONFIG_OPTIONS})
         out = Path(o["out"]) if o["out"] else _default_out(config)
-        check_start(config, out)
+        rooms = check_start(config, out)
         what = f"case {config.case}" if config.case else "custom schedule"
         what += ", random search" if config.strategy == "random" else ""
+        if o["start_from"]:
+            try:
+                prefix = check_prefix(config, Path(o["start_from"]), rooms)
+            except ConfigError as exc:  # named as the option is typed
+                raise UserError(f"--start-from{str(exc).removeprefix('start_from')}") from None
+            what += f", from generation {prefix.state.next_generation} of {o['start_from']}"
         label = f"training {what}, seed {config.seed}, {config.generations} generations -> {out}"
     return out, config, label
 
@@ -90,6 +98,9 @@ def _what_to_train(ctx: click.Context, o: dict[str, Any]) -> tuple[Path, Any, st
 @click.option("--out", type=click.Path(file_okay=False), help="Run dir [runs/case1-s0...].")
 @click.option("--resume", type=click.Path(exists=True, file_okay=False),
               help="Continue the run in this dir from its last checkpoint.")  # fmt: skip
+@click.option("--start-from", type=click.Path(exists=True, file_okay=False),
+              help="Start from this finished run, the first stages of this one (same seed "
+                   "and training settings), instead of generation 0: the same result.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @rerun_options
 @click.option("--figures", is_flag=True, help="Write PNG figures into the run dir at the end.")
@@ -114,10 +125,15 @@ def train_command(ctx: click.Context, **o: Any) -> None:
         recorder = rerun_recorder(o["rerun_path"], o["rerun_spawn"], o["rerun_connect"])
         callbacks.append(recorder)
     try:
-        result = train(
-            config, out_dir=out, callbacks=callbacks, resume=bool(o["resume"]),
-            threads=o["threads"],
-        )  # fmt: skip
+        if o["start_from"]:
+            result = train_from_prefix(
+                config, out, o["start_from"], callbacks=callbacks, threads=o["threads"]
+            )
+        else:
+            result = train(
+                config, out_dir=out, callbacks=callbacks, resume=bool(o["resume"]),
+                threads=o["threads"],
+            )  # fmt: skip
     except TrainInterrupted as exc:
         if bar:
             bar.close()

@@ -1,7 +1,10 @@
 """Where a sweep's runs run: in this process (``local``), or one Ray task per run (``ray``).
 
 Both executors run :func:`aemrs.experiments.planned.run_one` (what ``aemrs train`` does) and
-give the same files bit for bit, timings aside: a run is fixed by its config.
+give the same files bit for bit, timings aside: a run is fixed by its config. A run with
+``start_from`` starts from its prefix run's finished folder: an executor runs the runs of one
+call in any order (several at once), so the caller runs the prefixes in one call and the runs
+started from them in the next.
 ``local.LocalExecutor`` trains each run in this process; ``ray.RayExecutor`` submits each
 run as a Ray task. ``ray`` itself is imported only when a Ray executor starts.
 """

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from aemrs.evolve.callbacks import TrainCallback
-from aemrs.experiments.planned import PlannedRun, run_one
+from aemrs.experiments.planned import PlannedRun, prefix_dir, run_one
 from aemrs.sim.errors import ConfigError
 
 __all__ = ["LocalExecutor", "concurrency"]
@@ -104,12 +104,17 @@ class LocalExecutor:
         *,
         callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
     ) -> Generator[PlannedRun, None, None]:
-        """Train (or resume) each run in its directory; yield it when it is done."""
+        """Train (or resume) each run in its directory; yield it when it is done.
+
+        A run with ``start_from`` starts from its prefix's folder, which must be finished
+        (run the prefixes in an earlier call: the runs of one call run at once).
+        """
         jobs, threads = concurrency(len(planned), jobs=self.jobs, threads=self.threads)
         if jobs == 1:
             for run in planned:
                 cbs = callbacks(run) if callbacks is not None else ()
-                run_one(run.config, out_dir / run.key, threads=threads, callbacks=cbs)
+                run_one(run.config, out_dir / run.key, start_from=prefix_dir(run, out_dir),
+                        threads=threads, callbacks=cbs)  # fmt: skip
                 yield run
             return
         yield from _at_once(planned, out_dir, callbacks, jobs, threads)
@@ -135,7 +140,8 @@ def _at_once(
             raise KeyboardInterrupt
         cbs = (*(callbacks(run) if callbacks is not None else ()), _Stop(stop))
         try:
-            run_one(run.config, out_dir / run.key, threads=threads, callbacks=cbs)
+            run_one(run.config, out_dir / run.key, start_from=prefix_dir(run, out_dir),
+                    threads=threads, callbacks=cbs)  # fmt: skip
         except BaseException:
             stop.set()  # at once: this thread would start the next run otherwise
             raise

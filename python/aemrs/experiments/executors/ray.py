@@ -4,7 +4,8 @@
 trains in a temporary directory on whichever node runs it, starting from the run directory's
 files as the driver sent them (a resumed run's checkpoint), and returns every file; the driver
 writes them into the run directory atomically, the tables last. No shared file system is
-needed. A task whose worker process dies is retried (``max_retries``) and, being deterministic,
+needed: a run with ``start_from`` (a run started from its prefix) is sent its prefix's files
+too, checked by the driver first (``training.prefix.check_prefix``). A task whose worker process dies is retried (``max_retries``) and, being deterministic,
 gives the same files; the next task on that node removes the dead worker's temporary directory.
 Without an address a local Ray instance is started, bound to 127.0.0.1 with the dashboard and
 usage reporting off; ``"auto"`` or ``HOST:PORT`` joins a running cluster (``ray start``).
@@ -22,9 +23,10 @@ from typing import Any
 
 from aemrs import _core, runs
 from aemrs.evolve.callbacks import TrainCallback
-from aemrs.experiments.planned import PlannedRun, run_one
+from aemrs.experiments.planned import PlannedRun, prefix_dir, run_one
 from aemrs.runs.run_dir import config_document, config_from_document
 from aemrs.sim.errors import ConfigError
+from aemrs.training.prefix import check_prefix
 
 __all__ = ["RayExecutor", "train_files", "write_files"]
 
@@ -49,10 +51,12 @@ def train_files(
     *,
     threads: int | None,
     model_version: int,
+    prefix_files: Mapping[str, bytes] | None = None,
 ) -> dict[str, bytes]:
     """A Ray task's body: run ``run_one`` in a temporary directory holding ``files``.
 
-    Returns every file of the run directory afterwards. ``model_version`` is the driver's:
+    ``prefix_files``: the files of the finished prefix run to start from (``start_from``),
+    put in a folder beside it. Returns every file of the run directory afterwards. ``model_version`` is the driver's:
     a worker with another simulator (another aemrs installed on a node) refuses the run
     rather than give other results.
     """
@@ -65,12 +69,18 @@ def train_files(
     config = config_from_document(config_doc)
     _remove_dead_dirs()
     with tempfile.TemporaryDirectory(prefix=f"{_TMP_PREFIX}{os.getpid()}-") as tmp:
-        run_dir = Path(tmp) / "run"
-        run_dir.mkdir()
-        for name, data in files.items():
-            (run_dir / Path(name).name).write_bytes(data)
-        run_one(config, run_dir, threads=threads)
+        run_dir = _put(Path(tmp) / "run", files)
+        start = _put(Path(tmp) / "prefix", prefix_files) if prefix_files is not None else None
+        run_one(config, run_dir, start_from=start, threads=threads)
         return _read_files(run_dir)
+
+
+def _put(folder: Path, files: Mapping[str, bytes]) -> Path:
+    """``folder`` made, holding ``files`` (by their names)."""
+    folder.mkdir()
+    for name, data in files.items():
+        (folder / Path(name).name).write_bytes(data)
+    return folder
 
 
 _TMP_PREFIX = "aemrs-run-"
@@ -115,10 +125,26 @@ def _remote(ray: Any) -> Any:
 
 
 def aemrs_run(
-    config_doc: dict[str, Any], files: dict[str, bytes], threads: int, model_version: int
+    config_doc: dict[str, Any],
+    files: dict[str, bytes],
+    threads: int,
+    model_version: int,
+    prefix_files: dict[str, bytes] | None = None,
 ) -> dict[str, bytes]:
     """The Ray task (a worker's process title is ``ray::aemrs_run`` while it runs one)."""
-    return train_files(config_doc, files, threads=threads, model_version=model_version)
+    return train_files(
+        config_doc, files, threads=threads, model_version=model_version,
+        prefix_files=prefix_files,
+    )  # fmt: skip
+
+
+def _prefix_files(run: PlannedRun, out_dir: Path) -> dict[str, bytes] | None:
+    """The files of ``run``'s prefix, checked here, when the run starts from it (else None)."""
+    start = prefix_dir(run, out_dir)
+    if start is None or (out_dir / run.key / runs.CONFIG).exists():
+        return None  # no prefix, or the run has started: it resumes
+    check_prefix(run.config, start)
+    return _read_files(start)
 
 
 class RayExecutor:
@@ -190,19 +216,25 @@ class RayExecutor:
         *,
         callbacks: Callable[[PlannedRun], Sequence[TrainCallback]] | None = None,
     ) -> Generator[PlannedRun, None, None]:
-        """Submit every run, write each one's files as its task returns, yield it."""
+        """Submit every run, write each one's files as its task returns, yield it.
+
+        Every prefix a run starts from is checked before any task is submitted; it must be
+        finished (run the prefixes in an earlier call).
+        """
         if not planned:
             return
+        prefixes = [_prefix_files(run, out_dir) for run in planned]
         ray = self._start()
         remote = _remote(ray).options(num_cpus=self.threads)
         pending: dict[Any, PlannedRun] = {}
         try:
-            for run in planned:
+            for run, prefix in zip(planned, prefixes, strict=True):
                 ref = remote.remote(
                     config_document(run.config),
                     _read_files(out_dir / run.key),
                     self.threads,
                     _core.MODEL_VERSION,
+                    prefix,
                 )
                 pending[ref] = run
             while pending:
