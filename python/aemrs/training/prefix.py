@@ -182,7 +182,9 @@ def _check_settings(prefix: TrainConfig, config: TrainConfig, where: str) -> Non
     mine = _settings(config)
     for name, value in _settings(prefix).items():
         if value != mine[name]:
-            raise ConfigError(f"{where}: its {name} {value!r} differs from this run's {mine[name]!r}")
+            raise ConfigError(
+                f"{where}: its {name} {value!r} differs from this run's {mine[name]!r}"
+            )
 
 
 def _check_schedule(

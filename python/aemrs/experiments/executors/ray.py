@@ -5,8 +5,9 @@ trains in a temporary directory on whichever node runs it, starting from the run
 files as the driver sent them (a resumed run's checkpoint), and returns every file; the driver
 writes them into the run directory atomically, the tables last. No shared file system is
 needed: a run with ``start_from`` (a run started from its prefix) is sent its prefix's files
-too, checked by the driver first (``training.prefix.check_prefix``). A task whose worker process dies is retried (``max_retries``) and, being deterministic,
-gives the same files; the next task on that node removes the dead worker's temporary directory.
+too, checked by the driver first (``training.prefix.check_prefix``). A task whose worker
+process dies is retried (``max_retries``) and, being deterministic, gives the same files;
+the next task on that node removes the dead worker's temporary directory.
 Without an address a local Ray instance is started, bound to 127.0.0.1 with the dashboard and
 usage reporting off; ``"auto"`` or ``HOST:PORT`` joins a running cluster (``ray start``).
 """
@@ -56,9 +57,9 @@ def train_files(
     """A Ray task's body: run ``run_one`` in a temporary directory holding ``files``.
 
     ``prefix_files``: the files of the finished prefix run to start from (``start_from``),
-    put in a folder beside it. Returns every file of the run directory afterwards. ``model_version`` is the driver's:
-    a worker with another simulator (another aemrs installed on a node) refuses the run
-    rather than give other results.
+    put in a folder beside it. Returns every file of the run directory afterwards.
+    ``model_version`` is the driver's: a worker with another simulator (another aemrs
+    installed on a node) refuses the run rather than give other results.
     """
     if model_version != _core.MODEL_VERSION:
         raise ConfigError(
