@@ -150,7 +150,8 @@ def test_a_started_run_is_the_run_interrupted_there_and_resumes_exactly(prefix, 
 
 
 def test_a_prefix_as_long_as_the_run_hands_on_and_tests_only(prefix, tmp_path):
-    config = room1(test_rooms="1,2", select="best-of-run", case=None)
+    config = build_config(schedule="1:3", test_rooms="1,2", select="best-of-run", **SMALL)
+    assert config.generations == 3 and config.case is None
     train(config, out_dir=tmp_path / "scratch")
     assert train_from_prefix(config, tmp_path / "from", prefix).resumed_from == 3
     assert_same_run(tmp_path / "from", tmp_path / "scratch")
