@@ -70,6 +70,7 @@ FREE_FORM = {
     (("train",), "--test-rooms"): (["--test-rooms", "1,x"], "--test-rooms: room 'x'"),
     (("train",), "--out"): (["--out", "{file}"], "'--out'"),
     (("train",), "--resume"): (["--resume", "{t}/none"], "'--resume'"),
+    (("train",), "--start-from"): (["--start-from", "{t}/none"], "'--start-from'"),
     (("eval",), "--rooms"): (["--rooms", "9"], "--rooms: room 9"),
     (("eval",), "--out"): (["--out", "{file}"], "'--out'"),
     (("reproduce",), "--out"): (["--out", "{file}"], "'--out'"),
