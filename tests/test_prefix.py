@@ -290,7 +290,8 @@ def test_planned_runs_start_from_their_prefix_on_the_local_executor(tmp_path):
     with pytest.raises(ConfigError, match="not an aemrs run directory"):  # prefix not run
         list(LocalExecutor(jobs=1).run(dependants, sweep))
     assert list(LocalExecutor(jobs=1).run([prefix], sweep)) == [prefix]
-    assert list(LocalExecutor(jobs=2).run(dependants, sweep)) == dependants
+    done = list(LocalExecutor(jobs=2).run(dependants, sweep))  # as each ends: any order
+    assert sorted(done, key=lambda r: r.key) == dependants
     for run in dependants:
         train(run.config, out_dir=tmp_path / "scratch" / run.key)
         assert_same_run(sweep / run.key, tmp_path / "scratch" / run.key)
