@@ -123,8 +123,8 @@ def test_sweep_has_every_train_setting_option():
 
     train = {p.name for p in train_command.params}
     swept = {p.name for p in sweep_command.params}
-    not_settings = {"seed", "out", "resume", "quiet", "threads", "rerun_path", "rerun_spawn",
-                    "rerun_connect", "figures", "case", "schedule"}  # fmt: skip
+    not_settings = {"seed", "out", "resume", "start_from", "quiet", "threads", "rerun_path",
+                    "rerun_spawn", "rerun_connect", "figures", "case", "schedule"}  # fmt: skip
     assert train - not_settings <= swept
     assert train - not_settings == {s.name for s in SETTINGS if s.sweep}
     assert {"cases", "schedules", "grid", "seeds", "first_seed", "executor", "ray_address"} <= swept
