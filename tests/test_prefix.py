@@ -149,6 +149,26 @@ def test_a_started_run_is_the_run_interrupted_there_and_resumes_exactly(prefix, 
     assert_same_run(out, whole)
 
 
+@pytest.mark.parametrize("select", ["last", "best-ever"])
+def test_case2_from_the_same_prefix_is_case2_from_scratch(prefix, tmp_path, select):
+    """Room 1 x 3 is the head of case 2's one stage (room 1 x 9): its best so far runs on."""
+    config = room1(generations=9, test_rooms="1,2,3,4,5,6", select=select)
+    assert len(config.schedule) == 1 and config.case == 2
+    train(config, out_dir=tmp_path / "scratch")
+    assert train_from_prefix(config, tmp_path / "from", prefix).resumed_from == 3
+    assert_same_run(tmp_path / "from", tmp_path / "scratch")
+    rows = files.read_history(tmp_path / "from" / files.HISTORY)
+    assert rows[3]["best_so_far"] >= rows[2]["best_so_far"]  # not restarted at generation 3
+
+
+def test_a_prefix_may_stop_inside_its_last_stage(tmp_path):
+    train(room1(generations=2), out_dir=tmp_path / "prefix")
+    config = case1(select="best-ever")
+    train(config, out_dir=tmp_path / "scratch")
+    assert train_from_prefix(config, tmp_path / "from", tmp_path / "prefix").resumed_from == 2
+    assert_same_run(tmp_path / "from", tmp_path / "scratch")
+
+
 def test_a_prefix_as_long_as_the_run_hands_on_and_tests_only(prefix, tmp_path):
     config = build_config(schedule="1:3", test_rooms="1,2", select="best-of-run", **SMALL)
     assert config.generations == 3 and config.case is None
@@ -173,7 +193,8 @@ def others(tmp_path_factory):
         "population": room1(ga={**SMALL_GA, "population": 30}),
         "steps": room1(steps=50),
         "room": room1(room="structured:1"),
-        "generations": room1(generations=2),
+        "generations": room1(generations=4),
+        "short": build_config(schedule="1:2,2:3", **SMALL),
         "longer": case1(),
         "random": room1(strategy="random"),
     }
@@ -197,7 +218,8 @@ REFUSED = [
     ("population", case1(), "its population 30 differs from this run's 24"),
     ("steps", case1(), "its steps 50 differs from this run's 60"),
     ("room", case1(), "its stage 1 room structured:1 (content key"),
-    ("generations", case1(), "its stage 1 trains 2 generations, this run's stage 1 3"),
+    ("generations", case1(), "its stage 1 trains 4 generations, this run's stage 1 3 (longer"),
+    ("short", case1(), "its stage 1 trains 2 generations, this run's stage 1 3 (only its last"),
     ("unfinished", case1(), "not finished"),
     (
         "longer",

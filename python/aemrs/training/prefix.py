@@ -13,7 +13,8 @@ prefix's ``seconds``).
 
 A prefix is a finished GA or random-search run whose config is ``config`` but for
 
-* its schedule: ``config``'s first stages, the same generations, each room the same by
+* its schedule: ``config``'s first stages, the same generations (its last stage may stop
+  short: room 1 x 60 is a prefix of case 2's room 1 x 180 too), each room the same by
   content key (its spec may differ: the history's room labels are ``config``'s);
 * the settings only the hand-on and the test read: ``select``, ``test_rooms``,
   ``test_trials``, ``case``.
@@ -194,17 +195,27 @@ def _check_schedule(
     prefix_rooms: Mapping[str, _core.Room],
     rooms: Mapping[str, _core.Room],
 ) -> None:
-    """ConfigError unless the prefix's stages are ``config``'s first ones (rooms by content)."""
-    if len(prefix.schedule) > len(config.schedule):
+    """ConfigError unless the prefix's stages are ``config``'s first ones (rooms by content).
+
+    The prefix's last stage may stop short of the run's (a best so far runs on within a
+    stage, as in the longer run); every other stage has the run's generations.
+    """
+    last = len(prefix.schedule)
+    if last > len(config.schedule):
         raise ConfigError(
-            f"{where}: its schedule has {len(prefix.schedule)} stages, this run's "
+            f"{where}: its schedule has {last} stages, this run's "
             f"{len(config.schedule)}: a prefix has at most the run's stages"
         )
     for i, (p, c) in enumerate(zip(prefix.schedule, config.schedule, strict=False), 1):
-        if p.generations != c.generations:
+        if p.generations > c.generations or (i < last and p.generations != c.generations):
+            why = (
+                "longer than"
+                if p.generations > c.generations
+                else "only its last stage may stop short of"
+            )
             raise ConfigError(
                 f"{where}: its stage {i} trains {p.generations} generations, this run's "
-                f"stage {i} {c.generations}"
+                f"stage {i} {c.generations} ({why} the run's)"
             )
         was, now = room_id(prefix_rooms[p.room]), room_id(rooms[c.room])
         if was != now:
