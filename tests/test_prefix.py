@@ -161,6 +161,17 @@ def test_case2_from_the_same_prefix_is_case2_from_scratch(prefix, tmp_path, sele
     assert rows[3]["best_so_far"] >= rows[2]["best_so_far"]  # not restarted at generation 3
 
 
+def test_other_episode_settings_continue_exactly_too(tmp_path):
+    """Two trials a generation, the footprint reading, slides and actuator noise."""
+    other = {"trials": 2, "fitness": "footprint", "contacts": "slide", "actuator_noise": 0.05,
+             "noise_model": "multiplicative", "ga": {**SMALL_GA, "scheme": "literal"}}  # fmt: skip
+    train(room1(**other), out_dir=tmp_path / "prefix")
+    config = case1(**other, select="retest")
+    train(config, out_dir=tmp_path / "scratch")
+    train_from_prefix(config, tmp_path / "from", tmp_path / "prefix")
+    assert_same_run(tmp_path / "from", tmp_path / "scratch")
+
+
 def test_a_prefix_may_stop_inside_its_last_stage(tmp_path):
     train(room1(generations=2), out_dir=tmp_path / "prefix")
     config = case1(select="best-ever")
