@@ -25,7 +25,11 @@ Every stream is named by a key path below the run's seed, never by a global RNG:
   ``r`` of the re-test before hand-on (``retest_episodes``; every candidate on stream 0);
 * ``generator(seed, GYM)``: an ``aemrs.envs`` environment reset with ``seed`` (a vector
   environment's sub-environment ``i`` with ``seed + i``, Gymnasium's convention); each of
-  its episodes runs on the simulator seed of the generator's next draw (``draw_seed``).
+  its episodes runs on the simulator seed of the generator's next draw (``draw_seed``);
+* ``generator(seed, ROOMGEN, design, slot, attempt)``: draw ``attempt`` (0, 1, ... while
+  draws are rejected) of a generated room of slot ``slot`` of a room design
+  (``aemrs.sim.generate``; ``design`` the first 64 bits of the SHA-256 of its name,
+  :func:`text_key`).
 
 Because each generation has its own stream, a resumed run needs no saved RNG state.
 """
@@ -51,6 +55,7 @@ __all__ = [
     "INIT",
     "RANDOM",
     "RETEST",
+    "ROOMGEN",
     "TEST",
     "baseline_seed",
     "check_seed",
@@ -60,6 +65,7 @@ __all__ = [
     "generator",
     "room_key",
     "test_seed",
+    "text_key",
 ]
 
 INIT = 0
@@ -71,6 +77,7 @@ CMAES = 5
 GYM = 6
 RETEST = 7
 RANDOM = 8
+ROOMGEN = 9
 
 _MAX_SEED = 2**64 - 1
 
@@ -138,6 +145,11 @@ def room_key(room: Room) -> tuple[int, int]:
     """
     digest = hashlib.sha256(room.to_toml().encode("utf-8")).digest()
     return int.from_bytes(digest[:8], "little"), int.from_bytes(digest[8:16], "little")
+
+
+def text_key(text: str) -> int:
+    """A stream key for a name: the first 64 bits of the SHA-256 of its UTF-8 bytes."""
+    return int.from_bytes(hashlib.sha256(text.encode("utf-8")).digest()[:8], "little")
 
 
 def test_seed(seed: int, room: Room) -> int:

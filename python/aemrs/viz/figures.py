@@ -8,6 +8,7 @@ PNG written atomically); many runs' summaries are ``aemrs.viz.summaries``'.
 * :func:`fitness_figure` - best / mean / worst per generation, the best so far within each
   schedule stage, stage (room) changes marked (Figures 11-14).
 * :func:`rooms_gallery` - the bundled rooms.
+* :func:`design_gallery` - rooms drawn from a design: a row per slot, a column per seed.
 * :func:`write_run_figures` - the first two of a run (read by ``aemrs.scoring.collect``).
 """
 
@@ -23,6 +24,7 @@ import numpy.typing as npt
 from aemrs import _core
 from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
+from aemrs.sim.generate import generate_room
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, model_kwargs
 from aemrs.sim.rooms import default_test_rooms, load_room, room_label
 from aemrs.viz.canvas import new_figure, save
@@ -33,6 +35,7 @@ if TYPE_CHECKING:
     from aemrs.scoring.collect import RunRecord
 
 __all__ = [
+    "design_gallery",
     "draw_room",
     "fitness_figure",
     "paths_figure",
@@ -294,6 +297,28 @@ def rooms_gallery(
         draw_room(ax, room, title=f"{name}\nZ_max = {room.max_zones} reachable zones")
     for ax in axes[len(rooms) :]:
         ax.set_axis_off()
+    return save(fig, Path(path))
+
+
+def design_gallery(path: str | Path, design: str, draws: int) -> Path:
+    """Draw rooms of ``design``: slot k's row holds its rooms of seeds 0..draws-1.
+
+    Each panel is titled with the slot, the seed and the first 8 hex digits of the room's
+    content key; unreachable zones are shaded as in :func:`rooms_gallery`.
+
+    Returns:
+        The PNG's path.
+
+    """
+    fig = new_figure(2.6 * draws, 2.9 * 6)
+    axes = fig.subplots(6, draws, squeeze=False)
+    for slot in range(1, 7):
+        for seed in range(draws):
+            g = generate_room(design, slot, seed)
+            title = f"slot {slot}, seed {seed}, {g.key[:8]}"
+            draw_room(axes[slot - 1][seed], g.room, title=title)
+            axes[slot - 1][seed].title.set_fontsize(9)
+    fig.suptitle(f"{design}: rooms by slot (rows 1-6) and seed (columns)")
     return save(fig, Path(path))
 
 
