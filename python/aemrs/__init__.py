@@ -36,11 +36,13 @@ from aemrs.evolve.config import GAConfig, Stage, TrainConfig, parse_schedule, pr
 from aemrs.runs import load_genome
 from aemrs.scoring.trials import RoomTest, test_genome
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.generate import DESIGNS, GeneratedRoom, generate_room
 from aemrs.training.loop import TrainInterrupted, TrainResult, train
 
 __all__ = [
     "BASELINES",
     "CONTACT_TOLERANCE",
+    "DESIGNS",
     "DEFAULT_FITNESS",
     "DEFAULT_NOISE_MODEL",
     "DEFAULT_ROOM_SET",
@@ -58,6 +60,7 @@ __all__ = [
     "ConfigError",
     "Episode",
     "GAConfig",
+    "GeneratedRoom",
     "GenomeError",
     "Room",
     "RoomError",
@@ -68,6 +71,7 @@ __all__ = [
     "TrainResult",
     "__version__",
     "evaluate",
+    "generate_room",
     "load_genome",
     "parse_schedule",
     "preset",

@@ -1,15 +1,20 @@
-"""``aemrs rooms list | show | validate``."""
+"""``aemrs rooms list | show | validate | generate``."""
 
 from __future__ import annotations
 
 import os
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import click
 import numpy as np
 
 from aemrs import _core
 from aemrs.cli.errors import Group, user_error
+from aemrs.cli.options import SEED
+from aemrs.cli.targets import check_out_file
+from aemrs.runs.files import atomic_write_text
+from aemrs.sim.generate import DEFAULT_DESIGN, DESIGNS, GeneratedRoom, generate_room
 from aemrs.sim.model import DEFAULT_FITNESS, FITNESS_RULES
 from aemrs.sim.rooms import (
     ROOM_SETS,
@@ -50,7 +55,7 @@ def _z_max_text(room: _core.Room) -> str:
 
 @click.group("rooms", cls=Group)
 def rooms_group() -> None:
-    """List, show and validate rooms."""
+    """List, show, validate and generate rooms."""
 
 
 @rooms_group.command("list")
@@ -116,3 +121,42 @@ def rooms_validate(ctx: click.Context, files: tuple[str, ...]) -> None:
             click.echo(f"ok: {f}: {r.name}, {_z_max_text(r)}")
     if bad:
         ctx.exit(2)
+
+
+def _generated_text(g: GeneratedRoom) -> list[str]:
+    """What ``generate`` says of its room: the draw, the key, the features, Z_max."""
+    f = g.features
+    return [
+        f"{g.room.name} (draw {g.attempt}): key {g.key}",
+        f"{f['walls']:.0f} inner walls ({f['wall_length_mm']:.1f} mm), {f['pillars']:.0f} "
+        f"obstacles, free area {f['free_area_m2']:.3f} m2, narrowest passage "
+        f"{f['narrowest_passage_mm']:.1f} mm",
+        _z_max_text(g.room),
+    ]
+
+
+@rooms_group.command("generate")
+@click.option("--slot", type=click.IntRange(1, 6), required=True,
+              help="The room slot 1..6 (room 1 the simplest, 6 the hardest).")  # fmt: skip
+@click.option("--seed", type=SEED, required=True, help="The draw's seed.")
+@click.option("--design", type=click.Choice(tuple(DESIGNS)), default=DEFAULT_DESIGN,
+              show_default=True, help="The room design (docs/rooms.md).")  # fmt: skip
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write the room file here (atomically) [default: print it].")  # fmt: skip
+def rooms_generate(slot: int, seed: int, design: str, out: Path | None) -> None:
+    """Draw a room of a design's slot with a seed: its TOML on stdout (or --out FILE).
+
+    The same design, slot and seed give the same room (and content key) on any machine.
+    The room's key, features and Z_max go to stderr.
+    """
+    check_out_file(out, "--out")
+    g = generate_room(design, slot, seed)
+    if out is None:
+        click.echo(g.toml, nl=False)
+    else:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out, g.toml)
+    for line in _generated_text(g):
+        click.echo(line, err=True)
+    if out is not None:
+        click.echo(f"wrote {out}", err=True)

@@ -25,6 +25,7 @@ from aemrs.runs.genome import genome_config, genome_model, genome_settings, load
 from aemrs.scoring import collect
 from aemrs.sim import seeding
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.generate import DESIGNS
 from aemrs.sim.rooms import bundled_rooms_text, load_room, parse_rooms, room_id, room_label
 from aemrs.viz import figures as fig
 from aemrs.viz.recording import record_replay
@@ -154,6 +155,29 @@ def _best_of_b_runs(
     return everything
 
 
+DEFAULT_DRAWS = 6
+"""The seeds per slot of ``figures --gallery FILE --design NAME`` unless ``--draws``."""
+
+
+def _check_gallery(
+    gallery: Path | None, room_set: str | None, design: str | None, draws: int | None
+) -> None:
+    """Refuse gallery options that do not go together (a usage error)."""
+    if (design or draws) and gallery is None:
+        raise click.UsageError("--design and --draws draw the --gallery FILE.png")
+    if room_set is not None and design is not None:
+        raise click.UsageError("--gallery draws a bundled --set or a --design, not both")
+    if draws is not None and design is None:
+        raise click.UsageError("--draws: the seeds per slot of a --design's gallery")
+
+
+def _gallery(gallery: Path, room_set: str | None, design: str | None, draws: int | None) -> Path:
+    """Draw the --gallery PNG: a design's generated rooms, or a bundled set."""
+    if design is not None:
+        return fig.design_gallery(gallery, design, draws or DEFAULT_DRAWS)
+    return fig.rooms_gallery(gallery, room_set=room_set)
+
+
 @click.command("figures")
 @click.argument(
     "run_dirs",
@@ -182,6 +206,19 @@ def _best_of_b_runs(
     help="The bundled set --gallery draws [the default set].",
 )
 @click.option(
+    "--design",
+    type=click.Choice(tuple(DESIGNS)),
+    default=None,
+    help="--gallery draws rooms generated from this design instead: a row per slot 1..6, "
+    "--draws seeds per row.",
+)
+@click.option(
+    "--draws",
+    type=click.IntRange(1, 20),
+    default=None,
+    help="With --design: the seeds 0..N-1 drawn per slot [default: 6].",
+)
+@click.option(
     "--best-of-b",
     is_flag=True,
     help="Also draw best-of-b.png: the finished random searches' (--strategy random) best of "
@@ -193,6 +230,8 @@ def figures(
     out: Path | None,
     gallery: Path | None,
     room_set: str | None,
+    design: str | None,
+    draws: int | None,
     best_of_b: bool,
 ) -> None:
     """Write PNG figures of one run, or overlay several runs (folders or a sweep folder).
@@ -202,14 +241,16 @@ def figures(
     interrupted run up to its last generation, without paths.png). Several runs, or a
     folder holding runs: compare-fitness.png (each run's best and elite mean faint, each
     group's mean across seeds with its 95 % band) and compare-rooms.png (the tests per
-    room, the groups side by side). --best-of-b: best-of-b.png too. Needs matplotlib (the
-    figures extra).
+    room, the groups side by side). --best-of-b: best-of-b.png too. --gallery FILE draws a
+    bundled set (--set) or rooms generated from a design (--design, --draws). Needs
+    matplotlib (the figures extra).
     """
     if not run_dirs and gallery is None:
         raise click.UsageError("give a RUN folder (or several, or a folder of runs), --gallery "
                                "FILE.png, or both")  # fmt: skip
     if best_of_b and not run_dirs:
         raise click.UsageError("--best-of-b: give the RUN folders to draw it from")
+    _check_gallery(gallery, room_set, design, draws)
     need_matplotlib("figures")
     single = len(run_dirs) == 1 and (run_dirs[0] / runs.CONFIG).is_file()
     with user_errors(str(run_dirs[0] if run_dirs else gallery)):
@@ -231,6 +272,6 @@ def figures(
         if best_of_b and target is not None:
             written.append(write_best_of_b_figure(everything, target))
         if gallery is not None:
-            written.append(fig.rooms_gallery(gallery, room_set=room_set))
+            written.append(_gallery(gallery, room_set, design, draws))
     for path in written:
         click.echo(f"wrote {path}")
