@@ -42,10 +42,10 @@ from aemrs.training.loop import TrainInterrupted, TrainResult, train
 __all__ = [
     "BASELINES",
     "CONTACT_TOLERANCE",
-    "DESIGNS",
     "DEFAULT_FITNESS",
     "DEFAULT_NOISE_MODEL",
     "DEFAULT_ROOM_SET",
+    "DESIGNS",
     "FITNESS_RULES",
     "GENOME_SIZE",
     "NOISE_MODELS",
