@@ -96,7 +96,8 @@ FREE_FORM = {
     (("figures",), "--gallery"): (["--gallery", "{t}"], "'--gallery'"),
     (("figures",), "--out"): (["--out", "{file}"], "'--out'"),
     (("rooms", "generate"), "--out"): (
-        ["--slot", "1", "--seed", "0", "--out", "{file}/x.toml"], "--out {t}/file/x.toml"
+        ["--slot", "1", "--seed", "0", "--out", "{file}/x.toml"],
+        "--out {t}/file/x.toml",
     ),
     (("train",), "--rerun"): (["--rerun", "{t}/no/x.rrd"], "--rerun {t}/no/x.rrd: folder"),
     (("train",), "--rerun-connect"): (["--rerun-connect", "foo"], "--rerun-connect foo: expected"),
