@@ -14,7 +14,7 @@ from aemrs.cli.errors import Group, user_error
 from aemrs.cli.options import SEED
 from aemrs.cli.targets import check_out_file
 from aemrs.runs.files import atomic_write_text
-from aemrs.sim.generate import DEFAULT_DESIGN, DESIGNS, GeneratedRoom, generate_room
+from aemrs.sim.generate import DEFAULT_DESIGN, DESIGNS, SLOTS, GeneratedRoom, generate_room
 from aemrs.sim.model import DEFAULT_FITNESS, FITNESS_RULES
 from aemrs.sim.rooms import (
     ROOM_SETS,
@@ -136,8 +136,8 @@ def _generated_text(g: GeneratedRoom) -> list[str]:
 
 
 @rooms_group.command("generate")
-@click.option("--slot", type=click.IntRange(1, 6), required=True,
-              help="The room slot 1..6 (room 1 the simplest, 6 the hardest).")  # fmt: skip
+@click.option("--slot", type=click.IntRange(1, SLOTS), required=True,
+              help="The room slot (room 1 the simplest).")  # fmt: skip
 @click.option("--seed", type=SEED, required=True, help="The draw's seed.")
 @click.option("--design", type=click.Choice(tuple(DESIGNS)), default=DEFAULT_DESIGN,
               show_default=True, help="The room design (docs/rooms.md).")  # fmt: skip

@@ -209,7 +209,7 @@ def _gallery(gallery: Path, room_set: str | None, design: str | None, draws: int
     "--design",
     type=click.Choice(tuple(DESIGNS)),
     default=None,
-    help="--gallery draws rooms generated from this design instead: a row per slot 1..6, "
+    help="--gallery draws rooms generated from this design instead: a row per room slot, "
     "--draws seeds per row.",
 )
 @click.option(

@@ -1,4 +1,4 @@
-"""Room designs: documented distributions over room layouts, one per room slot 1..6.
+"""Room designs: documented distributions over room layouts, one per room slot.
 
 A design says, for each slot, how many shapes of each kind a room gets and how large they
 are; :mod:`aemrs.sim.generate` draws rooms from it. Only what the paper's text allows is
@@ -19,11 +19,12 @@ from dataclasses import dataclass
 
 from aemrs import _core
 from aemrs.sim.errors import ConfigError
+from aemrs.sim.rooms import BUNDLED_ROOMS
 
-__all__ = ["DESIGNS", "PAPER_TEXT", "Divider", "PillarGroup", "RoomDesign", "SlotDesign"]
+__all__ = ["DESIGNS", "PAPER_TEXT", "SLOTS", "Divider", "PillarGroup", "RoomDesign", "SlotDesign"]
 
-SLOTS = 6
-"""A design has six slots, the paper's rooms 1..6."""
+SLOTS = BUNDLED_ROOMS
+"""A design has a slot per room of a set (six: the paper's rooms), numbered from 1."""
 
 
 def _check_range(name: str, span: tuple[float, float], low: float = 0.0) -> None:

@@ -24,7 +24,7 @@ import numpy as np
 
 from aemrs import _core
 from aemrs.sim import seeding
-from aemrs.sim.designs import DESIGNS, RoomDesign, SlotDesign
+from aemrs.sim.designs import DESIGNS, SLOTS, RoomDesign, SlotDesign
 from aemrs.sim.errors import ConfigError, check_choice
 from aemrs.sim.room_features import point_segment, room_features, sealed_zones, segment_gap
 from aemrs.sim.rooms import room_id
@@ -34,6 +34,7 @@ __all__ = [
     "DESIGNS",
     "MAX_ATTEMPTS",
     "PLACE_TRIES",
+    "SLOTS",
     "GeneratedRoom",
     "check_slot",
     "generate_room",
@@ -71,9 +72,9 @@ class GeneratedRoom:
 
 
 def check_slot(slot: object) -> int:
-    """``slot`` if it is an integer 1..6, else ConfigError."""
-    if isinstance(slot, bool) or not isinstance(slot, int) or not 1 <= slot <= 6:
-        raise ConfigError(f"slot: expected an integer 1..6 (a room of the set), got {slot!r}")
+    """``slot`` if it is an integer from 1 to ``SLOTS``, else ConfigError."""
+    if isinstance(slot, bool) or not isinstance(slot, int) or not 1 <= slot <= SLOTS:
+        raise ConfigError(f"slot: expected an integer 1..{SLOTS} (a room of the set), got {slot!r}")
     return slot
 
 
@@ -196,10 +197,10 @@ def _attempt(d: RoomDesign, slot: int, seed: int, attempt: int) -> _core.Room:
 
 
 def generate_room(design: str, slot: int, seed: int) -> GeneratedRoom:
-    """Room slot ``slot`` (1..6) of ``design`` (a key of ``DESIGNS``) drawn with ``seed``.
+    """Room ``slot`` (1 to ``SLOTS``) of ``design`` (a key of ``DESIGNS``), drawn with ``seed``.
 
     Raises:
-        ConfigError: an unknown design, a slot outside 1..6, a bad seed, or no valid room
+        ConfigError: an unknown design, a slot outside 1..SLOTS, a bad seed, or no valid room
             in :data:`MAX_ATTEMPTS` draws (naming the last draw's reason).
 
     """

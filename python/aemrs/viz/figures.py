@@ -24,7 +24,7 @@ import numpy.typing as npt
 from aemrs import _core
 from aemrs.scoring.trials import room_labels
 from aemrs.sim import seeding
-from aemrs.sim.generate import generate_room
+from aemrs.sim.generate import SLOTS, generate_room
 from aemrs.sim.model import DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, model_kwargs
 from aemrs.sim.rooms import default_test_rooms, load_room, room_label
 from aemrs.viz.canvas import new_figure, save
@@ -310,15 +310,15 @@ def design_gallery(path: str | Path, design: str, draws: int) -> Path:
         The PNG's path.
 
     """
-    fig = new_figure(2.6 * draws, 2.9 * 6)
-    axes = fig.subplots(6, draws, squeeze=False)
-    for slot in range(1, 7):
+    fig = new_figure(2.6 * draws, 2.9 * SLOTS)
+    axes = fig.subplots(SLOTS, draws, squeeze=False)
+    for slot in range(1, SLOTS + 1):
         for seed in range(draws):
             g = generate_room(design, slot, seed)
             title = f"slot {slot}, seed {seed}, {g.key[:8]}"
             draw_room(axes[slot - 1][seed], g.room, title=title)
             axes[slot - 1][seed].title.set_fontsize(9)
-    fig.suptitle(f"{design}: rooms by slot (rows 1-6) and seed (columns)")
+    fig.suptitle(f"{design}: rooms by slot (rows) and seed (columns)")
     return save(fig, Path(path))
 
 
