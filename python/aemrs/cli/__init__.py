@@ -6,6 +6,7 @@ and ``from aemrs.cli import cli, train_command`` keep working.
 """
 
 from aemrs.cli.compare import compare_command
+from aemrs.cli.ensemble import ensemble_command
 from aemrs.cli.errors import INTERRUPTED, UserError, user_error
 from aemrs.cli.experiments import reproduce_command, results_command, sweep_command
 from aemrs.cli.main import cli, main
@@ -20,6 +21,7 @@ __all__ = [
     "ceiling_command",
     "cli",
     "compare_command",
+    "ensemble_command",
     "eval_command",
     "figures",
     "main",

@@ -17,6 +17,7 @@ import click
 
 from aemrs import _core
 from aemrs.cli.compare import compare_command
+from aemrs.cli.ensemble import ensemble_command
 from aemrs.cli.errors import Group
 from aemrs.cli.experiments import reproduce_command, results_command, sweep_command
 from aemrs.cli.options import once_only
@@ -47,6 +48,7 @@ for _command in (
     sweep_command,
     study_command,
     ceiling_command,
+    ensemble_command,
     results_command,
     replay,
     figures,

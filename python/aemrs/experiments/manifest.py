@@ -25,7 +25,7 @@ from aemrs.experiments.study_results import SetResult
 from aemrs.runs import files
 from aemrs.viz.progress import duration
 
-__all__ = ["FORMAT", "manifest", "manifest_summary", "utc_now"]
+__all__ = ["FORMAT", "manifest", "manifest_summary", "run_entry", "union_seconds", "utc_now"]
 
 FORMAT = "aemrs-study-manifest"
 
@@ -57,7 +57,7 @@ def _runs(sr: SetResult) -> Iterator[tuple[str, Path]]:
         yield from (("ceiling", run.out_dir) for run in row.runs if run.out_dir is not None)
 
 
-def _entry(run: Path, out: Path, settings: dict[str, tuple[str, Any]]) -> dict[str, Any]:
+def run_entry(run: Path, out: Path, settings: dict[str, tuple[str, Any]]) -> dict[str, Any]:
     """One run's manifest line; its settings (all but the seed) added to ``settings``."""
     doc = files.read_json(run / files.CONFIG)
     config = dict(doc["config"])
@@ -85,7 +85,7 @@ def manifest(
             entry = listed.get(run)
             if entry is None:
                 entry = listed[run] = {"set": sr.room_set, "parts": [],
-                                       **_entry(run, plan.out, settings)}  # fmt: skip
+                                       **run_entry(run, plan.out, settings)}  # fmt: skip
             if part not in entry["parts"]:
                 entry["parts"].append(part)
     return {
@@ -100,7 +100,7 @@ def manifest(
     }  # fmt: skip
 
 
-def _union_seconds(spans: Sequence[tuple[datetime, datetime]]) -> float:
+def union_seconds(spans: Sequence[tuple[datetime, datetime]]) -> float:
     """The length of the union of the time intervals ``spans``, seconds."""
     total, end = 0.0, None
     for a, b in sorted(spans):
@@ -123,7 +123,7 @@ def manifest_summary(doc: dict[str, Any], plan: StudyPlan) -> dict[str, Any]:
                   and doc["settings"][r["settings"]]["config"].get("case") == 1]  # fmt: skip
         first_case1[name] = min(starts) if starts else None
     span = (max(b for _, b in spans) - min(a for a, _ in spans)).total_seconds() if spans else 0.0
-    busy, training = _union_seconds(spans), sum(r["training_seconds"] for r in doc["runs"])
+    busy, training = union_seconds(spans), sum(r["training_seconds"] for r in doc["runs"])
     return {
         "path": Path(os.path.relpath(plan.manifest_path().resolve(),
                                      plan.doc.resolve().parent)).as_posix(),
