@@ -6,6 +6,7 @@ case-2 column as the targets; the tests read its files back and recompute what t
 """
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,7 @@ from aemrs.training.loop import train
 from clirun import fails, ok, options
 
 ROOT = Path(__file__).resolve().parent.parent
+DEPARTURE = "Two seeds per set, not ten (a test)."
 TINY = [
     "--variants", "2", "--max-variants", "8", "--sets", "3", "--seeds", "2",
     "--first-seed", "2000", "--screen-seeds", "4", "--screen-first-seed", "1000",
@@ -67,11 +69,16 @@ def tiny(tmp_path_factory):
     """The tiny ensemble, run once through the CLI: (out folder, doc, result output)."""
     base = tmp_path_factory.mktemp("ensemble")
     out, doc = base / "runs", base / "docs" / "ensemble.md"
-    result = ok(
-        "ensemble", *TINY, "--out", out, "--doc", doc, "--figures", base / "docs" / "img",
-        "--preregistration", ROOT / "docs" / "preregistration.md", "--jobs", "2",
-        "--threads", "2", "--executor", "local",
-    )  # fmt: skip
+    here = os.getcwd()
+    os.chdir(base)  # regression: a relative --out (the default's form) once broke the screening
+    try:
+        result = ok(
+            "ensemble", *TINY, "--out", "runs", "--doc", doc, "--figures", "docs/img",
+            "--preregistration", ROOT / "docs" / "preregistration.md", "--jobs", "2",
+            "--threads", "2", "--executor", "local", "--departure", DEPARTURE,
+        )  # fmt: skip
+    finally:
+        os.chdir(here)
     return out, doc, result
 
 
@@ -80,6 +87,7 @@ def test_ensemble_writes_its_report_figures_manifest_and_record(tiny):
     assert "case 1 - case 2 over 3 sets" in result.output
     text = doc.read_text()
     assert "# The claim across rooms" in text and "3 room sets" in text
+    assert f"## Departures from the pre-registration\n\n- {DEPARTURE}\n" in text
     for png in ("forest.png", "distributions.png"):
         assert (doc.parent / "img" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     record = json.loads((out / "ensemble.json").read_text())
@@ -153,10 +161,16 @@ def test_running_it_again_trains_nothing_and_writes_the_same_report(tiny):
     out, doc, _ = tiny
     before = doc.read_text()
     stamps = {p: p.stat().st_mtime_ns for p in out.rglob(runs.BEST)}
-    ok(
-        "ensemble", *TINY, "--out", out, "--doc", doc, "--figures", doc.parent / "img",
-        "--preregistration", ROOT / "docs" / "preregistration.md", "--quiet",
-    )  # fmt: skip
+    here = os.getcwd()
+    os.chdir(out.parent)
+    try:  # the same command line (the report quotes it), with --quiet
+        ok(
+            "ensemble", *TINY, "--out", "runs", "--doc", doc, "--figures", "docs/img",
+            "--preregistration", ROOT / "docs" / "preregistration.md", "--quiet",
+            "--departure", DEPARTURE,
+        )  # fmt: skip
+    finally:
+        os.chdir(here)
     assert {p: p.stat().st_mtime_ns for p in out.rglob(runs.BEST)} == stamps
     assert doc.read_text() == before
 

@@ -86,6 +86,9 @@ def _preregistration(path: str) -> Preregistration:
 @click.option("--preregistration", type=click.Path(dir_okay=False),
               default="docs/preregistration.md", show_default=True,
               help="The pre-registration the report cites (its last commit).")  # fmt: skip
+@click.option("--departure", "departures", multiple=True, metavar="TEXT",
+              help="A departure from the pre-registration, quoted in the report "
+              "(repeat for several).")  # fmt: skip
 @executor_options
 @click.option("--threads", type=THREADS, help="Worker threads [all cores].")
 @click.option("--quiet", is_flag=True, help="No progress lines.")
@@ -122,7 +125,8 @@ def ensemble_command(ctx: click.Context, **o: Any) -> None:
     try:
         report = ensemble_report.ensemble(
             spec, out_dir=o["out"], doc=o["doc"], figures=o["figures"],
-            preregistration=_preregistration(o["preregistration"]), executor=executor,
+            preregistration=_preregistration(o["preregistration"]),
+            departures=o["departures"], executor=executor,
             threads=o["threads"],
             log=log, command=" ".join(command_words(ctx, "aemrs ensemble")),
         )  # fmt: skip

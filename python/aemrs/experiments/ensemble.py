@@ -151,7 +151,7 @@ def run(
     log: Callable[[str], None] = lambda _: None,
 ) -> EnsembleRun:
     """Run (or resume) the whole ensemble of ``spec`` below ``out_dir``; its scores."""
-    out = Path(out_dir)
+    out = Path(out_dir).resolve()  # the rooms' paths in every config are absolute
     out.mkdir(parents=True, exist_ok=True)
     drawn = variants(spec, out, executor=executor, log=log)
     accepted = [

@@ -105,11 +105,16 @@ def ensemble(
     figures: str | Path,
     preregistration: Preregistration,
     command: str,
+    departures: Sequence[str] = (),
     executor: Executor | None = None,
     threads: int | None = None,
     log: Callable[[str], None] = lambda _: None,
 ) -> EnsembleReport:
-    """Run the ensemble of ``spec`` in ``out_dir``, analyse it, write the report and files."""
+    """Run the ensemble of ``spec`` in ``out_dir``, analyse it, write the report and files.
+
+    ``departures`` are what the run did otherwise than the pre-registration says (the
+    report quotes them; none: it says so).
+    """
     out, doc_path = Path(out_dir), Path(doc)
     started = utc_now()
     ran = run(spec, out_dir=out, executor=executor, threads=threads, log=log)
@@ -127,7 +132,7 @@ def ensemble(
         forest=_link(paths["forest"], doc_path),
         distributions=_link(paths["distributions"], doc_path),
         screening_seeds=_span(spec.screen_seeds), test_seeds=_span(spec.seeds),
-        acceptance=_acceptance(ran), wall_seconds=busy,
+        acceptance=_acceptance(ran), wall_seconds=busy, departures=list(departures),
     ))  # fmt: skip
     doc_path.parent.mkdir(parents=True, exist_ok=True)
     runs.atomic_write_text(doc_path, text)

@@ -144,11 +144,11 @@ def _variant(spec: EnsembleSpec, out: Path, room: GeneratedRoom) -> Variant:
     dirs = tuple(out / r.key for r in _screening_runs(spec, room, path))
     scores = []
     for d in dirs:
-        trials = runs.read_run_config(d).test_trials
-        got = finished_scores(d, test_rooms=(str(path),), test_trials=trials)
+        config = runs.read_run_config(d)
+        got = finished_scores(d, test_rooms=config.test_rooms, test_trials=config.test_trials)
         if got is None:
             raise ConfigError(f"{d}: the screening run has not finished")
-        scores.append(got[str(path)])
+        scores.append(got[config.test_rooms[0]])
     return Variant(seed=room.seed, room=room, path=path, runs=dirs, scores=tuple(scores),
                    accepted=accepts(scores, spec.targets[0], spec.coverage))  # fmt: skip
 

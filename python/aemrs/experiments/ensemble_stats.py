@@ -311,7 +311,7 @@ ABOUT: dict[str, Any] = {
     "command": ..., "version": ..., "preregistration": ..., "design": ...,
     "forest": ..., "distributions": ...,
     "screening_seeds": None, "test_seeds": None, "acceptance": None, "wall_seconds": None,
-    "preregistered_at": None, "first_case1": None, "manifest": None,
+    "preregistered_at": None, "first_case1": None, "manifest": None, "departures": None,
 }  # fmt: skip
 """The facts :func:`ensemble_context` takes beside the result (``...``: required).
 
@@ -321,7 +321,8 @@ docs/preregistration.md, ``design`` the generator's design, ``forest`` and
 ``test_seeds`` (each a (first, last) pair), ``acceptance`` (slot -> (accepted, screened)
 candidates), ``wall_seconds`` (the whole run's wall time), ``preregistered_at`` (the
 pre-registration commit's time) and ``first_case1`` (the first case-1 run's start; both
-ISO 8601 UTC), ``manifest`` (the run manifest's path as the doc links it).
+ISO 8601 UTC), ``manifest`` (the run manifest's path as the doc links it), ``departures``
+(what the run did otherwise than the pre-registration says: a list of sentences).
 """
 
 
