@@ -124,11 +124,13 @@ _PILLARS = (90.0, 150.0)
 
 PAPER_TEXT = RoomDesign(
     name="paper-text",
-    version=1,
+    version=2,
     about="Rooms from the paper's text (2750 mm squares, walls as segments, obstacles as "
-    "circles, the start in the lower-left corner), room 1 the simplest, shorter straight runs "
-    "(mean free path) slot by slot, room 6 a divided room; the kinds of the paper set "
-    "(scripts/paper_rooms.py) as distributions.",
+    "circles, the start in the lower-left corner), room 1 the simplest (the longest straight "
+    "runs, the mean free path), room 6 the hardest (a divided room, the shortest runs); the "
+    "kinds of the paper set (scripts/paper_rooms.py) as distributions. Version 2: slots 4 and "
+    "5 as the paper set's rooms 4 and 5 (version 1's many obstacles left 1 of 400 slot-5 "
+    "candidates acceptable to the ensemble's screening).",
     slots=(
         SlotDesign(
             about="an open room with a few pillars",
@@ -145,15 +147,15 @@ PAPER_TEXT = RoomDesign(
             wall_length_mm=(400.0, 800.0),
         ),
         SlotDesign(
-            about="one or two large pillars and a few plain ones",
+            about="one large pillar and up to two plain ones",
             pillars=(
-                PillarGroup(count=(1, 2), radius_mm=(250.0, 400.0)),
-                PillarGroup(count=(2, 4), radius_mm=_PILLARS),
+                PillarGroup(count=(1, 1), radius_mm=(250.0, 400.0)),
+                PillarGroup(count=(0, 2), radius_mm=_PILLARS),
             ),
         ),
         SlotDesign(
-            about="many small pillars and maybe a short wall",
-            pillars=(PillarGroup(count=(18, 28), radius_mm=(30.0, 60.0)),),
+            about="a few small pillars and maybe a short wall",
+            pillars=(PillarGroup(count=(3, 8), radius_mm=(40.0, 70.0)),),
             walls=(0, 1),
             wall_length_mm=(300.0, 700.0),
         ),
@@ -164,7 +166,7 @@ PAPER_TEXT = RoomDesign(
         ),
     ),
 )
-"""The ``paper-text`` design, version 1 (docs/rooms.md, "Generated rooms")."""
+"""The ``paper-text`` design, version 2 (docs/rooms.md, "Generated rooms")."""
 
 DESIGNS: dict[str, RoomDesign] = {PAPER_TEXT.name: PAPER_TEXT}
 """The designs by name."""
