@@ -22,6 +22,7 @@ from aemrs.cli import training as cli_training
 from aemrs.cli import viz as cli_viz
 from aemrs.cli.options import check_seed_span
 from aemrs.evolve.config import GAConfig, Stage, TrainConfig
+from aemrs.experiments import ensemble_report
 from aemrs.experiments import reproduce as reproduce_module
 from aemrs.experiments import study as study_module
 from aemrs.experiments.executors import LocalExecutor
@@ -93,6 +94,15 @@ FREE_FORM = {
     (("ceiling",), "--warm-start"): (["--warm-start", "{t}/none"], "'--warm-start'"),
     (("ceiling",), "--ray-address"): (["--ray-address", "auto"], "--ray-address needs"),
     (("results",), "--doc"): (["--doc", "{t}"], "'--doc'"),
+    (("ensemble",), "--out"): (["--out", "{file}"], "'--out'"),
+    (("ensemble",), "--doc"): (["--doc", "{t}"], "'--doc'"),
+    (("ensemble",), "--figures"): (["--figures", "{file}"], "'--figures'"),
+    (("ensemble",), "--preregistration"): (
+        ["--preregistration", "{t}/none.md"],
+        "--preregistration {t}/none.md: no such file",
+    ),
+    (("ensemble",), "--departure"): (["--departure", " "], "--departure: expected a sentence"),
+    (("ensemble",), "--ray-address"): (["--ray-address", "auto"], "--ray-address needs"),
     (("replay",), "--room"): (["--room", "9"], "--room: room 9"),
     (("figures",), "--gallery"): (["--gallery", "{t}"], "'--gallery'"),
     (("figures",), "--out"): (["--out", "{file}"], "'--out'"),
@@ -129,7 +139,7 @@ def _never_run(monkeypatch):
     for module, name in [
         (cli_training, "train"), (cli_training, "test_genome"), (LocalExecutor, "run"),
         (reproduce_module, "reproduce"), (study_module, "study"), (cli_study, "ceiling"),
-        (cli_study, "growth"), (cli_viz, "record_replay"),
+        (cli_study, "growth"), (cli_viz, "record_replay"), (ensemble_report, "ensemble"),
     ]:  # fmt: skip
         monkeypatch.setattr(module, name, ran)
 

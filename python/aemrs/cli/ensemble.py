@@ -102,6 +102,8 @@ def ensemble_command(ctx: click.Context, **o: Any) -> None:
     on fresh seeds. The analysis (random effects over sets, the prediction interval for a
     new set, against the paper's +14.8) is written to --doc. Resumable: run it again.
     """
+    if any(not d.strip() for d in o["departures"]):
+        raise UserError("--departure: expected a sentence, got an empty one")
     need_matplotlib("ensemble")
     check_ga(o)
     check_seed_span(o["first_seed"], o["seeds"])
@@ -118,7 +120,7 @@ def ensemble_command(ctx: click.Context, **o: Any) -> None:
     )  # fmt: skip
     check_out_dir(o["out"])
     check_out_file(o["doc"], "--doc")
-    check_out_dir(o["figures"])
+    check_out_dir(o["figures"], "--figures")
     executor = executor_from(o)
     log = (lambda _: None) if o["quiet"] else (lambda line: click.echo(line, err=True))
     warn_if_debug_build()
