@@ -52,7 +52,7 @@ def room_seed(variant: int, index: int) -> int:
 
 
 PAPER_CASE2: tuple[float, ...] = tuple(float(PAPER_TABLE[2][k]) for k in sorted(PAPER_TABLE[2]))
-"""The paper's case-2 column (Table 1), rooms 1..6, %: what the sets are calibrated on."""
+"""The paper's case-2 column (Table 1), room by room, %: what the sets are calibrated on."""
 
 
 @dataclass(frozen=True, kw_only=True)

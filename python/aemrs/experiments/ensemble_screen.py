@@ -34,11 +34,11 @@ from aemrs.runs.run_dir import finished_scores
 from aemrs.scoring.trials import test_genome
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.generate import GeneratedRoom, generate_room
-from aemrs.sim.rooms import room_id
+from aemrs.sim.rooms import BUNDLED_ROOMS, room_id
 
 __all__ = ["SLOTS", "Candidate", "Variant", "room_path", "screen", "variants", "write_room"]
 
-SLOTS = (2, 3, 4, 5, 6)
+SLOTS = tuple(range(2, BUNDLED_ROOMS + 1))
 """The slots screened against a variant's case-2 robots (slot 1 is the variant itself)."""
 
 
