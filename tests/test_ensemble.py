@@ -192,3 +192,22 @@ def test_ensemble_user_errors_exit_2(tmp_path):
     )  # fmt: skip
     assert not (tmp_path / "d.md").exists()
     assert ensemble_command.name == "ensemble"
+
+
+def test_ray_gives_the_same_ensemble_as_local(tiny, tmp_path, monkeypatch):
+    pytest.importorskip("ray")
+    monkeypatch.setenv("RAY_USAGE_STATS_ENABLED", "0")
+    out, doc, _ = tiny
+    monkeypatch.chdir(tmp_path)
+    ok(
+        "ensemble", *TINY, "--out", "runs", "--doc", doc.parent / "ray.md", "--figures",
+        "docs/img", "--preregistration", ROOT / "docs" / "preregistration.md", "--quiet",
+        "--executor", "ray", "--departure", DEPARTURE,
+    )  # fmt: skip
+    got = json.loads((tmp_path / "runs" / "ensemble.json").read_text())
+    assert got == json.loads((out / "ensemble.json").read_text())
+    for best in out.rglob(runs.BEST):  # the same genomes (their configs name other folders)
+        mine, theirs = (
+            json.loads(p.read_text()) for p in (best, tmp_path / "runs" / best.relative_to(out))
+        )
+        assert (mine["genome"], mine["fitness"]) == (theirs["genome"], theirs["fitness"]), best
