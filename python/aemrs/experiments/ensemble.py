@@ -17,7 +17,6 @@ deterministic and takes seconds):
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +26,14 @@ import numpy as np
 
 from aemrs import _core, runs
 from aemrs.experiments.ensemble_plan import EnsembleSpec, case1_run, case2_run, prefix_run
-from aemrs.experiments.ensemble_screen import SLOTS, Variant, screen, variants, write_room
+from aemrs.experiments.ensemble_screen import (
+    SLOTS,
+    Variant,
+    screen,
+    screening_runs,
+    variants,
+    write_room,
+)
 from aemrs.experiments.ensemble_stats import SetScores
 from aemrs.experiments.episodes import episode_scores
 from aemrs.experiments.executors import Executor
@@ -167,23 +173,11 @@ def run(
     log(f"{len(runs_from)} case-2 and case-1 runs from the prefixes")
     execute(runs_from, out, executor=executor)
     scores = collect(spec, out, sets, threads)
-    all_runs = [r for v in drawn for r in _screening(v, out)] + prefixes + runs_from
+    all_runs = (
+        [r for v in drawn for r in screening_runs(spec, v.room, v.path)] + prefixes + runs_from
+    )
     return EnsembleRun(spec=spec, variants=tuple(drawn), sets=tuple(sets),
                        scores=tuple(scores), runs=tuple(all_runs))  # fmt: skip
-
-
-def _screening(v: Variant, out: Path) -> list[PlannedRun]:
-    """The screening runs of a variant as planned runs (their keys; for the manifest)."""
-    return [
-        PlannedRun(
-            key=os.path.relpath(d, out),
-            cell=(),
-            experiment="screening",
-            seed=int(d.name.rsplit("-s", 1)[1]),
-            config=runs.read_run_config(d),
-        )
-        for d in v.runs
-    ]
 
 
 def document(result: EnsembleRun) -> dict[str, Any]:

@@ -12,7 +12,7 @@ screening runs' own room-1 tests. Only the screening seeds screen anything.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +36,16 @@ from aemrs.sim.errors import ConfigError
 from aemrs.sim.generate import GeneratedRoom, generate_room
 from aemrs.sim.rooms import BUNDLED_ROOMS, room_id
 
-__all__ = ["SLOTS", "Candidate", "Variant", "room_path", "screen", "variants", "write_room"]
+__all__ = [
+    "SLOTS",
+    "Candidate",
+    "Variant",
+    "room_path",
+    "screen",
+    "screening_runs",
+    "variants",
+    "write_room",
+]
 
 SLOTS = tuple(range(2, BUNDLED_ROOMS + 1))
 """The slots screened against a variant's case-2 robots (slot 1 is the variant itself)."""
@@ -101,9 +110,13 @@ def write_room(out: Path, room: GeneratedRoom) -> Path:
     return path
 
 
-def _screening_runs(spec: EnsembleSpec, room: GeneratedRoom, path: Path) -> list[PlannedRun]:
+def screening_runs(spec: EnsembleSpec, room: GeneratedRoom, path: Path) -> list[PlannedRun]:
+    """A room-1 draw's screening runs: case 2 there on every screening seed."""
     return [
-        case2_run(spec, f"screening/room1-{room.seed}/case2-s{s}", path, s)
+        replace(
+            case2_run(spec, f"screening/room1-{room.seed}/case2-s{s}", path, s),
+            experiment="screening",
+        )
         for s in spec.screen_seeds
     ]
 
@@ -127,7 +140,7 @@ def variants(
                 f"accepted, {spec.variants} needed (raise --max-variants)"
             )
         rooms = [generate_room(spec.design, 1, s) for s in batch]
-        planned = [r for room in rooms for r in _screening_runs(spec, room, write_room(out, room))]
+        planned = [r for room in rooms for r in screening_runs(spec, room, write_room(out, room))]
         execute(planned, out, executor=executor)
         for room in rooms:
             got.append(_variant(spec, out, room))
@@ -141,7 +154,7 @@ def variants(
 
 def _variant(spec: EnsembleSpec, out: Path, room: GeneratedRoom) -> Variant:
     path = room_path(out, room)
-    dirs = tuple(out / r.key for r in _screening_runs(spec, room, path))
+    dirs = tuple(out / r.key for r in screening_runs(spec, room, path))
     scores = []
     for d in dirs:
         config = runs.read_run_config(d)
