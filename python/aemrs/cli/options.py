@@ -13,11 +13,9 @@ from aemrs.cli.errors import INTERRUPTED, UserError
 from aemrs.evolve.config import FITNESS_HELP, GAConfig
 from aemrs.evolve.options import SETTINGS, setting
 from aemrs.evolve.schema import Setting, as_typed
-from aemrs.experiments.executors import LocalExecutor, RayExecutor
 from aemrs.sim.errors import ConfigError
 from aemrs.sim.model import MODEL_OPTIONS
 from aemrs.sim.rooms import bundled_rooms_text
-from aemrs.viz.recording import RerunRecorder
 
 __all__ = [
     "CONFIG_OPTIONS",
@@ -200,6 +198,8 @@ def need_matplotlib(what: str) -> None:
 
 def rerun_recorder(path: str | Path | None, spawn: bool, connect: str | None) -> Any:
     """The ``RerunRecorder`` of ``--rerun`` / ``--rerun-spawn`` / ``--rerun-connect``."""
+    from aemrs.viz.recording import RerunRecorder  # at start-up only with --rerun
+
     return RerunRecorder(path=path, spawn=spawn, connect=connect)
 
 
@@ -237,6 +237,8 @@ def executor_options(f: Any) -> Any:
 
 def executor_from(o: dict[str, Any]) -> Any:
     """The executor of ``--executor`` / ``--ray-address`` / ``--threads`` / ``--jobs``."""
+    from aemrs.experiments.executors import LocalExecutor, RayExecutor  # train needs none
+
     if o["ray_address"] and o["executor"] != "ray":
         raise click.UsageError("--ray-address needs --executor ray")
     if o["executor"] == "ray":

@@ -11,7 +11,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from aemrs.runs.targets import check_writable_dir, check_writable_file
-from aemrs.viz.recording._rerun import check_targets
 
 __all__ = ["check_out_dir", "check_out_file", "check_rerun"]
 
@@ -30,4 +29,8 @@ def check_out_file(path: str | Path | None, where: str, *, make_parents: bool = 
 
 def check_rerun(path: str | Path | None, spawn: bool, connect: str | None) -> None:
     """Refuse a ``--rerun`` file that cannot be written or a ``--rerun-connect`` with no viewer."""
+    if path is None and connect is None and not spawn:
+        return  # no recording: nothing to check
+    from aemrs.viz.recording._rerun import check_targets  # at start-up only with --rerun*
+
     check_targets(path, connect, spawn=spawn, where=("--rerun", "--rerun-connect"))

@@ -10,7 +10,6 @@ so ``import aemrs`` and training without a recording never load it.
 
 from __future__ import annotations
 
-import http.client
 import math
 import os
 import urllib.parse
@@ -111,6 +110,8 @@ def check_viewer(url: str, *, where: str = "connect", timeout: float = CONNECT_T
         aemrs.AemrsError: naming ``where``, the URL and the timeout.
 
     """
+    import http.client  # with email and ssl, ~30 ms: loaded for a viewer check only
+
     host, port = viewer_address(url, where=where)
     scheme = urllib.parse.urlsplit(url).scheme
     kind = http.client.HTTPConnection if scheme == "rerun+http" else http.client.HTTPSConnection
