@@ -29,6 +29,9 @@ pub fn simulate<C: Controller>(
     let mut readings = [0.0; SENSORS];
     for _ in 0..opts.steps {
         let action = ep.step(room, controller, shortcut, &mut readings);
+        if shortcut && ep.settled() {
+            break; // nothing recorded, and nothing changes any more
+        }
         if let Some(t) = trace.as_deref_mut() {
             t.actions.push(action as u8);
             t.sensors.push(readings);

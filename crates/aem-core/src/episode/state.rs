@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::fitness::FitnessRule;
 use crate::motion::Contacts;
 use crate::rng::{Stream, StreamRng};
-use crate::robot::{Action, Robot};
+use crate::robot::{Action, HEADINGS, Robot};
 use crate::room::Room;
 use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray, SensorModel};
 use crate::zones::ZoneState;
@@ -39,6 +39,9 @@ pub(crate) struct EpisodeState {
     trees: Trees,
     /// The sensors of a `sensor_range` other than the room's (else the room's are read).
     ranged: Option<Box<SensorArray>>,
+    /// Consecutive steps, up to the last, that took an action proven for every noise draw
+    /// without leaving the position ([`EpisodeState::settled`]).
+    still: u8,
 }
 
 /// Which noise trees an episode uses (else only whole-box proofs).
@@ -195,6 +198,7 @@ impl EpisodeState {
                 pose: false,
             },
             ranged: ranged(room, opts.sensor_range),
+            still: 0,
         })
     }
 
@@ -222,6 +226,7 @@ impl EpisodeState {
             zero_box,
             trees,
             ranged,
+            still,
         } = self;
         let robot = &body.robot;
         let rays = ranged.as_deref().unwrap_or(sensors);
@@ -239,8 +244,10 @@ impl EpisodeState {
                     Self::prove(sensors, body.noise_model, *trees, entry, tree, controller);
             }
         }
-        let proven = match entry.decision {
-            Decision::Fixed(action) if shortcut => Some(action),
+        // `fixed`: the action is the same for every draw (a fixed decision, or a tree walk
+        // that looked at no reading)
+        let (proven, fixed) = match entry.decision {
+            Decision::Fixed(action) if shortcut => (Some(action), true),
             Decision::Tree(_) | Decision::Zero if shortcut => {
                 let (t, root, budget) = match entry.decision {
                     Decision::Tree(root) => (tree, root, POSE_TREE_NODES),
@@ -254,9 +261,10 @@ impl EpisodeState {
                     known: 0,
                     levels: [0; SENSORS],
                 };
-                t.decide(root, &*controller, &mut r, budget)
+                let action = t.decide(root, &*controller, &mut r, budget);
+                (action, action.is_some() && r.known == 0)
             }
-            _ => None,
+            _ => (None, false),
         };
         let action = match proven {
             Some(action) => {
@@ -277,8 +285,31 @@ impl EpisodeState {
                 controller.act(readings, &mut body.own)
             }
         };
+        let at = body.robot.centre();
         body.act(room, action, entry);
+        *still = if fixed && body.robot.centre() == at {
+            still.saturating_add(1)
+        } else {
+            0
+        };
         action
+    }
+
+    /// Whether the episode has settled: every step from here to any end repeats a cycle
+    /// of actions at this position that are proven for every noise draw and none of which
+    /// moves the robot, so no zone and no score changes and a caller that records nothing
+    /// may stop.
+    ///
+    /// It is settled after more than [`HEADINGS`] consecutive such steps. Each of them is
+    /// at this position's cache entry of the current heading, whose action is the same
+    /// for every draw (a [`Decision::Fixed`] entry, or a noise tree whose root is proven),
+    /// so the next heading is a function of the current one; among [`HEADINGS`]` + 1`
+    /// consecutive headings one repeats, so the headings have entered a cycle, all of
+    /// whose entries stay proven (a position's entries and trees are kept while the robot
+    /// stays there, and a proven node never changes).
+    #[inline(always)]
+    pub(crate) fn settled(&self) -> bool {
+        usize::from(self.still) > HEADINGS
     }
 
     /// What is known of the action at a re-used pose: proven for its whole noise box, or
@@ -486,7 +517,68 @@ mod tests {
         for a in [Action::Right, Action::Left] {
             assert!(with.iter().filter(|&&x| x == a).count() > 30, "{a:?} taken");
         }
+        assert!(
+            !ep.settled(),
+            "the action depends on the draws: not settled"
+        );
         ep
+    }
+
+    /// A network without weights: its outputs are its biases, one action whatever it reads.
+    fn constant(action: Action) -> Network {
+        let mut g = vec![0.0; GENOME_SIZE];
+        let sign = |b: bool| if b { 1.0 } else { -1.0 };
+        g[55] = sign(matches!(action, Action::Forward | Action::Right));
+        g[56] = sign(matches!(action, Action::Forward | Action::Left));
+        Network::new(&g).unwrap()
+    }
+
+    #[test]
+    fn an_episode_settles_only_when_no_later_step_changes_anything() {
+        let room = Room::bundled_in("structured", 1).unwrap();
+        let r = room.model().robot.radius;
+        // driving into the left wall (blocked from then on), and spinning in place
+        for (action, pose) in [
+            (Action::Forward, [r + 40.0, 500.0, PI]),
+            (Action::Left, [500.0, 500.0, 0.0]),
+        ] {
+            for model in NoiseModel::ALL {
+                let opts = RolloutOptions {
+                    steps: 300,
+                    seed: 5,
+                    noise_model: model,
+                    fitness: FitnessRule::Centre,
+                    ..RolloutOptions::default()
+                };
+                let mut net = constant(action);
+                let mut ep = EpisodeState::new(&room, &opts, Some(pose)).unwrap();
+                let mut readings = [0.0; SENSORS];
+                let settled = (1..=opts.steps).find(|_| {
+                    assert_eq!(ep.step(&room, &mut net, true, &mut readings), action);
+                    ep.settled()
+                });
+                let at = settled.unwrap_or_else(|| panic!("{action:?} {model:?} never settled"));
+                // a robot turning in place settles after its 12 fresh headings, its first
+                // re-use of each, and the 13 steps of the rule; one at the wall soon after
+                assert!(at <= 80, "{action:?} {model:?}: settled at step {at}");
+                // every later step, with every reading computed, leaves the zones and the
+                // position as they are
+                let (centre, visited) = (ep.robot().centre(), ep.zones().visited);
+                for step in at..opts.steps {
+                    assert_eq!(ep.step(&room, &mut net, false, &mut readings), action);
+                    assert_eq!(
+                        ep.robot().centre(),
+                        centre,
+                        "{action:?} {model:?} step {step}"
+                    );
+                    assert_eq!(ep.zones().visited, visited, "{action:?} {model:?}");
+                }
+                // and the episode that stops there scores what the whole one does
+                let (whole, _) =
+                    super::super::simulate(&room, &mut net, &opts, Some(pose), None).unwrap();
+                assert_eq!(whole.visited, visited, "{action:?} {model:?}");
+            }
+        }
     }
 
     #[test]
