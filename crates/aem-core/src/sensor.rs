@@ -3,7 +3,8 @@
 
 use crate::geometry::{Aabb, Geometry, dir_to_parry, to_parry};
 use crate::rng::StreamRng;
-use nalgebra::{Isometry2, Point2, Vector2};
+use nalgebra::{Isometry2, Point2, UnitComplex, Vector2};
+use parry2d_f64::math::Vector;
 
 /// Number of IR sensors.
 pub const SENSORS: usize = 8;
@@ -225,6 +226,18 @@ pub(crate) struct LevelBox {
     pub(crate) draws: u64,
 }
 
+/// The sensors' points and rays of a robot at one heading, relative to its centre
+/// ([`SensorArray::turned`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Turned {
+    /// Each sensor's point, mm from the centre.
+    points: [Vector; SENSORS],
+    /// Each sensor's three unit ray directions.
+    dirs: [[Vector; 3]; SENSORS],
+    /// Each ray's far end from its sensor point (direction × range), mm.
+    ends: [[Vector; 3]; SENSORS],
+}
+
 /// Most shapes considered at once before falling back to the whole culling list.
 const MAX_CANDIDATES: usize = 64;
 
@@ -250,8 +263,32 @@ impl SensorArray {
     /// The noise-free, unquantised readings `v` at `pose`: they depend on the pose alone,
     /// so a rollout may reuse them while the robot stays put.
     pub fn raw(&self, geometry: &Geometry, pose: &Isometry2<f64>, out: &mut [f64; SENSORS]) {
-        *out = [0.0; SENSORS];
         let centre = to_parry(&Point2::from(pose.translation.vector));
+        self.raw_turned(geometry, centre, &self.turned(&pose.rotation), out);
+    }
+
+    /// The sensor points and rays of a robot turned by `rotation` (its heading), relative to
+    /// its centre: what [`SensorArray::raw`] computes first, kept by a rollout per lattice
+    /// heading. The same arithmetic as turning them at every read, so the same bits.
+    pub(crate) fn turned(&self, rotation: &UnitComplex<f64>) -> Turned {
+        let range = self.model.range;
+        let points = self.points.map(|p| to_parry(&rotation.transform_point(&p)));
+        let dirs = self
+            .rays
+            .map(|rays| rays.map(|r| dir_to_parry(&rotation.transform_vector(&r))));
+        let ends = dirs.map(|d| d.map(|d| d * range));
+        Turned { points, dirs, ends }
+    }
+
+    /// [`SensorArray::raw`] of a robot centred at `centre` and turned as `turned`.
+    pub(crate) fn raw_turned(
+        &self,
+        geometry: &Geometry,
+        centre: Vector,
+        turned: &Turned,
+        out: &mut [f64; SENSORS],
+    ) {
+        *out = [0.0; SENSORS];
         let near = if self.reach <= geometry.reach() {
             geometry.near(centre)
         } else {
@@ -276,11 +313,14 @@ impl SensorArray {
             _ => &cand[..n],
         };
         let m = &self.model;
-        for ((o, point), rays) in out.iter_mut().zip(&self.points).zip(&self.rays) {
-            let p = to_parry(&(pose * point));
-            let dirs = rays.map(|r| dir_to_parry(&(pose.rotation * r)));
+        for (o, ((point, dirs), ends)) in out
+            .iter_mut()
+            .zip(turned.points.iter().zip(&turned.dirs).zip(&turned.ends))
+        {
+            // the isometry's point: the turned offset plus the translation
+            let p = *point + centre;
             // the boxes of each ray and of the sensor's three: a shape outside one is not hit
-            let ray_box = dirs.map(|d| Aabb::of(p, p + d * m.range));
+            let ray_box = ends.map(|e| Aabb::of(p, p + e));
             let fan = ray_box
                 .iter()
                 .fold(ray_box[0], |b, r| b.with(r.lo).with(r.hi));

@@ -231,9 +231,12 @@ fn the_wall_ray_kernel_equals_parrys_cast_bit_for_bit() {
                 _ => u(-3.2, 3.2),
             };
             let dir = Vector::new(angle.cos(), angle.sin());
-            // origins on the wall's line too
+            // origins on the wall's line too, and rays aimed at an end of the wall (its
+            // parameter u at 0 or 1, give or take rounding)
             let o = if casts % 5 == 0 {
                 s.a + (s.b - s.a) * u(-0.5, 1.5)
+            } else if casts % 7 == 0 {
+                [s.a, s.b][casts % 2] - dir * u(1.0, 40.0)
             } else {
                 origin
             };

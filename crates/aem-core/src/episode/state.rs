@@ -11,7 +11,7 @@ use crate::motion::Contacts;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{Action, HEADINGS, Robot};
 use crate::room::Room;
-use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray, SensorModel};
+use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray, SensorModel, Turned};
 use crate::zones::ZoneState;
 #[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
@@ -39,6 +39,8 @@ pub(crate) struct EpisodeState {
     trees: Trees,
     /// The sensors of a `sensor_range` other than the room's (else the room's are read).
     ranged: Option<Box<SensorArray>>,
+    /// The read sensors' points and rays at each lattice heading, turned on first use.
+    turned: Box<[Option<Turned>; HEADINGS]>,
     /// Consecutive steps, up to the last, that took an action proven for every noise draw
     /// without leaving the position ([`EpisodeState::settled`]).
     still: u8,
@@ -198,6 +200,7 @@ impl EpisodeState {
                 pose: false,
             },
             ranged: ranged(room, opts.sensor_range),
+            turned: Box::new([None; HEADINGS]),
             still: 0,
         })
     }
@@ -226,11 +229,12 @@ impl EpisodeState {
             zero_box,
             trees,
             ranged,
+            turned,
             still,
         } = self;
         let robot = &body.robot;
         let rays = ranged.as_deref().unwrap_or(sensors);
-        let (entry, tree, fresh) = cache.get(robot, |o| rays.raw(room.geometry(), robot.pose(), o));
+        let (entry, tree, fresh) = cache.get(robot, |o| raw_at(room, rays, turned, robot, o));
         if shortcut && entry.decision == Decision::Unknown {
             if let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) {
                 entry.draws = b.draws;
@@ -362,9 +366,10 @@ impl EpisodeState {
         let (sensors, body) = (room.sensors(), &mut self.body);
         let robot = &body.robot;
         let rays = self.ranged.as_deref().unwrap_or(sensors);
+        let turned = &mut self.turned;
         let (entry, _, _) = self
             .cache
-            .get(robot, |o| rays.raw(room.geometry(), robot.pose(), o));
+            .get(robot, |o| raw_at(room, rays, turned, robot, o));
         body.finish(room, entry, out);
     }
 
@@ -409,6 +414,21 @@ impl EpisodeState {
             fitness: visited as f64 / max_zones.max(1) as f64,
         }
     }
+}
+
+/// The noise-free readings ([`SensorArray::raw`]) of `rays` at the robot's pose, its
+/// heading's turned sensors computed on first use.
+#[inline]
+fn raw_at(
+    room: &Room,
+    rays: &SensorArray,
+    turned: &mut [Option<Turned>; HEADINGS],
+    robot: &Robot,
+    out: &mut [f64; SENSORS],
+) {
+    let t =
+        turned[robot.heading_index()].get_or_insert_with(|| rays.turned(&robot.pose().rotation));
+    rays.raw_turned(room.geometry(), robot.centre(), t, out);
 }
 
 /// The sensors an episode of `sensor_range` reads when it is not the room's model's (the

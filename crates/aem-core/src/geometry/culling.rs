@@ -3,6 +3,7 @@
 use super::shape::{Aabb, CONTACT_TOLERANCE, CULL_MARGIN, Inflated, Shape};
 use parry2d_f64::math::{DEFAULT_EPSILON, Vector};
 use parry2d_f64::query::details::closest_points_line_line_parameters_eps;
+use parry2d_f64::shape::Segment;
 
 /// The most culling cells per side of a room ([`Geometry::new`]).
 pub const MAX_CELLS: usize = 100;
@@ -142,16 +143,54 @@ impl Geometry {
     /// Distance along the unit direction `dir` from `origin` to shape `k`, if within `max`:
     /// [`Shape::ray_distance`] (parry's cast), bit for bit, faster for walls.
     ///
-    /// For a wall it is parry's segment cast with the wall's normal computed once instead
-    /// of per cast: the same line–line parameters (parry's own function), the same bounds,
-    /// the same test of the normal against the ray; a ray parallel to the wall takes
-    /// parry's cast itself.
+    /// For a wall it is parry's segment cast (the line–line parameters of
+    /// `closest_points_line_line_parameters_eps`, then the bounds and the test of the
+    /// wall's normal against the ray) with the normal computed once instead of per cast,
+    /// and without the division of the wall's parameter `u = x / e`: with `e = |seg|² > 0`
+    /// correctly rounded division is monotone and `x / e ≤ 1` exactly when `x ≤ e` (for
+    /// `x > e`, `x / e ≥ 1 + ulp(e)/e > 1 + 2⁻⁵³`, which rounds above 1), `x / e ≥ 0`
+    /// exactly when `x ≥ 0`, and neither holds for NaN. A ray that parry might call
+    /// parallel to the wall (a superset of its test) or a degenerate one takes parry's cast.
     #[inline]
     pub fn ray_distance(&self, k: u32, origin: Vector, dir: Vector, max: f64) -> Option<f64> {
         let k = k as usize;
         let Shape::Wall(wall) = &self.shapes[k] else {
             return self.shapes[k].ray_distance(origin, dir, max);
         };
+        let seg = wall.scaled_direction();
+        // parry's arithmetic, in its order
+        let r = origin - wall.a;
+        let (a, e, f) = (dir.length_squared(), seg.length_squared(), seg.dot(r));
+        let (c, b) = (dir.dot(r), dir.dot(seg));
+        let (ae, bb) = (a * e, b * b);
+        let denom = ae - bb;
+        // parry: parallel when denom ≤ ε or ae, bb are within 4 ulps or f64::EPSILON
+        let near_parallel = (ae - bb).abs() <= f64::EPSILON.max(1e-9 * ae.abs());
+        if a <= DEFAULT_EPSILON || e <= DEFAULT_EPSILON || denom <= DEFAULT_EPSILON || near_parallel
+        {
+            return self.cast_wall_with_parry(k, wall, origin, dir, max);
+        }
+        let t = (b * f - c * e) / denom;
+        let x = b * t + f; // u = x / e
+        if (0.0..=max).contains(&t) && (0.0..=e).contains(&x) {
+            let dot = self.normals[k].dot(dir);
+            (dot.abs() > 0.0).then_some(t) // parry: dot > 0 or dot < 0 (not 0, not NaN)
+        } else {
+            None
+        }
+    }
+
+    /// [`Geometry::ray_distance`] of wall `k` through parry's own line–line parameters:
+    /// its cast where they are parallel.
+    #[cold]
+    fn cast_wall_with_parry(
+        &self,
+        k: usize,
+        wall: &Segment,
+        origin: Vector,
+        dir: Vector,
+        max: f64,
+    ) -> Option<f64> {
         let seg = wall.scaled_direction();
         let (t, u, parallel) =
             closest_points_line_line_parameters_eps(origin, dir, wall.a, seg, DEFAULT_EPSILON);
@@ -160,7 +199,7 @@ impl Geometry {
         }
         if (0.0..=max).contains(&t) && (0.0..=1.0).contains(&u) {
             let dot = self.normals[k].dot(dir);
-            (dot.abs() > 0.0).then_some(t) // parry: dot > 0 or dot < 0 (not 0, not NaN)
+            (dot.abs() > 0.0).then_some(t)
         } else {
             None
         }
