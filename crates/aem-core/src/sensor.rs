@@ -358,6 +358,17 @@ impl SensorArray {
         mut noise: Option<(&mut StreamRng, NoiseModel)>,
         out: &mut [f64; SENSORS],
     ) {
+        if let Some((rng, NoiseModel::AdditiveAll)) = noise.as_mut() {
+            // every reading draws, in sensor order: the draws peeked from the counter (each
+            // independent of the others) and then skipped, the same numbers as drawn one by one
+            let a = self.model.noise;
+            let u: [f64; SENSORS] = std::array::from_fn(|k| rng.peek_symmetric(k as u64, a));
+            rng.skip(SENSORS as u64);
+            for ((o, &v), u) in out.iter_mut().zip(raw).zip(u) {
+                *o = self.quantised(NoiseModel::AdditiveAll.apply(v, u));
+            }
+            return;
+        }
         for (o, &v) in out.iter_mut().zip(raw) {
             *o = match noise.as_mut() {
                 Some((rng, model)) if model.draws(v) => {
