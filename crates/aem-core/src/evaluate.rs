@@ -1,7 +1,7 @@
 //! Populations: every individual's episode in parallel, results in population order.
 
 use crate::controller::{GENOME_SIZE, Network};
-use crate::episode::{RolloutOptions, simulate};
+use crate::episode::{RawMemo, RolloutOptions, simulate_with};
 use crate::error::{Error, Result};
 use crate::parallel::{check_threads, pool};
 use crate::room::Room;
@@ -176,8 +176,8 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
         Ok((job, total))
     }
 
-    /// Row `r`'s mean fitness over the seeds.
-    fn row(&self, r: usize) -> Result<f64> {
+    /// Row `r`'s mean fitness over the seeds, reading through the thread's `memo`.
+    fn row(&self, r: usize, memo: &mut Option<Box<RawMemo>>) -> Result<f64> {
         let genome = &self.genomes[r * GENOME_SIZE..(r + 1) * GENOME_SIZE];
         let mut sum = 0.0;
         for &seed in &self.seeds {
@@ -186,7 +186,8 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
                 index: self.first_index + r as u64,
                 ..self.opts
             };
-            sum += simulate(&self.room, &mut Network::new(genome)?, &o, None, None)?
+            let net = &mut Network::new(genome)?;
+            sum += simulate_with(&self.room, net, &o, None, None, memo)?
                 .0
                 .fitness;
         }
@@ -194,13 +195,13 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
     }
 
     /// Takes and runs the next row (skips it once cancelled); false when none is left.
-    fn take(&self) -> bool {
+    fn take(&self, memo: &mut Option<Box<RawMemo>>) -> bool {
         let r = self.next.fetch_add(1, Ordering::Relaxed);
         if r >= self.rows {
             return false;
         }
         if !self.cancelled.load(Ordering::Relaxed) {
-            match self.row(r) {
+            match self.row(r, memo) {
                 Ok(f) => self.fitness[r].store(f.to_bits(), Ordering::Relaxed),
                 Err(e) => {
                     let mut slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
@@ -215,7 +216,8 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
 
     /// A pool thread's part: rows until none is left.
     fn work(&self) {
-        while self.take() {}
+        let memo = &mut Some(Box::default());
+        while self.take(memo) {}
     }
 
     /// The calling thread's part: rows until none is left, then (awake: a thread that
@@ -231,7 +233,8 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
                 }
             }
         };
-        while self.take() {
+        let memo = &mut Some(Box::default());
+        while self.take(memo) {
             poll();
         }
         while self.finished.load(Ordering::Acquire) < self.rows {

@@ -288,12 +288,30 @@ impl SensorArray {
         turned: &Turned,
         out: &mut [f64; SENSORS],
     ) {
-        *out = [0.0; SENSORS];
-        let near = if self.reach <= geometry.reach() {
+        self.raw_near(geometry, self.near(geometry, centre), centre, turned, out);
+    }
+
+    /// The shapes a robot centred at `centre` may see: the culling list of its cell, or
+    /// every shape for rays longer than the culling grid was built for.
+    #[inline]
+    pub(crate) fn near<'g>(&self, geometry: &'g Geometry, centre: Vector) -> &'g [u32] {
+        if self.reach <= geometry.reach() {
             geometry.near(centre)
         } else {
-            geometry.all() // rays longer than the culling grid was built for
-        };
+            geometry.all()
+        }
+    }
+
+    /// [`SensorArray::raw_turned`] given the shapes [`SensorArray::near`] lists.
+    pub(crate) fn raw_near(
+        &self,
+        geometry: &Geometry,
+        near: &[u32],
+        centre: Vector,
+        turned: &Turned,
+        out: &mut [f64; SENSORS],
+    ) {
+        *out = [0.0; SENSORS];
         let reach = Aabb::of(centre, centre).grown(self.reach);
         let mut cand = [0u32; MAX_CANDIDATES];
         let mut n = 0;

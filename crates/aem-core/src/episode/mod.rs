@@ -1,5 +1,6 @@
 //! Episodes: each step reads the sensors, asks the controller, acts and marks zones.
 
+mod memo;
 mod noise_tree;
 mod options;
 mod pose_cache;
@@ -7,10 +8,12 @@ mod run;
 mod state;
 mod trace;
 
+pub(crate) use memo::RawMemo;
 pub use options::{
     DEFAULT_FITNESS, DEFAULT_NOISE_MODEL, MAX_ACTUATOR_NOISE, MAX_STEPS, MODEL_VERSION,
     RolloutOptions,
 };
+pub(crate) use run::simulate_with;
 pub use run::{rollout, sense, simulate};
 pub(crate) use state::EpisodeState;
 pub use trace::{Episode, Outcome, Trace};

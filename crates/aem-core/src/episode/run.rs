@@ -1,5 +1,6 @@
 //! Running an episode: [`simulate`], [`rollout`] (recorded), and [`sense`] at one pose.
 
+use super::memo::RawMemo;
 use super::options::RolloutOptions;
 use super::state::EpisodeState;
 use super::trace::{Episode, Outcome, Trace};
@@ -16,9 +17,23 @@ pub fn simulate<C: Controller>(
     controller: &mut C,
     opts: &RolloutOptions,
     start: Option<[f64; 3]>,
+    trace: Option<&mut Trace>,
+) -> Result<(Outcome, ZoneState)> {
+    simulate_with(room, controller, opts, start, trace, &mut None)
+}
+
+/// [`simulate`], its readings taken from and kept in `memo` (lent to the episode and
+/// handed back).
+pub(crate) fn simulate_with<C: Controller>(
+    room: &Room,
+    controller: &mut C,
+    opts: &RolloutOptions,
+    start: Option<[f64; 3]>,
     mut trace: Option<&mut Trace>,
+    memo: &mut Option<Box<RawMemo>>,
 ) -> Result<(Outcome, ZoneState)> {
     let mut ep = EpisodeState::new(room, opts, start)?;
+    ep.lend(memo.take());
     if let Some(t) = trace.as_deref_mut() {
         t.poses.reserve(opts.steps + 1);
         t.actions.reserve(opts.steps);
@@ -39,6 +54,7 @@ pub fn simulate<C: Controller>(
         }
     }
     let outcome = ep.outcome(room, opts.steps);
+    *memo = ep.lend(None);
     Ok((outcome, ep.into_zones()))
 }
 

@@ -1,5 +1,6 @@
 //! One episode in progress ([`EpisodeState`]): the one step path of every episode.
 
+use super::memo::{PoseKey, RawMemo};
 use super::noise_tree::{NoiseTree, Readings};
 use super::options::{RolloutOptions, check};
 use super::pose_cache::{Decision, Entry, PoseCache};
@@ -41,6 +42,8 @@ pub(crate) struct EpisodeState {
     ranged: Option<Box<SensorArray>>,
     /// The read sensors' points and rays at each lattice heading, turned on first use.
     turned: Box<[Option<Turned>; HEADINGS]>,
+    /// The readings of poses read before, lent by the caller (with the room's sensors).
+    memo: Option<Box<RawMemo>>,
     /// Consecutive steps, up to the last, that took an action proven for every noise draw
     /// without leaving the position ([`EpisodeState::settled`]).
     still: u8,
@@ -201,6 +204,7 @@ impl EpisodeState {
             },
             ranged: ranged(room, opts.sensor_range),
             turned: Box::new([None; HEADINGS]),
+            memo: None,
             still: 0,
         })
     }
@@ -230,11 +234,13 @@ impl EpisodeState {
             trees,
             ranged,
             turned,
+            memo,
             still,
         } = self;
         let robot = &body.robot;
         let rays = ranged.as_deref().unwrap_or(sensors);
-        let (entry, tree, fresh) = cache.get(robot, |o| raw_at(room, rays, turned, robot, o));
+        let memo = memo.as_deref_mut().filter(|_| ranged.is_none());
+        let (entry, tree, fresh) = cache.get(robot, |o| raw_at(room, rays, turned, memo, robot, o));
         if shortcut && entry.decision == Decision::Unknown {
             if let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) {
                 entry.draws = b.draws;
@@ -297,6 +303,11 @@ impl EpisodeState {
             0
         };
         action
+    }
+
+    /// Lends the episode `memo` for its readings; returns the one it had.
+    pub(crate) fn lend(&mut self, memo: Option<Box<RawMemo>>) -> Option<Box<RawMemo>> {
+        std::mem::replace(&mut self.memo, memo)
     }
 
     /// Whether the episode has settled: every step from here to any end repeats a cycle
@@ -369,7 +380,7 @@ impl EpisodeState {
         let turned = &mut self.turned;
         let (entry, _, _) = self
             .cache
-            .get(robot, |o| raw_at(room, rays, turned, robot, o));
+            .get(robot, |o| raw_at(room, rays, turned, None, robot, o));
         body.finish(room, entry, out);
     }
 
@@ -417,18 +428,29 @@ impl EpisodeState {
 }
 
 /// The noise-free readings ([`SensorArray::raw`]) of `rays` at the robot's pose, its
-/// heading's turned sensors computed on first use.
+/// heading's turned sensors computed on first use; from `memo` (the room's sensors only)
+/// where some shape is near.
 #[inline]
 fn raw_at(
     room: &Room,
     rays: &SensorArray,
     turned: &mut [Option<Turned>; HEADINGS],
+    memo: Option<&mut RawMemo>,
     robot: &Robot,
     out: &mut [f64; SENSORS],
 ) {
+    let centre = robot.centre();
     let t =
         turned[robot.heading_index()].get_or_insert_with(|| rays.turned(&robot.pose().rotation));
-    rays.raw_turned(room.geometry(), robot.centre(), t, out);
+    let (geometry, near) = (room.geometry(), rays.near(room.geometry(), centre));
+    match memo {
+        Some(memo) if !near.is_empty() => {
+            let r = robot.pose().rotation;
+            let key = PoseKey([centre.x, centre.y, r.re, r.im].map(f64::to_bits));
+            memo.read(key, out, |o| rays.raw_near(geometry, near, centre, t, o));
+        }
+        _ => rays.raw_near(geometry, near, centre, t, out),
+    }
 }
 
 /// The sensors an episode of `sensor_range` reads when it is not the room's model's (the
