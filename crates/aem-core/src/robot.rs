@@ -116,7 +116,7 @@ impl Action {
     }
 
     /// Heading lattice steps (30° each, CCW) this action turns by.
-    fn turn(self) -> usize {
+    pub(crate) fn turn(self) -> usize {
         match self {
             Action::Forward => 0,
             Action::Left => 1,
@@ -221,6 +221,13 @@ impl Robot {
         let heading = wrap_angle(h + angle);
         self.off_lattice = Some(heading);
         self.pose.rotation = UnitComplex::new(heading);
+    }
+
+    /// Turns the robot in place to lattice heading `k` (`k < HEADINGS`; a robot on the
+    /// lattice only).
+    pub(crate) fn set_heading(&mut self, k: usize) {
+        self.heading = k % HEADINGS;
+        self.pose.rotation = self.rotations[self.heading];
     }
 
     /// The unit direction of the heading, as parry's vector type.

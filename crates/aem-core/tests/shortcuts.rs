@@ -1,5 +1,6 @@
 //! The rollout's shortcuts for a robot that stands still are exact: the action proven for a
-//! whole noise box is the one every draw gives, the box holds every noisy reading, and an
+//! whole noise box is the one every draw gives (and the actions a box allows hold every
+//! draw's), the box holds every noisy reading, and an
 //! episode that takes the shortcuts (`evaluate`, nothing recorded) equals the recorded one
 //! (which computes every reading) bit for bit, for evolved and random populations.
 #![allow(clippy::unwrap_used)]
@@ -42,7 +43,7 @@ fn an_action_proven_for_a_box_is_the_action_at_every_point_of_it() {
     let mut rng = StreamRng::new(17, 0, Stream::Controller);
     let dummy = &mut StreamRng::new(0, 0, Stream::Controller);
     let pops = [random(300, 3), evolved(1), evolved(2)];
-    let (mut proven, mut boxes) = (0, 0);
+    let (mut proven, mut boxes, mut allowed) = (0, 0, 0);
     for pop in &pops {
         for g in pop.chunks(GENOME_SIZE) {
             // weights as evolved, and scaled up so that knife edges are common
@@ -52,9 +53,25 @@ fn an_action_proven_for_a_box_is_the_action_at_every_point_of_it() {
             for _ in 0..4 {
                 let (lo, hi) = random_box(&mut rng);
                 boxes += 1;
+                // every action at a point of the box is one `may_act` allows
+                let may = net.may_act(&lo, &hi);
+                for _ in 0..16 {
+                    let x: [f64; 8] = std::array::from_fn(|i| {
+                        let (l, h) = ((lo[i] * LEVELS) as u32, (hi[i] * LEVELS) as u32);
+                        f64::from(l + rng.below(h - l + 1)) / LEVELS
+                    });
+                    let a = net.act(&x, dummy);
+                    assert!(may & (1 << a as u8) != 0, "{a:?} not in {may:#06b}: {x:?}");
+                    allowed += u32::from(may.count_ones() > 1);
+                }
                 let Some(action) = net.act_in_box(&lo, &hi) else {
                     continue;
                 };
+                assert_eq!(
+                    may,
+                    1 << action as u8,
+                    "a proven box allows its action only"
+                );
                 proven += 1;
                 for corner in 0..64u32 {
                     // corners first, then random levels inside
@@ -75,6 +92,10 @@ fn an_action_proven_for_a_box_is_the_action_at_every_point_of_it() {
     }
     // the test is not vacuous: most boxes are proven, not all
     assert!(proven > boxes / 3 && proven < boxes, "{proven} of {boxes}");
+    assert!(
+        allowed > 100,
+        "open boxes allowing several actions: {allowed} points"
+    );
 }
 
 #[test]

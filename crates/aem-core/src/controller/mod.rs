@@ -33,7 +33,20 @@ pub trait Controller {
         self.act_in_box(lo, hi)
             .map_or(BoxProof::Open, BoxProof::Action)
     }
+
+    /// A set holding every action [`Controller::act`] may take for a reading between `lo`
+    /// and `hi`, whatever its state and stream ([`ANY_ACTION`], the default, when the
+    /// controller cannot say).
+    fn may_act(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> ActionSet {
+        ANY_ACTION
+    }
 }
+
+/// A set of actions, bit `a as u8` for action `a` ([`Controller::may_act`]).
+pub type ActionSet = u8;
+
+/// Every action.
+pub const ANY_ACTION: ActionSet = 0b1111;
 
 /// What [`Controller::prove_box`] proves of a box of readings.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,6 +1,6 @@
 //! The evolved 8-5-2 [`Network`]: its genome layout and the interval proof of its action.
 
-use super::{BoxProof, Controller};
+use super::{ActionSet, BoxProof, Controller};
 use crate::error::{Error, Result};
 use crate::rng::StreamRng;
 use crate::robot::Action;
@@ -259,6 +259,45 @@ impl Network {
         out
     }
 
+    /// Bounds on each output over the box `lo..=hi` (the interval bounds of
+    /// [`Controller::prove_box`] intersected with [`Network::centred_bounds`]; NaN where a
+    /// sum overflows), and each hidden unit's slope of its bounds (`(hh − hl) / (zh − zl)`).
+    #[allow(clippy::needless_range_loop)] // matrix indices: clearer than zipped iterators
+    fn output_bounds(
+        &self,
+        lo: &[f64; SENSORS],
+        hi: &[f64; SENSORS],
+    ) -> ([(f64, f64); OUTPUTS], [f64; HIDDEN]) {
+        let (mut hl, mut hh) = ([0.0; HIDDEN], [0.0; HIDDEN]);
+        let mut slope = [0.0; HIDDEN];
+        for j in 0..HIDDEN {
+            let (mut zl, mut zh) = (self.b1[j], self.b1[j]);
+            for ((&w, &l), &u) in self.w1[j].iter().zip(lo).zip(hi) {
+                let (a, b) = if w >= 0.0 { (l, u) } else { (u, l) };
+                zl += w * a;
+                zh += w * b;
+            }
+            hl[j] = lerp_tanh(self.table, zl) - BOX_SLACK;
+            hh[j] = lerp_tanh(self.table, zh) + BOX_SLACK;
+            if zh > zl {
+                slope[j] = (hh[j] - hl[j]) / (zh - zl);
+            }
+        }
+        let centred = self.centred_bounds(lo, hi, &hl, &hh);
+        let mut bounds = [(0.0, 0.0); OUTPUTS];
+        for (k, b) in bounds.iter_mut().enumerate() {
+            let (mut ol, mut oh) = (self.b2[k], self.b2[k]);
+            for ((&w, &l), &u) in self.w2[k].iter().zip(&hl).zip(&hh) {
+                let (a, b) = if w >= 0.0 { (l, u) } else { (u, l) };
+                ol += w * a;
+                oh += w * b;
+            }
+            // both bounds hold: the tighter of each
+            *b = (ol.max(centred[k].0), oh.min(centred[k].1));
+        }
+        (bounds, slope)
+    }
+
     fn action([left, right]: [f64; OUTPUTS]) -> Action {
         match (left >= 0.0, right >= 0.0) {
             (true, true) => Action::Forward,
@@ -298,6 +337,25 @@ impl Controller for Network {
         }
     }
 
+    /// The actions of every sign pattern the outputs' bounds over the box allow (the
+    /// bounds of [`Controller::prove_box`], sound for the computed outputs): an output may
+    /// be `≥ 0` unless its upper bound is `< 0`, and `< 0` unless its lower bound is `≥ 0`
+    /// (a NaN bound allows both).
+    fn may_act(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> ActionSet {
+        let ([(l0, h0), (l1, h1)], _) = self.output_bounds(lo, hi);
+        // [may be ≥ 0, may be < 0]
+        let signs = |l: f64, h: f64| [h >= 0.0 || h.is_nan(), l < 0.0 || l.is_nan()];
+        let (s0, s1) = (signs(l0, h0), signs(l1, h1));
+        let mut set = 0;
+        for (a, b) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            if s0[a] && s1[b] {
+                let sign = |neg: usize| if neg == 0 { 1.0 } else { -1.0 };
+                set |= 1 << Self::action([sign(a), sign(b)]) as u8;
+            }
+        }
+        set
+    }
+
     /// [`Network::act_in_box`]'s bounds; when an output's straddle 0, the input to split
     /// on is the one whose range moves the undecided outputs most: its width times
     /// `Σ_k Σ_j |w2[k][j]| · s_j · |w1[j][i]|` over the undecided outputs `k`, `s_j` the
@@ -305,35 +363,11 @@ impl Controller for Network {
     /// passes on).
     #[allow(clippy::needless_range_loop)] // matrix indices: clearer than zipped iterators
     fn prove_box(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> BoxProof {
-        let (mut hl, mut hh) = ([0.0; HIDDEN], [0.0; HIDDEN]);
-        let mut slope = [0.0; HIDDEN];
-        for j in 0..HIDDEN {
-            let (mut zl, mut zh) = (self.b1[j], self.b1[j]);
-            for ((&w, &l), &u) in self.w1[j].iter().zip(lo).zip(hi) {
-                let (a, b) = if w >= 0.0 { (l, u) } else { (u, l) };
-                zl += w * a;
-                zh += w * b;
-            }
-            hl[j] = lerp_tanh(self.table, zl) - BOX_SLACK;
-            hh[j] = lerp_tanh(self.table, zh) + BOX_SLACK;
-            if zh > zl {
-                slope[j] = (hh[j] - hl[j]) / (zh - zl);
-            }
-        }
-        let centred = self.centred_bounds(lo, hi, &hl, &hh);
+        let (bounds, slope) = self.output_bounds(lo, hi);
         let mut forward = [false; OUTPUTS];
         let mut undecided = [false; OUTPUTS];
-        for (k, f) in forward.iter_mut().enumerate() {
-            let (mut ol, mut oh) = (self.b2[k], self.b2[k]);
-            for ((&w, &l), &u) in self.w2[k].iter().zip(&hl).zip(&hh) {
-                let (a, b) = if w >= 0.0 { (l, u) } else { (u, l) };
-                ol += w * a;
-                oh += w * b;
-            }
-            // both bounds hold: the tighter of each
-            ol = ol.max(centred[k].0);
-            oh = oh.min(centred[k].1);
-            *f = ol >= 0.0;
+        for (k, (ol, oh)) in bounds.into_iter().enumerate() {
+            forward[k] = ol >= 0.0;
             // a NaN bound (sums overflowing) proves nothing
             undecided[k] = !(ol >= 0.0 || oh < 0.0);
         }

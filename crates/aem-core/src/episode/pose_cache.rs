@@ -1,6 +1,7 @@
 //! The pose cache: per position and heading, the readings, forward travel and proven action.
 
 use super::noise_tree::NoiseTree;
+use crate::controller::{ANY_ACTION, ActionSet};
 use crate::robot::{Action, HEADINGS, Robot};
 use crate::sensor::SENSORS;
 use parry2d_f64::math::Vector;
@@ -38,6 +39,8 @@ pub(super) struct Entry {
     /// Each reading's index among the step's draws (set with `draws`).
     pub(super) draw_at: [u8; SENSORS],
     pub(super) decision: Decision,
+    /// The actions the controller may take here (set with an `Open` decision).
+    pub(super) may: ActionSet,
     /// The forward travel, mm; NaN until a forward move from here is swept.
     pub(super) travel: f64,
 }
@@ -65,6 +68,7 @@ impl PoseCache {
             draws: 0,
             draw_at: [0; SENSORS],
             decision: Decision::Unknown,
+            may: ANY_ACTION,
             travel: f64::NAN,
         };
         PoseCache {

@@ -5,7 +5,7 @@ use super::noise_tree::{NoiseTree, Readings};
 use super::options::{RolloutOptions, check};
 use super::pose_cache::{Decision, Entry, PoseCache};
 use super::trace::Outcome;
-use crate::controller::{BoxProof, Controller};
+use crate::controller::{ANY_ACTION, ActionSet, BoxProof, Controller};
 use crate::error::Result;
 use crate::fitness::FitnessRule;
 use crate::motion::Contacts;
@@ -44,9 +44,12 @@ pub(crate) struct EpisodeState {
     turned: Box<[Option<Turned>; HEADINGS]>,
     /// The readings of poses read before, lent by the caller (with the room's sensors).
     memo: Option<Box<RawMemo>>,
-    /// Consecutive steps, up to the last, that took an action proven for every noise draw
-    /// without leaving the position ([`EpisodeState::settled`]).
-    still: u8,
+    /// The actions the controller may take at any all-zero pose (the zero box), once asked.
+    zero_may: Option<ActionSet>,
+    /// Consecutive steps, up to the last, that left the robot where it was.
+    idle: u16,
+    /// The robot can never leave its position ([`EpisodeState::settled`]).
+    trapped: bool,
 }
 
 /// Which noise trees an episode uses (else only whole-box proofs).
@@ -62,6 +65,8 @@ pub(crate) struct Trees {
 
 /// Most nodes of the noise trees of one position (all its headings).
 const POSE_TREE_NODES: usize = 24;
+/// Steps the robot stays put between two checks of whether it is trapped.
+const TRAP_CHECK: u16 = 16;
 /// Most nodes of the all-zero readings' noise tree.
 const ZERO_TREE_NODES: usize = 64;
 
@@ -205,7 +210,9 @@ impl EpisodeState {
             ranged: ranged(room, opts.sensor_range),
             turned: Box::new([None; HEADINGS]),
             memo: None,
-            still: 0,
+            zero_may: None,
+            idle: 0,
+            trapped: false,
         })
     }
 
@@ -235,29 +242,23 @@ impl EpisodeState {
             ranged,
             turned,
             memo,
-            still,
+            idle,
+            ..
         } = self;
         let robot = &body.robot;
         let rays = ranged.as_deref().unwrap_or(sensors);
         let memo = memo.as_deref_mut().filter(|_| ranged.is_none());
         let (entry, tree, fresh) = cache.get(robot, |o| raw_at(room, rays, turned, memo, robot, o));
-        if shortcut && entry.decision == Decision::Unknown {
-            if let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) {
-                entry.draws = b.draws;
-                entry.draw_at = b.draw_at;
-                if zero.len() == 0 {
-                    zero.root(b.lo, b.hi);
-                }
-                entry.decision = Decision::Zero;
-            } else if !fresh {
-                entry.decision =
-                    Self::prove(sensors, body.noise_model, *trees, entry, tree, controller);
-            }
+        // an unknown entry: decided by the zero tree, or (once re-used) proven
+        if shortcut
+            && entry.decision == Decision::Unknown
+            && !Self::zero_decision(*zero_box, *trees, zero, entry)
+            && !fresh
+        {
+            Self::prove(sensors, body.noise_model, *trees, entry, tree, controller);
         }
-        // `fixed`: the action is the same for every draw (a fixed decision, or a tree walk
-        // that looked at no reading)
-        let (proven, fixed) = match entry.decision {
-            Decision::Fixed(action) if shortcut => (Some(action), true),
+        let proven = match entry.decision {
+            Decision::Fixed(action) if shortcut => Some(action),
             Decision::Tree(_) | Decision::Zero if shortcut => {
                 let (t, root, budget) = match entry.decision {
                     Decision::Tree(root) => (tree, root, POSE_TREE_NODES),
@@ -271,10 +272,9 @@ impl EpisodeState {
                     known: 0,
                     levels: [0; SENSORS],
                 };
-                let action = t.decide(root, &*controller, &mut r, budget);
-                (action, action.is_some() && r.known == 0)
+                t.decide(root, &*controller, &mut r, budget)
             }
-            _ => (None, false),
+            _ => None,
         };
         let action = match proven {
             Some(action) => {
@@ -297,12 +297,122 @@ impl EpisodeState {
         };
         let at = body.robot.centre();
         body.act(room, action, entry);
-        *still = if fixed && body.robot.centre() == at {
-            still.saturating_add(1)
+        if body.robot.centre() != at {
+            *idle = 0;
         } else {
-            0
-        };
+            *idle = idle.saturating_add(1);
+            if shortcut && *idle % TRAP_CHECK == 0 {
+                self.trapped = self.trapped(room, controller);
+            }
+        }
         action
+    }
+
+    /// Under `additive-all`, the pose's all-zero readings are the zero box's: decides the
+    /// entry by the episode's tree of that box (rooted on first use); false otherwise.
+    #[inline]
+    fn zero_decision(
+        zero_box: Option<LevelBox>,
+        trees: Trees,
+        zero: &mut NoiseTree,
+        entry: &mut Entry,
+    ) -> bool {
+        let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) else {
+            return false;
+        };
+        entry.draws = b.draws;
+        entry.draw_at = b.draw_at;
+        if zero.len() == 0 {
+            zero.root(b.lo, b.hi);
+        }
+        entry.decision = Decision::Zero;
+        true
+    }
+
+    /// Whether the robot can never leave its position, whatever the noise draws: the
+    /// headings it may reach from here by the actions its controller may take
+    /// ([`Controller::may_act`] over each heading's noise box) are all known, and at none
+    /// of them may it move forward (the action is not possible, or the move is blocked:
+    /// its travel is 0). Then no later step marks a zone. The entries of headings not seen
+    /// yet are filled (readings and proofs, as a later step would make them), so this
+    /// changes what the cache knows, never an action. Only with the pose cache's lattice
+    /// moves and contacts that stop.
+    #[cold]
+    fn trapped<C: Controller>(&mut self, room: &Room, controller: &C) -> bool {
+        if self.body.contacts != Contacts::Stop || self.body.actuators.is_some() {
+            return false;
+        }
+        let home = self.body.robot.heading_index();
+        let (mut seen, mut todo, mut n) = (1u16 << home, [home; HEADINGS], 1);
+        let mut trapped = true;
+        while n > 0 {
+            n -= 1;
+            let h = todo[n];
+            self.body.robot.set_heading(h);
+            let may = self.may_act_here(room, controller);
+            if may & (1 << Action::Forward as u8) != 0 {
+                let (robot, step) = (&self.body.robot, room.model().robot.step);
+                let entry = self.cache.current(robot);
+                if entry.travel.is_nan() {
+                    entry.travel = room
+                        .geometry()
+                        .sweep(robot.centre(), robot.direction(), step);
+                }
+                if entry.travel != 0.0 {
+                    trapped = false;
+                    break;
+                }
+            }
+            for a in [Action::Left, Action::Right, Action::TurnBack] {
+                let next = (h + a.turn()) % HEADINGS;
+                if may & (1 << a as u8) != 0 && seen & (1 << next) == 0 {
+                    seen |= 1 << next;
+                    todo[n] = next;
+                    n += 1;
+                }
+            }
+        }
+        self.body.robot.set_heading(home);
+        trapped
+    }
+
+    /// The actions the controller may take at the robot's current pose, whatever the
+    /// noise draws; fills the pose's cache entry (readings, and the proof) if need be.
+    fn may_act_here<C: Controller>(&mut self, room: &Room, controller: &C) -> ActionSet {
+        let sensors = room.sensors();
+        let EpisodeState {
+            body,
+            cache,
+            zero,
+            zero_box,
+            trees,
+            ranged,
+            turned,
+            memo,
+            zero_may,
+            ..
+        } = self;
+        let robot = &body.robot;
+        let rays = ranged.as_deref().unwrap_or(sensors);
+        let memo = memo.as_deref_mut().filter(|_| ranged.is_none());
+        let (entry, tree, _) = cache.get(robot, |o| raw_at(room, rays, turned, memo, robot, o));
+        if entry.decision == Decision::Unknown
+            && !Self::zero_decision(*zero_box, *trees, zero, entry)
+        {
+            Self::prove(sensors, body.noise_model, *trees, entry, tree, controller);
+        }
+        match entry.decision {
+            Decision::Fixed(a) => 1 << a as u8,
+            Decision::Open => entry.may,
+            Decision::Zero => *zero_may.get_or_insert_with(|| match zero_box {
+                Some(b) => controller.may_act(
+                    &b.lo.map(|q| sensors.value(q)),
+                    &b.hi.map(|q| sensors.value(q)),
+                ),
+                None => ANY_ACTION,
+            }),
+            Decision::Tree(_) | Decision::Unknown => ANY_ACTION,
+        }
     }
 
     /// Lends the episode `memo` for its readings; returns the one it had.
@@ -310,25 +420,19 @@ impl EpisodeState {
         std::mem::replace(&mut self.memo, memo)
     }
 
-    /// Whether the episode has settled: every step from here to any end repeats a cycle
-    /// of actions at this position that are proven for every noise draw and none of which
-    /// moves the robot, so no zone and no score changes and a caller that records nothing
-    /// may stop.
-    ///
-    /// It is settled after more than [`HEADINGS`] consecutive such steps. Each of them is
-    /// at this position's cache entry of the current heading, whose action is the same
-    /// for every draw (a [`Decision::Fixed`] entry, or a noise tree whose root is proven),
-    /// so the next heading is a function of the current one; among [`HEADINGS`]` + 1`
-    /// consecutive headings one repeats, so the headings have entered a cycle, all of
-    /// whose entries stay proven (a position's entries and trees are kept while the robot
-    /// stays there, and a proven node never changes).
+    /// Whether the episode has settled: the robot can never leave its position, so no
+    /// later step changes a zone or the score and a caller that records nothing may stop.
+    /// Asked of the pose cache every [`TRAP_CHECK`] steps the robot stays put
+    /// ([`EpisodeState::trapped`]), in episodes that take the shortcuts.
     #[inline(always)]
     pub(crate) fn settled(&self) -> bool {
-        usize::from(self.still) > HEADINGS
+        self.trapped
     }
 
     /// What is known of the action at a re-used pose: proven for its whole noise box, or
     /// a noise tree over the box (with `trees.pose`), or open.
+    /// Sets the entry's decision, and for an open one the actions it may take
+    /// ([`Controller::may_act`]).
     #[cold]
     fn prove<C: Controller>(
         sensors: &SensorArray,
@@ -337,13 +441,15 @@ impl EpisodeState {
         entry: &mut Entry,
         tree: &mut NoiseTree,
         controller: &C,
-    ) -> Decision {
+    ) {
         let Some(b) = sensors.level_box(&entry.raw, noise) else {
             let (lo, hi, draws) = sensors.bounds(&entry.raw, noise);
             entry.draws = draws;
-            return controller
+            entry.may = ANY_ACTION;
+            entry.decision = controller
                 .act_in_box(&lo, &hi)
                 .map_or(Decision::Open, Decision::Fixed);
+            return;
         };
         entry.draws = b.draws;
         entry.draw_at = b.draw_at;
@@ -351,13 +457,16 @@ impl EpisodeState {
             b.lo.map(|q| sensors.value(q)),
             b.hi.map(|q| sensors.value(q)),
         );
-        match controller.prove_box(&lo, &hi) {
+        entry.decision = match controller.prove_box(&lo, &hi) {
             BoxProof::Action(action) => Decision::Fixed(action),
             BoxProof::Split(_) if trees.pose && b.draws > 0 && tree.len() + 1 < POSE_TREE_NODES => {
                 Decision::Tree(tree.root(b.lo, b.hi))
             }
-            _ => Decision::Open,
-        }
+            _ => {
+                entry.may = controller.may_act(&lo, &hi);
+                Decision::Open
+            }
+        };
     }
 
     /// Which noise trees steps use; with neither, a pose's action is proven for its
@@ -573,6 +682,99 @@ mod tests {
         g[55] = sign(matches!(action, Action::Forward | Action::Right));
         g[56] = sign(matches!(action, Action::Forward | Action::Left));
         Network::new(&g).unwrap()
+    }
+
+    /// An open-space pose of room 1 where no sensor sees anything at any heading.
+    fn open_pose(room: &Room) -> [f64; 3] {
+        (0..20)
+            .flat_map(|i| {
+                (0..20).map(move |j| {
+                    [
+                        300.0 + 100.0 * f64::from(i),
+                        300.0 + 100.0 * f64::from(j),
+                        0.0,
+                    ]
+                })
+            })
+            .find(|&p| {
+                (0..12).all(|h| {
+                    let q = [p[0], p[1], f64::from(h) * PI / 6.0];
+                    room.check_pose("pose", q, Clearance::Start).is_ok()
+                        && crate::episode::sense(room, q, None).unwrap() == [0.0; SENSORS]
+                })
+            })
+            .expect("a pose in open space")
+    }
+
+    /// A network whose output `k` is `bias[k] + sway[k] · h`, `h = tanh(x_1 + x_4 − t)` with
+    /// `t` (below 0.1, off the levels) a threshold that the all-zero box's noisy readings
+    /// straddle (in open space under `additive-all`, `h` takes either sign by the draw).
+    fn swayed(bias: [f64; 2], sway: [f64; 2], t: f64) -> Network {
+        let mut g = vec![0.0; GENOME_SIZE];
+        (g[1], g[4], g[40]) = (1.0, 1.0, -(t + 0.5 / 1023.0));
+        (g[45], g[50], g[55], g[56]) = (sway[0], sway[1], bias[0], bias[1]);
+        Network::new(&g).unwrap()
+    }
+
+    #[test]
+    fn a_robot_whose_turns_depend_on_the_draws_but_that_never_goes_forward_is_trapped() {
+        let room = Room::bundled_in("structured", 1).unwrap();
+        let pose = open_pose(&room);
+        let opts = RolloutOptions {
+            steps: 400,
+            seed: 9,
+            noise_model: NoiseModel::AdditiveAll,
+            fitness: FitnessRule::Centre,
+            ..RolloutOptions::default()
+        };
+        let mut readings = [0.0; SENSORS];
+        // output 0 always negative, output 1 either sign: Left or TurnBack by the draw
+        let mut net = swayed([-10.0, 0.0], [0.0, 1.0], 0.04);
+        let mut ep = EpisodeState::new(&room, &opts, Some(pose)).unwrap();
+        let at = (1..=opts.steps)
+            .find(|_| {
+                ep.step(&room, &mut net, true, &mut readings);
+                ep.settled()
+            })
+            .expect("trapped");
+        assert_eq!(usize::from(TRAP_CHECK), at, "found at the first check");
+        let centre = ep.robot().centre();
+        let actions: Vec<Action> = (at..opts.steps)
+            .map(|_| {
+                let a = ep.step(&room, &mut net, false, &mut readings);
+                assert_eq!(ep.robot().centre(), centre);
+                a
+            })
+            .collect();
+        for a in [Action::Left, Action::TurnBack] {
+            assert!(
+                actions.iter().filter(|&&x| x == a).count() > 50,
+                "{a:?} taken"
+            );
+        }
+        // output 1 always positive, output 0 mostly negative: Left, and now and then Forward
+        // (free in open space): it stays put for many steps, but is never trapped there
+        let mut net = swayed([0.0, 10.0], [1.0, 0.0], 0.08);
+        let mut ep = EpisodeState::new(&room, &opts, Some(pose)).unwrap();
+        let (mut longest, mut run, mut moves) = (0, 0, 0);
+        for step in 0..opts.steps {
+            let c = ep.robot().centre();
+            if crate::episode::sense(&room, ep.robot().state(), None).unwrap() != [0.0; SENSORS] {
+                break; // near a wall, where it may well be trapped
+            }
+            ep.step(&room, &mut net, true, &mut readings);
+            assert!(!ep.settled(), "trapped in open space at step {step}");
+            (run, moves) = if ep.robot().centre() == c {
+                (run + 1, moves)
+            } else {
+                (0, moves + 1)
+            };
+            longest = longest.max(run);
+        }
+        assert!(
+            longest >= TRAP_CHECK && moves > 3,
+            "stayed {longest} steps at most, moved {moves} times"
+        );
     }
 
     #[test]
