@@ -4,6 +4,7 @@ mod memo;
 mod noise_tree;
 mod options;
 mod pose_cache;
+mod reader;
 mod run;
 mod state;
 mod trace;

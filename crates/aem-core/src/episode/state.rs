@@ -1,9 +1,10 @@
 //! One episode in progress ([`EpisodeState`]): the one step path of every episode.
 
-use super::memo::{PoseKey, RawMemo};
+use super::memo::RawMemo;
 use super::noise_tree::{NoiseTree, Readings};
 use super::options::{RolloutOptions, check};
 use super::pose_cache::{Decision, Entry, PoseCache};
+use super::reader::Reader;
 use super::trace::Outcome;
 use crate::controller::{ANY_ACTION, ActionSet, BoxProof, Controller};
 use crate::error::Result;
@@ -12,7 +13,7 @@ use crate::motion::Contacts;
 use crate::rng::{Stream, StreamRng};
 use crate::robot::{Action, HEADINGS, Robot};
 use crate::room::Room;
-use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray, SensorModel, Turned};
+use crate::sensor::{LevelBox, NoiseModel, SENSORS, SensorArray};
 use crate::zones::ZoneState;
 #[cfg(debug_assertions)]
 use parry2d_f64::math::Vector;
@@ -38,12 +39,8 @@ pub(crate) struct EpisodeState {
     zero_box: Option<LevelBox>,
     /// Which noise trees are used.
     trees: Trees,
-    /// The sensors of a `sensor_range` other than the room's (else the room's are read).
-    ranged: Option<Box<SensorArray>>,
-    /// The read sensors' points and rays at each lattice heading, turned on first use.
-    turned: Box<[Option<Turned>; HEADINGS]>,
-    /// The readings of poses read before, lent by the caller (with the room's sensors).
-    memo: Option<Box<RawMemo>>,
+    /// How poses are read: the sensors, turned rays, the lent memo.
+    reader: Reader,
     /// The actions the controller may take at any all-zero pose (the zero box), once asked.
     zero_may: Option<ActionSet>,
     /// Consecutive steps, up to the last, that left the robot where it was.
@@ -207,9 +204,7 @@ impl EpisodeState {
                 zero: true,
                 pose: false,
             },
-            ranged: ranged(room, opts.sensor_range),
-            turned: Box::new([None; HEADINGS]),
-            memo: None,
+            reader: Reader::new(room, opts.sensor_range),
             zero_may: None,
             idle: 0,
             trapped: false,
@@ -239,16 +234,12 @@ impl EpisodeState {
             zero,
             zero_box,
             trees,
-            ranged,
-            turned,
-            memo,
+            reader,
             idle,
             ..
         } = self;
         let robot = &body.robot;
-        let rays = ranged.as_deref().unwrap_or(sensors);
-        let memo = memo.as_deref_mut().filter(|_| ranged.is_none());
-        let (entry, tree, fresh) = cache.get(robot, |o| raw_at(room, rays, turned, memo, robot, o));
+        let (entry, tree, fresh) = cache.get(robot, |o| reader.read(room, robot, o));
         // an unknown entry: decided by the zero tree, or (once re-used) proven
         if shortcut
             && entry.decision == Decision::Unknown
@@ -386,16 +377,12 @@ impl EpisodeState {
             zero,
             zero_box,
             trees,
-            ranged,
-            turned,
-            memo,
+            reader,
             zero_may,
             ..
         } = self;
         let robot = &body.robot;
-        let rays = ranged.as_deref().unwrap_or(sensors);
-        let memo = memo.as_deref_mut().filter(|_| ranged.is_none());
-        let (entry, tree, _) = cache.get(robot, |o| raw_at(room, rays, turned, memo, robot, o));
+        let (entry, tree, _) = cache.get(robot, |o| reader.read(room, robot, o));
         if entry.decision == Decision::Unknown
             && !Self::zero_decision(*zero_box, *trees, zero, entry)
         {
@@ -417,7 +404,7 @@ impl EpisodeState {
 
     /// Lends the episode `memo` for its readings; returns the one it had.
     pub(crate) fn lend(&mut self, memo: Option<Box<RawMemo>>) -> Option<Box<RawMemo>> {
-        std::mem::replace(&mut self.memo, memo)
+        self.reader.lend(memo)
     }
 
     /// Whether the episode has settled: the robot can never leave its position, so no
@@ -483,13 +470,9 @@ impl EpisodeState {
         if self.body.actuators.is_some() {
             return self.sense_exact(room, out);
         }
-        let (sensors, body) = (room.sensors(), &mut self.body);
+        let (body, reader) = (&mut self.body, &mut self.reader);
         let robot = &body.robot;
-        let rays = self.ranged.as_deref().unwrap_or(sensors);
-        let turned = &mut self.turned;
-        let (entry, _, _) = self
-            .cache
-            .get(robot, |o| raw_at(room, rays, turned, None, robot, o));
+        let (entry, _, _) = self.cache.get(robot, |o| reader.read(room, robot, o));
         body.finish(room, entry, out);
     }
 
@@ -534,44 +517,6 @@ impl EpisodeState {
             fitness: visited as f64 / max_zones.max(1) as f64,
         }
     }
-}
-
-/// The noise-free readings ([`SensorArray::raw`]) of `rays` at the robot's pose, its
-/// heading's turned sensors computed on first use; from `memo` (the room's sensors only)
-/// where some shape is near.
-#[inline]
-fn raw_at(
-    room: &Room,
-    rays: &SensorArray,
-    turned: &mut [Option<Turned>; HEADINGS],
-    memo: Option<&mut RawMemo>,
-    robot: &Robot,
-    out: &mut [f64; SENSORS],
-) {
-    let centre = robot.centre();
-    let t =
-        turned[robot.heading_index()].get_or_insert_with(|| rays.turned(&robot.pose().rotation));
-    let (geometry, near) = (room.geometry(), rays.near(room.geometry(), centre));
-    match memo {
-        Some(memo) if !near.is_empty() => {
-            let r = robot.pose().rotation;
-            let key = PoseKey([centre.x, centre.y, r.re, r.im].map(f64::to_bits));
-            memo.read(key, out, |o| rays.raw_near(geometry, near, centre, t, o));
-        }
-        _ => rays.raw_near(geometry, near, centre, t, out),
-    }
-}
-
-/// The sensors an episode of `sensor_range` reads when it is not the room's model's (the
-/// same model, its rays that long; noise and quantisation do not depend on the range).
-fn ranged(room: &Room, sensor_range: Option<f64>) -> Option<Box<SensorArray>> {
-    let model = &room.model().sensors;
-    let range = sensor_range.filter(|&r| r != model.range)?;
-    let longer = SensorModel {
-        range,
-        ..model.clone()
-    };
-    Some(Box::new(longer.prepare()))
 }
 
 /// Debug builds, episodes from the room's start: every zone the robot's body overlaps on

@@ -116,6 +116,6 @@ impl EpisodeState {
 
     /// [`EpisodeState::sense`] on the exact path.
     pub(super) fn sense_exact(&mut self, room: &Room, out: &mut [f64; SENSORS]) {
-        self.body.read_exact(room, self.ranged.as_deref(), out);
+        self.body.read_exact(room, self.reader.ranged(), out);
     }
 }
