@@ -65,7 +65,7 @@ const POSE_TREE_NODES: usize = 24;
 /// Steps the robot stays put between two checks of whether it is trapped.
 const TRAP_CHECK: u16 = 16;
 /// Most nodes of the all-zero readings' noise tree.
-const ZERO_TREE_NODES: usize = 64;
+const ZERO_TREE_NODES: usize = 4;
 
 /// A step's readings as a [`NoiseTree`] walk asks for them: each level computed from its
 /// own draw, looked at without drawing the others.
