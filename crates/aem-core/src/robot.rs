@@ -172,21 +172,51 @@ pub struct Robot {
     angles: [f64; HEADINGS],
 }
 
-impl Robot {
-    /// A robot at `(x, y)` facing `heading` (radians CCW from +x).
-    pub fn new(x: f64, y: f64, heading: f64) -> Self {
+/// The twelve lattice headings of a start heading: their angles (radians, wrapped into
+/// (−π, π]) and rotations, which a robot takes instead of evaluating sines and cosines.
+#[derive(Debug, Clone, Copy)]
+pub struct Lattice {
+    heading: f64,
+    rotations: [UnitComplex<f64>; HEADINGS],
+    angles: [f64; HEADINGS],
+}
+
+impl Lattice {
+    /// The lattice of start heading `heading` (radians CCW from +x).
+    pub fn new(heading: f64) -> Self {
         let mut angles = [0.0; HEADINGS];
         let mut rotations = [UnitComplex::identity(); HEADINGS];
         for k in 0..HEADINGS {
             angles[k] = wrap_angle(heading + k as f64 * TAU / HEADINGS as f64);
             rotations[k] = UnitComplex::new(angles[k]);
         }
-        Robot {
-            pose: Isometry2::from_parts(Translation2::new(x, y), rotations[0]),
-            heading: 0,
-            off_lattice: None,
+        Lattice {
+            heading,
             rotations,
             angles,
+        }
+    }
+
+    /// The start heading, radians.
+    pub fn heading(&self) -> f64 {
+        self.heading
+    }
+}
+
+impl Robot {
+    /// A robot at `(x, y)` facing `heading` (radians CCW from +x).
+    pub fn new(x: f64, y: f64, heading: f64) -> Self {
+        Robot::on(&Lattice::new(heading), x, y)
+    }
+
+    /// A robot at `(x, y)` facing the start heading of `lattice`.
+    pub fn on(lattice: &Lattice, x: f64, y: f64) -> Self {
+        Robot {
+            pose: Isometry2::from_parts(Translation2::new(x, y), lattice.rotations[0]),
+            heading: 0,
+            off_lattice: None,
+            rotations: lattice.rotations,
+            angles: lattice.angles,
         }
     }
 

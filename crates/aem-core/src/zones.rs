@@ -187,7 +187,8 @@ pub fn segment_box_distance_sq(a: Vector, b: Vector, lo: Vector, hi: Vector) -> 
 pub struct ZoneState {
     /// `-1` unreachable, `0` unvisited, `1` visited, per zone.
     pub map: Vec<i8>,
-    /// Step after which each zone was first covered (0 = start), `-1` never.
+    /// Step after which each zone was first covered (0 = start), `-1` never; empty for an
+    /// episode that keeps no first visits ([`ZoneState::untimed`]).
     pub first_visit: Vec<i32>,
     /// Number of visited zones.
     pub visited: usize,
@@ -199,6 +200,16 @@ impl ZoneState {
         ZoneState {
             map: base.to_vec(),
             first_visit: vec![-1; base.len()],
+            visited: 0,
+        }
+    }
+
+    /// [`ZoneState::new`] without first visits (`first_visit` stays empty): for an
+    /// evaluation, which keeps only the count.
+    pub fn untimed(base: &[i8]) -> Self {
+        ZoneState {
+            map: base.to_vec(),
+            first_visit: Vec::new(),
             visited: 0,
         }
     }
@@ -217,7 +228,9 @@ impl ZoneState {
     pub fn visit(&mut self, z: usize, step: i32) {
         if self.map[z] == UNVISITED {
             self.map[z] = VISITED;
-            self.first_visit[z] = step;
+            if let Some(first) = self.first_visit.get_mut(z) {
+                *first = step;
+            }
             self.visited += 1;
         }
     }
@@ -300,5 +313,24 @@ mod tests {
         assert_eq!(s.visited, 3);
         assert_eq!(s.map[50 + 2], UNREACHABLE);
         assert_eq!(s.first_visit[50 + 1], 0);
+    }
+
+    #[test]
+    fn an_untimed_zone_state_marks_and_counts_as_a_timed_one_without_first_visits() {
+        let g = ZoneGrid::new(2750.0, 50);
+        let mut base = vec![UNVISITED; g.len()];
+        base[50 + 2] = UNREACHABLE;
+        let (mut timed, mut untimed) = (ZoneState::new(&base), ZoneState::untimed(&base));
+        for (s, step) in [
+            (v(110.0, 110.0), 0),
+            (v(160.0, 130.0), 4),
+            (v(400.0, 90.0), 9),
+        ] {
+            timed.sweep(&g, v(110.0, 110.0), s, R, step);
+            untimed.sweep(&g, v(110.0, 110.0), s, R, step);
+        }
+        assert!(timed.visited > 3);
+        assert_eq!((untimed.visited, &untimed.map), (timed.visited, &timed.map));
+        assert!(untimed.first_visit.is_empty());
     }
 }

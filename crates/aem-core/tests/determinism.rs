@@ -5,9 +5,50 @@
 mod populations;
 
 use aem_core::{
-    Baseline, Error, GENOME_SIZE, MAX_STEPS, Network, RolloutOptions, Room, evaluate,
+    Baseline, Error, GENOME_SIZE, MAX_STEPS, Network, RolloutOptions, Room, StartHeading, evaluate,
     evaluate_interruptible, rollout,
 };
+
+/// The episodes a thread evaluates share its memo, which keeps the start lattice and the
+/// turned rays of the last start heading: an episode with another heading must get its own.
+#[test]
+fn evaluate_with_random_start_headings_equals_rollouts() {
+    let room = Room::bundled_in("paper", 4).unwrap();
+    let g = populations::random(16, 8);
+    let opts = RolloutOptions {
+        steps: 300,
+        seed: 5,
+        start_heading: StartHeading::Random,
+        ..RolloutOptions::default()
+    };
+    let one = evaluate(&room, &g, &opts, Some(1)).unwrap();
+    for (i, chunk) in g.chunks(GENOME_SIZE).enumerate() {
+        let o = RolloutOptions {
+            index: i as u64,
+            ..opts
+        };
+        let ep = rollout(&room, &mut Network::new(chunk).unwrap(), &o, None).unwrap();
+        assert_eq!(
+            ep.outcome.fitness.to_bits(),
+            one[i].to_bits(),
+            "individual {i}"
+        );
+    }
+    // the fixed heading after random ones (and back) is the fixed one's
+    let fixed = RolloutOptions {
+        start_heading: StartHeading::Fixed,
+        ..opts
+    };
+    let ep = rollout(
+        &room,
+        &mut Network::new(&g[..GENOME_SIZE]).unwrap(),
+        &fixed,
+        None,
+    )
+    .unwrap();
+    let again = evaluate(&room, &g[..GENOME_SIZE], &fixed, Some(1)).unwrap();
+    assert_eq!(ep.outcome.fitness.to_bits(), again[0].to_bits());
+}
 
 #[test]
 fn evaluate_equals_rollouts_with_one_or_two_threads() {

@@ -1,7 +1,9 @@
 //! The raw-reading memo: the noise-free readings of poses already read, shared by the
 //! episodes that one thread evaluates in one room.
 
-use crate::sensor::SENSORS;
+use crate::robot::{HEADINGS, Lattice};
+use crate::sensor::{SENSORS, Turned};
+use nalgebra::UnitComplex;
 
 /// Slots of a memo (a power of two): 96 bytes each, so that it stays in a core's cache.
 pub(crate) const MEMO_SLOTS: usize = 1 << 12;
@@ -21,8 +23,45 @@ pub(crate) const MEMO_SLOTS: usize = 1 << 12;
 /// [`SensorArray::raw`]: crate::sensor::SensorArray::raw
 #[derive(Debug, Clone)]
 pub(crate) struct RawMemo {
+    table: ReadingTable,
+    turned: TurnedRays,
+    lattice: Option<Lattice>,
+}
+
+/// The memo's table of readings by pose.
+#[derive(Debug, Clone)]
+pub(crate) struct ReadingTable {
     keys: Vec<PoseKey>,
     readings: Vec<[f64; SENSORS]>,
+}
+
+/// The sensors' turned rays ([`SensorArray::turned`]) of each lattice heading an episode
+/// of the memo's thread read at, by the bits of the heading's rotation: the episodes of an
+/// evaluation share their start heading, so its lattice's rays are turned once.
+///
+/// [`SensorArray::turned`]: crate::sensor::SensorArray::turned
+#[derive(Debug, Clone)]
+pub(crate) struct TurnedRays(Box<[Option<KeptRays>; HEADINGS]>);
+
+/// Turned rays and the bits of the rotation they were turned by.
+type KeptRays = ([u64; 2], Turned);
+
+impl TurnedRays {
+    /// Heading `k`'s rays for `rotation`, turned by `turn` unless kept for it.
+    #[inline]
+    pub(crate) fn get(
+        &mut self,
+        k: usize,
+        rotation: &UnitComplex<f64>,
+        turn: impl FnOnce() -> Turned,
+    ) -> &Turned {
+        let key = [rotation.re.to_bits(), rotation.im.to_bits()];
+        let slot = &mut self.0[k];
+        if slot.as_ref().is_some_and(|(at, _)| *at != key) {
+            *slot = None;
+        }
+        &slot.get_or_insert_with(|| (key, turn())).1
+    }
 }
 
 /// A pose as the bits of `[x, y, cos θ, sin θ]`.
@@ -46,14 +85,35 @@ const EMPTY: PoseKey = PoseKey([u64::MAX; 4]);
 impl Default for RawMemo {
     fn default() -> Self {
         RawMemo {
-            keys: vec![EMPTY; MEMO_SLOTS],
-            readings: vec![[0.0; SENSORS]; MEMO_SLOTS],
+            table: ReadingTable {
+                keys: vec![EMPTY; MEMO_SLOTS],
+                readings: vec![[0.0; SENSORS]; MEMO_SLOTS],
+            },
+            turned: TurnedRays(Box::new([None; HEADINGS])),
+            lattice: None,
         }
     }
 }
 
 impl RawMemo {
-    /// The readings of `key` into `out`: the memo's, or `read`'s (then kept).
+    /// The turned rays and the table of readings.
+    #[inline]
+    pub(crate) fn parts(&mut self) -> (&mut TurnedRays, &mut ReadingTable) {
+        (&mut self.turned, &mut self.table)
+    }
+
+    /// The lattice of start heading `heading` (the last one asked for is kept).
+    pub(crate) fn lattice(&mut self, heading: f64) -> &Lattice {
+        let kept = self.lattice.as_ref().map(|l| l.heading().to_bits());
+        if kept.is_some_and(|h| h != heading.to_bits()) {
+            self.lattice = None;
+        }
+        self.lattice.get_or_insert_with(|| Lattice::new(heading))
+    }
+}
+
+impl ReadingTable {
+    /// The readings of the pose `key` into `out`: the kept ones, or `read`'s (then kept).
     #[inline]
     pub(crate) fn read(
         &mut self,
@@ -87,11 +147,32 @@ mod tests {
     /// Reads pose `i` through `memo`, counting the reads it could not skip.
     fn read(memo: &mut RawMemo, i: u64, reads: &mut u32) -> [f64; SENSORS] {
         let mut out = [0.0; SENSORS];
-        memo.read(key(i), &mut out, |o| {
+        memo.parts().1.read(key(i), &mut out, |o| {
             *reads += 1;
             *o = readings(i);
         });
         out
+    }
+
+    #[test]
+    fn turned_rays_and_the_lattice_are_kept_for_their_rotation_only() {
+        let sensors = crate::sensor::SensorModel::default().prepare();
+        let mut memo = RawMemo::default();
+        let (a, b) = (UnitComplex::new(0.5), UnitComplex::new(-2.0));
+        let mut turns = 0;
+        for r in [a, a, b, a] {
+            let t = *memo.parts().0.get(3, &r, || {
+                turns += 1;
+                sensors.turned(&r)
+            });
+            assert_eq!(format!("{t:?}"), format!("{:?}", sensors.turned(&r)));
+        }
+        assert_eq!(turns, 3, "a, then b replacing it, then a again");
+        assert_eq!(memo.lattice(0.5).heading(), 0.5);
+        let other = *memo.lattice(1.5);
+        assert_eq!(other.heading(), 1.5);
+        let fresh = crate::robot::Lattice::new(1.5);
+        assert_eq!(format!("{other:?}"), format!("{fresh:?}"));
     }
 
     #[test]

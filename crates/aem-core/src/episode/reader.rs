@@ -15,14 +15,19 @@ use crate::sensor::{SENSORS, SensorArray, SensorModel, Turned};
 #[derive(Debug, Clone)]
 pub(super) struct Reader {
     ranged: Option<Box<SensorArray>>,
-    turned: Box<[Option<Turned>; HEADINGS]>,
+    /// Each heading's turned rays, when the memo does not keep them (allocated on use).
+    turned: Option<Box<[Option<Turned>; HEADINGS]>>,
     memo: Option<Box<RawMemo>>,
 }
 
 impl Reader {
     /// The reader of an episode in `room` with rays `sensor_range` long (default: the
-    /// room's).
-    pub(super) fn new(room: &Room, sensor_range: Option<f64>) -> Reader {
+    /// room's), lent `memo`.
+    pub(super) fn new(
+        room: &Room,
+        sensor_range: Option<f64>,
+        memo: Option<Box<RawMemo>>,
+    ) -> Reader {
         let model = &room.model().sensors;
         let ranged = sensor_range.filter(|&r| r != model.range).map(|range| {
             let longer = SensorModel {
@@ -33,8 +38,8 @@ impl Reader {
         });
         Reader {
             ranged,
-            turned: Box::new([None; HEADINGS]),
-            memo: None,
+            turned: None,
+            memo,
         }
     }
 
@@ -48,21 +53,33 @@ impl Reader {
         std::mem::replace(&mut self.memo, memo)
     }
 
-    /// The noise-free readings at the robot's pose (a lattice heading) into `out`.
+    /// The noise-free readings at the robot's pose (a lattice heading) into `out`: 0
+    /// where no shape is near; else cast, or with the room's sensors and a lent memo read
+    /// through it (and its turned rays kept in it, for the next episodes too).
     #[inline]
     pub(super) fn read(&mut self, room: &Room, robot: &Robot, out: &mut [f64; SENSORS]) {
         let rays = self.ranged.as_deref().unwrap_or(room.sensors());
         let centre = robot.centre();
-        let t = self.turned[robot.heading_index()]
-            .get_or_insert_with(|| rays.turned(&robot.pose().rotation));
         let (geometry, near) = (room.geometry(), rays.near(room.geometry(), centre));
+        if near.is_empty() {
+            *out = [0.0; SENSORS]; // what a cast with nothing near gives
+            return;
+        }
+        let (k, r) = (robot.heading_index(), &robot.pose().rotation);
         match self.memo.as_deref_mut() {
-            Some(memo) if self.ranged.is_none() && !near.is_empty() => {
-                let r = robot.pose().rotation;
+            Some(memo) if self.ranged.is_none() => {
                 let key = PoseKey([centre.x, centre.y, r.re, r.im].map(f64::to_bits));
-                memo.read(key, out, |o| rays.raw_near(geometry, near, centre, t, o));
+                let (turned, table) = memo.parts();
+                let t = turned.get(k, r, || rays.turned(r));
+                table.read(key, out, |o| rays.raw_near(geometry, near, centre, t, o));
             }
-            _ => rays.raw_near(geometry, near, centre, t, out),
+            _ => {
+                let turned = self
+                    .turned
+                    .get_or_insert_with(|| Box::new([None; HEADINGS]));
+                let t = turned[k].get_or_insert_with(|| rays.turned(r));
+                rays.raw_near(geometry, near, centre, t, out);
+            }
         }
     }
 }

@@ -32,8 +32,7 @@ pub(crate) fn simulate_with<C: Controller>(
     mut trace: Option<&mut Trace>,
     memo: &mut Option<Box<RawMemo>>,
 ) -> Result<(Outcome, ZoneState)> {
-    let mut ep = EpisodeState::new(room, opts, start)?;
-    ep.lend(memo.take());
+    let mut ep = EpisodeState::with_memo(room, opts, start, memo.take())?;
     if let Some(t) = trace.as_deref_mut() {
         t.poses.reserve(opts.steps + 1);
         t.actions.reserve(opts.steps);

@@ -166,10 +166,32 @@ impl EpisodeState {
         opts: &RolloutOptions,
         start: Option<[f64; 3]>,
     ) -> Result<EpisodeState> {
+        Self::with_memo(room, opts, start, None)
+    }
+
+    /// [`EpisodeState::new`], lent `memo` if given: an evaluation's episode, which takes
+    /// its readings, turned rays and start lattice through the memo (kept there for the
+    /// thread's next episodes) and keeps no first visits ([`ZoneState::untimed`]: an
+    /// evaluation keeps only the score).
+    pub(crate) fn with_memo(
+        room: &Room,
+        opts: &RolloutOptions,
+        start: Option<[f64; 3]>,
+        mut memo: Option<Box<RawMemo>>,
+    ) -> Result<EpisodeState> {
         let [x, y, h] = check(room, opts, start)?;
-        let robot = Robot::new(x, y, opts.start_heading.heading(h, opts.seed, opts.index));
+        let heading = opts.start_heading.heading(h, opts.seed, opts.index);
         let rule = opts.fitness;
-        let mut zones = ZoneState::new(room.base_map(rule));
+        let (robot, mut zones) = match memo.as_deref_mut() {
+            Some(m) => (
+                Robot::on(m.lattice(heading), x, y),
+                ZoneState::untimed(room.base_map(rule)),
+            ),
+            None => (
+                Robot::new(x, y, heading),
+                ZoneState::new(room.base_map(rule)),
+            ),
+        };
         let c = robot.centre();
         rule.mark(&mut zones, room.grid(), c, c, room.model().robot.radius, 0);
         #[cfg(debug_assertions)]
@@ -204,7 +226,7 @@ impl EpisodeState {
                 zero: true,
                 pose: false,
             },
-            reader: Reader::new(room, opts.sensor_range),
+            reader: Reader::new(room, opts.sensor_range, memo),
             zero_may: None,
             idle: 0,
             trapped: false,
