@@ -236,7 +236,15 @@ pub(crate) struct Turned {
     dirs: [[Vector; 3]; SENSORS],
     /// Each ray's far end from its sensor point (direction × range), mm.
     ends: [[Vector; 3]; SENSORS],
+    /// Each sensor's box of its three rays relative to the centre, grown by [`FAN_SLACK`]:
+    /// moved to a centre, it holds the box [`SensorArray::raw_near`] computes there.
+    fans: [Aabb; SENSORS],
 }
+
+/// How much a sensor's relative box of rays is grown, mm: moved to a centre it differs
+/// from the box computed at that centre by a few rounding errors of the coordinates
+/// (about 1e-13 mm in a room of metres).
+const FAN_SLACK: f64 = 1e-9;
 
 /// Most shapes considered at once before falling back to the whole culling list.
 const MAX_CANDIDATES: usize = 64;
@@ -277,7 +285,19 @@ impl SensorArray {
             .rays
             .map(|rays| rays.map(|r| dir_to_parry(&rotation.transform_vector(&r))));
         let ends = dirs.map(|d| d.map(|d| d * range));
-        Turned { points, dirs, ends }
+        let fans = std::array::from_fn(|k| {
+            let p = points[k];
+            ends[k]
+                .iter()
+                .fold(Aabb::of(p, p), |b, &e| b.with(p + e))
+                .grown(FAN_SLACK)
+        });
+        Turned {
+            points,
+            dirs,
+            ends,
+            fans,
+        }
     }
 
     /// [`SensorArray::raw`] of a robot centred at `centre` and turned as `turned`.
@@ -331,10 +351,16 @@ impl SensorArray {
             _ => &cand[..n],
         };
         let m = &self.model;
-        for (o, ((point, dirs), ends)) in out
+        for (k, (o, ((point, dirs), ends))) in out
             .iter_mut()
             .zip(turned.points.iter().zip(&turned.dirs).zip(&turned.ends))
+            .enumerate()
         {
+            // most sensors face away from every shape: the relative box rules them out
+            let moved = turned.fans[k].translated(centre);
+            if !cand.iter().any(|&s| geometry.aabb(s).overlaps(&moved)) {
+                continue;
+            }
             // the isometry's point: the turned offset plus the translation
             let p = *point + centre;
             // the boxes of each ray and of the sensor's three: a shape outside one is not hit

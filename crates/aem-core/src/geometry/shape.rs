@@ -61,6 +61,15 @@ impl Aabb {
         }
     }
 
+    /// The box moved by `d`.
+    #[inline]
+    pub fn translated(self, d: Vector) -> Aabb {
+        Aabb {
+            lo: self.lo + d,
+            hi: self.hi + d,
+        }
+    }
+
     /// The box that also holds `p`.
     #[inline]
     pub fn with(self, p: Vector) -> Aabb {
