@@ -253,3 +253,27 @@ fn the_wall_ray_kernel_equals_parrys_cast_bit_for_bit() {
     }
     assert!(hits > casts / 20, "{hits} hits of {casts}");
 }
+
+/// A forward move longer than the culling grid was built for (a step stretched by actuator
+/// noise) went through a wall beyond its cell's list: such moves look at every shape.
+#[test]
+fn a_move_longer_than_the_culling_reach_is_stopped_by_a_wall_beyond_the_cells_list() {
+    use parry2d_f64::shape::Segment;
+    let wall = aem_core::geometry::Shape::Wall(Segment::new(
+        Vector::new(300.0, 100.0),
+        Vector::new(300.0, 400.0),
+    ));
+    // lists of shapes within 40 mm of a cell's points; the wall is 100 mm ahead
+    let g = Geometry::new(vec![wall], 500.0, 27.5, 40.0);
+    let (centre, dir) = (Vector::new(200.0, 250.0), Vector::new(1.0, 0.0));
+    assert!(
+        g.near(centre).is_empty(),
+        "the wall is beyond the cell's list"
+    );
+    // a 90 mm move reaches it (contact at 100 − 27.5); a 60 mm one does not
+    assert!((g.sweep(centre, dir, 90.0) - 72.5).abs() < 1e-9);
+    assert_eq!(g.sweep_hit(centre, dir, 90.0).1, Some(0));
+    assert_eq!(g.sweep(centre, dir, 60.0), 60.0);
+    let slid = g.slide(centre, dir, 90.0);
+    assert!((slid.contact.x - 72.5 - 200.0).abs() < 1e-9, "{slid:?}");
+}

@@ -120,6 +120,18 @@ impl Geometry {
         &self.cell_items[a..b]
     }
 
+    /// The shapes a query from `p` that reaches `d` mm from it may meet: the list of
+    /// `p`'s cell ([`Geometry::near`]) when `d` is within [`Geometry::reach`], else every
+    /// shape (a forward move stretched by actuator noise, say).
+    #[inline]
+    pub fn near_within(&self, p: Vector, d: f64) -> &[u32] {
+        if d <= self.reach {
+            self.near(p)
+        } else {
+            &self.all
+        }
+    }
+
     /// How far from the centre a sensor ray or move may reach for [`Geometry::near`]'s
     /// lists to hold every shape it can meet, mm.
     #[inline]
@@ -231,7 +243,8 @@ impl Geometry {
     pub fn sweep(&self, centre: Vector, dir: Vector, max: f64) -> f64 {
         let mut free = max;
         let path = Aabb::of(centre, centre + dir * max);
-        for &k in self.near(centre) {
+        // a shape the disc touches at the end of the move is within max + R of the centre
+        for &k in self.near_within(centre, max + self.robot_radius) {
             let k = k as usize;
             if !self.blocking_boxes[k].overlaps(&path) {
                 continue; // the grown shape is beyond the whole move
@@ -257,7 +270,7 @@ impl Geometry {
     pub fn sweep_hit(&self, centre: Vector, dir: Vector, max: f64) -> (f64, Option<u32>) {
         let (mut free, mut hit) = (max, None);
         let path = Aabb::of(centre, centre + dir * max);
-        for &k in self.near(centre) {
+        for &k in self.near_within(centre, max + self.robot_radius) {
             let i = k as usize;
             if !self.blocking_boxes[i].overlaps(&path) {
                 continue;
