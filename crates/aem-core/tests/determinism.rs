@@ -136,13 +136,14 @@ fn bad_genomes_and_options_are_errors_not_panics() {
 
 #[test]
 fn an_interrupt_stops_a_long_evaluation_on_any_number_of_threads() {
-    // the evolved case-1 population over 50 000 steps is seconds of work (random genomes
-    // mostly stand still, which the pose cache makes cheap): the calling thread asks after
-    // `POLL` and the call ends cancelled; a call shorter than `POLL` never asks
+    // the evolved case-1 population over 300 000 steps is about a second of work even in
+    // a release build (trapped robots stop early, the others run every step): the calling
+    // thread asks after `POLL` and the call ends cancelled; a call shorter than `POLL` never
+    // asks. (50 000 steps once took longer than `POLL`; faster episodes made it a race.)
     let room = Room::bundled_in("structured", 1).unwrap();
     let pop = populations::evolved(1);
     let long = RolloutOptions {
-        steps: 50_000,
+        steps: 300_000,
         ..RolloutOptions::default()
     };
     for threads in [Some(1), Some(2), Some(3)] {

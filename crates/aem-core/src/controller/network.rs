@@ -12,6 +12,8 @@ pub const INPUTS: usize = SENSORS;
 pub const HIDDEN: usize = 5;
 /// Outputs of the network (left and right motor).
 pub const OUTPUTS: usize = 2;
+/// The hidden units rounded up to a whole number of 2- and 4-lane vectors.
+const LANES: usize = 6;
 /// Genome length: W1 (5 × 8), b1 (5), W2 (2 × 5), b2 (2).
 pub const GENOME_SIZE: usize = HIDDEN * INPUTS + HIDDEN + OUTPUTS * HIDDEN + OUTPUTS;
 
@@ -54,7 +56,7 @@ fn lerp_tanh(table: &[f64; TABLE_LEN], z: f64) -> f64 {
         return z.signum();
     }
     let s = (z + TABLE_END) * TABLE_DENSITY; // in [0, 1280): i + 1 is in the table
-    let i = s as usize;
+    let i = s as u32 as usize; // s ≥ 0: truncation is ⌊s⌋ (one conversion)
     let (a, b) = (table[i], table[(i + 1).min(TABLE_LEN - 1)]);
     a + (s - i as f64) * (b - a)
 }
@@ -72,6 +74,9 @@ fn lerp_tanh(table: &[f64; TABLE_LEN], z: f64) -> f64 {
 #[derive(Debug, Clone)]
 pub struct Network {
     w1: [[f64; INPUTS]; HIDDEN],
+    /// `w1` transposed, by input, each row padded to [`LANES`] with zeros: the hidden
+    /// sums of [`Network::decide`] computed side by side.
+    w1t: [[f64; LANES]; INPUTS],
     b1: [f64; HIDDEN],
     w2: [[f64; HIDDEN]; OUTPUTS],
     b2: [f64; OUTPUTS],
@@ -106,6 +111,7 @@ impl Network {
         let mut next = || g.next().unwrap_or(0.0);
         let mut net = Network {
             w1: [[0.0; INPUTS]; HIDDEN],
+            w1t: [[0.0; LANES]; INPUTS],
             b1: [0.0; HIDDEN],
             w2: [[0.0; HIDDEN]; OUTPUTS],
             b2: [0.0; OUTPUTS],
@@ -115,6 +121,11 @@ impl Network {
             table: table(),
         };
         net.w1.iter_mut().flatten().for_each(|w| *w = next());
+        for (j, row) in net.w1.iter().enumerate() {
+            for (i, &w) in row.iter().enumerate() {
+                net.w1t[i][j] = w;
+            }
+        }
         net.b1.iter_mut().for_each(|w| *w = next());
         net.w2.iter_mut().flatten().for_each(|w| *w = next());
         net.b2.iter_mut().for_each(|w| *w = next());
@@ -166,10 +177,16 @@ impl Network {
     /// so the action is always that of the full evaluation.
     #[inline]
     fn decide(&self, inputs: &[f64; INPUTS]) -> Action {
-        let mut z = [0.0; HIDDEN];
-        for (zj, (row, b)) in z.iter_mut().zip(self.w1.iter().zip(self.b1)) {
-            *zj = row.iter().zip(inputs).fold(b, |acc, (w, x)| acc + w * x);
+        // each unit's sum b + w0·x0 + w1·x1 + … in that order, as `outputs` adds it; the
+        // units side by side (lanes past the fifth add zeros and are not used)
+        let mut lanes = [0.0; LANES];
+        lanes[..HIDDEN].copy_from_slice(&self.b1);
+        for (row, &x) in self.w1t.iter().zip(inputs) {
+            for (l, &w) in lanes.iter_mut().zip(row) {
+                *l += w * x;
+            }
         }
+        let z: [f64; HIDDEN] = std::array::from_fn(|j| lanes[j]);
         let h = z.map(|zj| lerp_tanh(self.table, zj));
         let mut o = [0.0; OUTPUTS];
         for (ok, (row, b)) in o.iter_mut().zip(self.w2.iter().zip(self.b2)) {
