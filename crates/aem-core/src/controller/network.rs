@@ -300,7 +300,6 @@ impl Network {
                 slope[j] = (hh[j] - hl[j]) / (zh - zl);
             }
         }
-        let centred = self.centred_bounds(lo, hi, &hl, &hh);
         let mut bounds = [(0.0, 0.0); OUTPUTS];
         for (k, b) in bounds.iter_mut().enumerate() {
             let (mut ol, mut oh) = (self.b2[k], self.b2[k]);
@@ -309,8 +308,18 @@ impl Network {
                 ol += w * a;
                 oh += w * b;
             }
+            *b = (ol, oh);
+        }
+        // when the interval bounds give each output's sign, tighter bounds give the same
+        // signs (the same proof, the same allowed actions): the mean-value bounds are
+        // needed only where an output's straddle 0 (or are NaN)
+        if bounds.iter().all(|&(ol, oh)| ol >= 0.0 || oh < 0.0) {
+            return (bounds, slope);
+        }
+        let centred = self.centred_bounds(lo, hi, &hl, &hh);
+        for (b, c) in bounds.iter_mut().zip(centred) {
             // both bounds hold: the tighter of each
-            *b = (ol.max(centred[k].0), oh.min(centred[k].1));
+            *b = (b.0.max(c.0), b.1.min(c.1));
         }
         (bounds, slope)
     }
