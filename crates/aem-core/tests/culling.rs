@@ -62,15 +62,29 @@ fn coarse_culling_cells_of_large_rooms_are_exact() {
 
 /// At `poses` random free poses of `room`, the readings and the forward move's travel
 /// equal those against the same shapes with a reach so large that every cell lists every
-/// shape (no culling); returns how many of the poses saw anything.
+/// shape (no culling); returns how many of the poses saw anything. Every other pose lies on
+/// a culling cell's edge, or an ulp off it (the cell is found by a multiplication).
 fn culled_equals_unculled(room: &Room, rng: &mut StreamRng, poses: usize) -> usize {
     let size = room.spec().size;
     let g = room.geometry();
-    let all = Geometry::new(g.shapes().to_vec(), size, room.model().robot.radius, 1e9);
+    let radius = room.model().robot.radius;
+    let all = Geometry::new(g.shapes().to_vec(), size, radius, 1e9);
     assert_eq!(all.near(Vector::new(1.0, 1.0)).len(), g.shapes().len());
+    // the cell size of `Geometry::new`
+    let cell = radius
+        .max(1.0)
+        .max(size / aem_core::geometry::MAX_CELLS as f64);
+    let on_edge = |v: f64, k: u64| {
+        let e = (v / cell).round() * cell;
+        [e, e.next_up(), e.next_down()][k as usize % 3]
+    };
     let (mut checked, mut seen) = (0, 0);
     while checked < poses {
-        let p = Vector::new(rng.next_f64() * size, rng.next_f64() * size);
+        let mut p = Vector::new(rng.next_f64() * size, rng.next_f64() * size);
+        if checked % 2 == 0 {
+            let k = rng.next_u64();
+            p = Vector::new(on_edge(p.x, k), on_edge(p.y, k / 3));
+        }
         if !g.disc_is_free(p) {
             continue;
         }

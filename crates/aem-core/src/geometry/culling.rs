@@ -8,6 +8,12 @@ use parry2d_f64::shape::Segment;
 /// The most culling cells per side of a room ([`Geometry::new`]).
 pub const MAX_CELLS: usize = 100;
 
+/// How much further than `reach` a cell's list reaches, mm: [`Geometry::near`] finds a
+/// point's cell by a multiplication, which may put a point within about 1e-12 mm of a
+/// cell's edge in the next cell, so each list also holds the shapes near its neighbours'
+/// edges.
+const CELL_SLACK: f64 = 1e-6;
+
 /// The room's shapes with their robot-inflated twins and a culling grid.
 ///
 /// Cell `c` lists every shape within `reach` of some point of `c`, so a robot whose centre
@@ -32,6 +38,8 @@ pub struct Geometry {
     /// Every shape's index, in order: what a query reaching further than `reach` looks at.
     all: Vec<u32>,
     cell: f64,
+    /// `1 / cell`.
+    per_cell: f64,
     cells: usize,
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
@@ -59,7 +67,7 @@ impl Geometry {
             for iy in range(lo.y, hi.y) {
                 for ix in range(lo.x, hi.x) {
                     let centre = Vector::new((ix as f64 + 0.5) * cell, (iy as f64 + 0.5) * cell);
-                    if shape.distance(centre) <= reach + half_diag {
+                    if shape.distance(centre) <= reach + half_diag + CELL_SLACK {
                         lists[iy * cells + ix].push(k as u32);
                     }
                 }
@@ -99,6 +107,7 @@ impl Geometry {
             reach,
             all: (0..shapes_len).collect(),
             cell,
+            per_cell: 1.0 / cell,
             cells,
             cell_start,
             cell_items,
@@ -113,8 +122,9 @@ impl Geometry {
     /// Indices of the shapes near the cell containing `p` (see the struct doc).
     #[inline]
     pub fn near(&self, p: Vector) -> &[u32] {
-        // ⌊v / cell⌋ clamped to the grid, by truncation (every v < 0 clamps to 0 either way)
-        let clamp = |v: f64| ((v / self.cell) as i64).clamp(0, self.cells as i64 - 1) as usize;
+        // ⌊v / cell⌋ clamped to the grid, by truncation (every v < 0 clamps to 0 either way),
+        // as a multiplication (within CELL_SLACK of the cell, which the lists cover)
+        let clamp = |v: f64| ((v * self.per_cell) as i64).clamp(0, self.cells as i64 - 1) as usize;
         let c = clamp(p.y) * self.cells + clamp(p.x);
         let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
         &self.cell_items[a..b]
