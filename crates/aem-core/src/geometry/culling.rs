@@ -37,8 +37,7 @@ pub struct Geometry {
     reach: f64,
     /// Every shape's index, in order: what a query reaching further than `reach` looks at.
     all: Vec<u32>,
-    cell: f64,
-    /// `1 / cell`.
+    /// `1 / cell`, the cell side being `cell` mm ([`Geometry::new`]).
     per_cell: f64,
     cells: usize,
     cell_start: Vec<u32>,
@@ -106,7 +105,6 @@ impl Geometry {
             robot_radius,
             reach,
             all: (0..shapes_len).collect(),
-            cell,
             per_cell: 1.0 / cell,
             cells,
             cell_start,
