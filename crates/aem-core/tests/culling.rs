@@ -75,8 +75,9 @@ fn culled_equals_unculled(room: &Room, rng: &mut StreamRng, poses: usize) -> usi
         .max(1.0)
         .max(size / aem_core::geometry::MAX_CELLS as f64);
     let on_edge = |v: f64, k: u64| {
-        let e = (v / cell).round() * cell;
-        [e, e.next_up(), e.next_down()][k as usize % 3]
+        let e = (v / cell).round() * cell; // ≥ 0: the next floats are a bit apart
+        let down = if e > 0.0 { e.to_bits() - 1 } else { 0 };
+        [e, f64::from_bits(e.to_bits() + 1), f64::from_bits(down)][k as usize % 3]
     };
     let (mut checked, mut seen) = (0, 0);
     while checked < poses {
