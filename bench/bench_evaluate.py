@@ -16,8 +16,9 @@ given as a multiple of it.
 
 ``--end-to-end`` also times, as a user runs them (subprocesses, median of ``--runs``),
 ``aemrs train --case 1`` (and, labelled, with ``--noise-model multiplicative``) and ``aemrs
-rooms list``; ``--reproduce`` adds ``aemrs reproduce --seeds 10`` (both readings, the runs
-at once as the local executor chooses); ``--sweep`` adds the small
+rooms list``, with Python's bytecode cache on (:func:`user_env`); ``--reproduce`` adds
+``aemrs reproduce --seeds 10`` (both readings, the runs at once as the local executor
+chooses); ``--sweep`` adds the small
 sweep the README's cluster section quotes, with ``--executor local`` and, when Ray is
 installed, ``--executor ray``. ``--markdown FILE`` (repeatable) writes the figures as a
 Markdown table into FILE's ``bench_evaluate.py`` section (``bench/speedmd.py``), and the
@@ -92,14 +93,23 @@ def rates(
     return out
 
 
+def user_env() -> dict[str, str]:
+    """This environment as a user's Python runs: with its bytecode cache on (its default).
+    A ``PYTHONDONTWRITEBYTECODE`` here (this machine's sandbox sets it) would make every run
+    compile the package's modules again, about 0.1 s of ``aemrs train``."""
+    return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def wall(cmd: list[str], runs: int, *, warm_up: bool = True) -> list[float]:
-    """Wall seconds of ``runs`` runs of ``cmd`` (each in a fresh temporary directory), after
-    one untimed run with ``warm_up`` (the first after an install reads its files from disk)."""
+    """Wall seconds of ``runs`` runs of ``cmd`` (each in a fresh temporary directory, in
+    :func:`user_env`), after one untimed run with ``warm_up`` (the first after an install
+    reads its files from disk and writes the bytecode cache)."""
     out = []
+    env = user_env()
     for k in range(runs + int(warm_up)):
         with tempfile.TemporaryDirectory() as tmp:
             t = time.perf_counter()
-            subprocess.run([*cmd], cwd=tmp, check=True, capture_output=True)
+            subprocess.run([*cmd], cwd=tmp, check=True, capture_output=True, env=env)
             if k or not warm_up:
                 out.append(time.perf_counter() - t)
     return out
@@ -230,7 +240,8 @@ def main() -> None:
             f"`{speedmd.command()}`: aemrs {aemrs.__version__} (model version "
             f"{aemrs._core.MODEL_VERSION}), {machine}; P = {args.population}, {STEPS} steps, noise "
             f"on, {settings_text()} unless a row names another setting; median (min-max) of "
-            f"{args.repeat} calls; load average (1 min) {load[0]:.1f} at the start, "
+            f"{args.repeat} calls; commands run with Python's bytecode cache on (its "
+            f"default); load average (1 min) {load[0]:.1f} at the start, "
             f"{load[1]:.1f} at the end.\n\n" + speedmd.table(rows)
         )
         speedmd.write_section(path, "bench_evaluate.py", body)
