@@ -167,3 +167,23 @@ def test_bench_scripts_write_their_section_of_speed_md(tmp_path, script, args, s
         assert "| numpy reference (`bench/yardstick.py`, N = 8, float64) | " in body
         assert "x numpy |" in body
         assert "1 / 2 threads, `multiplicative` noise (labelled: not a run default) |" in body
+
+
+def test_bench_commands_run_with_the_bytecode_cache_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The end-to-end timings run as a user's Python does: the sandbox's
+    PYTHONDONTWRITEBYTECODE is dropped for them, the rest of the environment kept."""
+    import importlib.util
+
+    bench = Path(__file__).parent.parent / "bench"
+    monkeypatch.syspath_prepend(str(bench))  # its helpers sit beside it
+    spec = importlib.util.spec_from_file_location(
+        "bench_evaluate_under_test", bench / "bench_evaluate.py"
+    )
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    monkeypatch.setenv("PYTHONDONTWRITEBYTECODE", "1")
+    monkeypatch.setenv("AEMRS_BENCH_PROBE", "kept")
+    env = module.user_env()
+    assert "PYTHONDONTWRITEBYTECODE" not in env
+    assert env["AEMRS_BENCH_PROBE"] == "kept"
