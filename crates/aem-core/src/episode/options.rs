@@ -14,9 +14,11 @@ pub const MAX_ACTUATOR_NOISE: f64 = 1.0;
 
 /// Version of the simulated model: raised whenever a change makes the same seed give other
 /// results (1: the first release; 2: contacts decided by one tolerance; 3: Z_max from the
-/// exact free set, so that it counts the zones reachable only at contact). A run records
-/// it; resuming a run made under another model version is refused.
-pub const MODEL_VERSION: u32 = 3;
+/// exact free set, so that it counts the zones reachable only at contact; 4: a forward move
+/// that actuator noise stretches past the culling grid's reach is checked against every
+/// shape, where it could end inside a wall beyond its cell's list). A run records it;
+/// resuming a run made under another model version is refused.
+pub const MODEL_VERSION: u32 = 4;
 
 /// The fitness reading of an episode unless one is given: `centre`, the reading the fidelity
 /// study (docs/fidelity.md) finds closer to the paper's Table 1. The one place this default
