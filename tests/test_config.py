@@ -179,3 +179,32 @@ def test_from_dict_errors(change, message):
 
 def test_gaconfig_defaults_match_paper():
     assert GAConfig() == GAConfig(population=200, elites=10, partners=10, mutation_rate=0.01)
+
+
+def test_load_rooms_prepares_bundled_rooms_side_by_side_and_raises_the_first_bad_one(
+    monkeypatch: pytest.MonkeyPatch, tmp_path
+) -> None:
+    """The bundled rooms of a list are prepared on a thread per core, each once and the same
+    room as one loaded alone; a bad spec still raises, the first one in order."""
+    from aemrs import _core
+    from aemrs.sim import rooms
+
+    monkeypatch.setattr(rooms, "_BUNDLED", {})
+    monkeypatch.setattr(rooms.os, "cpu_count", lambda: 2)
+    made: list[tuple[int, str | None]] = []
+    real = _core.Room.bundled
+
+    def counted(n: int, room_set: str | None = None) -> _core.Room:
+        made.append((n, room_set))
+        return real(n, room_set)
+
+    monkeypatch.setattr(rooms._core.Room, "bundled", counted)
+    specs = ["paper:1", "structured:2", "paper:1", "paper:3"]
+    got = rooms.load_rooms(specs)
+    assert list(got) == ["paper:1", "structured:2", "paper:3"]
+    assert sorted(made) == [(1, "paper"), (2, "structured"), (3, "paper")]  # each once
+    assert got["structured:2"] is rooms.load_room("structured:2")  # kept, not made again
+    assert got["paper:3"].max_zones == real(3, "paper").max_zones
+    missing = tmp_path / "missing.toml"
+    with pytest.raises(ConfigError, match="room paper:9"):
+        rooms.load_rooms(["paper:2", "paper:9", str(missing)])

@@ -9,7 +9,9 @@ rooms (:func:`default_test_rooms`) and a room's content key (:func:`room_id`).
 
 from __future__ import annotations
 
-import functools
+import contextlib
+import os
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -93,10 +95,40 @@ def room_label(spec: str) -> str:
     return f"Room {n}" if room_set == DEFAULT_ROOM_SET else f"Room {n} ({room_set})"
 
 
-@functools.cache
+_BUNDLED: dict[tuple[str, int], _core.Room] = {}
+"""Bundled rooms loaded so far, by (set, number): rooms are immutable, and preparing one
+(its Z_max) takes milliseconds, so each is loaded once per process."""
+
+
 def _bundled(room_set: str, n: int) -> _core.Room:
-    # Rooms are immutable and computing Z_max takes ~0.1 s: load each bundled one once.
-    return _core.Room.bundled(n, room_set)
+    room = _BUNDLED.get((room_set, n))
+    if room is None:
+        room = _BUNDLED.setdefault((room_set, n), _core.Room.bundled(n, room_set))
+    return room
+
+
+def _prepare_bundled(refs: Sequence[tuple[str, int]]) -> None:
+    """Load the bundled rooms of ``refs`` not loaded yet side by side, a thread per core.
+
+    The core releases the GIL while it prepares a room. A room that fails is left for the
+    caller's own load, which raises in the specs' order.
+    """
+    todo = [ref for ref in dict.fromkeys(refs) if ref not in _BUNDLED]
+    workers = min(len(todo), os.cpu_count() or 1)
+    if workers < 2:
+        return
+
+    def load(part: Sequence[tuple[str, int]]) -> None:
+        for room_set, n in part:
+            with contextlib.suppress(Exception):
+                _bundled(room_set, n)
+
+    threads = [threading.Thread(target=load, args=(todo[k::workers],)) for k in range(1, workers)]
+    for t in threads:
+        t.start()
+    load(todo[::workers])
+    for t in threads:
+        t.join()
 
 
 def load_room(spec: str) -> _core.Room:
@@ -129,7 +161,13 @@ def canonical_spec(spec: str, *, default_set: str | None = None) -> str:
 
 
 def load_rooms(specs: Sequence[str]) -> dict[str, _core.Room]:
-    """Load every room of ``specs`` once: spec -> Room, in order (errors name the room)."""
+    """Load every room of ``specs`` once: spec -> Room, in order.
+
+    Errors name the room (the first bad one in order); the bundled rooms are prepared side
+    by side first.
+    """
+    refs = [ref for spec in specs if (ref := bundled_ref(spec)) is not None]
+    _prepare_bundled([(room_set, n) for room_set, n in refs if 1 <= n <= BUNDLED_ROOMS])
     rooms: dict[str, _core.Room] = {}
     for spec in specs:
         if spec not in rooms:
