@@ -66,9 +66,8 @@ fn lerp_tanh(table: &[f64; TABLE_LEN], z: f64) -> f64 {
 /// `h = tanh(W1 · s + b1)`, `o = tanh(W2 · h + b2)`; output 0 drives the left motor,
 /// output 1 the right, `o ≥ 0` meaning forward: (+,+) → A1, (−,+) → A2 (left),
 /// (+,−) → A3 (right), (−,−) → A4. Because tanh is odd and increasing, `o ≥ 0` exactly when
-/// its argument is ≥ 0, so the outputs' tanh is not evaluated. With all inputs 0 (nothing in
-/// range) the action is fixed per genome and computed once. Otherwise the hidden units'
-/// tanh is first taken from an interpolated table ([`LERP_ERROR`]): when each output's
+/// its argument is ≥ 0, so the outputs' tanh is not evaluated. The hidden units' tanh is
+/// first taken from an interpolated table ([`LERP_ERROR`]): when each output's
 /// value is farther from 0 than that error can move it, its sign is the full evaluation's;
 /// else the network is evaluated in full.
 #[derive(Debug, Clone)]
@@ -80,7 +79,6 @@ pub struct Network {
     b1: [f64; HIDDEN],
     w2: [[f64; HIDDEN]; OUTPUTS],
     b2: [f64; OUTPUTS],
-    blind: Action,
     /// `settled[k]`: `LERP_ERROR · Σ_j |w2[k][j]|` plus `1e-9 · (|b2[k]| + Σ_j |w2[k][j]|)`
     /// (far above any rounding error of the sums): how far the interpolated output may lie
     /// from the computed one.
@@ -115,7 +113,6 @@ impl Network {
             b1: [0.0; HIDDEN],
             w2: [[0.0; HIDDEN]; OUTPUTS],
             b2: [0.0; OUTPUTS],
-            blind: Action::Forward,
             settled: [0.0; OUTPUTS],
             centred: [0.0; OUTPUTS],
             table: table(),
@@ -149,7 +146,6 @@ impl Network {
         if large {
             net.centred = [f64::INFINITY; OUTPUTS];
         }
-        net.blind = net.decide(&[0.0; INPUTS]);
         Ok(net)
     }
 
@@ -337,16 +333,12 @@ impl Network {
 impl Controller for Network {
     #[inline]
     fn act(&mut self, inputs: &[f64; SENSORS], _rng: &mut StreamRng) -> Action {
-        if inputs.iter().all(|&x| x == 0.0) {
-            self.blind
-        } else {
-            self.decide(inputs)
-        }
+        self.decide(inputs)
     }
 
     /// Interval bounds on [`Network::outputs`] over the box: `act` is the signs of the
-    /// outputs for every input (the blind action too, `decide` of the zero input), so one
-    /// action for the whole box is proven when neither output's bounds straddle 0.
+    /// outputs for every input, so one action for the whole box is proven when neither
+    /// output's bounds straddle 0.
     ///
     /// The bounds on `W1 · s + b1` and on `W2 · h + b2` are exact for the floating-point
     /// sums `outputs` computes: each term takes the box end that minimises (maximises) it
