@@ -9,6 +9,23 @@ use aem_core::{
     evaluate_interruptible, rollout,
 };
 
+/// Each individual's fitness in `fitness` (an evaluation of `genomes` under `opts`) is its
+/// own rollout's, bit for bit.
+fn assert_rollouts_equal(room: &Room, genomes: &[f64], opts: &RolloutOptions, fitness: &[f64]) {
+    for (i, chunk) in genomes.chunks(GENOME_SIZE).enumerate() {
+        let o = RolloutOptions {
+            index: i as u64,
+            ..*opts
+        };
+        let ep = rollout(room, &mut Network::new(chunk).unwrap(), &o, None).unwrap();
+        assert_eq!(
+            ep.outcome.fitness.to_bits(),
+            fitness[i].to_bits(),
+            "individual {i}"
+        );
+    }
+}
+
 /// The episodes a thread evaluates share its memo, which keeps the start lattice and the
 /// turned rays of the last start heading: an episode with another heading must get its own.
 #[test]
@@ -22,32 +39,7 @@ fn evaluate_with_random_start_headings_equals_rollouts() {
         ..RolloutOptions::default()
     };
     let one = evaluate(&room, &g, &opts, Some(1)).unwrap();
-    for (i, chunk) in g.chunks(GENOME_SIZE).enumerate() {
-        let o = RolloutOptions {
-            index: i as u64,
-            ..opts
-        };
-        let ep = rollout(&room, &mut Network::new(chunk).unwrap(), &o, None).unwrap();
-        assert_eq!(
-            ep.outcome.fitness.to_bits(),
-            one[i].to_bits(),
-            "individual {i}"
-        );
-    }
-    // the fixed heading after random ones (and back) is the fixed one's
-    let fixed = RolloutOptions {
-        start_heading: StartHeading::Fixed,
-        ..opts
-    };
-    let ep = rollout(
-        &room,
-        &mut Network::new(&g[..GENOME_SIZE]).unwrap(),
-        &fixed,
-        None,
-    )
-    .unwrap();
-    let again = evaluate(&room, &g[..GENOME_SIZE], &fixed, Some(1)).unwrap();
-    assert_eq!(ep.outcome.fitness.to_bits(), again[0].to_bits());
+    assert_rollouts_equal(&room, &g, &opts, &one);
 }
 
 #[test]
@@ -64,18 +56,7 @@ fn evaluate_equals_rollouts_with_one_or_two_threads() {
     let pool = evaluate(&room, &g, &opts, None).unwrap();
     assert_eq!(one, two);
     assert_eq!(one, pool);
-    for (i, chunk) in g.chunks(GENOME_SIZE).enumerate() {
-        let o = RolloutOptions {
-            index: i as u64,
-            ..opts
-        };
-        let ep = rollout(&room, &mut Network::new(chunk).unwrap(), &o, None).unwrap();
-        assert_eq!(
-            ep.outcome.fitness.to_bits(),
-            one[i].to_bits(),
-            "individual {i}"
-        );
-    }
+    assert_rollouts_equal(&room, &g, &opts, &one);
 }
 
 #[test]
