@@ -1,5 +1,6 @@
-//! The raw-reading memo: the noise-free readings of poses already read, shared by the
-//! episodes that one thread evaluates in one room.
+//! The raw-reading memo: what one thread keeps for the episodes it evaluates in one room —
+//! the noise-free readings of poses already read, each heading's turned rays, the start
+//! lattice.
 
 use crate::robot::{HEADINGS, Lattice};
 use crate::sensor::{SENSORS, Turned};
@@ -18,7 +19,8 @@ pub(crate) const MEMO_SLOTS: usize = 1 << 12;
 /// or the same episode coming back — takes its readings from here instead of casting 24
 /// rays; the results are the same bit for bit, only fewer rays are cast. One memo serves
 /// the episodes that one thread runs in one room during one evaluation, so threads share
-/// nothing.
+/// nothing. The memo also keeps each lattice heading's turned rays ([`TurnedRays`]) and
+/// the start heading's [`Lattice`], which the thread's next episodes share.
 ///
 /// [`SensorArray::raw`]: crate::sensor::SensorArray::raw
 #[derive(Debug, Clone)]

@@ -64,7 +64,9 @@ pub(crate) struct Trees {
 const POSE_TREE_NODES: usize = 24;
 /// Steps the robot stays put between two checks of whether it is trapped.
 const TRAP_CHECK: u16 = 16;
-/// Most nodes of the all-zero readings' noise tree.
+/// Most nodes of the all-zero readings' noise tree: each node is a box proof, and the tree
+/// is built per episode, most of which are short (64 and 24 nodes measured slower,
+/// docs/speed.md round 3).
 const ZERO_TREE_NODES: usize = 4;
 
 /// A step's readings as a [`NoiseTree`] walk asks for them: each level computed from its
