@@ -315,11 +315,7 @@ impl SensorArray {
     /// every shape for rays longer than the culling grid was built for.
     #[inline]
     pub(crate) fn near<'g>(&self, geometry: &'g Geometry, centre: Vector) -> &'g [u32] {
-        if self.reach <= geometry.reach() {
-            geometry.near(centre)
-        } else {
-            geometry.all()
-        }
+        geometry.near_within(centre, self.reach)
     }
 
     /// [`SensorArray::raw_turned`] given the shapes [`SensorArray::near`] lists.
