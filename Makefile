@@ -1,5 +1,13 @@
 # aemrs: `make help` lists the targets. The README's two commands are `make train` and `make test`.
 PY ?= python3
+# The core is built for the CPU of the machine that builds it (AVX2 and the like where there
+# is such a CPU: 1.08-1.11x on this project's bench, docs/speed.md), with the same results bit
+# for bit as a portable build (package-smoke checks it). `make install CPU=x86-64` (or any
+# RUSTFLAGS of your own, even empty) builds for every x86-64 CPU; the wheel and the sdist
+# `make package-smoke` builds are always portable.
+CPU ?= native
+RUSTFLAGS ?= -C target-cpu=$(CPU)
+export RUSTFLAGS
 
 .PHONY: help install train test rust-test py-test lint package-smoke bench fidelity mutants
 
@@ -29,7 +37,7 @@ lint: ## formatters, linters, the import contract (lint-imports), the stub check
 	$(PY) -m mypy.stubtest aemrs._core
 	$(PY) -m mypy
 
-package-smoke: ## cargo package aem-core; build the sdist and the abi3 manylinux2014 wheel (zig), pip install each in a fresh venv and run aemrs
+package-smoke: install ## cargo package aem-core; build the sdist and the abi3 manylinux2014 wheel (zig), pip install each in a fresh venv and run aemrs
 	PY=$(PY) scripts/package-smoke.sh
 
 # Mutation testing (`cargo install --locked cargo-mutants`): config in .cargo/mutants.toml,

@@ -3,7 +3,8 @@
 Usage: python bench/alternate.py BEFORE AFTER [--runs N] [-- ARGS...]
 
 ``BEFORE`` and ``AFTER`` are two builds of the profiling example
-(``cargo build --release --example evolved``, copied out of ``target/`` after each build:
+(``RUSTFLAGS='-C target-cpu=native' cargo build --release --example evolved``, the flags
+``make install`` builds the core with, copied out of ``target/`` after each build:
 ``crates/aem-core/examples/evolved.rs``); ``ARGS`` go to both (default
 ``--reps 1 --threads 1``). The machine's speed drifts by +-30 % within minutes, so the
 builds run in turn, ``N`` times each (default 10), and what is quoted is each build's

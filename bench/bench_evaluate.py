@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -40,6 +39,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import speedmd  # beside this script
 from reference import LABEL, numpy_reference
 
 import aemrs
@@ -226,15 +226,13 @@ def main() -> None:
     parser.add_argument("--markdown", metavar="FILE", action="append", default=[],
                         help="write the figures into FILE's bench_evaluate.py section")  # fmt: skip
     args = parser.parse_args()
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
+    machine = speedmd.machine()
     print(f"aemrs {aemrs.__version__}, model version {aemrs._core.MODEL_VERSION}, {machine}")
     load = [os.getloadavg()[0]]
     rows = evaluate_rows(args)
     more, headline = command_rows(args)
     rows += more
     load.append(os.getloadavg()[0])
-    import speedmd  # beside this script
-
     for path in args.markdown:
         body = (
             f"`{speedmd.command()}`: aemrs {aemrs.__version__} (model version "

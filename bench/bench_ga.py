@@ -31,6 +31,7 @@ import tempfile
 import time
 
 import numpy as np
+import speedmd  # beside this script
 
 import aemrs
 from aemrs.evolve import config as aconfig
@@ -158,7 +159,7 @@ def main() -> None:
     machine = (
         f"{platform.machine()} {cpu_name()}, {os.cpu_count()} logical CPUs, "
         f"{platform.python_implementation()} {platform.python_version()}, "
-        f"numpy {np.__version__}, aemrs {aemrs.__version__}"
+        f"numpy {np.__version__}, aemrs {aemrs.__version__} ({speedmd.core_build()})"
     )
     print(f"machine: {machine}; load before: {os.getloadavg()[0]:.2f}")
     print(f"case {args.case}, {args.runs} runs, threads={args.threads or 'all'}")
@@ -167,8 +168,6 @@ def main() -> None:
     print(f"run: median {run_ms:.0f} ms (the evolution and the test)")
     print(f"checkpoint I/O on the run's path: {io_ms:.2f} ms, {100 * io_share:.2f} % of a run")
     if args.markdown:
-        import speedmd
-
         rows = [
             (f"GA and all Python: what training adds to each generation's evaluation "
              f"replayed alone (medians per generation over {args.runs} runs of case "

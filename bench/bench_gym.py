@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import time
 
 import gymnasium
 import numpy as np
+import speedmd  # beside this script
 from reference import numpy_reference
 
 import aemrs
@@ -89,7 +89,7 @@ def main() -> None:
     parser.add_argument("--room", type=int, default=3)
     parser.add_argument("--markdown", metavar="FILE", help="write the figures into FILE")
     args = parser.parse_args()
-    machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
+    machine = speedmd.machine()
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     print(f"aemrs {aemrs.__version__}, gymnasium {gymnasium.__version__}, {machine}")
     print(f"load average before: {load} (a shared machine: figures are medians)")
@@ -119,8 +119,6 @@ def main() -> None:
 
 def write_markdown(args, machine, rates, single, ref) -> None:
     """The figures as the ``bench_gym.py`` section of ``args.markdown``."""
-    import speedmd  # beside this script
-
     n, core = args.envs, single["core (Batch of one)"]
     rows = [
         (f"vector env, N = {n}, room {args.room}, {t} thread{'s' if t > 1 else ''} (median of "

@@ -9,12 +9,15 @@ line (:func:`write_inline`), e.g. the README's headline time of the paper run.
 
 from __future__ import annotations
 
+import os
+import platform
 import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from aemrs.runs import atomic_write_text
+from aemrs.sim.buildinfo import cpu_target
 
 HEADER = (
     "# Speed\n\n"
@@ -28,6 +31,17 @@ def table(rows: Sequence[tuple[str, str]]) -> str:
     lines = ["| what | figure |", "|---|---|"]
     lines += [f"| {what} | {figure} |" for what, figure in rows]
     return "\n".join(lines) + "\n"
+
+
+def core_build() -> str:
+    """How the compiled core was built, for a caption: ``"core built for avx2, ..."``."""
+    target = cpu_target()
+    return "portable core" if target == "portable" else f"core built for {target}"
+
+
+def machine() -> str:
+    """The machine and how the core was built, for a caption."""
+    return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {core_build()}"
 
 
 def command() -> str:

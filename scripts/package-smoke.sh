@@ -10,6 +10,13 @@
 #     the other; in each `aemrs --version`, `aemrs rooms list`, a 2-generation `aemrs train`
 #     with a rerun recording (non-empty .rrd); in the wheel's venv (no matplotlib) `--figures`
 #     must stop with the one-line install hint.
+#  4. The same 2-generation run with the aemrs installed in PY's environment (`make install`
+#     builds it for this machine's CPU, `target-cpu=native`): its table.csv (every score in
+#     full) and best.json (the best genome) must equal the portable wheel's: the results do
+#     not depend on the build's target CPU.
+#
+# The sdist and the wheel are what goes to other machines: they are built portable, whatever
+# RUSTFLAGS says (it is unset here).
 #
 # Environment: PY (python, default python3), CARGO_TARGET_DIR (shared by every build, the pip
 # build of the sdist included, so that the dependencies compile once; default: the
@@ -17,10 +24,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
-PY=${PY:-python3}
+PY=$(command -v "${PY:-python3}") # by its path: PATH gets the tools venv below
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$ROOT/target}
 export PIP_DISABLE_PIP_VERSION_CHECK=1 PYTHONNOUSERSITE=1
-unset PYTHONPATH VIRTUAL_ENV
+unset PYTHONPATH VIRTUAL_ENV RUSTFLAGS CARGO_ENCODED_RUSTFLAGS
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/aemrs-package-smoke.XXXXXX")
 START=$SECONDS
@@ -168,5 +175,20 @@ smoke sdist "$SDIST"
 cmp "$WORK/wheel/run/table.md" "$WORK/sdist/run/table.md" ||
     fail "the wheel's and the sdist's runs differ (same seed and settings)"
 echo "the wheel's and the sdist's runs agree (table.md)"
+
+step "the installed aemrs (built for this CPU): the same run"
+"$PY" -c 'import aemrs' || fail "no aemrs in $PY's environment (make install builds it)"
+mkdir "$WORK/installed"
+(
+    cd "$WORK/installed"
+    "$PY" -c 'import sys; from aemrs.cli.main import main; sys.argv[0] = "aemrs"; main()' \
+        train --case 2 --generations 2 --population 20 --elites 2 --partners 3 \
+        --steps 100 --test-trials 2 --quiet --out run
+)
+for f in table.csv best.json; do
+    cmp "$WORK/wheel/run/$f" "$WORK/installed/run/$f" ||
+        fail "the installed build's $f differs from the portable wheel's (same seed and settings)"
+done
+echo "the installed build's run agrees with the portable wheel's (table.csv, best.json)"
 
 step "passed in $((SECONDS - START)) s"

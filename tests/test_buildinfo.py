@@ -76,3 +76,34 @@ def test_a_release_build_says_nothing(build, tmp_path):
     assert buildinfo.debug_build_warning() is None
     res = ok(*LONG_RUNS["train"], "--out", tmp_path)
     assert "debug build" not in res.stderr
+
+
+FEATURES = ("sse4.2", "avx", "avx2", "fma", "bmi2", "avx512f")
+
+
+def _cpu_flags() -> set[str]:
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return set()
+    line = next((ln for ln in text.splitlines() if ln.startswith("flags")), "")
+    return set(line.partition(":")[2].split())
+
+
+def test_the_cpu_target_names_the_features_the_core_was_built_for(monkeypatch):
+    assert set(_core.CPU_FEATURES) <= set(FEATURES)
+    assert list(_core.CPU_FEATURES) == [f for f in FEATURES if f in _core.CPU_FEATURES]
+    monkeypatch.setattr(_core, "CPU_FEATURES", ())
+    assert buildinfo.cpu_target() == "portable"
+    monkeypatch.setattr(_core, "CPU_FEATURES", ("avx", "avx2"))
+    assert buildinfo.cpu_target() == "avx, avx2"
+
+
+def test_make_builds_the_core_for_this_machines_cpu():
+    # under `make test` (RUSTFLAGS exported by the Makefile) the core `make install` built
+    # uses the machine's AVX2, where it has one
+    if os.environ.get("RUSTFLAGS") != "-C target-cpu=native":
+        pytest.skip("not run by make with its default RUSTFLAGS")
+    if "avx2" not in _cpu_flags():
+        pytest.skip("this CPU has no AVX2")
+    assert "avx2" in _core.CPU_FEATURES

@@ -135,7 +135,9 @@ def test_ci_runs_the_packaging_smoke_test():
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}  # not nested
     dry = subprocess.run(["make", "-n", "--no-print-directory", "package-smoke"], cwd=ROOT,
                          env=env, capture_output=True, text=True, check=True)  # fmt: skip
-    assert [ln.split()[-1] for ln in dry.stdout.splitlines()] == ["scripts/package-smoke.sh"]
+    # the install first (the script compares a run of that build with the wheel's), then it
+    last_words = [ln.split()[-1] for ln in dry.stdout.splitlines()]
+    assert last_words == ["'.[dev]'", "scripts/package-smoke.sh"]
     script = ROOT / "scripts" / "package-smoke.sh"
     assert os.access(script, os.X_OK)
     subprocess.run(["bash", "-n", str(script)], check=True)  # it parses

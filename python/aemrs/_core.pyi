@@ -12,6 +12,7 @@ __all__ = [
     "BUNDLED_ROOMS",
     "CONTACTS",
     "CONTACT_TOLERANCE",
+    "CPU_FEATURES",
     "DEBUG_BUILD",
     "DEFAULT_FITNESS",
     "DEFAULT_NOISE_MODEL",
@@ -76,6 +77,10 @@ ROOM_SETS: tuple[str, ...]
 """The bundled room sets, the default first: "structured" and "paper"."""
 DEFAULT_ROOM_SET: str
 """The set a plain room number refers to."""
+CPU_FEATURES: tuple[str, ...]
+"""The CPU features beyond x86-64's baseline the core was compiled for, of ``sse4.2``, ``avx``,
+``avx2``, ``fma``, ``bmi2``, ``avx512f`` (empty for a portable build; ``make install`` builds
+for the machine's own CPU). The results are the same bit for bit either way."""
 DEBUG_BUILD: bool
 """True when this extension was compiled without optimisation (a debug build, e.g.
 ``maturin develop --profile dev``): the simulator then runs about 100 times slower."""

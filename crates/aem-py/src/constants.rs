@@ -5,6 +5,22 @@ use aem_core as core;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
+/// The CPU features beyond the target's baseline that the core was compiled for (from
+/// `RUSTFLAGS`' `target-cpu`; `make install` builds for the machine's own CPU).
+fn cpu_features() -> Vec<&'static str> {
+    [
+        ("sse4.2", cfg!(target_feature = "sse4.2")),
+        ("avx", cfg!(target_feature = "avx")),
+        ("avx2", cfg!(target_feature = "avx2")),
+        ("fma", cfg!(target_feature = "fma")),
+        ("bmi2", cfg!(target_feature = "bmi2")),
+        ("avx512f", cfg!(target_feature = "avx512f")),
+    ]
+    .into_iter()
+    .filter_map(|(name, on)| on.then_some(name))
+    .collect()
+}
+
 /// Adds every constant to the module.
 pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -24,6 +40,7 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ROOM_SETS", PyTuple::new(py, sets)?)?;
     m.add("DEFAULT_ROOM_SET", core::DEFAULT_ROOM_SET)?;
     m.add("DEBUG_BUILD", cfg!(debug_assertions))?;
+    m.add("CPU_FEATURES", PyTuple::new(py, cpu_features())?)?;
     let model = core::Model::default();
     m.add("ROBOT_RADIUS", model.robot.radius)?;
     m.add("CONTACT_TOLERANCE", core::geometry::CONTACT_TOLERANCE)?;

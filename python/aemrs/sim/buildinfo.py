@@ -1,9 +1,13 @@
-"""The build profile of the compiled core, and the one warning a debug build gives.
+"""The compiled core's build (its profile and CPU target); the one warning of a debug build.
 
 ``maturin develop`` and ``pip install -e .`` build the core at release speed (pyproject's
 ``[tool.maturin] profile``). A core built in debug on purpose (``maturin develop --profile
 dev``) runs the simulator far slower; every long run (train, reproduce, sweep, study) then
 says so once per process, on stderr, with the command that fixes it.
+
+``make install`` builds the core for the machine's own CPU (``-C target-cpu=native``); a plain
+``pip install .``, the sdist and the wheel build it portable. The results are the same bit for
+bit; :func:`cpu_target` names the build in benchmark captions.
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ from typing import TextIO
 
 from aemrs import _core
 
-__all__ = ["DEBUG_SLOWDOWN", "REBUILD", "debug_build_warning", "warn_if_debug_build"]
+__all__ = ["DEBUG_SLOWDOWN", "REBUILD", "cpu_target", "debug_build_warning", "warn_if_debug_build"]
 
 DEBUG_SLOWDOWN = 100
 """A debug build trains over this many times slower: ``aemrs train --case 1`` took 444 s
@@ -24,6 +28,14 @@ REBUILD = "maturin develop --release"
 """The command that rebuilds the core at release speed (``pip install -e .`` does too)."""
 
 _warned = False
+
+
+def cpu_target() -> str:
+    """The CPU features the core was compiled for beyond the baseline, or ``"portable"``.
+
+    For example ``"sse4.2, avx, avx2, fma, bmi2"`` for a core built for this machine's CPU.
+    """
+    return ", ".join(_core.CPU_FEATURES) or "portable"
 
 
 def debug_build_warning() -> str | None:
