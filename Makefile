@@ -2,9 +2,9 @@
 PY ?= python3
 # The core is built for the CPU of the machine that builds it (AVX2 and the like where there
 # is such a CPU: 1.08-1.11x on this project's bench, docs/speed.md), with the same results bit
-# for bit as a portable build (package-smoke checks it). `make install CPU=x86-64` (or any
-# RUSTFLAGS of your own, even empty) builds for every x86-64 CPU; the wheel and the sdist
-# `make package-smoke` builds are always portable.
+# for bit as a portable build (package-smoke checks it). `make install CPU=x86-64` builds for
+# every x86-64 CPU; a RUSTFLAGS of your own (even an empty one) replaces this one; the wheel
+# and the sdist `make package-smoke` builds are always portable.
 CPU ?= native
 RUSTFLAGS ?= -C target-cpu=$(CPU)
 export RUSTFLAGS
