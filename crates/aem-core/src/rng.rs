@@ -30,6 +30,17 @@ fn to_unit(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
+/// `m as f64` for `m < 2^53` (exact), by bit operations and exact float arithmetic: the
+/// upper 52 bits through the float of bits `2^52 + m >> 1` less `2^52`, doubled, plus the
+/// last bit as 0.0 or 1.0.
+#[inline(always)]
+fn exact_f64(m: u64) -> f64 {
+    const TWO_52: u64 = 0x4330_0000_0000_0000; // the bits of 2^52
+    let half = f64::from_bits(TWO_52 | (m >> 1)) - f64::from_bits(TWO_52);
+    let last = f64::from_bits(0u64.wrapping_sub(m & 1) & 1f64.to_bits());
+    2.0 * half + last
+}
+
 /// The Weyl increment of the state per draw (SplitMix64's golden gamma).
 const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 
@@ -71,6 +82,25 @@ impl StreamRng {
     pub fn peek_symmetric(&self, k: u64, a: f64) -> f64 {
         let bits = mix64(self.state.wrapping_add(GAMMA.wrapping_mul(k + 1)));
         (2.0 * to_unit(bits) - 1.0) * a
+    }
+
+    /// The next `N` draws as [`StreamRng::symmetric`] would give them, without advancing
+    /// the stream: [`StreamRng::peek_symmetric`] of `k = 0..N`, the same bits, written lane
+    /// by lane (no integer-to-float conversion, which vector units lack) so that the
+    /// compiler can compute the lanes side by side.
+    #[inline(always)]
+    pub fn peek_symmetric_n<const N: usize>(&self, a: f64) -> [f64; N] {
+        let mut z: [u64; N] =
+            std::array::from_fn(|k| self.state.wrapping_add(GAMMA.wrapping_mul(k as u64 + 1)));
+        for z in &mut z {
+            *z = (*z ^ (*z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        }
+        for z in &mut z {
+            *z = (*z ^ (*z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        }
+        z.map(|z| {
+            (2.0 * (exact_f64((z ^ (z >> 31)) >> 11) * (1.0 / (1u64 << 53) as f64)) - 1.0) * a
+        })
     }
 
     /// The largest value [`StreamRng::symmetric`] draws for `a ≥ 0` (the smallest is `−a`).
@@ -134,6 +164,43 @@ mod tests {
         assert_eq!(ahead, drawn);
         let top = StreamRng::symmetric_max(0.05);
         assert!(top < 0.05 && top > 0.05 - 1e-15);
+    }
+
+    #[test]
+    fn the_draws_peeked_side_by_side_are_the_draws_one_by_one() {
+        for (seed, index) in [(9, 4), (0, 0), (u64::MAX, 7)] {
+            let a = StreamRng::new(seed, index, Stream::SensorNoise);
+            for skip in [0, 1, 1 << 40] {
+                let mut b = a.clone();
+                b.skip(skip);
+                let one: Vec<u64> = (0..8)
+                    .map(|k| b.peek_symmetric(k, 0.05).to_bits())
+                    .collect();
+                let side: Vec<u64> = b.peek_symmetric_n::<8>(0.05).map(f64::to_bits).into();
+                assert_eq!(one, side, "seed {seed}, index {index}, skip {skip}");
+            }
+        }
+    }
+
+    #[test]
+    fn exact_f64_converts_every_53_bit_integer_as_a_cast_does() {
+        let top = (1u64 << 53) - 1;
+        let edges = [
+            0,
+            1,
+            2,
+            3,
+            (1 << 52) - 1,
+            1 << 52,
+            (1 << 52) + 1,
+            top - 1,
+            top,
+        ];
+        let mut r = StreamRng::new(5, 5, Stream::SensorNoise);
+        let random = (0..10_000).map(|_| r.next_u64() >> 11);
+        for m in edges.into_iter().chain(random) {
+            assert_eq!(exact_f64(m).to_bits(), (m as f64).to_bits(), "m = {m}");
+        }
     }
 
     #[test]

@@ -401,11 +401,14 @@ impl SensorArray {
         if let Some((rng, NoiseModel::AdditiveAll)) = noise.as_mut() {
             // every reading draws, in sensor order: the draws peeked from the counter (each
             // independent of the others) and then skipped, the same numbers as drawn one by one
-            let a = self.model.noise;
-            let u: [f64; SENSORS] = std::array::from_fn(|k| rng.peek_symmetric(k as u64, a));
+            let (a, levels) = (self.model.noise, self.model.levels);
+            let u: [f64; SENSORS] = rng.peek_symmetric_n(a);
             rng.skip(SENSORS as u64);
+            // `quantised` lane by lane: the level `⌊levels · v + ½⌋` (v in [0, 1] after the
+            // clamp) over the levels, the table's own division
             for ((o, &v), u) in out.iter_mut().zip(raw).zip(u) {
-                *o = self.quantised(NoiseModel::AdditiveAll.apply(v, u));
+                let v = NoiseModel::AdditiveAll.apply(v, u);
+                *o = (v * levels + 0.5).trunc() / levels;
             }
             return;
         }
@@ -540,6 +543,56 @@ impl SensorArray {
         match usize::try_from(q).ok().and_then(|q| self.levels.get(q)) {
             Some(&level) => level,
             None => self.model.quantise(v),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Stream;
+
+    /// `finish` under `additive-all` computes the eight readings side by side; each must be
+    /// the reading of the level [`SensorArray::noisy_level`] gives it one at a time (the
+    /// noise trees' path), and the stream must end eight draws on.
+    #[test]
+    fn additive_all_readings_side_by_side_are_each_readings_level() {
+        let sensors = SensorModel::default().prepare();
+        let edges = [
+            0.0,
+            1e-300,
+            0.5 / 1023.0,
+            0.25,
+            0.5,
+            1.0 - 1e-16,
+            1.0,
+            0.049,
+            0.951,
+        ];
+        let mut pick = StreamRng::new(1, 1, Stream::Controller);
+        for trial in 0..2000u64 {
+            let raw: [f64; SENSORS] = std::array::from_fn(|k| match (trial + k as u64) % 3 {
+                0 => edges[(trial as usize + k) % edges.len()],
+                _ => pick.next_f64(),
+            });
+            let rng = StreamRng::new(trial, 3, Stream::SensorNoise);
+            let model = NoiseModel::AdditiveAll;
+            let mut out = [0.0; SENSORS];
+            let mut drawn = rng.clone();
+            sensors.finish(&raw, Some((&mut drawn, model)), &mut out);
+            for k in 0..SENSORS {
+                let q = sensors.noisy_level(raw[k], Some((&rng, model)), k as u8);
+                let each = sensors.value(q);
+                assert_eq!(
+                    out[k].to_bits(),
+                    each.to_bits(),
+                    "raw {:?}, sensor {k}",
+                    raw[k]
+                );
+            }
+            let mut after = rng.clone();
+            after.skip(SENSORS as u64);
+            assert_eq!(drawn.next_u64(), after.next_u64());
         }
     }
 }
