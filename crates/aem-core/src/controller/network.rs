@@ -36,29 +36,33 @@ const LERP_ERROR: f64 = 1e-4;
 /// plus the computed tanh's distance from the true one (2.5e-16), rounded up.
 const BOX_SLACK: f64 = 1.0001e-4;
 
-/// [`tanh`] at the table points `−TABLE_END + i / TABLE_DENSITY`.
-fn table() -> &'static [f64; TABLE_LEN] {
-    static TABLE: std::sync::OnceLock<[f64; TABLE_LEN]> = std::sync::OnceLock::new();
+/// [`tanh`] at the table points `−TABLE_END + i / TABLE_DENSITY`, each with the step to
+/// the next point (0 at the last): `[tanh(z_i), tanh(z_{i+1}) − tanh(z_i)]`, one load.
+type Table = [[f64; 2]; TABLE_LEN];
+
+/// The table of [`lerp_tanh`], computed once.
+fn table() -> &'static Table {
+    static TABLE: std::sync::OnceLock<Table> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| {
-        let mut t = [0.0; TABLE_LEN];
-        for (i, v) in t.iter_mut().enumerate() {
-            *v = tanh(i as f64 / TABLE_DENSITY - TABLE_END);
-        }
-        t
+        let point = |i: usize| tanh(i as f64 / TABLE_DENSITY - TABLE_END);
+        std::array::from_fn(|i| {
+            let a = point(i);
+            [a, point((i + 1).min(TABLE_LEN - 1)) - a]
+        })
     })
 }
 
 /// `tanh(z)` within [`LERP_ERROR`] (NaN for a NaN `z`): linear interpolation in
-/// [`table`], no `exp`.
+/// [`table`], no `exp`, no branch. Beyond the table the end points are taken, within 1e-16
+/// of the computed tanh there (±1 but for 4e-18).
 #[inline(always)]
-fn lerp_tanh(table: &[f64; TABLE_LEN], z: f64) -> f64 {
-    if z.abs() >= TABLE_END {
-        return z.signum();
-    }
-    let s = (z + TABLE_END) * TABLE_DENSITY; // in [0, 1280): i + 1 is in the table
-    let i = s as u32 as usize; // s ≥ 0: truncation is ⌊s⌋ (one conversion)
-    let (a, b) = (table[i], table[(i + 1).min(TABLE_LEN - 1)]);
-    a + (s - i as f64) * (b - a)
+fn lerp_tanh(table: &Table, z: f64) -> f64 {
+    let last = (TABLE_LEN - 1) as f64;
+    // in [0, 1280], or NaN; truncation is ⌊s⌋ (one conversion; NaN gives 0)
+    let s = ((z + TABLE_END) * TABLE_DENSITY).clamp(0.0, last);
+    let i = s as u32 as usize;
+    let [a, step] = table[i.min(TABLE_LEN - 1)];
+    a + (s - i as f64) * step
 }
 
 /// The 8-5-2 network of the paper, with biases and tanh units.
@@ -87,7 +91,7 @@ pub struct Network {
     /// network's real-valued output there, rounding of the hidden sums passed on included
     /// (for the mean-value bounds of [`Network::prove_box`]).
     centred: [f64; OUTPUTS],
-    table: &'static [f64; TABLE_LEN],
+    table: &'static Table,
 }
 
 impl Network {
