@@ -52,8 +52,9 @@ pub(crate) struct EpisodeState {
 /// Which noise trees an episode uses (else only whole-box proofs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Trees {
-    /// The all-zero readings' tree (on by default).
-    pub(crate) zero: bool,
+    /// The all-zero readings' tree: its node budget, 0 for none ([`ZERO_TREE_NODES`] by
+    /// default: its root only).
+    pub(crate) zero: usize,
     /// Each re-used pose's tree when its whole box is not proven (off by default: with the
     /// bounds of [`Controller::prove_box`] the trees of single poses cost more than they
     /// save on the bench populations, docs/speed.md).
@@ -64,10 +65,11 @@ pub(crate) struct Trees {
 const POSE_TREE_NODES: usize = 24;
 /// Steps the robot stays put between two checks of whether it is trapped.
 const TRAP_CHECK: u16 = 16;
-/// Most nodes of the all-zero readings' noise tree: each node is a box proof, and the tree
-/// is built per episode, most of which are short (64 and 24 nodes measured slower,
-/// docs/speed.md round 3).
-const ZERO_TREE_NODES: usize = 4;
+/// Most nodes of the all-zero readings' noise tree by default: 1, its root alone (the whole
+/// box proven or not, once per episode). Each node is a box proof, and the tree is built per
+/// episode, most of which are short: 64, 24, 8 and 4 nodes measured slower (docs/speed.md
+/// rounds 3 and 5); tests give it more, to check its splits.
+const ZERO_TREE_NODES: usize = 1;
 
 /// A step's readings as a [`NoiseTree`] walk asks for them: each level computed from its
 /// own draw, looked at without drawing the others.
@@ -225,7 +227,7 @@ impl EpisodeState {
             zero: NoiseTree::default(),
             zero_box,
             trees: Trees {
-                zero: true,
+                zero: ZERO_TREE_NODES,
                 pose: false,
             },
             reader: Reader::new(room, opts.sensor_range, memo),
@@ -277,7 +279,7 @@ impl EpisodeState {
             Decision::Tree(_) | Decision::Zero if shortcut => {
                 let (t, root, budget) = match entry.decision {
                     Decision::Tree(root) => (tree, root, POSE_TREE_NODES),
-                    _ => (zero, 0, ZERO_TREE_NODES),
+                    _ => (zero, 0, trees.zero),
                 };
                 let mut r = StepReadings {
                     sensors,
@@ -332,7 +334,7 @@ impl EpisodeState {
         zero: &mut NoiseTree,
         entry: &mut Entry,
     ) -> bool {
-        let Some(b) = zero_box.filter(|_| trees.zero && entry.raw == [0.0; SENSORS]) else {
+        let Some(b) = zero_box.filter(|_| trees.zero > 0 && entry.raw == [0.0; SENSORS]) else {
             return false;
         };
         entry.draws = b.draws;
@@ -620,11 +622,11 @@ mod tests {
     fn same_with_and_without_proofs(room: &Room, net: &Network, pose: [f64; 3]) -> EpisodeState {
         let (both, none) = (
             Trees {
-                zero: true,
+                zero: 64,
                 pose: true,
             },
             Trees {
-                zero: false,
+                zero: 0,
                 pose: false,
             },
         );
