@@ -237,8 +237,10 @@ pub(crate) struct Turned {
     /// Each ray's far end from its sensor point (direction × range), mm.
     ends: [[Vector; 3]; SENSORS],
     /// Each sensor's box of its three rays relative to the centre, grown by [`FAN_SLACK`]:
-    /// moved to a centre, it holds the box [`SensorArray::raw_near`] computes there.
-    fans: [Aabb; SENSORS],
+    /// moved to a centre, it holds the box [`SensorArray::raw_near`] computes there. Kept
+    /// by coordinate (`[lo.x, lo.y, hi.x, hi.y]`, each over the sensors), so that the eight
+    /// sensors are tested against a shape side by side.
+    fans: [[f64; SENSORS]; 4],
 }
 
 /// How much a sensor's relative box of rays is grown, mm: moved to a centre it differs
@@ -285,13 +287,19 @@ impl SensorArray {
             .rays
             .map(|rays| rays.map(|r| dir_to_parry(&rotation.transform_vector(&r))));
         let ends = dirs.map(|d| d.map(|d| d * range));
-        let fans = std::array::from_fn(|k| {
+        let boxes: [Aabb; SENSORS] = std::array::from_fn(|k| {
             let p = points[k];
             ends[k]
                 .iter()
                 .fold(Aabb::of(p, p), |b, &e| b.with(p + e))
                 .grown(FAN_SLACK)
         });
+        let fans = [
+            boxes.map(|b| b.lo.x),
+            boxes.map(|b| b.lo.y),
+            boxes.map(|b| b.hi.x),
+            boxes.map(|b| b.hi.y),
+        ];
         Turned {
             points,
             dirs,
@@ -346,17 +354,33 @@ impl SensorArray {
             usize::MAX => near,
             _ => &cand[..n],
         };
+        // most sensors face away from every shape: the relative boxes, moved to the centre
+        // (the same sums as `Aabb::translated`), rule them out, all eight side by side
+        let [lx, ly, hx, hy] = &turned.fans;
+        let mut facing = 0u32;
+        for &s in cand {
+            let b = geometry.aabb(s);
+            let lanes: [bool; SENSORS] = std::array::from_fn(|k| {
+                (b.lo.x <= hx[k] + centre.x)
+                    & (lx[k] + centre.x <= b.hi.x)
+                    & (b.lo.y <= hy[k] + centre.y)
+                    & (ly[k] + centre.y <= b.hi.y)
+            });
+            facing |= lanes
+                .iter()
+                .enumerate()
+                .fold(0, |m, (k, &l)| m | (u32::from(l) << k));
+        }
         let m = &self.model;
-        for (k, (o, ((point, dirs), ends))) in out
-            .iter_mut()
-            .zip(turned.points.iter().zip(&turned.dirs).zip(&turned.ends))
-            .enumerate()
-        {
-            // most sensors face away from every shape: the relative box rules them out
-            let moved = turned.fans[k].translated(centre);
-            if !cand.iter().any(|&s| geometry.aabb(s).overlaps(&moved)) {
-                continue;
-            }
+        while facing != 0 {
+            let k = facing.trailing_zeros() as usize;
+            facing &= facing - 1;
+            let (o, point, dirs, ends) = (
+                &mut out[k],
+                &turned.points[k],
+                &turned.dirs[k],
+                &turned.ends[k],
+            );
             // the isometry's point: the turned offset plus the translation
             let p = *point + centre;
             // the boxes of each ray and of the sensor's three: a shape outside one is not hit
