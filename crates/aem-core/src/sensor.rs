@@ -383,31 +383,23 @@ impl SensorArray {
             );
             // the isometry's point: the turned offset plus the translation
             let p = *point + centre;
-            // the boxes of each ray and of the sensor's three: a shape outside one is not hit
+            // the box of each ray: a shape outside it is not hit
             let ray_box = ends.map(|e| Aabb::of(p, p + e));
-            let fan = ray_box
-                .iter()
-                .fold(ray_box[0], |b, r| b.with(r.lo).with(r.hi));
             let mut hit = [f64::INFINITY; 3];
-            let mut seen = false;
             for &k in cand {
                 let shape_box = geometry.aabb(k);
-                if !shape_box.overlaps(&fan) {
-                    continue;
-                }
+                let crossed = ray_box.map(|r| shape_box.overlaps(&r));
                 for j in 0..3 {
-                    if !shape_box.overlaps(&ray_box[j]) {
-                        continue;
-                    }
-                    let max = hit[j].min(m.range);
-                    if let Some(t) = geometry.ray_distance(k, p, dirs[j], max) {
-                        hit[j] = t;
-                        seen = true;
+                    if crossed[j] {
+                        let max = hit[j].min(m.range);
+                        if let Some(t) = geometry.ray_distance(k, p, dirs[j], max) {
+                            hit[j] = t;
+                        }
                     }
                 }
             }
-            if !seen {
-                continue;
+            if hit == [f64::INFINITY; 3] {
+                continue; // no ray hit: the reading stays 0
             }
             let r = hit.map(|d| if d.is_finite() { m.response(d) } else { 0.0 });
             *o = (r[0] + 2.0 * r[1] + r[2]) / 4.0;

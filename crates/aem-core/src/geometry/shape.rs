@@ -79,13 +79,13 @@ impl Aabb {
         }
     }
 
-    /// Whether the boxes share a point.
+    /// Whether the boxes share a point (the four comparisons without a branch).
     #[inline]
     pub fn overlaps(&self, other: &Aabb) -> bool {
-        self.lo.x <= other.hi.x
-            && other.lo.x <= self.hi.x
-            && self.lo.y <= other.hi.y
-            && other.lo.y <= self.hi.y
+        (self.lo.x <= other.hi.x)
+            & (other.lo.x <= self.hi.x)
+            & (self.lo.y <= other.hi.y)
+            & (other.lo.y <= self.hi.y)
     }
 }
 
