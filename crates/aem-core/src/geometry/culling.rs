@@ -192,7 +192,8 @@ impl Geometry {
         }
         let t = (b * f - c * e) / denom;
         let x = b * t + f; // u = x / e
-        if (0.0..=max).contains(&t) && (0.0..=e).contains(&x) {
+        // `t ∈ [0, max]` and `x ∈ [0, e]` (false for NaN), the four tests without a branch
+        if (0.0 <= t) & (t <= max) & (0.0 <= x) & (x <= e) {
             let dot = self.normals[k].dot(dir);
             (dot.abs() > 0.0).then_some(t) // parry: dot > 0 or dot < 0 (not 0, not NaN)
         } else {
