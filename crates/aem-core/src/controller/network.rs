@@ -53,8 +53,8 @@ fn table() -> &'static Table {
 }
 
 /// `tanh(z)` within [`LERP_ERROR`] (NaN for a NaN `z`): linear interpolation in
-/// [`table`], no `exp`, no branch. Beyond the table the end points are taken, within 1e-16
-/// of the computed tanh there (±1 but for 4e-18).
+/// [`table`], no `exp`, no branch. Beyond the table its end points are taken: ±1, what the
+/// computed [`tanh`] gives there.
 #[inline(always)]
 fn lerp_tanh(table: &Table, z: f64) -> f64 {
     let last = (TABLE_LEN - 1) as f64;
