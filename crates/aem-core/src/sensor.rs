@@ -414,9 +414,12 @@ impl SensorArray {
         mut noise: Option<(&mut StreamRng, NoiseModel)>,
         out: &mut [f64; SENSORS],
     ) {
-        if let Some((rng, NoiseModel::AdditiveAll)) = noise.as_mut() {
+        let table = !self.levels.is_empty();
+        if let Some((rng, NoiseModel::AdditiveAll)) = noise.as_mut().filter(|_| table) {
             // every reading draws, in sensor order: the draws peeked from the counter (each
-            // independent of the others) and then skipped, the same numbers as drawn one by one
+            // independent of the others) and then skipped, the same numbers as drawn one by
+            // one; with a table of levels (a whole number of them), so that its division
+            // below is `quantised`'s (else the loop below, one reading at a time)
             let (a, levels) = (self.model.noise, self.model.levels);
             let u: [f64; SENSORS] = rng.peek_symmetric_n(a);
             rng.skip(SENSORS as u64);
@@ -570,9 +573,17 @@ mod tests {
 
     /// `finish` under `additive-all` computes the eight readings side by side; each must be
     /// the reading of the level [`SensorArray::noisy_level`] gives it one at a time (the
-    /// noise trees' path), and the stream must end eight draws on.
+    /// noise trees' path), and the stream must end eight draws on. Levels that are not a
+    /// whole number (no table) take the loop of one reading at a time: its readings are the
+    /// quantised draws too.
     #[test]
     fn additive_all_readings_side_by_side_are_each_readings_level() {
+        let odd = SensorModel {
+            levels: 1023.5,
+            ..SensorModel::default()
+        }
+        .prepare();
+        assert!(odd.levels.is_empty());
         let sensors = SensorModel::default().prepare();
         let edges = [
             0.0,
@@ -604,6 +615,20 @@ mod tests {
                     each.to_bits(),
                     "raw {:?}, sensor {k}",
                     raw[k]
+                );
+            }
+            let mut after = rng.clone();
+            after.skip(SENSORS as u64);
+            assert_eq!(drawn.next_u64(), after.next_u64());
+            let mut drawn = rng.clone();
+            odd.finish(&raw, Some((&mut drawn, model)), &mut out);
+            for k in 0..SENSORS {
+                let u = rng.peek_symmetric(k as u64, odd.model.noise);
+                let each = odd.quantised(model.apply(raw[k], u));
+                assert_eq!(
+                    out[k].to_bits(),
+                    each.to_bits(),
+                    "1023.5 levels, sensor {k}"
                 );
             }
             let mut after = rng.clone();
