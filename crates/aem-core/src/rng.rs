@@ -24,10 +24,26 @@ pub(crate) fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// One unit in the last of 53 bits: `2^-53`.
+const ULP_53: f64 = 1.0 / (1u64 << 53) as f64;
+
 /// The top 53 bits of `bits` as a number in [0, 1).
 #[inline]
 fn to_unit(bits: u64) -> f64 {
-    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    (bits >> 11) as f64 * ULP_53
+}
+
+/// [`to_unit`] without an integer-to-float conversion (which vector units lack): the same
+/// bits, by [`exact_f64`].
+#[inline(always)]
+fn to_unit_exact(bits: u64) -> f64 {
+    exact_f64(bits >> 11) * ULP_53
+}
+
+/// A number `u` in [0, 1) as a draw in [-a, a).
+#[inline(always)]
+fn symmetric_of(u: f64, a: f64) -> f64 {
+    (2.0 * u - 1.0) * a
 }
 
 /// `m as f64` for `m < 2^53` (exact), by bit operations and exact float arithmetic: the
@@ -81,32 +97,23 @@ impl StreamRng {
     #[inline]
     pub fn peek_symmetric(&self, k: u64, a: f64) -> f64 {
         let bits = mix64(self.state.wrapping_add(GAMMA.wrapping_mul(k + 1)));
-        (2.0 * to_unit(bits) - 1.0) * a
+        symmetric_of(to_unit(bits), a)
     }
 
     /// The next `N` draws as [`StreamRng::symmetric`] would give them, without advancing
-    /// the stream: [`StreamRng::peek_symmetric`] of `k = 0..N`, the same bits, written lane
-    /// by lane (no integer-to-float conversion, which vector units lack) so that the
-    /// compiler can compute the lanes side by side.
+    /// the stream: [`StreamRng::peek_symmetric`] of `k = 0..N`, the same bits, with
+    /// [`to_unit_exact`], so that the compiler can compute the lanes side by side.
     #[inline(always)]
     pub fn peek_symmetric_n<const N: usize>(&self, a: f64) -> [f64; N] {
-        let mut z: [u64; N] =
+        let counters: [u64; N] =
             std::array::from_fn(|k| self.state.wrapping_add(GAMMA.wrapping_mul(k as u64 + 1)));
-        for z in &mut z {
-            *z = (*z ^ (*z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        }
-        for z in &mut z {
-            *z = (*z ^ (*z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        }
-        z.map(|z| {
-            (2.0 * (exact_f64((z ^ (z >> 31)) >> 11) * (1.0 / (1u64 << 53) as f64)) - 1.0) * a
-        })
+        counters.map(|z| symmetric_of(to_unit_exact(mix64(z)), a))
     }
 
     /// The largest value [`StreamRng::symmetric`] draws for `a ≥ 0` (the smallest is `−a`).
     #[inline]
     pub fn symmetric_max(a: f64) -> f64 {
-        (2.0 * to_unit(u64::MAX) - 1.0) * a
+        symmetric_of(to_unit(u64::MAX), a)
     }
 
     /// Uniform in [0, 1), 53 bits.
@@ -118,7 +125,7 @@ impl StreamRng {
     /// Uniform in [-a, a).
     #[inline]
     pub fn symmetric(&mut self, a: f64) -> f64 {
-        (2.0 * self.next_f64() - 1.0) * a
+        symmetric_of(self.next_f64(), a)
     }
 
     /// Uniform integer in `0..n` (`n > 0`), by Lemire's multiply-shift (bias < 2^-60 here).
