@@ -7,6 +7,7 @@ abi3 and CI runs the packaging smoke test.
 
 import ast
 import itertools
+import json
 import os
 import re
 import shlex
@@ -171,3 +172,31 @@ def test_the_license_file_is_the_declared_license():
     text = (ROOT / "LICENSE").read_text()
     assert text.startswith("MIT License\n") and "the aemrs authors" in text.splitlines()[2]
     assert "Permission is hereby granted, free of charge" in text
+
+
+def _version(text: str) -> tuple[int, int, int]:
+    """``"1.89"`` or ``"1.89.0"`` as ``(1, 89, 0)``."""
+    major, minor, patch = [*text.split("."), "0", "0"][:3]
+    return int(major), int(minor), int(patch)
+
+
+def test_the_declared_rust_version_is_what_the_locked_dependencies_need():
+    """`rust-version` (the MSRV) is no older than any locked crate's own: a toolchain that
+    the workspace claims to support builds it. (It said 1.85 while nalgebra 0.35 needs
+    1.89.)"""
+    declared = tomllib.loads((ROOT / "Cargo.toml").read_text())["workspace"]["package"][
+        "rust-version"
+    ]
+    meta = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--locked", "--offline"],
+        cwd=ROOT, check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    needs = {
+        f"{p['name']} {p['version']}": p["rust_version"]
+        for p in json.loads(meta.stdout)["packages"]
+        if p.get("rust_version")
+    }
+    newest = max(needs.values(), key=_version)
+    assert _version(declared) >= _version(newest), {
+        k: v for k, v in needs.items() if _version(v) > _version(declared)
+    }

@@ -132,7 +132,7 @@ impl<R: Deref<Target = Room>, G: Deref<Target = [f64]>> Job<R, G> {
         seeds: Vec<u64>,
         threads: Option<usize>,
     ) -> Result<(Self, usize)> {
-        if genomes.is_empty() || genomes.len() % GENOME_SIZE != 0 {
+        if genomes.is_empty() || !genomes.len().is_multiple_of(GENOME_SIZE) {
             return Err(Error::genome(format!(
                 "genomes must be a non-empty P x {GENOME_SIZE} array, got {} numbers",
                 genomes.len()

@@ -100,12 +100,12 @@ pub(super) fn check(
             opts.steps
         )));
     }
-    if let Some(r) = opts.sensor_range {
-        if !(r > 0.0 && r <= MAX_SENSOR_RANGE) {
-            return Err(Error::argument(format!(
-                "sensor_range must be in (0, {MAX_SENSOR_RANGE}] mm, got {r}"
-            )));
-        }
+    if let Some(r) = opts.sensor_range
+        && !(r > 0.0 && r <= MAX_SENSOR_RANGE)
+    {
+        return Err(Error::argument(format!(
+            "sensor_range must be in (0, {MAX_SENSOR_RANGE}] mm, got {r}"
+        )));
     }
     let f = opts.actuator_noise;
     if !(0.0..=MAX_ACTUATOR_NOISE).contains(&f) {

@@ -26,12 +26,12 @@ pub(super) fn lattice(free: &FreeSet<'_>, sets: &mut UnionFind) -> Vec<usize> {
                 while *c < col.spans.len() && col.spans[*c].t1 < y {
                     *c += 1;
                 }
-                if let Some(cs) = col.spans.get(*c) {
-                    if cs.t0 <= y {
-                        let node = row.first + s as u32;
-                        sets.union(node, col.first + *c as u32);
-                        crossings[node as usize] += 1;
-                    }
+                if let Some(cs) = col.spans.get(*c)
+                    && cs.t0 <= y
+                {
+                    let node = row.first + s as u32;
+                    sets.union(node, col.first + *c as u32);
+                    crossings[node as usize] += 1;
                 }
             }
         }
@@ -144,10 +144,10 @@ fn join_ends(split: &SplitCurve, portions: &mut Portions<'_>, joins: &mut Vec<(u
     for (s, span) in split.spans.iter().enumerate() {
         let node = split.first + s as u32;
         for (t, who) in [(span.t0, span.lo), (span.t1, span.hi)] {
-            if let Some(Blocker::Shape(k)) = who {
-                if let Some(p) = portions.at(split.curve.at(t), k) {
-                    joins.push((node, p));
-                }
+            if let Some(Blocker::Shape(k)) = who
+                && let Some(p) = portions.at(split.curve.at(t), k)
+            {
+                joins.push((node, p));
             }
         }
     }

@@ -225,15 +225,15 @@ pub(super) fn centre_zones_along(
     mut f: impl FnMut(usize),
 ) {
     let (p, q) = (curve.at(t0), curve.at(t1));
-    if let Curve::Seg { d, .. } = curve {
-        if d.x == 0.0 || d.y == 0.0 {
-            // along a row or column: the zones between the ends'
-            let (a, b) = (grid.zone_of(p), grid.zone_of(q));
-            let (a, b) = (a.min(b), a.max(b));
-            let step = if d.y == 0.0 { 1 } else { grid.n };
-            (a..=b).step_by(step).for_each(f);
-            return;
-        }
+    if let Curve::Seg { d, .. } = curve
+        && (d.x == 0.0 || d.y == 0.0)
+    {
+        // along a row or column: the zones between the ends'
+        let (a, b) = (grid.zone_of(p), grid.zone_of(q));
+        let (a, b) = (a.min(b), a.max(b));
+        let step = if d.y == 0.0 { 1 } else { grid.n };
+        (a..=b).step_by(step).for_each(f);
+        return;
     }
     let (lo, hi) = match curve {
         Curve::Seg { .. } => (p.min(q), p.max(q)),

@@ -43,10 +43,10 @@ pub(super) fn blocked_by(
         }
         return;
     }
-    if let Curve::Arc { c, r, .. } = *curve {
-        if shape.distance(c) >= r + radius {
-            return; // the whole circle is out of the shape's reach
-        }
+    if let Curve::Arc { c, r, .. } = *curve
+        && shape.distance(c) >= r + radius
+    {
+        return; // the whole circle is out of the shape's reach
     }
     scratch.clear();
     scratch.push(t0);
