@@ -188,7 +188,7 @@ def test_the_declared_rust_version_is_what_the_locked_dependencies_need():
         "rust-version"
     ]
     meta = subprocess.run(
-        ["cargo", "metadata", "--format-version", "1", "--locked", "--offline"],
+        ["cargo", "metadata", "--format-version", "1", "--locked"],
         cwd=ROOT, check=True, capture_output=True, text=True,
     )  # fmt: skip
     needs = {
