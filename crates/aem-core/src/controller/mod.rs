@@ -6,7 +6,7 @@ mod network;
 
 pub use actions::ActionList;
 pub use baseline::{BASELINES, Baseline};
-pub use network::{GENOME_SIZE, HIDDEN, INPUTS, Network, OUTPUTS, tanh};
+pub use network::{GENOME_SIZE, HIDDEN, INPUTS, Linear, Network, OUTPUTS, tanh};
 
 use crate::rng::StreamRng;
 use crate::robot::Action;
@@ -39,6 +39,14 @@ pub trait Controller {
     /// controller cannot say).
     fn may_act(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> ActionSet {
         ANY_ACTION
+    }
+
+    /// A [`Linear`] bound that gives [`Controller::act`]'s action for many readings between
+    /// `lo` and `hi` from two dot products, if the controller has one (`None`, the
+    /// default). Only for a controller whose `act` neither draws from its stream nor
+    /// changes state: a step the bound decides does not call `act`.
+    fn linear(&self, _lo: &[f64; SENSORS], _hi: &[f64; SENSORS]) -> Option<Linear> {
+        None
     }
 }
 

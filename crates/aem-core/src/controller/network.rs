@@ -1,5 +1,9 @@
 //! The evolved 8-5-2 [`Network`]: its genome layout and the interval proof of its action.
 
+mod linear;
+
+pub use linear::Linear;
+
 use super::{ActionSet, BoxProof, Controller};
 use crate::error::{Error, Result};
 use crate::rng::StreamRng;
@@ -338,6 +342,10 @@ impl Controller for Network {
     #[inline]
     fn act(&mut self, inputs: &[f64; SENSORS], _rng: &mut StreamRng) -> Action {
         self.decide(inputs)
+    }
+
+    fn linear(&self, lo: &[f64; SENSORS], hi: &[f64; SENSORS]) -> Option<Linear> {
+        Network::linear(self, lo, hi)
     }
 
     /// Interval bounds on [`Network::outputs`] over the box: `act` is the signs of the

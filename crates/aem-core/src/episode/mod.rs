@@ -8,6 +8,7 @@ mod reader;
 mod run;
 mod state;
 mod trace;
+mod zero_bound;
 
 pub(crate) use memo::RawMemo;
 pub use options::{

@@ -6,6 +6,7 @@ use super::options::{RolloutOptions, check};
 use super::pose_cache::{Decision, Entry, PoseCache};
 use super::reader::Reader;
 use super::trace::Outcome;
+use super::zero_bound::ZeroBound;
 use crate::controller::{ANY_ACTION, ActionSet, BoxProof, Controller};
 use crate::error::Result;
 use crate::fitness::FitnessRule;
@@ -43,6 +44,8 @@ pub(crate) struct EpisodeState {
     reader: Reader,
     /// The actions the controller may take at any all-zero pose (the zero box), once asked.
     zero_may: Option<ActionSet>,
+    /// The zero box's linear bound: the steps the zero tree leaves open try it first.
+    zero_bound: ZeroBound,
     /// Consecutive steps, up to the last, that left the robot where it was.
     idle: u16,
     /// The robot can never leave its position ([`EpisodeState::settled`]).
@@ -232,6 +235,7 @@ impl EpisodeState {
             },
             reader: Reader::new(room, opts.sensor_range, memo),
             zero_may: None,
+            zero_bound: ZeroBound::default(),
             idle: 0,
             trapped: false,
         })
@@ -262,6 +266,7 @@ impl EpisodeState {
             trees,
             reader,
             idle,
+            zero_bound,
             ..
         } = self;
         let robot = &body.robot;
@@ -309,7 +314,14 @@ impl EpisodeState {
             }
             None => {
                 body.finish(room, entry, readings);
-                controller.act(readings, &mut body.own)
+                // an all-zero pose the tree left open: the zero box's linear bound first
+                let bound = match (entry.decision, zero_box) {
+                    (Decision::Zero, Some(b)) if shortcut => {
+                        zero_bound.decide(b, sensors, controller, readings, &body.own)
+                    }
+                    _ => None,
+                };
+                bound.unwrap_or_else(|| controller.act(readings, &mut body.own))
             }
         };
         let at = body.robot.centre();
@@ -849,5 +861,32 @@ mod tests {
         (gain[1], gain[4]) = (1.0, 1.0);
         let ep = same_with_and_without_proofs(&room, &turner(gain, 0.04 + 0.5 / 1023.0), pose);
         assert!(ep.zero.has_split(), "the all-zero box's tree was split");
+    }
+
+    #[test]
+    fn open_space_steps_the_zero_box_leaves_open_are_decided_by_the_linear_bound_unchanged() {
+        let room = Room::bundled_in("structured", 1).unwrap();
+        let pose = open_pose(&room);
+        // turns right or left by whether x_1 + x_4 exceeds about 0.04: the zero box (each
+        // reading 0 to 0.05) is not proven, and most draws lie far enough from the boundary
+        let mut gain = [0.0; SENSORS];
+        (gain[1], gain[4]) = (1.0, 1.0);
+        let net = turner(gain, 0.04 + 0.5 / 1023.0);
+        let root_only = Trees {
+            zero: ZERO_TREE_NODES,
+            pose: false,
+        };
+        let (fast, next, ep) = run(&room, &net, pose, true, root_only);
+        let (plain, next_plain, _) = run(&room, &net, pose, false, root_only);
+        assert_eq!(fast, plain, "the bound's actions are the network's");
+        assert_eq!(next, next_plain, "the same draws");
+        for a in [Action::Right, Action::Left] {
+            assert!(fast.iter().filter(|&&x| x == a).count() > 30, "{a:?} taken");
+        }
+        assert!(
+            ep.zero_bound.steps > 300,
+            "{} of 600 steps decided by the bound",
+            ep.zero_bound.steps
+        );
     }
 }
