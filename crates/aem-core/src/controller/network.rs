@@ -444,7 +444,7 @@ mod tests {
     use crate::rng::Stream;
 
     /// The action from the full evaluation, as the model defines it.
-    fn full(net: &Network, x: &[f64; INPUTS]) -> Action {
+    pub(super) fn full(net: &Network, x: &[f64; INPUTS]) -> Action {
         Network::action(net.outputs(x))
     }
 

@@ -117,14 +117,10 @@ impl Network {
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
+    use super::super::tests::full;
     use super::*;
     use crate::controller::GENOME_SIZE;
     use crate::rng::{Stream, StreamRng};
-
-    /// The full evaluation's action: the signs of [`Network::outputs`].
-    fn full(net: &Network, x: &[f64; SENSORS]) -> Action {
-        Network::action(net.outputs(x))
-    }
 
     fn network(rng: &mut StreamRng, gain: f64) -> Network {
         let g: Vec<f64> = (0..GENOME_SIZE)
